@@ -1,0 +1,86 @@
+cmake_minimum_required(VERSION 3.25)
+project(nomoto VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(NOMOTO_BUILD_TESTS "Build the tests" ON)
+option(NOMOTO_BUILD_BENCH "Build the benchmarks" ON)
+
+include(GNUInstallDirs)
+
+# --- dependencies (Debian packages, see scripts/setup) ----------------------
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(SUNDIALS 6 REQUIRED COMPONENTS cvodes)
+find_package(tomlplusplus 3 REQUIRED)
+find_package(CLI11 2 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+
+# --- the library -------------------------------------------------------------
+add_library(nomoto SHARED
+  src/model/effect.cpp
+  src/model/effects/rudder_bias.cpp
+  src/model/effects/cubic_yaw.cpp
+  src/model/effects/second_order.cpp
+  src/model/effects/rudder_rate_limit.cpp
+  src/model/effects/sensor_delay.cpp
+  src/model/effects/speed_dependence.cpp
+  src/model/model.cpp
+  src/model/ship.cpp
+  src/model/responses.cpp
+  src/sim/integrator.cpp
+  src/sim/ship_ode.cpp
+  src/sim/closed_loop.cpp
+  src/gear/steering_gear.cpp
+  src/pilot/laws.cpp
+  src/pilot/programme.cpp
+  src/ident/derivatives.cpp
+  src/io/csv.cpp
+)
+add_library(nomoto::nomoto ALIAS nomoto)
+target_include_directories(nomoto PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(nomoto
+  PUBLIC Eigen3::Eigen
+  PRIVATE SUNDIALS::cvodes tomlplusplus::tomlplusplus)
+target_compile_options(nomoto PRIVATE -Wall -Wextra -Wpedantic)
+set_target_properties(nomoto PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# --- the CLI -----------------------------------------------------------------
+add_executable(nomoto_cli apps/nomoto_main.cpp)
+set_target_properties(nomoto_cli PROPERTIES OUTPUT_NAME nomoto)
+target_link_libraries(nomoto_cli PRIVATE nomoto CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_compile_options(nomoto_cli PRIVATE -Wall -Wextra)
+
+# --- install and export ------------------------------------------------------
+include(CMakePackageConfigHelpers)
+install(TARGETS nomoto EXPORT nomotoTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS nomoto_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/nomoto DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY ships/ DESTINATION ${CMAKE_INSTALL_DATADIR}/nomoto/ships)
+install(EXPORT nomotoTargets NAMESPACE nomoto::
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/nomoto)
+configure_package_config_file(cmake/nomotoConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/nomotoConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/nomoto)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/nomotoConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/nomotoConfig.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/nomotoConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/nomoto)
+
+if(NOMOTO_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(NOMOTO_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

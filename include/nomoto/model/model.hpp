@@ -1,0 +1,83 @@
+#pragma once
+/// A Nomoto model built from a spec string such as `nomoto1+rudder_bias+cubic_yaw`.
+///
+/// Base models (Nomoto 1957 sec 1.1-1.3):
+///   nomoto1: T r' + r = K delta                                   K [1/s], T [s]
+///   nomoto2: T1 T2 r'' + (T1 + T2) r' + r = K delta + K T3 delta' T1, T2, T3 [s]
+/// Effects (effect.hpp) add terms; `nomoto1+second_order` is nomoto2 and its
+/// parameters are keyed under `nomoto2`.
+
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "nomoto/model/effect.hpp"
+
+namespace nomoto {
+
+enum class BaseModel { kNomoto1, kNomoto2 };
+
+/// A block of parameters: the base model or one effect.
+struct ParamBlock {
+  std::string name;              ///< "nomoto1", "nomoto2" or the effect name
+  std::vector<ParamInfo> params;
+  const Effect* effect = nullptr;  ///< null for the base block
+  size_t offset = 0;             ///< index of the first value in the flat vector
+};
+
+class Model {
+ public:
+  /// Parses a spec; throws std::invalid_argument naming the bad part and the
+  /// known names.
+  static Model parse(const std::string& spec);
+
+  Model(Model&&) noexcept = default;
+  Model& operator=(Model&&) noexcept = default;
+  Model(const Model& other);
+  Model& operator=(const Model& other);
+
+  const std::string& spec() const { return spec_; }
+  BaseModel base() const { return base_; }
+  bool second_order() const { return base_ == BaseModel::kNomoto2; }
+  const std::vector<ParamBlock>& blocks() const { return blocks_; }
+  bool has_effect(const std::string& name) const;
+  const std::vector<std::unique_ptr<Effect>>& effects() const { return effects_; }
+
+  /// Number of parameters, and their full names "block.param" in vector order.
+  size_t num_params() const { return num_params_; }
+  std::vector<std::string> param_names() const;
+  /// Index of "block.param" or of a bare base-model name such as "K"; nullopt if absent.
+  std::optional<size_t> find_param(const std::string& name) const;
+  const ParamInfo& param_info(size_t index) const;
+
+  /// Coefficients of the yaw equation for parameters `p` and signals `s`.
+  YawCoefficients coefficients(const std::vector<double>& p, const Signals& s,
+                               const ModelContext& ctx) const;
+  /// Sum of the effects' extra yaw terms n(r).
+  double yaw_terms(double r, const YawCoefficients& c, const std::vector<double>& p) const;
+  bool has_yaw_terms() const { return has_yaw_terms_; }
+  double sensor_delay_s(const std::vector<double>& p) const;
+  double rudder_rate_limit_radps(const std::vector<double>& p) const;
+  bool needs_speed() const;
+
+  /// Checks every parameter against its range and the model's structural
+  /// rules (abs(T1) >= abs(T2); K > 0, T > 0 unless allow_unstable). Returns
+  /// an empty string when valid, else a message naming the field, the value
+  /// and the allowed range.
+  std::string check(const std::vector<double>& p, bool allow_unstable) const;
+
+ private:
+  Model() = default;
+  void build_blocks();
+
+  std::string spec_;
+  BaseModel base_ = BaseModel::kNomoto1;
+  std::vector<std::unique_ptr<Effect>> effects_;
+  std::vector<ParamBlock> blocks_;
+  size_t num_params_ = 0;
+  bool has_yaw_terms_ = false;
+};
+
+}  // namespace nomoto

@@ -1,0 +1,53 @@
+#pragma once
+/// A ship: a model with its parameter values, its steering gear, its length
+/// and approach speed. Read from `ships/*.toml` (DESIGN.md "Ship files and
+/// parameters") and/or given on the command line as NAME=VALUE overrides.
+
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "nomoto/gear/gear_params.hpp"
+#include "nomoto/model/model.hpp"
+
+namespace nomoto {
+
+/// Bad ship file or parameter: the message names the file, the field, the
+/// value and the allowed range.
+class ShipError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct Ship {
+  std::string name;
+  std::string source;  ///< the file it came from, or "command line"
+  Model model = Model::parse("nomoto1");
+  std::vector<double> params;  ///< in model.param_names() order
+  double length_m = std::numeric_limits<double>::quiet_NaN();
+  double speed_mps = std::numeric_limits<double>::quiet_NaN();
+  bool allow_unstable = false;
+  GearParams gear;
+
+  ModelContext context() const { return ModelContext{speed_mps}; }
+  double param(const std::string& name) const;
+  /// Multiline human summary.
+  std::string describe() const;
+};
+
+/// Builds a ship from an optional file and NAME=VALUE overrides (applied after
+/// the file). `model_spec` (may be empty) replaces the file's model. Throws
+/// ShipError naming the file (or "command line"), the field, the value and
+/// the allowed range; a missing value is an error too.
+Ship load_ship(const std::string& path, const std::string& model_spec = "",
+               const std::vector<std::string>& overrides = {});
+
+/// Same, for parameters given only on the command line.
+Ship ship_from_args(const std::string& model_spec, const std::vector<std::string>& overrides);
+
+/// Parses a TOML document held in memory (for tests); `source` names it in errors.
+Ship parse_ship(const std::string& toml_text, const std::string& source,
+                const std::string& model_spec = "", const std::vector<std::string>& overrides = {});
+
+}  // namespace nomoto

@@ -1,0 +1,64 @@
+#pragma once
+/// The in-process closed loop of Nomoto 1957 Fig. 1: ship + steering gear +
+/// autopilot law (or an open-loop helm programme), stepped at a control
+/// period. No LCM, no clock: deterministic.
+///
+/// At each tick k (t = k dt) the loop reads the ship's interpolated state, the
+/// law turns the wrapped heading error into a command, the gear takes it, and
+/// one CSV row is recorded (rudder_cmd_deg is the law's output; the others are
+/// the state at the tick). The integrator re-initialises only where the
+/// rudder's motion changes (a new command, arrival at the target).
+///
+/// Switching::kSampled evaluates the law at the ticks (as the LCM processes
+/// do); Switching::kContinuous (hysteresis only) switches the relay at the
+/// exact crossing found by CVODE's root-finding.
+
+#include <limits>
+#include <vector>
+
+#include "nomoto/io/time_series.hpp"
+#include "nomoto/model/ship.hpp"
+#include "nomoto/pilot/laws.hpp"
+#include "nomoto/pilot/programme.hpp"
+#include "nomoto/sim/integrator.hpp"
+
+namespace nomoto {
+
+enum class Switching { kSampled, kContinuous };
+
+struct LoopOptions {
+  double dt = 0.1;             ///< control period [s]
+  double duration_s = 600.0;   ///< rows at 0, dt, ..., duration
+  double heading0_deg = 0.0;   ///< initial course
+  double yaw_rate0_degps = 0.0;
+  double setpoint_deg = std::numeric_limits<double>::quiet_NaN();  ///< default: heading0
+  Switching switching = Switching::kSampled;
+  IntegratorOptions integrator;
+  double max_yaw_rate_degps = 60.0;  ///< divergence guard
+};
+
+struct LoopStats {
+  long ticks = 0;
+  long steps = 0;
+  long rhs_evals = 0;
+  long reinits = 0;
+  std::vector<double> switch_times_s;  ///< rudder command changes (relay switches)
+};
+
+struct LoopResult {
+  TimeSeries series;
+  LoopStats stats;
+};
+
+/// Closed loop with a law. Throws std::invalid_argument for bad options and
+/// SolverError (naming the time) if the ship diverges or the solver fails.
+LoopResult run_law(const Ship& ship, Law& law, const LoopOptions& options);
+
+/// Open loop with a helm programme (checked against the gear's limits).
+LoopResult run_programme(const Ship& ship, const Programme& programme, const LoopOptions& options);
+
+/// The gear the ship steers with: the ship's [gear], with the rate of a
+/// rudder_rate_limit effect when the model has one.
+GearParams effective_gear(const Ship& ship);
+
+}  // namespace nomoto

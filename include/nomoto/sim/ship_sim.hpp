@@ -1,0 +1,122 @@
+#pragma once
+/// The ship integrated by CVODES, driven by a rudder that is a known,
+/// continuous function of time between events (a gear segment under a held
+/// command, or a helm programme).
+///
+/// State (no delta' is ever differentiated):
+///   nomoto1: [psi, r]       psi' = r,  T r' = K (delta + b) - r - p r^3 - n(r)
+///   nomoto2: [psi, r, z]    z = r' - K T3 (delta + b) / (T1 T2)
+///                           psi' = r,  r' = z + K T3 (delta + b) / (T1 T2)
+///                           T1 T2 z' = K (delta + b) - r - p r^3 - n(r) - (T1 + T2) r'
+/// psi [rad], r [rad/s], delta [rad]. Optionally one more state, the phase-lead
+/// filter of a continuous-time relay (Fujino & Motora 1970 eq. 9):
+///   x' = (e - x) / (gamma T_D),   e_f = e + (gamma - 1) x  ==  G_D(s) e.
+///
+/// The integrator runs across control ticks (the tick only reads the
+/// interpolated state). It stops at the rudder's kinks and re-initialises
+/// there and where the rudder source changes (a new command, a relay switch).
+
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <memory>
+#include <vector>
+
+#include "nomoto/gear/steering_gear.hpp"
+#include "nomoto/model/ship.hpp"
+#include "nomoto/sim/integrator.hpp"
+
+namespace nomoto {
+
+/// The rudder angle as a function of time [rad], continuous between events.
+class RudderSource {
+ public:
+  virtual ~RudderSource() = default;
+  virtual double angle(double t) const = 0;
+  /// Next kink or discontinuity strictly after t, or +inf.
+  virtual double next_breakpoint(double t) const = 0;
+};
+
+/// A gear segment as a rudder source.
+class SegmentSource final : public RudderSource {
+ public:
+  SegmentSource() = default;
+  explicit SegmentSource(const GearSegment& s) : seg_(s) {}
+  double angle(double t) const override { return seg_.angle(t); }
+  double next_breakpoint(double t) const override { return seg_.next_breakpoint(t); }
+  GearSegment seg_;
+};
+
+/// A relay switched in continuous time by root-finding on the (filtered)
+/// heading error e = psi - psi_ref: with the rudder at +delta* it switches when
+/// e_f rises to +psi*, at -delta* when e_f falls to -psi*.
+struct ContinuousRelay {
+  double psi_ref = 0.0;   ///< [rad]
+  double psi_star = 0.0;  ///< [rad]
+  int sign = +1;          ///< +1: rudder at +delta*
+  bool filter = false;
+  double gamma = 1.0, T_D = 0.0;
+};
+
+struct ShipState {
+  double t = 0.0;
+  double psi = 0.0;  ///< heading [rad], continuous (not wrapped)
+  double r = 0.0;    ///< yaw rate [rad/s]
+  double rdot = 0.0; ///< yaw acceleration [rad/s^2]
+};
+
+class ShipSimulator final : public OdeSystem {
+ public:
+  ShipSimulator(const Ship& ship, const IntegratorOptions& options = {},
+                const ContinuousRelay* relay = nullptr);
+
+  /// Starts at time t from heading psi0 [rad], yaw rate r0 [rad/s] and yaw
+  /// acceleration rdot0 [rad/s^2] under the given rudder.
+  void start(double t, double psi0, double r0, double rdot0, std::shared_ptr<const RudderSource> rudder);
+  /// Replaces the rudder from the current time on (re-initialises).
+  void set_rudder(std::shared_ptr<const RudderSource> rudder);
+  /// Called at a relay switch with the switch time; it must call set_rudder().
+  using SwitchHandler = std::function<void(double t)>;
+  void on_switch(SwitchHandler h) { on_switch_ = std::move(h); }
+
+  /// Integrates to t (> now). Throws SolverError on failure or divergence.
+  void advance_to(double t);
+  const ShipState& state() const { return state_; }
+  double rudder_angle() const { return rudder_->angle(state_.t); }
+  ContinuousRelay* relay() { return relay_ ? &relay_state_ : nullptr; }
+  double filtered_error() const;
+  /// The filter state x [rad] of a continuous relay with a filter.
+  double filter_state() const { return y_.size() > static_cast<size_t>(nship_) ? y_[nship_] : 0.0; }
+  void set_filter_state(double x);
+
+  long num_steps() const { return steps_ + integrator_->num_steps(); }
+  long num_rhs_evals() const { return rhs_ + integrator_->num_rhs_evals(); }
+  long num_reinits() const { return integrator_->num_reinits(); }
+  double max_yaw_rate_radps = 60.0 * M_PI / 180.0;  ///< divergence guard
+
+  // OdeSystem
+  int rhs(double t, const double* y, double* ydot) override;
+  int num_roots() const override { return relay_ ? 1 : 0; }
+  void roots(double t, const double* y, double* g) override;
+
+ private:
+  void reinit_here();
+  void update_state();
+  YawCoefficients coeffs(double t) const;
+
+  Ship ship_;
+  int nship_;
+  bool relay_;
+  ContinuousRelay relay_state_;
+  YawCoefficients c0_;
+  bool const_coeffs_;
+  std::shared_ptr<const RudderSource> rudder_;
+  std::unique_ptr<Integrator> integrator_;
+  std::vector<double> y_;
+  ShipState state_;
+  SwitchHandler on_switch_;
+  long steps_ = 0, rhs_ = 0;
+  double stop_set_ = -1.0;
+};
+
+}  // namespace nomoto

@@ -1,0 +1,75 @@
+#include "nomoto/gear/steering_gear.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace nomoto {
+
+GearSegment GearSegment::make(double t0, double delta0, double target, double rate, double lag) {
+  GearSegment s;
+  s.t0 = t0;
+  s.delta0 = delta0;
+  s.target = target;
+  s.rate = rate;
+  s.lag = lag;
+  const double e0 = std::abs(target - delta0);
+  if (e0 == 0.0) {
+    s.t_break = t0;
+  } else if (lag > 0.0) {
+    // full rate while |target - delta| > rate lag, then exponential
+    s.t_break = e0 > rate * lag ? t0 + (e0 - rate * lag) / rate : t0;
+  } else {
+    s.t_break = t0 + e0 / rate;
+  }
+  return s;
+}
+
+double GearSegment::angle(double t) const {
+  const double dir = target > delta0 ? 1.0 : (target < delta0 ? -1.0 : 0.0);
+  if (dir == 0.0) return target;
+  if (t <= t_break) return delta0 + dir * rate * (std::max(t, t0) - t0);
+  if (lag <= 0.0) return target;
+  const double at_break = delta0 + dir * rate * (t_break - t0);
+  return target + (at_break - target) * std::exp(-(t - t_break) / lag);
+}
+
+double GearSegment::rate_at(double t) const {
+  const double dir = target > delta0 ? 1.0 : (target < delta0 ? -1.0 : 0.0);
+  if (dir == 0.0) return 0.0;
+  if (t < t_break) return dir * rate;
+  if (lag <= 0.0) return 0.0;
+  return (target - angle(t)) / lag;
+}
+
+SteeringGear::SteeringGear(const GearParams& params, double delta0_rad, double t0)
+    : params_(params),
+      max_rad_(params.max_deg * M_PI / 180.0),
+      rate_radps_(params.rate_degps * M_PI / 180.0),
+      deadzone_rad_(params.deadzone_deg * M_PI / 180.0) {
+  reset(t0, delta0_rad);
+}
+
+void SteeringGear::reset(double t, double delta_rad) {
+  const double d = std::clamp(delta_rad, -max_rad_, max_rad_);
+  seg_ = GearSegment::make(t, d, d, rate_radps_, params_.lag_s);
+  commanded_ = requested_ = d;
+}
+
+void SteeringGear::command(double t, double cmd_rad) {
+  requested_ = cmd_rad;
+  commanded_ = std::clamp(cmd_rad, -max_rad_, max_rad_);
+  const double d = seg_.angle(t);
+  const double e = commanded_ - d;
+  double target = d;
+  if (std::abs(e) > deadzone_rad_) target = commanded_ - std::copysign(deadzone_rad_, e);
+  seg_ = GearSegment::make(t, d, target, rate_radps_, params_.lag_s);
+}
+
+std::uint32_t SteeringGear::flags(double t) const {
+  std::uint32_t f = 0;
+  if (requested_ != commanded_ || std::abs(seg_.angle(t)) >= max_rad_ * (1.0 - 1e-9)) f |= kGearSaturated;
+  if (seg_.at_full_rate(t)) f |= kGearRateLimited;
+  return f;
+}
+
+}  // namespace nomoto

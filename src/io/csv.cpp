@@ -1,0 +1,136 @@
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+#include "nomoto/io/time_series.hpp"
+
+namespace nomoto {
+
+std::string to_csv(const TimeSeries& ts) {
+  struct Col {
+    const char* name;
+    const std::vector<double>* v;
+  };
+  std::vector<Col> cols = {{"t_s", &ts.t_s}};
+  if (ts.has_rudder_cmd()) cols.push_back({"rudder_cmd_deg", &ts.rudder_cmd_deg});
+  if (ts.has_rudder()) cols.push_back({"rudder_deg", &ts.rudder_deg});
+  cols.push_back({"heading_deg", &ts.heading_deg});
+  if (ts.has_yaw_rate()) cols.push_back({"yaw_rate_degps", &ts.yaw_rate_degps});
+  if (ts.has_speed()) cols.push_back({"speed_mps", &ts.speed_mps});
+  std::string out;
+  for (size_t c = 0; c < cols.size(); ++c) {
+    out += cols[c].name;
+    out += c + 1 < cols.size() ? ',' : '\n';
+  }
+  char buf[64];
+  for (size_t i = 0; i < ts.size(); ++i) {
+    for (size_t c = 0; c < cols.size(); ++c) {
+      std::snprintf(buf, sizeof buf, "%.6f", (*cols[c].v)[i]);
+      out += buf;
+      out += c + 1 < cols.size() ? ',' : '\n';
+    }
+  }
+  return out;
+}
+
+void write_csv(const TimeSeries& ts, const std::string& path) {
+  std::ofstream out(path);
+  if (!out) throw std::runtime_error("cannot write CSV file " + path);
+  out << to_csv(ts);
+  if (!out) throw std::runtime_error("error writing CSV file " + path);
+}
+
+TimeSeries parse_csv(const std::string& text, const std::string& source) {
+  std::istringstream in(text);
+  std::string line;
+  size_t lineno = 0;
+  // header (skip blank lines and # comments)
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (!line.empty() && line[0] != '#') break;
+  }
+  if (line.empty() || line[0] == '#') throw std::runtime_error(source + ": empty CSV (no header row)");
+  std::vector<std::string> names;
+  {
+    std::stringstream hs(line);
+    std::string n;
+    while (std::getline(hs, n, ',')) {
+      while (!n.empty() && std::isspace(static_cast<unsigned char>(n.front()))) n.erase(0, 1);
+      while (!n.empty() && std::isspace(static_cast<unsigned char>(n.back()))) n.pop_back();
+      names.push_back(n);
+    }
+  }
+  TimeSeries ts;
+  ts.source = source;
+  std::map<std::string, std::vector<double>*> known = {
+      {"t_s", &ts.t_s},           {"rudder_cmd_deg", &ts.rudder_cmd_deg},
+      {"rudder_deg", &ts.rudder_deg}, {"heading_deg", &ts.heading_deg},
+      {"yaw_rate_degps", &ts.yaw_rate_degps}, {"speed_mps", &ts.speed_mps}};
+  std::vector<std::vector<double>*> target(names.size(), nullptr);
+  for (size_t i = 0; i < names.size(); ++i) {
+    auto it = known.find(names[i]);
+    if (it == known.end()) continue;
+    for (size_t j = 0; j < i; ++j)
+      if (names[j] == names[i])
+        throw std::runtime_error(source + " line " + std::to_string(lineno) + ": column " + names[i] +
+                                 " appears twice");
+    target[i] = it->second;
+  }
+  for (const char* req : {"t_s", "heading_deg"}) {
+    bool found = false;
+    for (const auto& n : names) found = found || n == req;
+    if (!found)
+      throw std::runtime_error(source + ": missing required column " + std::string(req) +
+                               " (header: " + line + ")");
+  }
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty() || line[0] == '#') continue;
+    std::stringstream ls(line);
+    std::string cell;
+    size_t c = 0;
+    std::vector<double> row(names.size(), NAN);
+    while (std::getline(ls, cell, ',')) {
+      if (c >= names.size())
+        throw std::runtime_error(source + " line " + std::to_string(lineno) + ": more cells than the " +
+                                 std::to_string(names.size()) + " header columns");
+      if (target[c]) {
+        char* end = nullptr;
+        const double v = std::strtod(cell.c_str(), &end);
+        while (end && *end && std::isspace(static_cast<unsigned char>(*end))) ++end;
+        if (cell.empty() || end == cell.c_str() || *end != '\0' || !std::isfinite(v)) {
+          throw std::runtime_error(source + " line " + std::to_string(lineno) + ", column " + names[c] +
+                                   ": '" + cell + "' is not a finite number");
+        }
+        row[c] = v;
+      }
+      ++c;
+    }
+    if (c != names.size())
+      throw std::runtime_error(source + " line " + std::to_string(lineno) + ": " + std::to_string(c) +
+                               " cells, the header has " + std::to_string(names.size()));
+    for (size_t i = 0; i < names.size(); ++i)
+      if (target[i]) target[i]->push_back(row[i]);
+    const size_t n = ts.t_s.size();
+    if (n >= 2 && !(ts.t_s[n - 1] > ts.t_s[n - 2]))
+      throw std::runtime_error(source + " line " + std::to_string(lineno) + ", column t_s: time " +
+                               std::to_string(ts.t_s[n - 1]) + " does not increase");
+  }
+  if (ts.t_s.empty()) throw std::runtime_error(source + ": no data rows");
+  return ts;
+}
+
+TimeSeries read_csv(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot open CSV file " + path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse_csv(ss.str(), path);
+}
+
+}  // namespace nomoto

@@ -1,0 +1,25 @@
+#include "nomoto/model/effect.hpp"
+
+#include <cmath>
+
+namespace nomoto {
+/// Residual helm (Nomoto 1957 sec 2.4): the ship responds to delta + bias.
+/// A ship that needs -b of helm to hold a straight course has bias = +b.
+/// Stands for a neutral-rudder error, propeller asymmetry or a steady
+/// wind/current yaw moment.  bias_deg [deg].
+class RudderBias final : public Effect {
+ public:
+  std::string name() const override { return "rudder_bias"; }
+  std::string physics() const override {
+    return "residual helm: the ship responds to delta + bias (neutral-rudder error, "
+           "propeller asymmetry, steady wind/current moment; Nomoto 1957 sec 2.4)";
+  }
+  std::vector<ParamInfo> params() const override {
+    return {{"bias_deg", "deg", -35.0, 35.0, 0.0, "rudder offset the ship responds to"}};
+  }
+  void contribute(YawCoefficients& c, const double* p) const override {
+    c.bias_rad += p[0] * M_PI / 180.0;
+  }
+};
+NOMOTO_REGISTER_EFFECT(RudderBias)
+}  // namespace nomoto

@@ -1,0 +1,191 @@
+#include "nomoto/sim/closed_loop.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "nomoto/gear/steering_gear.hpp"
+#include "nomoto/sim/ship_sim.hpp"
+
+namespace nomoto {
+namespace {
+
+constexpr double kDeg = 180.0 / M_PI;
+constexpr double kRad = M_PI / 180.0;
+
+void check_options(const LoopOptions& o) {
+  if (!(o.dt > 0.0 && std::isfinite(o.dt))) throw std::invalid_argument("control period dt must be > 0");
+  if (!(o.duration_s >= 0.0 && std::isfinite(o.duration_s)))
+    throw std::invalid_argument("duration must be >= 0");
+  if (!std::isfinite(o.heading0_deg)) throw std::invalid_argument("initial heading must be finite");
+}
+
+long num_ticks(const LoopOptions& o) { return std::lround(std::floor(o.duration_s / o.dt + 1e-9)) + 1; }
+
+/// Tick history of the ship for a sensor delay: cubic Hermite in psi (psi' = r)
+/// and in r (r' = rdot) between stored samples; before t = 0 the ship is at its
+/// initial state.
+class DelayLine {
+ public:
+  void push(const ShipState& s) { h_.push_back(s); }
+  ShipState at(double t) const {
+    if (h_.empty()) return {};
+    if (t <= h_.front().t) return h_.front();
+    auto it = std::lower_bound(h_.begin(), h_.end(), t, [](const ShipState& s, double v) { return s.t < v; });
+    if (it == h_.end()) return h_.back();
+    const ShipState& b = *it;
+    const ShipState& a = *(it - 1);
+    const double h = b.t - a.t, s = (t - a.t) / h;
+    const double h00 = 2 * s * s * s - 3 * s * s + 1, h10 = s * s * s - 2 * s * s + s;
+    const double h01 = -2 * s * s * s + 3 * s * s, h11 = s * s * s - s * s;
+    ShipState out;
+    out.t = t;
+    out.psi = h00 * a.psi + h10 * h * a.r + h01 * b.psi + h11 * h * b.r;
+    out.r = h00 * a.r + h10 * h * a.rdot + h01 * b.r + h11 * h * b.rdot;
+    return out;
+  }
+
+ private:
+  std::vector<ShipState> h_;
+};
+
+TimeSeries make_series(const Ship& ship, long n) {
+  TimeSeries ts;
+  ts.t_s.reserve(n);
+  ts.rudder_cmd_deg.reserve(n);
+  ts.rudder_deg.reserve(n);
+  ts.heading_deg.reserve(n);
+  ts.yaw_rate_degps.reserve(n);
+  if (std::isfinite(ship.speed_mps)) ts.speed_mps.reserve(n);
+  return ts;
+}
+
+void push_row(TimeSeries& ts, const Ship& ship, double t, double cmd, double rudder, const ShipState& meas) {
+  ts.t_s.push_back(t);
+  ts.rudder_cmd_deg.push_back(cmd * kDeg);
+  ts.rudder_deg.push_back(rudder * kDeg);
+  ts.heading_deg.push_back(meas.psi * kDeg);
+  ts.yaw_rate_degps.push_back(meas.r * kDeg);
+  if (std::isfinite(ship.speed_mps)) ts.speed_mps.push_back(ship.speed_mps);
+}
+
+void collect(LoopStats& st, const ShipSimulator& sim, long ticks) {
+  st.ticks = ticks;
+  st.steps = sim.num_steps();
+  st.rhs_evals = sim.num_rhs_evals();
+  st.reinits = sim.num_reinits();
+}
+
+}  // namespace
+
+GearParams effective_gear(const Ship& ship) {
+  GearParams g = ship.gear;
+  const double rate = ship.model.rudder_rate_limit_radps(ship.params);
+  if (std::isfinite(rate)) g.rate_degps = rate * kDeg;
+  return g;
+}
+
+LoopResult run_law(const Ship& ship, Law& law, const LoopOptions& o) {
+  check_options(o);
+  const long n = num_ticks(o);
+  const double delay = ship.model.sensor_delay_s(ship.params);
+  const double psi0 = o.heading0_deg * kRad;
+  const double setpoint = std::isfinite(o.setpoint_deg) ? o.setpoint_deg * kRad : psi0;
+  SteeringGear gear(effective_gear(ship));
+  LoopResult res;
+  res.series = make_series(ship, n);
+  law.reset();
+
+  if (o.switching == Switching::kContinuous) {
+    auto* relay_law = dynamic_cast<Hysteresis*>(&law);
+    if (!relay_law) throw std::invalid_argument("continuous switching applies to the hysteresis law only");
+    if (delay > 0.0)
+      throw std::invalid_argument("continuous switching cannot see a sensor_delay; use sampled switching");
+    ContinuousRelay relay;
+    relay.psi_ref = psi0 + wrap_pi(setpoint - psi0);
+    relay.psi_star = relay_law->psi_star();
+    relay.sign = +1;
+    relay.filter = relay_law->has_filter();
+    relay.gamma = relay_law->gamma();
+    relay.T_D = relay_law->T_D();
+    ShipSimulator sim(ship, o.integrator, &relay);
+    sim.max_yaw_rate_radps = o.max_yaw_rate_degps * kRad;
+    const double dstar = relay_law->delta_star();
+    sim.on_switch([&](double ts) {
+      gear.command(ts, sim.relay()->sign * dstar);
+      sim.set_rudder(std::make_shared<SegmentSource>(gear.segment()));
+      res.stats.switch_times_s.push_back(ts);
+    });
+    gear.command(0.0, dstar);
+    sim.start(0.0, psi0, o.yaw_rate0_degps * kRad, 0.0, std::make_shared<SegmentSource>(gear.segment()));
+    for (long k = 0; k < n; ++k) {
+      const double t = k * o.dt;
+      if (k > 0) sim.advance_to(t);
+      relay_law->set_sign(sim.relay()->sign);
+      push_row(res.series, ship, t, sim.relay()->sign * dstar, gear.angle(t), sim.state());
+    }
+    collect(res.stats, sim, n);
+    return res;
+  }
+
+  ShipSimulator sim(ship, o.integrator);
+  sim.max_yaw_rate_radps = o.max_yaw_rate_degps * kRad;
+  sim.start(0.0, psi0, o.yaw_rate0_degps * kRad, 0.0, std::make_shared<SegmentSource>(gear.segment()));
+  DelayLine history;
+  double prev_cmd = std::numeric_limits<double>::quiet_NaN();
+  for (long k = 0; k < n; ++k) {
+    const double t = k * o.dt;
+    if (k > 0) sim.advance_to(t);
+    ShipState meas = sim.state();
+    if (delay > 0.0) {
+      history.push(meas);
+      meas = history.at(t - delay);
+      meas.t = t;
+    }
+    LawInput in;
+    in.error = wrap_pi(meas.psi - setpoint);
+    in.yaw_rate = meas.r;
+    in.gear_at_limit = gear.at_limit(t);
+    in.dt = k == 0 ? 0.0 : o.dt;
+    const double cmd = law.update(in);
+    if (!std::isfinite(cmd)) throw std::runtime_error("law " + law.name() + " gave a non-finite command");
+    push_row(res.series, ship, t, cmd, gear.angle(t), meas);
+    if (cmd != prev_cmd) {
+      gear.command(t, cmd);
+      sim.set_rudder(std::make_shared<SegmentSource>(gear.segment()));
+      if (k > 0) res.stats.switch_times_s.push_back(t);
+      prev_cmd = cmd;
+    }
+  }
+  collect(res.stats, sim, n);
+  return res;
+}
+
+LoopResult run_programme(const Ship& ship, const Programme& programme, const LoopOptions& o) {
+  check_options(o);
+  check_programme(programme, effective_gear(ship));
+  const long n = num_ticks(o);
+  const double delay = ship.model.sensor_delay_s(ship.params);
+  // The programme is the rudder itself: share it without taking ownership.
+  std::shared_ptr<const RudderSource> src(std::shared_ptr<const RudderSource>{}, &programme);
+  ShipSimulator sim(ship, o.integrator);
+  sim.max_yaw_rate_radps = o.max_yaw_rate_degps * kRad;
+  sim.start(0.0, o.heading0_deg * kRad, o.yaw_rate0_degps * kRad, 0.0, src);
+  LoopResult res;
+  res.series = make_series(ship, n);
+  DelayLine history;
+  for (long k = 0; k < n; ++k) {
+    const double t = k * o.dt;
+    if (k > 0) sim.advance_to(t);
+    ShipState meas = sim.state();
+    if (delay > 0.0) {
+      history.push(meas);
+      meas = history.at(t - delay);
+    }
+    push_row(res.series, ship, t, programme.command(t), programme.angle(t), meas);
+  }
+  collect(res.stats, sim, n);
+  return res;
+}
+
+}  // namespace nomoto

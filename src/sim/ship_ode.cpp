@@ -1,0 +1,141 @@
+#include <cmath>
+#include <sstream>
+
+#include "nomoto/sim/ship_sim.hpp"
+
+namespace nomoto {
+namespace {
+constexpr double kFar = 1e12;
+}
+
+ShipSimulator::ShipSimulator(const Ship& ship, const IntegratorOptions& options,
+                             const ContinuousRelay* relay)
+    : ship_(ship),
+      nship_(ship.model.second_order() ? 3 : 2),
+      relay_(relay != nullptr),
+      relay_state_(relay ? *relay : ContinuousRelay{}) {
+  const_coeffs_ = !ship_.model.needs_speed();
+  c0_ = ship_.model.coefficients(ship_.params, Signals{ship_.speed_mps}, ship_.context());
+  const int n = nship_ + ((relay_ && relay_state_.filter) ? 1 : 0);
+  y_.assign(n, 0.0);
+  integrator_ = std::make_unique<Integrator>(*this, n, options);
+}
+
+YawCoefficients ShipSimulator::coeffs(double /*t*/) const {
+  if (const_coeffs_) return c0_;
+  // The simulated ship keeps its approach speed; speed_dependence is then the identity.
+  return ship_.model.coefficients(ship_.params, Signals{ship_.speed_mps}, ship_.context());
+}
+
+int ShipSimulator::rhs(double t, const double* y, double* ydot) {
+  const YawCoefficients c = coeffs(t);
+  const double d = rudder_->angle(t) + c.bias_rad;
+  const double r = y[1];
+  double lhs = r + c.p * r * r * r;
+  if (ship_.model.has_yaw_terms()) lhs += ship_.model.yaw_terms(r, c, ship_.params);
+  ydot[0] = r;
+  if (nship_ == 2) {
+    ydot[1] = (c.K * d - lhs) / c.T1;
+  } else {
+    const double t1t2 = c.T1 * c.T2;
+    const double rdot = y[2] + c.K * c.T3 * d / t1t2;
+    ydot[1] = rdot;
+    ydot[2] = (c.K * d - lhs - (c.T1 + c.T2) * rdot) / t1t2;
+  }
+  if (relay_ && relay_state_.filter) {
+    const double e = y[0] - relay_state_.psi_ref;
+    ydot[nship_] = (e - y[nship_]) / (relay_state_.gamma * relay_state_.T_D);
+  }
+  for (size_t i = 0; i < y_.size(); ++i)
+    if (!std::isfinite(ydot[i])) return 1;  // recoverable: CVODE retries with a smaller step
+  return 0;
+}
+
+double ShipSimulator::filtered_error() const {
+  const double e = y_[0] - relay_state_.psi_ref;
+  if (!relay_state_.filter) return e;
+  return e + (relay_state_.gamma - 1.0) * y_[nship_];
+}
+
+void ShipSimulator::roots(double /*t*/, const double* y, double* g) {
+  double e = y[0] - relay_state_.psi_ref;
+  if (relay_state_.filter) e += (relay_state_.gamma - 1.0) * y[nship_];
+  g[0] = relay_state_.sign > 0 ? e - relay_state_.psi_star : e + relay_state_.psi_star;
+}
+
+void ShipSimulator::start(double t, double psi0, double r0, double rdot0,
+                          std::shared_ptr<const RudderSource> rudder) {
+  rudder_ = std::move(rudder);
+  y_[0] = psi0;
+  y_[1] = r0;
+  if (nship_ == 3) {
+    const YawCoefficients c = coeffs(t);
+    y_[2] = rdot0 - c.K * c.T3 * (rudder_->angle(t) + c.bias_rad) / (c.T1 * c.T2);
+  }
+  if (relay_ && relay_state_.filter) y_[nship_] = psi0 - relay_state_.psi_ref;  // filter at rest
+  state_.t = t;
+  reinit_here();
+  update_state();
+}
+
+void ShipSimulator::set_filter_state(double x) {
+  if (relay_ && relay_state_.filter) {
+    y_[nship_] = x;
+    reinit_here();
+  }
+}
+
+void ShipSimulator::reinit_here() {
+  if (integrator_->num_reinits() > 0) {
+    steps_ += integrator_->num_steps();
+    rhs_ += integrator_->num_rhs_evals();
+  }
+  integrator_->reinit(state_.t, y_.data());
+  const double tb = rudder_->next_breakpoint(state_.t);
+  stop_set_ = std::isfinite(tb) ? tb : state_.t + kFar;
+  integrator_->set_stop_time(stop_set_);
+}
+
+void ShipSimulator::set_rudder(std::shared_ptr<const RudderSource> rudder) {
+  // The state at the current time was reached under the old rudder; the new
+  // one acts from now: a discontinuity of the input, so re-initialise here.
+  // z is continuous across it; r' jumps by K T3 (delta jump) / (T1 T2).
+  rudder_ = std::move(rudder);
+  reinit_here();
+}
+
+void ShipSimulator::update_state() {
+  state_.psi = y_[0];
+  state_.r = y_[1];
+  std::vector<double> ydot(y_.size());
+  rhs(state_.t, y_.data(), ydot.data());
+  state_.rdot = ydot[1];
+}
+
+void ShipSimulator::advance_to(double t) {
+  while (state_.t < t) {
+    const double tb = stop_set_;
+    const bool kink = tb <= t;
+    const double tout = kink ? tb : t;
+    double tret = state_.t;
+    const auto res = integrator_->advance(tout, y_.data(), &tret);
+    state_.t = tret;
+    update_state();
+    if (!std::isfinite(state_.psi) || std::abs(state_.r) > max_yaw_rate_radps) {
+      std::ostringstream o;
+      o << "the ship diverged at t = " << tret << " s: yaw rate " << state_.r * 180.0 / M_PI
+        << " deg/s exceeds " << max_yaw_rate_radps * 180.0 / M_PI
+        << " deg/s (a course-unstable ship left uncontrolled?)";
+      throw SolverError(o.str(), tret);
+    }
+    if (res == Integrator::Result::kRoot) {
+      if (!on_switch_) throw SolverError("relay switch without a handler", tret);
+      relay_state_.sign = -relay_state_.sign;
+      on_switch_(tret);  // calls set_rudder(), which re-initialises
+      continue;
+    }
+    if (kink && tret >= tb) reinit_here();  // restart past the rudder's kink
+  }
+}
+
+}  // namespace nomoto
