@@ -12,6 +12,8 @@ option(NOMOTO_BUILD_TESTS "Build the tests" ON)
 option(NOMOTO_BUILD_BENCH "Build the benchmarks" ON)
 
 include(GNUInstallDirs)
+# installed binaries find the installed library
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 
 # --- dependencies (Debian packages, see scripts/setup) ----------------------
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

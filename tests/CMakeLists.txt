@@ -1,1 +1,28 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
 
+# Tests find the project's ships/ and tests/data/ through the source tree, never
+# through the build directory or ../shared.
+function(nomoto_test name label)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE nomoto GTest::gtest_main nlohmann_json::nlohmann_json ${ARGN})
+  target_compile_definitions(${name} PRIVATE
+    NOMOTO_SHIPS_DIR="${PROJECT_SOURCE_DIR}/ships"
+    NOMOTO_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+    NOMOTO_CLI="$<TARGET_FILE:nomoto_cli>")
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+nomoto_test(model_test unit)
+nomoto_test(ship_test unit)
+nomoto_test(gear_test unit)
+nomoto_test(laws_test unit)
+nomoto_test(sim_test unit)
+nomoto_test(cli_test unit)
+nomoto_test(paper_nomoto_test paper)
+nomoto_test(paper_fujino_test paper)
+
+# find_package(nomoto) from an installed tree works for a downstream project.
+add_test(NAME install.find_package_downstream
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/downstream/check.sh ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/downstream)
+set_tests_properties(install.find_package_downstream PROPERTIES LABELS unit TIMEOUT 300)

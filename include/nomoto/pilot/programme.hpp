@@ -33,7 +33,7 @@ class StepProgramme final : public Programme {
   double next_breakpoint(double t) const override;
   double command(double t) const override { return t >= 0 ? delta0_ : 0.0; }
   double peak_angle() const override { return std::abs(delta0_); }
-  double peak_rate() const override { return t1_ > 0 ? std::abs(delta0_) / t1_ : 1e300; }
+  double peak_rate() const override { return delta0_ == 0.0 ? 0.0 : (t1_ > 0 ? std::abs(delta0_) / t1_ : 1e300); }
 
  private:
   double delta0_, t1_;

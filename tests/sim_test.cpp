@@ -1,0 +1,224 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "nomoto/sim/closed_loop.hpp"
+#include "nomoto/sim/ship_sim.hpp"
+#include "rk4_reference.hpp"
+#include "test_util.hpp"
+
+using namespace nomoto;
+using nomoto::test::kDeg;
+using nomoto::test::kRad;
+
+namespace {
+struct ConstantRudder final : RudderSource {
+  explicit ConstantRudder(double d) : d_(d) {}
+  double angle(double) const override { return d_; }
+  double next_breakpoint(double) const override { return 1e300; }
+  double d_;
+};
+
+Ship first_order(double K, double T, const std::vector<std::string>& extra = {}) {
+  std::vector<std::string> p = {"K=" + std::to_string(K), "T=" + std::to_string(T)};
+  p.insert(p.end(), extra.begin(), extra.end());
+  return ship_from_args("nomoto1", p);
+}
+}  // namespace
+
+TEST(ShipSimulator, FirstOrderStepResponseIsAnalytic) {
+  // T r' + r = K delta, step delta0 at t = 0: r = K delta0 (1 - e^{-t/T}),
+  // psi = K delta0 (t - T (1 - e^{-t/T})). Tolerance 1e-7 relative (rtol 1e-8).
+  const double K = 0.05, T = 30.0, d0 = 10 * kRad;
+  ShipSimulator sim(first_order(K, T));
+  sim.start(0.0, 0.0, 0.0, 0.0, std::make_shared<ConstantRudder>(d0));
+  for (double t = 1.0; t <= 300.0; t += 7.3) {
+    sim.advance_to(t);
+    const double r = K * d0 * (1 - std::exp(-t / T));
+    const double psi = K * d0 * (t - T * (1 - std::exp(-t / T)));
+    EXPECT_NEAR(sim.state().r, r, 1e-7 * K * d0) << t;
+    EXPECT_NEAR(sim.state().psi, psi, 1e-7 * psi + 1e-12) << t;
+  }
+}
+
+TEST(ShipSimulator, SecondOrderWithT3EqualT2IsFirstOrderWithT1) {
+  // (1 + T3 s)/((1 + T1 s)(1 + T2 s)) = 1/(1 + T1 s) when T3 = T2 (Nomoto 1957 sec 1.3).
+  Ship s2 = ship_from_args("nomoto2", {"K=0.09", "T1=45", "T2=6", "T3=6"});
+  Ship s1 = first_order(0.09, 45);
+  Hysteresis law1(10 * kRad, 10 * kRad), law2(10 * kRad, 10 * kRad);
+  LoopOptions o;
+  o.duration_s = 800;
+  auto a = run_law(s1, law1, o), b = run_law(s2, law2, o);
+  ASSERT_EQ(a.series.size(), b.series.size());
+  double worst = 0;
+  for (size_t i = 0; i < a.series.size(); ++i)
+    worst = std::max(worst, std::abs(a.series.heading_deg[i] - b.series.heading_deg[i]));
+  EXPECT_LT(worst, 1e-5) << "max heading difference [deg]";
+  EXPECT_EQ(a.stats.switch_times_s, b.stats.switch_times_s);
+}
+
+TEST(ClosedLoop, ZigzagStartsWithHelmToStarboardFromRest) {
+  Ship s = first_order(0.05, 30);
+  Hysteresis law(10 * kRad, 10 * kRad);
+  LoopOptions o;
+  o.duration_s = 300;
+  o.heading0_deg = 120;
+  auto res = run_law(s, law, o);
+  const auto& ts = res.series;
+  EXPECT_EQ(ts.size(), 3001u);
+  EXPECT_DOUBLE_EQ(ts.t_s[0], 0.0);
+  EXPECT_DOUBLE_EQ(ts.rudder_cmd_deg[0], 10.0);
+  EXPECT_DOUBLE_EQ(ts.rudder_deg[0], 0.0);
+  EXPECT_DOUBLE_EQ(ts.heading_deg[0], 120.0);
+  EXPECT_NEAR(ts.rudder_deg[10], 2.32, 1e-9);  // put over at the gear's rate
+  EXPECT_GT(ts.heading_deg[300], 120.0);       // positive rudder turns the heading positive
+  EXPECT_NEAR(ts.t_s[1234], 123.4, 1e-9);
+  ASSERT_GE(res.stats.switch_times_s.size(), 2u);
+  // each switch happens at the first tick where the error reached +-psi*
+  const size_t k = std::lround(res.stats.switch_times_s[0] / 0.1);
+  EXPECT_GE(ts.heading_deg[k] - 120.0, 10.0);
+  EXPECT_LT(ts.heading_deg[k - 1] - 120.0, 10.0);
+  EXPECT_DOUBLE_EQ(ts.rudder_cmd_deg[k], -10.0);
+}
+
+TEST(ClosedLoop, IsDeterministic) {
+  Ship s = ship_from_args("nomoto2+cubic_yaw", {"K=0.09", "T1=45", "T2=6", "T3=10", "cubic_yaw.p=200"});
+  Hysteresis a(10 * kRad, 10 * kRad), b(10 * kRad, 10 * kRad);
+  LoopOptions o;
+  o.duration_s = 600;
+  auto r1 = run_law(s, a, o), r2 = run_law(s, b, o);
+  EXPECT_EQ(r1.series.heading_deg, r2.series.heading_deg);
+  EXPECT_EQ(r1.series.yaw_rate_degps, r2.series.yaw_rate_degps);
+}
+
+TEST(ClosedLoop, AgreesWithAnIndependentRk4) {
+  // Second implementation: fixed-step RK4 (h = 5 ms, split at the gear's kinks) in
+  // the original variables with delta' from the gear. Same ticks, same law:
+  // heading within 1e-5 deg (measured: 2.6e-7 deg at rtol 1e-8).
+  Ship s = ship_from_args("nomoto2+cubic_yaw+rudder_bias",
+                          {"K=0.09", "T1=45", "T2=6", "T3=10", "cubic_yaw.p=200", "rudder_bias.bias_deg=0.5"});
+  Hysteresis a(10 * kRad, 10 * kRad), b(10 * kRad, 10 * kRad);
+  LoopOptions o;
+  o.duration_s = 1200;
+  auto res = run_law(s, a, o);
+  auto ref = test::rk4_zigzag_heading({0.09, 45, 6, 10, 200, 0.5 * kRad, true}, s.gear, b, 0.1, 1200, 20);
+  ASSERT_EQ(ref.size(), res.series.size());
+  double worst = 0;
+  for (size_t i = 0; i < ref.size(); ++i) worst = std::max(worst, std::abs(ref[i] * kDeg - res.series.heading_deg[i]));
+  EXPECT_LT(worst, 1e-5) << "max heading difference CVODE vs RK4 [deg]";
+}
+
+TEST(ClosedLoop, ContinuousSwitchingFindsTheExactCrossing) {
+  Ship s = first_order(0.05, 30);
+  Hysteresis a(10 * kRad, 10 * kRad), b(10 * kRad, 10 * kRad);
+  LoopOptions o;
+  o.duration_s = 400;
+  auto sampled = run_law(s, a, o);
+  o.switching = Switching::kContinuous;
+  auto cont = run_law(s, b, o);
+  ASSERT_GE(cont.stats.switch_times_s.size(), 3u);
+  // The first crossing: continuous time lies within the tick before the sampled switch.
+  const double tc = cont.stats.switch_times_s[0], ts = sampled.stats.switch_times_s[0];
+  EXPECT_LE(tc, ts);
+  EXPECT_GT(tc, ts - 0.1);
+  EXPECT_NE(std::fmod(tc, 0.1), 0.0);  // not on a tick
+  // At the crossing the heading is exactly psi*: check by a first-order analytic
+  // ramp-step response (the rudder ramps 0 -> 10 deg then holds until tc).
+  const double K = 0.05, T = 30.0, rate = 2.32 * kRad, d0 = 10 * kRad, t1 = d0 / rate;
+  const double A = K * rate;  // ramp slope of r's forcing
+  auto psi_ramp = [&](double t) {  // response to K * rate * t ramp, from rest
+    return A * (t * t / 2 - T * t + T * T * (1 - std::exp(-t / T)));
+  };
+  const double psi_tc = psi_ramp(tc) - psi_ramp(tc - t1);  // ramp minus delayed ramp = ramp-step
+  EXPECT_NEAR(psi_tc * kDeg, 10.0, 1e-6);
+}
+
+TEST(ClosedLoop, PhaseLeadFilterRunsInBothModes) {
+  Ship s = ship_from_args("nomoto1", {"K=0.05", "T=30"});
+  Hysteresis a(10 * kRad, 5 * kRad, 0.5, 10.0), b(10 * kRad, 5 * kRad, 0.5, 10.0);
+  LoopOptions o;
+  o.duration_s = 600;
+  auto r1 = run_law(s, a, o);
+  o.switching = Switching::kContinuous;
+  auto r2 = run_law(s, b, o);
+  ASSERT_GE(r1.stats.switch_times_s.size(), 3u);
+  ASSERT_GE(r2.stats.switch_times_s.size(), 3u);
+  for (size_t i = 0; i < 3; ++i)
+    EXPECT_NEAR(r1.stats.switch_times_s[i], r2.stats.switch_times_s[i], 0.5) << i;
+}
+
+TEST(ClosedLoop, PidCourseChangeSettlesWithinLimits) {
+  Ship s = load_ship(test::ship_path("nomoto_freighter.toml"));
+  Pid pid(1.5, 0.002, 30.0);
+  LoopOptions o;
+  o.duration_s = 900;
+  o.setpoint_deg = 20.0;
+  auto res = run_law(s, pid, o);
+  const auto& ts = res.series;
+  for (size_t i = 0; i < ts.size(); ++i) ASSERT_LE(std::abs(ts.rudder_deg[i]), 35.0 + 1e-9);
+  for (size_t i = 6000; i < ts.size(); ++i) EXPECT_NEAR(ts.heading_deg[i], 20.0, 0.5) << ts.t_s[i];
+}
+
+TEST(ClosedLoop, HeadingErrorWrapsAcrossNorth) {
+  Ship s = first_order(0.05, 30);
+  Pid pid(1.0, 0.0, 20.0);
+  LoopOptions o;
+  o.duration_s = 600;
+  o.heading0_deg = 350.0;
+  o.setpoint_deg = 10.0;  // 20 deg to starboard, not 340 to port
+  auto res = run_law(s, pid, o);
+  EXPECT_NEAR(res.series.heading_deg.back(), 370.0, 0.5);
+}
+
+TEST(ClosedLoop, UncontrolledUnstableShipDivergesWithAClearError) {
+  Ship s = ship_from_args("nomoto1", {"K=-0.02", "T=-20", "allow_unstable=true"});
+  StepProgramme step(5 * kRad, 5.0 / 2.32);
+  LoopOptions o;
+  o.duration_s = 3000;
+  try {
+    run_programme(s, step, o);
+    FAIL() << "no divergence reported";
+  } catch (const SolverError& e) {
+    EXPECT_NE(std::string(e.what()).find("diverged"), std::string::npos) << e.what();
+    EXPECT_GT(e.time(), 10.0);
+  }
+}
+
+TEST(ClosedLoop, SensorDelayShiftsTheMeasurement) {
+  Ship plain = first_order(0.05, 30);
+  Ship delayed = ship_from_args("nomoto1+sensor_delay", {"K=0.05", "T=30", "sensor_delay.delay_s=2.0"});
+  SineProgramme sine(5 * kRad, 60.0);
+  LoopOptions o;
+  o.duration_s = 200;
+  auto a = run_programme(plain, sine, o), b = run_programme(delayed, sine, o);
+  for (size_t i = 20; i < a.series.size(); ++i) {
+    EXPECT_NEAR(b.series.heading_deg[i], a.series.heading_deg[i - 20], 1e-5);
+    EXPECT_NEAR(b.series.yaw_rate_degps[i], a.series.yaw_rate_degps[i - 20], 1e-5);
+  }
+}
+
+TEST(ClosedLoop, ProgrammeBeyondTheGearIsAnError) {
+  Ship s = first_order(0.05, 30);
+  SineProgramme fast(10 * kRad, 10.0);  // peak rate 6.3 deg/s > 2.32
+  EXPECT_THROW(run_programme(s, fast, LoopOptions{}), std::invalid_argument);
+  SineProgramme big(40 * kRad, 600.0);
+  EXPECT_THROW(run_programme(s, big, LoopOptions{}), std::invalid_argument);
+}
+
+TEST(ClosedLoop, RateLimitEffectSetsTheGearRate) {
+  Ship s = ship_from_args("nomoto1+rudder_rate_limit", {"K=0.05", "T=30", "rudder_rate_limit.rate_degps=1.0"});
+  Hysteresis law(10 * kRad, 10 * kRad);
+  LoopOptions o;
+  o.duration_s = 20;
+  auto res = run_law(s, law, o);
+  EXPECT_NEAR(res.series.rudder_deg[50], 5.0, 1e-9);
+}
+
+TEST(ClosedLoop, RudderBiasTurnsTheShipWithMidshipsHelm) {
+  Ship s = ship_from_args("nomoto1+rudder_bias", {"K=0.05", "T=30", "rudder_bias.bias_deg=1.0"});
+  StepProgramme zero(0.0, 0.0);
+  LoopOptions o;
+  o.duration_s = 300;
+  auto res = run_programme(s, zero, o);
+  EXPECT_NEAR(res.series.yaw_rate_degps.back(), 0.05 * 1.0 * (1 - std::exp(-10.0)), 1e-6);
+}
