@@ -3,6 +3,7 @@
 //
 //   nomoto run      closed loop in process (law or helm programme) -> CSV
 //   nomoto indices  Fujino Table 2 hydrodynamic derivatives -> T1', T2', T3', K'
+//   nomoto convert  LCM recording -> CSV
 
 #include <CLI/CLI.hpp>
 #include <cmath>
@@ -11,7 +12,10 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "cli_common.hpp"
 #include "nomoto/ident/derivatives.hpp"
+#include "nomoto/io/lcm_log.hpp"
+#include "processes.hpp"
 #include "nomoto/io/time_series.hpp"
 #include "nomoto/model/ship.hpp"
 #include "nomoto/sim/closed_loop.hpp"
@@ -19,69 +23,34 @@
 namespace {
 
 constexpr double kRad = M_PI / 180.0;
-
-/// Ship options shared by every verb that takes a ship (DESIGN.md "Ship files and parameters").
-struct ShipArgs {
-  std::string ship_file, model;
-  std::vector<std::string> params;
-  double length = NAN, speed = NAN;
-
-  void add(CLI::App* app) {
-    app->add_option("--ship", ship_file, "ship parameter file (ships/*.toml)");
-    app->add_option("--model", model, "model spec, e.g. nomoto1+rudder_bias+cubic_yaw (replaces the file's)");
-    app->add_option("--param", params,
-                    "NAME=VALUE override, repeatable: K, T, T1, T2, T3, cubic_yaw.p, rudder_bias.bias_deg, "
-                    "gear.rate_degps, gear.max_deg, length_m, speed_mps, allow_unstable=true; a _nd suffix "
-                    "gives a nondimensional value");
-    app->add_option("--length", length, "ship length L [m] (short for --param length_m=)");
-    app->add_option("--speed", speed, "approach speed U [m/s] (short for --param speed_mps=)");
-  }
-
-  nomoto::Ship build() const {
-    std::vector<std::string> all;
-    if (std::isfinite(length)) all.push_back("length_m=" + std::to_string(length));
-    if (std::isfinite(speed)) all.push_back("speed_mps=" + std::to_string(speed));
-    all.insert(all.end(), params.begin(), params.end());
-    if (ship_file.empty() && model.empty())
-      throw nomoto::ShipError("give a ship: --ship FILE, or --model SPEC with --param NAME=VALUE ...");
-    if (ship_file.empty()) return nomoto::ship_from_args(model, all);
-    return nomoto::load_ship(ship_file, model, all);
-  }
-};
+using nomoto::cli::LawArgs;
+using nomoto::cli::ShipArgs;
 
 struct RunArgs {
   ShipArgs ship;
-  std::string law, programme, csv, switching = "sampled";
-  double delta = 10.0, psi = NAN, gamma = 1.0, td = 0.0;
-  double setpoint = NAN, kp = 1.0, ki = 0.0, kd = 10.0;
-  double band = 1.0, gain = 1.0, lowpass = 0.0;
+  LawArgs law;
+  std::string programme, csv, switching = "sampled", record, lcm_url, clock = "lockstep", recorder;
+  bool law_given = false, processes = false;
+  double setpoint = NAN;
   double amplitude = 10.0, period = 60.0, t1 = NAN, t2 = 60.0;
-  double duration = 600.0, dt = 0.1, heading0 = 0.0;
+  double duration = 600.0, dt = 0.1, heading0 = 0.0, max_rate = 0.0, timeout = 1.0;
 };
 
 void add_run(CLI::App& app, RunArgs& a) {
-  auto* run = app.add_subcommand("run", "closed loop in process: ship + steering gear + law or helm programme");
+  auto* run = app.add_subcommand("run", "closed loop: ship + steering gear + law or helm programme, in process or "
+                                        "as three LCM processes");
   a.ship.add(run);
-  auto* law = run->add_option("--law", a.law, "autopilot law: hysteresis | deadband | pid")
+  auto* law = run->add_option("--law", a.law.spec.law, "autopilot law: hysteresis | deadband | pid")
                   ->check(CLI::IsMember({"hysteresis", "deadband", "pid"}));
   auto* prog = run->add_option("--programme", a.programme, "open-loop helm: step | trapezoid | sine | cosine")
                    ->check(CLI::IsMember({"step", "trapezoid", "sine", "cosine"}));
   law->excludes(prog);
-  run->add_option("--delta", a.delta, "hysteresis: relay rudder delta* [deg]")->capture_default_str();
-  run->add_option("--psi", a.psi, "hysteresis: switching heading psi* [deg] (default delta*: Kempf's zigzag)");
-  run->add_option("--gamma", a.gamma, "hysteresis: phase-lead gamma in (0,1] (Fujino eq. 9)")->capture_default_str();
-  run->add_option("--td", a.td, "hysteresis: phase-lead T_D [s] (0: no filter)")->capture_default_str();
+  a.law.add(run, false);
   run->add_option("--switching", a.switching,
                   "hysteresis: sampled (at the ticks, as the LCM processes) | continuous (exact root-finding)")
       ->check(CLI::IsMember({"sampled", "continuous"}))
       ->capture_default_str();
   run->add_option("--setpoint", a.setpoint, "course to steer [deg] (default: the initial heading)");
-  run->add_option("--kp", a.kp, "pid: proportional gain [deg/deg]")->capture_default_str();
-  run->add_option("--ki", a.ki, "pid: integral gain [1/s]")->capture_default_str();
-  run->add_option("--kd", a.kd, "pid: yaw-rate gain [s]")->capture_default_str();
-  run->add_option("--band", a.band, "deadband: weather band [deg]")->capture_default_str();
-  run->add_option("--gain", a.gain, "deadband: gain outside the band [deg/deg]")->capture_default_str();
-  run->add_option("--lowpass", a.lowpass, "deadband: low-pass time constant ahead of it [s]")->capture_default_str();
   run->add_option("--amplitude", a.amplitude, "programme: peak rudder delta0 [deg]")->capture_default_str();
   run->add_option("--period", a.period, "sine: period [s]")->capture_default_str();
   run->add_option("--t1", a.t1, "step/trapezoid: ramp time; cosine: impulse width [s] (default: at the gear's rate)");
@@ -90,6 +59,69 @@ void add_run(CLI::App& app, RunArgs& a) {
   run->add_option("--dt", a.dt, "control period [s]")->capture_default_str();
   run->add_option("--heading0", a.heading0, "initial course [deg]")->capture_default_str();
   run->add_option("--csv", a.csv, "write the time series here (DESIGN.md columns)");
+  run->add_flag("--processes", a.processes,
+                "run nomoto-ship, nomoto-gear and nomoto-pilot over LCM (found next to this executable)");
+  run->add_option("--clock", a.clock, "with --processes: lockstep | realtime")
+      ->check(CLI::IsMember({"realtime", "lockstep"}))
+      ->capture_default_str();
+  run->add_option("--record", a.record, "with --processes: record every channel with lcm-logger to this file");
+  run->add_option("--lcm-url", a.lcm_url, "with --processes: LCM URL (default: LCM's default)");
+  run->add_option("--recorder", a.recorder,
+                  "with --record: nomoto-record (handshake recorder, the default in lockstep: no gaps at any "
+                  "speed) | lcm-logger (the stock logger, the default in realtime)")
+      ->check(CLI::IsMember({"nomoto-record", "lcm-logger"}));
+  run->add_option("--max-rate", a.max_rate,
+                  "with --processes --clock lockstep: pace to this many steps/s (0: as fast as the messages go)")
+      ->capture_default_str();
+  run->add_option("--timeout", a.timeout, "with --processes: input timeout of each process [s]")->capture_default_str();
+}
+
+int do_run_processes(RunArgs& a) {
+  if (!a.programme.empty()) throw CLI::ValidationError("run", "--processes runs an autopilot law, not a programme");
+  if (a.switching == "continuous")
+    throw CLI::ValidationError("run", "--processes samples the law at the ticks: --switching sampled");
+  const nomoto::Ship ship = a.ship.build();  // validate here, before starting anything
+  const nomoto::GearParams gear = nomoto::effective_gear(ship);
+  auto num = [](double v) {
+    char b[64];
+    std::snprintf(b, sizeof b, "%.17g", v);
+    return std::string(b);
+  };
+  nomoto::cli::ProcessRun r;
+  r.lcm_url = a.lcm_url;
+  r.record = a.record;
+  const std::vector<std::string> common = {"--clock", a.clock, "--dt", num(a.dt), "--timeout", num(a.timeout)};
+  const double rate = a.max_rate;
+  r.recorder = !a.recorder.empty() ? a.recorder : (a.clock == "lockstep" ? "nomoto-record" : "lcm-logger");
+  if (r.recorder == "nomoto-record" && a.clock != "lockstep")
+    throw CLI::ValidationError("run", "nomoto-record's handshake needs --clock lockstep; use --recorder lcm-logger");
+  r.ship_argv = a.ship.argv();
+  if (!a.record.empty() && r.recorder == "nomoto-record") r.ship_argv.push_back("--wait-recorder");
+  r.ship_argv.insert(r.ship_argv.end(), common.begin(), common.end());
+  r.ship_argv.insert(r.ship_argv.end(), {"--duration", num(a.duration), "--heading0", num(a.heading0), "--max-rate",
+                                         num(rate)});
+  r.gear_argv = common;
+  r.gear_argv.insert(r.gear_argv.end(), {"--max-deg", num(gear.max_deg), "--rate-degps", num(gear.rate_degps),
+                                         "--lag-s", num(gear.lag_s), "--deadzone-deg", num(gear.deadzone_deg)});
+  r.pilot_argv = common;
+  const auto law = a.law.argv();
+  r.pilot_argv.insert(r.pilot_argv.end(), law.begin(), law.end());
+  r.pilot_argv.insert(r.pilot_argv.end(),
+                      {"--setpoint", num(std::isfinite(a.setpoint) ? a.setpoint : a.heading0)});
+  std::printf("%s\n", ship.describe().c_str());
+  std::printf("three processes over LCM (%s), %s clock, law %s\n",
+              a.lcm_url.empty() ? "LCM's default URL" : a.lcm_url.c_str(), a.clock.c_str(),
+              a.law.spec.describe().c_str());
+  const int rc = nomoto::cli::run_processes(r);
+  if (rc == 0 && !a.record.empty()) {
+    auto ts = nomoto::read_lcm_log(a.record);
+    std::printf("  %zu ticks recorded; final heading %.3f deg\n", ts.size(), ts.heading_deg.back());
+    if (!a.csv.empty()) {
+      nomoto::write_csv(ts, a.csv);
+      std::printf("wrote %zu rows to %s\n", ts.size(), a.csv.c_str());
+    }
+  }
+  return rc;
 }
 
 /// Extremes of heading after each relay switch: the overshoot angles of a zigzag.
@@ -116,7 +148,8 @@ void print_zigzag_summary(const nomoto::TimeSeries& ts, const std::vector<double
   }
 }
 
-int do_run(const RunArgs& a) {
+int do_run(RunArgs& a) {
+  if (a.processes) return do_run_processes(a);
   const nomoto::Ship ship = a.ship.build();
   nomoto::LoopOptions o;
   o.dt = a.dt;
@@ -126,7 +159,6 @@ int do_run(const RunArgs& a) {
   o.switching = a.switching == "continuous" ? nomoto::Switching::kContinuous : nomoto::Switching::kSampled;
   std::printf("%s\n", ship.describe().c_str());
   nomoto::LoopResult res;
-  double psi_star = 0.0;
   const nomoto::GearParams gear = nomoto::effective_gear(ship);
   if (!a.programme.empty()) {
     std::unique_ptr<nomoto::Programme> p;
@@ -140,27 +172,16 @@ int do_run(const RunArgs& a) {
     std::printf("programme %s, delta0 = %g deg\n", a.programme.c_str(), a.amplitude);
     res = nomoto::run_programme(ship, *p, o);
   } else {
-    if (a.law.empty()) throw CLI::ValidationError("run", "give --law L or --programme P");
-    std::unique_ptr<nomoto::Law> law;
-    if (a.law == "hysteresis") {
-      psi_star = std::isfinite(a.psi) ? a.psi : a.delta;
-      law = std::make_unique<nomoto::Hysteresis>(a.delta * kRad, psi_star * kRad, a.gamma, a.td);
-      std::printf("law hysteresis: delta* = %g deg, psi* = %g deg (%s), %s switching\n", a.delta, psi_star,
-                  psi_star == a.delta ? "Kempf zigzag" : "modified zigzag", a.switching.c_str());
-    } else if (a.law == "pid") {
-      law = std::make_unique<nomoto::Pid>(a.kp, a.ki, a.kd);
-      std::printf("law pid: kp = %g, ki = %g 1/s, kd = %g s, setpoint %g deg\n", a.kp, a.ki, a.kd,
-                  std::isfinite(a.setpoint) ? a.setpoint : a.heading0);
-    } else {
-      law = std::make_unique<nomoto::Deadband>(a.gain, a.band * kRad, a.lowpass);
-      std::printf("law deadband: band %g deg, gain %g, low-pass %g s\n", a.band, a.gain, a.lowpass);
-    }
+    if (!a.law_given) throw CLI::ValidationError("run", "give --law L or --programme P");
+    auto law = a.law.spec.make();
+    std::printf("law %s, %s switching\n", a.law.spec.describe().c_str(), a.switching.c_str());
     res = nomoto::run_law(ship, *law, o);
   }
+  const double psi_star = a.law.spec.psi_star_deg();
   const auto& ts = res.series;
   std::printf("ran %ld ticks of %g s (%g s of ship time): %ld solver steps, %ld re-initialisations\n",
               res.stats.ticks, a.dt, ts.t_s.back(), res.stats.steps, res.stats.reinits);
-  if (a.law == "hysteresis") print_zigzag_summary(ts, res.stats.switch_times_s, psi_star, a.heading0);
+  if (a.law.spec.law == "hysteresis" && a.programme.empty()) print_zigzag_summary(ts, res.stats.switch_times_s, psi_star, a.heading0);
   std::printf("  final: heading %.3f deg, yaw rate %.4f deg/s, rudder %.3f deg\n", ts.heading_deg.back(),
               ts.yaw_rate_degps.back(), ts.rudder_deg.back());
   if (!a.csv.empty()) {
@@ -201,14 +222,28 @@ int main(int argc, char** argv) {
   auto* indices = app.add_subcommand("indices", "Fujino Table 2 hydrodynamic derivatives to T1', T2', T3', K'");
   indices->add_option("--derivatives", deriv_file, "TOML file of the derivatives (x 1e-3)")->required();
   indices->add_option("--json", json_out, "write the indices as JSON here ('-': stdout)");
+  std::string convert_in, convert_csv;
+  auto* convert = app.add_subcommand("convert", "LCM recording of a run to the CSV of DESIGN.md");
+  convert->add_option("log", convert_in, "LCM log file (lcm-logger)")->required();
+  convert->add_option("--csv", convert_csv, "output CSV")->required();
   try {
     app.parse(argc, argv);
+    run_args.law_given = app.got_subcommand("run") && app.get_subcommand("run")->count("--law") > 0;
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
   try {
     if (app.got_subcommand("run")) return do_run(run_args);
     if (app.got_subcommand("indices")) return do_indices(deriv_file, json_out);
+    if (app.got_subcommand("convert")) {
+      auto ts = nomoto::read_lcm_log(convert_in);
+      long missing = 0;
+      for (const auto& g : nomoto::log_gaps(convert_in)) missing += g.missing;
+      nomoto::write_csv(ts, convert_csv);
+      std::printf("%s: %zu ticks (%ld sequence gaps in the recording) -> %s\n", convert_in.c_str(), ts.size(),
+                  missing, convert_csv.c_str());
+      return 0;
+    }
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   } catch (const std::exception& e) {

@@ -1,0 +1,31 @@
+// nomoto-pilot: the autopilot (helmsman) as an LCM process.
+//
+//   SHIP_STATE, HEADING_SETPOINT --> Law (hysteresis | deadband | pid) --> RUDDER_CMD, AUTOPILOT_STATUS
+//
+// Answers each state as it arrives; without SHIP_STATE for --timeout it raises
+// an alarm and (realtime) commands midships or holds.
+#include <cstdio>
+
+#include "cli_common.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"nomoto-pilot: autopilot; subscribes SHIP_STATE and HEADING_SETPOINT, publishes RUDDER_CMD and "
+               "AUTOPILOT_STATUS"};
+  nomoto::cli::NodeArgs node;
+  nomoto::cli::LawArgs law;
+  nomoto::PilotNodeOptions o;
+  node.add(&app);
+  law.add(&app, true);
+  app.add_option("--setpoint", o.setpoint_deg, "course to steer [deg] (default: the first heading heard)");
+  app.add_flag("--hold-on-stale", o.hold_on_stale, "stale SHIP_STATE: hold the last command (default: midships)");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    o.common = node.get();
+    o.law = law.spec;
+    nomoto::cli::install_stop_handlers();
+    return nomoto::run_pilot_node(o);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "nomoto-pilot: error: %s\n", e.what());
+    return nomoto::kExitBadInput;
+  }
+}

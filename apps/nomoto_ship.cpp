@@ -1,0 +1,36 @@
+// nomoto-ship: the ship of Nomoto 1957 Fig. 1 as an LCM process.
+//
+//   RUDDER_STATE --> RudderSegment --> ShipSimulator (CVODES) --> SHIP_STATE
+//
+// Realtime: ticks on a monotonic clock and uses the latest rudder it holds.
+// Lockstep: publishes state k, integrates to k+1 once the rudder state
+// answering k arrives (publishing k again after --timeout while it waits).
+#include <cstdio>
+
+#include "cli_common.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"nomoto-ship: integrates the ship model and publishes SHIP_STATE (subscribes RUDDER_STATE)"};
+  nomoto::cli::ShipArgs ship_args;
+  nomoto::cli::NodeArgs node;
+  nomoto::ShipNodeOptions o;
+  ship_args.add(&app);
+  node.add(&app);
+  app.add_option("--duration", o.duration_s, "ship time to run [s]")->capture_default_str();
+  app.add_option("--heading0", o.heading0_deg, "initial course [deg]")->capture_default_str();
+  app.add_option("--max-rate", o.max_rate_hz, "lockstep pacing [steps/s] (0: as fast as the messages go)")
+      ->capture_default_str();
+  app.add_option("--startup-wait", o.startup_wait_s, "lockstep: wait for gear and autopilot [s]")->capture_default_str();
+  app.add_flag("--wait-recorder", o.wait_recorder, "lockstep: also wait for nomoto-record's RECORDER_ACK of each tick");
+  app.add_option("--latency-file", o.latency_file, "realtime: write each loop latency [us] here");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    o.common = node.get();
+    const nomoto::Ship ship = ship_args.build();
+    nomoto::cli::install_stop_handlers();
+    return nomoto::run_ship_node(ship, o);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "nomoto-ship: error: %s\n", e.what());
+    return nomoto::kExitBadInput;
+  }
+}

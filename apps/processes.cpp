@@ -1,0 +1,122 @@
+#include "processes.hpp"
+
+#include <limits.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <stdexcept>
+#include <thread>
+
+#include "nomoto/io/lcm_log.hpp"
+
+extern char** environ;
+
+namespace nomoto::cli {
+namespace {
+
+pid_t spawn(const std::string& exe, const std::vector<std::string>& args) {
+  std::vector<char*> argv;
+  argv.push_back(const_cast<char*>(exe.c_str()));
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  const int rc = posix_spawnp(&pid, exe.c_str(), nullptr, nullptr, argv.data(), environ);
+  if (rc != 0) throw std::runtime_error("cannot start " + exe + ": " + std::strerror(rc));
+  return pid;
+}
+
+int wait_exit(pid_t pid) {
+  int status = 0;
+  if (waitpid(pid, &status, 0) < 0) return -1;
+  if (WIFEXITED(status)) return WEXITSTATUS(status);
+  if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
+  return -1;
+}
+
+void stop(pid_t pid, int sig) {
+  if (pid <= 0) return;
+  kill(pid, sig);
+  for (int i = 0; i < 50; ++i) {
+    int status = 0;
+    if (waitpid(pid, &status, WNOHANG) == pid) return;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  kill(pid, SIGKILL);
+  waitpid(pid, nullptr, 0);
+}
+
+/// The recorder listens on the run's URL with the largest kernel receive buffer
+/// allowed (4 MiB here), so that bursts are not dropped.
+std::string logger_url(const std::string& url) {
+  std::string u = url;
+  if (u.empty()) {
+    const char* env = std::getenv("LCM_DEFAULT_URL");
+    u = env && *env ? env : "udpm://239.255.76.67:7667?ttl=0";
+  }
+  if (u.rfind("udpm://", 0) != 0 || u.find("recv_buf_size") != std::string::npos) return u;
+  return u + (u.find('?') == std::string::npos ? "?" : "&") + "recv_buf_size=4194304";
+}
+
+}  // namespace
+
+std::string self_dir() {
+  char buf[PATH_MAX];
+  const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
+  if (n <= 0) return ".";
+  std::string p(buf, n);
+  return p.substr(0, p.find_last_of('/'));
+}
+
+int run_processes(const ProcessRun& r) {
+  const std::string dir = self_dir();
+  std::vector<std::string> url;
+  if (!r.lcm_url.empty()) url = {"--lcm-url", r.lcm_url};
+  auto with_url = [&](std::vector<std::string> a) {
+    a.insert(a.end(), url.begin(), url.end());
+    return a;
+  };
+  for (const char* exe : {"nomoto-ship", "nomoto-gear", "nomoto-pilot", "nomoto-record"}) {
+    if (access((dir + "/" + exe).c_str(), X_OK) != 0)
+      throw std::runtime_error(std::string("cannot find ") + exe + " next to nomoto in " + dir);
+  }
+  pid_t logger = 0;
+  if (!r.record.empty() && r.recorder == "nomoto-record") {
+    std::vector<std::string> la = {r.record};
+    logger = spawn(dir + "/nomoto-record", with_url(la));
+  } else if (!r.record.empty()) {
+    std::vector<std::string> la = {"-q", "-f"};
+    la.push_back("--lcm-url=" + logger_url(r.lcm_url));
+    la.push_back(r.record);
+    logger = spawn("lcm-logger", la);
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));  // the stock logger has no handshake
+  }
+  const pid_t gear = spawn(dir + "/nomoto-gear", with_url(r.gear_argv));
+  const pid_t pilot = spawn(dir + "/nomoto-pilot", with_url(r.pilot_argv));
+  const pid_t ship = spawn(dir + "/nomoto-ship", with_url(r.ship_argv));
+  const int rc = wait_exit(ship);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // last answers reach the recorder
+  stop(pilot, SIGTERM);
+  stop(gear, SIGTERM);
+  if (logger) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    stop(logger, r.recorder == "nomoto-record" ? SIGTERM : SIGINT);
+  }
+  if (rc != 0) std::fprintf(stderr, "nomoto: the ship process ended with code %d\n", rc);
+  if (!r.record.empty()) {
+    long missing = 0, messages = 0;
+    for (const auto& g : log_gaps(r.record)) {
+      missing += g.missing;
+      messages += g.messages;
+    }
+    std::printf("recorded %ld messages to %s: %ld sequence gaps\n", messages, r.record.c_str(), missing);
+  }
+  return rc;
+}
+
+}  // namespace nomoto::cli

@@ -1,0 +1,24 @@
+#pragma once
+// `nomoto run --processes`: starts nomoto-gear, nomoto-pilot, nomoto-ship (and
+// lcm-logger with --record), found next to this executable, waits for the
+// ship to finish the scenario, stops the others and reports the recording.
+#include <string>
+#include <vector>
+
+namespace nomoto::cli {
+
+struct ProcessRun {
+  std::vector<std::string> ship_argv, gear_argv, pilot_argv;  // flags for each process
+  std::string lcm_url;
+  std::string record;        // recording file ("" = none)
+  std::string recorder = "lcm-logger";  // lcm-logger (stock) | nomoto-record (handshake, lockstep)
+  bool verbose = true;
+};
+
+/// Returns the ship's exit code (0 = scenario completed).
+int run_processes(const ProcessRun& run);
+
+/// Directory of the running executable.
+std::string self_dir();
+
+}  // namespace nomoto::cli

@@ -1,0 +1,96 @@
+#pragma once
+/// The three processes of Nomoto 1957 Fig. 1 over LCM, as library classes that
+/// the thin mains in apps/ build and run. This and lcm_log.hpp are the only
+/// places that see LCM types (STYLE.md: dynamics apart from I/O).
+///
+///   RUDDER_STATE --> [ship: ShipSimulator] --> SHIP_STATE
+///   SHIP_STATE, HEADING_SETPOINT --> [autopilot: Law] --> RUDDER_CMD, AUTOPILOT_STATUS
+///   RUDDER_CMD --> [steering gear: SteeringGear] --> RUDDER_STATE
+///
+/// Clocks: realtime (the ship ticks on a monotonic clock; the others answer
+/// what arrives and use the latest message they hold) or lockstep (the ship
+/// publishes state k and integrates to k+1 only when the rudder state
+/// answering k has arrived). Every input is validated: a non-finite or
+/// out-of-range value, an undecodable message (wrong type) or a duplicated /
+/// out-of-order sequence number is rejected, counted and flagged in the next
+/// published status. A process that hears nothing for its timeout goes to its
+/// safe state and flags it; it recovers by itself when input returns.
+
+#include <atomic>
+#include <string>
+
+#include "nomoto/model/ship.hpp"
+#include "nomoto/pilot/law_spec.hpp"
+#include "nomoto/sim/integrator.hpp"
+
+namespace nomoto {
+
+enum class Clock { kRealtime, kLockstep };
+
+struct Channels {
+  std::string ship_state = "SHIP_STATE";
+  std::string rudder_cmd = "RUDDER_CMD";
+  std::string rudder_state = "RUDDER_STATE";
+  std::string autopilot_status = "AUTOPILOT_STATUS";
+  std::string heading_setpoint = "HEADING_SETPOINT";
+  std::string recorder_ack = "RECORDER_ACK";
+};
+
+struct NodeCommon {
+  std::string lcm_url;   ///< empty: LCM's default (udpm://239.255.76.67:7667?ttl=0 or $LCM_DEFAULT_URL)
+  Clock clock = Clock::kRealtime;
+  double dt = 0.1;       ///< control tick [s]
+  double timeout_s = 1.0;  ///< wall time without input before the safe state
+  Channels channels;
+};
+
+struct ShipNodeOptions {
+  NodeCommon common;
+  double duration_s = 600.0;
+  double heading0_deg = 0.0;
+  double max_rate_hz = 0.0;    ///< lockstep pacing [steps/s]; 0: as fast as the messages go
+  double startup_wait_s = 10.0;  ///< lockstep: wait this long for the gear and autopilot to appear
+  std::string latency_file;    ///< realtime: write one loop latency [us] per line here
+  bool wait_recorder = false;  ///< lockstep: also wait for RECORDER_ACK of each tick (nomoto-record)
+  IntegratorOptions integrator;
+};
+
+struct GearNodeOptions {
+  NodeCommon common;
+  GearParams gear;
+  double publish_hz = 10.0;    ///< realtime: also publish on this tick
+};
+
+struct PilotNodeOptions {
+  NodeCommon common;
+  LawSpec law;
+  double setpoint_deg = NAN;   ///< NaN: the heading of the first state heard
+  bool hold_on_stale = false;  ///< stale SHIP_STATE: hold the last command (else midships)
+  double speed_min_mps = 0.0;  ///< SHIP_STATE speed must exceed this
+};
+
+struct RecorderNodeOptions {
+  NodeCommon common;
+  std::string path;            ///< LCM log file to write (standard lcm-logger format)
+  double flush_s = 0.1;        ///< flush to disk this often
+};
+
+/// Process exit codes.
+enum NodeExit { kExitOk = 0, kExitBadInput = 2, kExitSolver = 3, kExitLcm = 4 };
+
+/// Asks every node loop in this process to stop (async-signal-safe).
+void request_stop();
+bool stop_requested();
+
+int run_ship_node(const Ship& ship, const ShipNodeOptions& options);
+int run_gear_node(const GearNodeOptions& options);
+int run_pilot_node(const PilotNodeOptions& options);
+/// Records every channel to an LCM log and acknowledges each complete ship
+/// tick on RECORDER_ACK, so that a lockstep ship waiting for it can never
+/// outrun the recorder (the stock lcm-logger drops messages under load here).
+int run_recorder_node(const RecorderNodeOptions& options);
+
+/// Microseconds since the Unix epoch (for utime fields).
+long long wall_utime();
+
+}  // namespace nomoto
