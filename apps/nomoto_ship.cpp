@@ -21,6 +21,8 @@ int main(int argc, char** argv) {
   app.add_option("--max-rate", o.max_rate_hz, "lockstep pacing [steps/s] (0: as fast as the messages go)")
       ->capture_default_str();
   app.add_option("--startup-wait", o.startup_wait_s, "lockstep: wait for gear and autopilot [s]")->capture_default_str();
+  app.add_option("--max-wait", o.max_wait_s, "lockstep: give up when a tick stays unanswered this long [s] (exit 5)")
+      ->capture_default_str();
   app.add_flag("--wait-recorder", o.wait_recorder, "lockstep: also wait for nomoto-record's RECORDER_ACK of each tick");
   app.add_option("--latency-file", o.latency_file, "realtime: write each loop latency [us] here");
   CLI11_PARSE(app, argc, argv);

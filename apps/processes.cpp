@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "nomoto/io/lcm_log.hpp"
+#include "nomoto/io/lcm_nodes.hpp"
 
 extern char** environ;
 
@@ -29,14 +30,6 @@ pid_t spawn(const std::string& exe, const std::vector<std::string>& args) {
   const int rc = posix_spawnp(&pid, exe.c_str(), nullptr, nullptr, argv.data(), environ);
   if (rc != 0) throw std::runtime_error("cannot start " + exe + ": " + std::strerror(rc));
   return pid;
-}
-
-int wait_exit(pid_t pid) {
-  int status = 0;
-  if (waitpid(pid, &status, 0) < 0) return -1;
-  if (WIFEXITED(status)) return WEXITSTATUS(status);
-  if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
-  return -1;
 }
 
 void stop(pid_t pid, int sig) {
@@ -99,7 +92,18 @@ int run_processes(const ProcessRun& r) {
   const pid_t gear = spawn(dir + "/nomoto-gear", with_url(r.gear_argv));
   const pid_t pilot = spawn(dir + "/nomoto-pilot", with_url(r.pilot_argv));
   const pid_t ship = spawn(dir + "/nomoto-ship", with_url(r.ship_argv));
-  const int rc = wait_exit(ship);
+  // SIGTERM/SIGINT to nomoto stops the scenario: pass it to the ship, then stop the rest as usual.
+  int rc = -1;
+  for (;;) {
+    int status = 0;
+    const pid_t w = waitpid(ship, &status, WNOHANG);
+    if (w == ship) {
+      rc = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+      break;
+    }
+    if (nomoto::stop_requested()) kill(ship, SIGTERM);
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
   std::this_thread::sleep_for(std::chrono::milliseconds(200));  // last answers reach the recorder
   stop(pilot, SIGTERM);
   stop(gear, SIGTERM);

@@ -22,6 +22,18 @@ nomoto_test(cli_test unit)
 nomoto_test(paper_nomoto_test paper)
 nomoto_test(paper_fujino_test paper)
 
+# Integration: real processes over real LCM, each test in its own private
+# network namespace (scripts/netns-run, used by ctest as the launcher).
+add_executable(integration_test integration_test.cpp)
+add_dependencies(integration_test nomoto_cli nomoto-ship nomoto-gear nomoto-pilot nomoto-record)
+target_link_libraries(integration_test PRIVATE nomoto_lcm GTest::gtest_main)
+target_compile_definitions(integration_test PRIVATE
+  NOMOTO_SHIPS_DIR="${PROJECT_SOURCE_DIR}/ships"
+  NOMOTO_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  NOMOTO_BIN_DIR="$<TARGET_FILE_DIR:nomoto_cli>")
+set_target_properties(integration_test PROPERTIES CROSSCOMPILING_EMULATOR ${PROJECT_SOURCE_DIR}/scripts/netns-run)
+gtest_discover_tests(integration_test PROPERTIES LABELS integration TIMEOUT 180 DISCOVERY_TIMEOUT 60)
+
 # find_package(nomoto) from an installed tree works for a downstream project.
 add_test(NAME install.find_package_downstream
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/downstream/check.sh ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/downstream)

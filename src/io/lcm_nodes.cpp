@@ -268,7 +268,8 @@ int run_ship_node(const Ship& ship, const ShipNodeOptions& o) {
       while (acks.pop(&a)) acked = std::max(acked, a.acked_seq);
     }
     const double t0 = mono_s();
-    for (long k = 0; k <= last_k && !stop_requested(); ++k) {
+    long k = 0;
+    for (; k <= last_k && !stop_requested(); ++k) {
       try {
         if (k > 0) sim.advance_to(k * o.common.dt);
       } catch (const SolverError& e) {
@@ -281,6 +282,7 @@ int run_ship_node(const Ship& ship, const ShipNodeOptions& o) {
       }
       publish(k, 0);
       double last_pub = mono_s();
+      const double wait_start = last_pub;
       bool answered = false;
       auto done = [&]() { return answered && (!o.wait_recorder || acked >= k); };
       while (!done() && !stop_requested()) {
@@ -295,6 +297,11 @@ int run_ship_node(const Ship& ship, const ShipNodeOptions& o) {
         while (acks.pop(&a)) acked = std::max(acked, a.acked_seq);
         if (done()) break;
         pump(lcm, 0.05);
+        if (mono_s() - wait_start > o.max_wait_s) {
+          std::fprintf(stderr, "ship: error: tick %ld unanswered for %.0f s: giving up (is a process down, or does "
+                       "it reject this state?)\n", k, o.max_wait_s);
+          return kExitNoAnswer;
+        }
         if (mono_s() - last_pub > o.common.timeout_s) {
           std::fprintf(stderr, "ship: no %s for tick %ld within %.1f s: publishing it again\n",
                        answered ? "RECORDER_ACK" : "RUDDER_STATE answering it", k, o.common.timeout_s);
@@ -304,9 +311,13 @@ int run_ship_node(const Ship& ship, const ShipNodeOptions& o) {
       }
     }
     const double wall = mono_s() - t0;
+    if (k <= last_k) {
+      std::fprintf(stderr, "ship: stopped at tick %ld of %ld\n", k, last_k);
+      return kExitOk;
+    }
     std::fprintf(stderr, "ship: lockstep done: %ld steps in %.3f s (%.0f steps/s), %d messages rejected\n", last_k + 1,
                  wall, (last_k + 1) / wall, rejects.total());
-    return stop_requested() ? kExitOk : kExitOk;
+    return kExitOk;
   }
 
   // realtime
@@ -467,7 +478,7 @@ int run_pilot_node(const PilotNodeOptions& o) {
       lcm, ch.ship_state,
       [&](const ship_state_t& m) {
         if (!finite_all({m.t_sim, m.heading, m.yaw_rate, m.speed, m.rudder})) return Verdict::kNonFinite;
-        if (!(m.speed > o.speed_min_mps) || std::abs(m.yaw_rate) > 1.0 || std::abs(m.rudder) > M_PI / 2 ||
+        if (!(m.speed > o.speed_min_mps) || std::abs(m.yaw_rate) > 2.0 || std::abs(m.rudder) > M_PI / 2 ||
             m.t_sim < 0)
           return Verdict::kRange;
         return Verdict::kOk;

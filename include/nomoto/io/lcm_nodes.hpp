@@ -50,6 +50,7 @@ struct ShipNodeOptions {
   double heading0_deg = 0.0;
   double max_rate_hz = 0.0;    ///< lockstep pacing [steps/s]; 0: as fast as the messages go
   double startup_wait_s = 10.0;  ///< lockstep: wait this long for the gear and autopilot to appear
+  double max_wait_s = 30.0;      ///< lockstep: give up (exit kExitNoAnswer) when a tick stays unanswered this long
   std::string latency_file;    ///< realtime: write one loop latency [us] per line here
   bool wait_recorder = false;  ///< lockstep: also wait for RECORDER_ACK of each tick (nomoto-record)
   IntegratorOptions integrator;
@@ -76,7 +77,7 @@ struct RecorderNodeOptions {
 };
 
 /// Process exit codes.
-enum NodeExit { kExitOk = 0, kExitBadInput = 2, kExitSolver = 3, kExitLcm = 4 };
+enum NodeExit { kExitOk = 0, kExitBadInput = 2, kExitSolver = 3, kExitLcm = 4, kExitNoAnswer = 5 };
 
 /// Asks every node loop in this process to stop (async-signal-safe).
 void request_stop();

@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# Benchmarks of the three LCM processes (not tests), each run inside its own
+# private network namespace (scripts/netns-run):
+#   lockstep throughput without and with the handshake recorder, and
+#   realtime loop latency at 10 Hz and 50 Hz (DURATION seconds each, default 600).
+#   bench/loop_processes.sh [BUILD_DIR] [DURATION]
+set -euo pipefail
+here=$(cd "$(dirname "$0")/.." && pwd)
+build=${1:-$here/build}
+dur=${2:-600}
+ship="$here/ships/nomoto_freighter.toml"
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+echo "== lockstep throughput, 36001 steps (1 h of ship time), no recorder"
+for i in 1 2 3; do
+  "$here/scripts/netns-run" "$build/nomoto" run --processes --ship "$ship" --law hysteresis --delta 10 \
+    --duration 3600 2>&1 | grep "lockstep done"
+done
+echo "== lockstep throughput, 36001 steps, handshake recorder (nomoto-record)"
+for i in 1 2 3; do
+  "$here/scripts/netns-run" "$build/nomoto" run --processes --ship "$ship" --law hysteresis --delta 10 \
+    --duration 3600 --record "$tmp/run.lcmlog" 2>&1 | grep -E "lockstep done|sequence gaps"
+done
+for hz in 10 50; do
+  dt=$(python3 -c "print(1/$hz)")
+  echo "== realtime $hz Hz for $dur s: loop latency (ship publishes k -> receives the rudder state answering k)"
+  "$here/scripts/netns-run" sh -c "
+    '$build/nomoto-gear' --clock realtime --publish-hz $hz 2>/dev/null & g=\$!
+    '$build/nomoto-pilot' --clock realtime --law pid --setpoint 10 --kp 1.5 --ki 0.002 --kd 30 2>/dev/null & p=\$!
+    '$build/nomoto-ship' --clock realtime --dt $dt --ship '$ship' --duration $dur 2>&1 | grep -E 'latency'
+    kill \$g \$p; wait"
+done

@@ -1,0 +1,388 @@
+// Integration tests: the real processes (nomoto-ship, nomoto-gear,
+// nomoto-pilot, nomoto-record, the stock lcm-logger and lcm-logplayer) over
+// real LCM udpm://, each test inside a private network namespace of its own
+// (ctest runs this binary through scripts/netns-run).
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <functional>
+#include <lcm/lcm-cpp.hpp>
+#include <thread>
+
+#include "nomoto/autopilot_status_t.hpp"
+#include "nomoto/io/lcm_log.hpp"
+#include "nomoto/rudder_cmd_t.hpp"
+#include "nomoto/rudder_state_t.hpp"
+#include "nomoto/ship_state_t.hpp"
+#include "nomoto/sim/closed_loop.hpp"
+#include "test_util.hpp"
+
+extern char** environ;
+using namespace nomoto;
+using nomoto::test::kDeg;
+using nomoto::test::kRad;
+
+namespace {
+
+const std::string kBin = NOMOTO_BIN_DIR;
+
+struct Proc {
+  pid_t pid = 0;
+  Proc() = default;
+  explicit Proc(const std::string& exe, const std::vector<std::string>& args) {
+    std::vector<char*> argv{const_cast<char*>(exe.c_str())};
+    for (auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    if (posix_spawnp(&pid, exe.c_str(), nullptr, nullptr, argv.data(), environ) != 0) pid = 0;
+  }
+  bool alive() const {
+    if (pid <= 0) return false;
+    int st = 0;
+    return waitpid(pid, &st, WNOHANG) == 0;
+  }
+  int wait() {
+    int st = 0;
+    waitpid(pid, &st, 0);
+    pid = 0;
+    return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+  }
+  /// Waits up to `seconds`; -1 if still running.
+  int wait_for(double seconds) {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    while (std::chrono::steady_clock::now() < end) {
+      int st = 0;
+      if (waitpid(pid, &st, WNOHANG) == pid) {
+        pid = 0;
+        return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    return -1;
+  }
+  void stop(int sig = SIGTERM) {
+    if (pid <= 0) return;
+    kill(pid, sig);
+    if (wait_for(5.0) == -1) {
+      kill(pid, SIGKILL);
+      wait();
+    }
+  }
+  ~Proc() { stop(); }
+};
+
+std::string tmp(const std::string& name) {
+  return (std::filesystem::temp_directory_path() / ("nomoto_it_" + std::to_string(getpid()) + "_" + name)).string();
+}
+std::string ship_file(const std::string& f) { return test::ship_path(f); }
+void sleep_s(double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); }
+
+/// Pumps LCM for `seconds` or until `done()`.
+bool pump_until(lcm::LCM& lcm, double seconds, const std::function<bool()>& done) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (std::chrono::steady_clock::now() < end) {
+    if (done()) return true;
+    lcm.handleTimeout(20);
+  }
+  return done();
+}
+
+template <class M>
+struct Listener {
+  std::vector<M> got;
+  void handle(const lcm::ReceiveBuffer*, const std::string&, const M* m) { got.push_back(*m); }
+};
+
+nomoto::ship_state_t good_state(int64_t seq, int64_t source) {
+  nomoto::ship_state_t s{};
+  s.utime = wall_utime();
+  s.seq = seq;
+  s.source = source;
+  s.t_sim = seq * 0.1;
+  s.heading = 0.01 * seq * kRad;
+  s.yaw_rate = 0.001;
+  s.speed = 8.0;
+  s.rudder = 0.0;
+  return s;
+}
+
+}  // namespace
+
+TEST(Integration, LockstepRecordingMatchesInProcessRun) {
+  // A lockstep run and the in-process run of the same scenario: same ticks,
+  // heading within 0.01 deg (here: identical to the CSV's 6 decimals). The
+  // handshake recording has no sequence gap on any channel.
+  const std::string log = tmp("zz.lcmlog"), csv = tmp("zz.csv");
+  Proc run(kBin + "/nomoto", {"run", "--processes", "--ship", ship_file("nomoto_freighter.toml"), "--law",
+                              "hysteresis", "--delta", "10", "--psi", "10", "--duration", "600", "--record", log});
+  ASSERT_EQ(run.wait_for(120), 0);
+  Proc conv(kBin + "/nomoto", {"convert", log, "--csv", csv});
+  ASSERT_EQ(conv.wait_for(30), 0);
+  const TimeSeries rec = read_csv(csv);
+  Ship ship = load_ship(ship_file("nomoto_freighter.toml"));
+  Hysteresis law(10 * kRad, 10 * kRad);
+  LoopOptions o;
+  o.duration_s = 600;
+  const TimeSeries ref = run_law(ship, law, o).series;
+  ASSERT_EQ(rec.size(), ref.size());
+  double worst = 0;
+  for (size_t i = 0; i < ref.size(); ++i) {
+    ASSERT_NEAR(rec.t_s[i], ref.t_s[i], 1e-9);
+    EXPECT_DOUBLE_EQ(rec.rudder_cmd_deg[i], ref.rudder_cmd_deg[i]) << "tick " << i;
+    worst = std::max(worst, std::abs(rec.heading_deg[i] - ref.heading_deg[i]));
+  }
+  EXPECT_LT(worst, 0.01);
+  for (const auto& g : log_gaps(log)) {
+    EXPECT_EQ(g.missing, 0) << g.channel;
+    EXPECT_EQ(g.undecodable, 0) << g.channel;
+  }
+  std::filesystem::remove(log);
+  std::filesystem::remove(csv);
+}
+
+TEST(Integration, RealtimePidCourseChangeSettles) {
+  // Realtime, 10 Hz, the Table I whaler (K = 0.2 1/s, T = 5 s): a 20 deg course
+  // change by PID settles within +-1 deg in 40 s of wall time, the rudder within
+  // the gear's 35 deg throughout. Recorded with the stock lcm-logger.
+  const std::string log = tmp("rt.lcmlog");
+  Proc run(kBin + "/nomoto", {"run", "--processes", "--clock", "realtime", "--ship",
+                              ship_file("nomoto_table1_whaler_42m_arrival.toml"), "--law", "pid", "--setpoint", "20",
+                              "--kp", "2", "--ki", "0.01", "--kd", "4", "--duration", "40", "--record", log});
+  ASSERT_EQ(run.wait_for(90), 0);
+  const TimeSeries ts = read_lcm_log(log);
+  ASSERT_GT(ts.size(), 380u);
+  for (size_t i = 0; i < ts.size(); ++i) ASSERT_LE(std::abs(ts.rudder_deg[i]), 35.0 + 1e-6) << ts.t_s[i];
+  for (size_t i = 0; i < ts.size(); ++i)
+    if (ts.t_s[i] > 30.0) EXPECT_NEAR(ts.heading_deg[i], 20.0, 1.0) << ts.t_s[i];
+  std::filesystem::remove(log);
+}
+
+TEST(Integration, AutopilotRejectsBadShipStatesAndCountsThem) {
+  Proc pilot(kBin + "/nomoto-pilot", {"--clock", "realtime", "--law", "hysteresis", "--timeout", "5"});
+  lcm::LCM lcm;
+  ASSERT_TRUE(lcm.good());
+  Listener<autopilot_status_t> status;
+  Listener<rudder_cmd_t> cmds;
+  lcm.subscribe("AUTOPILOT_STATUS", &Listener<autopilot_status_t>::handle, &status);
+  lcm.subscribe("RUDDER_CMD", &Listener<rudder_cmd_t>::handle, &cmds);
+  ASSERT_TRUE(pump_until(lcm, 5, [&] { return !status.got.empty(); })) << "autopilot did not start";
+  const int64_t src = 42;
+  auto publish_and_wait = [&](const ship_state_t& s) {
+    const size_t n = status.got.size();
+    lcm.publish("SHIP_STATE", &s);
+    pump_until(lcm, 1.0, [&] { return status.got.size() > n; });
+  };
+  publish_and_wait(good_state(0, src));
+  ship_state_t nan_state = good_state(1, src);
+  nan_state.heading = NAN;
+  publish_and_wait(nan_state);
+  ship_state_t slow = good_state(2, src);
+  slow.speed = 0.0;  // speed <= 0: out of range
+  publish_and_wait(slow);
+  rudder_state_t wrong{};  // a wrong type on SHIP_STATE (fingerprint mismatch)
+  wrong.seq = 3;
+  lcm.publish("SHIP_STATE", &wrong);
+  publish_and_wait(good_state(3, src));
+  publish_and_wait(good_state(3, src));  // duplicate
+  publish_and_wait(good_state(2, src));  // out of order
+  publish_and_wait(good_state(4, src));
+  pump_until(lcm, 0.6, [] { return false; });
+  ASSERT_TRUE(pilot.alive());
+  const auto& last = status.got.back();
+  EXPECT_EQ(last.rejected_nonfinite, 1);
+  EXPECT_EQ(last.rejected_range, 1);
+  EXPECT_EQ(last.rejected_type, 1);
+  EXPECT_EQ(last.rejected_order, 2);
+  bool flagged = false;
+  for (const auto& s : status.got) flagged = flagged || (s.alarms & autopilot_status_t::ALARM_REJECTED);
+  EXPECT_TRUE(flagged);
+  // commands answer only the good states 0, 3, 4 and are finite
+  std::vector<int64_t> answered;
+  for (const auto& c : cmds.got) {
+    EXPECT_TRUE(std::isfinite(c.angle));
+    if (c.answers_seq >= 0) answered.push_back(c.answers_seq);
+  }
+  EXPECT_EQ(answered, (std::vector<int64_t>{0, 3, 4}));
+}
+
+TEST(Integration, ShipRejectsRudderBeyondTheGearLimitAndNaN) {
+  Proc ship(kBin + "/nomoto-ship", {"--clock", "realtime", "--ship", ship_file("nomoto_freighter.toml"), "--duration",
+                                    "5", "--timeout", "10"});
+  lcm::LCM lcm;
+  Listener<ship_state_t> states;
+  lcm.subscribe("SHIP_STATE", &Listener<ship_state_t>::handle, &states);
+  ASSERT_TRUE(pump_until(lcm, 5, [&] { return !states.got.empty(); }));
+  rudder_state_t r{};
+  r.source = 7;
+  r.seq = 0;
+  r.answers_seq = -1;
+  r.angle = r.commanded = r.target = 50 * kRad;  // beyond the 35 deg gear
+  lcm.publish("RUDDER_STATE", &r);
+  r.seq = 1;
+  r.angle = NAN;
+  lcm.publish("RUDDER_STATE", &r);
+  r.seq = 2;
+  r.angle = r.commanded = r.target = 5 * kRad;  // a good one
+  lcm.publish("RUDDER_STATE", &r);
+  const size_t n = states.got.size();
+  pump_until(lcm, 2, [&] { return states.got.size() > n + 5; });
+  ASSERT_TRUE(ship.alive());
+  const auto& last = states.got.back();
+  EXPECT_EQ(last.rejected, 2);
+  bool flagged = false;
+  for (const auto& s : states.got) {
+    flagged = flagged || (s.status & ship_state_t::REJECTED_INPUT);
+    EXPECT_LE(std::abs(s.rudder), 35 * kRad + 1e-12) << "a rejected rudder was used";
+    EXPECT_TRUE(std::isfinite(s.heading));
+  }
+  EXPECT_TRUE(flagged);
+  EXPECT_NEAR(last.rudder, 5 * kRad, 1e-12);
+  EXPECT_EQ(ship.wait_for(10), 0);
+}
+
+TEST(Integration, StaleInputSafeStatesAndRecovery) {
+  // Realtime: the autopilot without SHIP_STATE raises ALARM_STALE_STATE and
+  // commands midships; the gear without commands flags STALE_INPUT and holds;
+  // both recover by themselves when input returns.
+  Proc pilot(kBin + "/nomoto-pilot", {"--clock", "realtime", "--law", "hysteresis", "--timeout", "0.5"});
+  Proc gear(kBin + "/nomoto-gear", {"--clock", "realtime", "--timeout", "0.5"});
+  lcm::LCM lcm;
+  Listener<autopilot_status_t> status;
+  Listener<rudder_cmd_t> cmds;
+  Listener<rudder_state_t> rudder;
+  lcm.subscribe("AUTOPILOT_STATUS", &Listener<autopilot_status_t>::handle, &status);
+  lcm.subscribe("RUDDER_CMD", &Listener<rudder_cmd_t>::handle, &cmds);
+  lcm.subscribe("RUDDER_STATE", &Listener<rudder_state_t>::handle, &rudder);
+  ASSERT_TRUE(pump_until(lcm, 5, [&] { return !status.got.empty() && !rudder.got.empty(); }));
+  for (int k = 0; k < 10; ++k) {  // steer for 1 s
+    const ship_state_t s = good_state(k, 9);
+    lcm.publish("SHIP_STATE", &s);
+    pump_until(lcm, 0.1, [] { return false; });
+  }
+  EXPECT_EQ(status.got.back().alarms & autopilot_status_t::ALARM_STALE_STATE, 0);
+  EXPECT_NEAR(cmds.got.back().angle, 10 * kRad, 1e-12);
+  pump_until(lcm, 1.5, [] { return false; });  // silence
+  EXPECT_NE(status.got.back().alarms & autopilot_status_t::ALARM_STALE_STATE, 0);
+  EXPECT_EQ(cmds.got.back().angle, 0.0);  // midships
+  EXPECT_EQ(cmds.got.back().status & rudder_cmd_t::STALE_INPUT, rudder_cmd_t::STALE_INPUT);
+  for (int k = 10; k < 20; ++k) {  // input returns
+    const ship_state_t s = good_state(k, 9);
+    lcm.publish("SHIP_STATE", &s);
+    pump_until(lcm, 0.1, [] { return false; });
+  }
+  EXPECT_EQ(status.got.back().alarms & autopilot_status_t::ALARM_STALE_STATE, 0);
+  EXPECT_NEAR(cmds.got.back().angle, 10 * kRad, 1e-12);
+  // now silence the autopilot too: the gear hears no command, holds and flags it
+  pilot.stop();
+  pump_until(lcm, 1.5, [] { return false; });
+  const auto held = rudder.got.back();
+  EXPECT_EQ(held.status & rudder_state_t::STALE_INPUT, rudder_state_t::STALE_INPUT);
+  EXPECT_EQ(held.rate, 0.0);
+  pump_until(lcm, 0.5, [] { return false; });
+  EXPECT_EQ(rudder.got.back().angle, held.angle);
+  rudder_cmd_t c{};
+  c.source = 5;
+  c.seq = 0;
+  c.answers_seq = -1;
+  c.angle = -5 * kRad;
+  lcm.publish("RUDDER_CMD", &c);
+  pump_until(lcm, 0.5, [] { return false; });
+  EXPECT_EQ(rudder.got.back().status & rudder_state_t::STALE_INPUT, 0);
+  EXPECT_LT(rudder.got.back().angle, held.angle);
+  EXPECT_TRUE(gear.alive());
+}
+
+TEST(Integration, ShipWithoutRudderKeepsTheLastAndFlagsIt) {
+  Proc ship(kBin + "/nomoto-ship", {"--clock", "realtime", "--ship", ship_file("nomoto_freighter.toml"), "--duration",
+                                    "3", "--timeout", "0.5"});
+  lcm::LCM lcm;
+  Listener<ship_state_t> states;
+  lcm.subscribe("SHIP_STATE", &Listener<ship_state_t>::handle, &states);
+  ASSERT_EQ(ship.wait_for(10), 0);
+  lcm.handleTimeout(0);
+  pump_until(lcm, 0.3, [] { return false; });
+  ASSERT_GT(states.got.size(), 20u);
+  EXPECT_NE(states.got.back().status & ship_state_t::STALE_INPUT, 0);
+}
+
+TEST(Integration, KillAndRestartTheAutopilotMidRun) {
+  // Lockstep with the handshake recorder: the autopilot is killed mid-run and
+  // restarted 1.5 s later. The ship publishes the waiting tick again, the new
+  // autopilot answers it, the run completes; the recording shows the repeats and
+  // loses nothing else (every tick, no gap in any publisher's sequence).
+  const std::string log = tmp("kill.lcmlog");
+  const std::string ship_f = ship_file("nomoto_freighter.toml");
+  Proc rec(kBin + "/nomoto-record", {log});
+  Proc gear(kBin + "/nomoto-gear", {"--clock", "lockstep"});
+  auto pilot = std::make_unique<Proc>(kBin + "/nomoto-pilot",
+                                      std::vector<std::string>{"--clock", "lockstep", "--law", "hysteresis", "--setpoint", "0"});
+  Proc ship(kBin + "/nomoto-ship", {"--clock", "lockstep", "--ship", ship_f, "--duration", "300", "--max-rate", "1000",
+                                    "--wait-recorder", "--timeout", "0.5"});
+  sleep_s(1.5);
+  ASSERT_TRUE(ship.alive());
+  pilot->stop(SIGKILL);
+  sleep_s(1.5);
+  pilot = std::make_unique<Proc>(kBin + "/nomoto-pilot",
+                                 std::vector<std::string>{"--clock", "lockstep", "--law", "hysteresis", "--setpoint", "0"});
+  ASSERT_EQ(ship.wait_for(30), 0);
+  sleep_s(0.3);
+  rec.stop();
+  const TimeSeries ts = read_lcm_log(log);
+  EXPECT_EQ(ts.size(), 3001u);
+  long repeats = 0, sources = 0;
+  for (const auto& g : log_gaps(log)) {
+    EXPECT_EQ(g.missing, 0) << g.channel << " source " << g.source;
+    if (g.channel == "SHIP_STATE") repeats += g.repeats;
+    if (g.channel == "RUDDER_CMD") ++sources;
+  }
+  EXPECT_GE(repeats, 1);   // the gap: tick k published again while waiting
+  EXPECT_EQ(sources, 2);   // the killed autopilot and its successor
+  std::filesystem::remove(log);
+}
+
+TEST(Integration, DivergingShipEndsCleanlyWithAnError) {
+  // A course-unstable ship that the relay cannot hold diverges: the ship says so
+  // in its status and on stderr, exits with code 3, and the run does not hang.
+  Proc run(kBin + "/nomoto", {"run", "--processes", "--model", "nomoto1", "--param", "K=-0.05", "--param", "T=-10",
+                              "--param", "allow_unstable=true", "--speed", "8", "--law", "hysteresis", "--delta",
+                              "1", "--psi", "30", "--duration", "2000"});
+  EXPECT_EQ(run.wait_for(60), 3);
+}
+
+TEST(Integration, ReplayIntoAFreshAutopilot) {
+  // A lockstep recording replayed with the stock lcm-logplayer (SHIP_STATE only)
+  // drives a fresh autopilot, recorded with the stock lcm-logger: it commands
+  // exactly what the original autopilot commanded.
+  const std::string log = tmp("orig.lcmlog"), replay = tmp("replay.lcmlog");
+  Proc run(kBin + "/nomoto", {"run", "--processes", "--ship", ship_file("nomoto_freighter.toml"), "--law",
+                              "hysteresis", "--delta", "10", "--duration", "200", "--record", log, "--max-rate", "200"});
+  ASSERT_EQ(run.wait_for(60), 0);
+  {
+    Proc logger("lcm-logger", {"-q", "-f", "--channel=RUDDER_CMD", replay});
+    Proc pilot(kBin + "/nomoto-pilot", {"--clock", "lockstep", "--law", "hysteresis", "--delta", "10", "--setpoint", "0"});
+    sleep_s(1.0);
+    Proc player("lcm-logplayer", {"--regexp=SHIP_STATE", log});
+    ASSERT_EQ(player.wait_for(60), 0);
+    sleep_s(0.5);
+    logger.stop(SIGINT);
+  }
+  std::map<int64_t, double> orig, again;
+  for (auto [file, map] : {std::pair{log, &orig}, std::pair{replay, &again}}) {
+    lcm::LogFile f(file, "r");
+    while (const lcm::LogEvent* ev = f.readNextEvent()) {
+      if (ev->channel != "RUDDER_CMD") continue;
+      rudder_cmd_t c;
+      if (c.decode(ev->data, 0, ev->datalen) >= 0 && c.answers_seq >= 0) (*map)[c.answers_seq] = c.angle;
+    }
+  }
+  ASSERT_EQ(orig.size(), 2001u);
+  ASSERT_EQ(again.size(), orig.size());
+  EXPECT_EQ(again, orig);
+  std::filesystem::remove(log);
+  std::filesystem::remove(replay);
+}
