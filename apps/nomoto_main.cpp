@@ -113,6 +113,7 @@ int do_run_processes(RunArgs& a) {
               a.lcm_url.empty() ? "LCM's default URL" : a.lcm_url.c_str(), a.clock.c_str(),
               a.law.spec.describe().c_str());
   nomoto::cli::install_stop_handlers();
+  std::fflush(stdout);
   const int rc = nomoto::cli::run_processes(r);
   if (rc == 0 && !a.record.empty()) {
     auto ts = nomoto::read_lcm_log(a.record);
