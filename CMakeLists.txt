@@ -47,6 +47,7 @@ add_library(nomoto SHARED
   src/pilot/programme.cpp
   src/pilot/law_spec.cpp
   src/ident/derivatives.cpp
+  src/ident/fit.cpp
   src/io/csv.cpp
 )
 add_library(nomoto::nomoto ALIAS nomoto)

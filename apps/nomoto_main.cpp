@@ -4,6 +4,7 @@
 //   nomoto run      closed loop in process (law or helm programme) -> CSV
 //   nomoto indices  Fujino Table 2 hydrodynamic derivatives -> T1', T2', T3', K'
 //   nomoto convert  LCM recording -> CSV
+//   nomoto fit      output-error fit of a model spec to recordings
 
 #include <CLI/CLI.hpp>
 #include <cmath>
@@ -14,6 +15,7 @@
 
 #include "cli_common.hpp"
 #include "nomoto/ident/derivatives.hpp"
+#include "nomoto/ident/fit.hpp"
 #include "nomoto/io/lcm_log.hpp"
 #include "processes.hpp"
 #include "nomoto/io/time_series.hpp"
@@ -193,6 +195,73 @@ int do_run(RunArgs& a) {
   return 0;
 }
 
+/// {"nomoto1": {"K": ..}, "rudder_bias": {"bias_deg": ..}} from full names and values.
+nlohmann::json by_block(const std::vector<std::string>& names, const std::vector<double>& values) {
+  nlohmann::json j = nlohmann::json::object();
+  for (size_t i = 0; i < names.size(); ++i) {
+    const auto dot = names[i].find('.');
+    j[names[i].substr(0, dot)][names[i].substr(dot + 1)] = values[i];
+  }
+  return j;
+}
+
+void write_json(const nlohmann::json& j, const std::string& out) {
+  if (out.empty()) return;
+  if (out == "-") {
+    std::cout << j.dump(2) << "\n";
+    return;
+  }
+  std::ofstream f(out);
+  f << j.dump(2) << "\n";
+  if (!f) throw std::runtime_error("cannot write " + out);
+}
+
+struct FitArgs {
+  std::vector<std::string> files;
+  std::string model = "nomoto1", json, shooting = "auto";
+  double segment = 30.0;
+  int max_iterations = 60;
+  bool no_yaw_rate = false;
+  std::vector<std::string> fixed;
+};
+
+int do_fit(const FitArgs& a) {
+  std::vector<nomoto::TimeSeries> series;
+  for (const auto& f : a.files) series.push_back(nomoto::read_series(f));
+  nomoto::FitOptions o;
+  o.shooting = a.shooting == "single" ? nomoto::Shooting::kSingle
+               : a.shooting == "multiple" ? nomoto::Shooting::kMultiple
+                                          : nomoto::Shooting::kAuto;
+  o.segment_s = a.segment;
+  o.max_iterations = a.max_iterations;
+  o.use_yaw_rate = !a.no_yaw_rate;
+  o.fixed = a.fixed;
+  o.progress = true;
+  const auto r = nomoto::fit_model(series, a.model, o);
+  std::printf("%s", r.report().c_str());
+  nlohmann::json pf = nlohmann::json::array();
+  for (const auto& f : r.files)
+    pf.push_back({{"file", f.file}, {"rms_heading_deg", f.rms_heading_deg},
+                  {"sim_rms_heading_deg", std::isfinite(f.sim_rms_heading_deg) ? nlohmann::json(f.sim_rms_heading_deg) : nlohmann::json()},
+                  {"pred_rms_heading_deg", f.pred_rms_heading_deg}, {"samples", f.samples},
+                  {"initial_state", {{"heading_deg", f.psi0_deg}, {"yaw_rate_degps", f.r0_degps}}}});
+  nlohmann::json j = {{"model", r.model},
+                      {"params", by_block(r.names, r.params)},
+                      {"stderr", by_block(r.names, r.stderr_)},
+                      {"rms_heading_deg", r.rms_heading_deg},
+                      {"sim_rms_heading_deg", std::isfinite(r.sim_rms_heading_deg) ? nlohmann::json(r.sim_rms_heading_deg) : nlohmann::json()},
+                      {"pred_rms_heading_deg", r.pred_rms_heading_deg},
+                      {"per_file", pf},
+                      {"converged", r.converged},
+                      {"iterations", r.iterations},
+                      {"simulations", r.simulations},
+                      {"termination", r.termination},
+                      {"shooting", r.shooting},
+                      {"segment_s", r.segment_s}};
+  write_json(j, a.json);
+  return 0;
+}
+
 int do_indices(const std::string& file, const std::string& json_out) {
   const auto d = nomoto::load_derivatives(file);
   const auto ix = nomoto::indices_from_derivatives(d);
@@ -224,6 +293,19 @@ int main(int argc, char** argv) {
   auto* indices = app.add_subcommand("indices", "Fujino Table 2 hydrodynamic derivatives to T1', T2', T3', K'");
   indices->add_option("--derivatives", deriv_file, "TOML file of the derivatives (x 1e-3)")->required();
   indices->add_option("--json", json_out, "write the indices as JSON here ('-': stdout)");
+  FitArgs fit_args;
+  auto* fit = app.add_subcommand("fit", "output-error fit of a model to recordings (CSV or LCM log), jointly");
+  fit->add_option("files", fit_args.files, "recordings: CSV (DESIGN.md columns) or LCM log")->required();
+  fit->add_option("--model", fit_args.model, "model spec, e.g. nomoto1+rudder_bias+cubic_yaw")->capture_default_str();
+  fit->add_option("--json", fit_args.json, "write the result as JSON here ('-': stdout)");
+  fit->add_option("--shooting", fit_args.shooting,
+                  "auto (single, or multiple when single collapses or the ship is unstable) | single | multiple")
+      ->check(CLI::IsMember({"auto", "single", "multiple"}))
+      ->capture_default_str();
+  fit->add_option("--segment", fit_args.segment, "multiple shooting segment length [s]")->capture_default_str();
+  fit->add_option("--max-iterations", fit_args.max_iterations, "Levenberg-Marquardt iterations")->capture_default_str();
+  fit->add_option("--fix", fit_args.fixed, "hold a parameter at its start value (full name, repeatable)");
+  fit->add_flag("--no-yaw-rate", fit_args.no_yaw_rate, "fit the heading only, even where the yaw rate is recorded");
   std::string convert_in, convert_csv;
   auto* convert = app.add_subcommand("convert", "LCM recording of a run to the CSV of DESIGN.md");
   convert->add_option("log", convert_in, "LCM log file (lcm-logger)")->required();
@@ -237,6 +319,7 @@ int main(int argc, char** argv) {
   try {
     if (app.got_subcommand("run")) return do_run(run_args);
     if (app.got_subcommand("indices")) return do_indices(deriv_file, json_out);
+    if (app.got_subcommand("fit")) return do_fit(fit_args);
     if (app.got_subcommand("convert")) {
       auto ts = nomoto::read_lcm_log(convert_in);
       long missing = 0;

@@ -19,6 +19,7 @@ nomoto_test(gear_test unit)
 nomoto_test(laws_test unit)
 nomoto_test(sim_test unit)
 nomoto_test(cli_test unit)
+nomoto_test(fit_test unit)
 nomoto_test(paper_nomoto_test paper)
 nomoto_test(paper_fujino_test paper)
 

@@ -145,8 +145,7 @@ const ParamInfo& Model::param_info(size_t index) const {
   throw std::out_of_range("parameter index out of range");
 }
 
-YawCoefficients Model::coefficients(const std::vector<double>& p, const Signals& s,
-                                    const ModelContext& ctx) const {
+YawCoefficients Model::coefficients(const double* p, const Signals& s, const ModelContext& ctx) const {
   YawCoefficients c;
   c.K = p[0];
   c.T1 = p[1];
@@ -155,16 +154,16 @@ YawCoefficients Model::coefficients(const std::vector<double>& p, const Signals&
     c.T3 = p[3];
   }
   for (size_t i = 1; i < blocks_.size(); ++i)
-    blocks_[i].effect->contribute(c, p.data() + blocks_[i].offset);
+    blocks_[i].effect->contribute(c, p + blocks_[i].offset);
   for (size_t i = 1; i < blocks_.size(); ++i)
-    blocks_[i].effect->scale(c, s, ctx, p.data() + blocks_[i].offset);
+    blocks_[i].effect->scale(c, s, ctx, p + blocks_[i].offset);
   return c;
 }
 
-double Model::yaw_terms(double r, const YawCoefficients& c, const std::vector<double>& p) const {
+double Model::yaw_terms(double r, const YawCoefficients& c, const double* p) const {
   double n = 0.0;
   for (size_t i = 1; i < blocks_.size(); ++i)
-    n += blocks_[i].effect->yaw_term(r, c, p.data() + blocks_[i].offset);
+    n += blocks_[i].effect->yaw_term(r, c, p + blocks_[i].offset);
   return n;
 }
 

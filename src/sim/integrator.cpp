@@ -54,6 +54,7 @@ Integrator::Integrator(OdeSystem& system, int n, const IntegratorOptions& option
 
 Integrator::~Integrator() {
   if (mem_) CVodeFree(&mem_);
+  if (yS_) N_VDestroyVectorArray(static_cast<N_Vector*>(yS_), ns_);
   if (nls_) SUNNonlinSolFree(static_cast<SUNNonlinearSolver>(nls_));
   if (ls_) SUNLinSolFree(static_cast<SUNLinearSolver>(ls_));
   if (A_) SUNMatDestroy(static_cast<SUNMatrix>(A_));
@@ -137,6 +138,35 @@ void Integrator::interpolate(double t, double* y) const {
   if (flag >= 0) std::memcpy(y, N_VGetArrayPointer(out), sizeof(double) * n_);
   N_VDestroy(out);
   check(flag, "CVodeGetDky", t);
+}
+
+void Integrator::enable_sensitivities(int ns, double* p, const std::vector<double>& pbar,
+                                      const std::vector<int>& plist) {
+  if (ns <= 0) return;
+  ns_ = ns;
+  yS_ = N_VCloneVectorArray(ns, nv(y_));
+  if (!yS_) throw SolverError("N_VCloneVectorArray failed", t_);
+  auto* yS = static_cast<N_Vector*>(yS_);
+  for (int i = 0; i < ns; ++i) N_VConst(0.0, yS[i]);
+  check(CVodeSensInit1(mem_, ns, CV_STAGGERED, nullptr, yS), "CVodeSensInit1", t_);
+  check(CVodeSensEEtolerances(mem_), "CVodeSensEEtolerances", t_);
+  check(CVodeSetSensErrCon(mem_, SUNTRUE), "CVodeSetSensErrCon", t_);
+  check(CVodeSetSensParams(mem_, p, const_cast<double*>(pbar.data()), const_cast<int*>(plist.data())),
+        "CVodeSetSensParams", t_);
+}
+
+void Integrator::set_initial_sensitivities(const std::vector<double>& yS0) {
+  auto* yS = static_cast<N_Vector*>(yS_);
+  for (int i = 0; i < ns_; ++i) std::memcpy(N_VGetArrayPointer(yS[i]), &yS0[i * n_], sizeof(double) * n_);
+  check(CVodeSensReInit(mem_, CV_STAGGERED, yS), "CVodeSensReInit", t_);
+}
+
+void Integrator::sensitivities(std::vector<double>* out) const {
+  auto* yS = static_cast<N_Vector*>(yS_);
+  double tret = 0;
+  check(CVodeGetSens(mem_, &tret, yS), "CVodeGetSens", t_);
+  out->resize(static_cast<size_t>(ns_) * n_);
+  for (int i = 0; i < ns_; ++i) std::memcpy(&(*out)[i * n_], N_VGetArrayPointer(yS[i]), sizeof(double) * n_);
 }
 
 long Integrator::num_steps() const {

@@ -54,9 +54,15 @@ class Model {
 
   /// Coefficients of the yaw equation for parameters `p` and signals `s`.
   YawCoefficients coefficients(const std::vector<double>& p, const Signals& s,
-                               const ModelContext& ctx) const;
+                               const ModelContext& ctx) const {
+    return coefficients(p.data(), s, ctx);
+  }
+  YawCoefficients coefficients(const double* p, const Signals& s, const ModelContext& ctx) const;
   /// Sum of the effects' extra yaw terms n(r).
-  double yaw_terms(double r, const YawCoefficients& c, const std::vector<double>& p) const;
+  double yaw_terms(double r, const YawCoefficients& c, const std::vector<double>& p) const {
+    return yaw_terms(r, c, p.data());
+  }
+  double yaw_terms(double r, const YawCoefficients& c, const double* p) const;
   bool has_yaw_terms() const { return has_yaw_terms_; }
   double sensor_delay_s(const std::vector<double>& p) const;
   double rudder_rate_limit_radps(const std::vector<double>& p) const;

@@ -60,6 +60,18 @@ class Integrator {
   /// Which roots were found at the last kRoot (+1 rising, -1 falling, 0 none).
   std::vector<int> root_info() const;
 
+  /// Forward sensitivities (CVODES, staggered corrector, difference-quotient
+  /// sensitivity right-hand side) with respect to p[0..ns): the right-hand
+  /// side must read its parameters from `p`, which CVODES perturbs; pbar are
+  /// their scales, plist[i] the index in p of sensitivity i. Call before reinit(); reinit() then needs the initial
+  /// sensitivities through set_initial_sensitivities().
+  void enable_sensitivities(int ns, double* p, const std::vector<double>& pbar, const std::vector<int>& plist);
+  /// yS0: ns vectors of size n, row-major (ns x n). Call right after reinit().
+  void set_initial_sensitivities(const std::vector<double>& yS0);
+  /// Sensitivities at the last returned time, ns x n row-major.
+  void sensitivities(std::vector<double>* out) const;
+  int num_sensitivities() const { return ns_; }
+
   int size() const { return n_; }
   long num_steps() const;
   long num_rhs_evals() const;
@@ -85,6 +97,9 @@ class Integrator {
   void* ls_ = nullptr;    // SUNLinearSolver
   double t_ = 0.0;
   long reinits_ = 0;
+  int ns_ = 0;
+  void* yS_ = nullptr;  // N_Vector* (ns of them)
+  bool sens_initialised_ = false;
   bool initialised_ = false;
   mutable std::string last_error_;
 };

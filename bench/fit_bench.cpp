@@ -1,0 +1,59 @@
+// nomoto fit of nomoto1+rudder_bias+cubic_yaw to 4 manoeuvres x 5,000 samples
+// at 10 Hz (10/10 and 20/20 zigzags, (1, 5) modified zigzag, 35 deg turn),
+// simulated with noise (seeded). Reports simulations and iterations.
+//   ./bench/fit_bench --benchmark_min_time=3
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <random>
+
+#include "nomoto/ident/fit.hpp"
+#include "nomoto/sim/closed_loop.hpp"
+
+namespace {
+constexpr double kRad = M_PI / 180.0;
+
+std::vector<nomoto::TimeSeries> campaign() {
+  const auto ship = nomoto::ship_from_args("nomoto1+rudder_bias+cubic_yaw",
+                                           {"K=0.06", "T=25", "rudder_bias.bias_deg=0.5", "cubic_yaw.p=800"});
+  std::mt19937 gen(2026);
+  std::normal_distribution<double> n_psi(0.0, 0.05), n_r(0.0, 0.02), n_d(0.0, 0.05);
+  std::vector<nomoto::TimeSeries> out;
+  nomoto::LoopOptions o;
+  o.duration_s = 499.9;  // 5,000 samples
+  auto noisy = [&](nomoto::TimeSeries ts) {
+    for (size_t i = 0; i < ts.size(); ++i) {
+      ts.heading_deg[i] += n_psi(gen);
+      ts.yaw_rate_degps[i] += n_r(gen);
+      ts.rudder_deg[i] += n_d(gen);
+    }
+    return ts;
+  };
+  for (auto [d, p] : {std::pair{10.0, 10.0}, std::pair{20.0, 20.0}, std::pair{5.0, 1.0}}) {
+    nomoto::Hysteresis law(d * kRad, p * kRad);
+    out.push_back(noisy(nomoto::run_law(ship, law, o).series));
+  }
+  nomoto::StepProgramme turn(35 * kRad, 35.0 / 2.32);
+  out.push_back(noisy(nomoto::run_programme(ship, turn, o).series));
+  return out;
+}
+
+void BM_Fit4x5000(benchmark::State& state) {
+  const auto files = campaign();
+  nomoto::FitResult r;
+  for (auto _ : state) {
+    r = nomoto::fit_model(files, "nomoto1+rudder_bias+cubic_yaw");
+    benchmark::DoNotOptimize(r.params.data());
+  }
+  state.counters["simulations"] = static_cast<double>(r.simulations);
+  state.counters["iterations"] = r.iterations;
+  state.counters["K"] = r.param("nomoto1.K");
+  state.counters["T"] = r.param("nomoto1.T");
+  state.counters["bias_deg"] = r.param("rudder_bias.bias_deg");
+  state.counters["p"] = r.param("cubic_yaw.p");
+  state.counters["samples"] = static_cast<double>(files[0].size() * files.size());
+}
+}  // namespace
+
+BENCHMARK(BM_Fit4x5000)->Unit(benchmark::kMillisecond);
+BENCHMARK_MAIN();

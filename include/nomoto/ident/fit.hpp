@@ -1,0 +1,94 @@
+#pragma once
+/// Output-error fit of any model spec to one or more manoeuvre recordings
+/// (the issue "Identification ..."; DESIGN.md "Diagnosis").
+///
+/// The model is simulated with CVODES driven by the recorded rudder (or the
+/// commanded rudder through the model's gear when only commands are recorded
+/// or the model has rudder_rate_limit), and the heading error (plus the
+/// yaw-rate error where recorded), each weighted by its noise level estimated
+/// from the data, is minimised over all files jointly: shared ship parameters,
+/// per-file initial state (heading offset, yaw rate, and r' for nomoto2).
+/// Gradients come from CVODES forward sensitivities; the minimiser is a bounded
+/// Levenberg-Marquardt. Standard errors from the Jacobian at the optimum.
+///
+/// Course-unstable ships drift away from closed-loop data in an open-loop
+/// simulation; multiple shooting re-initialises the simulated state from the
+/// measured heading, yaw rate and its derivative at segment boundaries (no
+/// continuity is imposed between segments: each is a short-horizon prediction).
+/// Failure to converge is a result (converged = false), not an exception.
+
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "nomoto/io/time_series.hpp"
+#include "nomoto/model/model.hpp"
+
+namespace nomoto {
+
+enum class Shooting { kAuto, kSingle, kMultiple };
+
+struct FitOptions {
+  Shooting shooting = Shooting::kAuto;
+  double segment_s = 30.0;       ///< multiple shooting segment length [s]
+  int max_iterations = 60;
+  double sigma_heading_deg = 0;  ///< 0: estimated from the data (second differences)
+  double sigma_yaw_rate_degps = 0;
+  bool use_yaw_rate = true;      ///< fit the yaw rate too where recorded
+  /// Parameters held fixed at their start values (full names "block.param").
+  std::vector<std::string> fixed;
+  /// Start values by full or bare name; others come from the data (equation-error
+  /// regression for K, T and the bias) or the ParamInfo's typical value.
+  std::vector<std::pair<std::string, double>> start;
+  bool estimate_initial_state = true;  ///< else: measured heading and yaw rate at t0
+  bool progress = false;               ///< one line per iteration on stderr
+};
+
+struct FileFit {
+  std::string file;
+  double rms_heading_deg = NAN;       ///< with the fit's criterion (shooting as fitted)
+  double rms_yaw_rate_degps = NAN;
+  double sim_rms_heading_deg = NAN;   ///< whole-run open-loop simulation (NaN: diverged)
+  double pred_rms_heading_deg = NAN;  ///< short-horizon prediction (segments re-initialised)
+  double psi0_deg = NAN, r0_degps = NAN, rdot0_degps2 = NAN;  ///< estimated initial state
+  size_t samples = 0;
+};
+
+struct FitResult {
+  std::string model;                 ///< spec
+  std::vector<std::string> names;    ///< full parameter names
+  std::vector<double> params;        ///< estimates (units of the names)
+  std::vector<double> stderr_;       ///< standard errors (0 for fixed)
+  std::vector<bool> fixed;
+  std::vector<bool> at_bound;
+  std::vector<FileFit> files;
+  double rms_heading_deg = NAN;      ///< pooled over all samples of all files
+  double sim_rms_heading_deg = NAN;
+  double pred_rms_heading_deg = NAN;
+  double cost = NAN;
+  bool converged = false;
+  int iterations = 0;
+  long simulations = 0;
+  std::string termination;
+  std::string shooting;              ///< "single" or "multiple (30 s segments)"
+  double segment_s = 0.0;
+
+  double param(const std::string& full_name) const;
+  /// A short human report (Ceres-style summary).
+  std::string report() const;
+};
+
+/// Fits `spec` to the files. Throws std::invalid_argument for an unusable file
+/// (no rudder column, fewer than 10 samples) naming it.
+FitResult fit_model(const std::vector<TimeSeries>& files, const std::string& spec, const FitOptions& options = {});
+
+/// Evaluates fixed parameters on files (validation): only the initial states
+/// are estimated. Same criterion and result shape as fit_model.
+FitResult evaluate_model(const std::vector<TimeSeries>& files, const std::string& spec,
+                         const std::vector<double>& params, const FitOptions& options = {});
+
+/// Compass heading unwrapped to a continuous angle [deg].
+std::vector<double> unwrap_deg(const std::vector<double>& heading_deg);
+
+}  // namespace nomoto

@@ -1,0 +1,682 @@
+#include "nomoto/ident/fit.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <numeric>
+#include <sstream>
+#include <stdexcept>
+
+#include "nomoto/sim/integrator.hpp"
+
+namespace nomoto {
+namespace {
+
+constexpr double kRad = M_PI / 180.0;
+constexpr double kDeg = 180.0 / M_PI;
+constexpr double kGearTau = 0.1;  // linear region of the fitted rate-limited gear [s]
+
+/// Local polynomial (Savitzky-Golay) value and slope over +-w samples.
+void local_fit(const std::vector<double>& t, const std::vector<double>& x, int w, int order,
+               std::vector<double>* value, std::vector<double>* slope) {
+  const int n = static_cast<int>(x.size());
+  value->assign(n, 0.0);
+  slope->assign(n, 0.0);
+  for (int i = 0; i < n; ++i) {
+    const int a = std::max(0, i - w), b = std::min(n - 1, i + w);
+    const int m = b - a + 1;
+    Eigen::MatrixXd A(m, order + 1);
+    Eigen::VectorXd y(m);
+    for (int k = 0; k < m; ++k) {
+      const double dt = t[a + k] - t[i];
+      double p = 1.0;
+      for (int j = 0; j <= order; ++j, p *= dt) A(k, j) = p;
+      y(k) = x[a + k];
+    }
+    const Eigen::VectorXd c = A.colPivHouseholderQr().solve(y);
+    (*value)[i] = c(0);
+    (*slope)[i] = order >= 1 ? c(1) : 0.0;
+  }
+}
+
+double noise_from_second_differences(const std::vector<double>& x) {
+  if (x.size() < 5) return 0.0;
+  std::vector<double> d;
+  for (size_t i = 1; i + 1 < x.size(); ++i) d.push_back(x[i + 1] - 2 * x[i] + x[i - 1]);
+  // robust: median absolute deviation
+  std::vector<double> a(d.size());
+  for (size_t i = 0; i < d.size(); ++i) a[i] = std::abs(d[i]);
+  std::nth_element(a.begin(), a.begin() + a.size() / 2, a.end());
+  return 1.4826 * a[a.size() / 2] / std::sqrt(6.0);
+}
+
+struct Prepared {
+  std::string name;
+  std::vector<double> t, psi, r, delta, speed;  // rad, rad/s, rad, m/s
+  std::vector<double> psi_s, r_s, rdot_s;       // smoothed measurements
+  bool has_r = false, has_speed = false;
+  double u0 = NAN;
+  double sig_psi = 0, sig_r = 0;
+};
+
+Prepared prepare(const TimeSeries& ts, const Model& model, const FitOptions& o) {
+  const std::string name = ts.source.empty() ? "series" : ts.source;
+  if (ts.size() < 10) throw std::invalid_argument(name + ": fewer than 10 samples");
+  const bool rate_limit = model.has_effect("rudder_rate_limit");
+  const std::vector<double>* input = nullptr;
+  if (rate_limit && ts.has_rudder_cmd()) input = &ts.rudder_cmd_deg;
+  else if (ts.has_rudder()) input = &ts.rudder_deg;
+  else if (ts.has_rudder_cmd()) input = &ts.rudder_cmd_deg;
+  if (!input) throw std::invalid_argument(name + ": no rudder_deg or rudder_cmd_deg column to drive the model");
+  if (model.needs_speed() && !ts.has_speed())
+    throw std::invalid_argument(name + ": model " + model.spec() + " needs the speed_mps column");
+  Prepared d;
+  d.name = name;
+  d.t = ts.t_s;
+  const auto psi_deg = unwrap_deg(ts.heading_deg);
+  for (size_t i = 0; i < ts.size(); ++i) {
+    d.psi.push_back(psi_deg[i] * kRad);
+    d.delta.push_back((*input)[i] * kRad);
+  }
+  d.has_r = ts.has_yaw_rate() && o.use_yaw_rate;
+  if (ts.has_yaw_rate())
+    for (double v : ts.yaw_rate_degps) d.r.push_back(v * kRad);
+  d.has_speed = ts.has_speed();
+  if (d.has_speed) {
+    d.speed = ts.speed_mps;
+    double s = 0;
+    int n = 0;
+    for (size_t i = 0; i < ts.size() && ts.t_s[i] - ts.t_s[0] <= 10.0; ++i, ++n) s += ts.speed_mps[i];
+    d.u0 = s / std::max(n, 1);
+  }
+  const double dt = (d.t.back() - d.t.front()) / (d.t.size() - 1);
+  const int w = std::max(2, static_cast<int>(std::lround(1.0 / dt)));  // +-1 s
+  std::vector<double> slope;
+  if (input == &ts.rudder_deg && noise_from_second_differences(d.delta) > 0.005 * kRad) {
+    // A measured rudder carries sensor noise; its sample-to-sample jitter would
+    // make the integrator step at every sample. A local quadratic over +-0.3 s
+    // keeps the gear's ramps and removes the jitter (only where there is jitter).
+    std::vector<double> smooth;
+    local_fit(d.t, d.delta, std::max(1, static_cast<int>(std::lround(0.3 / dt))), 2, &smooth, &slope);
+    d.delta = smooth;
+  }
+  local_fit(d.t, d.psi, w, 2, &d.psi_s, &slope);
+  if (!d.r.empty()) {
+    local_fit(d.t, d.r, w, 2, &d.r_s, &d.rdot_s);
+  } else {
+    d.r_s = slope;
+    std::vector<double> tmp;
+    local_fit(d.t, d.r_s, w, 2, &tmp, &d.rdot_s);
+  }
+  d.sig_psi = o.sigma_heading_deg > 0 ? o.sigma_heading_deg * kRad
+                                      : std::max(noise_from_second_differences(d.psi), 0.01 * kRad);
+  if (d.has_r)
+    d.sig_r = o.sigma_yaw_rate_degps > 0 ? o.sigma_yaw_rate_degps * kRad
+                                         : std::max(noise_from_second_differences(d.r), 0.002 * kRad);
+  return d;
+}
+
+/// The ODE of one file for the fit: [psi, r, (z), (delta of the fitted gear)].
+class FitOde final : public OdeSystem {
+ public:
+  FitOde(const Model& m, const Prepared& d, const ModelContext& ctx, size_t np_total)
+      : m_(m), d_(d), ctx_(ctx), p_(np_total, 0.0) {
+    second_ = m.second_order();
+    gear_ = m.has_effect("rudder_rate_limit");
+    if (gear_) rate_idx_ = *m.find_param("rudder_rate_limit.rate_degps");
+    n_ = (second_ ? 3 : 2) + (gear_ ? 1 : 0);
+    ig_ = second_ ? 3 : 2;
+  }
+  int n() const { return n_; }
+  std::vector<double>& p() { return p_; }
+  double input(double t) const { return interp(d_.delta, t); }
+  double speed(double t) const { return d_.has_speed ? interp(d_.speed, t) : NAN; }
+  YawCoefficients coeffs(double t) const { return m_.coefficients(p_.data(), Signals{speed(t)}, ctx_); }
+
+  int rhs(double t, const double* y, double* ydot) override {
+    const YawCoefficients c = coeffs(t);
+    const double delta = gear_ ? y[ig_] : input(t);
+    const double dd = delta + c.bias_rad;
+    const double r = y[1];
+    double lhs = r + c.p * r * r * r;
+    if (m_.has_yaw_terms()) lhs += m_.yaw_terms(r, c, p_.data());
+    ydot[0] = r;
+    if (!second_) {
+      ydot[1] = (c.K * dd - lhs) / c.T1;
+    } else {
+      const double t1t2 = c.T1 * c.T2;
+      const double rdot = y[2] + c.K * c.T3 * dd / t1t2;
+      ydot[1] = rdot;
+      ydot[2] = (c.K * dd - lhs - (c.T1 + c.T2) * rdot) / t1t2;
+    }
+    if (gear_) {
+      const double R = p_[rate_idx_] * kRad;
+      ydot[ig_] = R * std::tanh((input(t) - y[ig_]) / (R * kGearTau));
+    }
+    for (int i = 0; i < n_; ++i)
+      if (!std::isfinite(ydot[i])) return 1;
+    return 0;
+  }
+
+  /// State at time t from heading psi, yaw rate r and its derivative rdot.
+  void initial_state(double t, double psi, double r, double rdot, const double* params, double* y) const {
+    y[0] = psi;
+    y[1] = r;
+    if (second_) {
+      const YawCoefficients c = m_.coefficients(params, Signals{speed(t)}, ctx_);
+      const double delta = input(t) + c.bias_rad;
+      y[2] = rdot - c.K * c.T3 * delta / (c.T1 * c.T2);
+    }
+    if (gear_) y[ig_] = input(t);
+  }
+
+ private:
+  double interp(const std::vector<double>& v, double t) const {
+    const auto& ts = d_.t;
+    if (t <= ts.front()) return v.front();
+    if (t >= ts.back()) return v.back();
+    const size_t k = std::upper_bound(ts.begin(), ts.end(), t) - ts.begin();
+    const double a = (t - ts[k - 1]) / (ts[k] - ts[k - 1]);
+    return v[k - 1] + a * (v[k] - v[k - 1]);
+  }
+  const Model& m_;
+  const Prepared& d_;
+  ModelContext ctx_;
+  std::vector<double> p_;
+  bool second_ = false, gear_ = false;
+  size_t rate_idx_ = 0;
+  int n_ = 2, ig_ = 2;
+};
+
+struct Problem {
+  const Model& model;
+  std::vector<Prepared> files;
+  FitOptions opt;
+  bool multiple = false;
+  std::vector<size_t> free;          // model parameter indices estimated
+  std::vector<bool> is_fixed;
+  size_t n_ic = 0;                   // per file: psi offset, r0, (rdot0)
+  bool ic = true;
+  std::vector<double> lower, upper;  // bounds of the model params
+  std::vector<double> scale;         // pbar
+  long simulations = 0;
+  double delay_idx = -1;
+
+  size_t nfree_model() const { return free.size(); }
+  size_t ntheta() const { return free.size() + (ic ? n_ic * files.size() : 0); }
+};
+
+/// Residuals (and Jacobian) of all files for model params `mp` (all) and
+/// initial states `ics` (n_ic per file). Returns false if a simulation failed.
+bool evaluate(Problem& P, const std::vector<double>& mp, const std::vector<double>& ics, Eigen::VectorXd* res,
+              Eigen::MatrixXd* jac, std::vector<FileFit>* per_file, bool multiple) {
+  const size_t nth = P.ntheta();
+  std::vector<double> rv;
+  std::vector<std::vector<double>> jrows;
+  const int delay_i = P.model.find_param("sensor_delay.delay_s") ? static_cast<int>(*P.model.find_param("sensor_delay.delay_s")) : -1;
+  const double tau = delay_i >= 0 ? mp[delay_i] : 0.0;
+  if (per_file) per_file->clear();
+  for (size_t f = 0; f < P.files.size(); ++f) {
+    const Prepared& d = P.files[f];
+    ModelContext ctx{d.u0};
+    FitOde ode(P.model, d, ctx, mp.size() + P.n_ic);
+    std::copy(mp.begin(), mp.end(), ode.p().begin());
+    const size_t ic0 = mp.size();
+    if (!multiple)
+      for (size_t j = 0; j < P.n_ic; ++j) ode.p()[ic0 + j] = ics[f * P.n_ic + j];
+    const int n = ode.n();
+    // sensitivities: free model params (excluding the delay, which only shifts time), then ICs
+    std::vector<int> plist;
+    std::vector<size_t> theta_of;  // theta index of each sensitivity
+    std::vector<double> pbar;
+    for (size_t j = 0; j < P.free.size(); ++j) {
+      if (static_cast<int>(P.free[j]) == delay_i) continue;
+      plist.push_back(static_cast<int>(P.free[j]));
+      theta_of.push_back(j);
+      pbar.push_back(std::max(std::abs(mp[P.free[j]]), P.scale[P.free[j]]));
+    }
+    if (!multiple && P.ic)
+      for (size_t j = 0; j < P.n_ic; ++j) {
+        plist.push_back(static_cast<int>(ic0 + j));
+        theta_of.push_back(P.nfree_model() + f * P.n_ic + j);
+        pbar.push_back(1.0);
+      }
+    const int ns = static_cast<int>(plist.size());
+    IntegratorOptions io;
+    io.method = IntegratorOptions::Method::kBdf;
+    // tolerances from the noise: the simulation need not be more exact than 1e-4 of it
+    io.rtol = 1e-5;
+    io.atol = 1e-4 * std::min(d.sig_psi, d.has_r ? d.sig_r * 10.0 : d.sig_psi);
+    io.max_steps = 50000;
+    Integrator integ(ode, n, io);
+    if (jac && ns > 0) integ.enable_sensitivities(ns, ode.p().data(), pbar, plist);
+    ++P.simulations;
+
+    // segments: [start sample, end sample)
+    std::vector<std::pair<size_t, size_t>> segs;
+    if (!multiple) {
+      segs.push_back({0, d.t.size()});
+    } else {
+      size_t a = 0;
+      while (a < d.t.size()) {
+        size_t b = a;
+        while (b < d.t.size() && d.t[b] - d.t[a] < P.opt.segment_s) ++b;
+        if (d.t.size() - b < 20) b = d.t.size();  // no stub at the end
+        segs.push_back({a, b});
+        a = b;
+      }
+    }
+    FileFit ff;
+    ff.file = d.name;
+    double ss_psi = 0, ss_r = 0;
+    size_t count = 0;
+    std::vector<double> y(n), ydot(n), sens, yS0;
+    for (const auto& [a, b] : segs) {
+      const double s0 = d.t[a] - tau;
+      auto y0_of = [&](const double* params) {
+        std::vector<double> y0(n);
+        if (!multiple) {
+          const double* icp = params + ic0;
+          ode.initial_state(s0, d.psi[0] + icp[0], icp[1], P.n_ic > 2 ? icp[2] : 0.0, params, y0.data());
+        } else {
+          ode.initial_state(s0, d.psi_s[a], d.r_s[a], d.rdot_s[a], params, y0.data());
+        }
+        return y0;
+      };
+      std::vector<double> y0 = y0_of(ode.p().data());
+      if (a == 0 && !multiple) {
+        ff.psi0_deg = y0[0] * kDeg;
+        ff.r0_degps = y0[1] * kDeg;
+        ff.rdot0_degps2 = (P.n_ic > 2 ? ode.p()[ic0 + 2] : 0.0) * kDeg;
+      }
+      try {
+        integ.reinit(s0, y0.data());
+        integ.set_stop_time(d.t.back() + 1e6);
+        if (jac && ns > 0) {
+          // initial sensitivities: the algebraic initial-state map, by central differences
+          yS0.assign(static_cast<size_t>(ns) * n, 0.0);
+          std::vector<double> pp = ode.p();
+          for (int s = 0; s < ns; ++s) {
+            const size_t k = plist[s];
+            const double h = 1e-6 * pbar[s];
+            pp[k] += h;
+            const auto yp = y0_of(pp.data());
+            pp[k] -= 2 * h;
+            const auto ym = y0_of(pp.data());
+            pp[k] += h;
+            for (int i = 0; i < n; ++i) yS0[s * n + i] = (yp[i] - ym[i]) / (2 * h);
+          }
+          integ.set_initial_sensitivities(yS0);
+        }
+        for (size_t i = a; i < b; ++i) {
+          const double tout = d.t[i] - tau;
+          double tret = s0;
+          if (tout > s0) {
+            integ.advance(tout, y.data(), &tret);
+          } else {
+            y = y0;
+          }
+          if (!std::isfinite(y[0]) || std::abs(y[1]) > 2.0) return false;
+          ode.rhs(tout, y.data(), ydot.data());
+          const double e_psi = (y[0] - d.psi[i]) / d.sig_psi;
+          rv.push_back(e_psi);
+          ss_psi += (y[0] - d.psi[i]) * (y[0] - d.psi[i]);
+          const bool use_r = d.has_r;
+          if (use_r) {
+            rv.push_back((y[1] - d.r[i]) / d.sig_r);
+            ss_r += (y[1] - d.r[i]) * (y[1] - d.r[i]);
+          }
+          ++count;
+          if (jac) {
+            if (ns > 0) {
+              if (tout > s0) integ.sensitivities(&sens);
+              else sens = yS0;
+            }
+            std::vector<double> row_psi(nth, 0.0), row_r(nth, 0.0);
+            for (int s = 0; s < ns; ++s) {
+              row_psi[theta_of[s]] = sens[s * n + 0] / d.sig_psi;
+              row_r[theta_of[s]] = sens[s * n + 1] / d.sig_r;
+            }
+            if (delay_i >= 0 && !P.is_fixed[delay_i]) {
+              const size_t j = std::find(P.free.begin(), P.free.end(), static_cast<size_t>(delay_i)) - P.free.begin();
+              row_psi[j] = -ydot[0] / d.sig_psi;  // psi_meas(t) = psi(t - tau)
+              row_r[j] = -ydot[1] / d.sig_r;
+            }
+            jrows.push_back(row_psi);
+            if (use_r) jrows.push_back(row_r);
+          }
+        }
+      } catch (const SolverError&) {
+        return false;
+      }
+    }
+    ff.samples = count;
+    ff.rms_heading_deg = std::sqrt(ss_psi / count) * kDeg;
+    if (d.has_r) ff.rms_yaw_rate_degps = std::sqrt(ss_r / count) * kDeg;
+    if (per_file) per_file->push_back(ff);
+  }
+  *res = Eigen::Map<Eigen::VectorXd>(rv.data(), rv.size());
+  if (jac) {
+    jac->resize(jrows.size(), nth);
+    for (size_t i = 0; i < jrows.size(); ++i)
+      for (size_t j = 0; j < nth; ++j) (*jac)(i, j) = jrows[i][j];
+  }
+  return true;
+}
+
+/// Equation-error start: r' = a delta + b r + c over all files (T r' + r = K (delta + bias)).
+void data_start(const std::vector<Prepared>& files, double* K, double* T, double* bias_deg) {
+  Eigen::MatrixXd A;
+  Eigen::VectorXd y;
+  size_t n = 0;
+  for (const auto& d : files) n += d.t.size();
+  A.resize(n, 3);
+  y.resize(n);
+  size_t k = 0;
+  for (const auto& d : files)
+    for (size_t i = 0; i < d.t.size(); ++i, ++k) {
+      A(k, 0) = d.delta[i];
+      A(k, 1) = d.r_s[i];
+      A(k, 2) = 1.0;
+      y(k) = d.rdot_s[i];
+    }
+  const Eigen::Vector3d c = A.colPivHouseholderQr().solve(y);
+  *T = std::abs(c(1)) > 1e-6 ? -1.0 / c(1) : 1000.0;
+  *K = c(0) * *T;
+  *bias_deg = std::abs(c(0)) > 1e-12 ? c(2) / c(0) * kDeg : 0.0;
+  if (!std::isfinite(*T) || std::abs(*T) < 1.0) *T = 30.0;
+  if (!std::isfinite(*K) || *K == 0.0) *K = 0.05;
+  if (!std::isfinite(*bias_deg) || std::abs(*bias_deg) > 10.0) *bias_deg = 0.0;
+}
+
+bool time_constant(const std::string& name) {
+  return name == "nomoto1.T" || name == "nomoto2.T1" || name == "nomoto2.T2";
+}
+
+FitResult solve(const std::vector<TimeSeries>& series, const std::string& spec, const FitOptions& opt,
+                const std::vector<double>* fixed_params, bool multiple) {
+  Model model = Model::parse(spec);
+  Problem P{model, {}, opt};
+  for (const auto& ts : series) P.files.push_back(prepare(ts, model, opt));
+  P.multiple = multiple;
+  const auto names = model.param_names();
+  const size_t np = model.num_params();
+  P.n_ic = model.second_order() ? 3 : 2;
+  P.ic = opt.estimate_initial_state && !multiple;
+  if (!opt.estimate_initial_state && !multiple) P.ic = false;
+
+  // start values
+  std::vector<double> mp(np, 0.0);
+  double K0, T0, b0;
+  data_start(P.files, &K0, &T0, &b0);
+  double rmax = 1e-3;
+  for (const auto& d : P.files)
+    for (double v : d.r_s) rmax = std::max(rmax, std::abs(v));
+  P.scale.assign(np, 1.0);
+  P.lower.assign(np, -INFINITY);
+  P.upper.assign(np, INFINITY);
+  for (size_t i = 0; i < np; ++i) {
+    const ParamInfo& info = model.param_info(i);
+    P.lower[i] = info.lower;
+    P.upper[i] = info.upper;
+    mp[i] = info.typical;
+    const std::string& nm = names[i];
+    if (nm.find(".K") != std::string::npos && nm.rfind("nomoto", 0) == 0) mp[i] = K0, P.scale[i] = std::abs(K0);
+    else if (nm == "nomoto1.T" || nm == "nomoto2.T1") mp[i] = T0, P.scale[i] = std::abs(T0);
+    else if (nm == "nomoto2.T2" || nm == "nomoto2.T3") mp[i] = 0.1 * std::abs(T0), P.scale[i] = 1.0;
+    else if (nm == "rudder_bias.bias_deg") mp[i] = b0, P.scale[i] = 1.0;
+    else if (nm == "cubic_yaw.p") mp[i] = 0.0, P.scale[i] = 1.0 / (rmax * rmax);
+    else if (nm == "sensor_delay.delay_s") mp[i] = 0.2, P.scale[i] = 1.0;
+    else if (nm == "rudder_rate_limit.rate_degps") mp[i] = 2.0, P.scale[i] = 1.0;
+    else P.scale[i] = std::max(1.0, std::abs(info.typical));
+  }
+  for (const auto& [name, v] : opt.start) {
+    auto idx = model.find_param(name);
+    if (!idx) throw std::invalid_argument("start value for unknown parameter " + name + " of model " + spec);
+    mp[*idx] = v;
+  }
+  P.is_fixed.assign(np, false);
+  if (fixed_params) {
+    mp = *fixed_params;
+    P.is_fixed.assign(np, true);
+  }
+  for (const auto& name : opt.fixed) {
+    auto idx = model.find_param(name);
+    if (!idx) throw std::invalid_argument("cannot fix unknown parameter " + name + " of model " + spec);
+    P.is_fixed[*idx] = true;
+  }
+  for (size_t i = 0; i < np; ++i)
+    if (!P.is_fixed[i]) P.free.push_back(i);
+
+  // initial states: heading offset 0, measured yaw rate and its derivative
+  std::vector<double> ics(P.n_ic * P.files.size(), 0.0);
+  for (size_t f = 0; f < P.files.size(); ++f) {
+    ics[f * P.n_ic + 0] = P.files[f].psi_s[0] - P.files[f].psi[0];
+    ics[f * P.n_ic + 1] = P.files[f].r_s[0];
+    if (P.n_ic > 2) ics[f * P.n_ic + 2] = P.files[f].rdot_s[0];
+  }
+
+  auto pack = [&]() {
+    Eigen::VectorXd th(P.ntheta());
+    for (size_t j = 0; j < P.free.size(); ++j) th(j) = mp[P.free[j]];
+    if (P.ic)
+      for (size_t k = 0; k < ics.size(); ++k) th(P.free.size() + k) = ics[k];
+    return th;
+  };
+  auto unpack = [&](const Eigen::VectorXd& th, std::vector<double>* m, std::vector<double>* ic) {
+    *m = mp;
+    *ic = ics;
+    for (size_t j = 0; j < P.free.size(); ++j)
+      (*m)[P.free[j]] = std::clamp(th(j), P.lower[P.free[j]], P.upper[P.free[j]]);
+    if (P.ic)
+      for (size_t k = 0; k < ics.size(); ++k) (*ic)[k] = th(P.free.size() + k);
+  };
+  auto valid = [&](const std::vector<double>& m) {
+    for (size_t i = 0; i < np; ++i) {
+      if (time_constant(names[i]) && std::abs(m[i]) < 0.05) return false;
+      if (names[i].find(".K") != std::string::npos && names[i].rfind("nomoto", 0) == 0 && m[i] == 0.0) return false;
+    }
+    if (model.second_order()) {
+      const double T1 = m[1], T2 = m[2];
+      if (T2 <= 0.0 || std::abs(T2) > std::abs(T1)) return false;
+    }
+    return true;
+  };
+
+  FitResult R;
+  R.model = spec;
+  R.names = names;
+  R.shooting = multiple ? "multiple" : "single";
+  R.segment_s = multiple ? opt.segment_s : 0.0;
+  Eigen::VectorXd th = pack();
+  Eigen::VectorXd res;
+  Eigen::MatrixXd J;
+  std::vector<FileFit> per_file;
+  bool ok = evaluate(P, mp, ics, &res, P.ntheta() > 0 ? &J : nullptr, &per_file, multiple);
+  if (!ok) {
+    R.termination = "the simulation diverged at the start values";
+    R.converged = false;
+    R.params = mp;
+    R.simulations = P.simulations;
+    R.stderr_.assign(np, 0.0);
+    R.fixed = P.is_fixed;
+    R.at_bound.assign(np, false);
+    return R;
+  }
+  double cost = 0.5 * res.squaredNorm();
+  double lambda = 1e-3;
+  int it = 0;
+  R.termination = "max iterations";
+  for (; it < opt.max_iterations && P.ntheta() > 0; ++it) {
+    const Eigen::MatrixXd JtJ = J.transpose() * J;
+    const Eigen::VectorXd g = J.transpose() * res;
+    if (g.lpNorm<Eigen::Infinity>() < 1e-10 * std::max(1.0, cost)) {
+      R.converged = true;
+      R.termination = "gradient below tolerance";
+      break;
+    }
+    bool accepted = false;
+    for (int tries = 0; tries < 5 && !accepted; ++tries) {
+      Eigen::MatrixXd A = JtJ;
+      for (Eigen::Index i = 0; i < A.rows(); ++i) A(i, i) += lambda * std::max(JtJ(i, i), 1e-12);
+      const Eigen::VectorXd step = A.ldlt().solve(-g);
+      const double predicted = -(g.dot(step) + 0.5 * step.dot(JtJ * step));
+      if (tries == 0 && predicted < std::max(0.01, 1e-6 * cost)) {
+        R.converged = true;
+        R.termination = "predicted decrease below max(0.01, 1e-6 cost) (chi-square units)";
+        break;
+      }
+      Eigen::VectorXd th_new = th + step;
+      std::vector<double> m_new, ic_new;
+      unpack(th_new, &m_new, &ic_new);
+      for (size_t j = 0; j < P.free.size(); ++j) th_new(j) = m_new[P.free[j]];
+      Eigen::VectorXd res_new;
+      Eigen::MatrixXd J_new;
+      if (valid(m_new) && evaluate(P, m_new, ic_new, &res_new, nullptr, nullptr, multiple)) {
+        const double c_new = 0.5 * res_new.squaredNorm();
+        if (c_new < cost && evaluate(P, m_new, ic_new, &res_new, &J_new, &per_file, multiple)) {
+          const double step_rel = step.norm() / std::max(th.norm(), 1e-12);
+          const double decrease = cost - c_new;
+          th = th_new;
+          mp = m_new;
+          ics = ic_new;
+          res = res_new;
+          J = J_new;
+          cost = c_new;
+          lambda = std::max(lambda / 3.0, 1e-12);
+          accepted = true;
+          if (opt.progress)
+            std::fprintf(stderr, "fit %s: iteration %d cost %.6g lambda %.2g\n", spec.c_str(), it + 1, cost, lambda);
+          if (decrease < std::max(0.1, 1e-5 * cost) || step_rel < 1e-10) {
+            R.converged = true;
+            R.termination = "cost decrease below max(0.1, 1e-5 cost) (chi-square units; the solver's own noise)";
+          }
+          break;
+        }
+      }
+      lambda *= 5.0;
+    }
+    if (R.converged) {
+      if (accepted) ++it;
+      break;
+    }
+    if (!accepted) {
+      R.converged = true;
+      R.termination = "no further decrease (local minimum)";
+      break;
+    }
+  }
+  R.iterations = it;
+  R.params = mp;
+  R.cost = cost;
+  R.fixed = P.is_fixed;
+  R.stderr_.assign(np, 0.0);
+  R.at_bound.assign(np, false);
+  const Eigen::Index N = res.size(), Pn = static_cast<Eigen::Index>(P.ntheta());
+  if (Pn > 0 && N > Pn && J.rows() == N) {
+    const double s2 = res.squaredNorm() / static_cast<double>(N - Pn);
+    const Eigen::MatrixXd cov = (J.transpose() * J).inverse() * s2;
+    for (size_t j = 0; j < P.free.size(); ++j) R.stderr_[P.free[j]] = std::sqrt(std::max(0.0, cov(j, j)));
+  }
+  for (size_t i = 0; i < np; ++i)
+    R.at_bound[i] = !P.is_fixed[i] && (mp[i] <= P.lower[i] + 1e-12 || mp[i] >= P.upper[i] - 1e-12);
+  R.files = per_file;
+  // whole-run simulation and short-horizon prediction, beside the criterion
+  std::vector<FileFit> sim_files, pred_files;
+  Eigen::VectorXd tmp;
+  Problem Q = P;
+  Q.ic = !multiple && opt.estimate_initial_state;
+  bool sim_ok = true;
+  if (multiple || !Q.ic) sim_ok = evaluate(Q, mp, ics, &tmp, nullptr, &sim_files, false);
+  else sim_files = per_file;  // single shooting: the criterion is the whole-run simulation
+  const bool pred_ok = evaluate(Q, mp, ics, &tmp, nullptr, &pred_files, true);
+  double ss = 0, ss_sim = 0, ss_pred = 0;
+  size_t cnt = 0;
+  for (size_t f = 0; f < R.files.size(); ++f) {
+    auto& ff = R.files[f];
+    ff.sim_rms_heading_deg = sim_ok ? sim_files[f].rms_heading_deg : NAN;
+    ff.pred_rms_heading_deg = pred_ok ? pred_files[f].rms_heading_deg : NAN;
+    if (multiple && sim_ok) {
+      ff.psi0_deg = sim_files[f].psi0_deg;
+      ff.r0_degps = sim_files[f].r0_degps;
+    }
+    ss += ff.rms_heading_deg * ff.rms_heading_deg * ff.samples;
+    ss_sim += ff.sim_rms_heading_deg * ff.sim_rms_heading_deg * ff.samples;
+    ss_pred += ff.pred_rms_heading_deg * ff.pred_rms_heading_deg * ff.samples;
+    cnt += ff.samples;
+  }
+  R.rms_heading_deg = std::sqrt(ss / cnt);
+  R.sim_rms_heading_deg = std::sqrt(ss_sim / cnt);
+  R.pred_rms_heading_deg = std::sqrt(ss_pred / cnt);
+  R.simulations = P.simulations + Q.simulations;
+  return R;
+}
+
+bool collapsed(const FitResult& r) {
+  if (!r.converged) return true;
+  const double T = r.params[1], K = r.params[0];
+  return T < 0.0 || std::abs(T) > 500.0 || std::abs(K) < 1e-4 || !std::isfinite(r.sim_rms_heading_deg);
+}
+
+}  // namespace
+
+std::vector<double> unwrap_deg(const std::vector<double>& h) {
+  std::vector<double> out(h.size());
+  double off = 0.0;
+  for (size_t i = 0; i < h.size(); ++i) {
+    if (i > 0) {
+      const double d = h[i] - h[i - 1];
+      if (d > 180.0) off -= 360.0;
+      else if (d < -180.0) off += 360.0;
+    }
+    out[i] = h[i] + off;
+  }
+  return out;
+}
+
+double FitResult::param(const std::string& full_name) const {
+  for (size_t i = 0; i < names.size(); ++i)
+    if (names[i] == full_name) return params[i];
+  throw std::invalid_argument("fit result has no parameter " + full_name);
+}
+
+std::string FitResult::report() const {
+  std::ostringstream o;
+  o.precision(5);
+  o << "fit of " << model << " (" << shooting << " shooting";
+  if (shooting == "multiple") o << ", " << segment_s << " s segments re-initialised from the measured state";
+  o << ")\n";
+  for (size_t i = 0; i < names.size(); ++i) {
+    o << "  " << names[i] << " = " << params[i];
+    if (fixed[i]) o << " (fixed)";
+    else o << " +- " << stderr_[i];
+    if (at_bound[i]) o << " (at its bound)";
+    o << "\n";
+  }
+  o << "  RMS heading " << rms_heading_deg << " deg (whole-run simulation " << sim_rms_heading_deg
+    << " deg, short-horizon prediction " << pred_rms_heading_deg << " deg)\n";
+  for (const auto& f : files)
+    o << "    " << f.file << ": " << f.rms_heading_deg << " deg over " << f.samples << " samples\n";
+  o << "  " << (converged ? "converged" : "NOT converged") << " after " << iterations << " iterations, "
+    << simulations << " simulations: " << termination << "\n";
+  return o.str();
+}
+
+FitResult fit_model(const std::vector<TimeSeries>& files, const std::string& spec, const FitOptions& o) {
+  if (files.empty()) throw std::invalid_argument("fit needs at least one file");
+  if (o.shooting == Shooting::kMultiple) return solve(files, spec, o, nullptr, true);
+  FitResult single = solve(files, spec, o, nullptr, false);
+  if (o.shooting == Shooting::kSingle || !collapsed(single)) return single;
+  FitResult multi = solve(files, spec, o, nullptr, true);
+  multi.termination += " (single shooting " + std::string(single.converged ? "converged to an unstable or collapsed model" : "failed: " + single.termination) + ", so multiple shooting)";
+  return multi;
+}
+
+FitResult evaluate_model(const std::vector<TimeSeries>& files, const std::string& spec,
+                         const std::vector<double>& params, const FitOptions& o) {
+  return solve(files, spec, o, &params, o.shooting == Shooting::kMultiple);
+}
+
+}  // namespace nomoto

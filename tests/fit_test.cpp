@@ -1,0 +1,114 @@
+// The output-error fit recovers the parameters of every base model and effect
+// from simulated noisy manoeuvres (seeded), within 3 standard errors.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "nomoto/ident/fit.hpp"
+#include "nomoto/sim/closed_loop.hpp"
+#include "test_util.hpp"
+
+using namespace nomoto;
+using nomoto::test::kRad;
+
+namespace {
+
+/// 10/10 and 20/20 zigzags of `ship`, with white measurement noise on heading
+/// (0.05 deg) and yaw rate (0.02 deg/s); the rudder is recorded exactly, or only
+/// the command when `commands_only`.
+std::vector<TimeSeries> campaign(const Ship& ship, unsigned seed, bool commands_only = false, double heading0 = 30) {
+  std::mt19937 gen(seed);
+  std::normal_distribution<double> n_psi(0.0, 0.05), n_r(0.0, 0.02);
+  std::vector<TimeSeries> out;
+  for (double d : {10.0, 20.0}) {
+    Hysteresis law(d * kRad, d * kRad);
+    LoopOptions o;
+    o.duration_s = 400;
+    o.heading0_deg = heading0;
+    TimeSeries ts = run_law(ship, law, o).series;
+    for (size_t i = 0; i < ts.size(); ++i) {
+      ts.heading_deg[i] += n_psi(gen);
+      ts.yaw_rate_degps[i] += n_r(gen);
+    }
+    if (commands_only) ts.rudder_deg.clear();
+    ts.source = "zz" + std::to_string(static_cast<int>(d));
+    out.push_back(ts);
+  }
+  return out;
+}
+
+void expect_recovered(const FitResult& r, const Ship& truth) {
+  ASSERT_TRUE(r.converged) << r.report();
+  const auto names = truth.model.param_names();
+  for (size_t i = 0; i < names.size(); ++i) {
+    const double est = r.param(names[i]), se = r.stderr_[i];
+    EXPECT_GT(se, 0.0) << names[i];
+    EXPECT_NEAR(est, truth.params[i], 3.0 * se) << names[i] << " = " << est << " +- " << se << " (truth "
+                                                 << truth.params[i] << ")\n"
+                                                 << r.report();
+  }
+  EXPECT_LT(r.rms_heading_deg, 0.06) << r.report();  // at the noise level
+}
+
+}  // namespace
+
+TEST(Fit, Nomoto1) {
+  Ship s = ship_from_args("nomoto1", {"K=0.06", "T=25"});
+  expect_recovered(fit_model(campaign(s, 1), "nomoto1"), s);
+}
+
+TEST(Fit, Nomoto2) {
+  Ship s = ship_from_args("nomoto2", {"K=0.09", "T1=45", "T2=6", "T3=10"});
+  expect_recovered(fit_model(campaign(s, 2), "nomoto2"), s);
+}
+
+TEST(Fit, RudderBias) {
+  Ship s = ship_from_args("nomoto1+rudder_bias", {"K=0.05", "T=30", "rudder_bias.bias_deg=0.7"});
+  expect_recovered(fit_model(campaign(s, 3), "nomoto1+rudder_bias"), s);
+}
+
+TEST(Fit, CubicYaw) {
+  Ship s = ship_from_args("nomoto1+cubic_yaw", {"K=0.08", "T=15", "cubic_yaw.p=1500"});
+  expect_recovered(fit_model(campaign(s, 4), "nomoto1+cubic_yaw"), s);
+}
+
+TEST(Fit, SensorDelay) {
+  Ship s = ship_from_args("nomoto1+sensor_delay", {"K=0.05", "T=20", "sensor_delay.delay_s=1.5"});
+  expect_recovered(fit_model(campaign(s, 5), "nomoto1+sensor_delay"), s);
+}
+
+TEST(Fit, RudderRateLimitFromCommandsOnly) {
+  // only rudder_cmd_deg recorded: the fitted gear (rate limit, 0.1 s linear
+  // region) must find the ship's 1.5 deg/s gear
+  Ship s = ship_from_args("nomoto1+rudder_rate_limit", {"K=0.05", "T=30", "rudder_rate_limit.rate_degps=1.5"});
+  const FitResult r = fit_model(campaign(s, 6, true), "nomoto1+rudder_rate_limit");
+  ASSERT_TRUE(r.converged) << r.report();
+  EXPECT_NEAR(r.param("rudder_rate_limit.rate_degps"), 1.5, 0.05) << r.report();
+  EXPECT_NEAR(r.param("nomoto1.K"), 0.05, 0.002) << r.report();
+  EXPECT_NEAR(r.param("nomoto1.T"), 30.0, 1.0) << r.report();
+}
+
+TEST(Fit, ValidationWithFixedParametersEstimatesOnlyTheInitialState) {
+  Ship s = ship_from_args("nomoto1", {"K=0.06", "T=25"});
+  auto files = campaign(s, 7);
+  const FitResult v = evaluate_model({files[1]}, "nomoto1", s.params);
+  EXPECT_EQ(v.param("nomoto1.K"), 0.06);
+  EXPECT_TRUE(v.fixed[0] && v.fixed[1]);
+  EXPECT_LT(v.rms_heading_deg, 0.06) << v.report();
+}
+
+TEST(Fit, UnusableInputIsAClearError) {
+  TimeSeries ts;
+  ts.source = "empty.csv";
+  ts.t_s = {0, 1, 2};
+  ts.heading_deg = {0, 0, 0};
+  EXPECT_THROW(fit_model({ts}, "nomoto1"), std::invalid_argument);
+  EXPECT_THROW(fit_model({}, "nomoto1"), std::invalid_argument);
+}
+
+TEST(Fit, UnwrapsCompassHeading) {
+  const auto u = unwrap_deg({358.0, 359.5, 0.5, 2.0, 1.0, 359.0});
+  EXPECT_DOUBLE_EQ(u[2], 360.5);
+  EXPECT_DOUBLE_EQ(u[5], 359.0);
+}
