@@ -48,6 +48,7 @@ add_library(nomoto SHARED
   src/pilot/law_spec.cpp
   src/ident/derivatives.cpp
   src/ident/fit.cpp
+  src/ident/zigzag.cpp
   src/io/csv.cpp
 )
 add_library(nomoto::nomoto ALIAS nomoto)

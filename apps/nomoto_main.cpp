@@ -5,6 +5,7 @@
 //   nomoto indices  Fujino Table 2 hydrodynamic derivatives -> T1', T2', T3', K'
 //   nomoto convert  LCM recording -> CSV
 //   nomoto fit      output-error fit of a model spec to recordings
+//   nomoto zigzag   Kempf zigzag analysis, Nomoto eqs. (10)-(15)
 
 #include <CLI/CLI.hpp>
 #include <cmath>
@@ -16,6 +17,7 @@
 #include "cli_common.hpp"
 #include "nomoto/ident/derivatives.hpp"
 #include "nomoto/ident/fit.hpp"
+#include "nomoto/ident/zigzag.hpp"
 #include "nomoto/io/lcm_log.hpp"
 #include "processes.hpp"
 #include "nomoto/io/time_series.hpp"
@@ -262,6 +264,56 @@ int do_fit(const FitArgs& a) {
   return 0;
 }
 
+nlohmann::json num_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+
+int do_zigzag(const std::string& file, const std::string& json_out, double length, double speed) {
+  const auto ts = nomoto::read_series(file);
+  const auto z = nomoto::analyse_zigzag(ts);
+  std::printf("%s: %s", file.c_str(), z.report().c_str());
+  double U = speed;
+  if (!std::isfinite(U) && ts.has_speed()) U = ts.speed_mps.front();
+  nlohmann::json lines = nlohmann::json::array();
+  for (const auto& l : z.lines) {
+    nlohmann::json j = {{"eq", l.eq}, {"T", num_or_null(l.T)}};
+    if (std::isfinite(l.K)) j["K"] = l.K;
+    lines.push_back(j);
+  }
+  nlohmann::json j = {{"file", file},
+                      {"K", num_or_null(z.K)},
+                      {"T", num_or_null(z.T)},
+                      {"modified", z.modified},
+                      {"delta0_deg", z.delta0_deg},
+                      {"psi_star_deg", z.psi_star_deg},
+                      {"t1_s", z.times.t1},
+                      {"reversals_s", z.times.reversals},
+                      {"extremes_s", z.times.extremes_t},
+                      {"extremes_deg", z.times.extremes_deg},
+                      {"zero_crossings_s", z.times.zeros_t},
+                      {"K_te", num_or_null(z.K_te)},
+                      {"T_te", num_or_null(z.T_te)},
+                      {"K_mean", num_or_null(z.K_mean)},
+                      {"T_mean", num_or_null(z.T_mean)},
+                      {"lines", lines},
+                      {"overshoots_deg", z.overshoots_deg},
+                      {"overshoot_times_s", z.overshoot_times_s},
+                      {"residual_helm", {{"rate_degps", num_or_null(z.residual_rate_degps)},
+                                         {"detected", z.residual_detected},
+                                         {"K", num_or_null(z.K_corrected)},
+                                         {"T", num_or_null(z.T_corrected)}}}};
+  if (z.modified) {
+    j["K_star"] = num_or_null(z.K);
+    j["T_star"] = num_or_null(z.T);
+  }
+  if (std::isfinite(length) && std::isfinite(U) && U > 0) {
+    j["K_nd"] = z.K * length / U;
+    j["T_nd"] = z.T * U / length;
+    std::printf("  nondimensional (L = %g m, U = %g m/s): K' = %.4g, T' = %.4g\n", length, U, z.K * length / U,
+                z.T * U / length);
+  }
+  write_json(j, json_out);
+  return 0;
+}
+
 int do_indices(const std::string& file, const std::string& json_out) {
   const auto d = nomoto::load_derivatives(file);
   const auto ix = nomoto::indices_from_derivatives(d);
@@ -306,6 +358,13 @@ int main(int argc, char** argv) {
   fit->add_option("--max-iterations", fit_args.max_iterations, "Levenberg-Marquardt iterations")->capture_default_str();
   fit->add_option("--fix", fit_args.fixed, "hold a parameter at its start value (full name, repeatable)");
   fit->add_flag("--no-yaw-rate", fit_args.no_yaw_rate, "fit the heading only, even where the yaw rate is recorded");
+  std::string zz_file, zz_json;
+  double zz_length = NAN, zz_speed = NAN;
+  auto* zz = app.add_subcommand("zigzag", "Kempf zigzag analysis (Nomoto 1957 eqs. 10-15, residual-helm correction)");
+  zz->add_option("file", zz_file, "recording: CSV or LCM log")->required();
+  zz->add_option("--json", zz_json, "write the result as JSON here ('-': stdout)");
+  zz->add_option("--length", zz_length, "ship length L [m], for K', T'");
+  zz->add_option("--speed", zz_speed, "speed U [m/s], for K', T' (default: the speed_mps column)");
   std::string convert_in, convert_csv;
   auto* convert = app.add_subcommand("convert", "LCM recording of a run to the CSV of DESIGN.md");
   convert->add_option("log", convert_in, "LCM log file (lcm-logger)")->required();
@@ -320,6 +379,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("run")) return do_run(run_args);
     if (app.got_subcommand("indices")) return do_indices(deriv_file, json_out);
     if (app.got_subcommand("fit")) return do_fit(fit_args);
+    if (app.got_subcommand("zigzag")) return do_zigzag(zz_file, zz_json, zz_length, zz_speed);
     if (app.got_subcommand("convert")) {
       auto ts = nomoto::read_lcm_log(convert_in);
       long missing = 0;
