@@ -49,6 +49,7 @@ add_library(nomoto SHARED
   src/ident/derivatives.cpp
   src/ident/fit.cpp
   src/ident/zigzag.cpp
+  src/ident/frequency.cpp
   src/io/csv.cpp
 )
 add_library(nomoto::nomoto ALIAS nomoto)

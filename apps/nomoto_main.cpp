@@ -6,6 +6,8 @@
 //   nomoto convert  LCM recording -> CSV
 //   nomoto fit      output-error fit of a model spec to recordings
 //   nomoto zigzag   Kempf zigzag analysis, Nomoto eqs. (10)-(15)
+//   nomoto freq     frequency response points and K, T1, T2, T3
+//   nomoto limit-cycle / kstar   describing function vs simulation, K*, T* (Fujino & Motora)
 
 #include <CLI/CLI.hpp>
 #include <cmath>
@@ -18,6 +20,7 @@
 #include "nomoto/ident/derivatives.hpp"
 #include "nomoto/ident/fit.hpp"
 #include "nomoto/ident/zigzag.hpp"
+#include "nomoto/ident/frequency.hpp"
 #include "nomoto/io/lcm_log.hpp"
 #include "processes.hpp"
 #include "nomoto/io/time_series.hpp"
@@ -314,6 +317,164 @@ int do_zigzag(const std::string& file, const std::string& json_out, double lengt
   return 0;
 }
 
+struct FreqArgs {
+  std::vector<std::string> files;
+  std::string json, plot, route = "auto";
+};
+
+int do_freq(const FreqArgs& a) {
+  std::vector<nomoto::FrequencyPoint> pts;
+  for (const auto& f : a.files) {
+    const auto ts = nomoto::read_series(f);
+    std::string route = a.route;
+    if (route == "auto") {
+      // an impulse: helm for a short part of the record only
+      const auto& d = ts.has_rudder() ? ts.rudder_deg : ts.rudder_cmd_deg;
+      double dmax = 0;
+      for (double v : d) dmax = std::max(dmax, std::abs(v));
+      size_t active = 0;
+      for (double v : d) active += std::abs(v) > 0.01 * dmax;
+      route = active < d.size() / 5 ? "impulse" : "harmonic";
+    }
+    if (route == "impulse") {
+      for (auto p : nomoto::impulse_response(ts)) pts.push_back(p);
+    } else {
+      pts.push_back(nomoto::harmonic_response(ts));
+    }
+  }
+  std::printf("%-10s %-12s %-12s %-10s %s\n", "omega", "gain 1/s", "phase deg", "source", "file");
+  for (const auto& p : pts)
+    std::printf("%-10.5g %-12.6g %-12.5g %-10s %s\n", p.omega, p.gain(), p.phase_deg(), p.source.c_str(), p.file.c_str());
+  nlohmann::json jp = nlohmann::json::array();
+  for (const auto& p : pts)
+    jp.push_back({{"omega", p.omega}, {"gain", p.gain()}, {"phase_deg", p.phase_deg()}, {"source", p.source}, {"file", p.file}});
+  nlohmann::json j = {{"points", jp}};
+  nomoto::Indices fit{};
+  bool have_fit = false;
+  if (pts.size() >= 3) {
+    fit = nomoto::fit_transfer_function(pts);
+    have_fit = true;
+    std::printf("fit of H(jw) = K (1 + jw T3) / ((1 + jw T1)(1 + jw T2)) to %zu points: K = %.5g 1/s, T1 = %.5g s, T2 = "
+                "%.5g s, T3 = %.5g s%s\n",
+                pts.size(), fit.K, fit.T1, fit.T2, fit.T3, pts.size() < 4 ? " (fewer than 4 points: poorly determined)" : "");
+    j["fit"] = {{"K", fit.K}, {"T1", fit.T1}, {"T2", fit.T2}, {"T3", fit.T3}};
+  } else {
+    std::printf("fewer than 3 points: no fit of K, T1, T2, T3\n");
+  }
+  write_json(j, a.json);
+  if (!a.plot.empty()) {
+    const std::string dat = a.plot + ".dat";
+    std::ofstream d(dat);
+    for (const auto& p : pts) d << p.omega << " " << p.gain() << " " << p.phase_deg() << " " << p.source << "\n";
+    d.close();
+    std::string model;
+    if (have_fit) {
+      char b[512];
+      std::snprintf(b, sizeof b,
+                    "H(w) = %.10g*sqrt(1+(w*%.10g)**2)/sqrt((1+(w*%.10g)**2)*(1+(w*%.10g)**2)); "
+                    "P(w) = (atan(w*%.10g) - atan(w*%.10g) - atan(w*%.10g))*180/pi;",
+                    std::abs(fit.K), fit.T3, fit.T1, fit.T2, fit.T3, fit.T1, fit.T2);
+      model = b;
+    }
+    const std::string gp = a.plot + ".gp";
+    std::ofstream g(gp);
+    g << "set terminal pngcairo size 900,700\nset output '" << a.plot << "'\nset multiplot layout 2,1\n"
+      << "set logscale xy\nset grid\nset ylabel '|r/delta| [1/s]'\n" << model << "\n"
+      << "plot '" << dat << "' using 1:2 with points pt 7 title 'measured'"
+      << (have_fit ? ", H(x) with lines title 'fit'" : "") << "\n"
+      << "unset logscale y\nset ylabel 'phase [deg]'\nset xlabel 'omega [rad/s]'\n"
+      << "plot '" << dat << "' using 1:3 with points pt 7 title 'measured'"
+      << (have_fit && fit.K > 0 && fit.T1 > 0 ? ", P(x) with lines title 'fit'" : "") << "\nunset multiplot\n";
+    g.close();
+    const int rc = std::system(("gnuplot '" + gp + "'").c_str());
+    if (rc != 0) std::fprintf(stderr, "nomoto: gnuplot failed (%d); the data are in %s\n", rc, dat.c_str());
+    else std::printf("Bode plot: %s\n", a.plot.c_str());
+  }
+  return 0;
+}
+
+int do_limit_cycle(const ShipArgs& sa, double psi_star_deg, double delta_star_deg, double duration,
+                   const std::string& json_out) {
+  const nomoto::Ship ship = sa.build();
+  const bool second = ship.model.second_order();
+  nomoto::Indices ix{ship.param("K"), second ? ship.param("T1") : ship.param("T"), second ? ship.param("T2") : 0.0,
+                     second ? ship.param("T3") : 0.0};
+  const double p = ship.model.has_effect("cubic_yaw") ? ship.param("cubic_yaw.p") : 0.0;
+  const double ps = psi_star_deg * kRad, ds = delta_star_deg * kRad;
+  const double Lu = std::isfinite(ship.length_m) && std::isfinite(ship.speed_mps) ? ship.length_m / ship.speed_mps : NAN;
+  std::printf("%s\n(psi*, delta*) = (%g, %g) deg\n", ship.describe().c_str(), psi_star_deg, delta_star_deg);
+  const auto roots = nomoto::describing_function_roots(ix, p, ps, ds);
+  nlohmann::json jr = nlohmann::json::array();
+  std::printf("describing function (Fujino eqs. 3-6%s): %zu root(s)\n", p != 0 ? ", 14-15" : "", roots.size());
+  for (const auto& r : roots) {
+    std::printf("  amplitude %.5g rad (%.4g deg), omega %.5g rad/s (omega' %.5g), %s\n", r.amplitude,
+                r.amplitude / kRad, r.omega, r.omega * Lu, r.stable ? "stable" : "unstable");
+    jr.push_back({{"amplitude_rad", r.amplitude}, {"omega", r.omega}, {"omega_nd", num_or_null(r.omega * Lu)},
+                  {"stable", r.stable}});
+  }
+  const double crit = nomoto::critical_ratio(ix);
+  std::printf("critical psi*/delta*: %s\n", std::isfinite(crit) ? std::to_string(crit).c_str() : "none (course-stable ship)");
+  // the cycle the simulation reaches from a straight course, relay switched at the exact crossing
+  nomoto::Hysteresis law(ds, ps);
+  nomoto::LoopOptions o;
+  o.duration_s = duration;
+  o.switching = nomoto::Switching::kContinuous;
+  nlohmann::json sim = nullptr;
+  try {
+    const auto res = nomoto::run_law(ship, law, o);
+    const auto& sw = res.stats.switch_times_s;
+    if (sw.size() >= 6) {
+      const double period = (sw[sw.size() - 1] - sw[sw.size() - 5]) / 2.0;
+      double hi = -1e300, lo = 1e300;
+      for (size_t i = 0; i < res.series.size(); ++i)
+        if (res.series.t_s[i] >= sw[sw.size() - 5]) hi = std::max(hi, res.series.heading_deg[i]), lo = std::min(lo, res.series.heading_deg[i]);
+      const double amp = 0.5 * (hi - lo) * kRad, w = 2 * M_PI / period;
+      double Ks = NAN, Ts = NAN;
+      try {
+        const auto z = nomoto::analyse_zigzag(res.series);
+        Ks = z.K;
+        Ts = z.T;
+      } catch (const std::exception&) {
+      }
+      std::printf("simulated: amplitude %.5g rad (%.4g deg), omega %.5g rad/s (omega' %.5g), K* %.5g 1/s, T* %.5g s\n",
+                  amp, amp / kRad, w, w * Lu, Ks, Ts);
+      sim = {{"amplitude_rad", amp}, {"omega", w}, {"omega_nd", num_or_null(w * Lu)}, {"K_star", num_or_null(Ks)},
+             {"T_star", num_or_null(Ts)}};
+    } else {
+      std::printf("simulated: no sustained cycle in %g s (%zu switches)\n", duration, sw.size());
+    }
+  } catch (const nomoto::SolverError& e) {
+    std::printf("simulated: %s\n", e.what());
+  }
+  write_json({{"describing_function", jr}, {"critical_ratio", num_or_null(crit)}, {"simulated", sim}}, json_out);
+  return 0;
+}
+
+int do_kstar(const ShipArgs& sa, const std::vector<double>& ratios, double delta_star_deg, const std::string& json_out) {
+  const nomoto::Ship ship = sa.build();
+  std::printf("%s\nK*, T* against psi*/delta* (delta* = %g deg; Fujino & Motora Figs. 5-6)\n", ship.describe().c_str(),
+              delta_star_deg);
+  nlohmann::json rows = nlohmann::json::array();
+  for (double q : ratios) {
+    nomoto::Hysteresis law(delta_star_deg * kRad, q * delta_star_deg * kRad);
+    nomoto::LoopOptions o;
+    o.duration_s = 3000;
+    o.switching = nomoto::Switching::kContinuous;
+    double Ks = NAN, Ts = NAN;
+    try {
+      const auto z = nomoto::analyse_zigzag(nomoto::run_law(ship, law, o).series);
+      Ks = z.K;
+      Ts = z.T;
+    } catch (const std::exception& e) {
+      std::printf("  psi*/delta* = %g: %s\n", q, e.what());
+    }
+    std::printf("  psi*/delta* = %-6g K* = %-10.5g T* = %.5g\n", q, Ks, Ts);
+    rows.push_back({{"ratio", q}, {"K_star", num_or_null(Ks)}, {"T_star", num_or_null(Ts)}});
+  }
+  write_json({{"delta_star_deg", delta_star_deg}, {"rows", rows}}, json_out);
+  return 0;
+}
+
 int do_indices(const std::string& file, const std::string& json_out) {
   const auto d = nomoto::load_derivatives(file);
   const auto ix = nomoto::indices_from_derivatives(d);
@@ -365,6 +526,33 @@ int main(int argc, char** argv) {
   zz->add_option("--json", zz_json, "write the result as JSON here ('-': stdout)");
   zz->add_option("--length", zz_length, "ship length L [m], for K', T'");
   zz->add_option("--speed", zz_speed, "speed U [m/s], for K', T' (default: the speed_mps column)");
+  FreqArgs freq_args;
+  auto* freq = app.add_subcommand("freq", "frequency response: sinusoidal steering, cosine impulse, limit cycles; "
+                                          "then K, T1, T2, T3");
+  freq->add_option("files", freq_args.files, "recordings: CSV or LCM log")->required();
+  freq->add_option("--route", freq_args.route, "auto | harmonic (sine or limit cycle) | impulse")
+      ->check(CLI::IsMember({"auto", "harmonic", "impulse"}))
+      ->capture_default_str();
+  freq->add_option("--json", freq_args.json, "write the result as JSON here ('-': stdout)");
+  freq->add_option("--plot", freq_args.plot, "write a Bode plot (PNG, gnuplot) here");
+  ShipArgs lc_ship;
+  double lc_psi = 1.0, lc_delta = 5.0, lc_duration = 3000.0;
+  std::string lc_json;
+  auto* lc = app.add_subcommand("limit-cycle", "describing-function limit cycles of a (psi*, delta*) zigzag vs simulation");
+  lc_ship.add(lc);
+  lc->add_option("--psi-star", lc_psi, "switching heading psi* [deg]")->capture_default_str();
+  lc->add_option("--delta-star", lc_delta, "relay rudder delta* [deg]")->capture_default_str();
+  lc->add_option("--duration", lc_duration, "simulated time [s]")->capture_default_str();
+  lc->add_option("--json", lc_json, "write the result as JSON here ('-': stdout)");
+  ShipArgs ks_ship;
+  std::vector<double> ks_ratios = {0.1, 0.2, 0.5, 1.0};
+  double ks_delta = 10.0;
+  std::string ks_json;
+  auto* ks = app.add_subcommand("kstar", "K*, T* of modified zigzags against psi*/delta* (Fujino Figs. 5-6)");
+  ks_ship.add(ks);
+  ks->add_option("--ratios", ks_ratios, "psi*/delta* values")->delimiter(',');
+  ks->add_option("--delta-star", ks_delta, "relay rudder delta* [deg]")->capture_default_str();
+  ks->add_option("--json", ks_json, "write the result as JSON here ('-': stdout)");
   std::string convert_in, convert_csv;
   auto* convert = app.add_subcommand("convert", "LCM recording of a run to the CSV of DESIGN.md");
   convert->add_option("log", convert_in, "LCM log file (lcm-logger)")->required();
@@ -380,6 +568,9 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("indices")) return do_indices(deriv_file, json_out);
     if (app.got_subcommand("fit")) return do_fit(fit_args);
     if (app.got_subcommand("zigzag")) return do_zigzag(zz_file, zz_json, zz_length, zz_speed);
+    if (app.got_subcommand("freq")) return do_freq(freq_args);
+    if (app.got_subcommand("limit-cycle")) return do_limit_cycle(lc_ship, lc_psi, lc_delta, lc_duration, lc_json);
+    if (app.got_subcommand("kstar")) return do_kstar(ks_ship, ks_ratios, ks_delta, ks_json);
     if (app.got_subcommand("convert")) {
       auto ts = nomoto::read_lcm_log(convert_in);
       long missing = 0;

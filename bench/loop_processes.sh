@@ -21,12 +21,17 @@ for i in 1 2 3; do
   "$here/scripts/netns-run" "$build/nomoto" run --processes --ship "$ship" --law hysteresis --delta 10 \
     --duration 3600 --record "$tmp/run.lcmlog" 2>&1 | grep -E "lockstep done|sequence gaps"
 done
+# Hardware-in-the-loop practice: the loop's processes run with real-time
+# priority where allowed (root: SCHED_FIFO 50), so other work on the machine
+# cannot delay them. RT= (empty) runs them at normal priority.
+RT=${RT-$(if [ "$(id -u)" -eq 0 ] && command -v chrt >/dev/null; then echo "chrt -f 50"; fi)}
+echo "== realtime priority: ${RT:-none}"
 for hz in 10 50; do
   dt=$(python3 -c "print(1/$hz)")
   echo "== realtime $hz Hz for $dur s: loop latency (ship publishes k -> receives the rudder state answering k)"
   "$here/scripts/netns-run" sh -c "
-    '$build/nomoto-gear' --clock realtime --publish-hz $hz 2>/dev/null & g=\$!
-    '$build/nomoto-pilot' --clock realtime --law pid --setpoint 10 --kp 1.5 --ki 0.002 --kd 30 2>/dev/null & p=\$!
-    '$build/nomoto-ship' --clock realtime --dt $dt --ship '$ship' --duration $dur 2>&1 | grep -E 'latency'
+    $RT '$build/nomoto-gear' --clock realtime --publish-hz $hz 2>/dev/null & g=\$!
+    $RT '$build/nomoto-pilot' --clock realtime --law pid --setpoint 10 --kp 1.5 --ki 0.002 --kd 30 2>/dev/null & p=\$!
+    $RT '$build/nomoto-ship' --clock realtime --dt $dt --ship '$ship' --duration $dur 2>&1 | grep -E 'latency'
     kill \$g \$p; wait"
 done

@@ -22,6 +22,7 @@ nomoto_test(cli_test unit)
 nomoto_test(fit_test unit)
 nomoto_test(paper_nomoto_test paper)
 nomoto_test(paper_zigzag_test paper)
+nomoto_test(paper_frequency_test paper)
 nomoto_test(paper_fujino_test paper)
 
 # Integration: real processes over real LCM, each test in its own private

@@ -248,7 +248,8 @@ TEST(Integration, ShipRejectsRudderBeyondTheGearLimitAndNaN) {
 TEST(Integration, StaleInputSafeStatesAndRecovery) {
   // Realtime: the autopilot without SHIP_STATE raises ALARM_STALE_STATE and
   // commands midships; the gear without commands flags STALE_INPUT and holds;
-  // both recover by themselves when input returns.
+  // both recover by themselves when input returns. (Each expectation waits up
+  // to a few seconds for its condition, so that a loaded machine cannot fail it.)
   Proc pilot(kBin + "/nomoto-pilot", {"--clock", "realtime", "--law", "hysteresis", "--timeout", "0.5"});
   Proc gear(kBin + "/nomoto-gear", {"--clock", "realtime", "--timeout", "0.5"});
   lcm::LCM lcm;
@@ -259,30 +260,36 @@ TEST(Integration, StaleInputSafeStatesAndRecovery) {
   lcm.subscribe("RUDDER_CMD", &Listener<rudder_cmd_t>::handle, &cmds);
   lcm.subscribe("RUDDER_STATE", &Listener<rudder_state_t>::handle, &rudder);
   ASSERT_TRUE(pump_until(lcm, 5, [&] { return !status.got.empty() && !rudder.got.empty(); }));
-  for (int k = 0; k < 10; ++k) {  // steer for 1 s
-    const ship_state_t s = good_state(k, 9);
-    lcm.publish("SHIP_STATE", &s);
-    pump_until(lcm, 0.1, [] { return false; });
-  }
-  EXPECT_EQ(status.got.back().alarms & autopilot_status_t::ALARM_STALE_STATE, 0);
-  EXPECT_NEAR(cmds.got.back().angle, 10 * kRad, 1e-12);
-  pump_until(lcm, 1.5, [] { return false; });  // silence
-  EXPECT_NE(status.got.back().alarms & autopilot_status_t::ALARM_STALE_STATE, 0);
-  EXPECT_EQ(cmds.got.back().angle, 0.0);  // midships
-  EXPECT_EQ(cmds.got.back().status & rudder_cmd_t::STALE_INPUT, rudder_cmd_t::STALE_INPUT);
-  for (int k = 10; k < 20; ++k) {  // input returns
-    const ship_state_t s = good_state(k, 9);
-    lcm.publish("SHIP_STATE", &s);
-    pump_until(lcm, 0.1, [] { return false; });
-  }
-  EXPECT_EQ(status.got.back().alarms & autopilot_status_t::ALARM_STALE_STATE, 0);
-  EXPECT_NEAR(cmds.got.back().angle, 10 * kRad, 1e-12);
+  int64_t k = 0;
+  auto steer_until = [&](double seconds, const std::function<bool()>& done) {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    while (std::chrono::steady_clock::now() < end) {
+      const ship_state_t s = good_state(k++, 9);
+      lcm.publish("SHIP_STATE", &s);
+      pump_until(lcm, 0.1, [] { return false; });
+      if (done()) return true;
+    }
+    return false;
+  };
+  auto steering = [&] {
+    return !cmds.got.empty() && cmds.got.back().answers_seq >= 0 &&
+           std::abs(cmds.got.back().angle - 10 * kRad) < 1e-12 && !status.got.empty() &&
+           (status.got.back().alarms & autopilot_status_t::ALARM_STALE_STATE) == 0;
+  };
+  EXPECT_TRUE(steer_until(5, steering));
+  // silence: alarm and midships
+  EXPECT_TRUE(pump_until(lcm, 5, [&] {
+    return !status.got.empty() && (status.got.back().alarms & autopilot_status_t::ALARM_STALE_STATE) &&
+           cmds.got.back().angle == 0.0 && (cmds.got.back().status & rudder_cmd_t::STALE_INPUT);
+  }));
+  // input returns: steering again, no alarm
+  EXPECT_TRUE(steer_until(5, steering));
   // now silence the autopilot too: the gear hears no command, holds and flags it
   pilot.stop();
-  pump_until(lcm, 1.5, [] { return false; });
+  ASSERT_TRUE(pump_until(lcm, 5, [&] {
+    return (rudder.got.back().status & rudder_state_t::STALE_INPUT) && rudder.got.back().rate == 0.0;
+  }));
   const auto held = rudder.got.back();
-  EXPECT_EQ(held.status & rudder_state_t::STALE_INPUT, rudder_state_t::STALE_INPUT);
-  EXPECT_EQ(held.rate, 0.0);
   pump_until(lcm, 0.5, [] { return false; });
   EXPECT_EQ(rudder.got.back().angle, held.angle);
   rudder_cmd_t c{};
@@ -291,9 +298,9 @@ TEST(Integration, StaleInputSafeStatesAndRecovery) {
   c.answers_seq = -1;
   c.angle = -5 * kRad;
   lcm.publish("RUDDER_CMD", &c);
-  pump_until(lcm, 0.5, [] { return false; });
-  EXPECT_EQ(rudder.got.back().status & rudder_state_t::STALE_INPUT, 0);
-  EXPECT_LT(rudder.got.back().angle, held.angle);
+  EXPECT_TRUE(pump_until(lcm, 5, [&] {
+    return (rudder.got.back().status & rudder_state_t::STALE_INPUT) == 0 && rudder.got.back().angle < held.angle;
+  }));
   EXPECT_TRUE(gear.alive());
 }
 

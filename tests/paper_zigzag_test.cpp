@@ -110,3 +110,24 @@ TEST(PaperNomotoZigzag, NotAZigzagIsAClearError) {
   no_rudder.rudder_deg.clear();
   EXPECT_THROW(analyse_zigzag(no_rudder), std::invalid_argument);
 }
+
+TEST(PaperFujinoKStar, TrendOfFigs5And6AndIndependenceOfDeltaStar) {
+  // Fujino & Motora Figs. 5-6: for a linear stable ship, K* and T* from the
+  // first-order analysis of a (psi*, delta*) zigzag grow with psi*/delta* and,
+  // at a fixed ratio, do not depend on delta* (ideal relay: within 1 %).
+  Ship s = load_ship(test::ship_path("fujino_table2_stable.toml"));
+  auto kt = [&](double delta, double ratio) {
+    Hysteresis law(delta * kRad, ratio * delta * kRad);
+    LoopOptions o;
+    o.duration_s = 3000;
+    o.switching = Switching::kContinuous;
+    return analyse_zigzag(run_law(s, law, o).series);
+  };
+  const auto a = kt(5, 0.2), b = kt(10, 0.2), c = kt(10, 0.5), d = kt(10, 1.0);
+  EXPECT_NEAR(a.K, b.K, 0.01 * b.K);
+  EXPECT_NEAR(a.T, b.T, 0.01 * b.T);
+  EXPECT_LT(b.K, c.K);
+  EXPECT_LT(c.K, d.K);
+  EXPECT_LT(b.T, c.T);
+  EXPECT_LT(c.T, d.T);
+}
