@@ -93,3 +93,40 @@ TEST(Cli, IndicesFromDerivatives) {
   EXPECT_NEAR(j["T1_nd"].get<double>(), 12.7011, 1e-4);
   EXPECT_NEAR(j["K_nd"].get<double>(), 5.82, 1e-9);
 }
+
+TEST(Cli, AnalysisVerbsWriteTheirJsonKeys) {
+  const std::string ship = nomoto::test::ship_path("nomoto_ship_a.toml");
+  const std::string zz = tmp("a_zz.csv"), sine = tmp("a_sine.csv"), imp = tmp("a_imp.csv"), mz = tmp("a_mz.csv");
+  ASSERT_EQ(sh("run --ship " + ship + " --law hysteresis --delta 10 --duration 300 --csv " + zz).code, 0);
+  ASSERT_EQ(sh("run --ship " + ship + " --programme sine --amplitude 2 --period 40 --duration 480 --csv " + sine).code, 0);
+  ASSERT_EQ(sh("run --ship " + ship + " --programme cosine --amplitude 5 --t1 8 --duration 120 --csv " + imp).code, 0);
+  ASSERT_EQ(sh("run --ship " + ship + " --law hysteresis --delta 5 --psi 1 --duration 600 --csv " + mz).code, 0);
+  auto json = [&](const std::string& args) {
+    const std::string out = tmp("out.json");
+    auto o = sh(args + " --json " + out);
+    EXPECT_EQ(o.code, 0) << o.text;
+    std::ifstream in(out);
+    return nlohmann::json::parse(in);
+  };
+  auto z = json("zigzag " + zz + " --length 115");
+  for (const char* k : {"K", "T", "lines", "overshoots_deg", "residual_helm", "K_nd", "T_nd"})
+    EXPECT_TRUE(z.contains(k)) << k;
+  EXPECT_TRUE(z["residual_helm"].contains("rate_degps"));
+  EXPECT_EQ(z["lines"][0]["eq"], "10.1");
+  auto f = json("fit " + zz + " " + mz + " --model nomoto2");
+  for (const char* k : {"model", "params", "stderr", "rms_heading_deg", "per_file", "converged", "iterations"})
+    EXPECT_TRUE(f.contains(k)) << k;
+  EXPECT_TRUE(f["params"]["nomoto2"].contains("T3"));
+  EXPECT_EQ(f["per_file"].size(), 2u);
+  auto q = json("freq " + sine + " " + imp + " " + mz + " --plot " + tmp("bode.png"));
+  EXPECT_EQ(q["points"].size(), 10u);
+  for (const char* k : {"omega", "gain", "phase_deg", "source", "file"}) EXPECT_TRUE(q["points"][0].contains(k)) << k;
+  EXPECT_NEAR(q["fit"]["K"].get<double>(), 0.1, 0.002);
+  EXPECT_TRUE(std::filesystem::exists(tmp("bode.png")));
+  auto l = json("limit-cycle --ship " + nomoto::test::ship_path("fujino_unstable_nonlinear.toml") +
+                " --psi-star 0.8 --delta-star 5 --duration 2000");
+  EXPECT_EQ(l["describing_function"].size(), 3u);
+  EXPECT_NEAR(l["describing_function"][0]["omega_nd"].get<double>(), 1.00224, 1e-4);
+  EXPECT_TRUE(l.contains("critical_ratio"));
+  EXPECT_TRUE(l["simulated"].contains("amplitude_rad"));
+}
