@@ -112,7 +112,7 @@ TEST(Cli, AnalysisVerbsWriteTheirJsonKeys) {
   for (const char* k : {"K", "T", "lines", "overshoots_deg", "residual_helm", "K_nd", "T_nd"})
     EXPECT_TRUE(z.contains(k)) << k;
   EXPECT_TRUE(z["residual_helm"].contains("rate_degps"));
-  EXPECT_EQ(z["lines"][0]["eq"], "10.1");
+  EXPECT_EQ(z["lines"][0]["eq"], "11.1");  // ship a answers quickly: t_e < t2 + 2 t1, the branch of eq. (11)
   auto f = json("fit " + zz + " " + mz + " --model nomoto2");
   for (const char* k : {"model", "params", "stderr", "rms_heading_deg", "per_file", "converged", "iterations"})
     EXPECT_TRUE(f.contains(k)) << k;
