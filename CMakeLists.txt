@@ -21,6 +21,7 @@ find_package(SUNDIALS 6 REQUIRED COMPONENTS cvodes)
 find_package(tomlplusplus 3 REQUIRED)
 find_package(CLI11 2 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(Threads REQUIRED)
 
 # LCM 1.3.1 ships no CMake config: find the header, the library and lcm-gen.
 find_path(LCM_INCLUDE_DIR lcm/lcm-cpp.hpp REQUIRED)
@@ -58,7 +59,7 @@ target_include_directories(nomoto PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(nomoto
   PUBLIC Eigen3::Eigen
-  PRIVATE SUNDIALS::cvodes tomlplusplus::tomlplusplus)
+  PRIVATE SUNDIALS::cvodes tomlplusplus::tomlplusplus Threads::Threads)
 target_compile_options(nomoto PRIVATE -Wall -Wextra -Wpedantic)
 set_target_properties(nomoto PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
