@@ -14,6 +14,13 @@
 
 namespace nomoto::cli {
 
+/// A number as a flag value for a child process, without loss.
+inline std::string flag_number(double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.17g", v);
+  return b;
+}
+
 /// DESIGN.md "Ship files and parameters".
 struct ShipArgs {
   std::string ship_file, model;
@@ -72,11 +79,7 @@ struct LawArgs {
     app->add_option("--lowpass", spec.lowpass_s, "deadband: low-pass time constant ahead of it [s]")->capture_default_str();
   }
   std::vector<std::string> argv() const {
-    auto num = [](double v) {
-      char b[64];
-      std::snprintf(b, sizeof b, "%.17g", v);
-      return std::string(b);
-    };
+    const auto num = flag_number;
     std::vector<std::string> a = {"--law", spec.law, "--delta", num(spec.delta_deg), "--gamma", num(spec.gamma),
                                   "--td", num(spec.td_s), "--kp", num(spec.kp), "--ki", num(spec.ki), "--kd",
                                   num(spec.kd), "--band", num(spec.band_deg), "--gain", num(spec.gain),

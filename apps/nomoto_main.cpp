@@ -89,11 +89,7 @@ int do_run_processes(RunArgs& a) {
     throw CLI::ValidationError("run", "--processes samples the law at the ticks: --switching sampled");
   const nomoto::Ship ship = a.ship.build();  // validate here, before starting anything
   const nomoto::GearParams gear = nomoto::effective_gear(ship);
-  auto num = [](double v) {
-    char b[64];
-    std::snprintf(b, sizeof b, "%.17g", v);
-    return std::string(b);
-  };
+  const auto num = nomoto::cli::flag_number;
   nomoto::cli::ProcessRun r;
   r.lcm_url = a.lcm_url;
   r.record = a.record;

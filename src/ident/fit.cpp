@@ -137,21 +137,7 @@ class FitOde final : public OdeSystem {
   YawCoefficients coeffs(double t) const { return m_.coefficients(p_.data(), Signals{speed(t)}, ctx_); }
 
   int rhs(double t, const double* y, double* ydot) override {
-    const YawCoefficients c = coeffs(t);
-    const double delta = gear_ ? y[ig_] : input(t);
-    const double dd = delta + c.bias_rad;
-    const double r = y[1];
-    double lhs = r + c.p * r * r * r;
-    if (m_.has_yaw_terms()) lhs += m_.yaw_terms(r, c, p_.data());
-    ydot[0] = r;
-    if (!second_) {
-      ydot[1] = (c.K * dd - lhs) / c.T1;
-    } else {
-      const double t1t2 = c.T1 * c.T2;
-      const double rdot = y[2] + c.K * c.T3 * dd / t1t2;
-      ydot[1] = rdot;
-      ydot[2] = (c.K * dd - lhs - (c.T1 + c.T2) * rdot) / t1t2;
-    }
+    m_.yaw_rhs(coeffs(t), p_.data(), gear_ ? y[ig_] : input(t), y, ydot);
     if (gear_) {
       const double R = p_[rate_idx_] * kRad;
       ydot[ig_] = R * std::tanh((input(t) - y[ig_]) / (R * kGearTau));
@@ -165,11 +151,7 @@ class FitOde final : public OdeSystem {
   void initial_state(double t, double psi, double r, double rdot, const double* params, double* y) const {
     y[0] = psi;
     y[1] = r;
-    if (second_) {
-      const YawCoefficients c = m_.coefficients(params, Signals{speed(t)}, ctx_);
-      const double delta = input(t) + c.bias_rad;
-      y[2] = rdot - c.K * c.T3 * delta / (c.T1 * c.T2);
-    }
+    if (second_) y[2] = m_.z_of(m_.coefficients(params, Signals{speed(t)}, ctx_), input(t), rdot);
     if (gear_) y[ig_] = input(t);
   }
 

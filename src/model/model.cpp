@@ -167,6 +167,22 @@ double Model::yaw_terms(double r, const YawCoefficients& c, const double* p) con
   return n;
 }
 
+void Model::yaw_rhs(const YawCoefficients& c, const double* p, double delta, const double* y, double* ydot) const {
+  const double d = delta + c.bias_rad;
+  const double r = y[1];
+  double lhs = r + c.p * r * r * r;
+  if (has_yaw_terms_) lhs += yaw_terms(r, c, p);
+  ydot[0] = r;
+  if (base_ == BaseModel::kNomoto1) {
+    ydot[1] = (c.K * d - lhs) / c.T1;
+    return;
+  }
+  const double t1t2 = c.T1 * c.T2;
+  const double rdot = y[2] + c.K * c.T3 * d / t1t2;
+  ydot[1] = rdot;
+  ydot[2] = (c.K * d - lhs - (c.T1 + c.T2) * rdot) / t1t2;
+}
+
 double Model::sensor_delay_s(const std::vector<double>& p) const {
   double d = 0.0;
   for (size_t i = 1; i < blocks_.size(); ++i)

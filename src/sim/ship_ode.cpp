@@ -28,20 +28,7 @@ YawCoefficients ShipSimulator::coeffs(double /*t*/) const {
 }
 
 int ShipSimulator::rhs(double t, const double* y, double* ydot) {
-  const YawCoefficients c = coeffs(t);
-  const double d = rudder_->angle(t) + c.bias_rad;
-  const double r = y[1];
-  double lhs = r + c.p * r * r * r;
-  if (ship_.model.has_yaw_terms()) lhs += ship_.model.yaw_terms(r, c, ship_.params);
-  ydot[0] = r;
-  if (nship_ == 2) {
-    ydot[1] = (c.K * d - lhs) / c.T1;
-  } else {
-    const double t1t2 = c.T1 * c.T2;
-    const double rdot = y[2] + c.K * c.T3 * d / t1t2;
-    ydot[1] = rdot;
-    ydot[2] = (c.K * d - lhs - (c.T1 + c.T2) * rdot) / t1t2;
-  }
+  ship_.model.yaw_rhs(coeffs(t), ship_.params.data(), rudder_->angle(t), y, ydot);
   if (relay_ && relay_state_.filter) {
     const double e = y[0] - relay_state_.psi_ref;
     ydot[nship_] = (e - y[nship_]) / (relay_state_.gamma * relay_state_.T_D);
@@ -69,8 +56,7 @@ void ShipSimulator::start(double t, double psi0, double r0, double rdot0,
   y_[0] = psi0;
   y_[1] = r0;
   if (nship_ == 3) {
-    const YawCoefficients c = coeffs(t);
-    y_[2] = rdot0 - c.K * c.T3 * (rudder_->angle(t) + c.bias_rad) / (c.T1 * c.T2);
+    y_[2] = ship_.model.z_of(coeffs(t), rudder_->angle(t), rdot0);
   }
   if (relay_ && relay_state_.filter) y_[nship_] = psi0 - relay_state_.psi_ref;  // filter at rest
   state_.t = t;

@@ -64,6 +64,18 @@ class Model {
   }
   double yaw_terms(double r, const YawCoefficients& c, const double* p) const;
   bool has_yaw_terms() const { return has_yaw_terms_; }
+
+  /// The yaw equation in state form, so that delta' is never differentiated:
+  ///   y = [psi, r] (nomoto1) or [psi, r, z] (nomoto2), z = r' - K T3 (delta + b)/(T1 T2);
+  ///   psi' = r;  nomoto1: T r' = K (delta + b) - r - p r^3 - n(r)
+  ///   nomoto2: r' = z + K T3 (delta + b)/(T1 T2),  T1 T2 z' = K (delta + b) - r - p r^3 - n(r) - (T1 + T2) r'
+  /// Writes ydot[0..num_states()).
+  void yaw_rhs(const YawCoefficients& c, const double* p, double delta, const double* y, double* ydot) const;
+  /// z of a nomoto2 state with yaw acceleration rdot under rudder delta.
+  double z_of(const YawCoefficients& c, double delta, double rdot) const {
+    return rdot - c.K * c.T3 * (delta + c.bias_rad) / (c.T1 * c.T2);
+  }
+  int num_states() const { return second_order() ? 3 : 2; }
   double sensor_delay_s(const std::vector<double>& p) const;
   double rudder_rate_limit_radps(const std::vector<double>& p) const;
   bool needs_speed() const;
