@@ -223,7 +223,7 @@ struct FitArgs {
   double segment = 30.0;
   int max_iterations = 60;
   bool no_yaw_rate = false;
-  std::vector<std::string> fixed;
+  std::vector<std::string> fixed, start;
 };
 
 int do_fit(const FitArgs& a) {
@@ -237,6 +237,11 @@ int do_fit(const FitArgs& a) {
   o.max_iterations = a.max_iterations;
   o.use_yaw_rate = !a.no_yaw_rate;
   o.fixed = a.fixed;
+  for (const auto& s : a.start) {
+    const auto eq = s.find('=');
+    if (eq == std::string::npos) throw std::invalid_argument("--start wants NAME=VALUE, got '" + s + "'");
+    o.start.push_back({s.substr(0, eq), std::stod(s.substr(eq + 1))});
+  }
   o.progress = true;
   const auto r = nomoto::fit_model(series, a.model, o);
   std::printf("%s", r.report().c_str());
@@ -514,6 +519,7 @@ int main(int argc, char** argv) {
   fit->add_option("--segment", fit_args.segment, "multiple shooting segment length [s]")->capture_default_str();
   fit->add_option("--max-iterations", fit_args.max_iterations, "Levenberg-Marquardt iterations")->capture_default_str();
   fit->add_option("--fix", fit_args.fixed, "hold a parameter at its start value (full name, repeatable)");
+  fit->add_option("--start", fit_args.start, "start value NAME=VALUE (default: from the data), repeatable");
   fit->add_flag("--no-yaw-rate", fit_args.no_yaw_rate, "fit the heading only, even where the yaw rate is recorded");
   std::string zz_file, zz_json;
   double zz_length = NAN, zz_speed = NAN;

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <random>
 
 #include "nomoto/ident/fit.hpp"
@@ -111,4 +113,48 @@ TEST(Fit, UnwrapsCompassHeading) {
   const auto u = unwrap_deg({358.0, 359.5, 0.5, 2.0, 1.0, 359.0});
   EXPECT_DOUBLE_EQ(u[2], 360.5);
   EXPECT_DOUBLE_EQ(u[5], 359.0);
+}
+
+TEST(Fit, SpeedDependence) {
+  // A first-order ship whose indices scale with speed (K ~ U/U0, T ~ U0/U),
+  // losing speed from 8 to 6 m/s under sinusoidal steering, integrated by an
+  // independent fixed-step RK4 (1 ms). The fit of nomoto1+speed_dependence,
+  // fed the speed_mps column, recovers K and T at the approach speed U0 (the
+  // first 10 s) within 3 standard errors; nomoto1 alone cannot (its error is
+  // far above the noise).
+  const double K0 = 0.06, T0 = 25.0, dt = 0.1, h = 0.001;
+  std::mt19937 gen(8);
+  std::normal_distribution<double> n_psi(0.0, 0.05), n_r(0.0, 0.02);
+  TimeSeries ts;
+  ts.source = "speed_loss";
+  double psi = 0, r = 0;
+  auto U = [](double t) { return t < 10 ? 8.0 : 8.0 - 2.0 * (1 - std::exp(-(t - 10) / 100.0)); };
+  auto delta = [](double t) { return 10 * kRad * std::sin(2 * M_PI * t / 60.0); };
+  auto f = [&](double t, double rr) {
+    const double k = U(t) / 8.0;
+    return (K0 * k * delta(t) - rr) / (T0 / k);
+  };
+  for (int i = 0; i <= 4000; ++i) {
+    const double t = i * dt;
+    ts.t_s.push_back(t);
+    ts.heading_deg.push_back(psi / kRad + n_psi(gen));
+    ts.yaw_rate_degps.push_back(r / kRad + n_r(gen));
+    ts.rudder_deg.push_back(delta(t) / kRad);
+    ts.speed_mps.push_back(U(t));
+    for (int j = 0; j < 100; ++j) {
+      const double s = t + j * h;
+      const double k1 = f(s, r), k2 = f(s + h / 2, r + h / 2 * k1), k3 = f(s + h / 2, r + h / 2 * k2),
+                   k4 = f(s + h, r + h * k3);
+      psi += h * (r + h / 6 * (k1 + k2 + k3));  // exact for psi' = r with r from RK4's stages
+      r += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+    }
+  }
+  const FitResult with = fit_model({ts}, "nomoto1+speed_dependence");
+  ASSERT_TRUE(with.converged) << with.report();
+  EXPECT_NEAR(with.param("nomoto1.K"), K0, 3 * with.stderr_[0]) << with.report();
+  EXPECT_NEAR(with.param("nomoto1.T"), T0, 3 * with.stderr_[1]) << with.report();
+  EXPECT_LT(with.rms_heading_deg, 0.06);
+  const FitResult without = fit_model({ts}, "nomoto1");
+  EXPECT_GT(without.rms_heading_deg, 3 * with.rms_heading_deg) << without.report();
+  if (::testing::Test::HasFailure() || std::getenv("NOMOTO_VERBOSE")) std::printf("%s%s", with.report().c_str(), without.report().c_str());
 }
