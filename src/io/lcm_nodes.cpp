@@ -124,6 +124,13 @@ class Inbox {
   std::deque<M> queue_;
 };
 
+/// True when the LCM instance opened; else says so on stderr for `who`.
+bool opened(lcm::LCM& lcm, const char* who, const std::string& url) {
+  if (lcm.good()) return true;
+  std::fprintf(stderr, "%s: cannot open LCM (url '%s')\n", who, url.c_str());
+  return false;
+}
+
 /// Waits up to `seconds`, handling LCM messages as they come.
 void pump(lcm::LCM& lcm, double seconds) {
   const int ms = std::max(0, static_cast<int>(seconds * 1000.0));
@@ -176,10 +183,7 @@ int run_ship_node(const Ship& ship, const ShipNodeOptions& o) {
     return kExitBadInput;
   }
   lcm::LCM lcm(o.common.lcm_url);
-  if (!lcm.good()) {
-    std::fprintf(stderr, "ship: cannot open LCM (url '%s')\n", o.common.lcm_url.c_str());
-    return kExitLcm;
-  }
+  if (!opened(lcm, "ship", o.common.lcm_url)) return kExitLcm;
   const auto& ch = o.common.channels;
   const bool lockstep = o.common.clock == Clock::kLockstep;
   const double max_rad = ship.gear.max_deg * kRad;
@@ -380,10 +384,7 @@ int run_gear_node(const GearNodeOptions& o) {
     return kExitBadInput;
   }
   lcm::LCM lcm(o.common.lcm_url);
-  if (!lcm.good()) {
-    std::fprintf(stderr, "gear: cannot open LCM (url '%s')\n", o.common.lcm_url.c_str());
-    return kExitLcm;
-  }
+  if (!opened(lcm, "gear", o.common.lcm_url)) return kExitLcm;
   const bool lockstep = o.common.clock == Clock::kLockstep;
   Rejects rejects;
   Inbox<rudder_cmd_t> cmds(
@@ -467,10 +468,7 @@ int run_pilot_node(const PilotNodeOptions& o) {
     return kExitBadInput;
   }
   lcm::LCM lcm(o.common.lcm_url);
-  if (!lcm.good()) {
-    std::fprintf(stderr, "autopilot: cannot open LCM (url '%s')\n", o.common.lcm_url.c_str());
-    return kExitLcm;
-  }
+  if (!opened(lcm, "autopilot", o.common.lcm_url)) return kExitLcm;
   const bool lockstep = o.common.clock == Clock::kLockstep;
   const auto& ch = o.common.channels;
   Rejects rejects;
@@ -576,10 +574,7 @@ int run_pilot_node(const PilotNodeOptions& o) {
 
 int run_recorder_node(const RecorderNodeOptions& o) {
   lcm::LCM lcm(o.common.lcm_url);
-  if (!lcm.good()) {
-    std::fprintf(stderr, "recorder: cannot open LCM (url '%s')\n", o.common.lcm_url.c_str());
-    return kExitLcm;
-  }
+  if (!opened(lcm, "recorder", o.common.lcm_url)) return kExitLcm;
   lcm::LogFile log(o.path, "w");
   if (!log.good()) {
     std::fprintf(stderr, "recorder: cannot write %s\n", o.path.c_str());
