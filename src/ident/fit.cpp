@@ -567,6 +567,9 @@ FitResult solve(const std::vector<TimeSeries>& series, const std::string& spec, 
           break;
         }
       }
+      if (opt.progress)
+        std::fprintf(stderr, "fit %s: iteration %d trial %d rejected (lambda %.2g, predicted decrease %.3g)\n",
+                     spec.c_str(), it + 1, tries + 1, lambda, predicted);
       lambda *= 5.0;
     }
     if (R.converged) {
