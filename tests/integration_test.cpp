@@ -330,7 +330,11 @@ TEST(Integration, KillAndRestartTheAutopilotMidRun) {
                                       std::vector<std::string>{"--clock", "lockstep", "--law", "hysteresis", "--setpoint", "0"});
   Proc ship(kBin + "/nomoto-ship", {"--clock", "lockstep", "--ship", ship_f, "--duration", "300", "--max-rate", "1000",
                                     "--wait-recorder", "--timeout", "0.5"});
-  sleep_s(1.5);
+  // kill it once the run is well under way (tick 500 of 3000), however slow the machine
+  lcm::LCM lcm;
+  Listener<ship_state_t> states;
+  lcm.subscribe("SHIP_STATE", &Listener<ship_state_t>::handle, &states);
+  ASSERT_TRUE(pump_until(lcm, 30, [&] { return !states.got.empty() && states.got.back().seq >= 500; }));
   ASSERT_TRUE(ship.alive());
   pilot->stop(SIGKILL);
   sleep_s(1.5);
@@ -372,7 +376,11 @@ TEST(Integration, ReplayIntoAFreshAutopilot) {
   {
     Proc logger("lcm-logger", {"-q", "-f", "--channel=RUDDER_CMD", replay});
     Proc pilot(kBin + "/nomoto-pilot", {"--clock", "lockstep", "--law", "hysteresis", "--delta", "10", "--setpoint", "0"});
-    sleep_s(1.0);
+    lcm::LCM lcm;
+    Listener<autopilot_status_t> status;
+    lcm.subscribe("AUTOPILOT_STATUS", &Listener<autopilot_status_t>::handle, &status);
+    ASSERT_TRUE(pump_until(lcm, 30, [&] { return !status.got.empty(); })) << "the autopilot did not start";
+    sleep_s(0.5);  // and the logger (it has no handshake)
     Proc player("lcm-logplayer", {"--regexp=SHIP_STATE", log});
     ASSERT_EQ(player.wait_for(60), 0);
     sleep_s(0.5);
