@@ -506,7 +506,9 @@ int main(int argc, char** argv) {
   std::string deriv_file, json_out;
   auto* indices = app.add_subcommand("indices", "Fujino Table 2 hydrodynamic derivatives to T1', T2', T3', K'");
   indices->add_option("--derivatives", deriv_file, "TOML file of the derivatives (x 1e-3)")->required();
-  indices->add_option("--json", json_out, "write the indices as JSON here ('-': stdout)");
+  indices->add_option("--json", json_out, "print the indices as JSON (to FILE if given; '-' or nothing: stdout)")
+      ->expected(0, 1)
+      ->default_str("-");
   FitArgs fit_args;
   auto* fit = app.add_subcommand("fit", "output-error fit of a model to recordings (CSV or LCM log), jointly");
   fit->add_option("files", fit_args.files, "recordings: CSV (DESIGN.md columns) or LCM log")->required();

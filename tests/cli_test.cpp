@@ -130,3 +130,11 @@ TEST(Cli, AnalysisVerbsWriteTheirJsonKeys) {
   EXPECT_TRUE(l.contains("critical_ratio"));
   EXPECT_TRUE(l["simulated"].contains("amplitude_rad"));
 }
+
+TEST(Cli, IndicesJsonFlagAloneGoesToStdout) {
+  auto o = sh("indices --derivatives " + nomoto::test::ship_path("fujino_table2_unstable_derivatives.toml") + " --json");
+  ASSERT_EQ(o.code, 0) << o.text;
+  const auto j = nlohmann::json::parse(o.text.substr(o.text.find('{')));
+  EXPECT_NEAR(j["T1_nd"].get<double>(), -11.7797, 1e-4);
+  EXPECT_NEAR(j["K_nd"].get<double>(), -6.2115, 1e-4);
+}
