@@ -4,6 +4,7 @@
 //   nomoto run      closed loop in process (law or helm programme) -> CSV
 //   nomoto indices  Fujino Table 2 hydrodynamic derivatives -> T1', T2', T3', K'
 //   nomoto convert  LCM recording -> CSV
+//   nomoto setpoint operator's course orders (HEADING_SETPOINT)
 //   nomoto fit      output-error fit of a model spec to recordings
 //   nomoto zigzag   Kempf zigzag analysis, Nomoto eqs. (10)-(15)
 //   nomoto freq     frequency response points and K, T1, T2, T3
@@ -557,6 +558,13 @@ int main(int argc, char** argv) {
   ks->add_option("--ratios", ks_ratios, "psi*/delta* values")->delimiter(',');
   ks->add_option("--delta-star", ks_delta, "relay rudder delta* [deg]")->capture_default_str();
   ks->add_option("--json", ks_json, "write the result as JSON here ('-': stdout)");
+  std::vector<double> sp_courses;
+  nomoto::cli::NodeArgs sp_node;
+  auto* sp = app.add_subcommand("setpoint", "operator: publish HEADING_SETPOINT course orders to the autopilot "
+                                            "(the courses given, or one per line from stdin)");
+  sp->add_option("courses", sp_courses, "courses to steer [deg]");
+  sp->add_option("--lcm-url", sp_node.common.lcm_url, "LCM URL (default: LCM's default)");
+  sp->add_option("--ch-heading-setpoint", sp_node.common.channels.heading_setpoint, "channel")->capture_default_str();
   std::string convert_in, convert_csv;
   auto* convert = app.add_subcommand("convert", "LCM recording of a run to the CSV of DESIGN.md");
   convert->add_option("log", convert_in, "LCM log file (lcm-logger)")->required();
@@ -575,6 +583,32 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("freq")) return do_freq(freq_args);
     if (app.got_subcommand("limit-cycle")) return do_limit_cycle(lc_ship, lc_psi, lc_delta, lc_duration, lc_json);
     if (app.got_subcommand("kstar")) return do_kstar(ks_ship, ks_ratios, ks_delta, ks_json);
+    if (app.got_subcommand("setpoint")) {
+      nomoto::SetpointSender s(sp_node.common);
+      if (!s.good()) throw std::runtime_error("cannot open LCM");
+      auto send = [&](double c) {
+        if (!std::isfinite(c)) throw std::invalid_argument("course must be a finite number of degrees");
+        s.send(c);
+        std::printf("HEADING_SETPOINT %.3f deg sent\n", c);
+        std::fflush(stdout);
+      };
+      if (!sp_courses.empty()) {
+        for (double c : sp_courses) send(c);
+      } else {
+        std::string line;
+        while (std::getline(std::cin, line)) {
+          if (line.empty() || line[0] == '#') continue;
+          char* end = nullptr;
+          const double c = std::strtod(line.c_str(), &end);
+          if (end == line.c_str()) {
+            std::fprintf(stderr, "nomoto: '%s' is not a course in degrees; ignored\n", line.c_str());
+            continue;
+          }
+          send(c);
+        }
+      }
+      return 0;
+    }
     if (app.got_subcommand("convert")) {
       auto ts = nomoto::read_lcm_log(convert_in);
       long missing = 0;

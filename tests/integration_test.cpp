@@ -401,3 +401,26 @@ TEST(Integration, ReplayIntoAFreshAutopilot) {
   std::filesystem::remove(log);
   std::filesystem::remove(replay);
 }
+
+TEST(Integration, OperatorSetpointSteersTheRealtimeLoop) {
+  // A person at a keyboard: `nomoto setpoint` publishes HEADING_SETPOINT; the
+  // realtime autopilot takes the new course and the ship turns to it.
+  Proc gear(kBin + "/nomoto-gear", {"--clock", "realtime"});
+  Proc pilot(kBin + "/nomoto-pilot", {"--clock", "realtime", "--law", "pid", "--kp", "2", "--ki", "0", "--kd", "4",
+                                      "--setpoint", "0"});
+  Proc ship(kBin + "/nomoto-ship", {"--clock", "realtime", "--ship", ship_file("nomoto_table1_whaler_42m_arrival.toml"),
+                                    "--duration", "40"});
+  lcm::LCM lcm;
+  Listener<autopilot_status_t> status;
+  Listener<ship_state_t> states;
+  lcm.subscribe("AUTOPILOT_STATUS", &Listener<autopilot_status_t>::handle, &status);
+  lcm.subscribe("SHIP_STATE", &Listener<ship_state_t>::handle, &states);
+  ASSERT_TRUE(pump_until(lcm, 10, [&] { return states.got.size() > 20; }));
+  Proc order(kBin + "/nomoto", {"setpoint", "15"});
+  ASSERT_EQ(order.wait_for(10), 0);
+  EXPECT_TRUE(pump_until(lcm, 5, [&] {
+    return !status.got.empty() && std::abs(status.got.back().setpoint - 15 * kRad) < 1e-12;
+  }));
+  EXPECT_TRUE(pump_until(lcm, 30, [&] { return std::abs(states.got.back().heading - 15 * kRad) < 1 * kRad; }))
+      << "heading " << states.got.back().heading / kRad;
+}

@@ -570,6 +570,29 @@ int run_pilot_node(const PilotNodeOptions& o) {
 }
 
 // ---------------------------------------------------------------------------
+// operator
+
+struct SetpointSender::Impl {
+  lcm::LCM lcm;
+  NodeCommon common;
+  int64_t source = new_source_id(), seq = 0;
+  explicit Impl(const NodeCommon& c) : lcm(c.lcm_url), common(c) {}
+};
+
+SetpointSender::SetpointSender(const NodeCommon& common) : impl_(new Impl(common)) {}
+SetpointSender::~SetpointSender() { delete impl_; }
+bool SetpointSender::good() const { return impl_->lcm.good(); }
+
+void SetpointSender::send(double course_deg) {
+  heading_setpoint_t m{};
+  m.utime = wall_utime();
+  m.seq = impl_->seq++;
+  m.source = impl_->source;
+  m.setpoint = course_deg * kRad;
+  impl_->lcm.publish(impl_->common.channels.heading_setpoint, &m);
+}
+
+// ---------------------------------------------------------------------------
 // handshake recorder
 
 int run_recorder_node(const RecorderNodeOptions& o) {

@@ -91,6 +91,20 @@ int run_pilot_node(const PilotNodeOptions& options);
 /// outrun the recorder (the stock lcm-logger drops messages under load here).
 int run_recorder_node(const RecorderNodeOptions& options);
 
+/// An operator's course order: publishes one HEADING_SETPOINT [deg] (a new
+/// publisher instance each call sequence: `seq` counts from 0 per `source`).
+class SetpointSender {
+ public:
+  explicit SetpointSender(const NodeCommon& common);
+  ~SetpointSender();
+  bool good() const;
+  void send(double course_deg);
+
+ private:
+  struct Impl;
+  Impl* impl_;
+};
+
 /// Microseconds since the Unix epoch (for utime fields).
 long long wall_utime();
 
