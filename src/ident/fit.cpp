@@ -174,10 +174,10 @@ class FitOde final : public OdeSystem {
 };
 
 struct Problem {
+  Problem(const Model& m, const FitOptions& o) : model(m), opt(o) {}
   const Model& model;
   std::vector<Prepared> files;
   FitOptions opt;
-  bool multiple = false;
   std::vector<size_t> free;          // model parameter indices estimated
   std::vector<bool> is_fixed;
   size_t n_ic = 0;                   // per file: psi offset, r0, (rdot0)
@@ -185,7 +185,6 @@ struct Problem {
   std::vector<double> lower, upper;  // bounds of the model params
   std::vector<double> scale;         // pbar
   long simulations = 0;
-  double delay_idx = -1;
 
   size_t nfree_model() const { return free.size(); }
   size_t ntheta() const { return free.size() + (ic ? n_ic * files.size() : 0); }
@@ -407,14 +406,12 @@ bool time_constant(const std::string& name) {
 FitResult solve(const std::vector<TimeSeries>& series, const std::string& spec, const FitOptions& opt,
                 const std::vector<double>* fixed_params, bool multiple) {
   Model model = Model::parse(spec);
-  Problem P{model, {}, opt};
+  Problem P(model, opt);
   for (const auto& ts : series) P.files.push_back(prepare(ts, model, opt));
-  P.multiple = multiple;
   const auto names = model.param_names();
   const size_t np = model.num_params();
   P.n_ic = model.second_order() ? 3 : 2;
   P.ic = opt.estimate_initial_state && !multiple;
-  if (!opt.estimate_initial_state && !multiple) P.ic = false;
 
   // start values
   std::vector<double> mp(np, 0.0);
@@ -600,12 +597,10 @@ FitResult solve(const std::vector<TimeSeries>& series, const std::string& spec, 
   // whole-run simulation and short-horizon prediction, beside the criterion
   std::vector<FileFit> sim_files, pred_files;
   Eigen::VectorXd tmp;
-  Problem Q = P;
-  Q.ic = !multiple && opt.estimate_initial_state;
   bool sim_ok = true;
-  if (multiple || !Q.ic) sim_ok = evaluate(Q, mp, ics, &tmp, nullptr, &sim_files, false);
+  if (multiple || !P.ic) sim_ok = evaluate(P, mp, ics, &tmp, nullptr, &sim_files, false);
   else sim_files = per_file;  // single shooting: the criterion is the whole-run simulation
-  const bool pred_ok = evaluate(Q, mp, ics, &tmp, nullptr, &pred_files, true);
+  const bool pred_ok = evaluate(P, mp, ics, &tmp, nullptr, &pred_files, true);
   double ss = 0, ss_sim = 0, ss_pred = 0;
   size_t cnt = 0;
   for (size_t f = 0; f < R.files.size(); ++f) {
@@ -624,7 +619,7 @@ FitResult solve(const std::vector<TimeSeries>& series, const std::string& spec, 
   R.rms_heading_deg = std::sqrt(ss / cnt);
   R.sim_rms_heading_deg = std::sqrt(ss_sim / cnt);
   R.pred_rms_heading_deg = std::sqrt(ss_pred / cnt);
-  R.simulations = P.simulations + Q.simulations;
+  R.simulations = P.simulations;
   return R;
 }
 

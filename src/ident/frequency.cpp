@@ -44,8 +44,6 @@ cd fundamental(const std::vector<double>& t, const std::vector<double>& x, doubl
   return cd(c(0), -c(1));  // a cos + b sin = Re((a - jb) e^{jwt})
 }
 
-cd model_H(const Indices& s, double w) { return yaw_rate_response(s, w); }
-
 }  // namespace
 
 FrequencyPoint harmonic_response(const TimeSeries& ts, int periods) {
@@ -181,7 +179,7 @@ Indices fit_transfer_function(const std::vector<FrequencyPoint>& pts) {
   auto residual = [&](const Eigen::Vector4d& q) {
     Eigen::VectorXd r(2 * pts.size());
     for (size_t i = 0; i < pts.size(); ++i) {
-      const cd e = (model_H({q(0), q(1), q(2), q(3)}, pts[i].omega) - pts[i].H) / std::abs(pts[i].H);
+      const cd e = (yaw_rate_response({q(0), q(1), q(2), q(3)}, pts[i].omega) - pts[i].H) / std::abs(pts[i].H);
       r(2 * i) = e.real();
       r(2 * i + 1) = e.imag();
     }

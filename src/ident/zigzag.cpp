@@ -174,11 +174,10 @@ Extracted extract(const TimeSeries& ts, double* start, double* delta0_rad, doubl
   ex.s0 = d[i0] > 0 ? 1.0 : -1.0;
   std::vector<double> rt, rd;
   for (size_t i = i0; i < d.size() && std::abs(d[i]) < 0.8 * d0; ++i) rt.push_back(t[i]), rd.push_back(d[i]);
-  double t_start = t[i0], t1_first = NAN;
+  double t_start = t[i0];
   if (rt.size() >= 2) {
     const auto [a, b] = line_fit(rt, rd);
     t_start = -a / b;
-    t1_first = d0 / std::abs(b);
   }
   *start = t_start;
   // reversals: midships crossings after the first plateau, with the ramp line around each
@@ -202,7 +201,6 @@ Extracted extract(const TimeSeries& ts, double* start, double* delta0_rad, doubl
   double t1 = 0;
   for (double v : t1s) t1 += v;
   ex.times.t1 = t1 / t1s.size();
-  (void)t1_first;
   // heading deviation from the course at the start of helm
   const auto psi = unwrap_deg(ts.heading_deg);
   *heading0_deg = interp(t, psi, t_start);

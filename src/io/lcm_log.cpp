@@ -94,23 +94,19 @@ std::vector<StreamGaps> log_gaps(const std::string& path, const Channels& ch) {
     ++g.messages;
   };
   while (const lcm::LogEvent* ev = log.readNextEvent()) {
+    // decodes the event as message type M and notes its stream; false if it is not an M
+    auto track = [&](auto as_type) {
+      decltype(as_type) m;
+      if (!decode(ev, &m)) return false;
+      note(ev->channel, m.source, m.seq);
+      return true;
+    };
     bool ok = true;
-    if (ev->channel == ch.ship_state) {
-      ship_state_t m;
-      if ((ok = decode(ev, &m))) note(ev->channel, m.source, m.seq);
-    } else if (ev->channel == ch.rudder_cmd) {
-      rudder_cmd_t m;
-      if ((ok = decode(ev, &m))) note(ev->channel, m.source, m.seq);
-    } else if (ev->channel == ch.rudder_state) {
-      rudder_state_t m;
-      if ((ok = decode(ev, &m))) note(ev->channel, m.source, m.seq);
-    } else if (ev->channel == ch.autopilot_status) {
-      autopilot_status_t m;
-      if ((ok = decode(ev, &m))) note(ev->channel, m.source, m.seq);
-    } else if (ev->channel == ch.heading_setpoint) {
-      heading_setpoint_t m;
-      if ((ok = decode(ev, &m))) note(ev->channel, m.source, m.seq);
-    }
+    if (ev->channel == ch.ship_state) ok = track(ship_state_t{});
+    else if (ev->channel == ch.rudder_cmd) ok = track(rudder_cmd_t{});
+    else if (ev->channel == ch.rudder_state) ok = track(rudder_state_t{});
+    else if (ev->channel == ch.autopilot_status) ok = track(autopilot_status_t{});
+    else if (ev->channel == ch.heading_setpoint) ok = track(heading_setpoint_t{});
     if (!ok) ++bad[ev->channel];
   }
   std::vector<StreamGaps> out;

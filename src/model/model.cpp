@@ -107,8 +107,7 @@ void Model::build_blocks() {
     b.offset = off;
     off += b.params.size();
     has_yaw_terms_ = has_yaw_terms_ || e->has_yaw_term();
-    if (!b.params.empty()) blocks_.push_back(b);
-    else blocks_.push_back(b);  // parameterless effects keep a block for reporting
+    blocks_.push_back(b);  // parameterless effects keep a block too, for reporting
   }
   num_params_ = off;
 }

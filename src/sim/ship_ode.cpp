@@ -38,12 +38,6 @@ int ShipSimulator::rhs(double t, const double* y, double* ydot) {
   return 0;
 }
 
-double ShipSimulator::filtered_error() const {
-  const double e = y_[0] - relay_state_.psi_ref;
-  if (!relay_state_.filter) return e;
-  return e + (relay_state_.gamma - 1.0) * y_[nship_];
-}
-
 void ShipSimulator::roots(double /*t*/, const double* y, double* g) {
   double e = y[0] - relay_state_.psi_ref;
   if (relay_state_.filter) e += (relay_state_.gamma - 1.0) * y[nship_];
@@ -62,13 +56,6 @@ void ShipSimulator::start(double t, double psi0, double r0, double rdot0,
   state_.t = t;
   reinit_here();
   update_state();
-}
-
-void ShipSimulator::set_filter_state(double x) {
-  if (relay_ && relay_state_.filter) {
-    y_[nship_] = x;
-    reinit_here();
-  }
 }
 
 void ShipSimulator::reinit_here() {

@@ -82,12 +82,7 @@ class ShipSimulator final : public OdeSystem {
   /// Integrates to t (> now). Throws SolverError on failure or divergence.
   void advance_to(double t);
   const ShipState& state() const { return state_; }
-  double rudder_angle() const { return rudder_->angle(state_.t); }
   ContinuousRelay* relay() { return relay_ ? &relay_state_ : nullptr; }
-  double filtered_error() const;
-  /// The filter state x [rad] of a continuous relay with a filter.
-  double filter_state() const { return y_.size() > static_cast<size_t>(nship_) ? y_[nship_] : 0.0; }
-  void set_filter_state(double x);
 
   long num_steps() const { return steps_ + integrator_->num_steps(); }
   long num_rhs_evals() const { return rhs_ + integrator_->num_rhs_evals(); }
