@@ -43,10 +43,12 @@ add_library(nomoto SHARED
   src/sim/integrator.cpp
   src/sim/ship_ode.cpp
   src/sim/closed_loop.cpp
+  src/sim/sensors.cpp
   src/gear/steering_gear.cpp
   src/pilot/laws.cpp
   src/pilot/programme.cpp
   src/pilot/law_spec.cpp
+  src/pilot/autopilot.cpp
   src/ident/derivatives.cpp
   src/ident/fit.cpp
   src/ident/zigzag.cpp

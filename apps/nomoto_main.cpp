@@ -111,7 +111,8 @@ int do_run_processes(RunArgs& a) {
   const auto law = a.law.argv();
   r.pilot_argv.insert(r.pilot_argv.end(), law.begin(), law.end());
   r.pilot_argv.insert(r.pilot_argv.end(),
-                      {"--setpoint", num(std::isfinite(a.setpoint) ? a.setpoint : a.heading0)});
+                      {"--setpoint", num(std::isfinite(a.setpoint) ? a.setpoint : a.heading0), "--max-rudder-deg",
+                       num(gear.max_deg)});
   std::printf("%s\n", ship.describe().c_str());
   std::printf("three processes over LCM (%s), %s clock, law %s\n",
               a.lcm_url.empty() ? "LCM's default URL" : a.lcm_url.c_str(), a.clock.c_str(),

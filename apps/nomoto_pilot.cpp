@@ -17,6 +17,8 @@ int main(int argc, char** argv) {
   node.add(&app);
   law.add(&app, true);
   app.add_option("--setpoint", o.setpoint_deg, "course to steer [deg] (default: the first heading heard)");
+  app.add_option("--max-rudder-deg", o.max_rudder_deg, "the gear's saturation [deg]: commands are clamped to it")
+      ->capture_default_str();
   app.add_flag("--hold-on-stale", o.hold_on_stale, "stale SHIP_STATE: hold the last command (default: midships)");
   CLI11_PARSE(app, argc, argv);
   try {

@@ -37,6 +37,17 @@ target_compile_definitions(integration_test PRIVATE
 set_target_properties(integration_test PROPERTIES CROSSCOMPILING_EMULATOR ${PROJECT_SOURCE_DIR}/scripts/netns-run)
 gtest_discover_tests(integration_test PROPERTIES LABELS integration TIMEOUT 180 DISCOVERY_TIMEOUT 60)
 
+# Parity: lockstep over LCM equals the in-process CSV (one namespace per case).
+add_executable(parity_test parity_test.cpp)
+add_dependencies(parity_test nomoto_cli nomoto-ship nomoto-gear nomoto-pilot nomoto-record)
+target_link_libraries(parity_test PRIVATE nomoto GTest::gtest_main nlohmann_json::nlohmann_json)
+target_compile_definitions(parity_test PRIVATE
+  NOMOTO_SHIPS_DIR="${PROJECT_SOURCE_DIR}/ships"
+  NOMOTO_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  NOMOTO_BIN_DIR="$<TARGET_FILE_DIR:nomoto_cli>")
+set_target_properties(parity_test PROPERTIES CROSSCOMPILING_EMULATOR ${PROJECT_SOURCE_DIR}/scripts/netns-run)
+gtest_discover_tests(parity_test PROPERTIES LABELS integration TIMEOUT 180 DISCOVERY_TIMEOUT 60)
+
 # find_package(nomoto) from an installed tree works for a downstream project.
 add_test(NAME install.find_package_downstream
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/downstream/check.sh ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/downstream)

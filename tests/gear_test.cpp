@@ -78,3 +78,47 @@ TEST(Gear, ResetPutsTheRudderAtRest) {
   EXPECT_NEAR(g.angle(6.0) * kDeg, 3.0, 1e-12);
   EXPECT_EQ(g.rate(6.0), 0.0);
 }
+
+TEST(Gear, ACommandBeyondTheLimitIsAnOrderToGoHardOver) {
+  SteeringGear g(GearParams{});
+  EXPECT_TRUE(g.command(0.0, 100 * kRad));  // far beyond 35 deg: saturated, not refused
+  EXPECT_NEAR(g.commanded() * kDeg, 35.0, 1e-12);
+  EXPECT_TRUE(g.flags(1.0) & nomoto::kGearCommandClipped);
+  EXPECT_NEAR(g.angle(100.0) * kDeg, 35.0, 1e-12);
+  EXPECT_THROW(g.command(1.0, NAN), std::invalid_argument);
+  EXPECT_FALSE(g.command(2.0, 100 * kRad));  // the command in force: nothing changes
+}
+
+TEST(Gear, AReplicaFollowingTheReportsMovesExactlyLikeTheGear) {
+  // The ship process extrapolates each RUDDER_STATE with a replica of the
+  // gear: with lag, dead zone and rate limit it must give the gear's angle
+  // and limit flags exactly (bit for bit) between reports.
+  GearParams p;
+  p.lag_s = 2.0;
+  p.deadzone_deg = 0.4;
+  SteeringGear gear(p), replica(p);
+  const double cmds_deg[] = {10, 10, -5, 0.2, 60, 60, -60, 3, 3.1};
+  int changed = 0;
+  for (int k = 0; k < 9; ++k) {
+    const double t = 7.0 * k;
+    gear.command(t, cmds_deg[k] * kRad);
+    changed += replica.follow(gear.report(t));
+    for (double s = 0.0; s < 7.0; s += 0.25) {
+      EXPECT_EQ(replica.angle(t + s), gear.angle(t + s)) << t + s;
+      EXPECT_EQ(replica.flags(t + s), gear.flags(t + s)) << t + s;
+    }
+  }
+  EXPECT_LT(changed, 9);  // a repeated command changes nothing on the replica either
+}
+
+TEST(Gear, ANewCommandInsideTheDeadZoneKeepsTheMotion) {
+  GearParams p;
+  p.deadzone_deg = 1.0;
+  SteeringGear g(p);
+  g.command(0.0, 5 * kRad);
+  const double rest = g.angle(10.0);
+  EXPECT_NEAR(rest * kDeg, 4.0, 1e-12);
+  EXPECT_FALSE(g.command(10.0, 4.5 * kRad));  // within 1 deg of the resting rudder
+  EXPECT_EQ(g.angle(20.0), rest);
+  EXPECT_TRUE(g.command(20.0, 8 * kRad));
+}

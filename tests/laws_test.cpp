@@ -2,10 +2,12 @@
 
 #include <cmath>
 
+#include "nomoto/pilot/autopilot.hpp"
 #include "nomoto/pilot/laws.hpp"
 #include "test_util.hpp"
 
 using nomoto::LawInput;
+using nomoto::test::kDeg;
 using nomoto::test::kRad;
 
 namespace {
@@ -96,4 +98,25 @@ TEST(Wrap, HeadingErrorWrapsToPlusMinus180) {
   EXPECT_NEAR(nomoto::wrap_pi(-190 * kRad) / kRad, 170.0, 1e-9);
   EXPECT_NEAR(nomoto::wrap_pi(180 * kRad) / kRad, 180.0, 1e-9);
   EXPECT_NEAR(nomoto::wrap_pi(725 * kRad) / kRad, 5.0, 1e-9);
+}
+
+TEST(Autopilot, ClampsToTheGearWrapsTheErrorAndTimesItsSteps) {
+  // A 120 deg course change by PID asks for far more than the gear's 35 deg:
+  // the autopilot clamps its command and tells the law the gear is at its
+  // limit, so the integral may not grow (anti-windup).
+  nomoto::Autopilot ap(std::make_unique<nomoto::Pid>(1.5, 0.01, 0.0), 35 * kRad, 120 * kRad);
+  const double c0 = ap.step(0.0, 0.0, 0.0, false);
+  EXPECT_NEAR(c0 * kDeg, 35.0, 1e-12);
+  EXPECT_TRUE(ap.clamped());
+  EXPECT_NEAR(ap.error() * kDeg, -120.0, 1e-12);
+  ap.step(0.1, 0.0, 0.0, false);
+  ap.step(0.2, 0.0, 0.0, false);
+  EXPECT_EQ(static_cast<nomoto::Pid&>(ap.law()).integral(), 0.0);  // no windup while clamped
+  // heading 350 deg against a setpoint of 10 deg is an error of -20 deg, not 340
+  nomoto::Autopilot ap2(std::make_unique<nomoto::Pid>(1.0, 0.0, 0.0), 35 * kRad, 10 * kRad);
+  EXPECT_NEAR(ap2.step(0.0, 350 * kRad, 0.0, false) * kDeg, 20.0, 1e-9);
+  // without a setpoint it holds the first heading it sees
+  nomoto::Autopilot ap3(std::make_unique<nomoto::Pid>(1.0, 0.0, 0.0), 35 * kRad);
+  EXPECT_EQ(ap3.step(0.0, 0.3, 0.0, false), 0.0);
+  EXPECT_NEAR(ap3.setpoint(), 0.3, 0.0);
 }

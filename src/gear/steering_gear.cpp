@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace nomoto {
 
@@ -53,21 +54,52 @@ void SteeringGear::reset(double t, double delta_rad) {
   const double d = std::clamp(delta_rad, -max_rad_, max_rad_);
   seg_ = GearSegment::make(t, d, d, rate_radps_, params_.lag_s);
   commanded_ = requested_ = d;
+  clipped_ = false;
 }
 
-void SteeringGear::command(double t, double cmd_rad) {
+bool SteeringGear::command(double t, double cmd_rad) {
+  if (!std::isfinite(cmd_rad)) throw std::invalid_argument("steering gear: non-finite rudder command");
+  if (cmd_rad == requested_) return false;
   requested_ = cmd_rad;
   commanded_ = std::clamp(cmd_rad, -max_rad_, max_rad_);
+  clipped_ = commanded_ != requested_;
   const double d = seg_.angle(t);
   const double e = commanded_ - d;
   double target = d;
   if (std::abs(e) > deadzone_rad_) target = commanded_ - std::copysign(deadzone_rad_, e);
+  // The motion under a held command is autonomous: the same target means the
+  // same motion (a new command inside the dead zone of a resting rudder).
+  if (target == seg_.target) return false;
   seg_ = GearSegment::make(t, d, target, rate_radps_, params_.lag_s);
+  return true;
+}
+
+RudderReport SteeringGear::report(double t) const {
+  RudderReport r;
+  r.t = t;
+  r.angle = seg_.angle(t);
+  r.rate = seg_.rate_at(t);
+  r.commanded = commanded_;
+  r.target = seg_.target;
+  r.flags = flags(t);
+  return r;
+}
+
+bool SteeringGear::follow(const RudderReport& r) {
+  clipped_ = (r.flags & kGearCommandClipped) != 0;
+  commanded_ = r.commanded;
+  requested_ = r.commanded;  // what was asked beyond the limit is only known as the clipped flag
+  if (r.target == seg_.target && std::abs(seg_.angle(r.t) - r.angle) <= 1e-12) return false;
+  // With a lag the segment's rate is the limit (the rate at r.t follows from
+  // the angle); without one, a moving rudder reports the rate it moves at.
+  const double rate = params_.lag_s > 0.0 || r.rate == 0.0 ? rate_radps_ : std::abs(r.rate);
+  seg_ = GearSegment::make(r.t, r.angle, r.target, rate, params_.lag_s);
+  return true;
 }
 
 std::uint32_t SteeringGear::flags(double t) const {
-  std::uint32_t f = 0;
-  if (requested_ != commanded_ || std::abs(seg_.angle(t)) >= max_rad_ * (1.0 - 1e-9)) f |= kGearSaturated;
+  std::uint32_t f = clipped_ ? kGearCommandClipped : 0u;
+  if (clipped_ || std::abs(seg_.angle(t)) >= max_rad_ * (1.0 - 1e-9)) f |= kGearSaturated;
   if (seg_.at_full_rate(t)) f |= kGearRateLimited;
   return f;
 }

@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "nomoto/model/limits.hpp"
 #include "nomoto/sim/integrator.hpp"
 
 namespace nomoto {
@@ -309,7 +310,7 @@ bool evaluate(Problem& P, const std::vector<double>& mp, const std::vector<doubl
           } else {
             y = y0;
           }
-          if (!std::isfinite(y[0]) || std::abs(y[1]) > 2.0) return false;
+          if (!std::isfinite(y[0]) || std::abs(y[1]) > kImplausibleYawRateRadps) return false;
           ode.rhs(tout, y.data(), ydot.data());
           const double e_psi = (y[0] - d.psi[i]) / d.sig_psi;
           rv.push_back(e_psi);

@@ -17,11 +17,15 @@
 #include "nomoto/autopilot_status_t.hpp"
 #include "nomoto/heading_setpoint_t.hpp"
 #include "nomoto/gear/steering_gear.hpp"
+#include "nomoto/pilot/autopilot.hpp"
 #include "nomoto/pilot/laws.hpp"
+#include "nomoto/sim/closed_loop.hpp"
+#include "nomoto/sim/sensors.hpp"
 #include "nomoto/recorder_ack_t.hpp"
 #include "nomoto/rudder_cmd_t.hpp"
 #include "nomoto/rudder_state_t.hpp"
 #include "nomoto/ship_state_t.hpp"
+#include "nomoto/model/limits.hpp"
 #include "nomoto/sim/ship_sim.hpp"
 
 namespace nomoto {
@@ -210,10 +214,22 @@ int run_ship_node(const Ship& ship, const ShipNodeOptions& o) {
       lcm, ch.recorder_ack, [](const recorder_ack_t&) { return Verdict::kOk; }, rejects);
   int64_t acked = -1;
 
+  // The rudder as the ship sees it: a replica of the gear, following each
+  // RUDDER_STATE and extrapolating it until the next (the same SteeringGear
+  // the in-process loop steers with). The measurements pass the same Sensors.
+  SteeringGear rudder_gear(effective_gear(ship));
+  Sensors sensors(ship.model.sensor_delay_s(ship.params));
   ShipSimulator sim(ship, o.integrator);
-  GearSegment seg = GearSegment::make(0.0, 0.0, 0.0, ship.gear.rate_degps * kRad, 0.0);
-  uint32_t seg_limits = 0;
-  sim.start(0.0, o.heading0_deg * kRad, 0.0, 0.0, std::make_shared<SegmentSource>(seg));
+  sim.start(0.0, o.heading0_deg * kRad, 0.0, 0.0, std::make_shared<SegmentSource>(rudder_gear.segment()));
+  double t_tick = 0.0;  // ship time of the current tick, k dt
+  ShipState meas;       // the measurement of the current tick
+  auto measure = [&](long k) {
+    t_tick = k * o.common.dt;
+    ShipState truth = sim.state();
+    truth.t = t_tick;
+    meas = sensors.measure(truth);
+  };
+  measure(0);
   const int64_t source = new_source_id();
   const long last_k = std::lround(std::floor(o.duration_s / o.common.dt + 1e-9));
   int64_t pub_seq = 0;
@@ -224,13 +240,12 @@ int run_ship_node(const Ship& ship, const ShipNodeOptions& o) {
     m.utime = wall_utime();
     m.seq = k;
     m.source = source;
-    const ShipState& s = sim.state();
-    m.t_sim = s.t;
-    m.heading = s.psi;
-    m.yaw_rate = s.r;
+    m.t_sim = t_tick;
+    m.heading = meas.psi;
+    m.yaw_rate = meas.r;
     m.speed = ship.speed_mps;
-    m.rudder = seg.angle(s.t);
-    m.rudder_at_limit = seg.at_full_rate(s.t) || std::abs(m.rudder) >= max_rad * (1 - 1e-9) || (seg_limits & 1u);
+    m.rudder = rudder_gear.angle(t_tick);
+    m.rudder_at_limit = rudder_gear.at_limit(t_tick);
     m.rejected = rejects.total();
     m.status = extra | (lockstep ? ship_state_t::LOCKSTEP : 0);
     if (rejects.total() > rejected_reported) m.status |= ship_state_t::REJECTED_INPUT;
@@ -242,19 +257,18 @@ int run_ship_node(const Ship& ship, const ShipNodeOptions& o) {
   // Apply a rudder state as the rudder's motion from the ship's current time.
   // A state predicting the motion already in force changes nothing (no re-init).
   auto apply = [&](const rudder_state_t& m) {
-    const double t = sim.state().t;
-    const double rate = std::abs(m.rate);
-    const double target = rate > 0.0 ? m.target : m.angle;
-    const bool same = std::abs(seg.angle(t) - m.angle) <= 1e-12 && seg.target == target &&
-                      (rate == 0.0 ? !seg.at_full_rate(t) : seg.at_full_rate(t) && seg.rate == rate);
-    seg_limits = static_cast<uint32_t>(m.limit_flags);
-    if (same) return;
-    seg = GearSegment::make(t, m.angle, target, rate > 0.0 ? rate : ship.gear.rate_degps * kRad, 0.0);
-    sim.set_rudder(std::make_shared<SegmentSource>(seg));
+    RudderReport r;
+    r.t = t_tick;
+    r.angle = m.angle;
+    r.rate = m.rate;
+    r.commanded = m.commanded;
+    r.target = m.target;
+    r.flags = static_cast<uint32_t>(m.limit_flags);
+    if (rudder_gear.follow(r)) sim.set_rudder(std::make_shared<SegmentSource>(rudder_gear.segment()));
   };
   auto fail = [&](const SolverError& e) {
     std::fprintf(stderr, "ship: solver error: %s\n", e.what());
-    publish(std::lround(sim.state().t / o.common.dt), ship_state_t::SOLVER_ERROR | ship_state_t::END);
+    publish(std::lround(t_tick / o.common.dt), ship_state_t::SOLVER_ERROR | ship_state_t::END);
     return kExitSolver;
   };
 
@@ -275,7 +289,10 @@ int run_ship_node(const Ship& ship, const ShipNodeOptions& o) {
     long k = 0;
     for (; k <= last_k && !stop_requested(); ++k) {
       try {
-        if (k > 0) sim.advance_to(k * o.common.dt);
+        if (k > 0) {
+          sim.advance_to(k * o.common.dt);
+          measure(k);
+        }
       } catch (const SolverError& e) {
         return fail(e);
       }
@@ -351,7 +368,10 @@ int run_ship_node(const Ship& ship, const ShipNodeOptions& o) {
     if (lateness > o.common.dt) missed += static_cast<long>(lateness / o.common.dt);
     if (lateness > 1e-3) ++late;
     try {
-      if (k > 0) sim.advance_to(k * o.common.dt);
+      if (k > 0) {
+        sim.advance_to(k * o.common.dt);
+        measure(k);
+      }
     } catch (const SolverError& e) {
       return fail(e);
     }
@@ -390,8 +410,10 @@ int run_gear_node(const GearNodeOptions& o) {
   Inbox<rudder_cmd_t> cmds(
       lcm, o.common.channels.rudder_cmd,
       [](const rudder_cmd_t& m) {
+        // A command beyond the gear's limit is an order to go hard over: the
+        // gear saturates it and flags it; only non-finite values are refused.
         if (!finite_all({m.angle, m.t_sim})) return Verdict::kNonFinite;
-        if (std::abs(m.angle) > M_PI / 2) return Verdict::kRange;
+        if (m.t_sim < 0) return Verdict::kRange;
         return Verdict::kOk;
       },
       rejects);
@@ -401,22 +423,22 @@ int run_gear_node(const GearNodeOptions& o) {
   double t_sim = 0.0, t_gear = 0.0;  // the gear's own time: ship time in lockstep, monotonic in realtime
   const double t_start = mono_s();
   double last_pub = 0.0, last_cmd = mono_s();
-  bool stale = false, holding = false;
+  bool stale = false;
   int reported = 0;
   auto now_gear = [&]() { return lockstep ? t_gear : mono_s() - t_start; };
   auto publish = [&]() {
-    const double t = now_gear();
+    const RudderReport r = gear.report(now_gear());
     rudder_state_t m{};
     m.utime = wall_utime();
     m.seq = seq++;
     m.source = source;
     m.answers_seq = answers;
     m.t_sim = t_sim;
-    m.angle = gear.angle(t);
-    m.rate = gear.rate(t);
-    m.commanded = gear.commanded();
-    m.target = gear.segment().target;
-    m.limit_flags = static_cast<int32_t>(gear.flags(t));
+    m.angle = r.angle;
+    m.rate = r.rate;
+    m.commanded = r.commanded;
+    m.target = r.target;
+    m.limit_flags = static_cast<int32_t>(r.flags);
     m.at_limit = m.limit_flags != 0;
     m.status = (stale ? rudder_state_t::STALE_INPUT : 0) |
                (rejects.total() > reported ? rudder_state_t::REJECTED_INPUT : 0);
@@ -434,8 +456,7 @@ int run_gear_node(const GearNodeOptions& o) {
     while (cmds.pop(&c)) {
       if (lockstep) t_gear = std::max(t_gear, c.t_sim);
       const double t = now_gear();
-      if (c.angle != gear.requested() || holding) gear.command(t, c.angle);
-      holding = false;
+      gear.command(t, c.angle);
       answers = c.answers_seq;
       t_sim = c.t_sim;
       stale = false;
@@ -448,7 +469,6 @@ int run_gear_node(const GearNodeOptions& o) {
                    lockstep ? "waiting (lockstep: ship time stands still)" : "holding the rudder");
       if (!lockstep) {
         gear.command(now_gear(), gear.angle(now_gear()));
-        holding = true;
       }
     }
     if ((!lockstep && mono_s() - last_pub >= period) || (lockstep && mono_s() - last_pub > 0.5)) publish();
@@ -460,13 +480,15 @@ int run_gear_node(const GearNodeOptions& o) {
 // autopilot
 
 int run_pilot_node(const PilotNodeOptions& o) {
-  std::unique_ptr<Law> law;
+  std::unique_ptr<Autopilot> pilot;
   try {
-    law = o.law.make();
+    pilot = std::make_unique<Autopilot>(o.law.make(), o.max_rudder_deg * kRad,
+                                        std::isfinite(o.setpoint_deg) ? o.setpoint_deg * kRad : NAN);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "autopilot: %s\n", e.what());
     return kExitBadInput;
   }
+  Law* law = &pilot->law();
   lcm::LCM lcm(o.common.lcm_url);
   if (!opened(lcm, "autopilot", o.common.lcm_url)) return kExitLcm;
   const bool lockstep = o.common.clock == Clock::kLockstep;
@@ -476,7 +498,7 @@ int run_pilot_node(const PilotNodeOptions& o) {
       lcm, ch.ship_state,
       [&](const ship_state_t& m) {
         if (!finite_all({m.t_sim, m.heading, m.yaw_rate, m.speed, m.rudder})) return Verdict::kNonFinite;
-        if (!(m.speed > o.speed_min_mps) || std::abs(m.yaw_rate) > 2.0 || std::abs(m.rudder) > M_PI / 2 ||
+        if (!(m.speed > o.speed_min_mps) || std::abs(m.yaw_rate) > kImplausibleYawRateRadps || std::abs(m.rudder) > M_PI / 2 ||
             m.t_sim < 0)
           return Verdict::kRange;
         return Verdict::kOk;
@@ -488,8 +510,7 @@ int run_pilot_node(const PilotNodeOptions& o) {
       rejects);
   const int64_t source = new_source_id();
   int64_t cmd_seq = 0, status_seq = 0, answers = -1;
-  double setpoint = std::isfinite(o.setpoint_deg) ? o.setpoint_deg * kRad : NAN;
-  double last_t = NAN, error = 0.0, command = 0.0, last_state = mono_s(), last_status = 0.0;
+  double last_t = NAN, command = 0.0, last_state = mono_s(), last_status = 0.0;
   bool stale = false;
   int reported = 0;
   auto publish_status = [&]() {
@@ -499,8 +520,8 @@ int run_pilot_node(const PilotNodeOptions& o) {
     s.source = source;
     s.answers_seq = answers;
     s.law = stale ? "safe" : law->name();
-    s.setpoint = std::isfinite(setpoint) ? setpoint : 0.0;
-    s.error = error;
+    s.setpoint = std::isfinite(pilot->setpoint()) ? pilot->setpoint() : 0.0;
+    s.error = pilot->error();
     s.command = command;
     s.alarms = (stale ? autopilot_status_t::ALARM_STALE_STATE : 0) |
                (rejects.total() > reported ? autopilot_status_t::ALARM_REJECTED : 0);
@@ -530,20 +551,17 @@ int run_pilot_node(const PilotNodeOptions& o) {
   while (!stop_requested()) {
     pump(lcm, lockstep ? 0.05 : 0.01);
     heading_setpoint_t sp;
-    while (setpoints.pop(&sp)) setpoint = sp.setpoint;
+    while (setpoints.pop(&sp)) pilot->set_setpoint(sp.setpoint);
     ship_state_t s;
     bool got = false;
     while (states.pop(&s)) {
       got = true;
-      if (!std::isfinite(setpoint)) setpoint = s.heading;
-      const double dt = std::isfinite(last_t) && s.t_sim >= last_t ? s.t_sim - last_t : 0.0;
-      LawInput in;
-      in.error = wrap_pi(s.heading - setpoint);
-      in.yaw_rate = s.yaw_rate;
-      in.gear_at_limit = s.rudder_at_limit;
-      in.dt = dt;
-      error = in.error;
-      command = law->update(in);
+      try {
+        command = pilot->step(s.t_sim, s.heading, s.yaw_rate, s.rudder_at_limit);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "autopilot: %s: commanding midships\n", e.what());
+        command = 0.0;
+      }
       last_t = s.t_sim;
       answers = s.seq;
       if (stale) std::fprintf(stderr, "autopilot: SHIP_STATE back: steering again\n");

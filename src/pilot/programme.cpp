@@ -6,11 +6,11 @@
 
 namespace nomoto {
 namespace {
-constexpr double kNever = 1e300;
+
 double next_of(double t, std::initializer_list<double> points) {
   for (double p : points)
     if (p > t) return p;
-  return kNever;
+  return kNoBreakpoint;
 }
 }  // namespace
 

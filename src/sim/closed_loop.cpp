@@ -5,6 +5,8 @@
 #include <stdexcept>
 
 #include "nomoto/gear/steering_gear.hpp"
+#include "nomoto/pilot/autopilot.hpp"
+#include "nomoto/sim/sensors.hpp"
 #include "nomoto/sim/ship_sim.hpp"
 
 namespace nomoto {
@@ -21,33 +23,6 @@ void check_options(const LoopOptions& o) {
 }
 
 long num_ticks(const LoopOptions& o) { return std::lround(std::floor(o.duration_s / o.dt + 1e-9)) + 1; }
-
-/// Tick history of the ship for a sensor delay: cubic Hermite in psi (psi' = r)
-/// and in r (r' = rdot) between stored samples; before t = 0 the ship is at its
-/// initial state.
-class DelayLine {
- public:
-  void push(const ShipState& s) { h_.push_back(s); }
-  ShipState at(double t) const {
-    if (h_.empty()) return {};
-    if (t <= h_.front().t) return h_.front();
-    auto it = std::lower_bound(h_.begin(), h_.end(), t, [](const ShipState& s, double v) { return s.t < v; });
-    if (it == h_.end()) return h_.back();
-    const ShipState& b = *it;
-    const ShipState& a = *(it - 1);
-    const double h = b.t - a.t, s = (t - a.t) / h;
-    const double h00 = 2 * s * s * s - 3 * s * s + 1, h10 = s * s * s - 2 * s * s + s;
-    const double h01 = -2 * s * s * s + 3 * s * s, h11 = s * s * s - s * s;
-    ShipState out;
-    out.t = t;
-    out.psi = h00 * a.psi + h10 * h * a.r + h01 * b.psi + h11 * h * b.r;
-    out.r = h00 * a.r + h10 * h * a.rdot + h01 * b.r + h11 * h * b.rdot;
-    return out;
-  }
-
- private:
-  std::vector<ShipState> h_;
-};
 
 TimeSeries make_series(const Ship& ship, long n) {
   TimeSeries ts;
@@ -94,11 +69,11 @@ LoopResult run_law(const Ship& ship, Law& law, const LoopOptions& o) {
   SteeringGear gear(effective_gear(ship));
   LoopResult res;
   res.series = make_series(ship, n);
-  law.reset();
 
   if (o.switching == Switching::kContinuous) {
     auto* relay_law = dynamic_cast<Hysteresis*>(&law);
     if (!relay_law) throw std::invalid_argument("continuous switching applies to the hysteresis law only");
+    relay_law->reset();
     if (delay > 0.0)
       throw std::invalid_argument("continuous switching cannot see a sensor_delay; use sampled switching");
     ContinuousRelay relay;
@@ -131,30 +106,19 @@ LoopResult run_law(const Ship& ship, Law& law, const LoopOptions& o) {
   ShipSimulator sim(ship, o.integrator);
   sim.max_yaw_rate_radps = o.max_yaw_rate_degps * kRad;
   sim.start(0.0, psi0, o.yaw_rate0_degps * kRad, 0.0, std::make_shared<SegmentSource>(gear.segment()));
-  DelayLine history;
-  double prev_cmd = std::numeric_limits<double>::quiet_NaN();
+  Sensors sensors(delay);
+  Autopilot pilot(law.clone(), gear.params().max_deg * kRad, setpoint);
   for (long k = 0; k < n; ++k) {
     const double t = k * o.dt;
     if (k > 0) sim.advance_to(t);
-    ShipState meas = sim.state();
-    if (delay > 0.0) {
-      history.push(meas);
-      meas = history.at(t - delay);
-      meas.t = t;
-    }
-    LawInput in;
-    in.error = wrap_pi(meas.psi - setpoint);
-    in.yaw_rate = meas.r;
-    in.gear_at_limit = gear.at_limit(t);
-    in.dt = k == 0 ? 0.0 : o.dt;
-    const double cmd = law.update(in);
-    if (!std::isfinite(cmd)) throw std::runtime_error("law " + law.name() + " gave a non-finite command");
+    ShipState truth = sim.state();
+    truth.t = t;
+    const ShipState meas = sensors.measure(truth);
+    const double cmd = pilot.step(t, meas.psi, meas.r, gear.at_limit(t));
     push_row(res.series, ship, t, cmd, gear.angle(t), meas);
-    if (cmd != prev_cmd) {
-      gear.command(t, cmd);
+    if (gear.command(t, cmd)) {
       sim.set_rudder(std::make_shared<SegmentSource>(gear.segment()));
       if (k > 0) res.stats.switch_times_s.push_back(t);
-      prev_cmd = cmd;
     }
   }
   collect(res.stats, sim, n);
@@ -173,15 +137,13 @@ LoopResult run_programme(const Ship& ship, const Programme& programme, const Loo
   sim.start(0.0, o.heading0_deg * kRad, o.yaw_rate0_degps * kRad, 0.0, src);
   LoopResult res;
   res.series = make_series(ship, n);
-  DelayLine history;
+  Sensors sensors(delay);
   for (long k = 0; k < n; ++k) {
     const double t = k * o.dt;
     if (k > 0) sim.advance_to(t);
-    ShipState meas = sim.state();
-    if (delay > 0.0) {
-      history.push(meas);
-      meas = history.at(t - delay);
-    }
+    ShipState truth = sim.state();
+    truth.t = t;
+    const ShipState meas = sensors.measure(truth);
     push_row(res.series, ship, t, programme.command(t), programme.angle(t), meas);
   }
   collect(res.stats, sim, n);

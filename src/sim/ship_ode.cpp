@@ -5,6 +5,8 @@
 
 namespace nomoto {
 namespace {
+// SUNDIALS 6.4 cannot clear a stop time (it survives CVodeReInit): one this far
+// ahead stands for none.
 constexpr double kFar = 1e12;
 }
 

@@ -13,12 +13,14 @@
 #include <limits>
 
 #include "nomoto/gear/gear_params.hpp"
+#include "nomoto/gear/rudder_source.hpp"
 
 namespace nomoto {
 
 enum GearFlag : std::uint32_t {
-  kGearSaturated = 1u,    ///< the command was clipped to max_deg, or the rudder is at it
-  kGearRateLimited = 2u,  ///< the rudder is moving at its full rate
+  kGearSaturated = 1u,      ///< the command was clipped to max_deg, or the rudder is at it
+  kGearRateLimited = 2u,    ///< the rudder is moving at its full rate
+  kGearCommandClipped = 4u, ///< the command in force asked for more than max_deg (implies kGearSaturated)
 };
 
 /// The closed-form rudder motion under one held command. Angles in rad, t in s.
@@ -28,7 +30,7 @@ struct GearSegment {
   double target = 0.0;
   double rate = 0.0;  ///< rate limit [rad/s]
   double lag = 0.0;   ///< lag time constant [s]
-  double t_break = std::numeric_limits<double>::infinity();  ///< end of the full-rate part
+  double t_break = kNoBreakpoint;  ///< end of the full-rate part
 
   static GearSegment make(double t0, double delta0, double target, double rate, double lag);
   double angle(double t) const;
@@ -36,7 +38,28 @@ struct GearSegment {
   bool at_full_rate(double t) const { return t < t_break && target != delta0; }
   /// The next instant after t where the motion has a kink (arrival, start of
   /// the exponential), or +inf.
-  double next_breakpoint(double t) const { return t < t_break ? t_break : std::numeric_limits<double>::infinity(); }
+  double next_breakpoint(double t) const { return t < t_break ? t_break : kNoBreakpoint; }
+};
+
+/// A gear segment as the ship's rudder source.
+class SegmentSource final : public RudderSource {
+ public:
+  SegmentSource() = default;
+  explicit SegmentSource(const GearSegment& s) : seg_(s) {}
+  double angle(double t) const override { return seg_.angle(t); }
+  double next_breakpoint(double t) const override { return seg_.next_breakpoint(t); }
+  GearSegment seg_;
+};
+
+/// What a gear reports of its rudder at time t (the RUDDER_STATE contract):
+/// enough to extrapolate the motion exactly until the next report.
+struct RudderReport {
+  double t = 0.0;          ///< [s]
+  double angle = 0.0;      ///< [rad]
+  double rate = 0.0;       ///< [rad/s]
+  double commanded = 0.0;  ///< the command after clipping to +-max [rad]
+  double target = 0.0;     ///< where the rudder moves to: commanded less the dead zone [rad]
+  std::uint32_t flags = 0; ///< GearFlag bits at t
 };
 
 class SteeringGear {
@@ -44,7 +67,21 @@ class SteeringGear {
   explicit SteeringGear(const GearParams& params, double delta0_rad = 0.0, double t0 = 0.0);
 
   /// A new command [rad] held from time t (>= the previous command's time).
-  void command(double t, double cmd_rad);
+  /// A command beyond +-max_deg is an order to go hard over: it is clipped and
+  /// flagged (kGearCommandClipped); only a non-finite command is refused
+  /// (std::invalid_argument). Returns false when the rudder's motion stays
+  /// the same (the command in force, or a new one with the same target, e.g.
+  /// inside the dead zone of a resting rudder).
+  bool command(double t, double cmd_rad);
+  /// The report of the rudder at t, for RUDDER_STATE.
+  RudderReport report(double t) const;
+  /// Makes this gear a replica of a reported one: from r.t on, the rudder
+  /// moves from r.angle towards r.target with this gear's rate limit and lag
+  /// (the motion under a held command is autonomous, so this continues the
+  /// reporting gear's motion exactly when both share the parameters). Returns
+  /// false, changing nothing, when the report predicts the motion already in
+  /// force (same target, same angle at r.t to 1e-12 rad).
+  bool follow(const RudderReport& r);
   /// Rudder angle [rad] and rate [rad/s] at t (>= the last command's time).
   double angle(double t) const { return seg_.angle(t); }
   double rate(double t) const { return seg_.rate_at(t); }
@@ -64,6 +101,7 @@ class SteeringGear {
   GearSegment seg_;
   double max_rad_, rate_radps_, deadzone_rad_;
   double commanded_ = 0.0, requested_ = 0.0;
+  bool clipped_ = false;
 };
 
 }  // namespace nomoto

@@ -66,6 +66,7 @@ struct PilotNodeOptions {
   NodeCommon common;
   LawSpec law;
   double setpoint_deg = NAN;   ///< NaN: the heading of the first state heard
+  double max_rudder_deg = 35.0;  ///< the gear's saturation: the autopilot clamps its command to it
   bool hold_on_stale = false;  ///< stale SHIP_STATE: hold the last command (else midships)
   double speed_min_mps = 0.0;  ///< SHIP_STATE speed must exceed this
 };

@@ -12,7 +12,7 @@
 #include <string>
 
 #include "nomoto/gear/gear_params.hpp"
-#include "nomoto/sim/ship_sim.hpp"
+#include "nomoto/gear/rudder_source.hpp"
 
 namespace nomoto {
 
@@ -58,7 +58,7 @@ class SineProgramme final : public Programme {
   SineProgramme(double delta0, double period);
   std::string name() const override { return "sine"; }
   double angle(double t) const override;
-  double next_breakpoint(double /*t*/) const override { return 1e300; }
+  double next_breakpoint(double /*t*/) const override { return kNoBreakpoint; }
   double command(double t) const override { return angle(t); }
   double peak_angle() const override { return std::abs(delta0_); }
   double peak_rate() const override;

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "nomoto/io/time_series.hpp"
+#include "nomoto/model/limits.hpp"
 #include "nomoto/model/ship.hpp"
 #include "nomoto/pilot/laws.hpp"
 #include "nomoto/pilot/programme.hpp"
@@ -34,7 +35,7 @@ struct LoopOptions {
   double setpoint_deg = std::numeric_limits<double>::quiet_NaN();  ///< default: heading0
   Switching switching = Switching::kSampled;
   IntegratorOptions integrator;
-  double max_yaw_rate_degps = 60.0;  ///< divergence guard
+  double max_yaw_rate_degps = kDivergedYawRateRadps * 180.0 / M_PI;  ///< divergence guard
 };
 
 struct LoopStats {

@@ -22,30 +22,13 @@
 #include <memory>
 #include <vector>
 
+#include "nomoto/gear/rudder_source.hpp"
 #include "nomoto/gear/steering_gear.hpp"
+#include "nomoto/model/limits.hpp"
 #include "nomoto/model/ship.hpp"
 #include "nomoto/sim/integrator.hpp"
 
 namespace nomoto {
-
-/// The rudder angle as a function of time [rad], continuous between events.
-class RudderSource {
- public:
-  virtual ~RudderSource() = default;
-  virtual double angle(double t) const = 0;
-  /// Next kink or discontinuity strictly after t, or +inf.
-  virtual double next_breakpoint(double t) const = 0;
-};
-
-/// A gear segment as a rudder source.
-class SegmentSource final : public RudderSource {
- public:
-  SegmentSource() = default;
-  explicit SegmentSource(const GearSegment& s) : seg_(s) {}
-  double angle(double t) const override { return seg_.angle(t); }
-  double next_breakpoint(double t) const override { return seg_.next_breakpoint(t); }
-  GearSegment seg_;
-};
 
 /// A relay switched in continuous time by root-finding on the (filtered)
 /// heading error e = psi - psi_ref: with the rudder at +delta* it switches when
@@ -87,7 +70,7 @@ class ShipSimulator final : public OdeSystem {
   long num_steps() const { return steps_ + integrator_->num_steps(); }
   long num_rhs_evals() const { return rhs_ + integrator_->num_rhs_evals(); }
   long num_reinits() const { return integrator_->num_reinits(); }
-  double max_yaw_rate_radps = 60.0 * M_PI / 180.0;  ///< divergence guard
+  double max_yaw_rate_radps = kDivergedYawRateRadps;  ///< divergence guard
 
   // OdeSystem
   int rhs(double t, const double* y, double* ydot) override;

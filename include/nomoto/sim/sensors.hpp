@@ -1,0 +1,31 @@
+#pragma once
+/// The measurement path: what the autopilot, the recording and SHIP_STATE see
+/// of the ship. One implementation for the in-process loop and the ship
+/// process, so both publish the same numbers.
+///
+/// Today a pure transport delay on heading and yaw rate (the `sensor_delay`
+/// effect): the measurement at t is the true state at t - delay, taken from
+/// the tick history by cubic Hermite interpolation in psi (psi' = r) and in r
+/// (r' = rdot); before the first tick the ship is at its initial state.
+
+#include <vector>
+
+#include "nomoto/sim/ship_sim.hpp"
+
+namespace nomoto {
+
+class Sensors {
+ public:
+  explicit Sensors(double delay_s = 0.0);
+  /// The measurement at the tick time truth.t of the true state `truth`.
+  /// Call once per tick, in time order.
+  ShipState measure(const ShipState& truth);
+  double delay_s() const { return delay_; }
+
+ private:
+  ShipState at(double t) const;
+  double delay_;
+  std::vector<ShipState> history_;
+};
+
+}  // namespace nomoto

@@ -1,0 +1,40 @@
+#include "nomoto/sim/sensors.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace nomoto {
+
+Sensors::Sensors(double delay_s) : delay_(delay_s) {
+  if (!(delay_s >= 0.0 && std::isfinite(delay_s))) throw std::invalid_argument("sensor delay must be >= 0 s");
+}
+
+ShipState Sensors::measure(const ShipState& truth) {
+  if (delay_ <= 0.0) return truth;
+  if (!history_.empty() && truth.t < history_.back().t)
+    throw std::invalid_argument("sensors: measurements must come in time order");
+  history_.push_back(truth);
+  ShipState m = at(truth.t - delay_);
+  m.t = truth.t;
+  return m;
+}
+
+ShipState Sensors::at(double t) const {
+  const auto& h = history_;
+  if (t <= h.front().t) return h.front();
+  auto it = std::lower_bound(h.begin(), h.end(), t, [](const ShipState& s, double v) { return s.t < v; });
+  if (it == h.end()) return h.back();
+  const ShipState& b = *it;
+  const ShipState& a = *(it - 1);
+  const double dt = b.t - a.t, s = (t - a.t) / dt;
+  const double h00 = 2 * s * s * s - 3 * s * s + 1, h10 = s * s * s - 2 * s * s + s;
+  const double h01 = -2 * s * s * s + 3 * s * s, h11 = s * s * s - s * s;
+  ShipState out;
+  out.t = t;
+  out.psi = h00 * a.psi + h10 * dt * a.r + h01 * b.psi + h11 * dt * b.r;
+  out.r = h00 * a.r + h10 * dt * a.rdot + h01 * b.r + h11 * dt * b.rdot;
+  return out;
+}
+
+}  // namespace nomoto
