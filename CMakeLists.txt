@@ -28,8 +28,40 @@ find_path(LCM_INCLUDE_DIR lcm/lcm-cpp.hpp REQUIRED)
 find_library(LCM_LIBRARY lcm REQUIRED)
 find_program(LCM_GEN lcm-gen REQUIRED)
 
-# --- the library -------------------------------------------------------------
-add_library(nomoto SHARED
+# --- the library: one target per part -----------------------------------------
+# Each part sees only its own headers and those of the parts it links: the
+# build tree gives part P an include root holding nothing but nomoto/P (a link
+# to include/nomoto/P), and a part's include roots are those of the targets it
+# links. So `#include "nomoto/io/csv.hpp"` in src/sim/ fails to compile: the
+# dynamics (gear, model, pilot, sim, ident) never see files or LCM.
+# docs/architecture.md draws the parts and what each may use.
+#
+#   gear  <-  model  <-  sim  <-  ident  <-  io  <-  lcm
+#   gear  <-  pilot  <-  sim
+set(NOMOTO_PART_ROOT ${CMAKE_CURRENT_BINARY_DIR}/parts)
+set(NOMOTO_PARTS)
+function(nomoto_part part)
+  cmake_parse_arguments(P "" "" "SOURCES;USES;PRIVATE_LIBS" ${ARGN})
+  set(root ${NOMOTO_PART_ROOT}/${part})
+  file(MAKE_DIRECTORY ${root}/nomoto)
+  file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR}/include/nomoto/${part} ${root}/nomoto/${part} SYMBOLIC)
+  add_library(nomoto_${part} SHARED ${P_SOURCES})
+  add_library(nomoto::${part} ALIAS nomoto_${part})
+  target_include_directories(nomoto_${part} PUBLIC
+    $<BUILD_INTERFACE:${root}>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  foreach(u ${P_USES})
+    target_link_libraries(nomoto_${part} PUBLIC nomoto_${u})
+  endforeach()
+  target_link_libraries(nomoto_${part} PRIVATE ${P_PRIVATE_LIBS})
+  target_compile_options(nomoto_${part} PRIVATE -Wall -Wextra -Wpedantic)
+  # an undefined symbol (a part using one it does not link) fails the link too
+  target_link_options(nomoto_${part} PRIVATE -Wl,--no-undefined)
+  set(NOMOTO_PARTS ${NOMOTO_PARTS} nomoto_${part} PARENT_SCOPE)
+endfunction()
+
+nomoto_part(gear SOURCES src/gear/gear_params.cpp src/gear/steering_gear.cpp)
+nomoto_part(model USES gear SOURCES
   src/model/effect.cpp
   src/model/effects/rudder_bias.cpp
   src/model/effects/cubic_yaw.cpp
@@ -39,31 +71,20 @@ add_library(nomoto SHARED
   src/model/effects/speed_dependence.cpp
   src/model/model.cpp
   src/model/ship.cpp
-  src/model/responses.cpp
-  src/sim/integrator.cpp
-  src/sim/ship_ode.cpp
-  src/sim/closed_loop.cpp
-  src/sim/sensors.cpp
-  src/gear/steering_gear.cpp
-  src/pilot/laws.cpp
-  src/pilot/programme.cpp
-  src/pilot/law_spec.cpp
-  src/pilot/autopilot.cpp
-  src/ident/derivatives.cpp
-  src/ident/fit.cpp
-  src/ident/zigzag.cpp
-  src/ident/frequency.cpp
-  src/io/csv.cpp
-)
+  src/model/responses.cpp)
+nomoto_part(pilot USES gear SOURCES
+  src/pilot/laws.cpp src/pilot/programme.cpp src/pilot/law_spec.cpp src/pilot/autopilot.cpp)
+nomoto_part(sim USES model gear pilot PRIVATE_LIBS SUNDIALS::cvodes SOURCES
+  src/sim/integrator.cpp src/sim/ship_sim.cpp src/sim/closed_loop.cpp src/sim/sensors.cpp)
+nomoto_part(ident USES model sim PRIVATE_LIBS Eigen3::Eigen Threads::Threads SOURCES
+  src/ident/derivatives.cpp src/ident/fit.cpp src/ident/zigzag.cpp src/ident/frequency.cpp)
+nomoto_part(io USES model ident PRIVATE_LIBS tomlplusplus::tomlplusplus SOURCES
+  src/io/csv.cpp src/io/ship_file.cpp src/io/derivatives_file.cpp)
+
+# The whole library for users: find_package(nomoto) + nomoto::nomoto.
+add_library(nomoto INTERFACE)
 add_library(nomoto::nomoto ALIAS nomoto)
-target_include_directories(nomoto PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(nomoto
-  PUBLIC Eigen3::Eigen
-  PRIVATE SUNDIALS::cvodes tomlplusplus::tomlplusplus Threads::Threads)
-target_compile_options(nomoto PRIVATE -Wall -Wextra -Wpedantic)
-set_target_properties(nomoto PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_link_libraries(nomoto INTERFACE nomoto_gear nomoto_model nomoto_pilot nomoto_sim nomoto_ident nomoto_io)
 
 # --- LCM message types, generated at build time -----------------------------
 file(GLOB NOMOTO_LCM_TYPES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lcmtypes/*.lcm)
@@ -81,15 +102,14 @@ add_custom_command(
 add_custom_target(nomoto_lcmtypes DEPENDS ${NOMOTO_LCM_HEADERS})
 
 # --- the LCM side: message conversion and the three processes' loops --------
-add_library(nomoto_lcm SHARED src/io/lcm_nodes.cpp src/io/lcm_log.cpp)
-add_library(nomoto::nomoto_lcm ALIAS nomoto_lcm)
+nomoto_part(lcm USES io sim pilot PRIVATE_LIBS ${LCM_LIBRARY} SOURCES
+  src/lcm/node_util.cpp src/lcm/ship_node.cpp src/lcm/gear_node.cpp src/lcm/pilot_node.cpp
+  src/lcm/recorder_node.cpp src/lcm/setpoint_sender.cpp src/lcm/log.cpp)
 add_dependencies(nomoto_lcm nomoto_lcmtypes)
 target_include_directories(nomoto_lcm PUBLIC
   $<BUILD_INTERFACE:${NOMOTO_LCM_GEN_DIR}>
-  $<BUILD_INTERFACE:${LCM_INCLUDE_DIR}>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(nomoto_lcm PUBLIC nomoto ${LCM_LIBRARY})
-target_compile_options(nomoto_lcm PRIVATE -Wall -Wextra)
+  $<BUILD_INTERFACE:${LCM_INCLUDE_DIR}>)
+target_link_libraries(nomoto_lcm PUBLIC ${LCM_LIBRARY})
 
 # --- the CLI and the processes ---------------------------------------------
 add_library(nomoto_cli_common STATIC apps/cli_common.cpp apps/processes.cpp)
@@ -104,7 +124,7 @@ endforeach()
 
 # --- install and export ------------------------------------------------------
 include(CMakePackageConfigHelpers)
-install(TARGETS nomoto nomoto_lcm EXPORT nomotoTargets
+install(TARGETS nomoto ${NOMOTO_PARTS} EXPORT nomotoTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

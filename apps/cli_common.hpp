@@ -8,7 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "nomoto/io/lcm_nodes.hpp"
+#include "nomoto/io/ship_file.hpp"
+#include "nomoto/lcm/nodes.hpp"
 #include "nomoto/model/ship.hpp"
 #include "nomoto/pilot/law_spec.hpp"
 

@@ -18,13 +18,14 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.hpp"
+#include "nomoto/io/derivatives_file.hpp"
 #include "nomoto/ident/derivatives.hpp"
 #include "nomoto/ident/fit.hpp"
 #include "nomoto/ident/zigzag.hpp"
 #include "nomoto/ident/frequency.hpp"
-#include "nomoto/io/lcm_log.hpp"
+#include "nomoto/lcm/log.hpp"
 #include "processes.hpp"
-#include "nomoto/io/time_series.hpp"
+#include "nomoto/io/csv.hpp"
 #include "nomoto/model/ship.hpp"
 #include "nomoto/sim/closed_loop.hpp"
 

@@ -13,8 +13,8 @@
 #include <stdexcept>
 #include <thread>
 
-#include "nomoto/io/lcm_log.hpp"
-#include "nomoto/io/lcm_nodes.hpp"
+#include "nomoto/lcm/log.hpp"
+#include "nomoto/lcm/nodes.hpp"
 
 extern char** environ;
 

@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "nomoto/io/time_series.hpp"
+#include "nomoto/io/csv.hpp"
 #include "test_util.hpp"
 
 namespace {

@@ -15,8 +15,10 @@
 #include <lcm/lcm-cpp.hpp>
 #include <thread>
 
+#include "nomoto/io/csv.hpp"
+#include "nomoto/io/ship_file.hpp"
 #include "nomoto/autopilot_status_t.hpp"
-#include "nomoto/io/lcm_log.hpp"
+#include "nomoto/lcm/log.hpp"
 #include "nomoto/rudder_cmd_t.hpp"
 #include "nomoto/rudder_state_t.hpp"
 #include "nomoto/ship_state_t.hpp"

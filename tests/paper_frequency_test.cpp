@@ -5,6 +5,7 @@
 #include <cmath>
 #include <complex>
 
+#include "nomoto/io/ship_file.hpp"
 #include "nomoto/ident/frequency.hpp"
 #include "nomoto/sim/closed_loop.hpp"
 #include "test_util.hpp"

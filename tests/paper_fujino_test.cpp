@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "nomoto/io/derivatives_file.hpp"
 #include "nomoto/ident/derivatives.hpp"
 #include "test_util.hpp"
 

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <map>
 
+#include "nomoto/io/ship_file.hpp"
 #include "nomoto/model/responses.hpp"
 #include "nomoto/sim/closed_loop.hpp"
 #include "test_util.hpp"

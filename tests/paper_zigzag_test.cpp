@@ -5,6 +5,7 @@
 #include <cmath>
 #include <random>
 
+#include "nomoto/io/ship_file.hpp"
 #include "nomoto/ident/fit.hpp"
 #include "nomoto/ident/zigzag.hpp"
 #include "nomoto/sim/closed_loop.hpp"

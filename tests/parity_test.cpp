@@ -11,7 +11,7 @@
 #include <filesystem>
 #include <sstream>
 
-#include "nomoto/io/time_series.hpp"
+#include "nomoto/io/csv.hpp"
 #include "proc_util.hpp"
 #include "test_util.hpp"
 

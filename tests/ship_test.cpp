@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "nomoto/io/ship_file.hpp"
 #include "nomoto/model/ship.hpp"
 #include "test_util.hpp"
 

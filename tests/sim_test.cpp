@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "nomoto/io/ship_file.hpp"
 #include "nomoto/sim/closed_loop.hpp"
 #include "nomoto/sim/ship_sim.hpp"
 #include "rk4_reference.hpp"

@@ -5,7 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "nomoto/io/time_series.hpp"
+#include "nomoto/io/csv.hpp"
 
 namespace nomoto {
 

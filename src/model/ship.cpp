@@ -1,12 +1,9 @@
 #include "nomoto/model/ship.hpp"
 
 #include <cmath>
-#include <fstream>
-#include <map>
 #include <sstream>
 
-#define TOML_EXCEPTIONS 1
-#include <toml++/toml.h>
+#include "nomoto/model/ship_description.hpp"
 
 namespace nomoto {
 namespace {
@@ -19,21 +16,6 @@ std::string fmt(double v) {
   o << v;
   return o.str();
 }
-
-/// One value given for the ship, with where it came from.
-struct Entry {
-  std::string key;     ///< "K", "cubic_yaw.p", "gear.rate_degps", "length_m", ...
-  double value = kNaN;
-  bool nd = false;     ///< from a *_nd table: nondimensional
-  std::string where;   ///< "ships/x.toml line 12" or "--param K=0.05"
-};
-
-struct Raw {
-  std::string name, model;
-  bool allow_unstable = false;
-  std::vector<Entry> entries;
-  bool any_nd = false;
-};
 
 /// Scale factor from a nondimensional value to SI by the unit of the name:
 /// t' = t U/L, r' = r L/U (Fujino & Motora 1970; Nomoto 1957 sec 1.1).
@@ -54,63 +36,9 @@ double* gear_field(GearParams& g, const std::string& f) {
   return nullptr;
 }
 
-double number(const toml::node& n, const std::string& key, const std::string& where) {
-  if (auto v = n.value<double>()) return *v;
-  throw ShipError("ship field " + key + " in " + where + ": must be a number");
-}
+}  // namespace
 
-std::string line_of(const std::string& source, const toml::node& n) {
-  return source + " line " + std::to_string(n.source().begin.line);
-}
-
-Raw read_toml(const std::string& text, const std::string& source) {
-  toml::table tbl;
-  try {
-    tbl = toml::parse(text, source);
-  } catch (const toml::parse_error& e) {
-    throw ShipError("cannot parse ship file " + source + " line " +
-                    std::to_string(e.source().begin.line) + ": " + std::string(e.description()));
-  }
-  Raw raw;
-  for (auto&& [k, v] : tbl) {
-    const std::string key(k.str());
-    const std::string where = line_of(source, v);
-    if (key == "name") {
-      raw.name = v.value<std::string>().value_or("");
-    } else if (key == "model") {
-      auto s = v.value<std::string>();
-      if (!s) throw ShipError("ship field model in " + where + ": must be a string such as \"nomoto1\"");
-      raw.model = *s;
-    } else if (key == "allow_unstable") {
-      auto b = v.value<bool>();
-      if (!b) throw ShipError("ship field allow_unstable in " + where + ": must be true or false");
-      raw.allow_unstable = *b;
-    } else if (key == "length_m" || key == "speed_mps") {
-      raw.entries.push_back({key, number(v, key, where), false, where});
-    } else if (v.is_table()) {
-      std::string block = key;
-      bool nd = false;
-      if (block.size() > 3 && block.compare(block.size() - 3, 3, "_nd") == 0) {
-        nd = true;
-        block = block.substr(0, block.size() - 3);
-        raw.any_nd = true;
-      }
-      for (auto&& [pk, pv] : *v.as_table()) {
-        const std::string pkey(pk.str());
-        const std::string pwhere = line_of(source, pv);
-        const std::string full = block == "params" ? pkey : block + "." + pkey;
-        raw.entries.push_back({full, number(pv, "[" + key + "] " + pkey, pwhere), nd, pwhere});
-      }
-    } else {
-      throw ShipError("unknown ship field '" + key + "' in " + where +
-                      "; known: name, model, length_m, speed_mps, allow_unstable, [params], "
-                      "[params_nd], [gear], one table per effect");
-    }
-  }
-  return raw;
-}
-
-void read_overrides(Raw& raw, const std::vector<std::string>& overrides) {
+void add_overrides(ShipDescription& raw, const std::vector<std::string>& overrides) {
   for (const auto& o : overrides) {
     const auto eq = o.find('=');
     const std::string where = "--param " + o;
@@ -145,7 +73,7 @@ void read_overrides(Raw& raw, const std::vector<std::string>& overrides) {
   }
 }
 
-Ship build(const Raw& raw, const std::string& source, const std::string& model_spec) {
+Ship build_ship(const ShipDescription& raw, const std::string& source, const std::string& model_spec) {
   Ship ship;
   ship.source = source;
   ship.name = raw.name.empty() ? source : raw.name;
@@ -221,23 +149,6 @@ Ship build(const Raw& raw, const std::string& source, const std::string& model_s
   return ship;
 }
 
-}  // namespace
-
-std::string GearParams::check() const {
-  auto bad = [](const std::string& f, double v, const std::string& unit, const std::string& rule) {
-    return "gear." + f + " = " + fmt(v) + " " + unit + ": must be " + rule;
-  };
-  if (!(std::isfinite(max_deg) && max_deg > 0.0 && max_deg <= 90.0))
-    return bad("max_deg", max_deg, "deg", "in (0, 90]");
-  if (!(std::isfinite(rate_degps) && rate_degps > 0.0 && rate_degps <= 1e4))
-    return bad("rate_degps", rate_degps, "deg/s", "in (0, 10000] (1000 stands for an ideal relay)");
-  if (!(std::isfinite(lag_s) && lag_s >= 0.0 && lag_s <= 100.0))
-    return bad("lag_s", lag_s, "s", "in [0, 100] (0: no lag)");
-  if (!(std::isfinite(deadzone_deg) && deadzone_deg >= 0.0 && deadzone_deg < max_deg))
-    return bad("deadzone_deg", deadzone_deg, "deg", "in [0, max_deg)");
-  return {};
-}
-
 double Ship::param(const std::string& name) const {
   auto idx = model.find_param(name);
   if (!idx) throw std::invalid_argument("model " + model.spec() + " has no parameter " + name);
@@ -258,26 +169,10 @@ std::string Ship::describe() const {
   return o.str();
 }
 
-Ship parse_ship(const std::string& toml_text, const std::string& source,
-                const std::string& model_spec, const std::vector<std::string>& overrides) {
-  Raw raw = read_toml(toml_text, source);
-  read_overrides(raw, overrides);
-  return build(raw, source, model_spec);
-}
-
-Ship load_ship(const std::string& path, const std::string& model_spec,
-               const std::vector<std::string>& overrides) {
-  std::ifstream in(path);
-  if (!in) throw ShipError("cannot open ship file " + path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_ship(ss.str(), path, model_spec, overrides);
-}
-
 Ship ship_from_args(const std::string& model_spec, const std::vector<std::string>& overrides) {
-  Raw raw;
-  read_overrides(raw, overrides);
-  return build(raw, "command line", model_spec.empty() ? raw.model : model_spec);
+  ShipDescription raw;
+  add_overrides(raw, overrides);
+  return build_ship(raw, "command line", model_spec.empty() ? raw.model : model_spec);
 }
 
 }  // namespace nomoto

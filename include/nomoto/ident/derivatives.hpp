@@ -24,8 +24,4 @@ struct NondimIndices {
 /// complex (an inherent periodic yawing, Nomoto 1957 sec 1.1).
 NondimIndices indices_from_derivatives(const HydroDerivatives& d);
 
-/// Reads a TOML file of the ten derivatives in units of 1e-3 (as the paper
-/// prints them); throws std::runtime_error naming the file and the field.
-HydroDerivatives load_derivatives(const std::string& path);
-
 }  // namespace nomoto

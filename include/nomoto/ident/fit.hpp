@@ -22,7 +22,7 @@
 #include <string>
 #include <vector>
 
-#include "nomoto/io/time_series.hpp"
+#include "nomoto/model/time_series.hpp"
 #include "nomoto/model/model.hpp"
 
 namespace nomoto {

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "nomoto/io/time_series.hpp"
+#include "nomoto/model/time_series.hpp"
 #include "nomoto/model/responses.hpp"
 
 namespace nomoto {

@@ -27,7 +27,7 @@
 #include <string>
 #include <vector>
 
-#include "nomoto/io/time_series.hpp"
+#include "nomoto/model/time_series.hpp"
 
 namespace nomoto {
 

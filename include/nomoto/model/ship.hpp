@@ -1,7 +1,7 @@
 #pragma once
 /// A ship: a model with its parameter values, its steering gear, its length
-/// and approach speed. Read from `ships/*.toml` (DESIGN.md "Ship files and
-/// parameters") and/or given on the command line as NAME=VALUE overrides.
+/// and approach speed. Read from `ships/*.toml` by io/ship_file.hpp and/or
+/// given on the command line as NAME=VALUE overrides.
 
 #include <limits>
 #include <stdexcept>
@@ -36,18 +36,8 @@ struct Ship {
   std::string describe() const;
 };
 
-/// Builds a ship from an optional file and NAME=VALUE overrides (applied after
-/// the file). `model_spec` (may be empty) replaces the file's model. Throws
-/// ShipError naming the file (or "command line"), the field, the value and
-/// the allowed range; a missing value is an error too.
-Ship load_ship(const std::string& path, const std::string& model_spec = "",
-               const std::vector<std::string>& overrides = {});
-
-/// Same, for parameters given only on the command line.
+/// A ship given only as NAME=VALUE overrides (the command line); files are
+/// read by io/ship_file.hpp.
 Ship ship_from_args(const std::string& model_spec, const std::vector<std::string>& overrides);
-
-/// Parses a TOML document held in memory (for tests); `source` names it in errors.
-Ship parse_ship(const std::string& toml_text, const std::string& source,
-                const std::string& model_spec = "", const std::vector<std::string>& overrides = {});
 
 }  // namespace nomoto

@@ -16,7 +16,7 @@
 #include <limits>
 #include <vector>
 
-#include "nomoto/io/time_series.hpp"
+#include "nomoto/model/time_series.hpp"
 #include "nomoto/model/limits.hpp"
 #include "nomoto/model/ship.hpp"
 #include "nomoto/pilot/laws.hpp"

@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
-#include "nomoto/io/lcm_nodes.hpp"
-#include "nomoto/io/time_series.hpp"
+#include "nomoto/lcm/nodes.hpp"
+#include "nomoto/model/time_series.hpp"
 
 namespace nomoto {
 

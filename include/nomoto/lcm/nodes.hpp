@@ -1,7 +1,7 @@
 #pragma once
-/// The three processes of Nomoto 1957 Fig. 1 over LCM, as library classes that
-/// the thin mains in apps/ build and run. This and lcm_log.hpp are the only
-/// places that see LCM types (STYLE.md: dynamics apart from I/O).
+/// The three processes of Nomoto 1957 Fig. 1 over LCM, as library loops that
+/// the thin mains in apps/ build and run (one file per node in src/lcm/).
+/// The lcm/ part is the only one that sees LCM types: the dynamics never do.
 ///
 ///   RUDDER_STATE --> [ship: ShipSimulator] --> SHIP_STATE
 ///   SHIP_STATE, HEADING_SETPOINT --> [autopilot: Law] --> RUDDER_CMD, AUTOPILOT_STATUS
@@ -17,6 +17,7 @@
 /// safe state and flags it; it recovers by itself when input returns.
 
 #include <atomic>
+#include <memory>
 #include <string>
 
 #include "nomoto/model/ship.hpp"
@@ -103,7 +104,7 @@ class SetpointSender {
 
  private:
   struct Impl;
-  Impl* impl_;
+  std::unique_ptr<Impl> impl_;
 };
 
 /// Microseconds since the Unix epoch (for utime fields).

@@ -1,4 +1,6 @@
-#include "nomoto/io/lcm_log.hpp"
+#include "nomoto/lcm/log.hpp"
+
+#include "nomoto/io/csv.hpp"
 
 #include <cmath>
 #include <cstring>

@@ -1,5 +1,7 @@
 #pragma once
-/// A manoeuvre time series with the CSV columns of DESIGN.md, degrees at the edge.
+/// A manoeuvre time series: one row per sample, the columns of the CSV
+/// contract (docs/architecture.md, "Files"), degrees at the edge. A plain data
+/// type shared by the simulator, the identification and the readers in io/.
 
 #include <string>
 #include <vector>
@@ -21,16 +23,5 @@ struct TimeSeries {
   bool has_yaw_rate() const { return !yaw_rate_degps.empty(); }
   bool has_speed() const { return !speed_mps.empty(); }
 };
-
-/// Writes the CSV (header t_s, rudder_cmd_deg, rudder_deg, heading_deg,
-/// yaw_rate_degps[, speed_mps]; absent columns are left out), 6 decimals.
-void write_csv(const TimeSeries& ts, const std::string& path);
-std::string to_csv(const TimeSeries& ts);
-
-/// Reads a CSV by column names (any order, unknown columns ignored). Requires
-/// t_s and heading_deg. Throws std::runtime_error naming the file, the line and
-/// the column of a bad value, a missing column, or non-increasing time.
-TimeSeries read_csv(const std::string& path);
-TimeSeries parse_csv(const std::string& text, const std::string& source);
 
 }  // namespace nomoto

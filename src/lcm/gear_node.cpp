@@ -1,0 +1,91 @@
+// The steering-gear process's loop:
+//
+//   RUDDER_CMD --> SteeringGear (saturation, rate limit, lag, dead zone) --> RUDDER_STATE
+//
+// Answers each command as it arrives (a command beyond the gear's travel is
+// saturated and flagged, never refused); in realtime it also publishes on its
+// own tick and holds the rudder when no command comes for the timeout.
+#include "node_util.hpp"
+#include "nomoto/gear/steering_gear.hpp"
+#include "nomoto/rudder_cmd_t.hpp"
+#include "nomoto/rudder_state_t.hpp"
+
+namespace nomoto {
+using namespace lcm_node;
+
+int run_gear_node(const GearNodeOptions& o) {
+  const std::string gerr = o.gear.check();
+  if (!gerr.empty()) {
+    std::fprintf(stderr, "gear: invalid parameter %s\n", gerr.c_str());
+    return kExitBadInput;
+  }
+  lcm::LCM lcm(o.common.lcm_url);
+  if (!opened(lcm, "gear", o.common.lcm_url)) return kExitLcm;
+  const bool lockstep = o.common.clock == Clock::kLockstep;
+  Rejects rejects;
+  Inbox<rudder_cmd_t> cmds(
+      lcm, o.common.channels.rudder_cmd,
+      [](const rudder_cmd_t& m) {
+        // A command beyond the gear's limit is an order to go hard over: the
+        // gear saturates it and flags it; only non-finite values are refused.
+        if (!finite_all({m.angle, m.t_sim})) return Verdict::kNonFinite;
+        if (m.t_sim < 0) return Verdict::kRange;
+        return Verdict::kOk;
+      },
+      rejects);
+  SteeringGear gear(o.gear);
+  Stamp stamp;
+  int64_t answers = -1;
+  double t_sim = 0.0, t_gear = 0.0;  // the gear's own time: ship time in lockstep, monotonic in realtime
+  const double t_start = mono_s();
+  double last_pub = 0.0, last_cmd = mono_s();
+  bool stale = false;
+  auto now_gear = [&]() { return lockstep ? t_gear : mono_s() - t_start; };
+  auto publish = [&]() {
+    const RudderReport r = gear.report(now_gear());
+    rudder_state_t m{};
+    stamp(m);
+    m.answers_seq = answers;
+    m.t_sim = t_sim;
+    m.angle = r.angle;
+    m.rate = r.rate;
+    m.commanded = r.commanded;
+    m.target = r.target;
+    m.limit_flags = static_cast<int32_t>(r.flags);
+    m.at_limit = m.limit_flags != 0;
+    m.status = (stale ? rudder_state_t::STALE_INPUT : 0) |
+               (rejects.fresh() ? rudder_state_t::REJECTED_INPUT : 0);
+    lcm.publish(o.common.channels.rudder_state, &m);
+    last_pub = mono_s();
+  };
+  std::fprintf(stderr, "gear: max %g deg, rate %g deg/s, lag %g s, dead zone %g deg, %s clock\n", o.gear.max_deg,
+               o.gear.rate_degps, o.gear.lag_s, o.gear.deadzone_deg, lockstep ? "lockstep" : "realtime");
+  publish();  // tells the ship the gear is there
+  const double period = 1.0 / o.publish_hz;
+  while (!stop_requested()) {
+    pump(lcm, lockstep ? 0.05 : std::min(period, 0.01));
+    rudder_cmd_t c;
+    while (cmds.pop(&c)) {
+      if (lockstep) t_gear = std::max(t_gear, c.t_sim);
+      const double t = now_gear();
+      gear.command(t, c.angle);
+      answers = c.answers_seq;
+      t_sim = c.t_sim;
+      stale = false;
+      last_cmd = mono_s();
+      publish();
+    }
+    if (mono_s() - last_cmd > o.common.timeout_s && !stale) {
+      stale = true;
+      std::fprintf(stderr, "gear: no RUDDER_CMD for %.1f s: %s\n", o.common.timeout_s,
+                   lockstep ? "waiting (lockstep: ship time stands still)" : "holding the rudder");
+      if (!lockstep) {
+        gear.command(now_gear(), gear.angle(now_gear()));
+      }
+    }
+    if ((!lockstep && mono_s() - last_pub >= period) || (lockstep && mono_s() - last_pub > 0.5)) publish();
+  }
+  return kExitOk;
+}
+
+}  // namespace nomoto

@@ -1,0 +1,50 @@
+#include "node_util.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <random>
+
+namespace nomoto {
+namespace {
+std::atomic<bool> g_stop{false};
+}
+
+void request_stop() { g_stop.store(true); }
+bool stop_requested() { return g_stop.load(); }
+
+long long wall_utime() {
+  using namespace std::chrono;
+  return duration_cast<microseconds>(system_clock::now().time_since_epoch()).count();
+}
+
+namespace lcm_node {
+
+double mono_s() {
+  using namespace std::chrono;
+  return duration<double>(steady_clock::now().time_since_epoch()).count();
+}
+
+int64_t new_source_id() {
+  std::random_device rd;
+  return (static_cast<int64_t>(rd()) << 31) ^ static_cast<int64_t>(rd()) ^ wall_utime();
+}
+
+bool opened(lcm::LCM& lcm, const char* who, const std::string& url) {
+  if (lcm.good()) return true;
+  std::fprintf(stderr, "%s: cannot open LCM (url '%s')\n", who, url.c_str());
+  return false;
+}
+
+void pump(lcm::LCM& lcm, double seconds) {
+  const int ms = std::max(0, static_cast<int>(seconds * 1000.0));
+  lcm.handleTimeout(ms);
+}
+
+void drain(lcm::LCM& lcm) {
+  while (lcm.handleTimeout(0) > 0) {
+  }
+}
+
+}  // namespace lcm_node
+}  // namespace nomoto

@@ -1,0 +1,147 @@
+#pragma once
+// What every LCM node shares, once: the validated inbox, the publisher's
+// stamp (utime, seq, source), the count of rejected input and its "new since
+// the last status" flag, the wall and monotonic clocks, opening LCM and
+// pumping it. Private to src/lcm/.
+
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <deque>
+#include <functional>
+#include <initializer_list>
+#include <lcm/lcm-cpp.hpp>
+#include <string>
+#include <type_traits>
+
+#include "nomoto/lcm/nodes.hpp"
+#include "nomoto/ship_state_t.hpp"
+
+namespace nomoto::lcm_node {
+
+inline constexpr double kRad = M_PI / 180.0;
+
+/// Monotonic seconds (never the wall clock) for timeouts and pacing.
+double mono_s();
+/// A new publisher instance id: differs per process start.
+int64_t new_source_id();
+
+/// True when the LCM instance opened; else says so on stderr for `who`.
+bool opened(lcm::LCM& lcm, const char* who, const std::string& url);
+/// Waits up to `seconds`, handling LCM messages as they come.
+void pump(lcm::LCM& lcm, double seconds);
+/// Handles every message already waiting, without blocking.
+void drain(lcm::LCM& lcm);
+
+/// Rejected input by reason, and whether any came since the last status.
+struct Rejects {
+  int nonfinite = 0, range = 0, type = 0, order = 0;
+  int total() const { return nonfinite + range + type + order; }
+  /// True once for each batch of rejections since the previous call.
+  bool fresh() {
+    const bool f = total() > reported_;
+    reported_ = total();
+    return f;
+  }
+
+ private:
+  int reported_ = 0;
+};
+
+/// utime, seq and source of every message a node publishes.
+class Stamp {
+ public:
+  Stamp() : source_(new_source_id()) {}
+  template <class M>
+  void operator()(M& m) {
+    m.utime = wall_utime();
+    m.seq = seq_++;
+    m.source = source_;
+  }
+  int64_t source() const { return source_; }
+
+ private:
+  int64_t source_;
+  int64_t seq_ = 0;
+};
+
+enum class Verdict { kOk, kNonFinite, kRange };
+
+inline bool finite_all(std::initializer_list<double> v) {
+  for (double x : v)
+    if (!std::isfinite(x)) return false;
+  return true;
+}
+
+/// A validated subscription: decodes raw buffers itself so that a wrong type
+/// (fingerprint mismatch) is counted, checks values and sequence numbers, and
+/// queues what it accepts. Never uses a rejected message.
+template <class M>
+class Inbox {
+ public:
+  using Check = std::function<Verdict(const M&)>;
+  Inbox(lcm::LCM& lcm, const std::string& channel, Check check, Rejects& rejects, bool allow_repeat = false)
+      : check_(std::move(check)), rejects_(rejects), channel_(channel), allow_repeat_(allow_repeat) {
+    auto* sub = lcm.subscribe(channel, &Inbox::handle, this);
+    sub->setQueueCapacity(100000);
+  }
+  bool pop(M* out) {
+    if (queue_.empty()) return false;
+    *out = queue_.front();
+    queue_.pop_front();
+    return true;
+  }
+  double last_accept_mono() const { return last_accept_; }
+  bool any() const { return last_accept_ > 0; }
+
+ private:
+  void handle(const lcm::ReceiveBuffer* rbuf, const std::string& /*chan*/) {
+    M m;
+    if (m.decode(rbuf->data, 0, rbuf->data_size) < 0) {
+      ++rejects_.type;
+      std::fprintf(stderr, "rejected a message on %s: not a %s (wrong type or fingerprint)\n", channel_.c_str(),
+                   M::getTypeName());
+      return;
+    }
+    const Verdict v = check_(m);
+    if (v == Verdict::kNonFinite) {
+      ++rejects_.nonfinite;
+      std::fprintf(stderr, "rejected %s seq %lld: non-finite value\n", channel_.c_str(), (long long)m.seq);
+      return;
+    }
+    if (v == Verdict::kRange) {
+      ++rejects_.range;
+      std::fprintf(stderr, "rejected %s seq %lld: value out of range\n", channel_.c_str(), (long long)m.seq);
+      return;
+    }
+    if (have_ && m.source == last_source_) {
+      const bool repeat_ok = allow_repeat_ && m.seq == last_seq_ && is_repeat(m);
+      if (m.seq <= last_seq_ && !repeat_ok) {
+        ++rejects_.order;
+        std::fprintf(stderr, "rejected %s seq %lld: duplicated or out of order (last %lld)\n", channel_.c_str(),
+                     (long long)m.seq, (long long)last_seq_);
+        return;
+      }
+    }
+    have_ = true;
+    last_source_ = m.source;
+    last_seq_ = m.seq;
+    last_accept_ = mono_s();
+    queue_.push_back(m);
+  }
+  static bool is_repeat(const M& m) {
+    if constexpr (std::is_same_v<M, ship_state_t>) return (m.status & ship_state_t::REPEAT) != 0;
+    return false;
+  }
+
+  Check check_;
+  Rejects& rejects_;
+  std::string channel_;
+  bool allow_repeat_;
+  bool have_ = false;
+  int64_t last_source_ = 0, last_seq_ = -1;
+  double last_accept_ = 0.0;
+  std::deque<M> queue_;
+};
+
+}  // namespace nomoto::lcm_node

@@ -1,0 +1,111 @@
+// The handshake recorder: every channel to a standard LCM log, and an
+// acknowledgement of each complete ship tick on RECORDER_ACK.
+//
+//   every channel --> lcm::LogFile (lcm-logger's format) ; complete tick k --> RECORDER_ACK
+#include <map>
+
+#include "node_util.hpp"
+#include "nomoto/autopilot_status_t.hpp"
+#include "nomoto/recorder_ack_t.hpp"
+#include "nomoto/rudder_cmd_t.hpp"
+#include "nomoto/rudder_state_t.hpp"
+#include "nomoto/ship_state_t.hpp"
+
+namespace nomoto {
+using namespace lcm_node;
+
+int run_recorder_node(const RecorderNodeOptions& o) {
+  lcm::LCM lcm(o.common.lcm_url);
+  if (!opened(lcm, "recorder", o.common.lcm_url)) return kExitLcm;
+  lcm::LogFile log(o.path, "w");
+  if (!log.good()) {
+    std::fprintf(stderr, "recorder: cannot write %s\n", o.path.c_str());
+    return kExitBadInput;
+  }
+  const auto& ch = o.common.channels;
+  struct Tick {
+    bool state = false, cmd = false, rudder = false, status = false;
+    bool complete() const { return state && cmd && rudder && status; }
+  };
+  std::map<int64_t, Tick> ticks;
+  Stamp stamp;
+  int64_t recorded = 0, acked = -1;
+  auto ack = [&](int64_t k) {
+    recorder_ack_t a{};
+    stamp(a);
+    a.acked_seq = k;
+    a.recorded = recorded;
+    lcm.publish(ch.recorder_ack, &a);
+  };
+  struct Writer {
+    lcm::LogFile* log;
+    int64_t* recorded;
+    std::function<void(const lcm::ReceiveBuffer*, const std::string&)> track;
+    void handle(const lcm::ReceiveBuffer* rbuf, const std::string& chan) {
+      lcm::LogEvent ev;
+      ev.eventnum = *recorded;
+      ev.timestamp = rbuf->recv_utime;
+      ev.channel = chan;
+      ev.datalen = static_cast<int32_t>(rbuf->data_size);
+      ev.data = rbuf->data;
+      if (log->writeEvent(&ev) == 0) ++*recorded;
+      track(rbuf, chan);
+    }
+  } writer{&log, &recorded, nullptr};
+  writer.track = [&](const lcm::ReceiveBuffer* rbuf, const std::string& chan) {
+    int64_t k = -1;
+    bool repeat = false;
+    if (chan == ch.ship_state) {
+      ship_state_t m;
+      if (m.decode(rbuf->data, 0, rbuf->data_size) < 0) return;
+      k = m.seq;
+      repeat = (m.status & ship_state_t::REPEAT) != 0;
+      ticks[k].state = true;
+    } else if (chan == ch.rudder_cmd) {
+      rudder_cmd_t m;
+      if (m.decode(rbuf->data, 0, rbuf->data_size) < 0 || m.answers_seq < 0) return;
+      k = m.answers_seq;
+      ticks[k].cmd = true;
+    } else if (chan == ch.rudder_state) {
+      rudder_state_t m;
+      if (m.decode(rbuf->data, 0, rbuf->data_size) < 0 || m.answers_seq < 0) return;
+      k = m.answers_seq;
+      ticks[k].rudder = true;
+    } else if (chan == ch.autopilot_status) {
+      autopilot_status_t m;
+      if (m.decode(rbuf->data, 0, rbuf->data_size) < 0 || m.answers_seq < 0) return;
+      k = m.answers_seq;
+      ticks[k].status = true;
+    } else {
+      return;
+    }
+    auto it = ticks.find(k);
+    if (it != ticks.end() && it->second.complete() && (k > acked || repeat)) {
+      std::fflush(log.getFilePtr());
+      ack(k);
+      acked = std::max(acked, k);
+      ticks.erase(ticks.begin(), ticks.upper_bound(k - 2));
+    }
+  };
+  auto* sub = lcm.subscribe(".*", &Writer::handle, &writer);
+  sub->setQueueCapacity(100000);
+  std::fprintf(stderr, "recorder: writing every channel to %s\n", o.path.c_str());
+  double last_flush = mono_s(), last_hello = 0.0;
+  while (!stop_requested()) {
+    pump(lcm, 0.05);
+    if (mono_s() - last_flush > o.flush_s) {
+      std::fflush(log.getFilePtr());
+      last_flush = mono_s();
+    }
+    if (acked < 0 && mono_s() - last_hello > 0.5) {  // tells a waiting ship the recorder is there
+      ack(-1);
+      last_hello = mono_s();
+    }
+  }
+  drain(lcm);
+  std::fflush(log.getFilePtr());
+  std::fprintf(stderr, "recorder: %lld messages written to %s\n", static_cast<long long>(recorded), o.path.c_str());
+  return kExitOk;
+}
+
+}  // namespace nomoto

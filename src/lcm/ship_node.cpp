@@ -1,0 +1,287 @@
+// The ship process's loop (Nomoto 1957 Fig. 1, the ship):
+//
+//   RUDDER_STATE --> SteeringGear replica --> ShipSimulator (CVODES) --> Sensors --> SHIP_STATE
+//
+// The replica follows each rudder state and extrapolates it until the next,
+// exactly as the in-process loop's gear moves; the published heading and yaw
+// rate are what the ship's sensors measure (sensor_delay). Two clocks: lockstep
+// (publish state k, integrate to k+1 once the rudder state answering k - and,
+// with a recorder, its ack - has arrived) and realtime (tick on a monotonic
+// clock, use the latest rudder state held).
+#include <algorithm>
+#include <chrono>
+#include <fstream>
+#include <thread>
+#include <vector>
+
+#include "node_util.hpp"
+#include "nomoto/gear/steering_gear.hpp"
+#include "nomoto/model/limits.hpp"
+#include "nomoto/recorder_ack_t.hpp"
+#include "nomoto/rudder_state_t.hpp"
+#include "nomoto/ship_state_t.hpp"
+#include "nomoto/sim/closed_loop.hpp"
+#include "nomoto/sim/sensors.hpp"
+#include "nomoto/sim/ship_sim.hpp"
+
+namespace nomoto {
+namespace {
+
+using namespace lcm_node;
+
+struct Latency {
+  std::vector<double> us;
+  void report(const std::string& file, long missed, long late, long ticks) const {
+    if (us.empty()) {
+      std::fprintf(stderr, "ship: no loop latency measured\n");
+      return;
+    }
+    std::vector<double> s = us;
+    std::sort(s.begin(), s.end());
+    auto q = [&](double p) { return s[std::min(s.size() - 1, static_cast<size_t>(p * (s.size() - 1) + 0.5))]; };
+    std::fprintf(stderr,
+                 "ship: loop latency over %zu ticks: p50 %.0f us, p99 %.0f us, max %.0f us; missed ticks %ld, late "
+                 "(> 1 ms) %ld of %ld\n",
+                 s.size(), q(0.5), q(0.99), s.back(), missed, late, ticks);
+    if (!file.empty()) {
+      std::ofstream out(file);
+      for (double v : us) out << v << "\n";
+    }
+  }
+};
+
+class ShipNode {
+ public:
+  ShipNode(const Ship& ship, const ShipNodeOptions& o)
+      : ship_(ship),
+        o_(o),
+        lcm_(o.common.lcm_url),
+        rudder_gear_(effective_gear(ship)),
+        sensors_(ship.model.sensor_delay_s(ship.params)),
+        sim_(ship, o.integrator),
+        last_k_(std::lround(std::floor(o.duration_s / o.common.dt + 1e-9))) {}
+
+  int run() {
+    if (!opened(lcm_, "ship", o_.common.lcm_url)) return kExitLcm;
+    const auto& ch = o_.common.channels;
+    const double max_rad = ship_.gear.max_deg * kRad;
+    rudder_ = std::make_unique<Inbox<rudder_state_t>>(
+        lcm_, ch.rudder_state,
+        [max_rad](const rudder_state_t& m) {
+          if (!finite_all({m.angle, m.rate, m.commanded, m.target, m.t_sim})) return Verdict::kNonFinite;
+          const double lim = max_rad * (1 + 1e-9);
+          if (std::abs(m.angle) > lim || std::abs(m.commanded) > lim || std::abs(m.target) > lim ||
+              std::abs(m.rate) > 1e4 * kRad)
+            return Verdict::kRange;
+          return Verdict::kOk;
+        },
+        rejects_);
+    // The autopilot's status tells the ship, at start, that the autopilot is there.
+    lcm_.subscribe(ch.autopilot_status, &ShipNode::on_pilot_status, this);
+    acks_ = std::make_unique<Inbox<recorder_ack_t>>(
+        lcm_, ch.recorder_ack, [](const recorder_ack_t&) { return Verdict::kOk; }, rejects_);
+    sim_.start(0.0, o_.heading0_deg * kRad, 0.0, 0.0, std::make_shared<SegmentSource>(rudder_gear_.segment()));
+    measure(0);
+    const bool lockstep = o_.common.clock == Clock::kLockstep;
+    std::fprintf(stderr, "ship: %s, %s clock, dt %g s, %ld ticks\n", ship_.name.c_str(),
+                 lockstep ? "lockstep" : "realtime", o_.common.dt, last_k_ + 1);
+    return lockstep ? run_lockstep() : run_realtime();
+  }
+
+ private:
+  void on_pilot_status(const lcm::ReceiveBuffer*, const std::string&) { pilot_seen_ = true; }
+
+  /// Integrates to tick k and takes the measurement of it. Throws SolverError.
+  void step_to(long k) {
+    sim_.advance_to(k * o_.common.dt);
+    measure(k);
+  }
+  void measure(long k) {
+    t_tick_ = k * o_.common.dt;
+    ShipState truth = sim_.state();
+    truth.t = t_tick_;
+    meas_ = sensors_.measure(truth);
+  }
+
+  void publish(long k, int32_t extra) {
+    ship_state_t m{};
+    m.utime = wall_utime();
+    m.seq = k;  // the tick number, by contract (a REPEAT publishes k again)
+    m.source = stamp_.source();
+    m.t_sim = t_tick_;
+    m.heading = meas_.psi;
+    m.yaw_rate = meas_.r;
+    m.speed = ship_.speed_mps;
+    m.rudder = rudder_gear_.angle(t_tick_);
+    m.rudder_at_limit = rudder_gear_.at_limit(t_tick_);
+    m.rejected = rejects_.total();
+    m.status = extra | (o_.common.clock == Clock::kLockstep ? ship_state_t::LOCKSTEP : 0);
+    if (rejects_.fresh()) m.status |= ship_state_t::REJECTED_INPUT;
+    if (k == last_k_) m.status |= ship_state_t::END;
+    lcm_.publish(o_.common.channels.ship_state, &m);
+  }
+
+  /// A rudder state as the rudder's motion from the current tick on. A state
+  /// predicting the motion already in force changes nothing (no re-init).
+  void apply(const rudder_state_t& m) {
+    RudderReport r;
+    r.t = t_tick_;
+    r.angle = m.angle;
+    r.rate = m.rate;
+    r.commanded = m.commanded;
+    r.target = m.target;
+    r.flags = static_cast<uint32_t>(m.limit_flags);
+    if (rudder_gear_.follow(r)) sim_.set_rudder(std::make_shared<SegmentSource>(rudder_gear_.segment()));
+  }
+
+  int fail(const SolverError& e) {
+    std::fprintf(stderr, "ship: solver error: %s\n", e.what());
+    publish(std::lround(t_tick_ / o_.common.dt), ship_state_t::SOLVER_ERROR | ship_state_t::END);
+    return kExitSolver;
+  }
+
+  void take_acks() {
+    recorder_ack_t a;
+    while (acks_->pop(&a)) acked_ = std::max(acked_, a.acked_seq);
+  }
+
+  int run_lockstep() {
+    const double t_start = mono_s();
+    while (!(pilot_seen_ && rudder_->any() && (!o_.wait_recorder || acks_->any())) &&
+           mono_s() - t_start < o_.startup_wait_s && !stop_requested()) {
+      pump(lcm_, 0.05);
+      rudder_state_t tmp;
+      while (rudder_->pop(&tmp)) {
+      }
+      take_acks();
+    }
+    const double t0 = mono_s();
+    long k = 0;
+    for (; k <= last_k_ && !stop_requested(); ++k) {
+      try {
+        if (k > 0) step_to(k);
+      } catch (const SolverError& e) {
+        return fail(e);
+      }
+      if (o_.max_rate_hz > 0.0) {
+        const double wait = t0 + k / o_.max_rate_hz - mono_s();
+        if (wait > 0) std::this_thread::sleep_for(std::chrono::duration<double>(wait));
+      }
+      publish(k, 0);
+      double last_pub = mono_s();
+      const double wait_start = last_pub;
+      bool answered = false;
+      auto done = [&]() { return answered && (!o_.wait_recorder || acked_ >= k); };
+      while (!done() && !stop_requested()) {
+        rudder_state_t m;
+        while (!answered && rudder_->pop(&m)) {
+          if (m.answers_seq == k) {
+            apply(m);
+            answered = true;
+          }
+        }
+        take_acks();
+        if (done()) break;
+        pump(lcm_, 0.05);
+        if (mono_s() - wait_start > o_.max_wait_s) {
+          std::fprintf(stderr,
+                       "ship: error: tick %ld unanswered for %.0f s: giving up (is a process down, or does "
+                       "it reject this state?)\n",
+                       k, o_.max_wait_s);
+          return kExitNoAnswer;
+        }
+        if (mono_s() - last_pub > o_.common.timeout_s) {
+          std::fprintf(stderr, "ship: no %s for tick %ld within %.1f s: publishing it again\n",
+                       answered ? "RECORDER_ACK" : "RUDDER_STATE answering it", k, o_.common.timeout_s);
+          publish(k, ship_state_t::REPEAT | ship_state_t::STALE_INPUT);
+          last_pub = mono_s();
+        }
+      }
+    }
+    const double wall = mono_s() - t0;
+    if (k <= last_k_) {
+      std::fprintf(stderr, "ship: stopped at tick %ld of %ld\n", k, last_k_);
+      return kExitOk;
+    }
+    std::fprintf(stderr, "ship: lockstep done: %ld steps in %.3f s (%.0f steps/s), %d messages rejected\n",
+                 last_k_ + 1, wall, (last_k_ + 1) / wall, rejects_.total());
+    return kExitOk;
+  }
+
+  int run_realtime() {
+    Latency lat;
+    std::vector<double> pub_time(last_k_ + 1, 0.0);
+    std::vector<char> answered(last_k_ + 1, 0);
+    auto note_answer = [&](const rudder_state_t& m) {
+      if (m.answers_seq >= 0 && m.answers_seq <= last_k_ && !answered[m.answers_seq] && pub_time[m.answers_seq] > 0) {
+        answered[m.answers_seq] = 1;
+        lat.us.push_back((mono_s() - pub_time[m.answers_seq]) * 1e6);
+      }
+    };
+    long missed = 0, late = 0;
+    const double t0 = mono_s() + 0.05;
+    for (long k = 0; k <= last_k_ && !stop_requested(); ++k) {
+      const double due = t0 + k * o_.common.dt;
+      for (;;) {  // wait for the tick, applying rudder states as they arrive
+        rudder_state_t m;
+        while (rudder_->pop(&m)) {
+          note_answer(m);
+          apply(m);
+        }
+        const double left = due - mono_s();
+        if (left <= 0) break;
+        pump(lcm_, std::min(left, 0.01));
+      }
+      const double lateness = mono_s() - due;
+      if (lateness > o_.common.dt) missed += static_cast<long>(lateness / o_.common.dt);
+      if (lateness > 1e-3) ++late;
+      try {
+        if (k > 0) step_to(k);
+      } catch (const SolverError& e) {
+        return fail(e);
+      }
+      const bool stale =
+          k > 0 && (!rudder_->any() || mono_s() - rudder_->last_accept_mono() > o_.common.timeout_s);
+      pub_time[k] = mono_s();
+      publish(k, stale ? ship_state_t::STALE_INPUT : 0);
+    }
+    const double end = mono_s() + 0.2;  // give the last answer a moment, then report
+    while (mono_s() < end) {
+      pump(lcm_, 0.02);
+      rudder_state_t m;
+      while (rudder_->pop(&m)) note_answer(m);
+    }
+    lat.report(o_.latency_file, missed, late, last_k_ + 1);
+    return kExitOk;
+  }
+
+  const Ship& ship_;
+  const ShipNodeOptions& o_;
+  lcm::LCM lcm_;
+  Rejects rejects_;
+  Stamp stamp_;
+  std::unique_ptr<Inbox<rudder_state_t>> rudder_;
+  std::unique_ptr<Inbox<recorder_ack_t>> acks_;
+  bool pilot_seen_ = false;
+  int64_t acked_ = -1;
+  SteeringGear rudder_gear_;  // the rudder as the ship sees it: a replica of the gear
+  Sensors sensors_;
+  ShipSimulator sim_;
+  long last_k_;
+  double t_tick_ = 0.0;  // ship time of the current tick, k dt
+  ShipState meas_;       // the measurement of the current tick
+};
+
+}  // namespace
+
+int run_ship_node(const Ship& ship, const ShipNodeOptions& o) {
+  if (!(ship.speed_mps > 0.0)) {
+    std::fprintf(stderr,
+                 "ship: the ship needs speed_mps (SHIP_STATE carries the speed; autopilots reject speed <= 0)\n");
+    return kExitBadInput;
+  }
+  ShipNode node(ship, o);
+  return node.run();
+}
+
+}  // namespace nomoto
