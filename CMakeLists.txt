@@ -73,13 +73,16 @@ nomoto_part(model USES gear SOURCES
   src/model/ship.cpp
   src/model/responses.cpp)
 nomoto_part(pilot USES gear SOURCES
-  src/pilot/laws.cpp src/pilot/programme.cpp src/pilot/law_spec.cpp src/pilot/autopilot.cpp)
+  src/pilot/laws.cpp src/pilot/laws/hysteresis.cpp src/pilot/laws/deadband.cpp src/pilot/laws/pid.cpp
+  src/pilot/law_registry.cpp src/pilot/law_spec.cpp src/pilot/programme.cpp src/pilot/autopilot.cpp)
 nomoto_part(sim USES model gear pilot PRIVATE_LIBS SUNDIALS::cvodes SOURCES
   src/sim/integrator.cpp src/sim/ship_sim.cpp src/sim/closed_loop.cpp src/sim/sensors.cpp)
 nomoto_part(ident USES model sim PRIVATE_LIBS Eigen3::Eigen Threads::Threads SOURCES
-  src/ident/derivatives.cpp src/ident/fit.cpp src/ident/zigzag.cpp src/ident/frequency.cpp)
+  src/ident/derivatives.cpp src/ident/fit.cpp src/ident/zigzag.cpp src/ident/frequency.cpp
+  src/ident/limit_cycle.cpp)
 nomoto_part(io USES model ident PRIVATE_LIBS tomlplusplus::tomlplusplus SOURCES
-  src/io/csv.cpp src/io/ship_file.cpp src/io/derivatives_file.cpp)
+  src/io/csv.cpp src/io/ship_file.cpp src/io/derivatives_file.cpp src/io/json.cpp)
+target_link_libraries(nomoto_io PUBLIC nlohmann_json::nlohmann_json)
 
 # The whole library for users: find_package(nomoto) + nomoto::nomoto.
 add_library(nomoto INTERFACE)
@@ -112,9 +115,13 @@ target_include_directories(nomoto_lcm PUBLIC
 target_link_libraries(nomoto_lcm PUBLIC ${LCM_LIBRARY})
 
 # --- the CLI and the processes ---------------------------------------------
-add_library(nomoto_cli_common STATIC apps/cli_common.cpp apps/processes.cpp)
+add_library(nomoto_cli_common STATIC apps/cli_common.cpp apps/processes.cpp apps/verb.cpp apps/plot.cpp)
 target_link_libraries(nomoto_cli_common PUBLIC nomoto_lcm CLI11::CLI11)
-add_executable(nomoto_cli apps/nomoto_main.cpp)
+# the verbs register themselves: they are the executable's own objects (never
+# in a static library, whose unreferenced objects the linker would drop)
+add_executable(nomoto_cli apps/nomoto_main.cpp
+  apps/verbs/run.cpp apps/verbs/indices.cpp apps/verbs/zigzag.cpp apps/verbs/fit.cpp apps/verbs/freq.cpp
+  apps/verbs/limit_cycle.cpp apps/verbs/lcm_tools.cpp)
 set_target_properties(nomoto_cli PROPERTIES OUTPUT_NAME nomoto)
 target_link_libraries(nomoto_cli PRIVATE nomoto_cli_common nlohmann_json::nlohmann_json)
 foreach(app ship gear pilot record)

@@ -5,12 +5,14 @@
 
 #include <CLI/CLI.hpp>
 #include <cmath>
+#include <map>
 #include <string>
 #include <vector>
 
 #include "nomoto/io/ship_file.hpp"
 #include "nomoto/lcm/nodes.hpp"
 #include "nomoto/model/ship.hpp"
+#include "nomoto/pilot/law_registry.hpp"
 #include "nomoto/pilot/law_spec.hpp"
 
 namespace nomoto::cli {
@@ -61,33 +63,47 @@ struct ShipArgs {
   }
 };
 
+/// The law and its options, from the law registry: every registered law's
+/// options become flags (--delta, --kp, ...), so a new law needs no change here.
 struct LawArgs {
-  LawSpec spec;
+  std::string law = "hysteresis";
   void add(CLI::App* app, bool with_law_flag) {
-    if (with_law_flag)
-      app->add_option("--law", spec.law, "autopilot law: hysteresis | deadband | pid")
-          ->check(CLI::IsMember({"hysteresis", "deadband", "pid"}))
-          ->capture_default_str();
-    app->add_option("--delta", spec.delta_deg, "hysteresis: relay rudder delta* [deg]")->capture_default_str();
-    app->add_option("--psi", spec.psi_deg, "hysteresis: switching heading psi* [deg] (default delta*: Kempf's zigzag)");
-    app->add_option("--gamma", spec.gamma, "hysteresis: phase-lead gamma in (0,1] (Fujino eq. 9)")->capture_default_str();
-    app->add_option("--td", spec.td_s, "hysteresis: phase-lead T_D [s] (0: no filter)")->capture_default_str();
-    app->add_option("--kp", spec.kp, "pid: proportional gain [deg/deg]")->capture_default_str();
-    app->add_option("--ki", spec.ki, "pid: integral gain [1/s]")->capture_default_str();
-    app->add_option("--kd", spec.kd, "pid: yaw-rate gain [s]")->capture_default_str();
-    app->add_option("--band", spec.band_deg, "deadband: weather band [deg]")->capture_default_str();
-    app->add_option("--gain", spec.gain, "deadband: gain outside the band [deg/deg]")->capture_default_str();
-    app->add_option("--lowpass", spec.lowpass_s, "deadband: low-pass time constant ahead of it [s]")->capture_default_str();
+    if (with_law_flag) add_law_flag(app, law);
+    for (const auto& o : all_law_options()) {
+      auto& v = storage_[o.name];
+      v = o.default_value;
+      auto* opt = app->add_option("--" + o.name, v, o.help);
+      if (std::isfinite(o.default_value)) opt->capture_default_str();
+      options_.emplace_back(o.name, opt);
+    }
   }
+  /// Adds --law (the registered names) bound to `target`.
+  static CLI::Option* add_law_flag(CLI::App* app, std::string& target) {
+    std::string names;
+    for (const auto& n : law_names()) names += (names.empty() ? "" : " | ") + n;
+    return app->add_option("--law", target, "autopilot law: " + names)
+        ->check(CLI::IsMember(law_names()))
+        ->capture_default_str();
+  }
+  /// The law with the options given on the command line.
+  LawSpec spec() const {
+    LawSpec s;
+    s.law = law;
+    for (const auto& [name, opt] : options_)
+      if (opt->count() > 0) s.values[name] = storage_.at(name);
+    return s;
+  }
+  /// The same law as flags for a child process.
   std::vector<std::string> argv() const {
-    const auto num = flag_number;
-    std::vector<std::string> a = {"--law", spec.law, "--delta", num(spec.delta_deg), "--gamma", num(spec.gamma),
-                                  "--td", num(spec.td_s), "--kp", num(spec.kp), "--ki", num(spec.ki), "--kd",
-                                  num(spec.kd), "--band", num(spec.band_deg), "--gain", num(spec.gain),
-                                  "--lowpass", num(spec.lowpass_s)};
-    if (std::isfinite(spec.psi_deg)) a.insert(a.end(), {"--psi", num(spec.psi_deg)});
+    const LawSpec s = spec();
+    std::vector<std::string> a = {"--law", s.law};
+    for (const auto& [name, v] : s.values) a.insert(a.end(), {"--" + name, flag_number(v)});
     return a;
   }
+
+ private:
+  std::map<std::string, double> storage_;
+  std::vector<std::pair<std::string, CLI::Option*>> options_;
 };
 
 /// LCM node settings shared by the three processes.

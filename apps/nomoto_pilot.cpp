@@ -23,7 +23,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   try {
     o.common = node.get();
-    o.law = law.spec;
+    o.law = law.spec();
     nomoto::cli::install_stop_handlers();
     return nomoto::run_pilot_node(o);
   } catch (const std::exception& e) {

@@ -284,4 +284,19 @@ double critical_ratio(const Indices& s) {
   return -4.0 * best / M_PI;
 }
 
+FrequencyRoute detect_route(const TimeSeries& ts) {
+  const auto& d = ts.has_rudder() ? ts.rudder_deg : ts.rudder_cmd_deg;
+  double dmax = 0;
+  for (double v : d) dmax = std::max(dmax, std::abs(v));
+  size_t active = 0;
+  for (double v : d) active += std::abs(v) > 0.01 * dmax;
+  return active < d.size() / 5 ? FrequencyRoute::kImpulse : FrequencyRoute::kHarmonic;
+}
+
+std::vector<FrequencyPoint> frequency_points(const TimeSeries& ts, FrequencyRoute route) {
+  if (route == FrequencyRoute::kAuto) route = detect_route(ts);
+  if (route == FrequencyRoute::kImpulse) return impulse_response(ts);
+  return {harmonic_response(ts)};
+}
+
 }  // namespace nomoto

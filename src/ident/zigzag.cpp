@@ -373,4 +373,23 @@ std::string ZigzagResult::report() const {
   return o.str();
 }
 
+RelayRunSummary summarize_relay_run(const TimeSeries& ts, const std::vector<double>& switches, double psi_star_deg,
+                                    double heading0_deg) {
+  RelayRunSummary s;
+  for (size_t i = 0; i < switches.size(); ++i) {
+    const double t0 = switches[i], t1 = i + 1 < switches.size() ? switches[i + 1] : ts.t_s.back();
+    double best = 0.0, tbest = t0;
+    for (size_t k = 0; k < ts.size(); ++k) {
+      if (ts.t_s[k] < t0 || ts.t_s[k] > t1) continue;
+      const double e = ts.heading_deg[k] - heading0_deg;
+      if (std::abs(e) > std::abs(best)) best = e, tbest = ts.t_s[k];
+    }
+    s.extreme_t_s.push_back(tbest);
+    s.extreme_deg.push_back(best);
+    s.overshoot_deg.push_back(std::abs(best) - psi_star_deg);
+  }
+  if (switches.size() >= 3) s.period_s = switches[switches.size() - 1] - switches[switches.size() - 3];
+  return s;
+}
+
 }  // namespace nomoto

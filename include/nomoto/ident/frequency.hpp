@@ -39,6 +39,16 @@ FrequencyPoint harmonic_response(const TimeSeries& ts, int periods = 0);
 /// (default: 8 frequencies spread up to ~1/t1).
 std::vector<FrequencyPoint> impulse_response(const TimeSeries& ts, std::vector<double> omegas = {});
 
+enum class FrequencyRoute { kAuto, kHarmonic, kImpulse };
+
+/// kImpulse when the helm is active (|delta| > 1 % of its peak) for less than a
+/// fifth of the record, else kHarmonic (a sine or a limit cycle).
+FrequencyRoute detect_route(const TimeSeries& ts);
+
+/// The frequency-response points of one record by the given route (kAuto:
+/// detect_route): one harmonic point, or the impulse's points.
+std::vector<FrequencyPoint> frequency_points(const TimeSeries& ts, FrequencyRoute route = FrequencyRoute::kAuto);
+
 /// K, T1, T2, T3 by least squares on the complex points (gain and phase:
 /// a gain alone cannot tell a stable ship from an unstable one): a linear
 /// start (Levy) refined by Gauss-Newton on the relative complex error.

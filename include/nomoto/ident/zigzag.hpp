@@ -68,6 +68,16 @@ struct ZigzagResult {
 /// cannot be found (fewer than two reversals, no rudder).
 ZigzagResult analyse_zigzag(const TimeSeries& ts);
 
+/// What a relay run did, read off its heading and the relay's switch times:
+/// the extreme heading after each switch (the zigzag's overshoots, |extreme|
+/// less psi*) and the period of the last full cycle.
+struct RelayRunSummary {
+  std::vector<double> extreme_t_s, extreme_deg, overshoot_deg;  ///< extreme_deg from heading0, signed
+  double period_s = NAN;
+};
+RelayRunSummary summarize_relay_run(const TimeSeries& ts, const std::vector<double>& switch_times_s,
+                                    double psi_star_deg, double heading0_deg);
+
 /// The closed-form first-order response to a zigzag helm (for tests and the
 /// analysis): helm start at 0, ramps of t1, reversals at `reversals`.
 void zigzag_response(double K, double T, double delta0, double t1, const std::vector<double>& reversals,

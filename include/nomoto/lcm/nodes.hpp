@@ -17,6 +17,7 @@
 /// safe state and flags it; it recovers by itself when input returns.
 
 #include <atomic>
+#include <cmath>
 #include <memory>
 #include <string>
 

@@ -1,5 +1,7 @@
 #pragma once
-/// Autopilot (helmsman) laws: one small class each, never reading a clock.
+/// Autopilot (helmsman) laws: one small class each, never reading a clock,
+/// each defined and registered by name in its own file (src/pilot/laws/;
+/// see law_registry.hpp).
 /// The caller wraps the heading error once (to +-pi) and passes it with the
 /// yaw rate, the time since the previous call and the gear's limit flag.
 /// Angles in rad, rates in rad/s, times in s; positive rudder turns the
@@ -98,5 +100,8 @@ class Pid final : public Law {
 
 /// Wraps an angle to (-pi, pi].
 double wrap_pi(double a);
+
+/// Exact update of the low-pass x' = (u - x)/tau over dt with u held (tau <= 0: x = u).
+double lowpass_step(double x, double u, double dt, double tau);
 
 }  // namespace nomoto

@@ -1,0 +1,69 @@
+// nomoto fit: output-error fit of a model spec to recordings, jointly.
+//
+//   CSV / LCM logs --> fit_model (CVODES sensitivities, Levenberg-Marquardt) --> report, JSON
+#include <cstdio>
+
+#include "../verb.hpp"
+#include "nomoto/ident/fit.hpp"
+#include "nomoto/io/json.hpp"
+#include "nomoto/lcm/log.hpp"
+
+namespace nomoto::cli {
+namespace {
+
+class FitVerb final : public Verb {
+ public:
+  CLI::App* add(CLI::App& app) override {
+    auto* fit = app.add_subcommand("fit", "output-error fit of a model to recordings (CSV or LCM log), jointly");
+    fit->add_option("files", files_, "recordings: CSV (README, \"Data format\") or LCM log")->required();
+    fit->add_option("--model", model_, "model spec, e.g. nomoto1+rudder_bias+cubic_yaw")->capture_default_str();
+    fit->add_option("--json", json_, "write the result as JSON here ('-': stdout)");
+    fit->add_option("--shooting", shooting_,
+                    "auto (single, or multiple when single collapses or the ship is unstable) | single | multiple")
+        ->check(CLI::IsMember({"auto", "single", "multiple"}))
+        ->capture_default_str();
+    fit->add_option("--segment", segment_, "multiple shooting segment length [s]")->capture_default_str();
+    fit->add_option("--max-iterations", max_iterations_, "Levenberg-Marquardt iterations")->capture_default_str();
+    fit->add_option("--fix", fixed_, "hold a parameter at its start value (full name, repeatable)");
+    fit->add_option("--start", start_, "start value NAME=VALUE (default: from the data), repeatable");
+    fit->add_flag("--no-yaw-rate", no_yaw_rate_, "fit the heading only, even where the yaw rate is recorded");
+    return fit;
+  }
+
+  int run() override {
+    std::vector<TimeSeries> series;
+    for (const auto& f : files_) series.push_back(read_series(f));
+    FitOptions o;
+    o.shooting = shooting_ == "single" ? Shooting::kSingle
+                 : shooting_ == "multiple" ? Shooting::kMultiple
+                                           : Shooting::kAuto;
+    o.segment_s = segment_;
+    o.max_iterations = max_iterations_;
+    o.use_yaw_rate = !no_yaw_rate_;
+    o.fixed = fixed_;
+    for (const auto& s : start_) {
+      const auto eq = s.find('=');
+      if (eq == std::string::npos) throw CLI::ValidationError("--start", "wants NAME=VALUE, got '" + s + "'");
+      o.start.push_back({s.substr(0, eq), std::stod(s.substr(eq + 1))});
+    }
+    o.progress = true;
+    const auto r = fit_model(series, model_, o);
+    std::fprintf(json_ == "-" ? stderr : stdout, "%s", r.report().c_str());
+    write_json(to_json(r), json_);
+    return 0;
+  }
+
+ private:
+  std::vector<std::string> files_;
+  std::string model_ = "nomoto1", json_, shooting_ = "auto";
+  double segment_ = 30.0;
+  int max_iterations_ = 60;
+  bool no_yaw_rate_ = false;
+  std::vector<std::string> fixed_, start_;
+};
+
+}  // namespace
+
+NOMOTO_REGISTER_VERB(fit, 40, FitVerb);
+
+}  // namespace nomoto::cli

@@ -1,0 +1,185 @@
+// nomoto run: the closed loop of Nomoto 1957 Fig. 1, in process (a law or an
+// open-loop helm programme) or as three LCM processes (--processes).
+//
+//   ship file / --model --param --> Ship --> run_law | run_programme --> CSV
+//                                        \-> nomoto-ship + nomoto-gear + nomoto-pilot (+ recorder) --> log --> CSV
+#include <cmath>
+#include <cstdio>
+
+#include "../cli_common.hpp"
+#include "../processes.hpp"
+#include "../verb.hpp"
+#include "nomoto/ident/zigzag.hpp"
+#include "nomoto/io/csv.hpp"
+#include "nomoto/lcm/log.hpp"
+#include "nomoto/sim/closed_loop.hpp"
+
+namespace nomoto::cli {
+namespace {
+
+constexpr double kRad = M_PI / 180.0;
+
+class RunVerb final : public Verb {
+ public:
+  CLI::App* add(CLI::App& app) override {
+    run_ = app.add_subcommand("run", "closed loop: ship + steering gear + law or helm programme, in process or "
+                                     "as three LCM processes");
+    ship_.add(run_);
+    law_opt_ = LawArgs::add_law_flag(run_, law_.law);
+    auto* prog = run_->add_option("--programme", programme_, "open-loop helm: step | trapezoid | sine | cosine")
+                     ->check(CLI::IsMember({"step", "trapezoid", "sine", "cosine"}));
+    law_opt_->excludes(prog);
+    law_.add(run_, false);
+    run_->add_option("--switching", switching_,
+                     "hysteresis: sampled (at the ticks, as the LCM processes) | continuous (exact root-finding)")
+        ->check(CLI::IsMember({"sampled", "continuous"}))
+        ->capture_default_str();
+    run_->add_option("--setpoint", setpoint_, "course to steer [deg] (default: the initial heading)");
+    run_->add_option("--amplitude", amplitude_, "programme: peak rudder delta0 [deg]")->capture_default_str();
+    run_->add_option("--period", period_, "sine: period [s]")->capture_default_str();
+    run_->add_option("--t1", t1_, "step/trapezoid: ramp time; cosine: impulse width [s] (default: at the gear's rate)");
+    run_->add_option("--t2", t2_, "trapezoid: start of the return ramp [s]")->capture_default_str();
+    run_->add_option("--duration", duration_, "ship time [s]")->capture_default_str();
+    run_->add_option("--dt", dt_, "control period [s]")->capture_default_str();
+    run_->add_option("--heading0", heading0_, "initial course [deg]")->capture_default_str();
+    run_->add_option("--csv", csv_, "write the time series here (columns: README, \"Data format\")");
+    run_->add_flag("--processes", processes_,
+                   "run nomoto-ship, nomoto-gear and nomoto-pilot over LCM (found next to this executable)");
+    run_->add_option("--clock", clock_, "with --processes: lockstep | realtime")
+        ->check(CLI::IsMember({"realtime", "lockstep"}))
+        ->capture_default_str();
+    run_->add_option("--record", record_,
+                     "with --processes: record every channel to this LCM log (see --recorder)");
+    run_->add_option("--lcm-url", lcm_url_, "with --processes: LCM URL (default: LCM's default)");
+    run_->add_option("--recorder", recorder_,
+                     "with --record: nomoto-record (handshake recorder, the default in lockstep: no gaps at any "
+                     "speed) | lcm-logger (the stock logger, the default in realtime)")
+        ->check(CLI::IsMember({"nomoto-record", "lcm-logger"}));
+    run_->add_option("--max-rate", max_rate_,
+                     "with --processes --clock lockstep: pace to this many steps/s (0: as fast as the messages go)")
+        ->capture_default_str();
+    run_->add_option("--timeout", timeout_, "with --processes: input timeout of each process [s]")
+        ->capture_default_str();
+    return run_;
+  }
+
+  int run() override { return processes_ ? run_processes_() : run_in_process(); }
+
+ private:
+  int run_processes_() {
+    if (!programme_.empty()) throw CLI::ValidationError("run", "--processes runs an autopilot law, not a programme");
+    if (switching_ == "continuous")
+      throw CLI::ValidationError("run", "--processes samples the law at the ticks: --switching sampled");
+    const Ship ship = ship_.build();  // validate here, before starting anything
+    const GearParams gear = effective_gear(ship);
+    const LawSpec law = law_.spec();
+    law.make();  // validate the law's options before starting anything
+    const auto num = flag_number;
+    ProcessRun r;
+    r.lcm_url = lcm_url_;
+    r.record = record_;
+    const std::vector<std::string> common = {"--clock", clock_, "--dt", num(dt_), "--timeout", num(timeout_)};
+    r.recorder = !recorder_.empty() ? recorder_ : (clock_ == "lockstep" ? "nomoto-record" : "lcm-logger");
+    if (r.recorder == "nomoto-record" && clock_ != "lockstep")
+      throw CLI::ValidationError("run", "nomoto-record's handshake needs --clock lockstep; use --recorder lcm-logger");
+    r.ship_argv = ship_.argv();
+    if (!record_.empty() && r.recorder == "nomoto-record") r.ship_argv.push_back("--wait-recorder");
+    r.ship_argv.insert(r.ship_argv.end(), common.begin(), common.end());
+    r.ship_argv.insert(r.ship_argv.end(),
+                       {"--duration", num(duration_), "--heading0", num(heading0_), "--max-rate", num(max_rate_)});
+    r.gear_argv = common;
+    r.gear_argv.insert(r.gear_argv.end(), {"--max-deg", num(gear.max_deg), "--rate-degps", num(gear.rate_degps),
+                                           "--lag-s", num(gear.lag_s), "--deadzone-deg", num(gear.deadzone_deg)});
+    r.pilot_argv = common;
+    const auto law_flags = law_.argv();
+    r.pilot_argv.insert(r.pilot_argv.end(), law_flags.begin(), law_flags.end());
+    r.pilot_argv.insert(r.pilot_argv.end(), {"--setpoint", num(std::isfinite(setpoint_) ? setpoint_ : heading0_),
+                                             "--max-rudder-deg", num(gear.max_deg)});
+    std::printf("%s\n", ship.describe().c_str());
+    std::printf("three processes over LCM (%s), %s clock, law %s\n",
+                lcm_url_.empty() ? "LCM's default URL" : lcm_url_.c_str(), clock_.c_str(), law.describe().c_str());
+    install_stop_handlers();
+    std::fflush(stdout);
+    const int rc = run_processes(r);
+    if (rc == 0 && !record_.empty()) {
+      auto ts = read_lcm_log(record_);
+      std::printf("  %zu ticks recorded; final heading %.3f deg\n", ts.size(), ts.heading_deg.back());
+      if (!csv_.empty()) {
+        write_csv(ts, csv_);
+        std::printf("wrote %zu rows to %s\n", ts.size(), csv_.c_str());
+      }
+    }
+    return rc;
+  }
+
+  int run_in_process() {
+    const Ship ship = ship_.build();
+    LoopOptions o;
+    o.dt = dt_;
+    o.duration_s = duration_;
+    o.heading0_deg = heading0_;
+    o.setpoint_deg = setpoint_;
+    o.switching = switching_ == "continuous" ? Switching::kContinuous : Switching::kSampled;
+    std::printf("%s\n", ship.describe().c_str());
+    LoopResult res;
+    const GearParams gear = effective_gear(ship);
+    const bool law_given = law_opt_->count() > 0;
+    const LawSpec law = law_.spec();
+    if (!programme_.empty()) {
+      std::unique_ptr<Programme> p;
+      const double d0 = amplitude_ * kRad;
+      const double ramp = std::isfinite(t1_) ? t1_ : std::abs(amplitude_) / gear.rate_degps;
+      if (programme_ == "step") p = std::make_unique<StepProgramme>(d0, ramp);
+      if (programme_ == "trapezoid") p = std::make_unique<TrapezoidProgramme>(d0, ramp, t2_);
+      if (programme_ == "sine") p = std::make_unique<SineProgramme>(d0, period_);
+      if (programme_ == "cosine") p = std::make_unique<CosineImpulseProgramme>(d0, std::isfinite(t1_) ? t1_ : 10.0);
+      std::printf("programme %s, delta0 = %g deg\n", programme_.c_str(), amplitude_);
+      res = run_programme(ship, *p, o);
+    } else {
+      if (!law_given) throw CLI::ValidationError("run", "give --law L or --programme P");
+      auto l = law.make();
+      std::printf("law %s, %s switching\n", law.describe().c_str(), switching_.c_str());
+      res = run_law(ship, *l, o);
+    }
+    const auto& ts = res.series;
+    std::printf("ran %ld ticks of %g s (%g s of ship time): %ld solver steps, %ld re-initialisations\n",
+                res.stats.ticks, dt_, ts.t_s.back(), res.stats.steps, res.stats.reinits);
+    if (law.law == "hysteresis" && programme_.empty()) print_relay_summary(ts, res.stats.switch_times_s, law);
+    std::printf("  final: heading %.3f deg, yaw rate %.4f deg/s, rudder %.3f deg\n", ts.heading_deg.back(),
+                ts.yaw_rate_degps.back(), ts.rudder_deg.back());
+    if (!csv_.empty()) {
+      write_csv(ts, csv_);
+      std::printf("wrote %zu rows to %s\n", ts.size(), csv_.c_str());
+    }
+    return 0;
+  }
+
+  void print_relay_summary(const TimeSeries& ts, const std::vector<double>& switches, const LawSpec& law) const {
+    if (switches.empty()) return;
+    const double psi_star = std::isfinite(law.get("psi")) ? law.get("psi") : law.get("delta");
+    const auto s = summarize_relay_run(ts, switches, psi_star, heading0_);
+    std::printf("  rudder reversals at t =");
+    for (size_t i = 0; i < switches.size() && i < 8; ++i) std::printf(" %.1f", switches[i]);
+    std::printf("%s s\n", switches.size() > 8 ? " ..." : "");
+    for (size_t i = 0; i < s.overshoot_deg.size() && i < 4; ++i)
+      std::printf("  overshoot %zu: %.3f deg (heading %+.3f deg at t = %.1f s)\n", i + 1, s.overshoot_deg[i],
+                  s.extreme_deg[i], s.extreme_t_s[i]);
+    if (std::isfinite(s.period_s)) std::printf("  period (last full cycle): %.2f s\n", s.period_s);
+  }
+
+  CLI::App* run_ = nullptr;
+  CLI::Option* law_opt_ = nullptr;
+  ShipArgs ship_;
+  LawArgs law_;
+  std::string programme_, csv_, switching_ = "sampled", record_, lcm_url_, clock_ = "lockstep", recorder_;
+  bool processes_ = false;
+  double setpoint_ = NAN;
+  double amplitude_ = 10.0, period_ = 60.0, t1_ = NAN, t2_ = 60.0;
+  double duration_ = 600.0, dt_ = 0.1, heading0_ = 0.0, max_rate_ = 0.0, timeout_ = 1.0;
+};
+
+}  // namespace
+
+NOMOTO_REGISTER_VERB(run, 10, RunVerb);
+
+}  // namespace nomoto::cli

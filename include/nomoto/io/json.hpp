@@ -1,0 +1,38 @@
+#pragma once
+/// The JSON forms of the results (what `--json` writes), one to_json per
+/// result type, so that every verb and the diagnosis write the same shape.
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "nomoto/ident/derivatives.hpp"
+#include "nomoto/ident/fit.hpp"
+#include "nomoto/ident/frequency.hpp"
+#include "nomoto/ident/limit_cycle.hpp"
+#include "nomoto/ident/zigzag.hpp"
+
+namespace nomoto {
+
+/// A number, or null when it is not finite (JSON has no NaN).
+nlohmann::json num_or_null(double v);
+/// {"nomoto1": {"K": ..}, "rudder_bias": {"bias_deg": ..}} from full names ("rudder_bias.bias_deg") and values.
+nlohmann::json params_by_block(const std::vector<std::string>& names, const std::vector<double>& values);
+
+nlohmann::json to_json(const FitResult& r);
+nlohmann::json to_json(const FileFit& f);
+/// With length L [m] and speed U [m/s] (both finite) also K' and T'.
+nlohmann::json to_json(const ZigzagResult& z, const std::string& file, double length_m = NAN, double speed_mps = NAN);
+nlohmann::json to_json(const FrequencyPoint& p);
+nlohmann::json to_json(const Indices& ix);
+nlohmann::json to_json(const NondimIndices& ix);
+/// L/U [s] (NaN if unknown) gives the nondimensional omega'.
+nlohmann::json to_json(const DfRoot& r, double L_over_U);
+nlohmann::json to_json(const SimulatedCycle& c, double L_over_U);
+nlohmann::json to_json(const KStarPoint& k);
+
+/// Writes `j` to `out`: a file, or stdout for "-" (then nothing else goes to
+/// stdout). Throws std::runtime_error naming the file if it cannot be written.
+void write_json(const nlohmann::json& j, const std::string& out);
+
+}  // namespace nomoto

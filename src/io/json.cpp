@@ -1,0 +1,135 @@
+#include "nomoto/io/json.hpp"
+
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <stdexcept>
+
+namespace nomoto {
+
+using nlohmann::json;
+
+json num_or_null(double v) { return std::isfinite(v) ? json(v) : json(); }
+
+json params_by_block(const std::vector<std::string>& names, const std::vector<double>& values) {
+  json j = json::object();
+  for (size_t i = 0; i < names.size(); ++i) {
+    const auto dot = names[i].find('.');
+    j[names[i].substr(0, dot)][names[i].substr(dot + 1)] = num_or_null(values[i]);
+  }
+  return j;
+}
+
+json to_json(const FileFit& f) {
+  return {{"file", f.file},
+          {"rms_heading_deg", num_or_null(f.rms_heading_deg)},
+          {"sim_rms_heading_deg", num_or_null(f.sim_rms_heading_deg)},
+          {"pred_rms_heading_deg", num_or_null(f.pred_rms_heading_deg)},
+          {"samples", f.samples},
+          {"initial_state", {{"heading_deg", num_or_null(f.psi0_deg)}, {"yaw_rate_degps", num_or_null(f.r0_degps)}}}};
+}
+
+json to_json(const FitResult& r) {
+  json pf = json::array();
+  for (const auto& f : r.files) pf.push_back(to_json(f));
+  return {{"model", r.model},
+          {"params", params_by_block(r.names, r.params)},
+          {"stderr", params_by_block(r.names, r.stderr_)},
+          {"rms_heading_deg", num_or_null(r.rms_heading_deg)},
+          {"sim_rms_heading_deg", num_or_null(r.sim_rms_heading_deg)},
+          {"pred_rms_heading_deg", num_or_null(r.pred_rms_heading_deg)},
+          {"per_file", pf},
+          {"converged", r.converged},
+          {"iterations", r.iterations},
+          {"simulations", r.simulations},
+          {"termination", r.termination},
+          {"shooting", r.shooting},
+          {"segment_s", r.segment_s}};
+}
+
+json to_json(const ZigzagResult& z, const std::string& file, double length, double U) {
+  json lines = json::array();
+  for (const auto& l : z.lines) {
+    json j = {{"eq", l.eq}, {"T", num_or_null(l.T)}};
+    if (std::isfinite(l.K)) j["K"] = l.K;
+    lines.push_back(j);
+  }
+  json j = {{"file", file},
+            {"K", num_or_null(z.K)},
+            {"T", num_or_null(z.T)},
+            {"modified", z.modified},
+            {"delta0_deg", num_or_null(z.delta0_deg)},
+            {"psi_star_deg", num_or_null(z.psi_star_deg)},
+            {"t1_s", num_or_null(z.times.t1)},
+            {"reversals_s", z.times.reversals},
+            {"extremes_s", z.times.extremes_t},
+            {"extremes_deg", z.times.extremes_deg},
+            {"zero_crossings_s", z.times.zeros_t},
+            {"K_te", num_or_null(z.K_te)},
+            {"T_te", num_or_null(z.T_te)},
+            {"K_mean", num_or_null(z.K_mean)},
+            {"T_mean", num_or_null(z.T_mean)},
+            {"lines", lines},
+            {"overshoots_deg", z.overshoots_deg},
+            {"overshoot_times_s", z.overshoot_times_s},
+            {"residual_helm",
+             {{"rate_degps", num_or_null(z.residual_rate_degps)},
+              {"detected", z.residual_detected},
+              {"K", num_or_null(z.K_corrected)},
+              {"T", num_or_null(z.T_corrected)}}}};
+  if (z.modified) {
+    j["K_star"] = num_or_null(z.K);
+    j["T_star"] = num_or_null(z.T);
+  }
+  if (std::isfinite(length) && std::isfinite(U) && U > 0) {
+    j["K_nd"] = num_or_null(z.K * length / U);
+    j["T_nd"] = num_or_null(z.T * U / length);
+  }
+  return j;
+}
+
+json to_json(const FrequencyPoint& p) {
+  return {{"omega", p.omega}, {"gain", p.gain()}, {"phase_deg", p.phase_deg()}, {"source", p.source}, {"file", p.file}};
+}
+
+json to_json(const Indices& ix) { return {{"K", ix.K}, {"T1", ix.T1}, {"T2", ix.T2}, {"T3", ix.T3}}; }
+
+json to_json(const NondimIndices& ix) {
+  return {{"T1_nd", ix.T1}, {"T2_nd", ix.T2}, {"T3_nd", ix.T3}, {"K_nd", ix.K}};
+}
+
+json to_json(const DfRoot& r, double L_over_U) {
+  return {{"amplitude_rad", r.amplitude},
+          {"omega", r.omega},
+          {"omega_nd", num_or_null(r.omega * L_over_U)},
+          {"stable", r.stable}};
+}
+
+json to_json(const SimulatedCycle& c, double L_over_U) {
+  if (!c.found) return nullptr;
+  return {{"amplitude_rad", c.amplitude_rad},
+          {"omega", c.omega},
+          {"omega_nd", num_or_null(c.omega * L_over_U)},
+          {"K_star", num_or_null(c.K_star)},
+          {"T_star", num_or_null(c.T_star)}};
+}
+
+json to_json(const KStarPoint& k) {
+  return {{"ratio", k.ratio}, {"K_star", num_or_null(k.K_star)}, {"T_star", num_or_null(k.T_star)}};
+}
+
+void write_json(const json& j, const std::string& out) {
+  if (out.empty()) return;
+  if (out == "-") {
+    std::cout << j.dump(2) << "\n" << std::flush;
+    return;
+  }
+  std::ofstream f(out);
+  if (!f) throw std::runtime_error("cannot write " + out + ": " + std::strerror(errno));
+  f << j.dump(2) << "\n";
+  if (!f) throw std::runtime_error("cannot write " + out);
+}
+
+}  // namespace nomoto
