@@ -77,9 +77,10 @@ nomoto_part(pilot USES gear SOURCES
   src/pilot/law_registry.cpp src/pilot/law_spec.cpp src/pilot/programme.cpp src/pilot/autopilot.cpp)
 nomoto_part(sim USES model gear pilot PRIVATE_LIBS SUNDIALS::cvodes SOURCES
   src/sim/integrator.cpp src/sim/ship_sim.cpp src/sim/closed_loop.cpp src/sim/sensors.cpp)
-nomoto_part(ident USES model sim PRIVATE_LIBS Eigen3::Eigen Threads::Threads SOURCES
+nomoto_part(ident USES model sim PRIVATE_LIBS Threads::Threads SOURCES
   src/ident/derivatives.cpp src/ident/fit.cpp src/ident/zigzag.cpp src/ident/frequency.cpp
-  src/ident/limit_cycle.cpp)
+  src/ident/limit_cycle.cpp src/ident/least_squares.cpp)
+target_link_libraries(nomoto_ident PUBLIC Eigen3::Eigen)  # least_squares.hpp speaks Eigen
 nomoto_part(io USES model ident PRIVATE_LIBS tomlplusplus::tomlplusplus SOURCES
   src/io/csv.cpp src/io/ship_file.cpp src/io/derivatives_file.cpp src/io/json.cpp)
 target_link_libraries(nomoto_io PUBLIC nlohmann_json::nlohmann_json)

@@ -78,19 +78,39 @@ int run_processes(const ProcessRun& r) {
     if (access((dir + "/" + exe).c_str(), X_OK) != 0)
       throw std::runtime_error(std::string("cannot find ") + exe + " next to nomoto in " + dir);
   }
+  // Every child started so far is stopped if a later start (or anything else)
+  // fails: a failed `run --processes` never leaves processes behind.
+  struct Children {
+    std::vector<std::pair<pid_t, int>> started;  // pid, signal that stops it
+    ~Children() {
+      for (auto it = started.rbegin(); it != started.rend(); ++it) stop(it->first, it->second);
+    }
+    pid_t add(pid_t pid, int sig) {
+      started.emplace_back(pid, sig);
+      return pid;
+    }
+    void stop_now(pid_t pid) {
+      for (auto it = started.begin(); it != started.end(); ++it)
+        if (it->first == pid) {
+          stop(it->first, it->second);
+          started.erase(it);
+          return;
+        }
+    }
+  } children;
   pid_t logger = 0;
   if (!r.record.empty() && r.recorder == "nomoto-record") {
     std::vector<std::string> la = {r.record};
-    logger = spawn(dir + "/nomoto-record", with_url(la));
+    logger = children.add(spawn(dir + "/nomoto-record", with_url(la)), SIGTERM);
   } else if (!r.record.empty()) {
     std::vector<std::string> la = {"-q", "-f"};
     la.push_back("--lcm-url=" + logger_url(r.lcm_url));
     la.push_back(r.record);
-    logger = spawn("lcm-logger", la);
+    logger = children.add(spawn("lcm-logger", la), SIGINT);
     std::this_thread::sleep_for(std::chrono::milliseconds(500));  // the stock logger has no handshake
   }
-  const pid_t gear = spawn(dir + "/nomoto-gear", with_url(r.gear_argv));
-  const pid_t pilot = spawn(dir + "/nomoto-pilot", with_url(r.pilot_argv));
+  const pid_t gear = children.add(spawn(dir + "/nomoto-gear", with_url(r.gear_argv)), SIGTERM);
+  const pid_t pilot = children.add(spawn(dir + "/nomoto-pilot", with_url(r.pilot_argv)), SIGTERM);
   const pid_t ship = spawn(dir + "/nomoto-ship", with_url(r.ship_argv));
   // SIGTERM/SIGINT to nomoto stops the scenario: pass it to the ship, then stop the rest as usual.
   int rc = -1;
@@ -105,11 +125,11 @@ int run_processes(const ProcessRun& r) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(200));  // last answers reach the recorder
-  stop(pilot, SIGTERM);
-  stop(gear, SIGTERM);
+  children.stop_now(pilot);
+  children.stop_now(gear);
   if (logger) {
     std::this_thread::sleep_for(std::chrono::milliseconds(300));
-    stop(logger, r.recorder == "nomoto-record" ? SIGTERM : SIGINT);
+    children.stop_now(logger);
   }
   if (rc != 0) std::fprintf(stderr, "nomoto: the ship process ended with code %d\n", rc);
   if (!r.record.empty()) {

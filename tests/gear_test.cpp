@@ -122,3 +122,25 @@ TEST(Gear, ANewCommandInsideTheDeadZoneKeepsTheMotion) {
   EXPECT_EQ(g.angle(20.0), rest);
   EXPECT_TRUE(g.command(20.0, 8 * kRad));
 }
+
+TEST(Gear, TheFitsSmoothRateLimitIsTheGearsAsTauVanishes) {
+  // The fit's differentiable gear, integrated (RK4, fine steps) against the
+  // gear under the same command: within R tau of it, and closer as tau falls.
+  GearParams p;  // 2.32 deg/s, no lag or dead zone
+  const double R = p.rate_degps * kRad;
+  for (double tau : {0.1, 0.01}) {
+    SteeringGear g(p);
+    double delta = 0.0, worst = 0.0;
+    const double h = 1e-3;
+    for (int k = 0; k < 20000; ++k) {
+      const double t = k * h;
+      const double cmd = k < 8000 ? 10 * kRad : -5 * kRad;
+      g.command(t, cmd);  // a no-op while the command is unchanged
+      auto f = [&](double d) { return nomoto::smooth_rate_limited_rate(cmd, d, R, tau); };
+      const double k1 = f(delta), k2 = f(delta + 0.5 * h * k1), k3 = f(delta + 0.5 * h * k2), k4 = f(delta + h * k3);
+      delta += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+      worst = std::max(worst, std::abs(delta - g.angle(t + h)));
+    }
+    EXPECT_LT(worst, 1.5 * R * tau) << "tau " << tau;
+  }
+}

@@ -6,6 +6,10 @@
 
 namespace nomoto {
 
+double smooth_rate_limited_rate(double cmd, double delta, double rate, double tau) {
+  return rate * std::tanh((cmd - delta) / (rate * tau));
+}
+
 GearSegment GearSegment::make(double t0, double delta0, double target, double rate, double lag) {
   GearSegment s;
   s.t0 = t0;

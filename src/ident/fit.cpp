@@ -10,6 +10,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include "nomoto/gear/steering_gear.hpp"
+#include "nomoto/ident/least_squares.hpp"
 #include "nomoto/model/limits.hpp"
 #include "nomoto/sim/integrator.hpp"
 
@@ -18,7 +20,6 @@ namespace {
 
 constexpr double kRad = M_PI / 180.0;
 constexpr double kDeg = 180.0 / M_PI;
-constexpr double kGearTau = 0.1;  // linear region of the fitted rate-limited gear [s]
 
 /// Local polynomial (Savitzky-Golay) value and slope over +-w samples.
 void local_fit(const std::vector<double>& t, const std::vector<double>& x, int w, int order,
@@ -141,7 +142,7 @@ class FitOde final : public OdeSystem {
     m_.yaw_rhs(coeffs(t), p_.data(), gear_ ? y[ig_] : input(t), y, ydot);
     if (gear_) {
       const double R = p_[rate_idx_] * kRad;
-      ydot[ig_] = R * std::tanh((input(t) - y[ig_]) / (R * kGearTau));
+      ydot[ig_] = smooth_rate_limited_rate(input(t), y[ig_], R);
     }
     for (int i = 0; i < n_; ++i)
       if (!std::isfinite(ydot[i])) return 1;
@@ -497,12 +498,46 @@ FitResult solve(const std::vector<TimeSeries>& series, const std::string& spec, 
   R.names = names;
   R.shooting = multiple ? "multiple" : "single";
   R.segment_s = multiple ? opt.segment_s : 0.0;
-  Eigen::VectorXd th = pack();
-  Eigen::VectorXd res;
-  Eigen::MatrixXd J;
+  // The one bounded Levenberg-Marquardt (least_squares.hpp) over the free
+  // parameters and, with single shooting, each file's initial state.
+  LeastSquaresProblem lsq;
+  lsq.lower = Eigen::VectorXd::Constant(P.ntheta(), -INFINITY);
+  lsq.upper = Eigen::VectorXd::Constant(P.ntheta(), INFINITY);
+  for (size_t j = 0; j < P.free.size(); ++j) {
+    lsq.lower(j) = P.lower[P.free[j]];
+    lsq.upper(j) = P.upper[P.free[j]];
+  }
   std::vector<FileFit> per_file;
-  bool ok = evaluate(P, mp, ics, &res, P.ntheta() > 0 ? &J : nullptr, &per_file, multiple);
-  if (!ok) {
+  bool at_start = true;  // the start values are evaluated as given; trials must be valid
+  lsq.evaluate = [&](const Eigen::VectorXd& th, Eigen::VectorXd* r, Eigen::MatrixXd* J) {
+    std::vector<double> m, ic;
+    unpack(th, &m, &ic);
+    if (!at_start && !valid(m)) return false;
+    at_start = false;
+    return evaluate(P, m, ic, r, J, J ? &per_file : nullptr, multiple);
+  };
+  LeastSquaresOptions lo;
+  lo.max_iterations = opt.max_iterations;
+  // Converged when the model predicts less decrease than the simulation's own
+  // noise can resolve (chi-square units): at the first trial, or once a trial
+  // has failed there; or when an accepted step gains less than that.
+  lo.predicted_abs = 0.01;
+  lo.predicted_rel = 1e-6;
+  lo.predicted_retry_abs = 0.5;
+  lo.predicted_retry_rel = 1e-5;
+  lo.decrease_abs = 0.1;
+  lo.decrease_rel = 1e-5;
+  if (opt.progress) {
+    lo.on_accept = [&](int it, double cost, double lambda) {
+      std::fprintf(stderr, "fit %s: iteration %d cost %.6g lambda %.2g\n", spec.c_str(), it, cost, lambda);
+    };
+    lo.on_reject = [&](int it, int trial, double lambda, double predicted) {
+      std::fprintf(stderr, "fit %s: iteration %d trial %d rejected (lambda %.2g, predicted decrease %.3g)\n",
+                   spec.c_str(), it, trial, lambda, predicted);
+    };
+  }
+  const LeastSquaresResult L = levenberg_marquardt(lsq, pack(), lo);
+  if (!L.started) {
     R.termination = "the simulation diverged at the start values";
     R.converged = false;
     R.params = mp;
@@ -512,85 +547,22 @@ FitResult solve(const std::vector<TimeSeries>& series, const std::string& spec, 
     R.at_bound.assign(np, false);
     return R;
   }
-  double cost = 0.5 * res.squaredNorm();
-  double lambda = 1e-3;
-  int it = 0;
-  R.termination = "max iterations";
-  for (; it < opt.max_iterations && P.ntheta() > 0; ++it) {
-    const Eigen::MatrixXd JtJ = J.transpose() * J;
-    const Eigen::VectorXd g = J.transpose() * res;
-    if (g.lpNorm<Eigen::Infinity>() < 1e-10 * std::max(1.0, cost)) {
-      R.converged = true;
-      R.termination = "gradient below tolerance";
-      break;
-    }
-    bool accepted = false;
-    for (int tries = 0; tries < 5 && !accepted; ++tries) {
-      Eigen::MatrixXd A = JtJ;
-      for (Eigen::Index i = 0; i < A.rows(); ++i) A(i, i) += lambda * std::max(JtJ(i, i), 1e-12);
-      const Eigen::VectorXd step = A.ldlt().solve(-g);
-      const double predicted = -(g.dot(step) + 0.5 * step.dot(JtJ * step));
-      // converged when the model predicts less decrease than the simulation's own
-      // noise can resolve: at the first trial, or once a trial has failed there
-      if ((tries == 0 && predicted < std::max(0.01, 1e-6 * cost)) || (tries > 0 && predicted < std::max(0.5, 1e-5 * cost))) {
-        R.converged = true;
-        R.termination = "predicted decrease below max(0.01, 1e-6 cost) (chi-square units)";
-        break;
-      }
-      Eigen::VectorXd th_new = th + step;
-      std::vector<double> m_new, ic_new;
-      unpack(th_new, &m_new, &ic_new);
-      for (size_t j = 0; j < P.free.size(); ++j) th_new(j) = m_new[P.free[j]];
-      Eigen::VectorXd res_new;
-      Eigen::MatrixXd J_new;
-      if (valid(m_new) && evaluate(P, m_new, ic_new, &res_new, nullptr, nullptr, multiple)) {
-        const double c_new = 0.5 * res_new.squaredNorm();
-        if (c_new < cost && evaluate(P, m_new, ic_new, &res_new, &J_new, &per_file, multiple)) {
-          const double step_rel = step.norm() / std::max(th.norm(), 1e-12);
-          const double decrease = cost - c_new;
-          th = th_new;
-          mp = m_new;
-          ics = ic_new;
-          res = res_new;
-          J = J_new;
-          cost = c_new;
-          lambda = std::max(lambda / 3.0, 1e-12);
-          accepted = true;
-          if (opt.progress)
-            std::fprintf(stderr, "fit %s: iteration %d cost %.6g lambda %.2g\n", spec.c_str(), it + 1, cost, lambda);
-          if (decrease < std::max(0.1, 1e-5 * cost) || step_rel < 1e-10) {
-            R.converged = true;
-            R.termination = "cost decrease below max(0.1, 1e-5 cost) (chi-square units; the solver's own noise)";
-          }
-          break;
-        }
-      }
-      if (opt.progress)
-        std::fprintf(stderr, "fit %s: iteration %d trial %d rejected (lambda %.2g, predicted decrease %.3g)\n",
-                     spec.c_str(), it + 1, tries + 1, lambda, predicted);
-      lambda *= 5.0;
-    }
-    if (R.converged) {
-      if (accepted) ++it;
-      break;
-    }
-    if (!accepted) {
-      R.converged = true;
-      R.termination = "no further decrease (local minimum)";
-      break;
-    }
-  }
-  R.iterations = it;
+  unpack(L.x, &mp, &ics);
+  const Eigen::VectorXd& res = L.r;
+  const Eigen::MatrixXd& J = L.J;
+  R.converged = L.converged;
+  R.termination = L.termination;
+  R.iterations = L.iterations;
   R.params = mp;
-  R.cost = cost;
+  R.cost = L.cost;
   R.fixed = P.is_fixed;
   R.stderr_.assign(np, 0.0);
   R.at_bound.assign(np, false);
   const Eigen::Index N = res.size(), Pn = static_cast<Eigen::Index>(P.ntheta());
   if (Pn > 0 && N > Pn && J.rows() == N) {
     const double s2 = res.squaredNorm() / static_cast<double>(N - Pn);
-    const Eigen::MatrixXd cov = (J.transpose() * J).inverse() * s2;
-    for (size_t j = 0; j < P.free.size(); ++j) R.stderr_[P.free[j]] = std::sqrt(std::max(0.0, cov(j, j)));
+    const Covariance cov = covariance_from_jacobian(J, s2);
+    for (size_t j = 0; j < P.free.size(); ++j) R.stderr_[P.free[j]] = std::sqrt(std::max(0.0, cov.cov(j, j)));
   }
   for (size_t i = 0; i < np; ++i)
     R.at_bound[i] = !P.is_fixed[i] && (mp[i] <= P.lower[i] + 1e-12 || mp[i] >= P.upper[i] - 1e-12);

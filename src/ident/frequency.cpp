@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "nomoto/ident/fit.hpp"
+#include "nomoto/ident/least_squares.hpp"
 
 namespace nomoto {
 namespace {
@@ -185,34 +186,30 @@ Indices fit_transfer_function(const std::vector<FrequencyPoint>& pts) {
     }
     return r;
   };
-  Eigen::Vector4d q(s.K, s.T1, s.T2, s.T3);
-  double cost = residual(q).squaredNorm();
-  double lambda = 1e-3;
-  for (int it = 0; it < 200; ++it) {
-    const Eigen::VectorXd r0 = residual(q);
-    Eigen::MatrixXd J(r0.size(), 4);
-    for (int j = 0; j < 4; ++j) {
-      Eigen::Vector4d qp = q;
-      const double h = 1e-7 * std::max(std::abs(q(j)), 1e-3);
-      qp(j) += h;
-      J.col(j) = (residual(qp) - r0) / h;
+  // refined by the one bounded Levenberg-Marquardt, forward-difference Jacobian
+  LeastSquaresProblem lsq;
+  lsq.evaluate = [&](const Eigen::VectorXd& q, Eigen::VectorXd* r, Eigen::MatrixXd* J) {
+    *r = residual(q);
+    if (!r->allFinite()) return false;
+    if (J) {
+      J->resize(r->size(), 4);
+      for (int j = 0; j < 4; ++j) {
+        Eigen::Vector4d qp = q;
+        const double h = 1e-7 * std::max(std::abs(q(j)), 1e-3);
+        qp(j) += h;
+        J->col(j) = (residual(qp) - *r) / h;
+      }
     }
-    Eigen::Matrix4d M = J.transpose() * J;
-    for (int j = 0; j < 4; ++j) M(j, j) *= 1 + lambda;
-    const Eigen::Vector4d step = M.ldlt().solve(-J.transpose() * r0);
-    const Eigen::Vector4d qn = q + step;
-    const double cn = residual(qn).squaredNorm();
-    if (std::isfinite(cn) && cn < cost) {
-      const bool done = cost - cn < 1e-14 * std::max(cost, 1e-30) + 1e-30;
-      q = qn;
-      cost = cn;
-      lambda = std::max(lambda / 3, 1e-12);
-      if (done) break;
-    } else {
-      lambda *= 5;
-      if (lambda > 1e10) break;
-    }
-  }
+    return true;
+  };
+  LeastSquaresOptions lo;
+  lo.max_iterations = 200;
+  lo.max_trials = 100;  // until lambda passes max_lambda
+  lo.gradient_tol = 0.0;
+  lo.decrease_abs = 1e-30;
+  lo.decrease_rel = 1e-14;
+  lo.step_rel = 0.0;
+  const Eigen::Vector4d q = levenberg_marquardt(lsq, Eigen::Vector4d(s.K, s.T1, s.T2, s.T3), lo).x;
   s = {q(0), q(1), q(2), q(3)};
   if (std::abs(s.T2) > std::abs(s.T1)) std::swap(s.T1, s.T2);
   return s;

@@ -7,77 +7,93 @@
 #include <sunmatrix/sunmatrix_dense.h>
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
+#include "sundials_compat.hpp"
+
 #include <cstring>
+#include <memory>
+#include <type_traits>
 #include <sstream>
 
 namespace nomoto {
 namespace {
-N_Vector nv(void* p) { return static_cast<N_Vector>(p); }
+
+struct FreeContext {
+  void operator()(SUNContext c) const { SUNContext_Free(&c); }
+};
+struct FreeVector {
+  void operator()(N_Vector v) const { N_VDestroy(v); }
+};
+struct FreeMatrix {
+  void operator()(SUNMatrix m) const { SUNMatDestroy(m); }
+};
+struct FreeLinearSolver {
+  void operator()(SUNLinearSolver s) const { SUNLinSolFree(s); }
+};
+struct FreeNonlinearSolver {
+  void operator()(SUNNonlinearSolver s) const { SUNNonlinSolFree(s); }
+};
+struct FreeSens {
+  int ns = 0;
+  void operator()(N_Vector* v) const { N_VDestroyVectorArray(v, ns); }
+};
+struct FreeCvode {
+  void operator()(void* mem) const { CVodeFree(&mem); }
+};
+
 }  // namespace
 
+/// Declared in the order they are made: destroyed in reverse, the CVODES
+/// memory first and the context last.
+struct Integrator::Handles {
+  std::unique_ptr<std::remove_pointer_t<SUNContext>, FreeContext> ctx;
+  std::unique_ptr<std::remove_pointer_t<N_Vector>, FreeVector> y;
+  std::unique_ptr<std::remove_pointer_t<SUNMatrix>, FreeMatrix> A;
+  std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, FreeLinearSolver> ls;
+  std::unique_ptr<std::remove_pointer_t<SUNNonlinearSolver>, FreeNonlinearSolver> nls;
+  std::unique_ptr<N_Vector, FreeSens> yS;
+  std::unique_ptr<void, FreeCvode> mem;
+  std::string last_error;
+};
+
 Integrator::Integrator(OdeSystem& system, int n, const IntegratorOptions& options)
-    : system_(system), n_(n), options_(options) {
+    : system_(system), n_(n), options_(options), h_(std::make_unique<Handles>()) {
   SUNContext ctx = nullptr;
-  check(SUNContext_Create(nullptr, &ctx), "SUNContext_Create", 0.0);
-  ctx_ = ctx;
-  y_ = N_VNew_Serial(n, ctx);
-  if (!y_) throw SolverError("N_VNew_Serial failed", 0.0);
-  N_VConst(0.0, nv(y_));
+  check(sundials::context_create(&ctx), "SUNContext_Create", 0.0);
+  h_->ctx.reset(ctx);
+  h_->y.reset(N_VNew_Serial(n, ctx));
+  if (!h_->y) throw SolverError("N_VNew_Serial failed", 0.0);
+  N_VConst(0.0, h_->y.get());
   const int lmm = options_.method == IntegratorOptions::Method::kAdams ? CV_ADAMS : CV_BDF;
-  mem_ = CVodeCreate(lmm, ctx);
-  if (!mem_) throw SolverError("CVodeCreate failed", 0.0);
-  check(CVodeSetErrHandlerFn(mem_, &Integrator::err_handler, this), "CVodeSetErrHandlerFn", 0.0);
-  check(CVodeInit(mem_, &Integrator::rhs_trampoline, 0.0, nv(y_)),
-        "CVodeInit", 0.0);
-  check(CVodeSStolerances(mem_, options_.rtol, options_.atol), "CVodeSStolerances", 0.0);
-  check(CVodeSetUserData(mem_, this), "CVodeSetUserData", 0.0);
-  check(CVodeSetMaxNumSteps(mem_, options_.max_steps), "CVodeSetMaxNumSteps", 0.0);
+  h_->mem.reset(CVodeCreate(lmm, ctx));
+  void* mem = h_->mem.get();
+  if (!mem) throw SolverError("CVodeCreate failed", 0.0);
+  check(sundials::capture_errors(mem, ctx, &h_->last_error), "error handler", 0.0);
+  check(CVodeInit(mem, &Integrator::rhs_trampoline, 0.0, h_->y.get()), "CVodeInit", 0.0);
+  check(CVodeSStolerances(mem, options_.rtol, options_.atol), "CVodeSStolerances", 0.0);
+  check(CVodeSetUserData(mem, this), "CVodeSetUserData", 0.0);
+  check(CVodeSetMaxNumSteps(mem, options_.max_steps), "CVodeSetMaxNumSteps", 0.0);
   if (options_.method == IntegratorOptions::Method::kAdams) {
-    SUNNonlinearSolver nls = SUNNonlinSol_FixedPoint(nv(y_), 0, ctx);
-    if (!nls) throw SolverError("SUNNonlinSol_FixedPoint failed", 0.0);
-    nls_ = nls;
-    check(CVodeSetNonlinearSolver(mem_, nls), "CVodeSetNonlinearSolver", 0.0);
+    h_->nls.reset(SUNNonlinSol_FixedPoint(h_->y.get(), 0, ctx));
+    if (!h_->nls) throw SolverError("SUNNonlinSol_FixedPoint failed", 0.0);
+    check(CVodeSetNonlinearSolver(mem, h_->nls.get()), "CVodeSetNonlinearSolver", 0.0);
   } else {
-    SUNMatrix A = SUNDenseMatrix(n, n, ctx);
-    SUNLinearSolver ls = SUNLinSol_Dense(nv(y_), A, ctx);
-    if (!A || !ls) throw SolverError("SUNDenseMatrix/SUNLinSol_Dense failed", 0.0);
-    A_ = A;
-    ls_ = ls;
-    check(CVodeSetLinearSolver(mem_, ls, A), "CVodeSetLinearSolver", 0.0);
+    h_->A.reset(SUNDenseMatrix(n, n, ctx));
+    if (!h_->A) throw SolverError("SUNDenseMatrix failed", 0.0);
+    h_->ls.reset(SUNLinSol_Dense(h_->y.get(), h_->A.get(), ctx));
+    if (!h_->ls) throw SolverError("SUNLinSol_Dense failed", 0.0);
+    check(CVodeSetLinearSolver(mem, h_->ls.get(), h_->A.get()), "CVodeSetLinearSolver", 0.0);
   }
   const int nr = system_.num_roots();
-  if (nr > 0) {
-    check(CVodeRootInit(mem_, nr, &Integrator::root_trampoline),
-          "CVodeRootInit", 0.0);
-  }
+  if (nr > 0) check(CVodeRootInit(mem, nr, &Integrator::root_trampoline), "CVodeRootInit", 0.0);
 }
 
-Integrator::~Integrator() {
-  if (mem_) CVodeFree(&mem_);
-  if (yS_) N_VDestroyVectorArray(static_cast<N_Vector*>(yS_), ns_);
-  if (nls_) SUNNonlinSolFree(static_cast<SUNNonlinearSolver>(nls_));
-  if (ls_) SUNLinSolFree(static_cast<SUNLinearSolver>(ls_));
-  if (A_) SUNMatDestroy(static_cast<SUNMatrix>(A_));
-  if (y_) N_VDestroy(nv(y_));
-  if (ctx_) {
-    SUNContext ctx = static_cast<SUNContext>(ctx_);
-    SUNContext_Free(&ctx);
-  }
-}
-
-void Integrator::err_handler(int code, const char* module, const char* function, char* msg,
-                             void* user) {
-  auto* self = static_cast<Integrator*>(user);
-  std::ostringstream o;
-  o << module << "/" << function << " (" << code << "): " << msg;
-  self->last_error_ = o.str();
-}
+Integrator::~Integrator() = default;
 
 void Integrator::check(int flag, const char* call, double t) const {
   if (flag >= 0) return;
   std::ostringstream o;
   o << call << " failed at t = " << t << " s with flag " << flag;
-  if (!last_error_.empty()) o << ": " << last_error_;
+  if (h_ && !h_->last_error.empty()) o << ": " << h_->last_error;
   throw SolverError(o.str(), t);
 }
 
@@ -101,24 +117,26 @@ int Integrator::root_trampoline(double t, N_Vector y, double* g, void* user) {
 }
 
 void Integrator::reinit(double t0, const double* y0) {
-  std::memcpy(N_VGetArrayPointer(nv(y_)), y0, sizeof(double) * n_);
-  check(CVodeReInit(mem_, t0, nv(y_)), "CVodeReInit", t0);
+  std::memcpy(N_VGetArrayPointer(h_->y.get()), y0, sizeof(double) * n_);
+  check(CVodeReInit(h_->mem.get(), t0, h_->y.get()), "CVodeReInit", t0);
   t_ = t0;
   ++reinits_;
   initialised_ = true;
 }
 
-void Integrator::set_stop_time(double tstop) { check(CVodeSetStopTime(mem_, tstop), "CVodeSetStopTime", t_); }
+void Integrator::set_stop_time(double tstop) { check(CVodeSetStopTime(h_->mem.get(), tstop), "CVodeSetStopTime", t_); }
+
+void Integrator::clear_stop_time() { check(sundials::clear_stop_time(h_->mem.get(), t_), "clear stop time", t_); }
 
 
 Integrator::Result Integrator::advance(double tout, double* y, double* t) {
   if (!initialised_) throw SolverError("Integrator::advance before reinit", tout);
   double tret = t_;
-  last_error_.clear();
-  const int flag = CVode(mem_, tout, nv(y_), &tret, CV_NORMAL);
+  h_->last_error.clear();
+  const int flag = CVode(h_->mem.get(), tout, h_->y.get(), &tret, CV_NORMAL);
   check(flag, "CVode", tret);
   t_ = tret;
-  std::memcpy(y, N_VGetArrayPointer(nv(y_)), sizeof(double) * n_);
+  std::memcpy(y, N_VGetArrayPointer(h_->y.get()), sizeof(double) * n_);
   *t = tret;
   if (flag == CV_ROOT_RETURN) return Result::kRoot;
   if (flag == CV_TSTOP_RETURN) return Result::kStopTime;
@@ -128,13 +146,13 @@ Integrator::Result Integrator::advance(double tout, double* y, double* t) {
 std::vector<int> Integrator::root_info() const {
   const int nr = system_.num_roots();
   std::vector<int> info(nr, 0);
-  if (nr > 0) check(CVodeGetRootInfo(mem_, info.data()), "CVodeGetRootInfo", t_);
+  if (nr > 0) check(CVodeGetRootInfo(h_->mem.get(), info.data()), "CVodeGetRootInfo", t_);
   return info;
 }
 
 void Integrator::interpolate(double t, double* y) const {
-  N_Vector out = N_VClone(nv(y_));
-  const int flag = CVodeGetDky(mem_, t, 0, out);
+  N_Vector out = N_VClone(h_->y.get());
+  const int flag = CVodeGetDky(h_->mem.get(), t, 0, out);
   if (flag >= 0) std::memcpy(y, N_VGetArrayPointer(out), sizeof(double) * n_);
   N_VDestroy(out);
   check(flag, "CVodeGetDky", t);
@@ -144,40 +162,40 @@ void Integrator::enable_sensitivities(int ns, double* p, const std::vector<doubl
                                       const std::vector<int>& plist) {
   if (ns <= 0) return;
   ns_ = ns;
-  yS_ = N_VCloneVectorArray(ns, nv(y_));
-  if (!yS_) throw SolverError("N_VCloneVectorArray failed", t_);
-  auto* yS = static_cast<N_Vector*>(yS_);
+  h_->yS = std::unique_ptr<N_Vector, FreeSens>(N_VCloneVectorArray(ns, h_->y.get()), FreeSens{ns});
+  if (!h_->yS) throw SolverError("N_VCloneVectorArray failed", t_);
+  N_Vector* yS = h_->yS.get();
   for (int i = 0; i < ns; ++i) N_VConst(0.0, yS[i]);
-  check(CVodeSensInit1(mem_, ns, CV_STAGGERED, nullptr, yS), "CVodeSensInit1", t_);
-  check(CVodeSensEEtolerances(mem_), "CVodeSensEEtolerances", t_);
-  check(CVodeSetSensErrCon(mem_, SUNTRUE), "CVodeSetSensErrCon", t_);
-  check(CVodeSetSensParams(mem_, p, const_cast<double*>(pbar.data()), const_cast<int*>(plist.data())),
+  check(CVodeSensInit1(h_->mem.get(), ns, CV_STAGGERED, nullptr, yS), "CVodeSensInit1", t_);
+  check(CVodeSensEEtolerances(h_->mem.get()), "CVodeSensEEtolerances", t_);
+  check(CVodeSetSensErrCon(h_->mem.get(), SUNTRUE), "CVodeSetSensErrCon", t_);
+  check(CVodeSetSensParams(h_->mem.get(), p, const_cast<double*>(pbar.data()), const_cast<int*>(plist.data())),
         "CVodeSetSensParams", t_);
 }
 
 void Integrator::set_initial_sensitivities(const std::vector<double>& yS0) {
-  auto* yS = static_cast<N_Vector*>(yS_);
+  N_Vector* yS = h_->yS.get();
   for (int i = 0; i < ns_; ++i) std::memcpy(N_VGetArrayPointer(yS[i]), &yS0[i * n_], sizeof(double) * n_);
-  check(CVodeSensReInit(mem_, CV_STAGGERED, yS), "CVodeSensReInit", t_);
+  check(CVodeSensReInit(h_->mem.get(), CV_STAGGERED, yS), "CVodeSensReInit", t_);
 }
 
 void Integrator::sensitivities(std::vector<double>* out) const {
-  auto* yS = static_cast<N_Vector*>(yS_);
+  N_Vector* yS = h_->yS.get();
   double tret = 0;
-  check(CVodeGetSens(mem_, &tret, yS), "CVodeGetSens", t_);
+  check(CVodeGetSens(h_->mem.get(), &tret, yS), "CVodeGetSens", t_);
   out->resize(static_cast<size_t>(ns_) * n_);
   for (int i = 0; i < ns_; ++i) std::memcpy(&(*out)[i * n_], N_VGetArrayPointer(yS[i]), sizeof(double) * n_);
 }
 
 long Integrator::num_steps() const {
   long v = 0;
-  check(CVodeGetNumSteps(mem_, &v), "CVodeGetNumSteps", t_);
+  check(CVodeGetNumSteps(h_->mem.get(), &v), "CVodeGetNumSteps", t_);
   return v;
 }
 
 long Integrator::num_rhs_evals() const {
   long v = 0;
-  check(CVodeGetNumRhsEvals(mem_, &v), "CVodeGetNumRhsEvals", t_);
+  check(CVodeGetNumRhsEvals(h_->mem.get(), &v), "CVodeGetNumRhsEvals", t_);
   return v;
 }
 

@@ -4,11 +4,6 @@
 #include "nomoto/sim/ship_sim.hpp"
 
 namespace nomoto {
-namespace {
-// SUNDIALS 6.4 cannot clear a stop time (it survives CVodeReInit): one this far
-// ahead stands for none.
-constexpr double kFar = 1e12;
-}
 
 ShipSimulator::ShipSimulator(const Ship& ship, const IntegratorOptions& options,
                              const ContinuousRelay* relay)
@@ -66,9 +61,9 @@ void ShipSimulator::reinit_here() {
     rhs_ += integrator_->num_rhs_evals();
   }
   integrator_->reinit(state_.t, y_.data());
-  const double tb = rudder_->next_breakpoint(state_.t);
-  stop_set_ = std::isfinite(tb) ? tb : state_.t + kFar;
-  integrator_->set_stop_time(stop_set_);
+  stop_set_ = rudder_->next_breakpoint(state_.t);
+  if (stop_set_ == kNoBreakpoint) integrator_->clear_stop_time();
+  else integrator_->set_stop_time(stop_set_);
 }
 
 void ShipSimulator::set_rudder(std::shared_ptr<const RudderSource> rudder) {

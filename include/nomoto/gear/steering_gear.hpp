@@ -62,6 +62,18 @@ struct RudderReport {
   std::uint32_t flags = 0; ///< GearFlag bits at t
 };
 
+/// The gear's rate limit in the smooth form a fit can differentiate with
+/// respect to the rate (the rudder then is a state of the fitted ODE, driven
+/// by the recorded command):
+///   delta' = R tanh((cmd - delta) / (R tau))
+/// Far from the command (|cmd - delta| >> R tau) it moves at the full rate R,
+/// like SteeringGear; within R tau of it the corner of the rate limit is
+/// rounded into a first-order approach with time constant tau. As tau -> 0 it
+/// is SteeringGear's motion without lag or dead zone (tested). Angles in rad,
+/// R in rad/s.
+inline constexpr double kSmoothGearTau = 0.1;  ///< [s]
+double smooth_rate_limited_rate(double cmd, double delta, double rate, double tau = kSmoothGearTau);
+
 class SteeringGear {
  public:
   explicit SteeringGear(const GearParams& params, double delta0_rad = 0.0, double t0 = 0.0);

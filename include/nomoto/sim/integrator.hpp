@@ -1,9 +1,14 @@
 #pragma once
 /// RAII owner of the SUNDIALS CVODES objects (context, vector, nonlinear or
-/// linear solver, integrator memory), after examples/cvode/serial/cvDisc_dns.c.
-/// Every SUNDIALS return is checked; a failure throws SolverError naming the
-/// call and the time. The right-hand side never throws into C.
+/// linear solver, integrator memory, sensitivity vectors), after SUNDIALS'
+/// examples/cvode/serial/cvDisc_dns.c: each handle is held by a unique_ptr
+/// with its deleter from the line that creates it, so a failed check in the
+/// constructor leaks nothing. Every SUNDIALS return is checked; a failure
+/// throws SolverError naming the call and the time. The right-hand side never
+/// throws into C. The calls that differ between SUNDIALS 6 and 7 live in
+/// src/sim/sundials_compat.hpp only.
 
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -49,9 +54,10 @@ class Integrator {
   /// (Re)starts the integration at (t0, y0): CVodeReInit, roots re-armed.
   void reinit(double t0, const double* y0);
   /// The solver will not step past tstop (a kink or discontinuity of the
-  /// input). SUNDIALS 6.4 has no way to clear it, and it persists across
-  /// CVodeReInit: set a far one (e.g. t + 1e12) to lift it.
+  /// input). It persists across reinit().
   void set_stop_time(double tstop);
+  /// Lifts the stop time (SUNDIALS 6 cannot clear one: a far one stands in).
+  void clear_stop_time();
 
   enum class Result { kReached, kRoot, kStopTime };
   /// Integrates towards tout (CV_NORMAL: steps past it and interpolates);
@@ -84,24 +90,16 @@ class Integrator {
   void check(int flag, const char* call, double t) const;
   static int rhs_trampoline(double t, _generic_N_Vector* y, _generic_N_Vector* ydot, void* user);
   static int root_trampoline(double t, _generic_N_Vector* y, double* g, void* user);
-  static void err_handler(int code, const char* module, const char* function, char* msg, void* user);
 
+  struct Handles;  // the SUNDIALS objects, each in its unique_ptr (integrator.cpp)
   OdeSystem& system_;
   int n_;
   IntegratorOptions options_;
-  void* ctx_ = nullptr;   // SUNContext
-  void* y_ = nullptr;     // N_Vector
-  void* mem_ = nullptr;   // CVODES memory
-  void* nls_ = nullptr;   // SUNNonlinearSolver
-  void* A_ = nullptr;     // SUNMatrix
-  void* ls_ = nullptr;    // SUNLinearSolver
+  std::unique_ptr<Handles> h_;
   double t_ = 0.0;
   long reinits_ = 0;
   int ns_ = 0;
-  void* yS_ = nullptr;  // N_Vector* (ns of them)
-  bool sens_initialised_ = false;
   bool initialised_ = false;
-  mutable std::string last_error_;
 };
 
 }  // namespace nomoto
