@@ -24,7 +24,7 @@ inline std::string flag_number(double v) {
   return b;
 }
 
-/// DESIGN.md "Ship files and parameters".
+/// A ship from a file and/or NAME=VALUE overrides (README, "Ship files").
 struct ShipArgs {
   std::string ship_file, model;
   std::vector<std::string> params;

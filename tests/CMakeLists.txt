@@ -2,7 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # Tests find the project's ships/ and tests/data/ through the source tree, never
-# through the build directory or ../shared.
+# through the build directory.
 function(nomoto_test name label)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE nomoto GTest::gtest_main nlohmann_json::nlohmann_json ${ARGN})

@@ -29,7 +29,7 @@ TEST(Gear, SaturatesAtMax) {
   EXPECT_NEAR(g.commanded() * kDeg, 35.0, 1e-12);
   EXPECT_TRUE(g.flags(0.0) & nomoto::kGearSaturated);  // command clipped
   EXPECT_NEAR(g.angle(100.0) * kDeg, 35.0, 1e-12);
-  g.command(100.0, -30 * kRad);  // 35 to -30 deg takes 28 s (DESIGN.md)
+  g.command(100.0, -30 * kRad);  // 35 to -30 deg takes 28 s (the default gear, README "Ship files")
   EXPECT_NEAR(g.segment().t_break - 100.0, 65.0 / 2.32, 1e-9);
   EXPECT_EQ(g.flags(130.0), 0u);
 }

@@ -121,7 +121,9 @@ TEST(PaperFujinoDF, Eq14RootsOfTheNonlinearUnstableShip) {
 
 TEST(PaperFujinoDF, RelayDescribingFunctionEq3And6) {
   // Eq. (3) and the -1/N locus of eq. (6), against the oracle FM_relay_DF (1e-9).
-  for (const auto& row : oracle("FM_relay_DF")["expected"]) {
+  const auto o = oracle("FM_relay_DF");  // held: a range over a temporary's member dangles
+  ASSERT_FALSE(o["expected"].empty());
+  for (const auto& row : o["expected"]) {
     const double A = row["psibar"], ps = row["psi_star"];
     const auto N = relay_describing_function(A, ps, 1.0);
     EXPECT_NEAR(N.real(), row["Keq_formula"]["re"].get<double>(), 1e-9);
@@ -158,30 +160,68 @@ TEST(PaperFujinoDF, DescribingFunctionAgreesWithSimulationForTheStableShip) {
 
 TEST(PaperFujinoDF, PhaseLeadFilterMaximumLeadEq9) {
   // Eq. (9): G_D(jw) = gamma (1 + jw T_D)/(1 + jw gamma T_D) has its maximum lead
-  // atan((1 - gamma)/(2 sqrt(gamma))) at w0 = 1/(T_D sqrt(gamma)): oracle FM_phase_lead, 1e-7.
-  for (const auto& row : oracle("FM_phase_lead")["expected"]) {
-    const double g = row["gamma"], TD = row["TD"];
-    const double w0 = 1.0 / (TD * std::sqrt(g));
-    const auto G = g * std::complex<double>(1, w0 * TD) / std::complex<double>(1, w0 * g * TD);
-    EXPECT_NEAR(w0, row["w0_formula"].get<double>(), 1e-7 * w0);
-    EXPECT_NEAR(std::arg(G) * kDeg, row["phase_max_formula_deg"].get<double>(), 1e-7 * 60);
-    EXPECT_NEAR(std::abs(G), row["gain_at_w0"].get<double>(), 1e-7);
-    // and it is the maximum
-    for (double f : {0.9, 1.1}) {
-      const double w = f * w0;
-      EXPECT_LT(std::arg(g * std::complex<double>(1, w * TD) / std::complex<double>(1, w * g * TD)), std::arg(G));
+  // atan((1 - gamma)/(2 sqrt(gamma))) at w0 = 1/(T_D sqrt(gamma)) (oracle
+  // FM_phase_lead). The library's relay filter (Hysteresis, sampled at dt =
+  // 0.2 ms, its input held between samples) driven by sin(w t): its filtered
+  // error leads by the oracle's maximum within 0.05 deg with the oracle's gain
+  // within 0.1 % (the half-sample hold costs about w dt / 2: 0.01 deg, 0.05 %
+  // here), and leads less at 0.7 w0 and 1.4 w0.
+  auto lead_and_gain = [](double gamma, double TD, double w) {
+    Hysteresis h(10 * kRad, 1e9, gamma, TD);  // psi* so large it never switches
+    const double dt = 2e-4, period = 2 * M_PI / w;
+    const long n = std::lround(12 * period / dt);
+    double ss = 0, cs = 0, cnt = 0;
+    for (long k = 0; k <= n; ++k) {
+      const double t = k * dt;
+      LawInput in;
+      in.error = std::sin(w * t);
+      in.dt = k == 0 ? 0.0 : dt;
+      h.update(in);
+      if (t >= 4 * period && t < 4 * period + 8 * period - dt / 2) {  // 8 whole periods, the start transient gone
+        const double y = h.filtered_error();
+        ss += y * std::sin(w * t), cs += y * std::cos(w * t), cnt += 1;
+      }
     }
+    const double a = 2 * ss / cnt, b = 2 * cs / cnt;  // y = a sin + b cos = A sin(wt + phi)
+    return std::pair<double, double>{std::atan2(b, a), std::hypot(a, b)};
+  };
+  const auto o = oracle("FM_phase_lead");  // held: a range over a temporary's member dangles
+  ASSERT_EQ(o["expected"].size(), 3u);
+  for (const auto& row : o["expected"]) {
+    const double g = row["gamma"], TD = row["TD"], w0 = row["w0_formula"];
+    const auto [lead, gain] = lead_and_gain(g, TD, w0);
+    EXPECT_NEAR(lead * kDeg, row["phase_max_numeric_deg"].get<double>(), 0.05) << "gamma " << g;
+    EXPECT_NEAR(gain, row["gain_at_w0"].get<double>(), 1e-3 * gain) << "gamma " << g;
+    for (double f : {0.7, 1.4}) EXPECT_LT(lead_and_gain(g, TD, f * w0).first, lead) << "gamma " << g << " at " << f << " w0";
   }
 }
 
-TEST(PaperFujinoDF, Eq8IdentityAndCriticalRatio) {
-  // Eq. (8): H = jw G exactly; the unstable Table 2 ship has a critical psi*/delta*
-  // (4/pi times the depth of min Im G), the stable one none.
+TEST(PaperFujinoDF, Eq8FromTheHeadingEqualsTheYawRatePathAndCriticalRatio) {
+  // Eq. (8): the library measures H = r/delta from the heading's harmonic
+  // (|H| = w |G|, arg H = arg G + pi/2). On a simulated sine run of the
+  // freighter that must equal H from the recorded yaw rate's own harmonic
+  // (a second implementation here) within 1e-4 and 0.01 deg. Then: the
+  // unstable Table 2 ship has a critical psi*/delta* (4/pi times the depth of
+  // min Im G), the stable one none.
   const Indices u{-6.20, -11.78, 0.484, 0.895}, st{5.82, 12.68, 0.420, 0.893};
-  for (double w : {0.1, 0.5, 2.0}) {
-    const auto H = yaw_rate_response(st, w), G = H / std::complex<double>(0, w);
-    EXPECT_NEAR(std::abs(H), w * std::abs(G), 1e-12);
-    EXPECT_NEAR(std::arg(H), std::arg(G) + M_PI / 2, 1e-12);
+  Ship fr = load_ship(test::ship_path("nomoto_freighter.toml"));
+  for (double P : {60.0, 150.0}) {
+    SineProgramme sine(3 * kRad, P);
+    LoopOptions o;
+    o.duration_s = 10 * P;
+    const auto ts = run_programme(fr, sine, o).series;
+    const auto from_heading = harmonic_response(ts);
+    const double w = 2 * M_PI / P;
+    std::complex<double> R = 0, D = 0;  // fundamental of yaw rate and rudder over the last 5 periods
+    double n = 0;
+    for (size_t i = 0; i < ts.size(); ++i)
+      if (ts.t_s[i] >= 5 * P - 1e-9 && ts.t_s[i] < 10 * P - 1e-9) {
+        const std::complex<double> e = std::exp(std::complex<double>(0, -w * ts.t_s[i]));
+        R += ts.yaw_rate_degps[i] * e, D += ts.rudder_deg[i] * e, n += 1;
+      }
+    const std::complex<double> from_rate = R / D;
+    EXPECT_NEAR(from_heading.gain(), std::abs(from_rate), 1e-4 * std::abs(from_rate)) << "period " << P;
+    EXPECT_NEAR(from_heading.phase_deg(), std::arg(from_rate) * kDeg, 0.01) << "period " << P;
   }
   EXPECT_TRUE(std::isinf(critical_ratio(st)));
   const double c = critical_ratio(u);

@@ -13,7 +13,7 @@ using nomoto::test::oracle;
 TEST(PaperFujinoTable2, StableShipIndicesFromDerivatives) {
   // Table 2 stable ship: printed T1' = 12.68, T2' = 0.420, T3' = 0.893, K' = 5.82.
   // Tolerance: 1e-9 relative to the recomputed oracle, 0.5 % to the printed value
-  // (T1' is ill-conditioned in the rounded inputs: oracles/README.md).
+  // (T1' is ill-conditioned in the rounded inputs: docs/paper-corrections.md).
   auto d = nomoto::load_derivatives(nomoto::test::ship_path("fujino_table2_stable_derivatives.toml"));
   auto ix = nomoto::indices_from_derivatives(d);
   auto o = oracle("FM_T2_stable_T1T2")["expected"];

@@ -42,7 +42,7 @@ TEST(PaperNomotoFig2, EquivalentFirstOrderTimeConstant) {
 
 TEST(PaperNomotoSec13, CorrectedRampStepFormulasMatchOracleAndSimulation) {
   // Sec 1.3 ramp-step response, delta0 = 1 rad, t1 = 2 s and 10 s, with the
-  // corrected factor (e^{+t1/Ti} - 1) for t > t1 (CORRECTIONS.md).
+  // corrected factor (e^{+t1/Ti} - 1) for t > t1 (docs/paper-corrections.md).
   // Formula vs the oracle's sample table: 2e-3 relative + 2e-6 (those samples come
   // from a coarse ODE solve: at t = 1 s they differ from the closed form, which an
   // exactly piecewise RK4 reproduces to 1e-12, by 0.13 %).
@@ -76,7 +76,7 @@ TEST(PaperNomotoSec13, CorrectedRampStepFormulasMatchOracleAndSimulation) {
 }
 
 TEST(PaperNomotoSec13, RampStepShipAQuotedValues) {
-  // oracles/README.md: ship a, delta0 = 1 rad, t1 = 2 s: (r, theta) =
+  // tests/data/README.md: ship a, delta0 = 1 rad, t1 = 2 s: (r, theta) =
   // (0.0297140, 0.0217569) at 2 s, (0.0721316, 0.2420305) at 5.9 s,
   // (0.0962959, 1.2818542) at 17.7 s. Tolerance 1.5e-7 abs: half a unit of the
   // 7th decimal plus up to 7.4e-8 by which those digits (taken from the oracle's
@@ -113,14 +113,20 @@ TEST(PaperNomotoSec13, SinusoidalResponseFormula) {
   for (auto [file, id] : {std::pair{"nomoto_ship_a.toml", "N_freq_ship_a"},
                           std::pair{"nomoto_freighter.toml", "N_freq_freighter"}}) {
     const Indices ix = indices_of(load_ship(test::ship_path(file)));
-    for (auto& [wk, v] : oracle(id)["expected"]["samples"].items()) {
-      const double w = std::stod(wk);
+    const auto o = oracle(id);  // held: a range over a temporary's member dangles
+    ASSERT_FALSE(o["expected"]["samples"].empty()) << id;
+    for (auto& [wk, v] : o["expected"]["samples"].items()) {
+      // the keys print w to 6 digits; the corner frequencies 1/T1, 1/T2, 1/T3
+      // are meant exactly
+      double w = std::stod(wk);
+      for (double T : {ix.T1, ix.T2, ix.T3})
+        if (T > 0 && std::abs(w - 1.0 / T) <= 5e-7) w = 1.0 / T;
       const auto Y = yaw_rate_response(ix, w);
       EXPECT_NEAR(std::abs(Y), v["A"].get<double>(), 1e-12 * v["A"].get<double>()) << file << " w=" << w;
       EXPECT_NEAR(std::arg(Y) * kDeg, v["phi_deg"].get<double>(), 1e-9) << file << " w=" << w;
     }
   }
-  // The branch: K=1, T=(10, 2, 0.5), where a plain arctan is 180 deg off (CORRECTIONS.md).
+  // The branch: K=1, T=(10, 2, 0.5), where a plain arctan is 180 deg off (docs/paper-corrections.md).
   auto e = oracle("N_phase_branch")["expected"];
   for (size_t i = 0; i < 3; ++i) {
     const double w = e["w"][i].get<double>();
@@ -164,7 +170,7 @@ TEST(PaperNomotoTableI, NondimensionalIndicesAndTheMisprints) {
   // Table I: K' = K l/V and T' = T V/l from each ship file's K, T, V, l, within
   // the printed values' rounding (oracle Kp_tol, Tp_tol: half a unit of the last
   // printed digit, propagated). Entries the paper prints inconsistently are
-  // flagged, not passed by a looser tolerance (CORRECTIONS.md):
+  // flagged, not passed by a looser tolerance (docs/paper-corrections.md):
   //   tanker 181 m full and freighter 132 m ballast: K', T' disagree with K, T, V/l;
   //   freighter 114 m ballast and fish-carrier 67 m: the printed V/l disagrees with V and l.
   const std::map<std::string, std::string> misprinted = {

@@ -1,5 +1,5 @@
 // Nomoto 1957 sec 2.4, Kempf's zigzag test, eqs. (10)-(15) (OCR-corrected and
-// with the neglected exponentials kept; CORRECTIONS.md).
+// with the neglected exponentials kept; docs/paper-corrections.md).
 #include <gtest/gtest.h>
 
 #include <cmath>

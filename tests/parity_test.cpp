@@ -47,7 +47,7 @@ const std::vector<Case>& cases() {
        {"--law", "hysteresis", "--delta", "5", "--psi", "1", "--gamma", "0.3", "--td", "30"}},
       {"fujino_unstable_cubic_modified_zigzag", "fujino_unstable_nonlinear.toml",
        {"--law", "hysteresis", "--delta", "5", "--psi", "2"}},
-      {"freighter_sensor_delay_zigzag", "nomoto_freighter.toml",  // the 16 deg of the issue
+      {"freighter_sensor_delay_zigzag", "nomoto_freighter.toml",  // before the shared Sensors: 16 deg apart
        {"--model", "nomoto2+sensor_delay", "--param", "sensor_delay.delay_s=3", "--law", "hysteresis", "--delta",
         "10", "--psi", "10"}},
       {"ship_a_gear_lag_zigzag", "nomoto_ship_a.toml",

@@ -99,7 +99,7 @@ TEST(ShipFile, CommandLineShip) {
 }
 
 TEST(ShipFile, NondimensionalValuesUseLengthAndSpeed) {
-  // K = K' U/L, T = T' L/U, p = p' (L/U)^2 (DESIGN.md, Fujino & Motora's t' = t U/L)
+  // K = K' U/L, T = T' L/U, p = p' (L/U)^2 (README "Ship files", Fujino & Motora's t' = t U/L)
   auto s = nomoto::load_ship(nomoto::test::ship_path("fujino_unstable_nonlinear.toml"));
   const double L = 307.0, U = 7.7166667;
   EXPECT_NEAR(s.param("K"), -6.20 * U / L, 1e-12);

@@ -1,6 +1,6 @@
 #pragma once
 /// Output-error fit of any model spec to one or more manoeuvre recordings
-/// (the issue "Identification ..."; DESIGN.md "Diagnosis").
+/// (docs/architecture.md, "Identification").
 ///
 /// The model is simulated with CVODES driven by the recorded rudder (or the
 /// commanded rudder through the model's gear when only commands are recorded

@@ -11,7 +11,7 @@
 /// (c_k the slope changes of delta at tau_k). Nomoto's equations are these
 /// expressions set to the measured values, with the exponentials that have
 /// decayed dropped; here every term is kept, so each line is exact for a
-/// first-order ship (CORRECTIONS.md):
+/// first-order ship (docs/paper-corrections.md):
 ///   (10)/(11) r(t_e) = 0 at the extreme times      -> T
 ///   (12)/(13) theta(t_e) = theta_e                -> K
 ///   (14)      theta(t_o) = 0 at the zero crossings -> T
@@ -20,7 +20,7 @@
 /// covers both and the lines are labelled by the branch the data are on. The
 /// root of each T line nearest Nomoto's first guess T ~ t_e - t2 is taken.
 /// Residual helm (sec 2.4): the hidden turning rate
-///   0.5 | theta6/(t6 - t'o) - theta4/(t4 - to) |  (magnitudes; CORRECTIONS.md)
+///   0.5 | theta6/(t6 - t'o) - theta4/(t4 - to) |  (magnitudes; docs/paper-corrections.md)
 /// is removed from the heading (theta - rate t) and the analysis repeated.
 
 #include <cmath>

@@ -1,6 +1,6 @@
 #pragma once
 /// Reading LCM logs of a run (written by the stock lcm-logger): conversion to
-/// the CSV time series of DESIGN.md and a completeness check (sequence gaps).
+/// the CSV time series (README, "Data format") and a completeness check (sequence gaps).
 
 #include <string>
 #include <vector>

@@ -16,12 +16,12 @@ double equivalent_first_order_T(const Indices& s);
 
 /// Yaw-rate frequency response Y(jw) = r/delta = K (1 + jw T3) / ((1 + jw T1)(1 + jw T2))
 /// (eq. 5); its modulus is A(w) and its argument (with the quadrant, i.e.
-/// atan2; CORRECTIONS.md) phi(w).
+/// atan2; docs/paper-corrections.md) phi(w).
 std::complex<double> yaw_rate_response(const Indices& s, double omega);
 
 /// Response to the ramp-step helm: delta rises uniformly to delta0 in t1, then
 /// held (sec 1.3). For t > t1 uses the corrected factor (e^{+t1/Ti} - 1)
-/// (CORRECTIONS.md). Requires T1 != T2. Writes r(t) [rad/s] and theta(t) [rad].
+/// (docs/paper-corrections.md). Requires T1 != T2. Writes r(t) [rad/s] and theta(t) [rad].
 void ramp_step_response(const Indices& s, double delta0, double t1, double t, double* r, double* theta);
 
 }  // namespace nomoto
