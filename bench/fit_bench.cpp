@@ -55,5 +55,47 @@ void BM_Fit4x5000(benchmark::State& state) {
 }
 }  // namespace
 
+/// The linear models on the same campaign: the exact discretisation (default)
+/// against CVODES with difference-quotient sensitivities (exact_linear off).
+void fit_linear(benchmark::State& state, const std::string& spec, bool exact) {
+  const auto files = campaign();
+  nomoto::FitOptions o;
+  o.exact_linear = exact;
+  nomoto::FitResult r;
+  for (auto _ : state) {
+    r = nomoto::fit_model(files, spec, o);
+    benchmark::DoNotOptimize(r.params.data());
+  }
+  state.counters["simulations"] = static_cast<double>(r.simulations);
+  state.counters["iterations"] = r.iterations;
+  state.counters["K"] = r.params[0];
+}
+void BM_FitNomoto1_Exact(benchmark::State& s) { fit_linear(s, "nomoto1", true); }
+void BM_FitNomoto1_Cvodes(benchmark::State& s) { fit_linear(s, "nomoto1", false); }
+void BM_FitNomoto1Bias_Exact(benchmark::State& s) { fit_linear(s, "nomoto1+rudder_bias", true); }
+void BM_FitNomoto1Bias_Cvodes(benchmark::State& s) { fit_linear(s, "nomoto1+rudder_bias", false); }
+void BM_FitNomoto2_Exact(benchmark::State& s) { fit_linear(s, "nomoto2", true); }
+
+/// A ladder step: nomoto1+rudder_bias started from the nomoto1 estimate (nested start).
+void BM_LadderStepNestedStart(benchmark::State& state) {
+  const auto files = campaign();
+  const auto base = nomoto::fit_model(files, "nomoto1");
+  nomoto::FitOptions o;
+  o.start = {{"nomoto1.K", base.param("nomoto1.K")}, {"nomoto1.T", base.param("nomoto1.T")}};
+  nomoto::FitResult r;
+  for (auto _ : state) {
+    r = nomoto::fit_model(files, "nomoto1+rudder_bias", o);
+    benchmark::DoNotOptimize(r.params.data());
+  }
+  state.counters["iterations"] = r.iterations;
+  state.counters["bias_deg"] = r.param("rudder_bias.bias_deg");
+}
+
 BENCHMARK(BM_Fit4x5000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FitNomoto1_Exact)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FitNomoto1_Cvodes)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FitNomoto1Bias_Exact)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FitNomoto1Bias_Cvodes)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FitNomoto2_Exact)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LadderStepNestedStart)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

@@ -158,3 +158,39 @@ TEST(Fit, SpeedDependence) {
   EXPECT_GT(without.rms_heading_deg, 3 * with.rms_heading_deg) << without.report();
   if (::testing::Test::HasFailure() || std::getenv("NOMOTO_VERBOSE")) std::printf("%s%s", with.report().c_str(), without.report().c_str());
 }
+
+TEST(Fit, ExactDiscretisationEqualsCvodes) {
+  // A model linear in its state is simulated by the exact first-order-hold
+  // discretisation with dual-number sensitivities instead of CVODES: the same
+  // residuals and estimates as CVODES run tight (rtol 1e-8), on
+  // nomoto1+rudder_bias and nomoto2, single and multiple shooting, and for
+  // evaluate_model.
+  for (auto [spec, args] : {std::pair<std::string, std::vector<std::string>>{
+                                "nomoto1+rudder_bias", {"K=0.06", "T=25", "rudder_bias.bias_deg=0.7"}},
+                            std::pair<std::string, std::vector<std::string>>{
+                                "nomoto2", {"K=0.09", "T1=45", "T2=6", "T3=10"}}}) {
+    Ship s = ship_from_args(spec, args);
+    const auto files = campaign(s, 7);
+    for (Shooting sh : {Shooting::kSingle, Shooting::kMultiple}) {
+      FitOptions exact, cvodes;
+      exact.shooting = cvodes.shooting = sh;
+      cvodes.exact_linear = false;
+      cvodes.solver_rtol = 1e-8;
+      const FitResult a = fit_model(files, spec, exact), b = fit_model(files, spec, cvodes);
+      ASSERT_TRUE(a.converged && b.converged) << a.report() << b.report();
+      for (size_t i = 0; i < a.params.size(); ++i)
+        EXPECT_NEAR(a.params[i], b.params[i], 0.05 * b.stderr_[i] + 1e-9) << spec << " " << a.names[i];
+      EXPECT_NEAR(a.rms_heading_deg, b.rms_heading_deg, 1e-3 * b.rms_heading_deg) << spec;
+      for (size_t i = 0; i < a.stderr_.size(); ++i)
+        EXPECT_NEAR(a.stderr_[i], b.stderr_[i], 0.02 * b.stderr_[i]) << spec << " " << a.names[i];
+    }
+    // validation with the true parameters: residual RMS of the two paths
+    FitOptions exact, cvodes;
+    cvodes.exact_linear = false;
+    cvodes.solver_rtol = 1e-8;
+    const auto va = evaluate_model(files, spec, s.params, exact), vb = evaluate_model(files, spec, s.params, cvodes);
+    for (size_t f = 0; f < va.files.size(); ++f)
+      EXPECT_NEAR(va.files[f].rms_heading_deg, vb.files[f].rms_heading_deg, 1e-4 * vb.files[f].rms_heading_deg)
+          << spec << " file " << f;
+  }
+}

@@ -12,6 +12,7 @@
 
 #include "nomoto/gear/steering_gear.hpp"
 #include "nomoto/ident/least_squares.hpp"
+#include "linear_fit.hpp"
 #include "nomoto/model/limits.hpp"
 #include "nomoto/sim/integrator.hpp"
 
@@ -21,26 +22,37 @@ namespace {
 constexpr double kRad = M_PI / 180.0;
 constexpr double kDeg = 180.0 / M_PI;
 
-/// Local polynomial (Savitzky-Golay) value and slope over +-w samples.
+/// Local polynomial (Savitzky-Golay) value and slope over +-w samples: least
+/// squares in the time offsets from sample i (well conditioned over +-1 s),
+/// by the normal equations of the (order + 1) coefficients.
 void local_fit(const std::vector<double>& t, const std::vector<double>& x, int w, int order,
                std::vector<double>* value, std::vector<double>* slope) {
   const int n = static_cast<int>(x.size());
   value->assign(n, 0.0);
   slope->assign(n, 0.0);
+  const int m = order + 1;
   for (int i = 0; i < n; ++i) {
     const int a = std::max(0, i - w), b = std::min(n - 1, i + w);
-    const int m = b - a + 1;
-    Eigen::MatrixXd A(m, order + 1);
-    Eigen::VectorXd y(m);
-    for (int k = 0; k < m; ++k) {
-      const double dt = t[a + k] - t[i];
+    double S[5] = {0, 0, 0, 0, 0}, Y[3] = {0, 0, 0};  // sums of dt^k and x dt^k
+    for (int k = a; k <= b; ++k) {
+      const double dt = t[k] - t[i];
       double p = 1.0;
-      for (int j = 0; j <= order; ++j, p *= dt) A(k, j) = p;
-      y(k) = x[a + k];
+      for (int j = 0; j <= 2 * order; ++j, p *= dt) {
+        S[j] += p;
+        if (j <= order) Y[j] += p * x[k];
+      }
     }
-    const Eigen::VectorXd c = A.colPivHouseholderQr().solve(y);
-    (*value)[i] = c(0);
-    (*slope)[i] = order >= 1 ? c(1) : 0.0;
+    using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 3, 3>;  // no heap
+    using SmallVec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 3, 1>;
+    Small N(m, m);
+    SmallVec rhs(m);
+    for (int r = 0; r < m; ++r) {
+      rhs(r) = Y[r];
+      for (int c = 0; c < m; ++c) N(r, c) = S[r + c];
+    }
+    const SmallVec sol = N.ldlt().solve(rhs);
+    (*value)[i] = sol(0);
+    (*slope)[i] = order >= 1 ? sol(1) : 0.0;
   }
 }
 
@@ -61,6 +73,7 @@ struct Prepared {
   std::vector<double> psi_s, r_s, rdot_s;       // smoothed measurements
   bool has_r = false, has_speed = false;
   double u0 = NAN;
+  double h = NAN;  // the sampling interval when uniform (to 1e-9), else NaN
   double sig_psi = 0, sig_r = 0;
 };
 
@@ -95,6 +108,9 @@ Prepared prepare(const TimeSeries& ts, const Model& model, const FitOptions& o) 
     d.u0 = s / std::max(n, 1);
   }
   const double dt = (d.t.back() - d.t.front()) / (d.t.size() - 1);
+  d.h = dt;
+  for (size_t i = 1; i < d.t.size(); ++i)
+    if (std::abs(d.t[i] - d.t[i - 1] - dt) > 1e-9 * dt) d.h = NAN;
   const int w = std::max(2, static_cast<int>(std::lround(1.0 / dt)));  // +-1 s
   std::vector<double> slope;
   if (input == &ts.rudder_deg && noise_from_second_differences(d.delta) > 0.005 * kRad) {
@@ -187,10 +203,112 @@ struct Problem {
   std::vector<double> lower, upper;  // bounds of the model params
   std::vector<double> scale;         // pbar
   long simulations = 0;
+  bool linear = false;               // exact discretisation instead of CVODES (linear_fit.hpp)
+  int iK = 0, iT1 = 1, iT2 = -1, iT3 = -1, ibias = -1;  // parameter indices of the linear form
 
   size_t nfree_model() const { return free.size(); }
   size_t ntheta() const { return free.size() + (ic ? n_ic * files.size() : 0); }
 };
+
+/// One file by the exact discretisation (linear_fit.hpp): residuals, and with
+/// `jac` their derivatives by dual numbers. Same layout as the CVODES path.
+template <int N>
+bool one_linear(const Problem& P, size_t f, const std::vector<double>& mp, const std::vector<double>& ics,
+                bool multiple, bool jac, std::vector<double>* rv, std::vector<double>* jrows,
+                FileFit* ff) {
+  using D = linear_fit::Dual<N>;
+  const Prepared& d = P.files[f];
+  const size_t nth = P.ntheta(), nfree = P.nfree_model();
+  const bool ic_free = !multiple && P.ic;
+  // each model parameter and each initial-state value as a dual number seeded
+  // with its theta index (component s: theta_of[s])
+  std::vector<size_t> theta_of;
+  auto param = [&](int idx) -> D {
+    if (idx < 0) return D(0.0);
+    if (jac)
+      for (size_t j = 0; j < nfree; ++j)
+        if (static_cast<int>(P.free[j]) == idx) return D::var(mp[idx], static_cast<int>(j));
+    return D(mp[idx]);
+  };
+  if (jac) {
+    for (size_t j = 0; j < nfree; ++j) theta_of.push_back(j);
+    if (ic_free)
+      for (size_t j = 0; j < P.n_ic; ++j) theta_of.push_back(nfree + f * P.n_ic + j);
+  }
+  auto ic = [&](size_t j) -> D {
+    const double v = ics[f * P.n_ic + j];
+    return jac && ic_free ? D::var(v, static_cast<int>(nfree + j)) : D(v);
+  };
+  linear_fit::Coefficients<D> c;
+  c.second = P.iT2 >= 0;
+  c.K = param(P.iK);
+  c.T1 = param(P.iT1);
+  c.T2 = param(P.iT2);
+  c.T3 = param(P.iT3);
+  c.bias = param(P.ibias) * D(kRad);
+  const auto st = linear_fit::discretise(c, d.h);
+  std::vector<std::pair<size_t, size_t>> segs;
+  if (!multiple) {
+    segs.push_back({0, d.t.size()});
+  } else {
+    size_t a = 0;
+    while (a < d.t.size()) {
+      size_t b = a;
+      while (b < d.t.size() && d.t[b] - d.t[a] < P.opt.segment_s) ++b;
+      if (d.t.size() - b < 20) b = d.t.size();
+      segs.push_back({a, b});
+      a = b;
+    }
+  }
+  double ss_psi = 0, ss_r = 0;
+  size_t count = 0;
+  bool ok = true;
+  for (const auto& [a, b] : segs) {
+    D x[3];
+    D rdot0;
+    if (!multiple) {
+      x[0] = D(d.psi[0]) + ic(0);
+      x[1] = ic(1);
+      rdot0 = P.n_ic > 2 ? ic(2) : D(0.0);
+    } else {
+      x[0] = D(d.psi_s[a]);
+      x[1] = D(d.r_s[a]);
+      rdot0 = D(d.rdot_s[a]);
+    }
+    if (c.second) x[2] = rdot0 - c.K * c.T3 * (D(d.delta[a]) + c.bias) / (c.T1 * c.T2);
+    if (a == 0 && !multiple) {
+      ff->psi0_deg = x[0].v * kDeg;
+      ff->r0_degps = x[1].v * kDeg;
+      ff->rdot0_degps2 = rdot0.v * kDeg;
+    }
+    linear_fit::run(st, c.bias, d.delta, a, b, x, [&](size_t i, const D* y) {
+      if (!std::isfinite(y[0].v) || std::abs(y[1].v) > kImplausibleYawRateRadps) ok = false;
+      const double e_psi = y[0].v - d.psi[i];
+      rv->push_back(e_psi / d.sig_psi);
+      ss_psi += e_psi * e_psi;
+      if (d.has_r) {
+        const double e_r = y[1].v - d.r[i];
+        rv->push_back(e_r / d.sig_r);
+        ss_r += e_r * e_r;
+      }
+      ++count;
+      if (jac) {  // rows of nth entries, appended flat
+        size_t at = jrows->size();
+        jrows->resize(at + nth * (d.has_r ? 2 : 1), 0.0);
+        for (size_t s = 0; s < theta_of.size(); ++s) (*jrows)[at + theta_of[s]] = y[0].d[s] / d.sig_psi;
+        if (d.has_r) {
+          at += nth;
+          for (size_t s = 0; s < theta_of.size(); ++s) (*jrows)[at + theta_of[s]] = y[1].d[s] / d.sig_r;
+        }
+      }
+    });
+    if (!ok) return false;
+  }
+  ff->samples = count;
+  ff->rms_heading_deg = std::sqrt(ss_psi / count) * kDeg;
+  if (d.has_r) ff->rms_yaw_rate_degps = std::sqrt(ss_r / count) * kDeg;
+  return true;
+}
 
 /// Residuals (and Jacobian) of all files for model params `mp` (all) and
 /// initial states `ics` (n_ic per file). Returns false if a simulation failed.
@@ -198,13 +316,13 @@ bool evaluate(Problem& P, const std::vector<double>& mp, const std::vector<doubl
               Eigen::MatrixXd* jac, std::vector<FileFit>* per_file, bool multiple) {
   const size_t nth = P.ntheta();
   std::vector<double> rv;
-  std::vector<std::vector<double>> jrows;
+  std::vector<double> jrows;  // row-major, nth per row
   const int delay_i = P.model.find_param("sensor_delay.delay_s") ? static_cast<int>(*P.model.find_param("sensor_delay.delay_s")) : -1;
   const double tau = delay_i >= 0 ? mp[delay_i] : 0.0;
   if (per_file) per_file->clear();
   struct FileOut {
     std::vector<double> rv;
-    std::vector<std::vector<double>> jrows;
+    std::vector<double> jrows;  // row-major, nth per row
     FileFit ff;
     bool ok = false;
   };
@@ -214,6 +332,14 @@ bool evaluate(Problem& P, const std::vector<double>& mp, const std::vector<doubl
     auto& rv = out.rv;
     auto& jrows = out.jrows;
     const Prepared& d = P.files[f];
+    if (P.linear && std::isfinite(d.h)) {
+      out.ff.file = d.name;
+      const size_t ns = P.nfree_model() + (!multiple && P.ic ? P.n_ic : 0);
+      if (!jac) return one_linear<1>(P, f, mp, ics, multiple, false, &rv, &jrows, &out.ff);
+      if (ns <= 4) return one_linear<4>(P, f, mp, ics, multiple, true, &rv, &jrows, &out.ff);
+      if (ns <= 8) return one_linear<8>(P, f, mp, ics, multiple, true, &rv, &jrows, &out.ff);
+      if (ns <= 12) return one_linear<12>(P, f, mp, ics, multiple, true, &rv, &jrows, &out.ff);
+    }
     ModelContext ctx{d.u0};
     FitOde ode(P.model, d, ctx, mp.size() + P.n_ic);
     std::copy(mp.begin(), mp.end(), ode.p().begin());
@@ -241,8 +367,8 @@ bool evaluate(Problem& P, const std::vector<double>& mp, const std::vector<doubl
     IntegratorOptions io;
     io.method = IntegratorOptions::Method::kBdf;
     // tolerances from the noise: the simulation need not be more exact than 1e-4 of it
-    io.rtol = 1e-5;
-    io.atol = 1e-4 * std::min(d.sig_psi, d.has_r ? d.sig_r * 10.0 : d.sig_psi);
+    io.rtol = P.opt.solver_rtol;
+    io.atol = std::min(1e-4, P.opt.solver_rtol * 10.0) * std::min(d.sig_psi, d.has_r ? d.sig_r * 10.0 : d.sig_psi);
     io.max_steps = 50000;
     Integrator integ(ode, n, io);
     if (jac && ns > 0) integ.enable_sensitivities(ns, ode.p().data(), pbar, plist);
@@ -337,8 +463,8 @@ bool evaluate(Problem& P, const std::vector<double>& mp, const std::vector<doubl
               row_psi[j] = -ydot[0] / d.sig_psi;  // psi_meas(t) = psi(t - tau)
               row_r[j] = -ydot[1] / d.sig_r;
             }
-            jrows.push_back(row_psi);
-            if (use_r) jrows.push_back(row_r);
+            jrows.insert(jrows.end(), row_psi.begin(), row_psi.end());
+            if (use_r) jrows.insert(jrows.end(), row_r.begin(), row_r.end());
           }
         }
       } catch (const SolverError&) {
@@ -364,14 +490,14 @@ bool evaluate(Problem& P, const std::vector<double>& mp, const std::vector<doubl
     if (!o.ok) return false;
   for (auto& o : outs) {
     rv.insert(rv.end(), o.rv.begin(), o.rv.end());
-    for (auto& row : o.jrows) jrows.push_back(std::move(row));
+    jrows.insert(jrows.end(), o.jrows.begin(), o.jrows.end());
     if (per_file) per_file->push_back(o.ff);
   }
   *res = Eigen::Map<Eigen::VectorXd>(rv.data(), rv.size());
   if (jac) {
-    jac->resize(jrows.size(), nth);
-    for (size_t i = 0; i < jrows.size(); ++i)
-      for (size_t j = 0; j < nth; ++j) (*jac)(i, j) = jrows[i][j];
+    const size_t rows = nth ? jrows.size() / nth : 0;
+    *jac = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+        jrows.data(), static_cast<Eigen::Index>(rows), static_cast<Eigen::Index>(nth));
   }
   return true;
 }
@@ -414,6 +540,23 @@ FitResult solve(const std::vector<TimeSeries>& series, const std::string& spec, 
   const size_t np = model.num_params();
   P.n_ic = model.second_order() ? 3 : 2;
   P.ic = opt.estimate_initial_state && !multiple;
+  // Linear in the state (only rudder_bias and second_order on top of the
+  // base): the exact discretisation replaces CVODES (linear_fit.hpp).
+  {
+    bool linear = opt.exact_linear;
+    for (const auto& e : model.effects())
+      if (e->name() != "rudder_bias" && e->name() != "second_order") linear = false;
+    if (linear) {
+      P.linear = true;
+      P.iK = static_cast<int>(*model.find_param(model.second_order() ? "nomoto2.K" : "nomoto1.K"));
+      P.iT1 = static_cast<int>(*model.find_param(model.second_order() ? "nomoto2.T1" : "nomoto1.T"));
+      if (model.second_order()) {
+        P.iT2 = static_cast<int>(*model.find_param("nomoto2.T2"));
+        P.iT3 = static_cast<int>(*model.find_param("nomoto2.T3"));
+      }
+      if (auto b = model.find_param("rudder_bias.bias_deg")) P.ibias = static_cast<int>(*b);
+    }
+  }
 
   // start values
   std::vector<double> mp(np, 0.0);

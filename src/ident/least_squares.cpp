@@ -63,8 +63,8 @@ LeastSquaresResult levenberg_marquardt(const LeastSquaresProblem& P, const Eigen
           const double decrease = R.cost - c_new;
           const double moved = (x_new - R.x).norm() / std::max(R.x.norm(), 1e-12);
           R.x = x_new;
-          R.r = r_new;
-          R.J = J_new;
+          R.r = std::move(r_new);
+          R.J = std::move(J_new);
           R.cost = c_new;
           lambda = std::max(lambda / o.lambda_down, 1e-12);
           accepted = true;

@@ -43,6 +43,14 @@ struct FitOptions {
   std::vector<std::pair<std::string, double>> start;
   bool estimate_initial_state = true;  ///< else: measured heading and yaw rate at t0
   bool progress = false;               ///< one line per iteration on stderr
+  /// For a model linear in its state (nomoto1 or nomoto2, + rudder_bias) on
+  /// uniformly sampled files: simulate by the exact discretisation of the
+  /// linearly interpolated rudder, with exact sensitivities, instead of
+  /// CVODES (the same solution, to CVODES' tolerance; far cheaper).
+  bool exact_linear = true;
+  /// CVODES relative tolerance of the fit's simulations (absolute: 1e-4 of
+  /// the noise); the simulation need not be more exact than the data.
+  double solver_rtol = 1e-5;
 };
 
 struct FileFit {
