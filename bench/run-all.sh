@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# Every benchmark, one after the other (numbers for notes; tests never depend
+# on them): the in-process loop, the fits, nomoto fit against scipy, and the
+# three LCM processes (lockstep throughput, realtime latency; DURATION s each).
+#   bench/run-all.sh [BUILD_DIR] [DURATION]
+set -euo pipefail
+here=$(cd "$(dirname "$0")/.." && pwd)
+build=${1:-$here/build}
+dur=${2:-60}
+echo "=== in-process closed loop (build/bench/loop_bench)"
+"$build/bench/loop_bench" --benchmark_min_time=1
+echo "=== fits (build/bench/fit_bench)"
+"$build/bench/fit_bench" --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
+echo "=== nomoto fit against scipy (bench/fit_vs_scipy.sh)"
+"$here/bench/fit_vs_scipy.sh" "$build"
+echo "=== LCM processes (bench/loop_processes.sh, $dur s realtime)"
+"$here/bench/loop_processes.sh" "$build" "$dur"
