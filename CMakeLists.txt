@@ -124,6 +124,7 @@ add_executable(nomoto_cli apps/nomoto_main.cpp
   apps/verbs/run.cpp apps/verbs/indices.cpp apps/verbs/zigzag.cpp apps/verbs/fit.cpp apps/verbs/freq.cpp
   apps/verbs/limit_cycle.cpp apps/verbs/lcm_tools.cpp)
 set_target_properties(nomoto_cli PROPERTIES OUTPUT_NAME nomoto)
+target_compile_definitions(nomoto_cli PRIVATE NOMOTO_VERSION="${PROJECT_VERSION}")
 target_link_libraries(nomoto_cli PRIVATE nomoto_cli_common nlohmann_json::nlohmann_json)
 foreach(app ship gear pilot record)
   add_executable(nomoto-${app} apps/nomoto_${app}.cpp)

@@ -137,4 +137,15 @@ struct NodeArgs {
 
 void install_stop_handlers();
 
+/// Parses the command line; on a usage error prints CLI11's message and
+/// returns 2 (0 for --help), as every nomoto program does. -1: parsed.
+inline int parse_or_exit(CLI::App& app, int argc, char** argv) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  return -1;
+}
+
 }  // namespace nomoto::cli

@@ -18,7 +18,7 @@ int main(int argc, char** argv) {
   app.add_option("--lag-s", o.gear.lag_s, "first-order servo lag [s]")->capture_default_str();
   app.add_option("--deadzone-deg", o.gear.deadzone_deg, "dead zone / backlash [deg]")->capture_default_str();
   app.add_option("--publish-hz", o.publish_hz, "realtime: own publishing rate [Hz]")->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
+  if (const int rc = nomoto::cli::parse_or_exit(app, argc, argv); rc >= 0) return rc;
   try {
     o.common = node.get();
     nomoto::cli::install_stop_handlers();

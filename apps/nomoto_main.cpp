@@ -10,31 +10,97 @@
 //   nomoto limit-cycle / kstar   describing function vs simulation, K*, T* (Fujino & Motora)
 //   nomoto setpoint operator's course orders (HEADING_SETPOINT)
 //   nomoto convert  LCM recording -> CSV
+//
+// Exit codes: 0 success (and --help, --version), 2 a usage error or bad input
+// (with a message, and a "did you mean" for a misspelled verb or option), as
+// the verbs document otherwise.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
 
 #include "verb.hpp"
+
+#ifndef NOMOTO_VERSION
+#define NOMOTO_VERSION "unknown"
+#endif
+
+namespace {
+
+size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j)
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+/// The closest of `names` to `word`, if close enough to be a typo.
+std::string closest(const std::string& word, const std::vector<std::string>& names) {
+  std::string best;
+  size_t d = std::max<size_t>(2, word.size() / 3) + 1;
+  for (const auto& n : names) {
+    const size_t e = edit_distance(word, n);
+    if (e < d) d = e, best = n;
+  }
+  return best;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"nomoto: ship-steering simulator, autopilot and steering-quality identification "
                "(Nomoto et al. 1957; Fujino & Motora 1970)"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("nomoto ") + NOMOTO_VERSION);
   std::vector<std::pair<CLI::App*, std::unique_ptr<nomoto::cli::Verb>>> verbs;
+  std::vector<std::string> verb_names;
   for (auto& [name, make] : nomoto::cli::registered_verbs()) {
     auto v = make();
     CLI::App* sub = v->add(app);
+    verb_names.push_back(sub->get_name());
     verbs.emplace_back(sub, std::move(v));
+  }
+  // An unknown verb is an error even with --help after it (CLI11 would print
+  // the main help and exit 0).
+  if (argc > 1 && argv[1][0] != '-' &&
+      std::find(verb_names.begin(), verb_names.end(), argv[1]) == verb_names.end()) {
+    const std::string guess = closest(argv[1], verb_names);
+    std::fprintf(stderr, "nomoto: unknown verb '%s'%s; the verbs: ", argv[1],
+                 guess.empty() ? "" : ("; did you mean '" + guess + "'?").c_str());
+    for (size_t i = 0; i < verb_names.size(); ++i) std::fprintf(stderr, "%s%s", i ? ", " : "", verb_names[i].c_str());
+    std::fprintf(stderr, " (nomoto --help)\n");
+    return 2;
   }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    const int code = app.exit(e);
+    if (code == 0) return 0;  // --help, --version
+    // a misspelled option: suggest the nearest one of the verb being parsed
+    for (auto& [sub, verb] : verbs) {
+      if (!sub->parsed()) continue;
+      std::vector<std::string> options;
+      for (const CLI::Option* o : sub->get_options())
+        for (const auto& l : o->get_lnames()) options.push_back("--" + l);
+      for (const auto& extra : sub->remaining()) {
+        if (extra.rfind("--", 0) != 0) continue;
+        const std::string word = extra.substr(0, extra.find('='));
+        const std::string guess = closest(word, options);
+        if (!guess.empty()) std::fprintf(stderr, "nomoto %s: did you mean %s?\n", sub->get_name().c_str(), guess.c_str());
+      }
+    }
+    return 2;
   }
   try {
     for (auto& [sub, verb] : verbs)
       if (sub->parsed()) return verb->run();
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    app.exit(e);
+    return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "nomoto: error: %s\n", e.what());
     return 2;

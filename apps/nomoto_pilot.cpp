@@ -20,7 +20,7 @@ int main(int argc, char** argv) {
   app.add_option("--max-rudder-deg", o.max_rudder_deg, "the gear's saturation [deg]: commands are clamped to it")
       ->capture_default_str();
   app.add_flag("--hold-on-stale", o.hold_on_stale, "stale SHIP_STATE: hold the last command (default: midships)");
-  CLI11_PARSE(app, argc, argv);
+  if (const int rc = nomoto::cli::parse_or_exit(app, argc, argv); rc >= 0) return rc;
   try {
     o.common = node.get();
     o.law = law.spec();

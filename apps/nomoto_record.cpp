@@ -16,7 +16,7 @@ int main(int argc, char** argv) {
   node.add(&app);
   app.add_option("file", o.path, "LCM log file to write")->required();
   app.add_option("--flush", o.flush_s, "flush to disk this often [s]")->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
+  if (const int rc = nomoto::cli::parse_or_exit(app, argc, argv); rc >= 0) return rc;
   try {
     o.common = node.get();
     nomoto::cli::install_stop_handlers();

@@ -25,7 +25,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("--wait-recorder", o.wait_recorder, "lockstep: also wait for nomoto-record's RECORDER_ACK of each tick");
   app.add_option("--latency-file", o.latency_file, "realtime: write each loop latency [us] here");
-  CLI11_PARSE(app, argc, argv);
+  if (const int rc = nomoto::cli::parse_or_exit(app, argc, argv); rc >= 0) return rc;
   try {
     o.common = node.get();
     const nomoto::Ship ship = ship_args.build();

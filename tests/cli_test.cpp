@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <unistd.h>
 
 #include "nomoto/io/csv.hpp"
 #include "test_util.hpp"
@@ -137,4 +138,125 @@ TEST(Cli, IndicesJsonFlagAloneGoesToStdout) {
   const auto j = nlohmann::json::parse(o.text.substr(o.text.find('{')));
   EXPECT_NEAR(j["T1_nd"].get<double>(), -11.7797, 1e-4);
   EXPECT_NEAR(j["K_nd"].get<double>(), -6.2115, 1e-4);
+}
+
+namespace {
+/// stdout only (stderr dropped): for checking that --json - is pure JSON.
+Out sh_stdout(const std::string& args) {
+  const std::string cmd = std::string(NOMOTO_CLI) + " " + args + " 2>/dev/null";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string text;
+  std::array<char, 4096> buf{};
+  while (size_t n = fread(buf.data(), 1, buf.size(), p)) text.append(buf.data(), n);
+  const int status = pclose(p);
+  return {WEXITSTATUS(status), text};
+}
+/// A scratch folder removed when the test ends, passed or failed.
+struct Scratch {
+  std::filesystem::path dir;
+  explicit Scratch(const std::string& name)
+      : dir(std::filesystem::temp_directory_path() / ("nomoto_cli_" + name + "_" + std::to_string(getpid()))) {
+    std::filesystem::create_directories(dir);
+  }
+  ~Scratch() { std::filesystem::remove_all(dir); }
+  std::string operator()(const std::string& f) const { return (dir / f).string(); }
+};
+bool has(const Out& o, const std::string& s) { return o.text.find(s) != std::string::npos; }
+}  // namespace
+
+TEST(Cli, UsageErrorsExit2WithADidYouMean) {
+  auto a = sh("runn");
+  EXPECT_EQ(a.code, 2) << a.text;
+  EXPECT_TRUE(has(a, "did you mean 'run'")) << a.text;
+  auto b = sh("nosuchverb --help");
+  EXPECT_EQ(b.code, 2) << b.text;
+  EXPECT_TRUE(has(b, "unknown verb 'nosuchverb'")) << b.text;
+  auto c = sh("run --ship " + nomoto::test::ship_path("nomoto_freighter.toml") + " --law hysteresis --durration 5");
+  EXPECT_EQ(c.code, 2) << c.text;
+  EXPECT_TRUE(has(c, "did you mean --duration")) << c.text;
+  auto d = sh("run --duration x");
+  EXPECT_EQ(d.code, 2) << d.text;
+  auto v = sh("--version");
+  EXPECT_EQ(v.code, 0);
+  EXPECT_TRUE(has(v, "nomoto 0.")) << v.text;
+  EXPECT_EQ(sh("run --help").code, 0);
+}
+
+TEST(Cli, BadValuesAreCaughtBeforeTheRunStarts) {
+  const std::string fr = nomoto::test::ship_path("nomoto_freighter.toml");
+  auto a = sh("run --ship " + fr + " --law hysteresis --duration -10");
+  EXPECT_EQ(a.code, 2);
+  EXPECT_TRUE(has(a, "duration")) << a.text;
+  EXPECT_FALSE(has(a, "Fig. 2 freighter")) << "the ship was printed before the error:\n" << a.text;
+  // a relay beyond the gear saturates, and says so
+  auto b = sh("run --ship " + fr + " --law hysteresis --delta 50 --duration 20");
+  EXPECT_EQ(b.code, 0) << b.text;
+  EXPECT_TRUE(has(b, "warning") && has(b, "saturates")) << b.text;
+  // the cosine impulse's default width is the gear's rate, as its help says
+  auto c = sh("run --ship " + fr + " --programme cosine --duration 60");
+  EXPECT_EQ(c.code, 0) << c.text;
+  // limit-cycle validates psi* and never hangs on a pure relay
+  EXPECT_EQ(sh("limit-cycle --ship " + nomoto::test::ship_path("fujino_unstable_nonlinear.toml") +
+               " --psi-star -1").code, 2);
+  auto d = sh("limit-cycle --ship " + nomoto::test::ship_path("fujino_unstable_nonlinear.toml") +
+              " --psi-star 0 --delta-star 5 --duration 200");
+  EXPECT_EQ(d.code, 0) << d.text;
+}
+
+TEST(Cli, BadFilesGetTheirReason) {
+  Scratch tmp("badfiles");
+  auto a = sh("zigzag " + tmp("nosuch.lcmlog"));
+  EXPECT_EQ(a.code, 2);
+  EXPECT_TRUE(has(a, "No such file or directory")) << a.text;
+  auto b = sh("convert " + tmp("nosuch.lcmlog") + " --csv " + tmp("x.csv"));
+  EXPECT_EQ(b.code, 2);
+  EXPECT_TRUE(has(b, "No such file or directory")) << b.text;
+  std::ofstream(tmp("nan.toml")) << "name = \"x\"\nmodel = \"nomoto1\"\n[params]\nK = nan\nT = 30\n";
+  auto c = sh("run --ship " + tmp("nan.toml") + " --law hysteresis --duration 10");
+  EXPECT_EQ(c.code, 2);
+  EXPECT_TRUE(has(c, "not a finite number") && has(c, "line 4")) << c.text;
+  // a header of a million characters is not echoed whole
+  {
+    std::ofstream big(tmp("big.csv"));
+    big << std::string(1000000, 'x') << "\n1\n";
+  }
+  auto d = sh("zigzag " + tmp("big.csv"));
+  EXPECT_EQ(d.code, 2);
+  EXPECT_LT(d.text.size(), 1000u);
+  // random digits: an error, never NaN written as a result
+  {
+    std::ofstream r(tmp("random.csv"));
+    r << "t_s,rudder_deg,heading_deg\n";
+    unsigned x = 12345;
+    for (int i = 0; i < 300; ++i) {
+      x = x * 1103515245u + 12345u;
+      r << i * 0.1 << "," << (x >> 16) % 10 << "," << (x >> 8) % 10 << "\n";
+    }
+  }
+  auto e = sh("zigzag " + tmp("random.csv") + " --json " + tmp("r.json"));
+  EXPECT_EQ(e.code, 2) << e.text;
+}
+
+TEST(Cli, ZigzagRefusesASineAndJsonDashIsPureJson) {
+  Scratch tmp("purity");
+  const std::string a = nomoto::test::ship_path("nomoto_ship_a.toml");
+  ASSERT_EQ(sh("run --ship " + a + " --programme sine --amplitude 5 --period 40 --duration 400 --csv " +
+               tmp("sine.csv")).code, 0);
+  auto z = sh("zigzag " + tmp("sine.csv"));
+  EXPECT_EQ(z.code, 2);
+  EXPECT_TRUE(has(z, "not a zigzag")) << z.text;
+  ASSERT_EQ(sh("run --ship " + a + " --law hysteresis --delta 10 --duration 300 --csv " + tmp("zz.csv")).code, 0);
+  for (const std::string& args :
+       {"zigzag " + tmp("zz.csv") + " --json -", "fit " + tmp("zz.csv") + " --json -",
+        "indices --derivatives " + nomoto::test::ship_path("fujino_table2_stable_derivatives.toml") + " --json -",
+        "freq " + tmp("sine.csv") + " --json -"}) {
+    auto o = sh_stdout(args);
+    EXPECT_EQ(o.code, 0) << args;
+    EXPECT_NO_THROW((void)nlohmann::json::parse(o.text)) << args << " wrote:\n" << o.text;
+  }
+  // a plot leaves only the picture behind
+  const auto before = std::distance(std::filesystem::directory_iterator(tmp.dir), {});
+  ASSERT_EQ(sh("freq " + tmp("sine.csv") + " --plot " + tmp("bode.png")).code, 0);
+  EXPECT_TRUE(std::filesystem::exists(tmp("bode.png")));
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(tmp.dir), {}), before + 1);
 }

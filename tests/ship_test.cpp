@@ -74,7 +74,7 @@ TEST(ShipFile, EveryRangeIsChecked) {
   expect_contains(error_of(kGood, {"length_m=-5"}), {"length_m = -5"});
   expect_contains(error_of(kGood, {"speed_mps=0"}), {"speed_mps = 0"});
   expect_contains(error_of(kGood, {"K=0"}), {"K = 0"});
-  expect_contains(error_of(kGood, {"K=abc"}), {"'abc' is not a number"});
+  expect_contains(error_of(kGood, {"K=abc"}), {"'abc' is not a finite number"});
   expect_contains(error_of(kGood, {"K"}), {"expected NAME=VALUE"});
   expect_contains(error_of(kGood, {"T2=3"}), {"T2", "not a parameter of model nomoto1"});
   expect_contains(error_of("model = \"nomoto2\"\n[params]\nK=0.1\nT1=1\nT2=5\nT3=0\n"),

@@ -1,7 +1,9 @@
 // nomoto fit: output-error fit of a model spec to recordings, jointly.
 //
 //   CSV / LCM logs --> fit_model (CVODES sensitivities, Levenberg-Marquardt) --> report, JSON
+#include <cmath>
 #include <cstdio>
+#include <stdexcept>
 
 #include "../verb.hpp"
 #include "nomoto/ident/fit.hpp"
@@ -48,6 +50,10 @@ class FitVerb final : public Verb {
     }
     o.progress = true;
     const auto r = fit_model(series, model_, o);
+    for (size_t i = 0; i < r.params.size(); ++i)
+      if (!std::isfinite(r.params[i]))
+        throw std::runtime_error("the fit of " + model_ + " gave a non-finite " + r.names[i] + " (" + r.termination +
+                                 ")");
     std::fprintf(json_ == "-" ? stderr : stdout, "%s", r.report().c_str());
     write_json(to_json(r), json_);
     return 0;

@@ -5,6 +5,7 @@
 //   CSV / LCM logs --> frequency_points --> fit_transfer_function --> table, JSON, PNG
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
 
 #include "../plot.hpp"
 #include "../verb.hpp"
@@ -49,6 +50,8 @@ class FreqVerb final : public Verb {
     const bool have_fit = pts.size() >= 3;
     if (have_fit) {
       fit = fit_transfer_function(pts);
+      if (!std::isfinite(fit.K) || !std::isfinite(fit.T1) || !std::isfinite(fit.T2) || !std::isfinite(fit.T3))
+        throw std::runtime_error("the fit of K, T1, T2, T3 to the points gave a non-finite value");
       std::fprintf(out,
                    "fit of H(jw) = K (1 + jw T3) / ((1 + jw T1)(1 + jw T2)) to %zu points: K = %.5g 1/s, T1 = %.5g s, "
                    "T2 = %.5g s, T3 = %.5g s%s\n",

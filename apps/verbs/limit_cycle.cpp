@@ -33,6 +33,9 @@ class LimitCycleVerb final : public Verb {
   }
 
   int run() override {
+    if (!(psi_ >= 0.0 && std::isfinite(psi_))) throw CLI::ValidationError("--psi-star", "must be >= 0 deg");
+    if (!(delta_ > 0.0 && std::isfinite(delta_))) throw CLI::ValidationError("--delta-star", "must be > 0 deg");
+    if (!(duration_ > 0.0 && duration_ <= 1e6)) throw CLI::ValidationError("--duration", "must be in (0, 1e6] s");
     const Ship ship = ship_.build();
     double p = 0.0;
     const Indices ix = ship_indices(ship, &p);

@@ -37,7 +37,9 @@ class RunVerb final : public Verb {
     run_->add_option("--setpoint", setpoint_, "course to steer [deg] (default: the initial heading)");
     run_->add_option("--amplitude", amplitude_, "programme: peak rudder delta0 [deg]")->capture_default_str();
     run_->add_option("--period", period_, "sine: period [s]")->capture_default_str();
-    run_->add_option("--t1", t1_, "step/trapezoid: ramp time; cosine: impulse width [s] (default: at the gear's rate)");
+    run_->add_option("--t1", t1_,
+                     "step/trapezoid: ramp time; cosine: impulse width [s] (default: the gear's full rate, "
+                     "amplitude/rate and pi amplitude/rate)");
     run_->add_option("--t2", t2_, "trapezoid: start of the return ramp [s]")->capture_default_str();
     run_->add_option("--duration", duration_, "ship time [s]")->capture_default_str();
     run_->add_option("--dt", dt_, "control period [s]")->capture_default_str();
@@ -74,6 +76,13 @@ class RunVerb final : public Verb {
     const GearParams gear = effective_gear(ship);
     const LawSpec law = law_.spec();
     law.make();  // validate the law's options before starting anything
+    warn_beyond_gear(law, gear);
+    LoopOptions lo;
+    lo.dt = dt_;
+    lo.duration_s = duration_;
+    lo.heading0_deg = heading0_;
+    lo.setpoint_deg = setpoint_;
+    validate_loop_options(lo);
     const auto num = flag_number;
     ProcessRun r;
     r.lcm_url = lcm_url_;
@@ -113,6 +122,7 @@ class RunVerb final : public Verb {
   }
 
   int run_in_process() {
+    // everything is checked before the first line of the report
     const Ship ship = ship_.build();
     LoopOptions o;
     o.dt = dt_;
@@ -120,24 +130,33 @@ class RunVerb final : public Verb {
     o.heading0_deg = heading0_;
     o.setpoint_deg = setpoint_;
     o.switching = switching_ == "continuous" ? Switching::kContinuous : Switching::kSampled;
-    std::printf("%s\n", ship.describe().c_str());
-    LoopResult res;
+    validate_loop_options(o);
     const GearParams gear = effective_gear(ship);
     const bool law_given = law_opt_->count() > 0;
     const LawSpec law = law_.spec();
+    std::unique_ptr<Programme> p;
+    std::unique_ptr<Law> l;
     if (!programme_.empty()) {
-      std::unique_ptr<Programme> p;
       const double d0 = amplitude_ * kRad;
+      // default ramp or impulse width: the gear's full rate
       const double ramp = std::isfinite(t1_) ? t1_ : std::abs(amplitude_) / gear.rate_degps;
+      const double width = std::isfinite(t1_) ? t1_ : M_PI * std::abs(amplitude_) / gear.rate_degps;
       if (programme_ == "step") p = std::make_unique<StepProgramme>(d0, ramp);
       if (programme_ == "trapezoid") p = std::make_unique<TrapezoidProgramme>(d0, ramp, t2_);
       if (programme_ == "sine") p = std::make_unique<SineProgramme>(d0, period_);
-      if (programme_ == "cosine") p = std::make_unique<CosineImpulseProgramme>(d0, std::isfinite(t1_) ? t1_ : 10.0);
+      if (programme_ == "cosine") p = std::make_unique<CosineImpulseProgramme>(d0, width);
+      check_programme(*p, gear);
+    } else {
+      if (!law_given) throw CLI::ValidationError("run", "give --law L or --programme P");
+      l = law.make();
+      warn_beyond_gear(law, gear);
+    }
+    std::printf("%s\n", ship.describe().c_str());
+    LoopResult res;
+    if (p) {
       std::printf("programme %s, delta0 = %g deg\n", programme_.c_str(), amplitude_);
       res = run_programme(ship, *p, o);
     } else {
-      if (!law_given) throw CLI::ValidationError("run", "give --law L or --programme P");
-      auto l = law.make();
       std::printf("law %s, %s switching\n", law.describe().c_str(), switching_.c_str());
       res = run_law(ship, *l, o);
     }
@@ -152,6 +171,15 @@ class RunVerb final : public Verb {
       std::printf("wrote %zu rows to %s\n", ts.size(), csv_.c_str());
     }
     return 0;
+  }
+
+  /// A relay asking more rudder than the gear has is run as asked, saturated: say so.
+  static void warn_beyond_gear(const LawSpec& law, const GearParams& gear) {
+    if (law.law == "hysteresis" && law.get("delta") > gear.max_deg)
+      std::fprintf(stderr,
+                   "nomoto: warning: delta* = %g deg exceeds the gear's max_deg = %g deg: the rudder saturates at "
+                   "%g deg\n",
+                   law.get("delta"), gear.max_deg, gear.max_deg);
   }
 
   void print_relay_summary(const TimeSeries& ts, const std::vector<double>& switches, const LawSpec& law) const {

@@ -4,6 +4,7 @@
 //   CSV / LCM log --> analyse_zigzag --> report, JSON
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
 
 #include "../verb.hpp"
 #include "nomoto/ident/zigzag.hpp"
@@ -27,6 +28,9 @@ class ZigzagVerb final : public Verb {
   int run() override {
     const auto ts = read_series(file_);
     const auto z = analyse_zigzag(ts);
+    if (!std::isfinite(z.K) || !std::isfinite(z.T))
+      throw std::runtime_error(file_ + ": the zigzag analysis found no finite K, T (K = " + std::to_string(z.K) +
+                               ", T = " + std::to_string(z.T) + "): is this a zigzag of a ship at speed?");
     FILE* out = json_ == "-" ? stderr : stdout;
     std::fprintf(out, "%s: %s", file_.c_str(), z.report().c_str());
     double U = speed_;

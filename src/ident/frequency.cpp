@@ -234,7 +234,12 @@ std::vector<DfRoot> describing_function_roots(const Indices& s, double p, double
   std::vector<DfRoot> roots;
   auto F = [&](double A, double w) { return characteristic(s, p, psi_star, delta_star, A, w); };
   const double Tmax = std::max({std::abs(s.T1), std::abs(s.T2), 1e-3});
-  for (double A0 = psi_star * 1.05; A0 < 20.0; A0 *= 1.25) {
+  if (!(psi_star >= 0.0 && std::isfinite(psi_star)))
+    throw std::invalid_argument("describing function: psi* must be >= 0 (got " + std::to_string(psi_star) + ")");
+  if (!(delta_star > 0.0 && std::isfinite(delta_star)))
+    throw std::invalid_argument("describing function: delta* must be > 0 (got " + std::to_string(delta_star) + ")");
+  // a bounded grid of starts (a pure relay, psi* = 0, starts at 1e-4 rad)
+  for (double A0 = std::max(psi_star * 1.05, 1e-4); A0 < 20.0; A0 *= 1.25) {
     for (double w0 = 0.01 / Tmax; w0 < 100.0 / std::max(std::abs(s.T2), 1e-2 * Tmax); w0 *= 1.3) {
       double A = A0, w = w0;
       bool ok = false;

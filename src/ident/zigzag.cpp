@@ -166,6 +166,21 @@ Extracted extract(const TimeSeries& ts, double* start, double* delta0_rad, doubl
   std::nth_element(plateau.begin(), plateau.begin() + plateau.size() / 2, plateau.end());
   const double d0 = plateau[plateau.size() / 2];
   *delta0_rad = d0 * kRad;
+  // A zigzag holds its rudder at +-delta0 between the reversal ramps. A sine
+  // (or any smooth helm) only touches its peak: within 3 % of +-delta0 it
+  // spends 2 acos(0.97)/pi = 16 % of the time, a zigzag well over a third
+  // even with a slow gear (a 20/20 zigzag at 2.32 deg/s spends about 40 %).
+  {
+    size_t from = 0;
+    while (from < d.size() && std::abs(d[from]) < 0.1 * d0) ++from;  // from the start of helm
+    size_t held = 0, n = 0;
+    for (size_t i = from; i < d.size(); ++i, ++n) held += std::abs(std::abs(d[i]) - d0) <= 0.03 * d0;
+    if (n > 0 && held < 0.25 * n)
+      throw std::invalid_argument(name + ": not a zigzag: the rudder is held at +-" + std::to_string(d0).substr(0, 6) +
+                                  " deg for only " + std::to_string(100 * held / n) +
+                                  " % of the time after the start of helm (a zigzag holds it between its "
+                                  "reversals); for sinusoidal steering use nomoto freq");
+  }
   // start of helm: the first rise (samples between 10 % and 80 % of delta0), extrapolated to 0
   size_t i0 = 0;
   while (i0 < d.size() && std::abs(d[i0]) < 0.1 * d0) ++i0;

@@ -7,7 +7,17 @@
 
 #include "nomoto/io/csv.hpp"
 
+#include <cerrno>
+#include <cstring>
+
 namespace nomoto {
+namespace {
+/// Text quoted from a file in an error message, cut to a readable length.
+std::string excerpt(const std::string& text, size_t max = 120) {
+  if (text.size() <= max) return text;
+  return text.substr(0, max) + "... (" + std::to_string(text.size()) + " characters)";
+}
+}  // namespace
 
 std::string to_csv(const TimeSeries& ts) {
   struct Col {
@@ -76,7 +86,7 @@ TimeSeries parse_csv(const std::string& text, const std::string& source) {
     if (it == known.end()) continue;
     for (size_t j = 0; j < i; ++j)
       if (names[j] == names[i])
-        throw std::runtime_error(source + " line " + std::to_string(lineno) + ": column " + names[i] +
+        throw std::runtime_error(source + " line " + std::to_string(lineno) + ": column " + excerpt(names[i], 40) +
                                  " appears twice");
     target[i] = it->second;
   }
@@ -85,7 +95,7 @@ TimeSeries parse_csv(const std::string& text, const std::string& source) {
     for (const auto& n : names) found = found || n == req;
     if (!found)
       throw std::runtime_error(source + ": missing required column " + std::string(req) +
-                               " (header: " + line + ")");
+                               " (header: " + excerpt(line) + ")");
   }
   while (std::getline(in, line)) {
     ++lineno;
@@ -105,7 +115,7 @@ TimeSeries parse_csv(const std::string& text, const std::string& source) {
         while (end && *end && std::isspace(static_cast<unsigned char>(*end))) ++end;
         if (cell.empty() || end == cell.c_str() || *end != '\0' || !std::isfinite(v)) {
           throw std::runtime_error(source + " line " + std::to_string(lineno) + ", column " + names[c] +
-                                   ": '" + cell + "' is not a finite number");
+                                   ": '" + excerpt(cell, 40) + "' is not a finite number");
         }
         row[c] = v;
       }
@@ -127,7 +137,7 @@ TimeSeries parse_csv(const std::string& text, const std::string& source) {
 
 TimeSeries read_csv(const std::string& path) {
   std::ifstream in(path);
-  if (!in) throw std::runtime_error("cannot open CSV file " + path);
+  if (!in) throw std::runtime_error("cannot open " + path + ": " + std::strerror(errno));
   std::stringstream ss;
   ss << in.rdbuf();
   return parse_csv(ss.str(), path);

@@ -1,6 +1,7 @@
 #include "nomoto/io/ship_file.hpp"
 
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -14,7 +15,11 @@ namespace nomoto {
 namespace {
 
 double number(const toml::node& n, const std::string& key, const std::string& where) {
-  if (auto v = n.value<double>()) return *v;
+  if (auto v = n.value<double>()) {
+    if (!std::isfinite(*v)) throw ShipError("ship field " + key + " in " + where + ": " + std::to_string(*v) +
+                                            " is not a finite number");
+    return *v;
+  }
   throw ShipError("ship field " + key + " in " + where + ": must be a number");
 }
 
@@ -35,7 +40,9 @@ ShipDescription read_toml(const std::string& text, const std::string& source) {
     const std::string key(k.str());
     const std::string where = line_of(source, v);
     if (key == "name") {
-      raw.name = v.value<std::string>().value_or("");
+      auto n = v.value<std::string>();
+      if (!n) throw ShipError("ship field name in " + where + ": must be a string such as \"my ship\"");
+      raw.name = *n;
     } else if (key == "model") {
       auto s = v.value<std::string>();
       if (!s) throw ShipError("ship field model in " + where + ": must be a string such as \"nomoto1\"");

@@ -2,6 +2,7 @@
 
 #include "nomoto/io/csv.hpp"
 
+#include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -25,6 +26,8 @@ bool decode(const lcm::LogEvent* ev, M* m) {
 }
 
 lcm::LogFile open_log(const std::string& path) {
+  std::ifstream probe(path);
+  if (!probe) throw std::runtime_error("cannot open " + path + ": " + std::strerror(errno));
   if (!is_lcm_log(path)) throw std::runtime_error("cannot read LCM log " + path + ": not an LCM log file");
   return lcm::LogFile(path, "r");
 }
@@ -70,6 +73,8 @@ TimeSeries read_lcm_log(const std::string& path, const Channels& ch) {
 }
 
 TimeSeries read_series(const std::string& path) {
+  std::ifstream probe(path);
+  if (!probe) throw std::runtime_error("cannot open " + path + ": " + std::strerror(errno));
   if (is_lcm_log(path)) return read_lcm_log(path);
   return read_csv(path);
 }

@@ -59,8 +59,8 @@ void add_overrides(ShipDescription& raw, const std::vector<std::string>& overrid
     }
     char* end = nullptr;
     const double d = std::strtod(val.c_str(), &end);
-    if (val.empty() || end != val.c_str() + val.size()) {
-      throw ShipError("bad parameter override '" + o + "': '" + val + "' is not a number");
+    if (val.empty() || end != val.c_str() + val.size() || !std::isfinite(d)) {
+      throw ShipError("bad parameter override '" + o + "': '" + val + "' is not a finite number");
     }
     bool nd = false;
     if (key.size() > 3 && key.compare(key.size() - 3, 3, "_nd") == 0) {

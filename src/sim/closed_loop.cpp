@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 #include <stdexcept>
 
 #include "nomoto/gear/steering_gear.hpp"
@@ -15,12 +16,23 @@ namespace {
 constexpr double kDeg = 180.0 / M_PI;
 constexpr double kRad = M_PI / 180.0;
 
-void check_options(const LoopOptions& o) {
-  if (!(o.dt > 0.0 && std::isfinite(o.dt))) throw std::invalid_argument("control period dt must be > 0");
-  if (!(o.duration_s >= 0.0 && std::isfinite(o.duration_s)))
-    throw std::invalid_argument("duration must be >= 0");
-  if (!std::isfinite(o.heading0_deg)) throw std::invalid_argument("initial heading must be finite");
+}  // namespace
+
+void validate_loop_options(const LoopOptions& o) {
+  auto bad = [](const std::string& what, double v, const std::string& rule) {
+    std::ostringstream m;
+    m << what << " = " << v << ": must be " << rule;
+    throw std::invalid_argument(m.str());
+  };
+  if (!(o.dt > 0.0 && std::isfinite(o.dt))) bad("control period dt (--dt)", o.dt, "> 0 s");
+  if (!(o.duration_s >= 0.0 && std::isfinite(o.duration_s))) bad("duration (--duration)", o.duration_s, ">= 0 s");
+  if (o.duration_s / o.dt > 1e8) bad("duration / dt", o.duration_s / o.dt, "at most 1e8 ticks");
+  if (!std::isfinite(o.heading0_deg)) bad("initial heading (--heading0)", o.heading0_deg, "finite");
+  if (!std::isnan(o.setpoint_deg) && !std::isfinite(o.setpoint_deg)) bad("setpoint (--setpoint)", o.setpoint_deg, "finite");
+  if (!std::isnan(o.setpoint_deg) && std::abs(o.setpoint_deg) > 1e6) bad("setpoint (--setpoint)", o.setpoint_deg, "within +-1e6 deg");
 }
+
+namespace {
 
 long num_ticks(const LoopOptions& o) { return std::lround(std::floor(o.duration_s / o.dt + 1e-9)) + 1; }
 
@@ -61,7 +73,7 @@ GearParams effective_gear(const Ship& ship) {
 }
 
 LoopResult run_law(const Ship& ship, Law& law, const LoopOptions& o) {
-  check_options(o);
+  validate_loop_options(o);
   const long n = num_ticks(o);
   const double delay = ship.model.sensor_delay_s(ship.params);
   const double psi0 = o.heading0_deg * kRad;
@@ -126,7 +138,7 @@ LoopResult run_law(const Ship& ship, Law& law, const LoopOptions& o) {
 }
 
 LoopResult run_programme(const Ship& ship, const Programme& programme, const LoopOptions& o) {
-  check_options(o);
+  validate_loop_options(o);
   check_programme(programme, effective_gear(ship));
   const long n = num_ticks(o);
   const double delay = ship.model.sensor_delay_s(ship.params);

@@ -51,6 +51,10 @@ struct LoopResult {
   LoopStats stats;
 };
 
+/// Throws std::invalid_argument naming the option when the loop's options are
+/// out of range (dt <= 0, negative duration, non-finite heading or setpoint).
+void validate_loop_options(const LoopOptions& options);
+
 /// Closed loop with a law. Throws std::invalid_argument for bad options and
 /// SolverError (naming the time) if the ship diverges or the solver fails.
 LoopResult run_law(const Ship& ship, Law& law, const LoopOptions& options);
