@@ -36,8 +36,20 @@ namespace {
 
 const std::string kBin = NOMOTO_BIN_DIR;
 
+/// This process's scratch folder, removed when the process ends, whether its
+/// test passed or failed (ctest runs each test in a process of its own).
+struct ScratchDir {
+  std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("nomoto_it_" + std::to_string(getpid()));
+  ScratchDir() { std::filesystem::create_directories(dir); }
+  ~ScratchDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(dir, ec);
+  }
+};
 std::string tmp(const std::string& name) {
-  return (std::filesystem::temp_directory_path() / ("nomoto_it_" + std::to_string(getpid()) + "_" + name)).string();
+  static ScratchDir scratch;
+  return (scratch.dir / name).string();
 }
 std::string ship_file(const std::string& f) { return test::ship_path(f); }
 void sleep_s(double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); }
@@ -327,39 +339,44 @@ TEST(Integration, DivergingShipEndsCleanlyWithAnError) {
 
 TEST(Integration, ReplayIntoAFreshAutopilot) {
   // A lockstep recording replayed with the stock lcm-logplayer (SHIP_STATE only)
-  // drives a fresh autopilot, recorded with the stock lcm-logger: it commands
-  // exactly what the original autopilot commanded.
-  const std::string log = tmp("orig.lcmlog"), replay = tmp("replay.lcmlog");
+  // drives a fresh autopilot: it commands exactly what the original autopilot
+  // commanded. The commands are counted here, by a subscriber whose queue holds
+  // them all (the stock lcm-logger drops bursts), and the player starts only
+  // once the autopilot has announced itself, i.e. has subscribed.
+  const std::string log = tmp("orig.lcmlog");
   Proc run(kBin + "/nomoto", {"run", "--processes", "--ship", ship_file("nomoto_freighter.toml"), "--law",
                               "hysteresis", "--delta", "10", "--duration", "200", "--record", log, "--max-rate", "200"});
   ASSERT_EQ(run.wait_for(60), 0);
-  {
-    Proc logger("lcm-logger", {"-q", "-f", "--channel=RUDDER_CMD", replay});
-    Proc pilot(kBin + "/nomoto-pilot", {"--clock", "lockstep", "--law", "hysteresis", "--delta", "10", "--setpoint", "0"});
-    lcm::LCM lcm;
-    Listener<autopilot_status_t> status;
-    lcm.subscribe("AUTOPILOT_STATUS", &Listener<autopilot_status_t>::handle, &status);
-    ASSERT_TRUE(pump_until(lcm, 30, [&] { return !status.got.empty(); })) << "the autopilot did not start";
-    sleep_s(0.5);  // and the logger (it has no handshake)
-    Proc player("lcm-logplayer", {"--regexp=SHIP_STATE", log});
-    ASSERT_EQ(player.wait_for(60), 0);
-    sleep_s(0.5);
-    logger.stop(SIGINT);
-  }
   std::map<int64_t, double> orig, again;
-  for (auto [file, map] : {std::pair{log, &orig}, std::pair{replay, &again}}) {
-    lcm::LogFile f(file, "r");
+  {
+    lcm::LogFile f(log, "r");
     while (const lcm::LogEvent* ev = f.readNextEvent()) {
       if (ev->channel != "RUDDER_CMD") continue;
       rudder_cmd_t c;
-      if (c.decode(ev->data, 0, ev->datalen) >= 0 && c.answers_seq >= 0) (*map)[c.answers_seq] = c.angle;
+      if (c.decode(ev->data, 0, ev->datalen) >= 0 && c.answers_seq >= 0) orig[c.answers_seq] = c.angle;
     }
   }
   ASSERT_EQ(orig.size(), 2001u);
+  {
+    lcm::LCM lcm;
+    Listener<autopilot_status_t> status;
+    Listener<rudder_cmd_t> cmds;
+    lcm.subscribe("AUTOPILOT_STATUS", &Listener<autopilot_status_t>::handle, &status)->setQueueCapacity(100000);
+    lcm.subscribe("RUDDER_CMD", &Listener<rudder_cmd_t>::handle, &cmds)->setQueueCapacity(100000);
+    Proc pilot(kBin + "/nomoto-pilot", {"--clock", "lockstep", "--law", "hysteresis", "--delta", "10", "--setpoint", "0"});
+    ASSERT_TRUE(pump_until(lcm, 30, [&] { return !status.got.empty(); })) << "the autopilot did not start";
+    Proc player("lcm-logplayer", {"--regexp=SHIP_STATE", log});
+    auto answered = [&] {
+      for (const auto& c : cmds.got)
+        if (c.answers_seq >= 0) again[c.answers_seq] = c.angle;
+      return again.size() >= orig.size();
+    };
+    // the replay takes about 10 s at the recorded pace; wait for every answer
+    EXPECT_TRUE(pump_until(lcm, 120, answered)) << again.size() << " of " << orig.size() << " commands";
+    EXPECT_EQ(player.wait_for(30), 0);
+  }
   ASSERT_EQ(again.size(), orig.size());
   EXPECT_EQ(again, orig);
-  std::filesystem::remove(log);
-  std::filesystem::remove(replay);
 }
 
 TEST(Integration, OperatorSetpointSteersTheRealtimeLoop) {
