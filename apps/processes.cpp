@@ -138,7 +138,9 @@ int run_processes(const ProcessRun& r) {
       missing += g.missing;
       messages += g.messages;
     }
-    std::printf("recorded %ld messages to %s: %ld sequence gaps\n", messages, r.record.c_str(), missing);
+    std::printf("recorded %ld messages on the loop's channels to %s: %ld sequence gaps (a recorder's own total "
+                "also counts its RECORDER_ACKs)\n",
+                messages, r.record.c_str(), missing);
   }
   return rc;
 }

@@ -49,6 +49,11 @@ target_compile_definitions(parity_test PRIVATE
 set_target_properties(parity_test PROPERTIES CROSSCOMPILING_EMULATOR ${PROJECT_SOURCE_DIR}/scripts/netns-run)
 gtest_discover_tests(parity_test PROPERTIES LABELS integration TIMEOUT 180 DISCOVERY_TIMEOUT 60)
 
+# The README runs as written (LCM commands inside scripts/netns-run).
+add_test(NAME readme.commands_run_as_written
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/readme_test.sh ${PROJECT_SOURCE_DIR} $<TARGET_FILE_DIR:nomoto_cli>)
+set_tests_properties(readme.commands_run_as_written PROPERTIES LABELS integration TIMEOUT 600)
+
 # find_package(nomoto) from an installed tree works for a downstream project.
 add_test(NAME install.find_package_downstream
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/downstream/check.sh ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/downstream)
