@@ -1,10 +1,11 @@
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <unistd.h>
 
 #include "nomoto/io/csv.hpp"
 #include "test_util.hpp"
@@ -23,8 +24,19 @@ Out sh(const std::string& args) {
   const int status = pclose(p);
   return {WEXITSTATUS(status), text};
 }
+/// Files in this process's scratch folder, removed at exit, passed or failed.
 std::string tmp(const std::string& name) {
-  return (std::filesystem::temp_directory_path() / ("nomoto_cli_test_" + name)).string();
+  struct Dir {
+    std::filesystem::path p =
+        std::filesystem::temp_directory_path() / ("nomoto_cli_test_" + std::to_string(getpid()));
+    Dir() { std::filesystem::create_directories(p); }
+    ~Dir() {
+      std::error_code ec;
+      std::filesystem::remove_all(p, ec);
+    }
+  };
+  static Dir dir;
+  return (dir.p / name).string();
 }
 }  // namespace
 

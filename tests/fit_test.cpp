@@ -194,3 +194,11 @@ TEST(Fit, ExactDiscretisationEqualsCvodes) {
           << spec << " file " << f;
   }
 }
+
+TEST(Fit, ASegmentLengthOfZeroIsAnErrorNotAHang) {
+  Ship s = ship_from_args("nomoto1", {"K=0.06", "T=25"});
+  FitOptions o;
+  o.shooting = Shooting::kMultiple;
+  o.segment_s = 0.0;
+  EXPECT_THROW(fit_model(campaign(s, 3), "nomoto1", o), std::invalid_argument);
+}

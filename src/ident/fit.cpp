@@ -533,6 +533,10 @@ bool time_constant(const std::string& name) {
 
 FitResult solve(const std::vector<TimeSeries>& series, const std::string& spec, const FitOptions& opt,
                 const std::vector<double>* fixed_params, bool multiple) {
+  if (!(opt.segment_s > 0.0 && std::isfinite(opt.segment_s)))
+    throw std::invalid_argument("multiple shooting segment length must be > 0 s (got " +
+                                std::to_string(opt.segment_s) + ")");
+  if (opt.max_iterations < 0) throw std::invalid_argument("max iterations must be >= 0");
   Model model = Model::parse(spec);
   Problem P(model, opt);
   for (const auto& ts : series) P.files.push_back(prepare(ts, model, opt));
