@@ -79,10 +79,10 @@ nomoto_part(sim USES model gear pilot PRIVATE_LIBS SUNDIALS::cvodes SOURCES
   src/sim/integrator.cpp src/sim/ship_sim.cpp src/sim/closed_loop.cpp src/sim/sensors.cpp)
 nomoto_part(ident USES model sim PRIVATE_LIBS Threads::Threads SOURCES
   src/ident/derivatives.cpp src/ident/fit.cpp src/ident/zigzag.cpp src/ident/frequency.cpp
-  src/ident/limit_cycle.cpp src/ident/least_squares.cpp)
+  src/ident/limit_cycle.cpp src/ident/least_squares.cpp src/ident/compare.cpp)
 target_link_libraries(nomoto_ident PUBLIC Eigen3::Eigen)  # least_squares.hpp speaks Eigen
 nomoto_part(io USES model ident PRIVATE_LIBS tomlplusplus::tomlplusplus SOURCES
-  src/io/csv.cpp src/io/ship_file.cpp src/io/derivatives_file.cpp src/io/json.cpp)
+  src/io/csv.cpp src/io/ship_file.cpp src/io/derivatives_file.cpp src/io/json.cpp src/io/model_file.cpp)
 target_link_libraries(nomoto_io PUBLIC nlohmann_json::nlohmann_json)
 
 # The whole library for users: find_package(nomoto) + nomoto::nomoto.
@@ -122,7 +122,7 @@ target_link_libraries(nomoto_cli_common PUBLIC nomoto_lcm CLI11::CLI11)
 # in a static library, whose unreferenced objects the linker would drop)
 add_executable(nomoto_cli apps/nomoto_main.cpp
   apps/verbs/run.cpp apps/verbs/indices.cpp apps/verbs/zigzag.cpp apps/verbs/fit.cpp apps/verbs/freq.cpp
-  apps/verbs/limit_cycle.cpp apps/verbs/lcm_tools.cpp)
+  apps/verbs/limit_cycle.cpp apps/verbs/lcm_tools.cpp apps/verbs/compare.cpp)
 set_target_properties(nomoto_cli PROPERTIES OUTPUT_NAME nomoto)
 target_compile_definitions(nomoto_cli PRIVATE NOMOTO_VERSION="${PROJECT_VERSION}")
 target_link_libraries(nomoto_cli PRIVATE nomoto_cli_common nlohmann_json::nlohmann_json)

@@ -272,3 +272,27 @@ TEST(Cli, ZigzagRefusesASineAndJsonDashIsPureJson) {
   EXPECT_TRUE(std::filesystem::exists(tmp("bode.png")));
   EXPECT_EQ(std::distance(std::filesystem::directory_iterator(tmp.dir), {}), before + 1);
 }
+
+TEST(Cli, CompareAndFitValidateJudgeAModelOnOtherFiles) {
+  Scratch tmp("compare");
+  const std::string ship = "--model nomoto1 --param K=0.06 --param T=25";
+  ASSERT_EQ(sh("run " + ship + " --law hysteresis --delta 10 --duration 300 --csv " + tmp("zz10.csv")).code, 0);
+  ASSERT_EQ(sh("run " + ship + " --law hysteresis --delta 20 --duration 300 --csv " + tmp("zz20.csv")).code, 0);
+  auto f = sh("fit " + tmp("zz10.csv") + " --model nomoto1 --json " + tmp("fit.json") + " --validate " + tmp("zz20.csv"));
+  ASSERT_EQ(f.code, 0) << f.text;
+  std::ifstream in(tmp("fit.json"));
+  const auto fj = nlohmann::json::parse(in);
+  ASSERT_TRUE(fj.contains("validation"));
+  EXPECT_GT(fj["validation"]["per_file"][0]["fit_percent"].get<double>(), 99.0);
+  auto c = sh_stdout("compare " + tmp("fit.json") + " " + tmp("zz20.csv") + " --json -");
+  ASSERT_EQ(c.code, 0);
+  const auto cj = nlohmann::json::parse(c.text);
+  for (const char* k : {"model", "params", "rms_heading_deg", "per_file"}) EXPECT_TRUE(cj.contains(k)) << k;
+  for (const char* k : {"file", "rms_heading_deg", "max_heading_deg", "fit_percent", "segments"})
+    EXPECT_TRUE(cj["per_file"][0].contains(k)) << k;
+  EXPECT_EQ(cj["source"]["kind"], "fit");
+  auto p = sh("compare " + tmp("fit.json") + " " + tmp("zz20.csv") + " --plot --plot-prefix " + tmp("c_"));
+  ASSERT_EQ(p.code, 0) << p.text;
+  EXPECT_TRUE(std::filesystem::exists(tmp("c_zz20.png"))) << p.text;
+  EXPECT_EQ(sh("compare " + tmp("nosuch.json") + " " + tmp("zz20.csv")).code, 2);
+}

@@ -6,6 +6,8 @@
 #include <stdexcept>
 
 #include "../verb.hpp"
+#include "compare_report.hpp"
+#include "nomoto/ident/compare.hpp"
 #include "nomoto/ident/fit.hpp"
 #include "nomoto/io/json.hpp"
 #include "nomoto/lcm/log.hpp"
@@ -29,6 +31,9 @@ class FitVerb final : public Verb {
     fit->add_option("--fix", fixed_, "hold a parameter at its start value (full name, repeatable)");
     fit->add_option("--start", start_, "start value NAME=VALUE (default: from the data), repeatable");
     fit->add_flag("--no-yaw-rate", no_yaw_rate_, "fit the heading only, even where the yaw rate is recorded");
+    fit->add_option("--validate", validate_,
+                    "recordings to judge the fitted model on (parameters fixed, initial state estimated), "
+                    "as nomoto compare does");
     return fit;
   }
 
@@ -54,8 +59,19 @@ class FitVerb final : public Verb {
       if (!std::isfinite(r.params[i]))
         throw std::runtime_error("the fit of " + model_ + " gave a non-finite " + r.names[i] + " (" + r.termination +
                                  ")");
-    std::fprintf(json_ == "-" ? stderr : stdout, "%s", r.report().c_str());
-    write_json(to_json(r), json_);
+    FILE* out = json_ == "-" ? stderr : stdout;
+    std::fprintf(out, "%s", r.report().c_str());
+    nlohmann::json j = to_json(r);
+    if (!validate_.empty()) {
+      std::vector<TimeSeries> held;
+      for (const auto& f : validate_) held.push_back(read_series(f));
+      const Comparison c = compare_model(held, r.model, r.params);
+      if (!c.ok) throw std::runtime_error("validation of the fitted " + r.model + ": " + c.note);
+      std::fprintf(out, "validation on %zu other file(s):\n", held.size());
+      print_comparison(out, c);
+      j["validation"] = to_json(c);
+    }
+    write_json(j, json_);
     return 0;
   }
 
@@ -65,7 +81,7 @@ class FitVerb final : public Verb {
   double segment_ = 30.0;
   int max_iterations_ = 60;
   bool no_yaw_rate_ = false;
-  std::vector<std::string> fixed_, start_;
+  std::vector<std::string> fixed_, start_, validate_;
 };
 
 }  // namespace

@@ -284,6 +284,7 @@ bool one_linear(const Problem& P, size_t f, const std::vector<double>& mp, const
     linear_fit::run(st, c.bias, d.delta, a, b, x, [&](size_t i, const D* y) {
       if (!std::isfinite(y[0].v) || std::abs(y[1].v) > kImplausibleYawRateRadps) ok = false;
       const double e_psi = y[0].v - d.psi[i];
+      ff->model_heading_deg.push_back(y[0].v * kDeg);
       rv->push_back(e_psi / d.sig_psi);
       ss_psi += e_psi * e_psi;
       if (d.has_r) {
@@ -440,6 +441,7 @@ bool evaluate(Problem& P, const std::vector<double>& mp, const std::vector<doubl
           if (!std::isfinite(y[0]) || std::abs(y[1]) > kImplausibleYawRateRadps) return false;
           ode.rhs(tout, y.data(), ydot.data());
           const double e_psi = (y[0] - d.psi[i]) / d.sig_psi;
+          ff.model_heading_deg.push_back(y[0] * kDeg);
           rv.push_back(e_psi);
           ss_psi += (y[0] - d.psi[i]) * (y[0] - d.psi[i]);
           const bool use_r = d.has_r;

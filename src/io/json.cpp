@@ -120,6 +120,31 @@ json to_json(const KStarPoint& k) {
   return {{"ratio", k.ratio}, {"K_star", num_or_null(k.K_star)}, {"T_star", num_or_null(k.T_star)}};
 }
 
+json to_json(const Comparison& c) {
+  json files = json::array();
+  for (const auto& f : c.files) {
+    json segs = json::array();
+    for (const auto& s : f.segments)
+      segs.push_back({{"kind", s.kind},
+                      {"t0_s", num_or_null(s.t0_s)},
+                      {"t1_s", num_or_null(s.t1_s)},
+                      {"samples", s.samples},
+                      {"rms_heading_deg", num_or_null(s.rms_heading_deg)},
+                      {"max_heading_deg", num_or_null(s.max_heading_deg)}});
+    files.push_back({{"file", f.file},
+                     {"samples", f.samples},
+                     {"rms_heading_deg", num_or_null(f.rms_heading_deg)},
+                     {"max_heading_deg", num_or_null(f.max_heading_deg)},
+                     {"fit_percent", num_or_null(f.fit_percent)},
+                     {"initial_state", {{"heading_deg", num_or_null(f.psi0_deg)}, {"yaw_rate_degps", num_or_null(f.r0_degps)}}},
+                     {"segments", segs}});
+  }
+  return {{"model", c.model},
+          {"params", params_by_block(c.names, c.params)},
+          {"rms_heading_deg", num_or_null(c.rms_heading_deg)},
+          {"per_file", files}};
+}
+
 void write_json(const json& j, const std::string& out) {
   if (out.empty()) return;
   if (out == "-") {

@@ -61,6 +61,10 @@ struct FileFit {
   double pred_rms_heading_deg = NAN;  ///< short-horizon prediction (segments re-initialised)
   double psi0_deg = NAN, r0_degps = NAN, rdot0_degps2 = NAN;  ///< estimated initial state
   size_t samples = 0;
+  /// The model's heading at the file's samples [deg] as the criterion
+  /// simulated it (for single shooting: the whole run from the estimated
+  /// initial state), unwrapped like the measurement.
+  std::vector<double> model_heading_deg;
 };
 
 struct FitResult {

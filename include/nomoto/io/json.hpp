@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "nomoto/ident/compare.hpp"
 #include "nomoto/ident/derivatives.hpp"
 #include "nomoto/ident/fit.hpp"
 #include "nomoto/ident/frequency.hpp"
@@ -30,6 +31,8 @@ nlohmann::json to_json(const NondimIndices& ix);
 nlohmann::json to_json(const DfRoot& r, double L_over_U);
 nlohmann::json to_json(const SimulatedCycle& c, double L_over_U);
 nlohmann::json to_json(const KStarPoint& k);
+/// The comparison without its time series: per file and per segment errors.
+nlohmann::json to_json(const Comparison& c);
 
 /// Writes `j` to `out`: a file, or stdout for "-" (then nothing else goes to
 /// stdout). Throws std::runtime_error naming the file if it cannot be written.

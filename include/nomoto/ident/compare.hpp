@@ -1,0 +1,59 @@
+#pragma once
+/// A model with fixed parameters against recordings it was not fitted to
+/// (MATLAB's `compare`, for ship steering): each file's initial state
+/// (heading offset, yaw rate, yaw acceleration) is estimated, the parameters
+/// are not; the whole-run simulation is judged per file and per manoeuvre
+/// segment.
+///
+///   fit %  = 100 (1 - |psi - psi_model| / |psi - mean(psi)|)   (NRMSE fit, 100 = perfect)
+///
+/// Segments follow the rudder: each half-cycle of a zigzag (from one rudder
+/// reversal to the next), and for a turn its transient (from the start of
+/// helm until the yaw rate is within 10 % of its final value) and its steady
+/// part.
+
+#include <string>
+#include <vector>
+
+#include "nomoto/ident/fit.hpp"
+#include "nomoto/model/time_series.hpp"
+
+namespace nomoto {
+
+struct SegmentError {
+  std::string kind;  ///< "before helm", "half-cycle", "transient", "steady"
+  double t0_s = NAN, t1_s = NAN;
+  double rms_heading_deg = NAN, max_heading_deg = NAN;
+  size_t samples = 0;
+};
+
+struct FileComparison {
+  std::string file;
+  size_t samples = 0;
+  double rms_heading_deg = NAN;  ///< whole-run simulation
+  double max_heading_deg = NAN;  ///< largest |error|
+  double fit_percent = NAN;      ///< NRMSE fit
+  double psi0_deg = NAN, r0_degps = NAN;  ///< estimated initial state
+  std::vector<SegmentError> segments;
+  std::vector<double> t_s, measured_heading_deg, model_heading_deg;  ///< for plots
+};
+
+struct Comparison {
+  std::string model;                 ///< spec
+  std::vector<std::string> names;    ///< full parameter names
+  std::vector<double> params;
+  std::vector<FileComparison> files;
+  double rms_heading_deg = NAN;      ///< pooled over every sample of every file
+  bool ok = false;                   ///< false: the simulation diverged on some file
+  std::string note;                  ///< why not, if not
+};
+
+/// Throws std::invalid_argument for an unusable file or a parameter vector of
+/// the wrong size for `spec`.
+Comparison compare_model(const std::vector<TimeSeries>& files, const std::string& spec,
+                         const std::vector<double>& params);
+
+/// The manoeuvre segments of a record, from its rudder (measured, else commanded).
+std::vector<SegmentError> manoeuvre_segments(const TimeSeries& ts);
+
+}  // namespace nomoto

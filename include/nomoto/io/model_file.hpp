@@ -1,0 +1,20 @@
+#pragma once
+/// A fitted model to judge on new data: a `nomoto fit --json` file (top-level
+/// `model`, `params`), a `diagnosis.json` (schema `nomoto.diagnosis/1`: its
+/// `final`), told apart by `schema`, or a ship file (`.toml`).
+
+#include <string>
+#include <vector>
+
+namespace nomoto {
+
+struct FittedModel {
+  std::string spec;            ///< model spec
+  std::vector<double> params;  ///< in the spec's parameter order
+  std::string kind;            ///< "fit", "diagnosis" or "ship"
+};
+
+/// Throws std::runtime_error naming the file and the missing or bad field.
+FittedModel load_fitted_model(const std::string& path);
+
+}  // namespace nomoto

@@ -1,0 +1,113 @@
+// nomoto compare: a model with fixed parameters judged on recordings it was
+// not fitted to, per file and per manoeuvre segment; the model files it reads.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <unistd.h>
+
+#include "nomoto/ident/compare.hpp"
+#include "nomoto/io/json.hpp"
+#include "nomoto/io/model_file.hpp"
+#include "nomoto/sim/closed_loop.hpp"
+#include "test_util.hpp"
+
+using namespace nomoto;
+using nomoto::test::kRad;
+
+namespace {
+TimeSeries noisy_zigzag(const Ship& ship, double delta_deg, unsigned seed) {
+  std::mt19937 gen(seed);
+  std::normal_distribution<double> n_psi(0.0, 0.05), n_r(0.0, 0.02);
+  Hysteresis law(delta_deg * kRad, delta_deg * kRad);
+  LoopOptions o;
+  o.duration_s = 400;
+  TimeSeries ts = run_law(ship, law, o).series;
+  for (size_t i = 0; i < ts.size(); ++i) ts.heading_deg[i] += n_psi(gen), ts.yaw_rate_degps[i] += n_r(gen);
+  ts.source = "zz" + std::to_string(static_cast<int>(delta_deg)) + ".csv";
+  return ts;
+}
+std::string scratch_file(const std::string& name) {
+  return (std::filesystem::temp_directory_path() / ("nomoto_compare_" + std::to_string(getpid()) + "_" + name))
+      .string();
+}
+}  // namespace
+
+TEST(Compare, TheTrueModelFitsToTheNoiseAndAWrongOneShowsWhere) {
+  const Ship s = ship_from_args("nomoto1+rudder_bias", {"K=0.06", "T=25", "rudder_bias.bias_deg=0.8"});
+  const std::vector<TimeSeries> held = {noisy_zigzag(s, 10, 5), noisy_zigzag(s, 20, 6)};
+  const Comparison good = compare_model(held, s.model.spec(), s.params);
+  ASSERT_TRUE(good.ok) << good.note;
+  ASSERT_EQ(good.files.size(), 2u);
+  for (const auto& f : good.files) {
+    EXPECT_LT(f.rms_heading_deg, 0.06) << f.file;  // the noise: 0.05 deg
+    EXPECT_GT(f.fit_percent, 99.0) << f.file;
+    EXPECT_LT(f.max_heading_deg, 0.3) << f.file;
+  }
+  // the same ship without its bias: the error grows, and grows along the run
+  const Comparison bad = compare_model(held, "nomoto1", {0.06, 25.0});
+  ASSERT_TRUE(bad.ok);
+  EXPECT_GT(bad.rms_heading_deg, 10 * good.rms_heading_deg);
+  for (const auto& f : bad.files) EXPECT_LT(f.fit_percent, good.files[0].fit_percent);
+  const auto& segs = bad.files[0].segments;
+  ASSERT_GE(segs.size(), 3u);
+  EXPECT_GT(segs.back().rms_heading_deg, segs.front().rms_heading_deg);
+  EXPECT_THROW(compare_model(held, "nomoto1", {0.06}), std::invalid_argument);
+}
+
+TEST(Compare, SegmentsFollowTheRudder) {
+  const Ship s = ship_from_args("nomoto1", {"K=0.06", "T=25"});
+  Hysteresis law(10 * kRad, 10 * kRad);
+  LoopOptions o;
+  o.duration_s = 400;
+  const auto zz = run_law(s, law, o);
+  const auto segs = manoeuvre_segments(zz.series);
+  EXPECT_EQ(segs.size(), zz.stats.switch_times_s.size() + 1);  // one half-cycle per reversal, plus the first
+  for (const auto& e : segs) EXPECT_EQ(e.kind, "half-cycle");
+  StepProgramme turn(35 * kRad, 35 / 2.32);
+  const auto tc = run_programme(s, turn, o).series;
+  const auto ts = manoeuvre_segments(tc);
+  ASSERT_EQ(ts.size(), 2u);
+  EXPECT_EQ(ts[0].kind, "transient");
+  EXPECT_EQ(ts[1].kind, "steady");
+  // the yaw rate of the ramp-step response (Nomoto sec 1.3) is within 10 % of
+  // its final value from t = T ln(10 (T/t1)(e^{t1/T} - 1)) on: 65.5 s here
+  const double T = 25.0, t1 = 35 / 2.32;
+  EXPECT_NEAR(ts[1].t0_s, T * std::log(10 * (T / t1) * (std::exp(t1 / T) - 1)), 0.2);
+}
+
+TEST(Compare, ModelFilesAreFitJsonDiagnosisJsonOrAShip) {
+  const Ship s = ship_from_args("nomoto1+rudder_bias", {"K=0.06", "T=25", "rudder_bias.bias_deg=0.8"});
+  FitResult r;
+  r.model = s.model.spec();
+  r.names = s.model.param_names();
+  r.params = s.params;
+  r.stderr_.assign(3, 0.0);
+  const std::string fit = scratch_file("fit.json"), diag = scratch_file("diagnosis.json"), bad = scratch_file("bad.json");
+  write_json(to_json(r), fit);
+  const auto a = load_fitted_model(fit);
+  EXPECT_EQ(a.kind, "fit");
+  EXPECT_EQ(a.spec, "nomoto1+rudder_bias");
+  EXPECT_EQ(a.params, s.params);
+  write_json({{"schema", "nomoto.diagnosis/1"}, {"final", to_json(r)}}, diag);
+  const auto b = load_fitted_model(diag);
+  EXPECT_EQ(b.kind, "diagnosis");
+  EXPECT_EQ(b.params, s.params);
+  const auto c = load_fitted_model(nomoto::test::ship_path("nomoto_freighter.toml"));
+  EXPECT_EQ(c.kind, "ship");
+  EXPECT_EQ(c.spec, "nomoto2");
+  nlohmann::json j = to_json(r);
+  j["params"].erase("rudder_bias");
+  write_json(j, bad);
+  try {
+    load_fitted_model(bad);
+    ADD_FAILURE() << "a model file without its bias parameter was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("params.rudder_bias.bias_deg"), std::string::npos) << e.what();
+  }
+  write_json({{"schema", "nomoto.other/9"}}, bad);
+  EXPECT_THROW(load_fitted_model(bad), std::runtime_error);
+  for (const auto& f : {fit, diag, bad}) std::filesystem::remove(f);
+}
