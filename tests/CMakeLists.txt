@@ -29,26 +29,20 @@ nomoto_test(paper_fujino_test paper)
 
 # Integration: real processes over real LCM, each test in its own private
 # network namespace (scripts/netns-run, used by ctest as the launcher).
-add_executable(integration_test integration_test.cpp)
-add_dependencies(integration_test nomoto_cli nomoto-ship nomoto-gear nomoto-pilot nomoto-record)
-target_link_libraries(integration_test PRIVATE nomoto_lcm GTest::gtest_main)
-target_compile_definitions(integration_test PRIVATE
-  NOMOTO_SHIPS_DIR="${PROJECT_SOURCE_DIR}/ships"
-  NOMOTO_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
-  NOMOTO_BIN_DIR="$<TARGET_FILE_DIR:nomoto_cli>")
-set_target_properties(integration_test PROPERTIES CROSSCOMPILING_EMULATOR ${PROJECT_SOURCE_DIR}/scripts/netns-run)
-gtest_discover_tests(integration_test PROPERTIES LABELS integration TIMEOUT 180 DISCOVERY_TIMEOUT 60)
-
+function(nomoto_lcm_test name)
+  add_executable(${name} ${name}.cpp)
+  add_dependencies(${name} nomoto_cli nomoto-ship nomoto-gear nomoto-pilot nomoto-record)
+  target_link_libraries(${name} PRIVATE nomoto_lcm GTest::gtest_main nlohmann_json::nlohmann_json)
+  target_compile_definitions(${name} PRIVATE
+    NOMOTO_SHIPS_DIR="${PROJECT_SOURCE_DIR}/ships"
+    NOMOTO_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+    NOMOTO_BIN_DIR="$<TARGET_FILE_DIR:nomoto_cli>")
+  set_target_properties(${name} PROPERTIES CROSSCOMPILING_EMULATOR ${PROJECT_SOURCE_DIR}/scripts/netns-run)
+  gtest_discover_tests(${name} PROPERTIES LABELS integration TIMEOUT 180 DISCOVERY_TIMEOUT 60)
+endfunction()
+nomoto_lcm_test(integration_test)
 # Parity: lockstep over LCM equals the in-process CSV (one namespace per case).
-add_executable(parity_test parity_test.cpp)
-add_dependencies(parity_test nomoto_cli nomoto-ship nomoto-gear nomoto-pilot nomoto-record)
-target_link_libraries(parity_test PRIVATE nomoto GTest::gtest_main nlohmann_json::nlohmann_json)
-target_compile_definitions(parity_test PRIVATE
-  NOMOTO_SHIPS_DIR="${PROJECT_SOURCE_DIR}/ships"
-  NOMOTO_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
-  NOMOTO_BIN_DIR="$<TARGET_FILE_DIR:nomoto_cli>")
-set_target_properties(parity_test PROPERTIES CROSSCOMPILING_EMULATOR ${PROJECT_SOURCE_DIR}/scripts/netns-run)
-gtest_discover_tests(parity_test PROPERTIES LABELS integration TIMEOUT 180 DISCOVERY_TIMEOUT 60)
+nomoto_lcm_test(parity_test)
 
 # The README runs as written (LCM commands inside scripts/netns-run).
 add_test(NAME readme.commands_run_as_written

@@ -15,8 +15,9 @@ struct Out {
   int code;
   std::string text;
 };
-Out sh(const std::string& args) {
-  const std::string cmd = std::string(NOMOTO_CLI) + " " + args + " 2>&1";
+/// Runs nomoto with `args`: its stdout and stderr (or with stdout_only, stdout alone).
+Out sh(const std::string& args, bool stdout_only = false) {
+  const std::string cmd = std::string(NOMOTO_CLI) + " " + args + (stdout_only ? " 2>/dev/null" : " 2>&1");
   FILE* p = popen(cmd.c_str(), "r");
   std::string text;
   std::array<char, 4096> buf{};
@@ -154,15 +155,7 @@ TEST(Cli, IndicesJsonFlagAloneGoesToStdout) {
 
 namespace {
 /// stdout only (stderr dropped): for checking that --json - is pure JSON.
-Out sh_stdout(const std::string& args) {
-  const std::string cmd = std::string(NOMOTO_CLI) + " " + args + " 2>/dev/null";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string text;
-  std::array<char, 4096> buf{};
-  while (size_t n = fread(buf.data(), 1, buf.size(), p)) text.append(buf.data(), n);
-  const int status = pclose(p);
-  return {WEXITSTATUS(status), text};
-}
+Out sh_stdout(const std::string& args) { return sh(args, true); }
 /// A scratch folder removed when the test ends, passed or failed.
 struct Scratch {
   std::filesystem::path dir;

@@ -210,6 +210,22 @@ struct Problem {
   size_t ntheta() const { return free.size() + (ic ? n_ic * files.size() : 0); }
 };
 
+/// The shooting segments of a file, [start sample, end sample): the whole run,
+/// or segments of segment_s seconds (no stub of fewer than 20 samples at the end).
+std::vector<std::pair<size_t, size_t>> shooting_segments(const Prepared& d, bool multiple, double segment_s) {
+  if (!multiple) return {{0, d.t.size()}};
+  std::vector<std::pair<size_t, size_t>> segs;
+  size_t a = 0;
+  while (a < d.t.size()) {
+    size_t b = a + 1;  // at least one sample: the loop always advances
+    while (b < d.t.size() && d.t[b] - d.t[a] < segment_s) ++b;
+    if (d.t.size() - b < 20) b = d.t.size();
+    segs.push_back({a, b});
+    a = b;
+  }
+  return segs;
+}
+
 /// One file by the exact discretisation (linear_fit.hpp): residuals, and with
 /// `jac` their derivatives by dual numbers. Same layout as the CVODES path.
 template <int N>
@@ -247,19 +263,7 @@ bool one_linear(const Problem& P, size_t f, const std::vector<double>& mp, const
   c.T3 = param(P.iT3);
   c.bias = param(P.ibias) * D(kRad);
   const auto st = linear_fit::discretise(c, d.h);
-  std::vector<std::pair<size_t, size_t>> segs;
-  if (!multiple) {
-    segs.push_back({0, d.t.size()});
-  } else {
-    size_t a = 0;
-    while (a < d.t.size()) {
-      size_t b = a;
-      while (b < d.t.size() && d.t[b] - d.t[a] < P.opt.segment_s) ++b;
-      if (d.t.size() - b < 20) b = d.t.size();
-      segs.push_back({a, b});
-      a = b;
-    }
-  }
+  const auto segs = shooting_segments(d, multiple, P.opt.segment_s);
   double ss_psi = 0, ss_r = 0;
   size_t count = 0;
   bool ok = true;
@@ -374,20 +378,7 @@ bool evaluate(Problem& P, const std::vector<double>& mp, const std::vector<doubl
     Integrator integ(ode, n, io);
     if (jac && ns > 0) integ.enable_sensitivities(ns, ode.p().data(), pbar, plist);
 
-    // segments: [start sample, end sample)
-    std::vector<std::pair<size_t, size_t>> segs;
-    if (!multiple) {
-      segs.push_back({0, d.t.size()});
-    } else {
-      size_t a = 0;
-      while (a < d.t.size()) {
-        size_t b = a;
-        while (b < d.t.size() && d.t[b] - d.t[a] < P.opt.segment_s) ++b;
-        if (d.t.size() - b < 20) b = d.t.size();  // no stub at the end
-        segs.push_back({a, b});
-        a = b;
-      }
-    }
+    const auto segs = shooting_segments(d, multiple, P.opt.segment_s);
     FileFit ff;
     ff.file = d.name;
     double ss_psi = 0, ss_r = 0;
