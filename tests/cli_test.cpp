@@ -240,6 +240,11 @@ TEST(Cli, BadFilesGetTheirReason) {
   }
   auto e = sh("zigzag " + tmp("random.csv") + " --json " + tmp("r.json"));
   EXPECT_EQ(e.code, 2) << e.text;
+  // a negative speed is refused with its line
+  std::ofstream(tmp("speed.csv")) << "t_s,rudder_deg,heading_deg,speed_mps\n0,0,0,8\n0.1,0,0,-1\n";
+  auto f = sh("fit " + tmp("speed.csv"));
+  EXPECT_EQ(f.code, 2);
+  EXPECT_TRUE(has(f, "line 3") && has(f, "speed_mps")) << f.text;
 }
 
 TEST(Cli, ZigzagRefusesASineAndJsonDashIsPureJson) {

@@ -18,6 +18,7 @@
 #include "nomoto/io/csv.hpp"
 #include "nomoto/io/ship_file.hpp"
 #include "nomoto/autopilot_status_t.hpp"
+#include "nomoto/heading_setpoint_t.hpp"
 #include "nomoto/lcm/log.hpp"
 #include "nomoto/rudder_cmd_t.hpp"
 #include "nomoto/rudder_state_t.hpp"
@@ -180,6 +181,49 @@ TEST(Integration, AutopilotRejectsBadShipStatesAndCountsThem) {
     if (c.answers_seq >= 0) answered.push_back(c.answers_seq);
   }
   EXPECT_EQ(answered, (std::vector<int64_t>{0, 3, 4}));
+}
+
+TEST(Integration, SequenceNumbersAreTrackedPerSourceAndCannotBePoisoned) {
+  // Found by attack: (3) a duplicate or old seq from the real source passed as
+  // soon as another source's message came in between; (4) one message with the
+  // real source id and seq 2^62 made every later genuine message "old";
+  // (2) a HEADING_SETPOINT of 1e300 was accepted.
+  Proc pilot(kBin + "/nomoto-pilot", {"--clock", "realtime", "--law", "hysteresis", "--timeout", "5"});
+  lcm::LCM lcm;
+  ASSERT_TRUE(lcm.good());
+  Listener<autopilot_status_t> status;
+  Listener<rudder_cmd_t> cmds;
+  lcm.subscribe("AUTOPILOT_STATUS", &Listener<autopilot_status_t>::handle, &status)->setQueueCapacity(10000);
+  lcm.subscribe("RUDDER_CMD", &Listener<rudder_cmd_t>::handle, &cmds)->setQueueCapacity(10000);
+  ASSERT_TRUE(pump_until(lcm, 5, [&] { return !status.got.empty(); })) << "autopilot did not start";
+  auto publish_and_wait = [&](const ship_state_t& s) {
+    const size_t n = status.got.size();
+    lcm.publish("SHIP_STATE", &s);
+    pump_until(lcm, 1.0, [&] { return status.got.size() > n; });
+  };
+  const int64_t A = 1001, B = 2002;
+  for (int64_t k = 0; k < 3; ++k) publish_and_wait(good_state(k, A));
+  publish_and_wait(good_state(0, B));               // another source in between
+  publish_and_wait(good_state(1, A));               // old for A: rejected
+  publish_and_wait(good_state(int64_t(1) << 62, A));  // a poisoned jump: rejected
+  publish_and_wait(good_state(3, A));               // genuine: answered
+  heading_setpoint_t sp{};
+  sp.seq = 0;
+  sp.source = 77;
+  sp.setpoint = 1e300;
+  const size_t n = status.got.size();
+  lcm.publish("HEADING_SETPOINT", &sp);
+  publish_and_wait(good_state(4, A));
+  pump_until(lcm, 1.0, [&] { return status.got.size() > n + 1; });
+  ASSERT_TRUE(pilot.alive());
+  std::vector<int64_t> answered;
+  for (const auto& c : cmds.got)
+    if (c.answers_seq >= 0) answered.push_back(c.answers_seq);
+  EXPECT_EQ(answered, (std::vector<int64_t>{0, 1, 2, 0, 3, 4}));
+  const auto& last = status.got.back();
+  EXPECT_EQ(last.rejected_order, 2);
+  EXPECT_EQ(last.rejected_range, 1);  // the setpoint
+  EXPECT_LT(std::abs(last.setpoint), 10.0);
 }
 
 TEST(Integration, ShipRejectsRudderBeyondTheGearLimitAndNaN) {

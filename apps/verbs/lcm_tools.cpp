@@ -31,7 +31,8 @@ class SetpointVerb final : public Verb {
     SetpointSender s(node_.common);
     if (!s.good()) throw std::runtime_error("cannot open LCM");
     auto send = [&](double c) {
-      if (!std::isfinite(c)) throw std::invalid_argument("course must be a finite number of degrees");
+      if (!std::isfinite(c) || std::abs(c) > 1e5)
+        throw std::invalid_argument("course " + std::to_string(c) + " deg: must be a finite number within +-1e5 deg");
       s.send(c);
       std::printf("HEADING_SETPOINT %.3f deg sent\n", c);
       std::fflush(stdout);

@@ -125,6 +125,10 @@ TimeSeries parse_csv(const std::string& text, const std::string& source) {
       throw std::runtime_error(source + " line " + std::to_string(lineno) + ": " + std::to_string(c) +
                                " cells, the header has " + std::to_string(names.size()));
     for (size_t i = 0; i < names.size(); ++i)
+      if (target[i] == &ts.speed_mps && row[i] < 0)
+        throw std::runtime_error(source + " line " + std::to_string(lineno) + ", column speed_mps: " +
+                                 std::to_string(row[i]) + " m/s is negative (a speed is >= 0)");
+    for (size_t i = 0; i < names.size(); ++i)
       if (target[i]) target[i]->push_back(row[i]);
     const size_t n = ts.t_s.size();
     if (n >= 2 && !(ts.t_s[n - 1] > ts.t_s[n - 2]))

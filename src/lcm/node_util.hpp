@@ -11,6 +11,7 @@
 #include <functional>
 #include <initializer_list>
 #include <lcm/lcm-cpp.hpp>
+#include <map>
 #include <string>
 #include <type_traits>
 
@@ -73,9 +74,18 @@ inline bool finite_all(std::initializer_list<double> v) {
   return true;
 }
 
+/// Sequence-number rules of an inbox, per publisher source.
+inline constexpr int64_t kMaxSeqJump = 1000000;  ///< a jump beyond this is rejected (a poisoned seq)
+inline constexpr int kResyncAfter = 10;          ///< this many "old" in a row from a source: it restarted its count
+
 /// A validated subscription: decodes raw buffers itself so that a wrong type
 /// (fingerprint mismatch) is counted, checks values and sequence numbers, and
-/// queues what it accepts. Never uses a rejected message.
+/// queues what it accepts. Never uses a rejected message. Sequence numbers are
+/// tracked per source: a duplicate or old seq is rejected whatever other
+/// sources published in between; a jump of more than kMaxSeqJump is rejected
+/// (one message must not make every later genuine one "old"); a source whose
+/// messages keep arriving "old" (kResyncAfter in a row) has restarted its
+/// count, and is followed from there (counted as a resync).
 template <class M>
 class Inbox {
  public:
@@ -93,6 +103,7 @@ class Inbox {
   }
   double last_accept_mono() const { return last_accept_; }
   bool any() const { return last_accept_ > 0; }
+  long resyncs() const { return resyncs_; }
 
  private:
   void handle(const lcm::ReceiveBuffer* rbuf, const std::string& /*chan*/) {
@@ -114,18 +125,36 @@ class Inbox {
       std::fprintf(stderr, "rejected %s seq %lld: value out of range\n", channel_.c_str(), (long long)m.seq);
       return;
     }
-    if (have_ && m.source == last_source_) {
-      const bool repeat_ok = allow_repeat_ && m.seq == last_seq_ && is_repeat(m);
-      if (m.seq <= last_seq_ && !repeat_ok) {
+    auto it = last_seq_.find(m.source);
+    if (it != last_seq_.end()) {
+      SourceSeq& ss = it->second;
+      const bool repeat_ok = allow_repeat_ && m.seq == ss.last && is_repeat(m);
+      if (m.seq > ss.last && m.seq - ss.last > kMaxSeqJump) {
         ++rejects_.order;
-        std::fprintf(stderr, "rejected %s seq %lld: duplicated or out of order (last %lld)\n", channel_.c_str(),
-                     (long long)m.seq, (long long)last_seq_);
+        std::fprintf(stderr, "rejected %s seq %lld: a jump of more than %lld from %lld\n", channel_.c_str(),
+                     (long long)m.seq, (long long)kMaxSeqJump, (long long)ss.last);
         return;
       }
+      if (m.seq <= ss.last && !repeat_ok) {
+        if (++ss.old_in_a_row < kResyncAfter) {
+          ++rejects_.order;
+          std::fprintf(stderr, "rejected %s seq %lld: duplicated or out of order (last %lld)\n", channel_.c_str(),
+                       (long long)m.seq, (long long)ss.last);
+          return;
+        }
+        ++resyncs_;
+        std::fprintf(stderr, "%s: source %lld restarted its sequence at %lld: following it\n", channel_.c_str(),
+                     (long long)m.source, (long long)m.seq);
+      }
+    } else if (m.seq < 0 || m.seq > kMaxSeqJump * 1000) {
+      ++rejects_.order;
+      std::fprintf(stderr, "rejected %s seq %lld from a new source: not a plausible sequence number\n",
+                   channel_.c_str(), (long long)m.seq);
+      return;
     }
-    have_ = true;
-    last_source_ = m.source;
-    last_seq_ = m.seq;
+    SourceSeq& ss = last_seq_[m.source];
+    ss.last = m.seq;
+    ss.old_in_a_row = 0;
     last_accept_ = mono_s();
     queue_.push_back(m);
   }
@@ -138,8 +167,12 @@ class Inbox {
   Rejects& rejects_;
   std::string channel_;
   bool allow_repeat_;
-  bool have_ = false;
-  int64_t last_source_ = 0, last_seq_ = -1;
+  struct SourceSeq {
+    int64_t last = -1;
+    int old_in_a_row = 0;
+  };
+  std::map<int64_t, SourceSeq> last_seq_;  // per publisher source
+  long resyncs_ = 0;
   double last_accept_ = 0.0;
   std::deque<M> queue_;
 };

@@ -45,7 +45,11 @@ int run_pilot_node(const PilotNodeOptions& o) {
       rejects, /*allow_repeat=*/true);
   Inbox<heading_setpoint_t> setpoints(
       lcm, ch.heading_setpoint,
-      [](const heading_setpoint_t& m) { return std::isfinite(m.setpoint) ? Verdict::kOk : Verdict::kNonFinite; },
+      [](const heading_setpoint_t& m) {
+        if (!std::isfinite(m.setpoint)) return Verdict::kNonFinite;
+        // a course is an angle: beyond +-1e4 rad (some 1,600 turns) it is no course
+        return std::abs(m.setpoint) <= 1e4 ? Verdict::kOk : Verdict::kRange;
+      },
       rejects);
   Stamp cmd_stamp, status_stamp;
   int64_t answers = -1;
