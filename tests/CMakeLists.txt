@@ -41,6 +41,10 @@ function(nomoto_lcm_test name)
   gtest_discover_tests(${name} PROPERTIES LABELS integration TIMEOUT 180 DISCOVERY_TIMEOUT 60)
 endfunction()
 nomoto_lcm_test(integration_test)
+# LCM logs written and read in process (no network): a unit test.
+add_executable(lcm_log_test lcm_log_test.cpp)
+target_link_libraries(lcm_log_test PRIVATE nomoto_lcm GTest::gtest_main)
+gtest_discover_tests(lcm_log_test PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 # Parity: lockstep over LCM equals the in-process CSV (one namespace per case).
 nomoto_lcm_test(parity_test)
 

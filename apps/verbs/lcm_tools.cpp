@@ -70,11 +70,14 @@ class ConvertVerb final : public Verb {
   }
 
   int run() override {
-    auto ts = read_lcm_log(in_);
-    long missing = 0;
-    for (const auto& g : log_gaps(in_)) missing += g.missing;
+    LogReadReport rep;
+    auto ts = read_lcm_log(in_, Channels{}, &rep);
+    long missing = 0, jumps = 0;
+    for (const auto& g : log_gaps(in_))
+      if (g.source == rep.ship_source || g.source == rep.pilot_source) missing += g.missing, jumps += g.jumps;
     write_csv(ts, csv_);
-    std::printf("%s: %zu ticks (%ld sequence gaps in the recording) -> %s\n", in_.c_str(), ts.size(), missing,
+    std::printf("%s: %s; %ld sequence gaps%s in the authoritative streams -> %s\n", in_.c_str(),
+                rep.summary().c_str(), missing, jumps ? (", " + std::to_string(jumps) + " jumps").c_str() : "",
                 csv_.c_str());
     return 0;
   }

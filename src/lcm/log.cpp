@@ -41,27 +41,81 @@ bool is_lcm_log(const std::string& path) {
   return in.gcount() == 4 && magic[0] == 0xED && magic[1] == 0xA1 && magic[2] == 0xDA && magic[3] == 0x01;
 }
 
-TimeSeries read_lcm_log(const std::string& path, const Channels& ch) {
+std::string LogReadReport::summary() const {
+  std::string o = std::to_string(kept) + " ticks of ship source " + std::to_string(ship_source);
+  if (foreign + invalid + repeats + out_of_order == 0) return o + "; nothing dropped";
+  o += "; dropped:";
+  if (foreign) o += " " + std::to_string(foreign) + " from other sources";
+  if (invalid) o += " " + std::to_string(invalid) + " invalid";
+  if (repeats) o += " " + std::to_string(repeats) + " repeats";
+  if (out_of_order) o += " " + std::to_string(out_of_order) + " out of order in time";
+  return o;
+}
+
+TimeSeries read_lcm_log(const std::string& path, const Channels& ch, LogReadReport* report) {
   lcm::LogFile log = open_log(path);
   if (!log.good()) throw std::runtime_error("cannot open LCM log " + path);
-  std::map<int64_t, ship_state_t> states;
-  std::map<int64_t, double> cmds;
+  LogReadReport rep;
+  std::map<int64_t, std::vector<ship_state_t>> states;  // by source, in log order
+  std::map<int64_t, std::vector<rudder_cmd_t>> cmds;
+  std::vector<int64_t> ship_order, pilot_order;  // sources in the order first heard
+  auto valid_state = [](const ship_state_t& m) {
+    return std::isfinite(m.t_sim) && std::isfinite(m.heading) && std::isfinite(m.yaw_rate) &&
+           std::isfinite(m.speed) && std::isfinite(m.rudder) && m.t_sim >= 0 && m.speed >= 0 &&
+           std::abs(m.yaw_rate) <= 2.0 && std::abs(m.rudder) <= M_PI / 2 && m.seq >= 0;
+  };
   while (const lcm::LogEvent* ev = log.readNextEvent()) {
     if (ev->channel == ch.ship_state) {
       ship_state_t m;
-      if (decode(ev, &m)) states.emplace(m.seq, m);  // first of any repeats
+      if (!decode(ev, &m) || !valid_state(m)) {
+        ++rep.invalid;
+        continue;
+      }
+      if (!states.count(m.source)) ship_order.push_back(m.source);
+      states[m.source].push_back(m);
     } else if (ev->channel == ch.rudder_cmd) {
       rudder_cmd_t m;
-      if (decode(ev, &m) && m.answers_seq >= 0) cmds[m.answers_seq] = m.angle;
+      if (!decode(ev, &m) || !std::isfinite(m.angle) || !std::isfinite(m.t_sim)) {
+        ++rep.invalid;
+        continue;
+      }
+      if (m.answers_seq < 0) continue;  // a safe-state command answers no tick
+      if (!cmds.count(m.source)) pilot_order.push_back(m.source);
+      cmds[m.source].push_back(m);
     }
   }
-  if (states.empty()) throw std::runtime_error("LCM log " + path + " holds no " + ch.ship_state + " messages");
+  if (states.empty())
+    throw std::runtime_error("LCM log " + path + " holds no valid " + ch.ship_state + " messages");
+  auto most = [](const auto& by_source, const std::vector<int64_t>& order) {
+    int64_t best = order.front();
+    for (int64_t s : order)
+      if (by_source.at(s).size() > by_source.at(best).size()) best = s;
+    return best;
+  };
+  rep.ship_source = most(states, ship_order);
+  for (const auto& [src, v] : states)
+    if (src != rep.ship_source) rep.foreign += static_cast<long>(v.size());
+  std::map<int64_t, double> cmd;
+  if (!cmds.empty()) {
+    rep.pilot_source = most(cmds, pilot_order);
+    for (const auto& [src, v] : cmds)
+      if (src != rep.pilot_source) rep.foreign += static_cast<long>(v.size());
+    for (const auto& c : cmds[rep.pilot_source]) cmd[c.answers_seq] = c.angle;
+  }
+  std::map<int64_t, ship_state_t> ticks;
+  for (const auto& m : states[rep.ship_source])
+    if (!ticks.emplace(m.seq, m).second) ++rep.repeats;  // the first of any repeats
   TimeSeries ts;
   ts.source = path;
-  double last_cmd = NAN;
-  for (const auto& [k, s] : states) {
-    auto c = cmds.find(k);
-    if (c != cmds.end()) last_cmd = c->second;
+  double last_cmd = NAN, last_t = -INFINITY;
+  for (const auto& [k, s] : ticks) {
+    if (!(s.t_sim > last_t)) {
+      ++rep.out_of_order;
+      continue;
+    }
+    last_t = s.t_sim;
+    auto c = cmd.find(k);
+    if (c != cmd.end()) last_cmd = c->second;
     ts.t_s.push_back(s.t_sim);
     ts.rudder_cmd_deg.push_back(std::isfinite(last_cmd) ? last_cmd * kDeg : 0.0);
     ts.rudder_deg.push_back(s.rudder * kDeg);
@@ -69,6 +123,8 @@ TimeSeries read_lcm_log(const std::string& path, const Channels& ch) {
     ts.yaw_rate_degps.push_back(s.yaw_rate * kDeg);
     ts.speed_mps.push_back(s.speed);
   }
+  rep.kept = static_cast<long>(ts.size());
+  if (report) *report = rep;
   return ts;
 }
 
@@ -94,9 +150,10 @@ std::vector<StreamGaps> log_gaps(const std::string& path, const Channels& ch) {
     } else {
       const int64_t prev = last[key];
       if (seq == prev) ++g.repeats;
+      else if (seq > prev && seq - prev > 1000000) ++g.jumps;  // a forged or reset count: not 2^62 "missing"
       else if (seq > prev + 1) g.missing += static_cast<long>(seq - prev - 1);
     }
-    last[key] = std::max(seq, g.messages ? last[key] : seq);
+    if (g.messages == 0 || seq - last[key] <= 1000000) last[key] = std::max(seq, g.messages ? last[key] : seq);
     g.last_seq = last[key];
     ++g.messages;
   };

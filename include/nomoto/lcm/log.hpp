@@ -10,11 +10,25 @@
 
 namespace nomoto {
 
-/// One row per SHIP_STATE tick (repeats dropped): t_s, rudder_cmd_deg (the
-/// command answering that tick; the previous one where none did), rudder_deg,
-/// heading_deg, yaw_rate_degps, speed_mps. Throws std::runtime_error naming the
-/// file when it cannot be read or holds no SHIP_STATE.
-TimeSeries read_lcm_log(const std::string& path, const Channels& channels = {});
+/// What read_lcm_log kept of a recording and what it dropped, and why.
+struct LogReadReport {
+  long long ship_source = 0, pilot_source = 0;  ///< the authoritative publishers
+  long kept = 0;                ///< SHIP_STATE ticks in the series
+  long foreign = 0;             ///< SHIP_STATE / RUDDER_CMD from other sources
+  long invalid = 0;             ///< non-finite, out of range (speed < 0, |r| > 2 rad/s, t < 0), undecodable
+  long repeats = 0;             ///< the same tick again (REPEATs, duplicates)
+  long out_of_order = 0;        ///< ship time not after the previous tick's
+  std::string summary() const;
+};
+
+/// One row per SHIP_STATE tick of the authoritative ship (the source with the
+/// most valid states; repeats dropped): t_s, rudder_cmd_deg (the authoritative
+/// autopilot's command answering that tick; the previous one where none did),
+/// rudder_deg, heading_deg, yaw_rate_degps, speed_mps. Messages from other
+/// sources, invalid values and ticks whose time does not advance are dropped
+/// and counted in `report`. Throws std::runtime_error naming the file when it
+/// cannot be read or holds no valid SHIP_STATE.
+TimeSeries read_lcm_log(const std::string& path, const Channels& channels = {}, LogReadReport* report = nullptr);
 
 /// A CSV or an LCM log (recognised by its content), for every analysis verb.
 TimeSeries read_series(const std::string& path);
@@ -28,6 +42,7 @@ struct StreamGaps {
   long missing = 0;     ///< sequence numbers never seen
   long repeats = 0;     ///< same seq again (SHIP_STATE REPEATs)
   long undecodable = 0; ///< messages on a known channel that are not its type
+  long jumps = 0;       ///< sequence jumps beyond 10^6 (counted here, not as missing)
 };
 
 /// Per channel and publisher instance (a restarted process is a new stream).
