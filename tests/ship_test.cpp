@@ -122,3 +122,13 @@ TEST(ShipFile, EveryShippedFileLoads) {
 TEST(ShipFile, MissingFileIsAnError) {
   EXPECT_THROW(nomoto::load_ship("/nonexistent/ship.toml"), ShipError);
 }
+
+TEST(ShipFile, NonFiniteValuesAndAWrongNameTypeAreNamed) {
+  // K = nan used to be reported as "missing"; a name that is not a string was accepted.
+  expect_contains(error_of("model = \"nomoto1\"\n[params]\nK = nan\nT = 30\n"),
+                  {"ship field [params] K", "line 3", "not a finite number"});
+  expect_contains(error_of("name = 5\nmodel = \"nomoto1\"\n[params]\nK = 0.05\nT = 30\n"),
+                  {"ship field name", "line 1", "must be a string"});
+  expect_contains(error_of(kGood, {"K=nan"}), {"'nan' is not a finite number"});
+  expect_contains(error_of(kGood, {"T=inf"}), {"'inf' is not a finite number"});
+}
