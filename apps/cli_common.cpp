@@ -5,6 +5,7 @@
 namespace nomoto::cli {
 namespace {
 extern "C" void on_signal(int) { nomoto::request_stop(); }
+extern "C" void on_handover(int) { nomoto::request_handover(); }
 }  // namespace
 
 void install_stop_handlers() {
@@ -14,6 +15,10 @@ void install_stop_handlers() {
   sigaction(SIGTERM, &sa, nullptr);
   sigaction(SIGINT, &sa, nullptr);
   std::signal(SIGPIPE, SIG_IGN);
+  struct sigaction ho {};
+  ho.sa_handler = on_handover;
+  sigemptyset(&ho.sa_mask);
+  sigaction(SIGUSR1, &ho, nullptr);
 }
 
 }  // namespace nomoto::cli

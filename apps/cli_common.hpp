@@ -118,6 +118,9 @@ struct NodeArgs {
     app->add_option("--dt", common.dt, "control tick [s]")->capture_default_str();
     app->add_option("--timeout", common.timeout_s, "wall time without input before the safe state [s]")
         ->capture_default_str();
+    app->add_option("--accept-source", common.accept_source,
+                    "take input only from this publisher instance id (default: the first heard; another takes "
+                    "over once it has been silent for --timeout, or on SIGUSR1)");
     app->add_option("--ch-ship-state", common.channels.ship_state, "channel")->capture_default_str();
     app->add_option("--ch-rudder-cmd", common.channels.rudder_cmd, "channel")->capture_default_str();
     app->add_option("--ch-rudder-state", common.channels.rudder_state, "channel")->capture_default_str();

@@ -203,7 +203,7 @@ TEST(Integration, SequenceNumbersAreTrackedPerSourceAndCannotBePoisoned) {
   };
   const int64_t A = 1001, B = 2002;
   for (int64_t k = 0; k < 3; ++k) publish_and_wait(good_state(k, A));
-  publish_and_wait(good_state(0, B));               // another source in between
+  publish_and_wait(good_state(0, B));               // another source in between: foreign, ignored
   publish_and_wait(good_state(1, A));               // old for A: rejected
   publish_and_wait(good_state(int64_t(1) << 62, A));  // a poisoned jump: rejected
   publish_and_wait(good_state(3, A));               // genuine: answered
@@ -219,11 +219,65 @@ TEST(Integration, SequenceNumbersAreTrackedPerSourceAndCannotBePoisoned) {
   std::vector<int64_t> answered;
   for (const auto& c : cmds.got)
     if (c.answers_seq >= 0) answered.push_back(c.answers_seq);
-  EXPECT_EQ(answered, (std::vector<int64_t>{0, 1, 2, 0, 3, 4}));
+  EXPECT_EQ(answered, (std::vector<int64_t>{0, 1, 2, 3, 4}));
   const auto& last = status.got.back();
   EXPECT_EQ(last.rejected_order, 2);
+  bool alarmed = false;
+  for (const auto& st : status.got) alarmed = alarmed || (st.alarms & autopilot_status_t::ALARM_FOREIGN_SOURCE);
+  EXPECT_TRUE(alarmed) << "the foreign ship state was not alarmed";
   EXPECT_EQ(last.rejected_range, 1);  // the setpoint
   EXPECT_LT(std::abs(last.setpoint), 10.0);
+}
+
+TEST(Integration, ARogueAutopilotCannotTakeTheRudder) {
+  // Found by attack: a rogue 50 Hz RUDDER_CMD at -35 deg drove the rudder and,
+  // in lockstep, made nomoto-ship exit 3 with a CVODE error. Each consumer now
+  // follows one authoritative source, the first it hears: with rogue traffic
+  // from the moment the loop runs to its end, the paced lockstep run ends
+  // normally and equals the in-process run to the CSV's last digit, and the
+  // gear flags the foreign commands.
+  const std::string log = tmp("rogue.lcmlog"), csv = tmp("rogue.csv"), ref = tmp("rogue_ref.csv");
+  const std::vector<std::string> scenario = {"run", "--ship", ship_file("nomoto_freighter.toml"), "--law", "pid",
+                                             "--setpoint", "20", "--kp", "1.5", "--kd", "30", "--duration", "30"};
+  std::vector<std::string> a = scenario;
+  a.insert(a.end(), {"--csv", ref});
+  ASSERT_EQ(Proc(kBin + "/nomoto", a).wait(), 0);
+  std::vector<std::string> b = scenario;
+  b.insert(b.end(), {"--processes", "--clock", "lockstep", "--max-rate", "100", "--record", log, "--csv", csv});
+  lcm::LCM lcm;
+  ASSERT_TRUE(lcm.good());
+  Listener<rudder_state_t> states;
+  lcm.subscribe("RUDDER_STATE", &Listener<rudder_state_t>::handle, &states)->setQueueCapacity(100000);
+  Proc run(kBin + "/nomoto", b);
+  ASSERT_TRUE(pump_until(lcm, 30, [&] {
+    for (const auto& st : states.got)
+      if (st.answers_seq >= 1) return true;
+    return false;
+  })) << "the loop did not start";
+  rudder_cmd_t rogue{};
+  rogue.source = 666;
+  rogue.angle = -35 * kRad;
+  int rc = -1;
+  for (int64_t i = 0; rc == -1 && i < 50 * 90; ++i) {  // 50 Hz until the run ends (at most 90 s)
+    rogue.seq = i;
+    rogue.answers_seq = i / 5;
+    rogue.t_sim = 0.02 * i;
+    rogue.utime = wall_utime();
+    lcm.publish("RUDDER_CMD", &rogue);
+    lcm.handleTimeout(20);
+    rc = run.wait_for(0.001);
+  }
+  if (rc == -1) rc = run.wait_for(60);
+  ASSERT_EQ(rc, 0) << "the run over LCM did not end normally with rogue traffic";
+  const TimeSeries r = read_csv(ref), g = read_csv(csv);
+  ASSERT_EQ(g.size(), r.size());
+  for (size_t i = 0; i < r.size(); ++i) {
+    ASSERT_EQ(g.rudder_deg[i], r.rudder_deg[i]) << "t = " << r.t_s[i];
+    ASSERT_EQ(g.heading_deg[i], r.heading_deg[i]) << "t = " << r.t_s[i];
+  }
+  bool flagged = false;
+  for (const auto& st : states.got) flagged = flagged || (st.status & rudder_state_t::FOREIGN_SOURCE);
+  EXPECT_TRUE(flagged) << "the gear never flagged the foreign commands";
 }
 
 TEST(Integration, ShipRejectsRudderBeyondTheGearLimitAndNaN) {
@@ -402,21 +456,26 @@ TEST(Integration, ReplayIntoAFreshAutopilot) {
   }
   ASSERT_EQ(orig.size(), 2001u);
   {
-    lcm::LCM lcm;
+    // UDP: a receiver starved of CPU (both cores loaded) loses what overflows
+    // its socket buffer. The autopilot and this listener take the largest
+    // buffer allowed, and the player replays at half the recorded pace.
+    const std::string url = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304";
+    lcm::LCM lcm(url);
     Listener<autopilot_status_t> status;
     Listener<rudder_cmd_t> cmds;
     lcm.subscribe("AUTOPILOT_STATUS", &Listener<autopilot_status_t>::handle, &status)->setQueueCapacity(100000);
     lcm.subscribe("RUDDER_CMD", &Listener<rudder_cmd_t>::handle, &cmds)->setQueueCapacity(100000);
-    Proc pilot(kBin + "/nomoto-pilot", {"--clock", "lockstep", "--law", "hysteresis", "--delta", "10", "--setpoint", "0"});
+    Proc pilot(kBin + "/nomoto-pilot", {"--clock", "lockstep", "--law", "hysteresis", "--delta", "10", "--setpoint", "0",
+                                        "--lcm-url", url});
     ASSERT_TRUE(pump_until(lcm, 30, [&] { return !status.got.empty(); })) << "the autopilot did not start";
-    Proc player("lcm-logplayer", {"--regexp=SHIP_STATE", log});
+    Proc player("lcm-logplayer", {"--regexp=SHIP_STATE", "--speed=0.5", log});
     auto answered = [&] {
       for (const auto& c : cmds.got)
         if (c.answers_seq >= 0) again[c.answers_seq] = c.angle;
       return again.size() >= orig.size();
     };
-    // the replay takes about 10 s at the recorded pace; wait for every answer
-    EXPECT_TRUE(pump_until(lcm, 120, answered)) << again.size() << " of " << orig.size() << " commands";
+    // the replay takes about 20 s at half the recorded pace; wait for every answer
+    EXPECT_TRUE(pump_until(lcm, 150, answered)) << again.size() << " of " << orig.size() << " commands";
     EXPECT_EQ(player.wait_for(30), 0);
   }
   ASSERT_EQ(again.size(), orig.size());

@@ -32,7 +32,7 @@ int run_gear_node(const GearNodeOptions& o) {
         if (m.t_sim < 0) return Verdict::kRange;
         return Verdict::kOk;
       },
-      rejects);
+      rejects, false, Authority{true, o.common.accept_source, o.common.timeout_s});
   SteeringGear gear(o.gear);
   Stamp stamp;
   int64_t answers = -1;
@@ -54,7 +54,8 @@ int run_gear_node(const GearNodeOptions& o) {
     m.limit_flags = static_cast<int32_t>(r.flags);
     m.at_limit = m.limit_flags != 0;
     m.status = (stale ? rudder_state_t::STALE_INPUT : 0) |
-               (rejects.fresh() ? rudder_state_t::REJECTED_INPUT : 0);
+               (rejects.fresh() ? rudder_state_t::REJECTED_INPUT : 0) |
+               (rejects.fresh_foreign() ? rudder_state_t::FOREIGN_SOURCE : 0);
     lcm.publish(o.common.channels.rudder_state, &m);
     last_pub = mono_s();
   };

@@ -8,9 +8,11 @@
 namespace nomoto {
 namespace {
 std::atomic<bool> g_stop{false};
+std::atomic<long> g_handovers{0};
 }
 
 void request_stop() { g_stop.store(true); }
+void request_handover() { g_handovers.fetch_add(1); }
 bool stop_requested() { return g_stop.load(); }
 
 long long wall_utime() {
@@ -19,6 +21,13 @@ long long wall_utime() {
 }
 
 namespace lcm_node {
+
+bool take_handover_request(long* seen) {
+  const long now = g_handovers.load();
+  if (now == *seen) return false;
+  *seen = now;
+  return true;
+}
 
 double mono_s() {
   using namespace std::chrono;

@@ -36,8 +36,14 @@ void drain(lcm::LCM& lcm);
 
 /// Rejected input by reason, and whether any came since the last status.
 struct Rejects {
-  int nonfinite = 0, range = 0, type = 0, order = 0;
-  int total() const { return nonfinite + range + type + order; }
+  int nonfinite = 0, range = 0, type = 0, order = 0, foreign = 0;
+  int total() const { return nonfinite + range + type + order + foreign; }
+  /// True once for each batch of messages from a foreign source since the previous call.
+  bool fresh_foreign() {
+    const bool f = foreign > foreign_reported_;
+    foreign_reported_ = foreign;
+    return f;
+  }
   /// True once for each batch of rejections since the previous call.
   bool fresh() {
     const bool f = total() > reported_;
@@ -46,8 +52,23 @@ struct Rejects {
   }
 
  private:
-  int reported_ = 0;
+  int reported_ = 0, foreign_reported_ = 0;
 };
+
+/// Who may feed a consumer (HIL finding: anyone on the host could take the
+/// rudder). The authoritative source is the one named (accept_source != 0) or
+/// the first heard; a message from another source is ignored, counted
+/// (`Rejects::foreign`) and alarmed. A new source takes over only once the
+/// authoritative one has been silent for `stale_s` (a restarted process keeps
+/// working), or after release() (an operator's hand-over, SIGUSR1 to the process).
+struct Authority {
+  bool enforce = false;
+  int64_t accept_source = 0;
+  double stale_s = 1.0;
+};
+
+/// True once per request_handover() (nodes.hpp) since the caller's last look.
+bool take_handover_request(long* seen);
 
 /// utime, seq and source of every message a node publishes.
 class Stamp {
@@ -90,8 +111,13 @@ template <class M>
 class Inbox {
  public:
   using Check = std::function<Verdict(const M&)>;
-  Inbox(lcm::LCM& lcm, const std::string& channel, Check check, Rejects& rejects, bool allow_repeat = false)
-      : check_(std::move(check)), rejects_(rejects), channel_(channel), allow_repeat_(allow_repeat) {
+  Inbox(lcm::LCM& lcm, const std::string& channel, Check check, Rejects& rejects, bool allow_repeat = false,
+        Authority authority = {})
+      : check_(std::move(check)),
+        rejects_(rejects),
+        channel_(channel),
+        allow_repeat_(allow_repeat),
+        authority_(authority) {
     auto* sub = lcm.subscribe(channel, &Inbox::handle, this);
     sub->setQueueCapacity(100000);
   }
@@ -104,6 +130,7 @@ class Inbox {
   double last_accept_mono() const { return last_accept_; }
   bool any() const { return last_accept_ > 0; }
   long resyncs() const { return resyncs_; }
+  int64_t authoritative_source() const { return auth_; }
 
  private:
   void handle(const lcm::ReceiveBuffer* rbuf, const std::string& /*chan*/) {
@@ -125,6 +152,7 @@ class Inbox {
       std::fprintf(stderr, "rejected %s seq %lld: value out of range\n", channel_.c_str(), (long long)m.seq);
       return;
     }
+    if (authority_.enforce && !admit(m.source)) return;
     auto it = last_seq_.find(m.source);
     if (it != last_seq_.end()) {
       SourceSeq& ss = it->second;
@@ -158,6 +186,29 @@ class Inbox {
     last_accept_ = mono_s();
     queue_.push_back(m);
   }
+  /// Whether a valid message from `source` may be used (see Authority).
+  bool admit(int64_t source) {
+    if (take_handover_request(&handovers_seen_)) {
+      std::fprintf(stderr, "%s: hand-over requested: the next source heard becomes authoritative\n", channel_.c_str());
+      auth_ = 0;
+    }
+    if (auth_ == 0 && (authority_.accept_source == 0 || source == authority_.accept_source)) {
+      auth_ = source;
+      return true;
+    }
+    if (source == auth_) return true;
+    const bool silent = last_accept_ > 0 && mono_s() - last_accept_ > authority_.stale_s;
+    if (authority_.accept_source == 0 && silent && auth_ != 0) {
+      std::fprintf(stderr, "%s: source %lld silent for %.1f s: source %lld takes over\n", channel_.c_str(),
+                   (long long)auth_, authority_.stale_s, (long long)source);
+      auth_ = source;
+      return true;
+    }
+    if (rejects_.foreign++ % 100 == 0)
+      std::fprintf(stderr, "ignored %s from foreign source %lld (authoritative: %lld); %d so far\n", channel_.c_str(),
+                   (long long)source, (long long)auth_, rejects_.foreign);
+    return false;
+  }
   static bool is_repeat(const M& m) {
     if constexpr (std::is_same_v<M, ship_state_t>) return (m.status & ship_state_t::REPEAT) != 0;
     return false;
@@ -173,6 +224,9 @@ class Inbox {
   };
   std::map<int64_t, SourceSeq> last_seq_;  // per publisher source
   long resyncs_ = 0;
+  Authority authority_;
+  int64_t auth_ = 0;          // the authoritative source (0: none yet)
+  long handovers_seen_ = 0;
   double last_accept_ = 0.0;
   std::deque<M> queue_;
 };

@@ -42,7 +42,7 @@ int run_pilot_node(const PilotNodeOptions& o) {
           return Verdict::kRange;
         return Verdict::kOk;
       },
-      rejects, /*allow_repeat=*/true);
+      rejects, /*allow_repeat=*/true, Authority{true, o.common.accept_source, o.common.timeout_s});
   Inbox<heading_setpoint_t> setpoints(
       lcm, ch.heading_setpoint,
       [](const heading_setpoint_t& m) {
@@ -64,7 +64,8 @@ int run_pilot_node(const PilotNodeOptions& o) {
     s.error = pilot->error();
     s.command = command;
     s.alarms = (stale ? autopilot_status_t::ALARM_STALE_STATE : 0) |
-               (rejects.fresh() ? autopilot_status_t::ALARM_REJECTED : 0);
+               (rejects.fresh() ? autopilot_status_t::ALARM_REJECTED : 0) |
+               (rejects.fresh_foreign() ? autopilot_status_t::ALARM_FOREIGN_SOURCE : 0);
     s.rejected_nonfinite = rejects.nonfinite;
     s.rejected_range = rejects.range;
     s.rejected_type = rejects.type;

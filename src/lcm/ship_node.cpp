@@ -75,7 +75,7 @@ class ShipNode {
             return Verdict::kRange;
           return Verdict::kOk;
         },
-        rejects_);
+        rejects_, false, Authority{true, o_.common.accept_source, o_.common.timeout_s});
     // The autopilot's status tells the ship, at start, that the autopilot is there.
     lcm_.subscribe(ch.autopilot_status, &ShipNode::on_pilot_status, this);
     acks_ = std::make_unique<Inbox<recorder_ack_t>>(
@@ -117,6 +117,7 @@ class ShipNode {
     m.rejected = rejects_.total();
     m.status = extra | (o_.common.clock == Clock::kLockstep ? ship_state_t::LOCKSTEP : 0);
     if (rejects_.fresh()) m.status |= ship_state_t::REJECTED_INPUT;
+    if (rejects_.fresh_foreign()) m.status |= ship_state_t::FOREIGN_SOURCE;
     if (k == last_k_) m.status |= ship_state_t::END;
     lcm_.publish(o_.common.channels.ship_state, &m);
   }

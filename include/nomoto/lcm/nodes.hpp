@@ -43,6 +43,9 @@ struct NodeCommon {
   Clock clock = Clock::kRealtime;
   double dt = 0.1;       ///< control tick [s]
   double timeout_s = 1.0;  ///< wall time without input before the safe state
+  /// The one publisher this process takes its input from (0: the first heard;
+  /// another takes over once it has been silent for timeout_s, or on SIGUSR1).
+  int64_t accept_source = 0;
   Channels channels;
 };
 
@@ -85,6 +88,9 @@ enum NodeExit { kExitOk = 0, kExitBadInput = 2, kExitSolver = 3, kExitLcm = 4, k
 /// Asks every node loop in this process to stop (async-signal-safe).
 void request_stop();
 bool stop_requested();
+/// An operator's hand-over (SIGUSR1): every consumer of this process accepts
+/// the next source it hears as its authoritative one (async-signal-safe).
+void request_handover();
 
 int run_ship_node(const Ship& ship, const ShipNodeOptions& options);
 int run_gear_node(const GearNodeOptions& options);
