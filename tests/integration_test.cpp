@@ -84,6 +84,27 @@ nomoto::ship_state_t good_state(int64_t seq, int64_t source) {
   return s;
 }
 
+/// A realtime nomoto-pilot fed by the test: its commands and statuses are
+/// collected (queues large enough for every message), each state published is
+/// followed by a wait for the status that answers it.
+struct PilotUnderTest {
+  Proc pilot{kBin + "/nomoto-pilot", {"--clock", "realtime", "--law", "hysteresis", "--timeout", "5"}};
+  lcm::LCM lcm;
+  Listener<autopilot_status_t> status;
+  Listener<rudder_cmd_t> cmds;
+  PilotUnderTest() {
+    lcm.subscribe("AUTOPILOT_STATUS", &Listener<autopilot_status_t>::handle, &status)->setQueueCapacity(10000);
+    lcm.subscribe("RUDDER_CMD", &Listener<rudder_cmd_t>::handle, &cmds)->setQueueCapacity(10000);
+  }
+  /// LCM is open and the autopilot has announced itself.
+  bool started() { return lcm.good() && pump_until(lcm, 5, [&] { return !status.got.empty(); }); }
+  void publish_and_wait(const ship_state_t& s) {
+    const size_t n = status.got.size();
+    lcm.publish("SHIP_STATE", &s);
+    pump_until(lcm, 1.0, [&] { return status.got.size() > n; });
+  }
+};
+
 }  // namespace
 
 TEST(Integration, LockstepRecordingMatchesInProcessRun) {
@@ -136,20 +157,14 @@ TEST(Integration, RealtimePidCourseChangeSettles) {
 }
 
 TEST(Integration, AutopilotRejectsBadShipStatesAndCountsThem) {
-  Proc pilot(kBin + "/nomoto-pilot", {"--clock", "realtime", "--law", "hysteresis", "--timeout", "5"});
-  lcm::LCM lcm;
-  ASSERT_TRUE(lcm.good());
-  Listener<autopilot_status_t> status;
-  Listener<rudder_cmd_t> cmds;
-  lcm.subscribe("AUTOPILOT_STATUS", &Listener<autopilot_status_t>::handle, &status);
-  lcm.subscribe("RUDDER_CMD", &Listener<rudder_cmd_t>::handle, &cmds);
-  ASSERT_TRUE(pump_until(lcm, 5, [&] { return !status.got.empty(); })) << "autopilot did not start";
+  PilotUnderTest t;
+  ASSERT_TRUE(t.started()) << "autopilot did not start";
+  auto& lcm = t.lcm;
+  auto& status = t.status;
+  auto& cmds = t.cmds;
+  auto& pilot = t.pilot;
   const int64_t src = 42;
-  auto publish_and_wait = [&](const ship_state_t& s) {
-    const size_t n = status.got.size();
-    lcm.publish("SHIP_STATE", &s);
-    pump_until(lcm, 1.0, [&] { return status.got.size() > n; });
-  };
+  auto publish_and_wait = [&](const ship_state_t& s) { t.publish_and_wait(s); };
   publish_and_wait(good_state(0, src));
   ship_state_t nan_state = good_state(1, src);
   nan_state.heading = NAN;
@@ -188,19 +203,13 @@ TEST(Integration, SequenceNumbersAreTrackedPerSourceAndCannotBePoisoned) {
   // soon as another source's message came in between; (4) one message with the
   // real source id and seq 2^62 made every later genuine message "old";
   // (2) a HEADING_SETPOINT of 1e300 was accepted.
-  Proc pilot(kBin + "/nomoto-pilot", {"--clock", "realtime", "--law", "hysteresis", "--timeout", "5"});
-  lcm::LCM lcm;
-  ASSERT_TRUE(lcm.good());
-  Listener<autopilot_status_t> status;
-  Listener<rudder_cmd_t> cmds;
-  lcm.subscribe("AUTOPILOT_STATUS", &Listener<autopilot_status_t>::handle, &status)->setQueueCapacity(10000);
-  lcm.subscribe("RUDDER_CMD", &Listener<rudder_cmd_t>::handle, &cmds)->setQueueCapacity(10000);
-  ASSERT_TRUE(pump_until(lcm, 5, [&] { return !status.got.empty(); })) << "autopilot did not start";
-  auto publish_and_wait = [&](const ship_state_t& s) {
-    const size_t n = status.got.size();
-    lcm.publish("SHIP_STATE", &s);
-    pump_until(lcm, 1.0, [&] { return status.got.size() > n; });
-  };
+  PilotUnderTest t;
+  ASSERT_TRUE(t.started()) << "autopilot did not start";
+  auto& lcm = t.lcm;
+  auto& status = t.status;
+  auto& cmds = t.cmds;
+  auto& pilot = t.pilot;
+  auto publish_and_wait = [&](const ship_state_t& s) { t.publish_and_wait(s); };
   const int64_t A = 1001, B = 2002;
   for (int64_t k = 0; k < 3; ++k) publish_and_wait(good_state(k, A));
   publish_and_wait(good_state(0, B));               // another source in between: foreign, ignored

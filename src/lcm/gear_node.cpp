@@ -42,17 +42,10 @@ int run_gear_node(const GearNodeOptions& o) {
   bool stale = false;
   auto now_gear = [&]() { return lockstep ? t_gear : mono_s() - t_start; };
   auto publish = [&]() {
-    const RudderReport r = gear.report(now_gear());
-    rudder_state_t m{};
+    rudder_state_t m = to_message(gear.report(now_gear()));
     stamp(m);
     m.answers_seq = answers;
     m.t_sim = t_sim;
-    m.angle = r.angle;
-    m.rate = r.rate;
-    m.commanded = r.commanded;
-    m.target = r.target;
-    m.limit_flags = static_cast<int32_t>(r.flags);
-    m.at_limit = m.limit_flags != 0;
     m.status = (stale ? rudder_state_t::STALE_INPUT : 0) |
                (rejects.fresh() ? rudder_state_t::REJECTED_INPUT : 0) |
                (rejects.fresh_foreign() ? rudder_state_t::FOREIGN_SOURCE : 0);

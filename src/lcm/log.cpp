@@ -129,8 +129,7 @@ TimeSeries read_lcm_log(const std::string& path, const Channels& ch, LogReadRepo
 }
 
 TimeSeries read_series(const std::string& path) {
-  std::ifstream probe(path);
-  if (!probe) throw std::runtime_error("cannot open " + path + ": " + std::strerror(errno));
+  // a file that cannot be opened is no LCM log: read_csv names it and the reason
   if (is_lcm_log(path)) return read_lcm_log(path);
   return read_csv(path);
 }

@@ -15,7 +15,9 @@
 #include <string>
 #include <type_traits>
 
+#include "nomoto/gear/steering_gear.hpp"
 #include "nomoto/lcm/nodes.hpp"
+#include "nomoto/rudder_state_t.hpp"
 #include "nomoto/ship_state_t.hpp"
 
 namespace nomoto::lcm_node {
@@ -86,6 +88,31 @@ class Stamp {
   int64_t source_;
   int64_t seq_ = 0;
 };
+
+/// RUDDER_STATE <-> the gear's report: the one conversion, for the gear that
+/// publishes it and the ship that follows it. Stamp, answers_seq, t_sim and
+/// status are the publisher's to fill.
+inline rudder_state_t to_message(const RudderReport& r) {
+  rudder_state_t m{};
+  m.angle = r.angle;
+  m.rate = r.rate;
+  m.commanded = r.commanded;
+  m.target = r.target;
+  m.limit_flags = static_cast<int32_t>(r.flags);
+  m.at_limit = m.limit_flags != 0;
+  return m;
+}
+/// The report a RUDDER_STATE carries, taken to hold from ship time t.
+inline RudderReport from_message(const rudder_state_t& m, double t) {
+  RudderReport r;
+  r.t = t;
+  r.angle = m.angle;
+  r.rate = m.rate;
+  r.commanded = m.commanded;
+  r.target = m.target;
+  r.flags = static_cast<uint32_t>(m.limit_flags);
+  return r;
+}
 
 enum class Verdict { kOk, kNonFinite, kRange };
 

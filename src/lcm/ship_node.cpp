@@ -125,14 +125,8 @@ class ShipNode {
   /// A rudder state as the rudder's motion from the current tick on. A state
   /// predicting the motion already in force changes nothing (no re-init).
   void apply(const rudder_state_t& m) {
-    RudderReport r;
-    r.t = t_tick_;
-    r.angle = m.angle;
-    r.rate = m.rate;
-    r.commanded = m.commanded;
-    r.target = m.target;
-    r.flags = static_cast<uint32_t>(m.limit_flags);
-    if (rudder_gear_.follow(r)) sim_.set_rudder(std::make_shared<SegmentSource>(rudder_gear_.segment()));
+    if (rudder_gear_.follow(from_message(m, t_tick_)))
+      sim_.set_rudder(std::make_shared<SegmentSource>(rudder_gear_.segment()));
   }
 
   int fail(const SolverError& e) {
