@@ -36,7 +36,7 @@ find_program(LCM_GEN lcm-gen REQUIRED)
 # dynamics (gear, model, pilot, sim, ident) never see files or LCM.
 # docs/architecture.md draws the parts and what each may use.
 #
-#   gear  <-  model  <-  sim  <-  ident  <-  io  <-  lcm
+#   gear  <-  model  <-  sim  <-  ident  <-  diagnose  <-  io  <-  lcm
 #   gear  <-  pilot  <-  sim
 set(NOMOTO_PART_ROOT ${CMAKE_CURRENT_BINARY_DIR}/parts)
 set(NOMOTO_PARTS)
@@ -63,6 +63,7 @@ endfunction()
 nomoto_part(gear SOURCES src/gear/gear_params.cpp src/gear/steering_gear.cpp)
 nomoto_part(model USES gear SOURCES
   src/model/effect.cpp
+  src/model/plugin.cpp
   src/model/effects/rudder_bias.cpp
   src/model/effects/cubic_yaw.cpp
   src/model/effects/second_order.cpp
@@ -81,14 +82,16 @@ nomoto_part(ident USES model sim PRIVATE_LIBS Threads::Threads SOURCES
   src/ident/derivatives.cpp src/ident/fit.cpp src/ident/zigzag.cpp src/ident/frequency.cpp
   src/ident/limit_cycle.cpp src/ident/least_squares.cpp src/ident/compare.cpp)
 target_link_libraries(nomoto_ident PUBLIC Eigen3::Eigen)  # least_squares.hpp speaks Eigen
-nomoto_part(io USES model ident PRIVATE_LIBS tomlplusplus::tomlplusplus SOURCES
-  src/io/csv.cpp src/io/ship_file.cpp src/io/derivatives_file.cpp src/io/json.cpp src/io/model_file.cpp)
+nomoto_part(diagnose USES ident SOURCES src/diagnose/ladder.cpp src/diagnose/residuals.cpp)
+nomoto_part(io USES model ident diagnose PRIVATE_LIBS tomlplusplus::tomlplusplus SOURCES
+  src/io/csv.cpp src/io/ship_file.cpp src/io/derivatives_file.cpp src/io/json.cpp src/io/model_file.cpp
+  src/io/diagnosis_json.cpp)
 target_link_libraries(nomoto_io PUBLIC nlohmann_json::nlohmann_json)
 
 # The whole library for users: find_package(nomoto) + nomoto::nomoto.
 add_library(nomoto INTERFACE)
 add_library(nomoto::nomoto ALIAS nomoto)
-target_link_libraries(nomoto INTERFACE nomoto_gear nomoto_model nomoto_pilot nomoto_sim nomoto_ident nomoto_io)
+target_link_libraries(nomoto INTERFACE nomoto_gear nomoto_model nomoto_pilot nomoto_sim nomoto_ident nomoto_diagnose nomoto_io)
 
 # --- LCM message types, generated at build time -----------------------------
 file(GLOB NOMOTO_LCM_TYPES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lcmtypes/*.lcm)
@@ -122,7 +125,8 @@ target_link_libraries(nomoto_cli_common PUBLIC nomoto_lcm CLI11::CLI11)
 # in a static library, whose unreferenced objects the linker would drop)
 add_executable(nomoto_cli apps/nomoto_main.cpp
   apps/verbs/run.cpp apps/verbs/indices.cpp apps/verbs/zigzag.cpp apps/verbs/fit.cpp apps/verbs/freq.cpp
-  apps/verbs/limit_cycle.cpp apps/verbs/lcm_tools.cpp apps/verbs/compare.cpp)
+  apps/verbs/limit_cycle.cpp apps/verbs/lcm_tools.cpp apps/verbs/compare.cpp
+  apps/verbs/diagnose.cpp apps/verbs/diagnose_report.cpp)
 set_target_properties(nomoto_cli PROPERTIES OUTPUT_NAME nomoto)
 target_compile_definitions(nomoto_cli PRIVATE NOMOTO_VERSION="${PROJECT_VERSION}")
 target_link_libraries(nomoto_cli PRIVATE nomoto_cli_common nlohmann_json::nlohmann_json)

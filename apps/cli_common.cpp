@@ -22,3 +22,11 @@ void install_stop_handlers() {
 }
 
 }  // namespace nomoto::cli
+
+#include "nomoto/model/plugin.hpp"
+
+namespace nomoto::cli {
+void PluginArgs::load() const {
+  for (const auto& p : paths) load_plugin(p);
+}
+}  // namespace nomoto::cli

@@ -152,3 +152,17 @@ inline int parse_or_exit(CLI::App& app, int argc, char** argv) {
 }
 
 }  // namespace nomoto::cli
+
+namespace nomoto::cli {
+
+/// --plugin LIB.so (repeatable): effect plugins, loaded before any model is parsed.
+struct PluginArgs {
+  std::vector<std::string> paths;
+  void add(CLI::App* app) {
+    app->add_option("--plugin", paths, "effect plugin LIB.so to load (repeatable; examples/plugins/)");
+  }
+  /// Loads them; throws std::runtime_error naming a plugin that cannot be used.
+  void load() const;
+};
+
+}  // namespace nomoto::cli

@@ -7,7 +7,7 @@ namespace nomoto::cli {
 
 Gnuplot::Gnuplot(const std::string& output, int width, int height) : output_(output) {
   std::ostringstream o;
-  o << "set terminal pngcairo size " << width << "," << height << "\nset output " << quote(output) << "\n";
+  o << "set terminal pngcairo size " << width << "," << height << " noenhanced\nset output " << quote(output) << "\n";
   script_ = o.str();
 }
 

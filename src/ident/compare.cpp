@@ -59,7 +59,7 @@ std::vector<SegmentError> manoeuvre_segments(const TimeSeries& ts) {
 }
 
 Comparison compare_model(const std::vector<TimeSeries>& files, const std::string& spec,
-                         const std::vector<double>& params) {
+                         const std::vector<double>& params, const std::vector<std::string>& per_file) {
   Comparison c;
   c.model = spec;
   const Model model = Model::parse(spec);
@@ -70,6 +70,7 @@ Comparison compare_model(const std::vector<TimeSeries>& files, const std::string
   c.params = params;
   FitOptions o;
   o.shooting = Shooting::kSingle;
+  o.per_file = per_file;
   const FitResult r = evaluate_model(files, spec, params, o);
   if (r.files.size() != files.size()) {
     c.note = "the simulation diverged (" + r.termination + ")";

@@ -147,12 +147,13 @@ class FitOde final : public OdeSystem {
     if (gear_) rate_idx_ = *m.find_param("rudder_rate_limit.rate_degps");
     n_ = (second_ ? 3 : 2) + (gear_ ? 1 : 0);
     ig_ = second_ ? 3 : 2;
+    for (double v : d.delta) max_abs_input_ = std::max(max_abs_input_, std::abs(v));
   }
   int n() const { return n_; }
   std::vector<double>& p() { return p_; }
   double input(double t) const { return interp(d_.delta, t); }
   double speed(double t) const { return d_.has_speed ? interp(d_.speed, t) : NAN; }
-  YawCoefficients coeffs(double t) const { return m_.coefficients(p_.data(), Signals{speed(t)}, ctx_); }
+  YawCoefficients coeffs(double t) const { return m_.coefficients(p_.data(), Signals{speed(t), t}, ctx_); }
 
   int rhs(double t, const double* y, double* ydot) override {
     m_.yaw_rhs(coeffs(t), p_.data(), gear_ ? y[ig_] : input(t), y, ydot);
@@ -166,11 +167,20 @@ class FitOde final : public OdeSystem {
   }
 
   /// State at time t from heading psi, yaw rate r and its derivative rdot.
+  /// The fitted gear's rudder starts where it holds the yaw rate r steady
+  /// (K (delta + b) = r + p r^3), within the command's range: a record starts
+  /// from a steady course or turn, not with the rudder already at a new order.
   void initial_state(double t, double psi, double r, double rdot, const double* params, double* y) const {
+    const YawCoefficients c = m_.coefficients(params, Signals{speed(t), t}, ctx_);
     y[0] = psi;
     y[1] = r;
-    if (second_) y[2] = m_.z_of(m_.coefficients(params, Signals{speed(t)}, ctx_), input(t), rdot);
-    if (gear_) y[ig_] = input(t);
+    double delta = input(t);
+    if (gear_ && c.K != 0.0) {
+      const double lim = std::max(std::abs(input(t)), max_abs_input_);
+      delta = std::clamp((r + c.p * r * r * r) / c.K - c.bias_rad, -lim, lim);
+    }
+    if (second_) y[2] = m_.z_of(c, delta, rdot);
+    if (gear_) y[ig_] = delta;
   }
 
  private:
@@ -189,6 +199,7 @@ class FitOde final : public OdeSystem {
   bool second_ = false, gear_ = false;
   size_t rate_idx_ = 0;
   int n_ = 2, ig_ = 2;
+  double max_abs_input_ = 0.0;
 };
 
 struct Problem {
@@ -196,7 +207,8 @@ struct Problem {
   const Model& model;
   std::vector<Prepared> files;
   FitOptions opt;
-  std::vector<size_t> free;          // model parameter indices estimated
+  std::vector<size_t> free;          // model parameter indices estimated, shared by all files
+  std::vector<size_t> pf;            // model parameter indices estimated per file
   std::vector<bool> is_fixed;
   size_t n_ic = 0;                   // per file: psi offset, r0, (rdot0)
   bool ic = true;
@@ -207,7 +219,17 @@ struct Problem {
   int iK = 0, iT1 = 1, iT2 = -1, iT3 = -1, ibias = -1;  // parameter indices of the linear form
 
   size_t nfree_model() const { return free.size(); }
-  size_t ntheta() const { return free.size() + (ic ? n_ic * files.size() : 0); }
+  // theta = [shared free parameters | per file: (initial state), per-file parameters]
+  size_t blk() const { return (ic ? n_ic : 0) + pf.size(); }
+  size_t ntheta() const { return free.size() + blk() * files.size(); }
+  size_t th_ic(size_t f, size_t j) const { return free.size() + f * blk() + j; }
+  size_t th_pf(size_t f, size_t k) const { return free.size() + f * blk() + (ic ? n_ic : 0) + k; }
+  /// The model parameters of file f: the shared ones with its per-file values.
+  std::vector<double> file_params(const std::vector<double>& mp, const std::vector<double>& pfv, size_t f) const {
+    std::vector<double> m = mp;
+    for (size_t k = 0; k < pf.size(); ++k) m[pf[k]] = pfv[f * pf.size() + k];
+    return m;
+  }
 };
 
 /// The shooting segments of a file, [start sample, end sample): the whole run,
@@ -229,27 +251,33 @@ std::vector<std::pair<size_t, size_t>> shooting_segments(const Prepared& d, bool
 /// One file by the exact discretisation (linear_fit.hpp): residuals, and with
 /// `jac` their derivatives by dual numbers. Same layout as the CVODES path.
 template <int N>
-bool one_linear(const Problem& P, size_t f, const std::vector<double>& mp, const std::vector<double>& ics,
-                bool multiple, bool jac, std::vector<double>* rv, std::vector<double>* jrows,
-                FileFit* ff) {
+bool one_linear(const Problem& P, size_t f, const std::vector<double>& mp_shared, const std::vector<double>& ics,
+                const std::vector<double>& pfv, bool multiple, bool jac, std::vector<double>* rv,
+                std::vector<double>* jrows, FileFit* ff) {
   using D = linear_fit::Dual<N>;
   const Prepared& d = P.files[f];
   const size_t nth = P.ntheta(), nfree = P.nfree_model();
   const bool ic_free = !multiple && P.ic;
+  const std::vector<double> mp = P.file_params(mp_shared, pfv, f);
   // each model parameter and each initial-state value as a dual number seeded
-  // with its theta index (component s: theta_of[s])
+  // with its component s (theta index theta_of[s]): shared, initial state, per file
   std::vector<size_t> theta_of;
+  const size_t pf0 = nfree + (ic_free ? P.n_ic : 0);  // component of the first per-file parameter
   auto param = [&](int idx) -> D {
     if (idx < 0) return D(0.0);
-    if (jac)
+    if (jac) {
       for (size_t j = 0; j < nfree; ++j)
         if (static_cast<int>(P.free[j]) == idx) return D::var(mp[idx], static_cast<int>(j));
+      for (size_t k = 0; k < P.pf.size(); ++k)
+        if (static_cast<int>(P.pf[k]) == idx) return D::var(mp[idx], static_cast<int>(pf0 + k));
+    }
     return D(mp[idx]);
   };
   if (jac) {
     for (size_t j = 0; j < nfree; ++j) theta_of.push_back(j);
     if (ic_free)
-      for (size_t j = 0; j < P.n_ic; ++j) theta_of.push_back(nfree + f * P.n_ic + j);
+      for (size_t j = 0; j < P.n_ic; ++j) theta_of.push_back(P.th_ic(f, j));
+    for (size_t k = 0; k < P.pf.size(); ++k) theta_of.push_back(P.th_pf(f, k));
   }
   auto ic = [&](size_t j) -> D {
     const double v = ics[f * P.n_ic + j];
@@ -317,8 +345,9 @@ bool one_linear(const Problem& P, size_t f, const std::vector<double>& mp, const
 
 /// Residuals (and Jacobian) of all files for model params `mp` (all) and
 /// initial states `ics` (n_ic per file). Returns false if a simulation failed.
-bool evaluate(Problem& P, const std::vector<double>& mp, const std::vector<double>& ics, Eigen::VectorXd* res,
-              Eigen::MatrixXd* jac, std::vector<FileFit>* per_file, bool multiple) {
+bool evaluate(Problem& P, const std::vector<double>& mp, const std::vector<double>& ics,
+              const std::vector<double>& pfv, Eigen::VectorXd* res, Eigen::MatrixXd* jac,
+              std::vector<FileFit>* per_file, bool multiple) {
   const size_t nth = P.ntheta();
   std::vector<double> rv;
   std::vector<double> jrows;  // row-major, nth per row
@@ -339,15 +368,16 @@ bool evaluate(Problem& P, const std::vector<double>& mp, const std::vector<doubl
     const Prepared& d = P.files[f];
     if (P.linear && std::isfinite(d.h)) {
       out.ff.file = d.name;
-      const size_t ns = P.nfree_model() + (!multiple && P.ic ? P.n_ic : 0);
-      if (!jac) return one_linear<1>(P, f, mp, ics, multiple, false, &rv, &jrows, &out.ff);
-      if (ns <= 4) return one_linear<4>(P, f, mp, ics, multiple, true, &rv, &jrows, &out.ff);
-      if (ns <= 8) return one_linear<8>(P, f, mp, ics, multiple, true, &rv, &jrows, &out.ff);
-      if (ns <= 12) return one_linear<12>(P, f, mp, ics, multiple, true, &rv, &jrows, &out.ff);
+      const size_t ns = P.nfree_model() + (!multiple && P.ic ? P.n_ic : 0) + P.pf.size();
+      if (!jac) return one_linear<1>(P, f, mp, ics, pfv, multiple, false, &rv, &jrows, &out.ff);
+      if (ns <= 4) return one_linear<4>(P, f, mp, ics, pfv, multiple, true, &rv, &jrows, &out.ff);
+      if (ns <= 8) return one_linear<8>(P, f, mp, ics, pfv, multiple, true, &rv, &jrows, &out.ff);
+      if (ns <= 12) return one_linear<12>(P, f, mp, ics, pfv, multiple, true, &rv, &jrows, &out.ff);
     }
     ModelContext ctx{d.u0};
     FitOde ode(P.model, d, ctx, mp.size() + P.n_ic);
-    std::copy(mp.begin(), mp.end(), ode.p().begin());
+    const std::vector<double> mpf = P.file_params(mp, pfv, f);
+    std::copy(mpf.begin(), mpf.end(), ode.p().begin());
     const size_t ic0 = mp.size();
     if (!multiple)
       for (size_t j = 0; j < P.n_ic; ++j) ode.p()[ic0 + j] = ics[f * P.n_ic + j];
@@ -365,9 +395,14 @@ bool evaluate(Problem& P, const std::vector<double>& mp, const std::vector<doubl
     if (!multiple && P.ic)
       for (size_t j = 0; j < P.n_ic; ++j) {
         plist.push_back(static_cast<int>(ic0 + j));
-        theta_of.push_back(P.nfree_model() + f * P.n_ic + j);
+        theta_of.push_back(P.th_ic(f, j));
         pbar.push_back(1.0);
       }
+    for (size_t k = 0; k < P.pf.size(); ++k) {
+      plist.push_back(static_cast<int>(P.pf[k]));
+      theta_of.push_back(P.th_pf(f, k));
+      pbar.push_back(std::max(std::abs(mpf[P.pf[k]]), P.scale[P.pf[k]]));
+    }
     const int ns = static_cast<int>(plist.size());
     IntegratorOptions io;
     io.method = IntegratorOptions::Method::kBdf;
@@ -520,6 +555,41 @@ void data_start(const std::vector<Prepared>& files, double* K, double* T, double
   if (!std::isfinite(*bias_deg) || std::abs(*bias_deg) > 10.0) *bias_deg = 0.0;
 }
 
+DataSummary summarise(const std::vector<Prepared>& files, const std::vector<TimeSeries>& series) {
+  DataSummary s;
+  data_start(files, &s.K0, &s.T0, &s.bias0_deg);
+  s.files = files.size();
+  s.rudder_measured = !series.empty();
+  s.rudder_commanded = !series.empty();
+  s.speed = !series.empty();
+  for (const auto& ts : series) {
+    s.rudder_measured = s.rudder_measured && ts.has_rudder();
+    s.rudder_commanded = s.rudder_commanded && ts.has_rudder_cmd();
+    s.speed = s.speed && ts.has_speed();
+  }
+  double hsum = 0;
+  size_t hn = 0;
+  for (const auto& d : files) {
+    for (double v : d.r_s) s.max_abs_yaw_rate_radps = std::max(s.max_abs_yaw_rate_radps, std::abs(v));
+    for (size_t i = 0; i < d.delta.size(); ++i) {
+      s.max_abs_rudder_deg = std::max(s.max_abs_rudder_deg, std::abs(d.delta[i]) * kDeg);
+      if (i > 0 && d.t[i] > d.t[i - 1])
+        s.max_rudder_rate_degps =
+            std::max(s.max_rudder_rate_degps, std::abs(d.delta[i] - d.delta[i - 1]) / (d.t[i] - d.t[i - 1]) * kDeg);
+    }
+    s.duration_s = std::max(s.duration_s, d.t.back() - d.t.front());
+    hsum += d.t.back() - d.t.front();
+    hn += d.t.size() - 1;
+    if (d.has_speed && d.u0 > 0) {
+      std::vector<double> u = d.speed;  // 2nd percentile: robust to a noisy sample
+      std::nth_element(u.begin(), u.begin() + u.size() / 50, u.end());
+      s.speed_loss = std::max(s.speed_loss, 1.0 - u[u.size() / 50] / d.u0);
+    }
+  }
+  if (hn) s.sample_s = hsum / static_cast<double>(hn);
+  return s;
+}
+
 bool time_constant(const std::string& name) {
   return name == "nomoto1.T" || name == "nomoto2.T1" || name == "nomoto2.T2";
 }
@@ -555,13 +625,30 @@ FitResult solve(const std::vector<TimeSeries>& series, const std::string& spec, 
     }
   }
 
-  // start values
+  // start values and scales: the base model's from the equation-error
+  // regression, each effect's from its own start() and fit_scales()
   std::vector<double> mp(np, 0.0);
-  double K0, T0, b0;
-  data_start(P.files, &K0, &T0, &b0);
-  double rmax = 1e-3;
-  for (const auto& d : P.files)
-    for (double v : d.r_s) rmax = std::max(rmax, std::abs(v));
+  DataSummary summary = summarise(P.files, series);
+  if (model.has_effect("rudder_rate_limit")) {
+    // The regression start needs the rudder the ship saw, not the command:
+    // pass each command through a gear at the effect's start rate, from rest.
+    double rate0[1] = {2.0};
+    for (const auto& b : model.blocks())
+      if (b.name == "rudder_rate_limit") b.effect->start(summary, rate0);
+    std::vector<Prepared> seen = P.files;
+    for (auto& d : seen) {
+      double delta = 0.0;
+      for (size_t i = 0; i < d.delta.size(); ++i) {
+        const double cmd = d.delta[i];
+        if (i > 0) {
+          const double step = rate0[0] * kRad * (d.t[i] - d.t[i - 1]);
+          delta += std::clamp(cmd - delta, -step, step);
+        }
+        d.delta[i] = delta;
+      }
+    }
+    data_start(seen, &summary.K0, &summary.T0, &summary.bias0_deg);
+  }
   P.scale.assign(np, 1.0);
   P.lower.assign(np, -INFINITY);
   P.upper.assign(np, INFINITY);
@@ -569,16 +656,21 @@ FitResult solve(const std::vector<TimeSeries>& series, const std::string& spec, 
     const ParamInfo& info = model.param_info(i);
     P.lower[i] = info.lower;
     P.upper[i] = info.upper;
-    mp[i] = info.typical;
-    const std::string& nm = names[i];
-    if (nm.find(".K") != std::string::npos && nm.rfind("nomoto", 0) == 0) mp[i] = K0, P.scale[i] = std::abs(K0);
-    else if (nm == "nomoto1.T" || nm == "nomoto2.T1") mp[i] = T0, P.scale[i] = std::abs(T0);
-    else if (nm == "nomoto2.T2" || nm == "nomoto2.T3") mp[i] = 0.1 * std::abs(T0), P.scale[i] = 1.0;
-    else if (nm == "rudder_bias.bias_deg") mp[i] = b0, P.scale[i] = 1.0;
-    else if (nm == "cubic_yaw.p") mp[i] = 0.0, P.scale[i] = 1.0 / (rmax * rmax);
-    else if (nm == "sensor_delay.delay_s") mp[i] = 0.2, P.scale[i] = 1.0;
-    else if (nm == "rudder_rate_limit.rate_degps") mp[i] = 2.0, P.scale[i] = 1.0;
-    else P.scale[i] = std::max(1.0, std::abs(info.typical));
+  }
+  for (const auto& b : model.blocks()) {
+    if (b.effect) {
+      if (b.params.empty()) continue;
+      b.effect->start(summary, &mp[b.offset]);
+      b.effect->fit_scales(summary, &P.scale[b.offset]);
+      continue;
+    }
+    for (size_t j = 0; j < b.params.size(); ++j) {
+      const std::string& nm = b.params[j].name;
+      const size_t i = b.offset + j;
+      if (nm == "K") mp[i] = summary.K0, P.scale[i] = std::abs(summary.K0);
+      else if (nm == "T" || nm == "T1") mp[i] = summary.T0, P.scale[i] = std::abs(summary.T0);
+      else mp[i] = 0.1 * std::abs(summary.T0), P.scale[i] = 1.0;  // T2, T3
+    }
   }
   for (const auto& [name, v] : opt.start) {
     auto idx = model.find_param(name);
@@ -595,8 +687,18 @@ FitResult solve(const std::vector<TimeSeries>& series, const std::string& spec, 
     if (!idx) throw std::invalid_argument("cannot fix unknown parameter " + name + " of model " + spec);
     P.is_fixed[*idx] = true;
   }
+  for (const auto& name : opt.per_file) {
+    auto idx = model.find_param(name);
+    if (!idx) throw std::invalid_argument("cannot estimate unknown parameter " + name + " of model " + spec + " per file");
+    if (!model.param_info(*idx).per_file)
+      throw std::invalid_argument("parameter " + name + " cannot be estimated per file (its effect does not declare it so)");
+    if (std::find(P.pf.begin(), P.pf.end(), *idx) == P.pf.end()) P.pf.push_back(*idx);
+  }
   for (size_t i = 0; i < np; ++i)
-    if (!P.is_fixed[i]) P.free.push_back(i);
+    if (!P.is_fixed[i] && std::find(P.pf.begin(), P.pf.end(), i) == P.pf.end()) P.free.push_back(i);
+  std::vector<double> pfv(P.pf.size() * P.files.size(), 0.0);
+  for (size_t f = 0; f < P.files.size(); ++f)
+    for (size_t k = 0; k < P.pf.size(); ++k) pfv[f * P.pf.size() + k] = mp[P.pf[k]];
 
   // initial states: heading offset 0, measured yaw rate and its derivative
   std::vector<double> ics(P.n_ic * P.files.size(), 0.0);
@@ -604,26 +706,43 @@ FitResult solve(const std::vector<TimeSeries>& series, const std::string& spec, 
     ics[f * P.n_ic + 0] = P.files[f].psi_s[0] - P.files[f].psi[0];
     ics[f * P.n_ic + 1] = P.files[f].r_s[0];
     if (P.n_ic > 2) ics[f * P.n_ic + 2] = P.files[f].rdot_s[0];
+    if (opt.start_states.size() == P.files.size()) {
+      const auto& s = opt.start_states[f];
+      if (std::isfinite(s[0])) ics[f * P.n_ic + 0] = s[0] * kRad - P.files[f].psi[0];
+      if (std::isfinite(s[1])) ics[f * P.n_ic + 1] = s[1] * kRad;
+      if (P.n_ic > 2 && std::isfinite(s[2])) ics[f * P.n_ic + 2] = s[2] * kRad;
+    }
   }
 
+  const size_t npf = P.pf.size();
   auto pack = [&]() {
     Eigen::VectorXd th(P.ntheta());
     for (size_t j = 0; j < P.free.size(); ++j) th(j) = mp[P.free[j]];
-    if (P.ic)
-      for (size_t k = 0; k < ics.size(); ++k) th(P.free.size() + k) = ics[k];
+    for (size_t f = 0; f < P.files.size(); ++f) {
+      if (P.ic)
+        for (size_t j = 0; j < P.n_ic; ++j) th(P.th_ic(f, j)) = ics[f * P.n_ic + j];
+      for (size_t k = 0; k < npf; ++k) th(P.th_pf(f, k)) = pfv[f * npf + k];
+    }
     return th;
   };
-  auto unpack = [&](const Eigen::VectorXd& th, std::vector<double>* m, std::vector<double>* ic) {
+  auto unpack = [&](const Eigen::VectorXd& th, std::vector<double>* m, std::vector<double>* ic,
+                    std::vector<double>* pv) {
     *m = mp;
     *ic = ics;
+    *pv = pfv;
     for (size_t j = 0; j < P.free.size(); ++j)
       (*m)[P.free[j]] = std::clamp(th(j), P.lower[P.free[j]], P.upper[P.free[j]]);
-    if (P.ic)
-      for (size_t k = 0; k < ics.size(); ++k) (*ic)[k] = th(P.free.size() + k);
+    for (size_t f = 0; f < P.files.size(); ++f) {
+      if (P.ic)
+        for (size_t j = 0; j < P.n_ic; ++j) (*ic)[f * P.n_ic + j] = th(P.th_ic(f, j));
+      for (size_t k = 0; k < npf; ++k)
+        (*pv)[f * npf + k] = std::clamp(th(P.th_pf(f, k)), P.lower[P.pf[k]], P.upper[P.pf[k]]);
+    }
   };
   auto valid = [&](const std::vector<double>& m) {
     for (size_t i = 0; i < np; ++i) {
-      if (time_constant(names[i]) && std::abs(m[i]) < 0.05) return false;
+      // a yaw time constant shorter than the sampling interval is beyond what the data resolve
+      if (time_constant(names[i]) && std::abs(m[i]) < std::max(0.05, summary.sample_s)) return false;
       if (names[i].find(".K") != std::string::npos && names[i].rfind("nomoto", 0) == 0 && m[i] == 0.0) return false;
     }
     if (model.second_order()) {
@@ -647,14 +766,19 @@ FitResult solve(const std::vector<TimeSeries>& series, const std::string& spec, 
     lsq.lower(j) = P.lower[P.free[j]];
     lsq.upper(j) = P.upper[P.free[j]];
   }
+  for (size_t f = 0; f < P.files.size(); ++f)
+    for (size_t k = 0; k < npf; ++k) {
+      lsq.lower(P.th_pf(f, k)) = P.lower[P.pf[k]];
+      lsq.upper(P.th_pf(f, k)) = P.upper[P.pf[k]];
+    }
   std::vector<FileFit> per_file;
   bool at_start = true;  // the start values are evaluated as given; trials must be valid
   lsq.evaluate = [&](const Eigen::VectorXd& th, Eigen::VectorXd* r, Eigen::MatrixXd* J) {
-    std::vector<double> m, ic;
-    unpack(th, &m, &ic);
+    std::vector<double> m, ic, pv;
+    unpack(th, &m, &ic, &pv);
     if (!at_start && !valid(m)) return false;
     at_start = false;
-    return evaluate(P, m, ic, r, J, J ? &per_file : nullptr, multiple);
+    return evaluate(P, m, ic, pv, r, J, J ? &per_file : nullptr, multiple);
   };
   LeastSquaresOptions lo;
   lo.max_iterations = opt.max_iterations;
@@ -687,7 +811,7 @@ FitResult solve(const std::vector<TimeSeries>& series, const std::string& spec, 
     R.at_bound.assign(np, false);
     return R;
   }
-  unpack(L.x, &mp, &ics);
+  unpack(L.x, &mp, &ics, &pfv);
   const Eigen::VectorXd& res = L.r;
   const Eigen::MatrixXd& J = L.J;
   R.converged = L.converged;
@@ -699,21 +823,61 @@ FitResult solve(const std::vector<TimeSeries>& series, const std::string& spec, 
   R.stderr_.assign(np, 0.0);
   R.at_bound.assign(np, false);
   const Eigen::Index N = res.size(), Pn = static_cast<Eigen::Index>(P.ntheta());
+  for (size_t i : P.pf) R.per_file.push_back(names[i]);
+  R.files = per_file;
+  for (size_t f = 0; f < R.files.size(); ++f) {
+    R.files[f].per_file_values.assign(pfv.begin() + f * npf, pfv.begin() + (f + 1) * npf);
+    R.files[f].per_file_stderr.assign(npf, 0.0);
+  }
+  // a per-file parameter is reported as its mean over the files
+  for (size_t k = 0; k < npf; ++k) {
+    double s = 0;
+    for (size_t f = 0; f < P.files.size(); ++f) s += pfv[f * npf + k];
+    mp[P.pf[k]] = s / static_cast<double>(P.files.size());
+  }
+  R.params = mp;
+  // The heading residual's colour (whole runs of a model that misses an
+  // effect are far from white) shrinks the information in N samples.
+  {
+    std::vector<double> e;
+    double fac_sum = 0;
+    size_t fac_n = 0;
+    size_t at = 0;
+    for (size_t f = 0; f < P.files.size(); ++f) {
+      const size_t stride = P.files[f].has_r ? 2 : 1;
+      e.clear();
+      for (size_t i = 0; i < per_file[f].samples && at < static_cast<size_t>(res.size()); ++i, at += stride)
+        e.push_back(res(static_cast<Eigen::Index>(at)));
+      fac_sum += autocorrelation_factor(e) * static_cast<double>(e.size());
+      fac_n += e.size();
+    }
+    R.stderr_inflation = fac_n ? std::sqrt(std::max(1.0, fac_sum / static_cast<double>(fac_n))) : 1.0;
+  }
   if (Pn > 0 && N > Pn && J.rows() == N) {
     const double s2 = res.squaredNorm() / static_cast<double>(N - Pn);
     const Covariance cov = covariance_from_jacobian(J, s2);
-    for (size_t j = 0; j < P.free.size(); ++j) R.stderr_[P.free[j]] = std::sqrt(std::max(0.0, cov.cov(j, j)));
+    const double g = R.stderr_inflation;
+    for (size_t j = 0; j < P.free.size(); ++j) R.stderr_[P.free[j]] = g * std::sqrt(std::max(0.0, cov.cov(j, j)));
+    for (size_t k = 0; k < npf; ++k) {
+      double v = 0;  // variance of the mean: (1/n^2) sum_ij C_ij over the files' values
+      for (size_t f = 0; f < P.files.size(); ++f) {
+        const double cf = cov.cov(P.th_pf(f, k), P.th_pf(f, k));
+        R.files[f].per_file_stderr[k] = g * std::sqrt(std::max(0.0, cf));
+        for (size_t h = 0; h < P.files.size(); ++h) v += cov.cov(P.th_pf(f, k), P.th_pf(h, k));
+      }
+      const double n = static_cast<double>(P.files.size());
+      R.stderr_[P.pf[k]] = g * std::sqrt(std::max(0.0, v)) / n;
+    }
   }
   for (size_t i = 0; i < np; ++i)
     R.at_bound[i] = !P.is_fixed[i] && (mp[i] <= P.lower[i] + 1e-12 || mp[i] >= P.upper[i] - 1e-12);
-  R.files = per_file;
   // whole-run simulation and short-horizon prediction, beside the criterion
   std::vector<FileFit> sim_files, pred_files;
   Eigen::VectorXd tmp;
   bool sim_ok = true;
-  if (multiple || !P.ic) sim_ok = evaluate(P, mp, ics, &tmp, nullptr, &sim_files, false);
+  if (multiple || !P.ic) sim_ok = evaluate(P, mp, ics, pfv, &tmp, nullptr, &sim_files, false);
   else sim_files = per_file;  // single shooting: the criterion is the whole-run simulation
-  const bool pred_ok = evaluate(P, mp, ics, &tmp, nullptr, &pred_files, true);
+  const bool pred_ok = evaluate(P, mp, ics, pfv, &tmp, nullptr, &pred_files, true);
   double ss = 0, ss_sim = 0, ss_pred = 0;
   size_t cnt = 0;
   for (size_t f = 0; f < R.files.size(); ++f) {
@@ -743,6 +907,36 @@ bool collapsed(const FitResult& r) {
 }
 
 }  // namespace
+
+double noise_level(const std::vector<double>& x) { return noise_from_second_differences(x); }
+
+DataSummary summarise_data(const std::vector<TimeSeries>& series) {
+  const Model m = Model::parse("nomoto1");
+  std::vector<Prepared> files;
+  FitOptions o;
+  for (const auto& ts : series) files.push_back(prepare(ts, m, o));
+  return summarise(files, series);
+}
+
+double autocorrelation_factor(const std::vector<double>& e) {
+  const size_t n = e.size();
+  if (n < 8) return 1.0;
+  double mean = 0;
+  for (double v : e) mean += v;
+  mean /= static_cast<double>(n);
+  double c0 = 0;
+  for (double v : e) c0 += (v - mean) * (v - mean);
+  if (!(c0 > 0)) return 1.0;
+  double sum = 0;
+  for (size_t k = 1; k < n / 2; ++k) {
+    double ck = 0;
+    for (size_t i = k; i < n; ++i) ck += (e[i] - mean) * (e[i - k] - mean);
+    const double rho = ck / c0;
+    if (rho < 0.05) break;
+    sum += rho;
+  }
+  return 1.0 + 2.0 * sum;
+}
 
 std::vector<double> unwrap_deg(const std::vector<double>& h) {
   std::vector<double> out(h.size());

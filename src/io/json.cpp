@@ -3,6 +3,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <stdexcept>
@@ -31,12 +32,28 @@ json to_json(const FileFit& f) {
           {"initial_state", {{"heading_deg", num_or_null(f.psi0_deg)}, {"yaw_rate_degps", num_or_null(f.r0_degps)}}}};
 }
 
+json fit_params_json(const FitResult& r, bool errors) {
+  json j = params_by_block(r.names, errors ? r.stderr_ : r.params);
+  for (size_t k = 0; k < r.per_file.size(); ++k) {
+    const auto dot = r.per_file[k].find('.');
+    const std::string block = r.per_file[k].substr(0, dot), key = r.per_file[k].substr(dot + 1);
+    for (const auto& f : r.files) {
+      const std::string file = std::filesystem::path(f.file).filename().string();
+      const auto& v = errors ? f.per_file_stderr : f.per_file_values;
+      if (k < v.size()) j[block][key + "@" + file] = num_or_null(v[k]);
+    }
+  }
+  return j;
+}
+
 json to_json(const FitResult& r) {
   json pf = json::array();
   for (const auto& f : r.files) pf.push_back(to_json(f));
   return {{"model", r.model},
-          {"params", params_by_block(r.names, r.params)},
-          {"stderr", params_by_block(r.names, r.stderr_)},
+          {"params", fit_params_json(r, false)},
+          {"stderr", fit_params_json(r, true)},
+          {"per_file_params", r.per_file},
+          {"stderr_inflation", num_or_null(r.stderr_inflation)},
           {"rms_heading_deg", num_or_null(r.rms_heading_deg)},
           {"sim_rms_heading_deg", num_or_null(r.sim_rms_heading_deg)},
           {"pred_rms_heading_deg", num_or_null(r.pred_rms_heading_deg)},

@@ -57,6 +57,12 @@ FittedModel load_fitted_model(const std::string& path) {
     if (!std::isfinite(v)) throw std::runtime_error(path + ": params." + block + "." + key + " is not finite");
     m.params.push_back(v);
   }
+  if (src->contains("per_file_params") && (*src)["per_file_params"].is_array())
+    for (const auto& n : (*src)["per_file_params"]) {
+      if (!n.is_string() || !model.find_param(n.get<std::string>()))
+        throw std::runtime_error(path + ": per_file_params entry " + n.dump() + " is not a parameter of " + m.spec);
+      m.per_file.push_back(n.get<std::string>());
+    }
   return m;
 }
 

@@ -99,6 +99,7 @@ void Model::build_blocks() {
   off += base.params.size();
   blocks_.push_back(base);
   has_yaw_terms_ = false;
+  has_forcing_ = false;
   for (const auto& e : effects_) {
     ParamBlock b;
     b.name = e->name();
@@ -107,6 +108,7 @@ void Model::build_blocks() {
     b.offset = off;
     off += b.params.size();
     has_yaw_terms_ = has_yaw_terms_ || e->has_yaw_term();
+    has_forcing_ = has_forcing_ || e->has_forcing();
     blocks_.push_back(b);  // parameterless effects keep a block too, for reporting
   }
   num_params_ = off;
@@ -156,6 +158,9 @@ YawCoefficients Model::coefficients(const double* p, const Signals& s, const Mod
     blocks_[i].effect->contribute(c, p + blocks_[i].offset);
   for (size_t i = 1; i < blocks_.size(); ++i)
     blocks_[i].effect->scale(c, s, ctx, p + blocks_[i].offset);
+  if (has_forcing_)
+    for (size_t i = 1; i < blocks_.size(); ++i)
+      blocks_[i].effect->force(c, s.t_s, p + blocks_[i].offset);
   return c;
 }
 

@@ -50,8 +50,10 @@ struct Comparison {
 
 /// Throws std::invalid_argument for an unusable file or a parameter vector of
 /// the wrong size for `spec`.
+/// Parameters named in `per_file` (full names) are estimated for each file,
+/// like its initial state; the others are held at `params`.
 Comparison compare_model(const std::vector<TimeSeries>& files, const std::string& spec,
-                         const std::vector<double>& params);
+                         const std::vector<double>& params, const std::vector<std::string>& per_file = {});
 
 /// The manoeuvre segments of a record, from its rudder (measured, else commanded).
 std::vector<SegmentError> manoeuvre_segments(const TimeSeries& ts);

@@ -17,6 +17,7 @@
 /// continuity is imposed between segments: each is a short-horizon prediction).
 /// Failure to converge is a result (converged = false), not an exception.
 
+#include <array>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -39,8 +40,16 @@ struct FitOptions {
   /// Parameters held fixed at their start values (full names "block.param").
   std::vector<std::string> fixed;
   /// Start values by full or bare name; others come from the data (equation-error
-  /// regression for K, T and the bias) or the ParamInfo's typical value.
+  /// regression for K and T; each effect's Effect::start()).
   std::vector<std::pair<std::string, double>> start;
+  /// Parameters estimated per file (full names; each must be declared
+  /// ParamInfo::per_file): each file its own value, reported as the mean with
+  /// the per-file values in FileFit::per_file_values.
+  std::vector<std::string> per_file;
+  /// Start values of each file's initial state (heading [deg], yaw rate
+  /// [deg/s], yaw acceleration [deg/s^2]), e.g. a smaller model's estimate;
+  /// used when there is one per file, else the smoothed measurement.
+  std::vector<std::array<double, 3>> start_states;
   bool estimate_initial_state = true;  ///< else: measured heading and yaw rate at t0
   bool progress = false;               ///< one line per iteration on stderr
   /// For a model linear in its state (nomoto1 or nomoto2, + rudder_bias) on
@@ -65,6 +74,8 @@ struct FileFit {
   /// simulated it (for single shooting: the whole run from the estimated
   /// initial state), unwrapped like the measurement.
   std::vector<double> model_heading_deg;
+  /// This file's values of FitResult::per_file (same order) and their errors.
+  std::vector<double> per_file_values, per_file_stderr;
 };
 
 struct FitResult {
@@ -74,6 +85,11 @@ struct FitResult {
   std::vector<double> stderr_;       ///< standard errors (0 for fixed)
   std::vector<bool> fixed;
   std::vector<bool> at_bound;
+  std::vector<std::string> per_file;  ///< full names of the per-file parameters
+  /// Residual of the heading in the fit's criterion: its lag-one..L
+  /// autocorrelation shrinks the effective sample size, and the standard
+  /// errors are scaled by sqrt(N / N_eff) (1 when the residual is white).
+  double stderr_inflation = 1.0;
   std::vector<FileFit> files;
   double rms_heading_deg = NAN;      ///< pooled over all samples of all files
   double sim_rms_heading_deg = NAN;
@@ -99,6 +115,19 @@ FitResult fit_model(const std::vector<TimeSeries>& files, const std::string& spe
 /// are estimated. Same criterion and result shape as fit_model.
 FitResult evaluate_model(const std::vector<TimeSeries>& files, const std::string& spec,
                          const std::vector<double>& params, const FitOptions& options = {});
+
+/// What the fit's start values and the effects' testability are decided
+/// from (effect.hpp). Throws like fit_model for an unusable file.
+DataSummary summarise_data(const std::vector<TimeSeries>& files);
+
+/// Effective-sample-size factor N / N_eff of a residual, from its
+/// autocorrelation: 1 + 2 sum rho_k, summed until rho_k first drops below
+/// 0.05 (a coloured residual: > 1; white noise: about 1).
+double autocorrelation_factor(const std::vector<double>& residual);
+
+/// White-noise level of a sampled signal from its second differences
+/// (median absolute deviation, robust to manoeuvres), in its own unit.
+double noise_level(const std::vector<double>& x);
 
 /// Compass heading unwrapped to a continuous angle [deg].
 std::vector<double> unwrap_deg(const std::vector<double>& heading_deg);

@@ -21,6 +21,9 @@ nlohmann::json num_or_null(double v);
 nlohmann::json params_by_block(const std::vector<std::string>& names, const std::vector<double>& values);
 
 nlohmann::json to_json(const FitResult& r);
+/// params_by_block of a fit, where a per-file parameter holds its mean and
+/// beside it its value in each file as "NAME@FILE" (FILE: the file's name).
+nlohmann::json fit_params_json(const FitResult& r, bool errors);
 nlohmann::json to_json(const FileFit& f);
 /// With length L [m] and speed U [m/s] (both finite) also K' and T'.
 nlohmann::json to_json(const ZigzagResult& z, const std::string& file, double length_m = NAN, double speed_mps = NAN);

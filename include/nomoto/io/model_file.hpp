@@ -12,6 +12,9 @@ struct FittedModel {
   std::string spec;            ///< model spec
   std::vector<double> params;  ///< in the spec's parameter order
   std::string kind;            ///< "fit", "diagnosis" or "ship"
+  /// Parameters the model estimated per file (full names; `per_file_params`
+  /// of the JSON): on new data they are estimated again for each file.
+  std::vector<std::string> per_file;
 };
 
 /// Throws std::runtime_error naming the file and the missing or bad field.

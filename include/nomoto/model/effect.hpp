@@ -6,8 +6,10 @@
 /// that file. The spec parser, the ship files, the CLI (`--param name.p=v`) and
 /// the fit then know it by name().
 
+#include <cmath>
 #include <limits>
 #include <memory>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -22,6 +24,35 @@ struct ParamInfo {
   double upper = std::numeric_limits<double>::infinity();   ///< inclusive
   double typical = 0.0;  ///< a sensible starting value for a fit
   std::string doc;
+  /// The fit's scale of this parameter (the size of a step that matters);
+  /// 0: max(1, |typical|).
+  double scale = 0.0;
+  /// The value at which the effect vanishes (0 for a bias, a cubic, a delay),
+  /// against which the diagnosis tests significance; NaN: none (a rate
+  /// limit vanishes only at infinity), then the effect is judged on
+  /// validation error alone.
+  double null_value = std::numeric_limits<double>::quiet_NaN();
+  /// May be estimated per file (each manoeuvre its own value: the neutral
+  /// rudder of runs in different wind); the diagnosis tries both forms.
+  bool per_file = false;
+};
+
+/// What a fit knows about the data before it starts: equation-error
+/// estimates of the base model and the size of the signals. Effects take their
+/// start values and decide whether the data can test them from it.
+struct DataSummary {
+  double K0 = 0.05, T0 = 30.0;     ///< equation-error K [1/s] and T [s] of nomoto1
+  double bias0_deg = 0.0;          ///< equation-error rudder bias [deg]
+  double max_abs_yaw_rate_radps = 0.0;
+  double max_abs_rudder_deg = 0.0;
+  double max_rudder_rate_degps = 0.0;  ///< of the input driving the model
+  double sample_s = 0.1;           ///< sampling interval [s]
+  double duration_s = 0.0;         ///< of the longest file [s]
+  size_t files = 0;
+  bool rudder_measured = false;    ///< every file records rudder_deg
+  bool rudder_commanded = false;   ///< every file records rudder_cmd_deg
+  bool speed = false;              ///< every file records speed_mps
+  double speed_loss = 0.0;         ///< largest 1 - U/U0 of any file
 };
 
 /// Coefficients of the yaw equation at one instant, SI units, radians:
@@ -36,9 +67,10 @@ struct YawCoefficients {
   double bias_rad = 0.0;   ///< residual helm [rad]
 };
 
-/// Measured signals an effect may depend on.
+/// Measured signals an effect may depend on, and the time.
 struct Signals {
   double speed_mps = std::numeric_limits<double>::quiet_NaN();
+  double t_s = 0.0;  ///< time of the record or simulation [s]
 };
 
 /// Context fixed for a run or a file: the approach speed U0.
@@ -78,9 +110,43 @@ class Effect {
   virtual bool makes_second_order() const { return false; }
   /// True when the effect needs the measured speed (`speed_mps`).
   virtual bool needs_speed() const { return false; }
+
+  /// A time-dependent forcing, as an equivalent rudder angle added to delta
+  /// (a wave-induced yaw moment M(t) is the rudder angle M / (K-moment)):
+  /// adds to c.bias_rad at time t_s (third pass, after scale()).
+  virtual void force(YawCoefficients& /*c*/, double /*t_s*/, const double* /*p*/) const {}
+  virtual bool has_forcing() const { return false; }
+
+  /// Start values for a fit, written into p[0..params().size()); the default
+  /// is each ParamInfo's typical value.
+  virtual void start(const DataSummary& /*d*/, double* p) const {
+    const auto ps = params();
+    for (size_t i = 0; i < ps.size(); ++i) p[i] = ps[i].typical;
+  }
+  /// The fit's scale of each parameter (the size of a change that matters);
+  /// the default is ParamInfo::scale, or max(1, |typical|) where that is 0.
+  virtual void fit_scales(const DataSummary& /*d*/, double* s) const {
+    const auto ps = params();
+    for (size_t i = 0; i < ps.size(); ++i)
+      s[i] = ps[i].scale > 0.0 ? ps[i].scale : (std::abs(ps[i].typical) > 1.0 ? std::abs(ps[i].typical) : 1.0);
+  }
+  /// Further start values where one start is known to stick (a rate limit, a
+  /// delay): the diagnosis fits from each and keeps the best.
+  virtual std::vector<std::vector<double>> more_starts(const DataSummary& /*d*/) const { return {}; }
+  /// Why the data cannot test this effect (empty: they can).
+  virtual std::string untestable(const DataSummary& /*d*/) const { return {}; }
+  /// How many free parameters the effect adds to a model (parsimony).
+  virtual size_t added_parameters() const { return params().size(); }
+  /// Effects whose fits these data may not tell from this one, with why.
+  virtual std::vector<std::pair<std::string, std::string>> look_alikes() const { return {}; }
 };
 
 using EffectFactory = std::unique_ptr<Effect> (*)();
+
+/// The version of this interface a plugin was compiled against
+/// (plugin.hpp); bumped whenever Effect, ParamInfo, DataSummary,
+/// YawCoefficients or Signals change layout.
+constexpr int kEffectAbiVersion = 2;
 
 /// Registers a factory under its effect's name(); returns true.
 bool register_effect(EffectFactory factory);
@@ -89,6 +155,11 @@ bool register_effect(EffectFactory factory);
 std::unique_ptr<Effect> make_effect(const std::string& name);
 /// The registered effect names, sorted.
 std::vector<std::string> effect_names();
+/// The built-in effects (the default catalog of the diagnosis): those
+/// registered by nomoto itself, not by a plugin.
+std::vector<std::string> builtin_effect_names();
+/// Where an effect came from: "built-in" or the plugin's path.
+std::string effect_origin(const std::string& name);
 
 }  // namespace nomoto
 

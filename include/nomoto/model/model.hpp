@@ -64,6 +64,8 @@ class Model {
   }
   double yaw_terms(double r, const YawCoefficients& c, const double* p) const;
   bool has_yaw_terms() const { return has_yaw_terms_; }
+  /// Whether some effect adds a time-dependent forcing (Effect::force).
+  bool has_forcing() const { return has_forcing_; }
 
   /// The yaw equation in state form, so that delta' is never differentiated:
   ///   y = [psi, r] (nomoto1) or [psi, r, z] (nomoto2), z = r' - K T3 (delta + b)/(T1 T2);
@@ -96,6 +98,7 @@ class Model {
   std::vector<ParamBlock> blocks_;
   size_t num_params_ = 0;
   bool has_yaw_terms_ = false;
+  bool has_forcing_ = false;
 };
 
 }  // namespace nomoto

@@ -1,5 +1,7 @@
 #include "nomoto/model/effect.hpp"
 
+#include <algorithm>
+
 namespace nomoto {
 /// Course-stability nonlinearity (Fujino & Motora 1970 eq. 11, Norrbin):
 ///   ... + r + p r^3 = K delta ...      p [s^2], r [rad/s].
@@ -13,7 +15,21 @@ class CubicYaw final : public Effect {
            "shape (Fujino & Motora 1970 eq. 11, Norrbin)";
   }
   std::vector<ParamInfo> params() const override {
-    return {{"p", "s^2", -1e9, 1e9, 0.0, "cubic yaw coefficient, r in rad/s"}};
+    ParamInfo p{"p", "s^2", -1e9, 1e9, 0.0, "cubic yaw coefficient, r in rad/s"};
+    p.null_value = 0.0;
+    return {p};
+  }
+  void start(const DataSummary& /*d*/, double* p) const override { p[0] = 0.0; }
+  /// The fit's step: p r^2 of order 1 at the largest yaw rate recorded.
+  void fit_scales(const DataSummary& d, double* s) const override {
+    const double r = std::max(d.max_abs_yaw_rate_radps, 1e-3);
+    s[0] = 1.0 / (r * r);
+  }
+  std::string untestable(const DataSummary& d) const override {
+    // p r^3 against r: below 0.05 deg/s the cubic term cannot be told from the linear one
+    if (d.max_abs_yaw_rate_radps < 0.05 * M_PI / 180.0)
+      return "the yaw rate never exceeds 0.05 deg/s: the cubic term is not excited";
+    return {};
   }
   void contribute(YawCoefficients& c, const double* p) const override { c.p += p[0]; }
 };

@@ -15,8 +15,13 @@ class RudderBias final : public Effect {
            "propeller asymmetry, steady wind/current moment; Nomoto 1957 sec 2.4)";
   }
   std::vector<ParamInfo> params() const override {
-    return {{"bias_deg", "deg", -35.0, 35.0, 0.0, "rudder offset the ship responds to"}};
+    ParamInfo b{"bias_deg", "deg", -35.0, 35.0, 0.0, "rudder offset the ship responds to"};
+    b.scale = 1.0;
+    b.null_value = 0.0;
+    b.per_file = true;  // runs in different wind or current: each its own neutral rudder
+    return {b};
   }
+  void start(const DataSummary& d, double* p) const override { p[0] = d.bias0_deg; }
   void contribute(YawCoefficients& c, const double* p) const override {
     c.bias_rad += p[0] * M_PI / 180.0;
   }

@@ -16,7 +16,21 @@ class RudderRateLimit final : public Effect {
            "(for data recording only rudder_cmd_deg)";
   }
   std::vector<ParamInfo> params() const override {
-    return {{"rate_degps", "deg/s", 1e-3, 1e4, 2.32, "maximum rudder rate"}};
+    ParamInfo p{"rate_degps", "deg/s", 1e-3, 1e4, 2.32, "maximum rudder rate"};
+    p.scale = 1.0;  // no null value: a rate limit vanishes only at infinite rate
+    return {p};
+  }
+  void start(const DataSummary& /*d*/, double* p) const override { p[0] = 2.0; }
+  /// Far from the true rate the limit is never (or always) active and the
+  /// error surface is flat: start also slow and fast.
+  std::vector<std::vector<double>> more_starts(const DataSummary& /*d*/) const override {
+    return {{0.7}, {5.0}};
+  }
+  std::string untestable(const DataSummary& d) const override {
+    if (d.rudder_measured)
+      return "the rudder angle is measured (rudder_deg): the gear's rate limit is already in the input";
+    if (!d.rudder_commanded) return "no rudder_cmd_deg column: no command for a gear to follow";
+    return {};
   }
   double rudder_rate_limit_radps(const double* p) const override {
     return p[0] * M_PI / 180.0;

@@ -13,6 +13,11 @@ class SecondOrder final : public Effect {
   }
   std::vector<ParamInfo> params() const override { return {}; }
   bool makes_second_order() const override { return true; }
+  size_t added_parameters() const override { return 2; }  // T2 and T3
+  std::vector<std::pair<std::string, std::string>> look_alikes() const override {
+    return {{"sensor_delay",
+             "nomoto2 with T3 close to -T2 is the Pade form of a pure delay tau = 2 T2"}};
+  }
 };
 NOMOTO_REGISTER_EFFECT(SecondOrder)
 }  // namespace nomoto

@@ -15,6 +15,11 @@ class SpeedDependence final : public Effect {
   }
   std::vector<ParamInfo> params() const override { return {}; }
   bool needs_speed() const override { return true; }
+  std::string untestable(const DataSummary& d) const override {
+    if (!d.speed) return "no speed_mps column in every file";
+    if (d.speed_loss < 0.02) return "the speed changes by less than 2 %: nothing to scale with";
+    return {};
+  }
   void scale(YawCoefficients& c, const Signals& s, const ModelContext& ctx,
              const double* /*p*/) const override {
     const double u = s.speed_mps, u0 = ctx.approach_speed_mps;

@@ -1,0 +1,82 @@
+// nomoto diagnose: which physical effect the model misses (the model ladder),
+// and where the final model still fails.
+//
+//   FILE... --> read_series --> diagnose() --> DIR/diagnosis.json, DIR/report.html (+ PNGs), summary
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "../cli_common.hpp"
+#include "../verb.hpp"
+#include "diagnose_report.hpp"
+#include "nomoto/diagnose/diagnose.hpp"
+#include "nomoto/io/diagnosis_json.hpp"
+#include "nomoto/io/json.hpp"
+#include "nomoto/lcm/log.hpp"
+
+namespace nomoto::cli {
+namespace {
+
+class DiagnoseVerb final : public Verb {
+ public:
+  CLI::App* add(CLI::App& app) override {
+    auto* c = app.add_subcommand("diagnose", "the model ladder: which effect the model misses, added one by one "
+                                             "while it lowers the leave-one-out error; where the model still fails");
+    c->add_option("files", files_, "recordings: CSV or LCM log (one manoeuvre each)")->required();
+    c->add_option("--out", out_, "directory for diagnosis.json and report.html (created if absent)");
+    c->add_option("--base", base_, "base model")->check(CLI::IsMember({"nomoto1", "nomoto2"}))->capture_default_str();
+    c->add_option("--effects", effects_, "comma-separated effects to try (default: every known effect)")->delimiter(',');
+    plugins_.add(c);
+    c->add_option("--length", length_, "ship length L [m]: the report gives K' and T' too");
+    c->add_option("--speed", speed_, "approach speed U [m/s]: the report gives K' and T' too");
+    c->add_option("--json", json_, "also write diagnosis.json here ('-': stdout only JSON)");
+    c->add_flag("--progress", progress_, "one line per fit on stderr");
+    return c;
+  }
+
+  int run() override {
+    if (out_.empty() && json_ != "-")
+      throw CLI::ValidationError("--out", "give --out DIR (or --json - for the JSON alone)");
+    plugins_.load();
+    std::vector<TimeSeries> series;
+    for (const auto& f : files_) series.push_back(read_series(f));
+    DiagnoseOptions o;
+    o.base = base_;
+    o.effects = effects_;
+    if (progress_) o.progress = [](const std::string& s) { std::fprintf(stderr, "%s\n", s.c_str()); };
+    const Diagnosis d = diagnose(series, o);
+    nlohmann::json j = to_json(d);
+    if (std::isfinite(length_) && std::isfinite(speed_) && length_ > 0 && speed_ > 0) {
+      const auto& f = d.final.fit;
+      const double L_U = length_ / speed_;
+      j["final"]["nondimensional"] = {{"K_nd", f.params[0] * L_U}, {"T_nd", f.params[1] / L_U},
+                                      {"length_m", length_}, {"speed_mps", speed_}};
+    }
+    FILE* out = json_ == "-" ? stderr : stdout;
+    std::fputs(summary_text(d).c_str(), out);
+    if (!out_.empty()) {
+      std::filesystem::create_directories(out_);
+      const std::string jp = (std::filesystem::path(out_) / "diagnosis.json").string();
+      write_json(j, jp);
+      const std::string page = write_report(d, series, out_);
+      std::fprintf(out, "wrote %s and %s\n", jp.c_str(), page.c_str());
+    }
+    if (!json_.empty() && (json_ == "-" || out_.empty() ||
+                           std::filesystem::path(json_) != std::filesystem::path(out_) / "diagnosis.json"))
+      write_json(j, json_);
+    return 0;
+  }
+
+ private:
+  std::vector<std::string> files_, effects_;
+  std::string out_, json_, base_ = "nomoto1";
+  PluginArgs plugins_;
+  double length_ = NAN, speed_ = NAN;
+  bool progress_ = false;
+};
+
+}  // namespace
+
+NOMOTO_REGISTER_VERB(diagnose, 48, DiagnoseVerb);
+
+}  // namespace nomoto::cli

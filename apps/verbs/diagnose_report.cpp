@@ -1,0 +1,272 @@
+// DIR/report.html: what the diagnosis found, with plots rendered by gnuplot.
+#include "diagnose_report.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "../plot.hpp"
+#include "nomoto/ident/fit.hpp"
+
+namespace nomoto::cli {
+namespace {
+
+std::string fmt(double v, int prec = 4) {
+  if (!std::isfinite(v)) return std::isinf(v) ? "inf" : "-";
+  std::ostringstream o;
+  o.precision(prec);
+  o << v;
+  return o.str();
+}
+
+std::string esc(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    if (c == '<') o += "&lt;";
+    else if (c == '>') o += "&gt;";
+    else if (c == '&') o += "&amp;";
+    else if (c == '"') o += "&quot;";
+    else o += c;
+  }
+  return o;
+}
+
+std::string stem(const std::string& f) { return std::filesystem::path(f).filename().string(); }
+
+/// Rows and columns for n panels.
+std::pair<int, int> layout(size_t n) {
+  const int cols = n > 4 ? 2 : 1;
+  return {static_cast<int>((n + cols - 1) / cols), cols};
+}
+
+bool plot_headings(const Evaluation& e, const std::vector<TimeSeries>& files, const std::string& png) {
+  const auto [rows, cols] = layout(files.size());
+  Gnuplot g(png, 1000 * cols, std::max(300, 260 * rows));
+  g.line("set multiplot layout " + std::to_string(rows) + "," + std::to_string(cols) + " title " +
+         Gnuplot::quote(e.label + ": measured and simulated heading"));
+  g.line("set grid\nset ylabel 'heading [deg]'\nset key left top");
+  for (size_t f = 0; f < files.size() && f < e.fit.files.size(); ++f) {
+    const auto& mh = e.fit.files[f].model_heading_deg;
+    if (mh.size() != files[f].size()) continue;
+    const std::string name = "d" + std::to_string(f);
+    g.data(name, {files[f].t_s, unwrap_deg(files[f].heading_deg), mh});
+    g.line("set title " + Gnuplot::quote(stem(files[f].source) + "  (RMS " +
+                                         fmt(e.fit.files[f].sim_rms_heading_deg, 3) + " deg)"));
+    g.line("plot $" + name + " using 1:2 with lines lw 2 title 'measured', $" + name +
+           " using 1:3 with lines lw 1 dt 2 title 'model'");
+  }
+  g.line("unset multiplot");
+  return g.run();
+}
+
+bool plot_residuals(const Diagnosis& d, const std::string& png) {
+  const auto [rows, cols] = layout(d.residuals.size());
+  Gnuplot g(png, 1000 * cols, std::max(300, 240 * rows));
+  g.line("set multiplot layout " + std::to_string(rows) + "," + std::to_string(cols) + " title " +
+         Gnuplot::quote(d.final.label + ": residual (measured - model); shaded: where the error concentrates"));
+  g.line("set grid\nset ylabel 'residual [deg]'\nset xlabel 't [s]'");
+  for (size_t f = 0; f < d.residuals.size(); ++f) {
+    const auto& r = d.residuals[f];
+    const std::string name = "r" + std::to_string(f);
+    g.data(name, {r.t_s, r.residual_deg});
+    g.line("unset object");
+    int k = 1;
+    for (const auto& u : d.unexplained)
+      if (u.kind == "window" && u.file == r.file)
+        g.line("set object " + std::to_string(k++) + " rect from " + fmt(u.t0_s, 8) + ", graph 0 to " +
+               fmt(u.t1_s, 8) + ", graph 1 fc rgb '#ffbbbb' fs solid 0.5 behind");
+    g.line("set title " + Gnuplot::quote(stem(r.file) + "  (RMS " + fmt(r.rms_deg, 3) + " deg, noise " +
+                                         fmt(r.noise_deg, 2) + " deg)"));
+    g.line("plot $" + name + " using 1:2 with lines notitle");
+  }
+  g.line("unset multiplot");
+  return g.run();
+}
+
+bool plot_periodogram(const Diagnosis& d, const std::string& png) {
+  if (d.periodogram.period_s.empty()) return false;
+  Gnuplot g(png, 900, 450);
+  g.data("p", {d.periodogram.period_s, d.periodogram.amplitude_deg});
+  g.line("set grid\nset logscale x\nset xlabel 'period [s]'\nset ylabel 'amplitude [deg]'");
+  g.line("set title " + Gnuplot::quote("periodogram of the final residual (pooled over the files)"));
+  std::string extra;
+  for (const auto& u : d.unexplained)
+    if (u.kind == "periodic")
+      g.line("set arrow from " + fmt(u.period_s, 8) + ", graph 0 to " + fmt(u.period_s, 8) +
+             ", graph 1 nohead lc rgb 'red' dt 2");
+  g.line("plot $p using 1:2 with lines lw 2 title 'amplitude', " + fmt(d.periodogram.median_amplitude_deg, 8) +
+         " with lines dt 3 title 'median'");
+  return g.run();
+}
+
+bool plot_validation(const Diagnosis& d, const std::string& png) {
+  Gnuplot g(png, 900, 450);
+  std::vector<double> x, v, fit;
+  std::string tics;
+  for (size_t i = 0; i < d.accepted_path.size(); ++i) {
+    x.push_back(static_cast<double>(i));
+    v.push_back(d.accepted_path[i].validation_rms_heading_deg);
+    fit.push_back(d.accepted_path[i].rms_heading_deg);
+    const std::string lab = i == 0 ? d.accepted_path[i].label : "+ " + d.accepted_path[i].effect +
+                                                                   (d.accepted_path[i].form == "per file" ? " (per file)" : "");
+    tics += (i ? ", " : "") + Gnuplot::quote(lab) + " " + std::to_string(i);
+  }
+  g.data("v", {x, v, fit});
+  g.line("set grid y\nset style fill solid 0.6\nset boxwidth 0.35\nset ylabel 'RMS heading error [deg]'");
+  g.line("set title 'validation error, step by step (leave one manoeuvre out)'");
+  g.line("set xtics (" + tics + ")\nset xrange [-0.6:" + std::to_string(d.accepted_path.size() - 0.4) + "]");
+  g.line("set yrange [0:*]");
+  g.line("plot $v using ($1-0.18):2 with boxes title 'validation', $v using ($1+0.18):3 with boxes title 'fit (all files)'");
+  return g.run();
+}
+
+void params_table(std::ostream& h, const Evaluation& e) {
+  h << "<table><tr><th>parameter</th><th>value</th><th>standard error</th></tr>\n";
+  for (size_t i = 0; i < e.fit.names.size(); ++i) {
+    h << "<tr><td>" << esc(e.fit.names[i]) << "</td><td>" << fmt(e.fit.params[i], 6) << "</td><td>"
+      << (e.fit.fixed[i] ? "fixed" : fmt(e.fit.stderr_[i], 3)) << (e.fit.at_bound[i] ? " (at its bound)" : "")
+      << "</td></tr>\n";
+    for (size_t k = 0; k < e.fit.per_file.size(); ++k)
+      if (e.fit.per_file[k] == e.fit.names[i])
+        for (const auto& f : e.fit.files)
+          h << "<tr><td>&nbsp;&nbsp;" << esc(e.fit.names[i] + "@" + stem(f.file)) << "</td><td>"
+            << fmt(f.per_file_values[k], 6) << "</td><td>" << fmt(f.per_file_stderr[k], 3) << "</td></tr>\n";
+  }
+  h << "</table>\n";
+}
+
+}  // namespace
+
+std::string summary_text(const Diagnosis& d) {
+  std::ostringstream o;
+  o << "diagnosis of " << d.inputs.size() << " files (" << d.fits << " fits):\n";
+  o << "  base " << d.base.label << ": RMS " << fmt(d.base.rms_heading_deg, 3) << " deg, validation "
+    << fmt(d.base.validation_rms_heading_deg, 3) << " deg\n";
+  for (size_t s = 0; s < d.steps.size(); ++s) {
+    const auto& S = d.steps[s];
+    o << "  step " << s + 1 << " from " << S.from << " (validation " << fmt(S.from_validation_rms_deg, 3) << " deg):\n";
+    for (const auto& c : S.candidates)
+      o << "    " << (c.accepted ? "* " : "  ") << c.label << ": validation " << fmt(c.validation_rms_heading_deg, 3)
+        << " deg; " << c.verdict << "\n";
+  }
+  o << "  missing effects: ";
+  if (d.missing_effects.empty()) o << "none (the base model explains the data)";
+  for (size_t i = 0; i < d.missing_effects.size(); ++i) o << (i ? ", " : "") << d.missing_effects[i];
+  o << "\n  final " << d.final.label << ": RMS " << fmt(d.final.rms_heading_deg, 3) << " deg, validation "
+    << fmt(d.final.validation_rms_heading_deg, 3) << " deg (noise " << fmt(d.noise_deg, 2) << " deg)\n";
+  for (size_t i = 0; i < d.final.fit.names.size(); ++i)
+    o << "    " << d.final.fit.names[i] << " = " << fmt(d.final.fit.params[i], 6) << " +- "
+      << fmt(d.final.fit.stderr_[i], 3) << "\n";
+  for (const auto& u : d.untestable) o << "  untestable: " << u.effect << ": " << u.reason << "\n";
+  for (const auto& x : d.indistinguishable) o << "  indistinguishable: " << x.a << " and " << x.b << ": " << x.reason << "\n";
+  if (d.unexplained.empty()) o << "  unexplained: nothing (the residual is at the noise level)\n";
+  for (const auto& u : d.unexplained) {
+    o << "  unexplained " << u.kind << ": ";
+    if (u.kind == "periodic") o << "period " << fmt(u.period_s, 3) << " s, amplitude " << fmt(u.amplitude_deg, 3) << " deg";
+    else if (u.kind == "window") o << stem(u.file) << " " << fmt(u.t0_s, 4) << "-" << fmt(u.t1_s, 4) << " s, RMS " << fmt(u.rms_deg, 3) << " deg";
+    else o << "RMS " << fmt(u.rms_deg, 3) << " deg";
+    o << " -- " << u.hint << "\n";
+  }
+  return o.str();
+}
+
+std::string write_report(const Diagnosis& d, const std::vector<TimeSeries>& files, const std::string& dir) {
+  namespace fs = std::filesystem;
+  fs::create_directories(dir);
+  std::vector<std::string> heading_pngs;
+  for (size_t k = 0; k < d.accepted_path.size(); ++k) {
+    const std::string png = "heading_step" + std::to_string(k) + ".png";
+    if (plot_headings(d.accepted_path[k], files, (fs::path(dir) / png).string())) heading_pngs.push_back(png);
+  }
+  const bool res_ok = plot_residuals(d, (fs::path(dir) / "residuals.png").string());
+  const bool per_ok = plot_periodogram(d, (fs::path(dir) / "periodogram.png").string());
+  const bool val_ok = plot_validation(d, (fs::path(dir) / "validation.png").string());
+
+  const std::string path = (fs::path(dir) / "report.html").string();
+  std::ofstream h(path);
+  if (!h) throw std::runtime_error("cannot write " + path);
+  h << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>nomoto diagnosis</title>\n"
+       "<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;line-height:1.4}"
+       "table{border-collapse:collapse;margin:0.5em 0}td,th{border:1px solid #bbb;padding:2px 8px;text-align:left}"
+       "th{background:#eee}.acc{background:#dfd}img{max-width:100%;border:1px solid #ddd;margin:0.5em 0}"
+       "code{background:#f4f4f4}</style></head><body>\n";
+  h << "<h1>Diagnosis</h1>\n<p>" << d.inputs.size() << " files: ";
+  for (size_t i = 0; i < d.inputs.size(); ++i) h << (i ? ", " : "") << "<code>" << esc(stem(d.inputs[i])) << "</code>";
+  h << ". " << d.fits << " fits.</p>\n";
+  h << "<h2>Result</h2>\n<p>Missing effects: <b>";
+  if (d.missing_effects.empty()) h << "none: the base model explains the data";
+  for (size_t i = 0; i < d.missing_effects.size(); ++i) h << (i ? ", " : "") << esc(d.missing_effects[i]);
+  h << "</b>. Final model <code>" << esc(d.final.label) << "</code>: RMS heading error "
+    << fmt(d.final.rms_heading_deg, 3) << " deg, validation " << fmt(d.final.validation_rms_heading_deg, 3)
+    << " deg (base " << esc(d.base.label) << ": " << fmt(d.base.validation_rms_heading_deg, 3)
+    << " deg); heading noise " << fmt(d.noise_deg, 2) << " deg.</p>\n";
+  if (val_ok) h << "<img src=\"validation.png\" alt=\"validation error by step\">\n";
+  h << "<h2>Final parameters</h2>\n";
+  params_table(h, d.final);
+  h << "<p>" << esc(d.stderr_method) << ".</p>\n";
+  h << "<h2>The ladder</h2>\n<p>Rule: " << esc(d.rule) << ".</p>\n";
+  for (size_t s = 0; s < d.steps.size(); ++s) {
+    const auto& S = d.steps[s];
+    h << "<h3>Step " << s + 1 << ": from <code>" << esc(S.from) << "</code> (validation "
+      << fmt(S.from_validation_rms_deg, 3) << " deg)</h3>\n";
+    h << "<table><tr><th>candidate</th><th>RMS [deg]</th><th>validation [deg]</th><th>Wald / threshold</th>"
+         "<th>added params</th><th>verdict</th></tr>\n";
+    for (const auto& c : S.candidates)
+      h << "<tr" << (c.accepted ? " class=\"acc\"" : "") << "><td>" << esc(c.label) << "</td><td>"
+        << fmt(c.rms_heading_deg, 3) << "</td><td>" << fmt(c.validation_rms_heading_deg, 3) << "</td><td>"
+        << (std::isfinite(c.wald) ? fmt(c.wald, 3) + " / " + fmt(c.wald_threshold, 3) : std::string("-"))
+        << "</td><td>" << c.added_parameters << "</td><td>" << esc(c.verdict) << "</td></tr>\n";
+    h << "</table>\n";
+  }
+  if (!d.untestable.empty()) {
+    h << "<h2>Effects these data cannot test</h2>\n<ul>\n";
+    for (const auto& u : d.untestable) h << "<li><code>" << esc(u.effect) << "</code>: " << esc(u.reason) << "</li>\n";
+    h << "</ul>\n";
+  }
+  if (!d.indistinguishable.empty()) {
+    h << "<h2>Effects these data cannot tell apart</h2>\n<ul>\n";
+    for (const auto& x : d.indistinguishable)
+      h << "<li><code>" << esc(x.a) << "</code> and <code>" << esc(x.b) << "</code>: " << esc(x.reason) << "</li>\n";
+    h << "</ul>\n";
+  }
+  h << "<h2>Measured and simulated heading, step by step</h2>\n";
+  for (size_t k = 0; k < heading_pngs.size(); ++k)
+    h << "<img src=\"" << heading_pngs[k] << "\" alt=\"heading at step " << k << "\">\n";
+  h << "<h2>Where the final model still fails</h2>\n";
+  if (d.unexplained.empty()) h << "<p>Nothing: the residual is at the noise level.</p>\n";
+  else {
+    h << "<table><tr><th>kind</th><th>where / what</th><th>size</th><th>hint</th></tr>\n";
+    for (const auto& u : d.unexplained) {
+      h << "<tr><td>" << esc(u.kind) << "</td><td>";
+      if (u.kind == "periodic") h << "period " << fmt(u.period_s, 3) << " s</td><td>amplitude " << fmt(u.amplitude_deg, 3) << " deg (power " << fmt(u.power_ratio, 3) << " x median)";
+      else if (u.kind == "window") h << esc(stem(u.file)) << " " << fmt(u.t0_s, 4) << "-" << fmt(u.t1_s, 4) << " s</td><td>RMS " << fmt(u.rms_deg, 3) << " deg";
+      else h << "whole campaign</td><td>RMS " << fmt(u.rms_deg, 3) << " deg (noise " << fmt(u.amplitude_deg, 2) << " deg)";
+      h << "</td><td>" << esc(u.hint) << "</td></tr>\n";
+    }
+    h << "</table>\n";
+  }
+  if (res_ok) h << "<img src=\"residuals.png\" alt=\"residuals\">\n";
+  if (per_ok) h << "<img src=\"periodogram.png\" alt=\"periodogram\">\n";
+  h << "<h3>Correlation of the residual's rate with candidate regressors</h3>\n<table><tr><th>regressor</th>"
+       "<th>correlation</th><th>suggests</th></tr>\n";
+  for (const auto& c : d.correlations)
+    h << "<tr" << (c.significant ? " class=\"acc\"" : "") << "><td>" << esc(c.regressor) << "</td><td>"
+      << fmt(c.correlation, 3) << "</td><td>" << esc(c.hint) << "</td></tr>\n";
+  h << "</table>\n<h3>Per file and per manoeuvre segment (final model)</h3>\n<table><tr><th>file</th><th>segment</th>"
+       "<th>t [s]</th><th>RMS [deg]</th><th>max [deg]</th></tr>\n";
+  for (const auto& r : d.residuals) {
+    h << "<tr><td>" << esc(stem(r.file)) << "</td><td>whole run</td><td></td><td>" << fmt(r.rms_deg, 3)
+      << "</td><td></td></tr>\n";
+    for (const auto& s : r.segments)
+      h << "<tr><td></td><td>" << esc(s.kind) << "</td><td>" << fmt(s.t0_s, 4) << "-" << fmt(s.t1_s, 4) << "</td><td>"
+        << fmt(s.rms_heading_deg, 3) << "</td><td>" << fmt(s.max_heading_deg, 3) << "</td></tr>\n";
+  }
+  h << "</table>\n<p>Machine-readable: <a href=\"diagnosis.json\">diagnosis.json</a>.</p>\n</body></html>\n";
+  if (!h) throw std::runtime_error("cannot write " + path);
+  return path;
+}
+
+}  // namespace nomoto::cli

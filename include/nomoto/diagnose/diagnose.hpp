@@ -1,0 +1,161 @@
+#pragma once
+/// Diagnosis: which physical effect does the model miss? (docs/diagnosis.md)
+///
+/// The model ladder: fit the base model to all files jointly; then for every
+/// effect not yet in the model (and, where an effect declares it, its
+/// per-file form) fit the model with it added, starting from the smaller
+/// model's estimate (and from the effect's further starts). Every candidate
+/// is judged by the same criterion: leave-one-manoeuvre-out validation, the
+/// pooled RMS heading error of the whole-run simulation of each held-out file
+/// with the parameters fitted to the other files held fixed (only its initial
+/// state and its per-file parameters estimated). The best candidate is
+/// accepted when
+///
+///   1. it lowers the validation error by at least `margin` (10 %) of the
+///      current model's, and
+///   2. the heading error it explains, sqrt(V_cur^2 - V_new^2), is at least
+///      the heading noise estimated from the data (an effect smaller than
+///      the noise may be statistically visible but is physically negligible:
+///      a slow drift of a coloured noise is not a rudder bias), and
+///   3. its parameters are significant: the Wald statistic of the effect's
+///      parameters against the values at which the effect vanishes
+///      (ParamInfo::null_value), with standard errors scaled by the
+///      residual's autocorrelation (effective sample size), exceeds the
+///      chi-square quantile at `confidence` (99.9 %). An effect with no such
+///      parameter (a rate limit, second-order dynamics, speed dependence) is
+///      judged on validation error alone.
+///
+/// Candidates within `margin` of the best validation error cannot be told
+/// apart by these data; the one adding fewer free parameters wins. Repeat
+/// from the new model until nothing is accepted. The rule is the same for
+/// every data set: there are no per-case thresholds.
+///
+/// Then the final model's residuals are examined: periodogram, windows
+/// where the error concentrates, correlation of the residual's rate with
+/// candidate regressors, and the residual against the noise level.
+///
+/// The code is free of I/O: io/diagnosis_json.hpp writes the JSON and
+/// apps/ the report.
+
+#include <functional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "nomoto/ident/compare.hpp"
+#include "nomoto/ident/fit.hpp"
+#include "nomoto/model/time_series.hpp"
+
+namespace nomoto {
+
+struct DiagnoseOptions {
+  std::string base = "nomoto1";     ///< nomoto1 or nomoto2
+  /// Effects to try; empty: every registered effect (the built-in catalog
+  /// plus any loaded plugin).
+  std::vector<std::string> effects;
+  double margin = 0.10;             ///< relative validation improvement to accept
+  double confidence = 0.999;        ///< of the significance test
+  int max_steps = 8;                ///< of the ladder
+  FitOptions fit;                   ///< for every fit (starts and per_file are set per candidate)
+  /// Called with one line per fit (progress); may be empty.
+  std::function<void(const std::string&)> progress;
+};
+
+/// One model judged.
+struct Evaluation {
+  std::string model;                  ///< spec
+  std::string effect;                 ///< the effect this step added ("" for the base)
+  std::string form = "shared";        ///< "shared" or "per file"
+  std::string label;                  ///< model, with " (bias per file)" where per file
+  std::vector<std::string> per_file;  ///< its per-file parameters (full names)
+  FitResult fit;                      ///< on all files jointly
+  double rms_heading_deg = NAN;       ///< whole-run simulation, all files
+  double validation_rms_heading_deg = NAN;  ///< leave-one-out, pooled
+  std::vector<double> validation_file_rms_deg;  ///< each held-out file
+  bool valid = false;                 ///< may be ranked (see status)
+  std::string status;                 ///< "ok" or why it may not win
+  size_t added_parameters = 0;
+  double wald = NAN, wald_threshold = NAN;  ///< NaN: judged on validation alone
+  bool significant = false;
+  bool accepted = false;
+  std::string verdict;                ///< why accepted or not, in words
+  int fits = 0;                       ///< fits and evaluations it took
+};
+
+struct LadderStep {
+  std::string from;                    ///< the model the candidates extend
+  double from_validation_rms_deg = NAN;
+  std::vector<Evaluation> candidates;
+  int accepted = -1;                   ///< index into candidates, -1: none
+};
+
+struct Untestable {
+  std::string effect, reason;
+};
+
+struct Indistinguishable {
+  std::string a, b;     ///< a: chosen, b: the look-alike
+  std::string reason;
+};
+
+/// Something the final model does not explain.
+struct Finding {
+  std::string kind;     ///< "periodic", "window", "correlation", "residual" (RMS against noise)
+  std::string file;     ///< window
+  double t0_s = NAN, t1_s = NAN, rms_deg = NAN;          ///< window
+  double period_s = NAN, amplitude_deg = NAN, power_ratio = NAN;  ///< periodic
+  std::string regressor;                                  ///< correlation
+  double correlation = NAN;                               ///< correlation
+  bool significant = false;  ///< periodic and correlation: above the noise rule
+  std::string hint;     ///< the physics it suggests, in words
+};
+
+struct FileResidual {
+  std::string file;
+  std::vector<double> t_s, residual_deg;  ///< measured - model (final)
+  std::vector<SegmentError> segments;     ///< of the final model
+  double rms_deg = NAN, noise_deg = NAN;
+};
+
+struct Periodogram {
+  std::vector<double> period_s, amplitude_deg;  ///< pooled over the files
+  double median_amplitude_deg = NAN;
+};
+
+struct Diagnosis {
+  std::vector<std::string> inputs;
+  Evaluation base;
+  std::vector<LadderStep> steps;
+  std::vector<std::string> missing_effects;  ///< accepted, in order
+  Evaluation final;
+  std::vector<Evaluation> accepted_path;     ///< base, then each accepted model
+  std::vector<Untestable> untestable;
+  std::vector<Indistinguishable> indistinguishable;
+  /// Significant periodic lines, windows where the error concentrates, and
+  /// a residual above three times the noise; empty when nothing is left.
+  std::vector<Finding> unexplained;
+  std::vector<Finding> correlations;         ///< every regressor, significant or not
+  std::vector<FileResidual> residuals;
+  Periodogram periodogram;
+  double noise_deg = NAN;                    ///< heading noise estimated from the data
+  double residual_rms_deg = NAN;
+  std::string stderr_method;
+  std::string rule;                          ///< the acceptance rule, in words
+  int fits = 0;
+};
+
+/// Runs the ladder and the residual analysis. Throws std::invalid_argument
+/// for an unusable campaign (check_campaign()).
+Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& options = {});
+
+/// The reasons a campaign cannot be diagnosed, naming the file and the line
+/// (the CSV's line, header = 1) or the reason: fewer than 50 samples, no
+/// rudder column, a rudder that never moves, a heading that looks like
+/// radians. Throws std::invalid_argument; returns normally if usable.
+void check_campaign(const std::vector<TimeSeries>& files);
+
+/// The residual analysis alone, for the final model's whole-run simulation
+/// (the files and the model's heading on their samples).
+void analyse_residuals(const std::vector<TimeSeries>& files, const FitResult& final_fit, Diagnosis* out);
+
+}  // namespace nomoto

@@ -1,0 +1,452 @@
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "nomoto/diagnose/diagnose.hpp"
+#include "nomoto/model/model.hpp"
+
+namespace nomoto {
+namespace {
+
+std::string fmt(double v, int prec = 3) {
+  std::ostringstream o;
+  o.precision(prec);
+  o << v;
+  return o.str();
+}
+
+/// Standard normal quantile, by bisection on erfc (the tests need 4 digits).
+double normal_quantile(double p) {
+  double lo = -10, hi = 10;
+  for (int i = 0; i < 100; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    if (0.5 * std::erfc(-mid / std::sqrt(2.0)) < p) lo = mid;
+    else hi = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+/// Chi-square quantile with k degrees of freedom (Wilson-Hilferty; within
+/// 1 % of the exact value for k >= 1 at the levels used here).
+double chi2_quantile(double p, double k) {
+  const double z = normal_quantile(p);
+  const double a = 2.0 / (9.0 * k);
+  const double c = 1.0 - a + z * std::sqrt(a);
+  return k * c * c * c;
+}
+
+/// The parent's estimate as start values of the bigger model, by name
+/// (nomoto1.K -> nomoto2.K and nomoto1.T -> nomoto2.T1 when second_order is added).
+std::vector<std::pair<std::string, double>> nested_start(const FitResult& parent, const Model& child) {
+  std::vector<std::pair<std::string, double>> s;
+  for (size_t i = 0; i < parent.names.size(); ++i) {
+    std::string n = parent.names[i];
+    if (child.second_order() && n == "nomoto1.K") n = "nomoto2.K";
+    if (child.second_order() && n == "nomoto1.T") n = "nomoto2.T1";
+    if (child.find_param(n)) s.push_back({n, parent.params[i]});
+  }
+  return s;
+}
+
+struct Ladder {
+  const std::vector<TimeSeries>& files;
+  const DiagnoseOptions& opt;
+  DataSummary summary;
+  double noise_deg = 0;  ///< median heading noise of the files
+  int fits = 0;
+
+  void say(const std::string& line) const {
+    if (opt.progress) opt.progress(line);
+  }
+
+  FitOptions options_for(const std::vector<std::string>& per_file,
+                         const std::vector<std::pair<std::string, double>>& start,
+                         const FitResult* states = nullptr) const {
+    FitOptions o = opt.fit;
+    o.per_file = per_file;
+    o.start = start;
+    if (states)
+      for (const auto& f : states->files) o.start_states.push_back({f.psi0_deg, f.r0_degps, f.rdot0_degps2});
+    o.progress = false;
+    return o;
+  }
+
+  /// Fits spec from the nested start and from each further start of the
+  /// effect; keeps the lowest cost among the fits that ran.
+  FitResult fit_from_starts(const std::vector<TimeSeries>& fs, const std::string& spec,
+                            const std::vector<std::string>& per_file,
+                            const std::vector<std::pair<std::string, double>>& start,
+                            const Effect* effect, const Model& model, const FitResult* parent) {
+    FitResult best = fit_model(fs, spec, options_for(per_file, start, parent));
+    ++fits;
+    if (!effect) return best;
+    const auto more = effect->more_starts(summary);
+    const auto ps = effect->params();
+    for (const auto& alt : more) {
+      auto s = start;
+      for (size_t j = 0; j < alt.size() && j < ps.size(); ++j) {
+        const std::string n = effect->name() + "." + ps[j].name;
+        s.erase(std::remove_if(s.begin(), s.end(), [&](const auto& x) { return x.first == n; }), s.end());
+        s.push_back({n, alt[j]});
+      }
+      FitResult r = fit_model(fs, spec, options_for(per_file, s, parent));
+      ++fits;
+      const bool r_ok = std::isfinite(r.cost) && r.shooting == "single";
+      const bool b_ok = std::isfinite(best.cost) && best.shooting == "single";
+      if (r_ok && (!b_ok || r.cost < best.cost)) best = r;
+    }
+    (void)model;
+    return best;
+  }
+
+  /// Leave-one-manoeuvre-out: fit to the other files (from the all-files
+  /// estimate), simulate the held-out file with those parameters fixed.
+  void validate(Evaluation* e) {
+    const size_t n = files.size();
+    e->validation_file_rms_deg.assign(n, NAN);
+    if (n < 2) {  // nothing to hold out: the fit's own error
+      e->validation_rms_heading_deg = e->rms_heading_deg;
+      e->validation_file_rms_deg[0] = e->rms_heading_deg;
+      return;
+    }
+    std::vector<std::pair<std::string, double>> start;
+    for (size_t i = 0; i < e->fit.names.size(); ++i) start.push_back({e->fit.names[i], e->fit.params[i]});
+    double ss = 0;
+    size_t count = 0;
+    for (size_t k = 0; k < n; ++k) {
+      std::vector<TimeSeries> train;
+      FitOptions o = options_for(e->per_file, start);
+      for (size_t j = 0; j < n; ++j)
+        if (j != k) {
+          train.push_back(files[j]);
+          const auto& f = e->fit.files[j];
+          o.start_states.push_back({f.psi0_deg, f.r0_degps, f.rdot0_degps2});
+        }
+      FitResult t = fit_model(train, e->model, o);
+      ++fits;
+      ++e->fits;
+      FitResult v = evaluate_model({files[k]}, e->model, t.params, options_for(e->per_file, {}));
+      ++fits;
+      ++e->fits;
+      const double rms = v.files.empty() ? NAN : v.files[0].sim_rms_heading_deg;
+      if (!std::isfinite(rms) || !std::isfinite(t.cost)) {
+        e->validation_rms_heading_deg = INFINITY;
+        e->validation_file_rms_deg[k] = INFINITY;
+        return;
+      }
+      e->validation_file_rms_deg[k] = rms;
+      ss += rms * rms * static_cast<double>(v.files[0].samples);
+      count += v.files[0].samples;
+    }
+    e->validation_rms_heading_deg = std::sqrt(ss / static_cast<double>(count));
+  }
+
+  /// Fits and judges one model; parent: the model it extends (null for the base).
+  Evaluation evaluate_candidate(const std::string& spec, const std::string& effect_name, bool per_file_form,
+                                const Evaluation* parent) {
+    Evaluation e;
+    e.model = spec;
+    e.effect = effect_name;
+    const Model model = Model::parse(spec);
+    const Effect* effect = nullptr;
+    for (const auto& x : model.effects())
+      if (x->name() == effect_name) effect = x.get();
+    if (parent) e.per_file = parent->per_file;
+    if (per_file_form && effect) {
+      e.form = "per file";
+      for (const auto& p : effect->params())
+        if (p.per_file) e.per_file.push_back(effect_name + "." + p.name);
+    }
+    e.label = spec;
+    for (const auto& pf : e.per_file) e.label += " (" + pf.substr(pf.find('.') + 1) + " per file)";
+    e.added_parameters = effect ? (per_file_form ? effect->added_parameters() * files.size()
+                                                 : effect->added_parameters())
+                                : 0;
+    const auto start = parent ? nested_start(parent->fit, model) : std::vector<std::pair<std::string, double>>{};
+    e.fit = fit_from_starts(files, spec, e.per_file, start, effect, model, parent ? &parent->fit : nullptr);
+    e.fits += 1 + static_cast<int>(effect ? effect->more_starts(summary).size() : 0);
+    e.rms_heading_deg = e.fit.sim_rms_heading_deg;
+
+    // may it be ranked?
+    e.valid = true;
+    e.status = "ok";
+    auto invalid = [&](const std::string& why) {
+      if (e.valid) e.status = why;
+      e.valid = false;
+    };
+    if (!e.fit.converged) invalid("failed fit: " + e.fit.termination);
+    if (e.fit.shooting != "single")
+      invalid("the fit switched to multiple shooting (the whole-run simulation collapses or diverges): "
+              "not ranked on its segment-wise error");
+    if (!std::isfinite(e.fit.sim_rms_heading_deg)) invalid("the whole-run simulation diverges");
+    for (size_t i = 0; i < e.fit.names.size(); ++i)
+      if (!e.fit.fixed[i] && !std::isfinite(e.fit.stderr_[i]))
+        invalid("unbounded standard error of " + e.fit.names[i] + ": the data do not determine it");
+    if (parent && e.valid && e.rms_heading_deg > parent->rms_heading_deg * (1.0 + 1e-3) + 1e-9)
+      invalid("fits worse than the model it extends (" + fmt(e.rms_heading_deg) + " against " +
+              fmt(parent->rms_heading_deg) + " deg): a failed fit, not a result");
+    if (e.valid) validate(&e);
+    else e.validation_rms_heading_deg = INFINITY;
+
+    // significance of the effect's own parameters against their null values
+    if (effect && e.valid) {
+      double w = 0;
+      double dof = 0;
+      const auto ps = effect->params();
+      for (const auto& p : ps) {
+        if (!std::isfinite(p.null_value)) continue;
+        const std::string full = effect_name + "." + p.name;
+        const auto pf = std::find(e.fit.per_file.begin(), e.fit.per_file.end(), full);
+        if (pf != e.fit.per_file.end()) {
+          const size_t k = pf - e.fit.per_file.begin();
+          for (const auto& ff : e.fit.files) {
+            const double se = ff.per_file_stderr[k];
+            if (se > 0 && std::isfinite(se)) {
+              const double z = (ff.per_file_values[k] - p.null_value) / se;
+              w += z * z;
+              dof += 1;
+            }
+          }
+          continue;
+        }
+        const size_t i = *model.find_param(full);
+        if (e.fit.at_bound[i] || !(e.fit.stderr_[i] > 0)) continue;  // on a bound: validation alone
+        const double z = (e.fit.params[i] - p.null_value) / e.fit.stderr_[i];
+        w += z * z;
+        dof += 1;
+      }
+      if (dof > 0) {
+        e.wald = w;
+        e.wald_threshold = chi2_quantile(opt.confidence, dof);
+        e.significant = w >= e.wald_threshold;
+      } else {
+        e.significant = true;  // no parameter with a null value: validation alone
+      }
+    }
+    return e;
+  }
+};
+
+std::string spec_plus(const std::string& spec, const std::string& effect) { return spec + "+" + effect; }
+
+}  // namespace
+
+void check_campaign(const std::vector<TimeSeries>& files) {
+  if (files.empty()) throw std::invalid_argument("diagnose needs at least one file");
+  bool any_helm = false;
+  for (const auto& ts : files) {
+    const std::string name = ts.source.empty() ? "series" : ts.source;
+    if (ts.size() < 50)
+      throw std::invalid_argument(name + ": " + std::to_string(ts.size()) +
+                                  " samples; a diagnosis needs at least 50 per file");
+    if (!ts.has_rudder() && !ts.has_rudder_cmd())
+      throw std::invalid_argument(name + ": neither rudder_deg nor rudder_cmd_deg: nothing drives the model");
+    for (size_t i = 0; i < ts.size(); ++i) {
+      const int line = static_cast<int>(i) + 2;  // header is line 1
+      auto bad = [&](double v) { return !std::isfinite(v); };
+      if (bad(ts.t_s[i]) || bad(ts.heading_deg[i]) || (ts.has_rudder() && bad(ts.rudder_deg[i])) ||
+          (ts.has_rudder_cmd() && bad(ts.rudder_cmd_deg[i])) || (ts.has_yaw_rate() && bad(ts.yaw_rate_degps[i])) ||
+          (ts.has_speed() && bad(ts.speed_mps[i])))
+        throw std::invalid_argument(name + ": line " + std::to_string(line) + ": a value is not a finite number");
+      if (i > 0 && !(ts.t_s[i] > ts.t_s[i - 1]))
+        throw std::invalid_argument(name + ": line " + std::to_string(line) + ": time " + fmt(ts.t_s[i], 9) +
+                                    " s does not increase (previous " + fmt(ts.t_s[i - 1], 9) + " s)");
+    }
+    const auto& d = ts.has_rudder_cmd() ? ts.rudder_cmd_deg : ts.rudder_deg;
+    const auto [lo, hi] = std::minmax_element(d.begin(), d.end());
+    if (*hi - *lo > 0.5) any_helm = true;
+    // a heading in radians: its change disagrees with the integrated yaw rate
+    // by a factor of 57. Compared over 10 s strides, where the noise is small.
+    if (ts.has_yaw_rate()) {
+      const auto psi = unwrap_deg(ts.heading_deg);
+      double travel_psi = 0, travel_r = 0, turned = 0;
+      size_t a = 0;
+      for (size_t i = 1; i < ts.size(); ++i) {
+        turned += 0.5 * (ts.yaw_rate_degps[i] + ts.yaw_rate_degps[i - 1]) * (ts.t_s[i] - ts.t_s[i - 1]);
+        if (ts.t_s[i] - ts.t_s[a] >= 10.0 || i + 1 == ts.size()) {
+          travel_psi += std::abs(psi[i] - psi[a]);
+          travel_r += std::abs(turned);
+          turned = 0;
+          a = i;
+        }
+      }
+      if (travel_r > 10.0 && travel_psi < travel_r / 10.0)
+        throw std::invalid_argument(name + ": the heading changes by " + fmt(travel_psi) +
+                                    " in all where the integrated yaw rate turns " + fmt(travel_r) +
+                                    " deg: heading_deg looks like radians (it must be degrees)");
+    }
+  }
+  if (!any_helm)
+    throw std::invalid_argument("the rudder never moves (by more than 0.5 deg) in any file: "
+                                "the campaign does not excite the steering dynamics");
+}
+
+Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& opt) {
+  check_campaign(files);
+  if (opt.base != "nomoto1" && opt.base != "nomoto2")
+    throw std::invalid_argument("base model must be nomoto1 or nomoto2 (got '" + opt.base + "')");
+  if (!(opt.margin > 0 && opt.margin < 1)) throw std::invalid_argument("margin must be in (0, 1)");
+  Diagnosis D;
+  for (const auto& f : files) D.inputs.push_back(f.source);
+  Ladder L{files, opt, summarise_data(files)};
+  {
+    std::vector<double> noises;
+    for (const auto& f : files) noises.push_back(noise_level(unwrap_deg(f.heading_deg)));
+    std::nth_element(noises.begin(), noises.begin() + noises.size() / 2, noises.end());
+    L.noise_deg = noises[noises.size() / 2];
+  }
+  D.rule = "accept the candidate with the lowest leave-one-manoeuvre-out validation error (whole-run simulation "
+           "of each held-out file, parameters fixed, initial state estimated) if it is at least " +
+           fmt(100 * opt.margin) + " % below the current model's, the heading error it explains (sqrt of the difference of the squared "
+           "validation errors) is at least the heading noise estimated from the data, and the Wald statistic of its parameters "
+           "(against the values at which the effect vanishes; standard errors scaled by the residual's "
+           "autocorrelation) exceeds the chi-square quantile at " + fmt(100 * opt.confidence, 4) +
+           " %; candidates within that margin of the best cannot be told apart and the one adding fewer "
+           "parameters wins; repeat until nothing is accepted";
+  D.stderr_method = "standard errors from the Jacobian, scaled by sqrt(N / N_eff) with N / N_eff = 1 + 2 sum "
+                    "rho_k of the heading residual's autocorrelation (effective sample size)";
+
+  std::vector<std::string> catalog = opt.effects.empty() ? effect_names() : opt.effects;
+  for (const auto& name : catalog) make_effect(name);  // unknown names fail here, with the known ones
+  // what the data cannot test, once
+  std::vector<std::string> testable;
+  for (const auto& name : catalog) {
+    if (opt.base == "nomoto2" && name == "second_order") continue;
+    const auto e = make_effect(name);
+    const std::string why = e->untestable(L.summary);
+    if (!why.empty()) D.untestable.push_back({name, why});
+    else testable.push_back(name);
+  }
+
+  L.say("diagnose: fitting " + opt.base + " to " + std::to_string(files.size()) + " files");
+  Evaluation current = L.evaluate_candidate(opt.base, "", false, nullptr);
+  if (!current.valid)
+    L.say("diagnose: the base model " + opt.base + " is not a sound fit: " + current.status);
+  current.accepted = true;
+  current.verdict = "base model";
+  D.base = current;
+  D.accepted_path.push_back(current);
+  std::vector<std::string> in_model;
+
+  for (int step = 0; step < opt.max_steps; ++step) {
+    LadderStep S;
+    S.from = current.label;
+    S.from_validation_rms_deg = current.validation_rms_heading_deg;
+    for (const auto& name : testable) {
+      if (std::find(in_model.begin(), in_model.end(), name) != in_model.end()) continue;
+      const auto eff = make_effect(name);
+      bool has_pf = false;
+      for (const auto& p : eff->params()) has_pf = has_pf || p.per_file;
+      for (int form = 0; form < (has_pf && files.size() > 1 ? 2 : 1); ++form) {
+        const std::string spec = spec_plus(current.model, name);
+        Evaluation c;
+        try {
+          c = L.evaluate_candidate(spec, name, form == 1, &current);
+        } catch (const std::exception& ex) {
+          c.model = spec;
+          c.effect = name;
+          c.label = spec;
+          c.valid = false;
+          c.status = std::string("could not be fitted: ") + ex.what();
+          c.validation_rms_heading_deg = INFINITY;
+        }
+        L.say("diagnose: step " + std::to_string(step + 1) + ": " + c.label + ": RMS " + fmt(c.rms_heading_deg) +
+              " deg, validation " + fmt(c.validation_rms_heading_deg) + " deg" +
+              (c.valid ? std::string() : " (" + c.status + ")"));
+        S.candidates.push_back(std::move(c));
+      }
+    }
+    // the rule
+    const double cur = current.validation_rms_heading_deg;
+    const double noise = L.noise_deg;
+    std::vector<int> pass;
+    for (size_t i = 0; i < S.candidates.size(); ++i) {
+      auto& c = S.candidates[i];
+      if (!c.valid) {
+        c.verdict = "not ranked: " + c.status;
+        if (c.status.rfind("unbounded standard error", 0) == 0) {
+          bool listed = false;
+          for (const auto& u : D.untestable) listed = listed || u.effect == c.effect;
+          if (!listed)
+            D.untestable.push_back({c.effect, "the campaign does not excite it (" + c.status + ")"});
+        }
+        continue;
+      }
+      const bool better = c.validation_rms_heading_deg < cur * (1.0 - opt.margin);
+      if (!better) {
+        c.verdict = "validation error " + fmt(c.validation_rms_heading_deg) + " deg is not " + fmt(100 * opt.margin) +
+                    " % below " + fmt(cur) + " deg";
+        continue;
+      }
+      const double explained = std::sqrt(std::max(0.0, cur * cur - c.validation_rms_heading_deg * c.validation_rms_heading_deg));
+      if (explained < noise) {
+        c.verdict = "explains a heading error of " + fmt(explained) + " deg RMS, less than the heading noise " +
+                    fmt(noise) + " deg: statistically visible, physically negligible";
+        continue;
+      }
+      if (!c.significant) {
+        c.verdict = "not significant: Wald " + fmt(c.wald) + " below the chi-square threshold " + fmt(c.wald_threshold);
+        continue;
+      }
+      pass.push_back(static_cast<int>(i));
+    }
+    if (pass.empty()) {
+      D.steps.push_back(std::move(S));
+      break;
+    }
+    int best = pass[0];
+    for (int i : pass)
+      if (S.candidates[i].validation_rms_heading_deg < S.candidates[best].validation_rms_heading_deg) best = i;
+    // ties: the best does not beat them by the margin; parsimony decides
+    std::vector<int> tied;
+    for (int i : pass)
+      if (S.candidates[i].validation_rms_heading_deg * (1.0 - opt.margin) <= S.candidates[best].validation_rms_heading_deg)
+        tied.push_back(i);
+    int chosen = best;
+    for (int i : tied) {
+      const auto& a = S.candidates[i];
+      const auto& b = S.candidates[chosen];
+      if (a.added_parameters < b.added_parameters ||
+          (a.added_parameters == b.added_parameters && a.validation_rms_heading_deg < b.validation_rms_heading_deg))
+        chosen = i;
+    }
+    for (int i : tied) {
+      if (i == chosen || S.candidates[i].effect == S.candidates[chosen].effect) continue;
+      Indistinguishable x{S.candidates[chosen].label, S.candidates[i].label, ""};
+      for (const auto& [other, why] : make_effect(S.candidates[chosen].effect)->look_alikes())
+        if (other == S.candidates[i].effect) x.reason = why;
+      if (x.reason.empty())
+        for (const auto& [other, why] : make_effect(S.candidates[i].effect)->look_alikes())
+          if (other == S.candidates[chosen].effect) x.reason = why;
+      if (!x.reason.empty()) x.reason += "; ";
+      x.reason += "validation errors " + fmt(S.candidates[chosen].validation_rms_heading_deg) + " and " +
+                  fmt(S.candidates[i].validation_rms_heading_deg) + " deg differ by less than " +
+                  fmt(100 * opt.margin) + " %: the one adding fewer parameters (" +
+                  std::to_string(S.candidates[chosen].added_parameters) + " against " +
+                  std::to_string(S.candidates[i].added_parameters) + ") is kept";
+      D.indistinguishable.push_back(x);
+      S.candidates[i].verdict = "as good as " + S.candidates[chosen].label + " but adds more parameters";
+    }
+    for (int i : pass)
+      if (i != chosen && S.candidates[i].verdict.empty())
+        S.candidates[i].verdict = "passes the rule, but " + S.candidates[chosen].label + " validates better";
+    auto& c = S.candidates[chosen];
+    c.accepted = true;
+    c.verdict = "accepted: validation " + fmt(cur) + " -> " + fmt(c.validation_rms_heading_deg) + " deg" +
+                (std::isfinite(c.wald) ? ", Wald " + fmt(c.wald) + " >= " + fmt(c.wald_threshold) : std::string(", no parameter to test: validation alone"));
+    S.accepted = chosen;
+    L.say("diagnose: accepted " + c.label);
+    D.missing_effects.push_back(c.effect);
+    in_model.push_back(c.effect);
+    current = c;
+    D.accepted_path.push_back(c);
+    D.steps.push_back(std::move(S));
+  }
+  D.final = current;
+  analyse_residuals(files, current.fit, &D);
+  D.fits = L.fits;
+  return D;
+}
+
+}  // namespace nomoto

@@ -1,0 +1,307 @@
+// Where the final model still fails: periodogram, windows, correlations, noise.
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <sstream>
+
+#include "nomoto/diagnose/diagnose.hpp"
+
+namespace nomoto {
+namespace {
+
+std::string fmt(double v, int prec = 3) {
+  std::ostringstream o;
+  o.precision(prec);
+  o << v;
+  return o.str();
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+/// Least-squares straight line removed (a heading offset and drift are the
+/// initial state's business, not a disturbance's).
+std::vector<double> detrend(const std::vector<double>& t, const std::vector<double>& e) {
+  const size_t n = e.size();
+  double st = 0, se = 0, stt = 0, ste = 0;
+  for (size_t i = 0; i < n; ++i) st += t[i], se += e[i], stt += t[i] * t[i], ste += t[i] * e[i];
+  const double d = n * stt - st * st;
+  const double b = d != 0 ? (n * ste - st * se) / d : 0.0;
+  const double a = (se - b * st) / n;
+  std::vector<double> out(n);
+  for (size_t i = 0; i < n; ++i) out[i] = e[i] - a - b * t[i];
+  return out;
+}
+
+/// Slope by a local straight line over +-w samples.
+std::vector<double> local_slope(const std::vector<double>& t, const std::vector<double>& x, int w) {
+  const int n = static_cast<int>(x.size());
+  std::vector<double> s(n, 0.0);
+  for (int i = 0; i < n; ++i) {
+    const int a = std::max(0, i - w), b = std::min(n - 1, i + w);
+    double st = 0, sx = 0, stt = 0, stx = 0;
+    const int m = b - a + 1;
+    for (int k = a; k <= b; ++k) {
+      const double dt = t[k] - t[i];
+      st += dt, sx += x[k], stt += dt * dt, stx += dt * x[k];
+    }
+    const double d = m * stt - st * st;
+    s[i] = d != 0 ? (m * stx - st * sx) / d : 0.0;
+  }
+  return s;
+}
+
+double pearson(const std::vector<double>& a, const std::vector<double>& b) {
+  const size_t n = a.size();
+  if (n < 3) return NAN;
+  double ma = 0, mb = 0;
+  for (size_t i = 0; i < n; ++i) ma += a[i], mb += b[i];
+  ma /= n, mb /= n;
+  double sab = 0, saa = 0, sbb = 0;
+  for (size_t i = 0; i < n; ++i) {
+    sab += (a[i] - ma) * (b[i] - mb);
+    saa += (a[i] - ma) * (a[i] - ma);
+    sbb += (b[i] - mb) * (b[i] - mb);
+  }
+  return saa > 0 && sbb > 0 ? sab / std::sqrt(saa * sbb) : 0.0;
+}
+
+/// Amplitude of the sinusoid of period P best fitting e (least squares on
+/// sin and cos: exact for uneven sampling and a few cycles).
+double amplitude_at(const std::vector<double>& t, const std::vector<double>& e, double P) {
+  const double w = 2 * M_PI / P;
+  double ss = 0, cc = 0, sc = 0, es = 0, ec = 0;
+  for (size_t i = 0; i < e.size(); ++i) {
+    const double s = std::sin(w * t[i]), c = std::cos(w * t[i]);
+    ss += s * s, cc += c * c, sc += s * c, es += e[i] * s, ec += e[i] * c;
+  }
+  const double det = ss * cc - sc * sc;
+  if (!(std::abs(det) > 0)) return 0.0;
+  const double a = (es * cc - ec * sc) / det, b = (ec * ss - es * sc) / det;
+  return std::hypot(a, b);
+}
+
+}  // namespace
+
+void analyse_residuals(const std::vector<TimeSeries>& files, const FitResult& fit, Diagnosis* D) {
+  D->residuals.clear();
+  D->unexplained.clear();
+  D->correlations.clear();
+  double ss = 0;
+  size_t count = 0;
+  std::vector<double> noises;
+  double shortest = INFINITY, dt_max = 0;
+  for (size_t f = 0; f < files.size() && f < fit.files.size(); ++f) {
+    const auto& ts = files[f];
+    const auto& mh = fit.files[f].model_heading_deg;
+    FileResidual R;
+    R.file = ts.source;
+    const auto psi = unwrap_deg(ts.heading_deg);
+    R.t_s = ts.t_s;
+    R.residual_deg.resize(ts.size(), NAN);
+    double s = 0;
+    for (size_t i = 0; i < ts.size() && i < mh.size(); ++i) {
+      R.residual_deg[i] = psi[i] - mh[i];
+      s += R.residual_deg[i] * R.residual_deg[i];
+    }
+    R.rms_deg = std::sqrt(s / static_cast<double>(ts.size()));
+    ss += s;
+    count += ts.size();
+    R.noise_deg = noise_level(psi);
+    noises.push_back(R.noise_deg);
+    R.segments = manoeuvre_segments(ts);
+    for (auto& seg : R.segments) {
+      double q = 0, mx = 0;
+      size_t n = 0;
+      for (size_t i = 0; i < ts.size(); ++i)
+        if (ts.t_s[i] >= seg.t0_s && ts.t_s[i] <= seg.t1_s) {
+          q += R.residual_deg[i] * R.residual_deg[i];
+          mx = std::max(mx, std::abs(R.residual_deg[i]));
+          ++n;
+        }
+      seg.samples = n;
+      seg.rms_heading_deg = n ? std::sqrt(q / n) : NAN;
+      seg.max_heading_deg = mx;
+    }
+    shortest = std::min(shortest, ts.t_s.back() - ts.t_s.front());
+    dt_max = std::max(dt_max, (ts.t_s.back() - ts.t_s.front()) / (ts.size() - 1));
+    D->residuals.push_back(std::move(R));
+  }
+  D->residual_rms_deg = std::sqrt(ss / std::max<size_t>(count, 1));
+  D->noise_deg = median(noises);
+
+  // --- periodogram of the detrended residuals, pooled over the files ------
+  // periods from 4 samples to a third of the shortest file, log-spaced
+  const double pmin = std::max(4 * dt_max, 2.0), pmax = shortest / 3.0;
+  Periodogram& G = D->periodogram;
+  G = {};
+  std::vector<std::vector<double>> det;
+  for (const auto& R : D->residuals) det.push_back(detrend(R.t_s, R.residual_deg));
+  if (pmax > 2 * pmin) {
+    const int n = 400;
+    for (int k = 0; k < n; ++k) {
+      const double P = pmin * std::pow(pmax / pmin, static_cast<double>(k) / (n - 1));
+      double a2 = 0;
+      size_t w = 0;
+      for (size_t f = 0; f < det.size(); ++f) {
+        const double a = amplitude_at(D->residuals[f].t_s, det[f], P);
+        a2 += a * a * det[f].size();
+        w += det[f].size();
+      }
+      G.period_s.push_back(P);
+      G.amplitude_deg.push_back(std::sqrt(a2 / w));
+    }
+    G.median_amplitude_deg = median(G.amplitude_deg);
+    const size_t k = std::max_element(G.amplitude_deg.begin(), G.amplitude_deg.end()) - G.amplitude_deg.begin();
+    const double A = G.amplitude_deg[k], P = G.period_s[k];
+    Finding F;
+    F.kind = "periodic";
+    F.period_s = P;
+    F.amplitude_deg = A;
+    F.power_ratio = G.median_amplitude_deg > 0 ? (A / G.median_amplitude_deg) * (A / G.median_amplitude_deg) : 0;
+    // A line, not a slope: power 25 times the median, narrow (half the
+    // amplitude a quarter of the period away on either side), not at the
+    // longest periods (the residual of a misfit is red), and above the noise.
+    auto amp_near = [&](double Q) {
+      double best = 0;
+      for (size_t j = 0; j < G.period_s.size(); ++j)
+        if (std::abs(std::log(G.period_s[j] / Q)) < 0.02) best = std::max(best, G.amplitude_deg[j]);
+      return best;
+    };
+    const bool narrow = amp_near(P * 0.75) < 0.5 * A && (P * 1.33 > pmax || amp_near(P * 1.33) < 0.5 * A);
+    F.significant = F.power_ratio >= 25.0 && narrow && P < pmax / 1.5 && A > 2.0 * D->noise_deg / std::sqrt(static_cast<double>(count) / 2.0) * 3.0;
+    // the manoeuvres' own period: twice the mean half-cycle of the zigzags
+    double half = 0;
+    int nh = 0;
+    for (const auto& R : D->residuals)
+      for (const auto& s : R.segments)
+        if (s.kind == "half-cycle") half += s.t1_s - s.t0_s, ++nh;
+    const double own = nh ? 2 * half / nh : NAN;
+    if (std::isfinite(own) && std::abs(P / own - 1.0) < 0.2)
+      F.hint = "at the zigzags' own period (" + fmt(own) + " s): a misfit of the model to the manoeuvre, "
+               "not an outside disturbance";
+    else
+      F.hint = "a periodic yaw the rudder does not explain: wave-induced yaw moment (encounter period " + fmt(P) +
+               " s) or roll-yaw coupling; add a periodic forcing (a plugin effect)";
+    if (F.significant) D->unexplained.push_back(F);
+  }
+
+  // --- windows where the error concentrates ---------------------------------
+  for (size_t f = 0; f < D->residuals.size(); ++f) {
+    const auto& R = D->residuals[f];
+    const auto& ts = files[f];
+    const double dur = ts.t_s.back() - ts.t_s.front();
+    const double W = std::clamp(dur / 8.0, 10.0, 60.0);
+    std::vector<std::pair<double, double>> flagged;
+    for (double t0 = ts.t_s.front(); t0 + W <= ts.t_s.back() + 1e-9; t0 += W / 2) {
+      double q = 0;
+      size_t n = 0;
+      for (size_t i = 0; i < ts.size(); ++i)
+        if (ts.t_s[i] >= t0 && ts.t_s[i] < t0 + W) q += R.residual_deg[i] * R.residual_deg[i], ++n;
+      const double rms = n ? std::sqrt(q / n) : 0;
+      if (rms > 2.0 * D->residual_rms_deg && rms > 3.0 * D->noise_deg) {
+        if (!flagged.empty() && t0 <= flagged.back().second) flagged.back().second = t0 + W;
+        else flagged.push_back({t0, t0 + W});
+      }
+    }
+    for (const auto& [a, b] : flagged) {
+      Finding F;
+      F.kind = "window";
+      F.file = R.file;
+      F.t0_s = a;
+      F.t1_s = b;
+      double q = 0, rabs = 0, rabs_all = 0, u_min = INFINITY, u0 = NAN;
+      size_t n = 0;
+      for (size_t i = 0; i < ts.size(); ++i) {
+        const double r = ts.has_yaw_rate() ? ts.yaw_rate_degps[i] : 0.0;
+        rabs_all += std::abs(r);
+        if (ts.has_speed() && !std::isfinite(u0)) u0 = ts.speed_mps[i];
+        if (ts.t_s[i] >= a && ts.t_s[i] < b) {
+          q += R.residual_deg[i] * R.residual_deg[i];
+          rabs += std::abs(r);
+          if (ts.has_speed()) u_min = std::min(u_min, ts.speed_mps[i]);
+          ++n;
+        }
+      }
+      F.rms_deg = n ? std::sqrt(q / n) : NAN;
+      std::string kind;
+      for (const auto& s : R.segments)
+        if (s.t0_s <= 0.5 * (a + b) && 0.5 * (a + b) <= s.t1_s) kind = s.kind;
+      if (ts.has_speed() && std::isfinite(u0) && u_min < 0.9 * u0)
+        F.hint = "speed falls " + fmt(100 * (1 - u_min / u0), 2) + " % here: the indices change with speed "
+                 "(speed_dependence), or a turn beyond a Nomoto model";
+      else if (n && ts.has_yaw_rate() && rabs / n > 1.5 * rabs_all / ts.size())
+        F.hint = "large yaw rates here: a nonlinear yaw damping (cubic or r|r|) the model lacks";
+      else if (kind == "transient")
+        F.hint = "the turn's transient: rudder dynamics, a rate limit or second-order yaw";
+      else
+        F.hint = "the error concentrates in this " + (kind.empty() ? std::string("stretch") : kind) +
+                 ": look at the manoeuvre there (a disturbance, a change of condition)";
+      D->unexplained.push_back(F);
+    }
+  }
+
+  // --- correlation of the residual's rate with candidate regressors --------
+  std::vector<double> erate, r3, rr, ddot, du, one;
+  for (size_t f = 0; f < D->residuals.size(); ++f) {
+    const auto& ts = files[f];
+    const auto& R = D->residuals[f];
+    const double dt = (ts.t_s.back() - ts.t_s.front()) / (ts.size() - 1);
+    const int w = std::max(2, static_cast<int>(std::lround(1.0 / dt)));
+    const auto es = local_slope(ts.t_s, R.residual_deg, w);
+    std::vector<double> r;
+    if (ts.has_yaw_rate()) r = ts.yaw_rate_degps;
+    else r = local_slope(ts.t_s, unwrap_deg(ts.heading_deg), w);
+    const auto& d = ts.has_rudder() ? ts.rudder_deg : ts.rudder_cmd_deg;
+    const auto dd = local_slope(ts.t_s, d, w);
+    double u0 = 0;
+    if (ts.has_speed()) u0 = ts.speed_mps.front();
+    for (size_t i = 0; i < ts.size(); ++i) {
+      const double rad = r[i] * M_PI / 180;
+      erate.push_back(es[i]);
+      r3.push_back(rad * rad * rad);
+      rr.push_back(rad * std::abs(rad));
+      ddot.push_back(dd[i]);
+      du.push_back(ts.has_speed() ? ts.speed_mps[i] - u0 : 0.0);
+      one.push_back(1.0);
+    }
+  }
+  auto add = [&](const std::string& name, double rho, const std::string& hint) {
+    Finding F;
+    F.kind = "correlation";
+    F.regressor = name;
+    F.correlation = rho;
+    F.significant = std::isfinite(rho) && std::abs(rho) >= 0.3;
+    F.hint = hint;
+    D->correlations.push_back(F);
+  };
+  add("r^3", pearson(erate, r3), "cubic yaw damping (course-stability nonlinearity, cubic_yaw)");
+  add("r|r|", pearson(erate, rr), "quadratic yaw damping r|r|");
+  add("delta'", pearson(erate, ddot), "the rudder-rate term K T3 delta' (second_order) or a gear lag / rate limit");
+  add("speed change", pearson(erate, du), "indices that vary with speed (speed_dependence)");
+  {  // a constant: the residual's rate has a mean, relative to its spread
+    double m = 0, q = 0;
+    for (double v : erate) m += v;
+    m /= std::max<size_t>(erate.size(), 1);
+    for (double v : erate) q += v * v;
+    const double rms = std::sqrt(q / std::max<size_t>(erate.size(), 1));
+    add("constant", rms > 0 ? m / rms : 0.0,
+        "a steady yaw moment: a rudder bias, wind or current (rudder_bias, per file where runs differ)");
+  }
+  // the residual against the noise
+  Finding N;
+  N.kind = "residual";
+  N.rms_deg = D->residual_rms_deg;
+  N.amplitude_deg = D->noise_deg;
+  N.significant = D->residual_rms_deg > 3.0 * D->noise_deg;
+  N.hint = N.significant ? "the residual is " + fmt(D->residual_rms_deg / D->noise_deg, 2) +
+                               " times the heading noise: something is still unexplained"
+                         : "the residual is at the noise level (" + fmt(D->residual_rms_deg / D->noise_deg, 2) +
+                               " times it): nothing is left to explain";
+  if (N.significant) D->unexplained.push_back(N);
+}
+
+}  // namespace nomoto

@@ -1,0 +1,125 @@
+#include "nomoto/io/diagnosis_json.hpp"
+
+#include <cmath>
+
+#include "nomoto/io/json.hpp"
+
+namespace nomoto {
+
+using nlohmann::json;
+
+json to_json(const Evaluation& e) {
+  json files = json::array();
+  for (size_t f = 0; f < e.fit.files.size(); ++f) {
+    const auto& ff = e.fit.files[f];
+    json j = {{"file", ff.file},
+              {"samples", ff.samples},
+              {"rms_heading_deg", num_or_null(ff.sim_rms_heading_deg)}};
+    if (f < e.validation_file_rms_deg.size())
+      j["validation_rms_heading_deg"] = num_or_null(e.validation_file_rms_deg[f]);
+    files.push_back(j);
+  }
+  json j = {{"model", e.model},
+            {"label", e.label},
+            {"params", fit_params_json(e.fit, false)},
+            {"stderr", fit_params_json(e.fit, true)},
+            {"per_file_params", e.per_file},
+            {"rms_heading_deg", num_or_null(e.rms_heading_deg)},
+            {"validation_rms_heading_deg", num_or_null(e.validation_rms_heading_deg)},
+            {"files", files},
+            {"valid", e.valid},
+            {"status", e.status},
+            {"added_parameters", e.added_parameters},
+            {"fits", e.fits},
+            {"fit", {{"converged", e.fit.converged},
+                     {"termination", e.fit.termination},
+                     {"shooting", e.fit.shooting},
+                     {"iterations", e.fit.iterations},
+                     {"stderr_inflation", num_or_null(e.fit.stderr_inflation)}}}};
+  if (!e.effect.empty()) {
+    j["effect"] = e.effect;
+    j["form"] = e.form;
+    j["accepted"] = e.accepted;
+    j["verdict"] = e.verdict;
+    j["significance"] = {{"wald", num_or_null(e.wald)},
+                         {"threshold", num_or_null(e.wald_threshold)},
+                         {"significant", e.significant}};
+  }
+  return j;
+}
+
+json to_json(const Finding& f) {
+  json j = {{"kind", f.kind}, {"hint", f.hint}};
+  if (f.kind == "periodic") {
+    j["period_s"] = num_or_null(f.period_s);
+    j["amplitude_deg"] = num_or_null(f.amplitude_deg);
+    j["power_ratio"] = num_or_null(f.power_ratio);
+  } else if (f.kind == "window") {
+    j["file"] = f.file;
+    j["t0_s"] = num_or_null(f.t0_s);
+    j["t1_s"] = num_or_null(f.t1_s);
+    j["rms_deg"] = num_or_null(f.rms_deg);
+  } else if (f.kind == "correlation") {
+    j["regressor"] = f.regressor;
+    j["correlation"] = num_or_null(f.correlation);
+    j["significant"] = f.significant;
+  } else if (f.kind == "residual") {
+    j["rms_deg"] = num_or_null(f.rms_deg);
+    j["noise_deg"] = num_or_null(f.amplitude_deg);
+  }
+  return j;
+}
+
+json to_json(const Diagnosis& d) {
+  json ladder = json::array();
+  for (const auto& s : d.steps)
+    for (const auto& c : s.candidates) {
+      json j = to_json(c);
+      j["from"] = s.from;
+      ladder.push_back(j);
+    }
+  json untestable = json::array();
+  for (const auto& u : d.untestable) untestable.push_back({{"effect", u.effect}, {"reason", u.reason}});
+  json indist = json::array();
+  for (const auto& x : d.indistinguishable) indist.push_back({{"chosen", x.a}, {"other", x.b}, {"reason", x.reason}});
+  json unexplained = json::array();
+  for (const auto& f : d.unexplained) unexplained.push_back(to_json(f));
+  json corr = json::array();
+  for (const auto& f : d.correlations) corr.push_back(to_json(f));
+  json files = json::array();
+  for (const auto& r : d.residuals) {
+    json segs = json::array();
+    for (const auto& s : r.segments)
+      segs.push_back({{"kind", s.kind},
+                      {"t0_s", num_or_null(s.t0_s)},
+                      {"t1_s", num_or_null(s.t1_s)},
+                      {"rms_heading_deg", num_or_null(s.rms_heading_deg)},
+                      {"max_heading_deg", num_or_null(s.max_heading_deg)}});
+    files.push_back({{"file", r.file},
+                     {"rms_heading_deg", num_or_null(r.rms_deg)},
+                     {"noise_deg", num_or_null(r.noise_deg)},
+                     {"segments", segs}});
+  }
+  json path = json::array();
+  for (const auto& e : d.accepted_path)
+    path.push_back({{"model", e.label}, {"validation_rms_heading_deg", num_or_null(e.validation_rms_heading_deg)}});
+  return {{"schema", "nomoto.diagnosis/1"},
+          {"inputs", d.inputs},
+          {"base", to_json(d.base)},
+          {"ladder", ladder},
+          {"missing_effects", d.missing_effects},
+          {"final", to_json(d.final)},
+          {"path", path},
+          {"untestable", untestable},
+          {"indistinguishable", indist},
+          {"unexplained", unexplained},
+          {"correlations", corr},
+          {"files", files},
+          {"noise_deg", num_or_null(d.noise_deg)},
+          {"residual_rms_heading_deg", num_or_null(d.residual_rms_deg)},
+          {"stderr_method", d.stderr_method},
+          {"rule", d.rule},
+          {"fits", d.fits}};
+}
+
+}  // namespace nomoto
