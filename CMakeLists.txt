@@ -164,3 +164,10 @@ endif()
 if(NOMOTO_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+
+# The example plugin, built with the project too (the tests load it; users
+# build it against an installed nomoto with examples/plugins/CMakeLists.txt).
+add_library(nomoto_example_wave_yaw MODULE examples/plugins/wave_yaw.cpp)
+set_target_properties(nomoto_example_wave_yaw PROPERTIES PREFIX "lib" OUTPUT_NAME wave_yaw
+  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/plugins)
+target_link_libraries(nomoto_example_wave_yaw PRIVATE nomoto_model)

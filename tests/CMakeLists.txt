@@ -57,3 +57,10 @@ set_tests_properties(readme.commands_run_as_written PROPERTIES LABELS integratio
 add_test(NAME install.find_package_downstream
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/downstream/check.sh ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/downstream)
 set_tests_properties(install.find_package_downstream PROPERTIES LABELS unit TIMEOUT 300)
+
+# Diagnosis of campaigns with a hidden effect: our simulator's (seeded) and a
+# different simulator's (tests/data/hidden_other_simulator).
+nomoto_test(hidden_test hidden)
+add_dependencies(hidden_test nomoto_example_wave_yaw)
+target_compile_definitions(hidden_test PRIVATE NOMOTO_WAVE_PLUGIN="$<TARGET_FILE:nomoto_example_wave_yaw>")
+set_tests_properties(${hidden_test_TESTS} PROPERTIES TIMEOUT 300)

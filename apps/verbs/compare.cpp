@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "../plot.hpp"
+#include "../cli_common.hpp"
 #include "../verb.hpp"
 #include "compare_report.hpp"
 #include "nomoto/ident/compare.hpp"
@@ -58,12 +59,14 @@ class CompareVerb final : public Verb {
     c->add_option("model", model_, "fit --json file, diagnosis.json or ship file (.toml)")->required();
     c->add_option("files", files_, "recordings: CSV or LCM log")->required();
     c->add_option("--json", json_, "write the result as JSON here ('-': stdout only JSON)");
+    plugins_.add(c);
     c->add_flag("--plot", plot_, "measured vs model and the residual, one PNG per file (compare_<file>.png)");
     c->add_option("--plot-prefix", prefix_, "path prefix of the PNGs")->capture_default_str();
     return c;
   }
 
   int run() override {
+    plugins_.load();
     const FittedModel m = load_fitted_model(model_);
     std::vector<TimeSeries> series;
     for (const auto& f : files_) series.push_back(read_series(f));
@@ -82,6 +85,7 @@ class CompareVerb final : public Verb {
   std::string model_, json_, prefix_ = "compare_";
   std::vector<std::string> files_;
   bool plot_ = false;
+  PluginArgs plugins_;
 };
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "../cli_common.hpp"
 #include "../verb.hpp"
 #include "compare_report.hpp"
 #include "nomoto/ident/compare.hpp"
@@ -30,6 +31,9 @@ class FitVerb final : public Verb {
     fit->add_option("--max-iterations", max_iterations_, "Levenberg-Marquardt iterations")->capture_default_str();
     fit->add_option("--fix", fixed_, "hold a parameter at its start value (full name, repeatable)");
     fit->add_option("--start", start_, "start value NAME=VALUE (default: from the data), repeatable");
+    fit->add_option("--per-file", per_file_, "estimate this parameter per file (full name, repeatable), "
+                                             "e.g. rudder_bias.bias_deg for runs in different wind");
+    plugins_.add(fit);
     fit->add_flag("--no-yaw-rate", no_yaw_rate_, "fit the heading only, even where the yaw rate is recorded");
     fit->add_option("--validate", validate_,
                     "recordings to judge the fitted model on (parameters fixed, initial state estimated), "
@@ -38,6 +42,7 @@ class FitVerb final : public Verb {
   }
 
   int run() override {
+    plugins_.load();
     std::vector<TimeSeries> series;
     for (const auto& f : files_) series.push_back(read_series(f));
     FitOptions o;
@@ -48,6 +53,7 @@ class FitVerb final : public Verb {
     o.max_iterations = max_iterations_;
     o.use_yaw_rate = !no_yaw_rate_;
     o.fixed = fixed_;
+    o.per_file = per_file_;
     for (const auto& s : start_) {
       const auto eq = s.find('=');
       if (eq == std::string::npos) throw CLI::ValidationError("--start", "wants NAME=VALUE, got '" + s + "'");
@@ -81,7 +87,8 @@ class FitVerb final : public Verb {
   double segment_ = 30.0;
   int max_iterations_ = 60;
   bool no_yaw_rate_ = false;
-  std::vector<std::string> fixed_, start_, validate_;
+  std::vector<std::string> fixed_, start_, validate_, per_file_;
+  PluginArgs plugins_;
 };
 
 }  // namespace

@@ -4,6 +4,7 @@
 //   ship file / --model --param --> Ship --> run_law | run_programme --> CSV
 //                                        \-> nomoto-ship + nomoto-gear + nomoto-pilot (+ recorder) --> log --> CSV
 #include <cmath>
+#include <random>
 #include <cstdio>
 
 #include "../cli_common.hpp"
@@ -25,6 +26,7 @@ class RunVerb final : public Verb {
     run_ = app.add_subcommand("run", "closed loop: ship + steering gear + law or helm programme, in process or "
                                      "as three LCM processes");
     ship_.add(run_);
+    plugins_.add(run_);
     law_opt_ = LawArgs::add_law_flag(run_, law_.law);
     auto* prog = run_->add_option("--programme", programme_, "open-loop helm: step | trapezoid | sine | cosine")
                      ->check(CLI::IsMember({"step", "trapezoid", "sine", "cosine"}));
@@ -45,6 +47,13 @@ class RunVerb final : public Verb {
     run_->add_option("--dt", dt_, "control period [s]")->capture_default_str();
     run_->add_option("--heading0", heading0_, "initial course [deg]")->capture_default_str();
     run_->add_option("--csv", csv_, "write the time series here (columns: README, \"Data format\")");
+    run_->add_option("--heading-noise", heading_noise_,
+                     "white noise [deg] added to the written heading (a compass; the loop steers on the true state)")
+        ->check(CLI::NonNegativeNumber);
+    run_->add_option("--yaw-rate-noise", yaw_rate_noise_, "white noise [deg/s] added to the written yaw rate")
+        ->check(CLI::NonNegativeNumber);
+    run_->add_option("--seed", seed_, "seed of the noise")->capture_default_str();
+    run_->add_flag("--compass", compass_, "write the heading as a compass reads it, wrapped to [0, 360)");
     run_->add_flag("--processes", processes_,
                    "run nomoto-ship, nomoto-gear and nomoto-pilot over LCM (found next to this executable)");
     run_->add_option("--clock", clock_, "with --processes: lockstep | realtime")
@@ -65,7 +74,23 @@ class RunVerb final : public Verb {
     return run_;
   }
 
-  int run() override { return processes_ ? run_processes_() : run_in_process(); }
+  int run() override {
+    if (processes_ && !plugins_.paths.empty())
+      throw CLI::ValidationError("--plugin", "plugins are loaded in process only (not with --processes)");
+    plugins_.load();
+    return processes_ ? run_processes_() : run_in_process();
+  }
+
+  /// The recording as the instruments would give it: noise (seeded) and a compass.
+  void measure(TimeSeries& ts) const {
+    std::mt19937 gen(seed_);
+    std::normal_distribution<double> n(0.0, 1.0);
+    for (size_t i = 0; i < ts.size(); ++i) {
+      if (heading_noise_ > 0) ts.heading_deg[i] += heading_noise_ * n(gen);
+      if (yaw_rate_noise_ > 0 && ts.has_yaw_rate()) ts.yaw_rate_degps[i] += yaw_rate_noise_ * n(gen);
+      if (compass_) ts.heading_deg[i] = std::fmod(std::fmod(ts.heading_deg[i], 360.0) + 360.0, 360.0);
+    }
+  }
 
  private:
   int run_processes_() {
@@ -114,6 +139,7 @@ class RunVerb final : public Verb {
       auto ts = read_lcm_log(record_);
       std::printf("  %zu ticks recorded; final heading %.3f deg\n", ts.size(), ts.heading_deg.back());
       if (!csv_.empty()) {
+        measure(ts);
         write_csv(ts, csv_);
         std::printf("wrote %zu rows to %s\n", ts.size(), csv_.c_str());
       }
@@ -160,13 +186,14 @@ class RunVerb final : public Verb {
       std::printf("law %s, %s switching\n", law.describe().c_str(), switching_.c_str());
       res = run_law(ship, *l, o);
     }
-    const auto& ts = res.series;
+    auto& ts = res.series;
     std::printf("ran %ld ticks of %g s (%g s of ship time): %ld solver steps, %ld re-initialisations\n",
                 res.stats.ticks, dt_, ts.t_s.back(), res.stats.steps, res.stats.reinits);
     if (law.law == "hysteresis" && programme_.empty()) print_relay_summary(ts, res.stats.switch_times_s, law);
     std::printf("  final: heading %.3f deg, yaw rate %.4f deg/s, rudder %.3f deg\n", ts.heading_deg.back(),
                 ts.yaw_rate_degps.back(), ts.rudder_deg.back());
     if (!csv_.empty()) {
+      measure(ts);
       write_csv(ts, csv_);
       std::printf("wrote %zu rows to %s\n", ts.size(), csv_.c_str());
     }
@@ -198,6 +225,10 @@ class RunVerb final : public Verb {
   CLI::App* run_ = nullptr;
   CLI::Option* law_opt_ = nullptr;
   ShipArgs ship_;
+  PluginArgs plugins_;
+  double heading_noise_ = 0.0, yaw_rate_noise_ = 0.0;
+  unsigned seed_ = 1;
+  bool compass_ = false;
   LawArgs law_;
   std::string programme_, csv_, switching_ = "sampled", record_, lcm_url_, clock_ = "lockstep", recorder_;
   bool processes_ = false;

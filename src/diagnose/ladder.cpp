@@ -66,8 +66,14 @@ struct Ladder {
     FitOptions o = opt.fit;
     o.per_file = per_file;
     o.start = start;
-    if (states)
+    if (states) {
       for (const auto& f : states->files) o.start_states.push_back({f.psi0_deg, f.r0_degps, f.rdot0_degps2});
+      for (size_t k = 0; k < states->per_file.size(); ++k) {
+        std::vector<double> v;
+        for (const auto& f : states->files) v.push_back(f.per_file_values[k]);
+        o.start_per_file.push_back({states->per_file[k], v});
+      }
+    }
     o.progress = false;
     return o;
   }
@@ -117,16 +123,22 @@ struct Ladder {
     for (size_t k = 0; k < n; ++k) {
       std::vector<TimeSeries> train;
       FitOptions o = options_for(e->per_file, start);
+      o.start_per_file.assign(e->fit.per_file.size(), {});
+      for (size_t q = 0; q < e->fit.per_file.size(); ++q) o.start_per_file[q].first = e->fit.per_file[q];
       for (size_t j = 0; j < n; ++j)
         if (j != k) {
           train.push_back(files[j]);
           const auto& f = e->fit.files[j];
           o.start_states.push_back({f.psi0_deg, f.r0_degps, f.rdot0_degps2});
+          for (size_t q = 0; q < e->fit.per_file.size(); ++q) o.start_per_file[q].second.push_back(f.per_file_values[q]);
         }
       FitResult t = fit_model(train, e->model, o);
       ++fits;
       ++e->fits;
-      FitResult v = evaluate_model({files[k]}, e->model, t.params, options_for(e->per_file, {}));
+      FitOptions vo = options_for(e->per_file, {});
+      for (size_t q = 0; q < t.per_file.size(); ++q)
+        for (const auto& tf : t.files) vo.per_file_starts.push_back({t.per_file[q], tf.per_file_values[q]});
+      FitResult v = evaluate_model({files[k]}, e->model, t.params, vo);
       ++fits;
       ++e->fits;
       const double rms = v.files.empty() ? NAN : v.files[0].sim_rms_heading_deg;
@@ -159,11 +171,18 @@ struct Ladder {
         if (p.per_file) e.per_file.push_back(effect_name + "." + p.name);
     }
     e.label = spec;
-    for (const auto& pf : e.per_file) e.label += " (" + pf.substr(pf.find('.') + 1) + " per file)";
+    for (size_t i = 0; i < e.per_file.size(); ++i)
+      e.label += (i ? ", " : " (per file: ") + e.per_file[i] + (i + 1 == e.per_file.size() ? ")" : "");
     e.added_parameters = effect ? (per_file_form ? effect->added_parameters() * files.size()
                                                  : effect->added_parameters())
                                 : 0;
-    const auto start = parent ? nested_start(parent->fit, model) : std::vector<std::pair<std::string, double>>{};
+    auto start = parent ? nested_start(parent->fit, model) : std::vector<std::pair<std::string, double>>{};
+    if (effect) {  // the effect's own start, from what the diagnosis knows (the residual's line)
+      const auto ps = effect->params();
+      std::vector<double> s0(ps.size());
+      effect->start(summary, s0.data());
+      for (size_t j = 0; j < ps.size(); ++j) start.push_back({effect_name + "." + ps[j].name, s0[j]});
+    }
     e.fit = fit_from_starts(files, spec, e.per_file, start, effect, model, parent ? &parent->fit : nullptr);
     e.fits += 1 + static_cast<int>(effect ? effect->more_starts(summary).size() : 0);
     e.rms_heading_deg = e.fit.sim_rms_heading_deg;
@@ -183,7 +202,8 @@ struct Ladder {
     for (size_t i = 0; i < e.fit.names.size(); ++i)
       if (!e.fit.fixed[i] && !std::isfinite(e.fit.stderr_[i]))
         invalid("unbounded standard error of " + e.fit.names[i] + ": the data do not determine it");
-    if (parent && e.valid && e.rms_heading_deg > parent->rms_heading_deg * (1.0 + 1e-3) + 1e-9)
+    // (1 %: the fits' own stopping tolerance is a fraction of that)
+    if (parent && e.valid && e.rms_heading_deg > parent->rms_heading_deg * 1.01 + 1e-9)
       invalid("fits worse than the model it extends (" + fmt(e.rms_heading_deg) + " against " +
               fmt(parent->rms_heading_deg) + " deg): a failed fit, not a result");
     if (e.valid) validate(&e);
@@ -330,6 +350,16 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
   std::vector<std::string> in_model;
 
   for (int step = 0; step < opt.max_steps; ++step) {
+    {  // the line in the current model's residual, for periodic effects' starts
+      Diagnosis tmp;
+      analyse_residuals(files, current.fit, &tmp);
+      const auto& G = tmp.periodogram;
+      L.summary.residual_period_s = NAN;
+      L.summary.residual_amplitude_deg = NAN;
+      for (const auto& u : tmp.unexplained)
+        if (u.kind == "periodic") L.summary.residual_period_s = u.period_s, L.summary.residual_amplitude_deg = u.amplitude_deg;
+      (void)G;
+    }
     LadderStep S;
     S.from = current.label;
     S.from_validation_rms_deg = current.validation_rms_heading_deg;

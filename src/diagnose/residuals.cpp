@@ -156,7 +156,24 @@ void analyse_residuals(const std::vector<TimeSeries>& files, const FitResult& fi
     }
     G.median_amplitude_deg = median(G.amplitude_deg);
     const size_t k = std::max_element(G.amplitude_deg.begin(), G.amplitude_deg.end()) - G.amplitude_deg.begin();
-    const double A = G.amplitude_deg[k], P = G.period_s[k];
+    // the grid is 1 % apart; a periodic effect needs its start period to a
+    // fraction of a cycle over the record: refine the peak on a fine grid
+    double A = G.amplitude_deg[k], P = G.period_s[k];
+    {
+      const double lo = P * 0.985, hi = P * 1.015;
+      for (int j = 0; j <= 300; ++j) {
+        const double Q = lo + (hi - lo) * j / 300.0;
+        double a2 = 0;
+        size_t w = 0;
+        for (size_t f = 0; f < det.size(); ++f) {
+          const double a = amplitude_at(D->residuals[f].t_s, det[f], Q);
+          a2 += a * a * det[f].size();
+          w += det[f].size();
+        }
+        const double a = std::sqrt(a2 / w);
+        if (a > A) A = a, P = Q;
+      }
+    }
     Finding F;
     F.kind = "periodic";
     F.period_s = P;

@@ -699,6 +699,13 @@ FitResult solve(const std::vector<TimeSeries>& series, const std::string& spec, 
   std::vector<double> pfv(P.pf.size() * P.files.size(), 0.0);
   for (size_t f = 0; f < P.files.size(); ++f)
     for (size_t k = 0; k < P.pf.size(); ++k) pfv[f * P.pf.size() + k] = mp[P.pf[k]];
+  for (const auto& [name, values] : opt.start_per_file) {
+    auto idx = model.find_param(name);
+    const auto at = idx ? std::find(P.pf.begin(), P.pf.end(), *idx) : P.pf.end();
+    if (at == P.pf.end() || values.size() != P.files.size()) continue;
+    for (size_t f = 0; f < P.files.size(); ++f)
+      if (std::isfinite(values[f])) pfv[f * P.pf.size() + (at - P.pf.begin())] = values[f];
+  }
 
   // initial states: heading offset 0, measured yaw rate and its derivative
   std::vector<double> ics(P.n_ic * P.files.size(), 0.0);
@@ -812,6 +819,10 @@ FitResult solve(const std::vector<TimeSeries>& series, const std::string& spec, 
     return R;
   }
   unpack(L.x, &mp, &ics, &pfv);
+  if (per_file.size() != P.files.size()) {  // nothing free: the Jacobian was never asked for
+    Eigen::VectorXd r0;
+    if (!evaluate(P, mp, ics, pfv, &r0, nullptr, &per_file, multiple)) per_file.clear();
+  }
   const Eigen::VectorXd& res = L.r;
   const Eigen::MatrixXd& J = L.J;
   R.converged = L.converged;
@@ -843,7 +854,7 @@ FitResult solve(const std::vector<TimeSeries>& series, const std::string& spec, 
     double fac_sum = 0;
     size_t fac_n = 0;
     size_t at = 0;
-    for (size_t f = 0; f < P.files.size(); ++f) {
+    for (size_t f = 0; f < P.files.size() && f < per_file.size(); ++f) {
       const size_t stride = P.files[f].has_r ? 2 : 1;
       e.clear();
       for (size_t i = 0; i < per_file[f].samples && at < static_cast<size_t>(res.size()); ++i, at += stride)
@@ -992,7 +1003,40 @@ FitResult fit_model(const std::vector<TimeSeries>& files, const std::string& spe
 
 FitResult evaluate_model(const std::vector<TimeSeries>& files, const std::string& spec,
                          const std::vector<double>& params, const FitOptions& o) {
-  return solve(files, spec, o, &params, o.shooting == Shooting::kMultiple);
+  FitResult best = solve(files, spec, o, &params, o.shooting == Shooting::kMultiple);
+  if (o.per_file.empty()) return best;
+  // A per-file parameter of a new file (a wave's phase) may have local
+  // minima: start it also from its effect's further starts and the values
+  // given in per_file_starts; keep the best.
+  const Model model = Model::parse(spec);
+  std::vector<std::vector<double>> alts;
+  const DataSummary summary = summarise_data(files);
+  for (const auto& b : model.blocks()) {
+    if (!b.effect) continue;
+    for (const auto& ms : b.effect->more_starts(summary))
+      for (size_t j = 0; j < ms.size() && j < b.params.size(); ++j) {
+        const std::string full = b.name + "." + b.params[j].name;
+        if (std::find(o.per_file.begin(), o.per_file.end(), full) == o.per_file.end()) continue;
+        std::vector<double> p = params;
+        p[b.offset + j] = ms[j];
+        alts.push_back(p);
+      }
+  }
+  for (const auto& [name, v] : o.per_file_starts) {
+    auto idx = model.find_param(name);
+    if (!idx) continue;
+    std::vector<double> p = params;
+    p[*idx] = v;
+    alts.push_back(p);
+  }
+  for (const auto& p : alts) {
+    FitResult r = solve(files, spec, o, &p, o.shooting == Shooting::kMultiple);
+    if (std::isfinite(r.cost) && (!std::isfinite(best.cost) || r.cost < best.cost)) {
+      r.params = best.params.size() == r.params.size() ? r.params : r.params;
+      best = std::move(r);
+    }
+  }
+  return best;
 }
 
 }  // namespace nomoto

@@ -11,17 +11,18 @@ ShipSimulator::ShipSimulator(const Ship& ship, const IntegratorOptions& options,
       nship_(ship.model.second_order() ? 3 : 2),
       relay_(relay != nullptr),
       relay_state_(relay ? *relay : ContinuousRelay{}) {
-  const_coeffs_ = !ship_.model.needs_speed();
+  const_coeffs_ = !ship_.model.needs_speed() && !ship_.model.has_forcing();
   c0_ = ship_.model.coefficients(ship_.params, Signals{ship_.speed_mps}, ship_.context());
   const int n = nship_ + ((relay_ && relay_state_.filter) ? 1 : 0);
   y_.assign(n, 0.0);
   integrator_ = std::make_unique<Integrator>(*this, n, options);
 }
 
-YawCoefficients ShipSimulator::coeffs(double /*t*/) const {
+YawCoefficients ShipSimulator::coeffs(double t) const {
   if (const_coeffs_) return c0_;
-  // The simulated ship keeps its approach speed; speed_dependence is then the identity.
-  return ship_.model.coefficients(ship_.params, Signals{ship_.speed_mps}, ship_.context());
+  // The simulated ship keeps its approach speed; speed_dependence is then the
+  // identity. A forcing effect (Effect::force) depends on the time.
+  return ship_.model.coefficients(ship_.params, Signals{ship_.speed_mps, t}, ship_.context());
 }
 
 int ShipSimulator::rhs(double t, const double* y, double* ydot) {

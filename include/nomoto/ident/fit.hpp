@@ -50,6 +50,12 @@ struct FitOptions {
   /// [deg/s], yaw acceleration [deg/s^2]), e.g. a smaller model's estimate;
   /// used when there is one per file, else the smoothed measurement.
   std::vector<std::array<double, 3>> start_states;
+  /// evaluate_model only: further start values of per-file parameters (a
+  /// new file's value may sit in another basin), e.g. other files' values.
+  std::vector<std::pair<std::string, double>> per_file_starts;
+  /// Start values of per-file parameters, one per file (full name -> values
+  /// in file order), e.g. a smaller model's estimate; else the shared start.
+  std::vector<std::pair<std::string, std::vector<double>>> start_per_file;
   bool estimate_initial_state = true;  ///< else: measured heading and yaw rate at t0
   bool progress = false;               ///< one line per iteration on stderr
   /// For a model linear in its state (nomoto1 or nomoto2, + rudder_bias) on

@@ -53,6 +53,10 @@ struct DataSummary {
   bool rudder_commanded = false;   ///< every file records rudder_cmd_deg
   bool speed = false;              ///< every file records speed_mps
   double speed_loss = 0.0;         ///< largest 1 - U/U0 of any file
+  /// The strongest line in the residual of the model being extended (the
+  /// diagnosis fills these; NaN in a plain fit): a periodic effect starts there.
+  double residual_period_s = std::numeric_limits<double>::quiet_NaN();
+  double residual_amplitude_deg = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// Coefficients of the yaw equation at one instant, SI units, radians:

@@ -1,0 +1,305 @@
+// Diagnosis of campaigns with a hidden effect (label `hidden`).
+//
+// Each campaign is made by the project's own simulator with fixed seeds (one
+// or two effects switched on, measurement noise 0.05 deg on the heading and
+// 0.02 deg/s on the yaw rate); only the time series go to diagnose(). The
+// checks: the hidden effect named first, its parameter within tolerance, the
+// validation error falling by >= 70 % once the named effects are in, nothing
+// claimed on a clean campaign, a periodic disturbance found with its period
+// within 10 %. Four more campaigns come from a different simulator
+// (tests/data/hidden_other_simulator, cases.json says what is hidden).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <random>
+
+#include "nomoto/diagnose/diagnose.hpp"
+#include "nomoto/io/csv.hpp"
+#include "nomoto/model/plugin.hpp"
+#include "nomoto/model/ship.hpp"
+#include "nomoto/sim/closed_loop.hpp"
+#include "test_util.hpp"
+
+using namespace nomoto;
+using nomoto::test::kRad;
+
+namespace {
+
+struct Noise {
+  double heading_deg = 0.05, yaw_rate_degps = 0.02;
+};
+
+/// Measurement noise (seeded) and, with `compass`, the heading wrapped to [0, 360).
+void measure(TimeSeries& ts, std::mt19937& gen, const Noise& n, bool compass = false) {
+  std::normal_distribution<double> g(0.0, 1.0);
+  for (size_t i = 0; i < ts.size(); ++i) {
+    ts.heading_deg[i] += n.heading_deg * g(gen);
+    if (ts.has_yaw_rate()) ts.yaw_rate_degps[i] += n.yaw_rate_degps * g(gen);
+    if (compass) ts.heading_deg[i] = std::fmod(std::fmod(ts.heading_deg[i], 360.0) + 360.0, 360.0);
+  }
+}
+
+struct Manoeuvre {
+  double delta_deg, psi_deg;  ///< zigzag delta*/psi*
+  double duration_s = 400;
+};
+
+/// A campaign of zigzags of `ship` (one per manoeuvre), seeded.
+std::vector<TimeSeries> zigzags(const Ship& ship, unsigned seed, const std::vector<Manoeuvre>& ms,
+                                bool commands_only = false, double heading0 = 0.0, bool compass = false) {
+  std::mt19937 gen(seed);
+  std::vector<TimeSeries> out;
+  for (const auto& m : ms) {
+    Hysteresis law(m.delta_deg * kRad, m.psi_deg * kRad);
+    LoopOptions o;
+    o.duration_s = m.duration_s;
+    o.heading0_deg = heading0;
+    TimeSeries ts = run_law(ship, law, o).series;
+    measure(ts, gen, Noise{}, compass);
+    if (commands_only) ts.rudder_deg.clear();
+    ts.source = "zz" + std::to_string(static_cast<int>(m.delta_deg)) + "_" + std::to_string(static_cast<int>(m.psi_deg)) + ".csv";
+    out.push_back(ts);
+  }
+  return out;
+}
+
+const std::vector<Manoeuvre> kCampaign = {{10, 10}, {20, 20}, {15, 5}, {5, 5}};
+
+const Evaluation* named(const Diagnosis& d, const std::string& effect) {
+  for (const auto& e : d.accepted_path)
+    if (e.effect == effect) return &e;
+  return nullptr;
+}
+
+double param(const Evaluation& e, const std::string& name) { return e.fit.param(name); }
+
+std::string summary(const Diagnosis& d) {
+  std::string s = "missing:";
+  for (const auto& m : d.missing_effects) s += " " + m;
+  for (const auto& st : d.steps)
+    for (const auto& c : st.candidates)
+      s += "\n  " + c.label + ": val " + std::to_string(c.validation_rms_heading_deg) + " " + c.verdict;
+  for (const auto& u : d.unexplained) s += "\n  unexplained " + u.kind + " " + u.hint;
+  return s;
+}
+
+/// The fall of the validation error from the base to the final model.
+double fall(const Diagnosis& d) {
+  return 1.0 - d.final.validation_rms_heading_deg / d.base.validation_rms_heading_deg;
+}
+
+DiagnoseOptions builtin() {
+  DiagnoseOptions o;
+  o.effects = builtin_effect_names();
+  return o;
+}
+
+}  // namespace
+
+TEST(Hidden, CleanCampaignClaimsNothing) {
+  const Ship s = ship_from_args("nomoto1", {"K=0.06", "T=25"});
+  const Diagnosis d = diagnose(zigzags(s, 11, kCampaign), builtin());
+  EXPECT_TRUE(d.missing_effects.empty()) << summary(d);
+  EXPECT_TRUE(d.unexplained.empty()) << summary(d);
+  EXPECT_NEAR(d.final.fit.param("nomoto1.K"), 0.06, 0.002);
+  EXPECT_NEAR(d.final.fit.param("nomoto1.T"), 25.0, 1.0);
+}
+
+TEST(Hidden, RudderBias) {
+  const Ship s = ship_from_args("nomoto1+rudder_bias", {"K=0.05", "T=30", "rudder_bias.bias_deg=0.8"});
+  const Diagnosis d = diagnose(zigzags(s, 12, kCampaign), builtin());
+  ASSERT_FALSE(d.missing_effects.empty()) << summary(d);
+  EXPECT_EQ(d.missing_effects[0], "rudder_bias") << summary(d);
+  EXPECT_NEAR(param(d.final, "rudder_bias.bias_deg"), 0.8, 0.1) << summary(d);
+  EXPECT_GE(fall(d), 0.7) << summary(d);
+}
+
+TEST(Hidden, RudderBiasDifferentInEachRunIsFoundPerFile) {
+  // runs in different wind: each its own neutral rudder
+  std::vector<TimeSeries> files;
+  const double biases[] = {1.0, -0.6, 0.3, -1.2};
+  for (size_t i = 0; i < kCampaign.size(); ++i) {
+    const Ship s = ship_from_args("nomoto1+rudder_bias", {"K=0.05", "T=30", "rudder_bias.bias_deg=" + std::to_string(biases[i])});
+    auto f = zigzags(s, 20 + static_cast<unsigned>(i), {kCampaign[i]});
+    files.push_back(f[0]);
+  }
+  const Diagnosis d = diagnose(files, builtin());
+  ASSERT_FALSE(d.missing_effects.empty()) << summary(d);
+  EXPECT_EQ(d.missing_effects[0], "rudder_bias") << summary(d);
+  const Evaluation* e = named(d, "rudder_bias");
+  ASSERT_NE(e, nullptr);
+  EXPECT_EQ(e->form, "per file") << summary(d);
+  ASSERT_EQ(e->fit.per_file.size(), 1u);
+  for (size_t i = 0; i < files.size(); ++i) EXPECT_NEAR(e->fit.files[i].per_file_values[0], biases[i], 0.1);
+  EXPECT_GE(fall(d), 0.7) << summary(d);
+}
+
+TEST(Hidden, CubicYaw) {
+  const Ship s = ship_from_args("nomoto1+cubic_yaw", {"K=0.08", "T=15", "cubic_yaw.p=1500"});
+  const Diagnosis d = diagnose(zigzags(s, 13, kCampaign), builtin());
+  ASSERT_FALSE(d.missing_effects.empty()) << summary(d);
+  EXPECT_EQ(d.missing_effects[0], "cubic_yaw") << summary(d);
+  EXPECT_NEAR(param(d.final, "cubic_yaw.p"), 1500.0, 150.0) << summary(d);
+  EXPECT_GE(fall(d), 0.7) << summary(d);
+}
+
+TEST(Hidden, SensorDelay) {
+  const Ship s = ship_from_args("nomoto1+sensor_delay", {"K=0.05", "T=20", "sensor_delay.delay_s=2"});
+  const Diagnosis d = diagnose(zigzags(s, 14, kCampaign), builtin());
+  ASSERT_FALSE(d.missing_effects.empty()) << summary(d);
+  EXPECT_EQ(d.missing_effects[0], "sensor_delay") << summary(d);
+  EXPECT_NEAR(param(d.final, "sensor_delay.delay_s"), 2.0, 0.2) << summary(d);
+  EXPECT_GE(fall(d), 0.7) << summary(d);
+}
+
+TEST(Hidden, SecondOrder) {
+  const Ship s = ship_from_args("nomoto2", {"K=0.09", "T1=45", "T2=6", "T3=10"});
+  const Diagnosis d = diagnose(zigzags(s, 15, kCampaign), builtin());
+  ASSERT_FALSE(d.missing_effects.empty()) << summary(d);
+  EXPECT_EQ(d.missing_effects[0], "second_order") << summary(d);
+  EXPECT_NEAR(param(d.final, "nomoto2.T2"), 6.0, 1.5) << summary(d);
+  EXPECT_GE(fall(d), 0.7) << summary(d);
+}
+
+TEST(Hidden, RudderRateLimitFromACommandOnlyCampaign) {
+  const Ship s = ship_from_args("nomoto1+rudder_rate_limit", {"K=0.05", "T=30", "rudder_rate_limit.rate_degps=1.5"});
+  const auto files = zigzags(s, 16, kCampaign, /*commands_only=*/true);
+  ASSERT_FALSE(files[0].has_rudder());
+  const Diagnosis d = diagnose(files, builtin());
+  ASSERT_FALSE(d.missing_effects.empty()) << summary(d);
+  EXPECT_EQ(d.missing_effects[0], "rudder_rate_limit") << summary(d);
+  EXPECT_NEAR(param(d.final, "rudder_rate_limit.rate_degps"), 1.5, 0.1) << summary(d);
+  EXPECT_GE(fall(d), 0.7) << summary(d);
+}
+
+TEST(Hidden, RateLimitIsUntestableWhereTheRudderIsMeasured) {
+  const Ship s = ship_from_args("nomoto1", {"K=0.06", "T=25"});
+  const Diagnosis d = diagnose(zigzags(s, 17, {{10, 10}, {20, 20}}), builtin());
+  bool rate = false, speed = false;
+  for (const auto& u : d.untestable) {
+    rate = rate || u.effect == "rudder_rate_limit";
+    speed = speed || u.effect == "speed_dependence";
+  }
+  EXPECT_TRUE(rate);
+  EXPECT_TRUE(speed);  // the simulated ship holds its speed
+}
+
+TEST(Hidden, APairThatOnlyTogetherExplainsTheData) {
+  const Ship s = ship_from_args("nomoto1+rudder_bias+cubic_yaw",
+                                {"K=0.08", "T=15", "cubic_yaw.p=1500", "rudder_bias.bias_deg=1.0"});
+  const Diagnosis d = diagnose(zigzags(s, 18, kCampaign), builtin());
+  ASSERT_GE(d.missing_effects.size(), 2u) << summary(d);
+  std::vector<std::string> first2(d.missing_effects.begin(), d.missing_effects.begin() + 2);
+  std::sort(first2.begin(), first2.end());
+  EXPECT_EQ(first2, (std::vector<std::string>{"cubic_yaw", "rudder_bias"})) << summary(d);
+  EXPECT_NEAR(param(d.final, "cubic_yaw.p"), 1500.0, 150.0) << summary(d);
+  EXPECT_NEAR(param(d.final, "rudder_bias.bias_deg"), 1.0, 0.15) << summary(d);
+  EXPECT_GE(fall(d), 0.7) << summary(d);
+}
+
+TEST(Hidden, AWrappedCompassHeading) {
+  const Ship s = ship_from_args("nomoto1+rudder_bias", {"K=0.06", "T=25", "rudder_bias.bias_deg=-0.7"});
+  const auto files = zigzags(s, 19, kCampaign, false, /*heading0=*/350.0, /*compass=*/true);
+  double lo = 360, hi = 0;
+  for (double h : files[1].heading_deg) lo = std::min(lo, h), hi = std::max(hi, h);
+  ASSERT_LT(lo, 20.0);  // the compass wraps through north
+  ASSERT_GT(hi, 340.0);
+  const Diagnosis d = diagnose(files, builtin());
+  ASSERT_FALSE(d.missing_effects.empty()) << summary(d);
+  EXPECT_EQ(d.missing_effects[0], "rudder_bias") << summary(d);
+  EXPECT_NEAR(param(d.final, "rudder_bias.bias_deg"), -0.7, 0.1) << summary(d);
+  EXPECT_GE(fall(d), 0.7) << summary(d);
+}
+
+TEST(Hidden, SpeedDependenceDrivenByTheMeasuredSpeed) {
+  // The closed loop holds the speed; the speed loss in turns is made here: the
+  // recorded rudder of zigzags and a speed falling with the yaw rate squared
+  // (40 % at the largest rate) drive the model with speed_dependence, as the
+  // fit's own simulator does (whole run, true initial state).
+  const Ship s0 = ship_from_args("nomoto1", {"K=0.08", "T=20"});
+  std::mt19937 gen(21);
+  std::vector<TimeSeries> files;
+  for (const auto& m : std::vector<Manoeuvre>{{20, 20}, {30, 30}, {25, 10}, {15, 15}}) {
+    Hysteresis law(m.delta_deg * kRad, m.psi_deg * kRad);
+    LoopOptions o;
+    o.duration_s = 400;
+    TimeSeries ts = run_law(s0, law, o).series;
+    double rmax = 0;
+    for (double r : ts.yaw_rate_degps) rmax = std::max(rmax, std::abs(r));
+    ts.speed_mps.resize(ts.size());
+    for (size_t i = 0; i < ts.size(); ++i) {
+      const double q = ts.yaw_rate_degps[i] / 1.5;  // deg/s of the largest turn
+      ts.speed_mps[i] = 8.0 * (1.0 - 0.4 * std::min(1.0, q * q));
+    }
+    for (size_t i = 0; i < 100; ++i) ts.speed_mps[i] = 8.0;  // approach at U0
+    FitOptions fo;
+    fo.estimate_initial_state = false;
+    fo.use_yaw_rate = false;
+    ts.yaw_rate_degps.clear();
+    const FitResult r = evaluate_model({ts}, "nomoto1+speed_dependence", {0.08, 20.0}, fo);
+    ASSERT_EQ(r.files.size(), 1u);
+    ts.heading_deg = r.files[0].model_heading_deg;
+    measure(ts, gen, Noise{});
+    ts.source = "zz" + std::to_string(static_cast<int>(m.delta_deg)) + ".csv";
+    files.push_back(ts);
+  }
+  const Diagnosis d = diagnose(files, builtin());
+  ASSERT_FALSE(d.missing_effects.empty()) << summary(d);
+  EXPECT_EQ(d.missing_effects[0], "speed_dependence") << summary(d);
+  EXPECT_NEAR(d.final.fit.param("nomoto1.K"), 0.08, 0.004) << summary(d);
+  EXPECT_GE(fall(d), 0.7) << summary(d);
+}
+
+TEST(Hidden, APeriodicDisturbanceOutsideTheCatalogIsUnexplainedThenThePluginExplainsIt) {
+  load_plugin(NOMOTO_WAVE_PLUGIN);
+  std::vector<TimeSeries> files;
+  for (size_t i = 0; i < kCampaign.size(); ++i) {
+    const Ship s = ship_from_args("nomoto1+wave_yaw", {"K=0.06", "T=25", "wave_yaw.amplitude_deg=20", "wave_yaw.period_s=15",
+                                                       "wave_yaw.phase_deg=" + std::to_string(60 + 85 * i)});
+    files.push_back(zigzags(s, 30 + static_cast<unsigned>(i), {kCampaign[i]})[0]);
+  }
+  const Diagnosis d = diagnose(files, builtin());  // the built-in catalog: no wave effect
+  EXPECT_TRUE(d.missing_effects.empty()) << summary(d);
+  const Finding* line = nullptr;
+  for (const auto& u : d.unexplained)
+    if (u.kind == "periodic") line = &u;
+  ASSERT_NE(line, nullptr) << summary(d);
+  EXPECT_NEAR(line->period_s, 15.0, 1.5);
+
+  DiagnoseOptions with = builtin();
+  with.effects.push_back("wave_yaw");
+  const Diagnosis w = diagnose(files, with);
+  ASSERT_FALSE(w.missing_effects.empty()) << summary(w);
+  EXPECT_EQ(w.missing_effects[0], "wave_yaw") << summary(w);
+  EXPECT_NEAR(param(w.final, "wave_yaw.period_s"), 15.0, 0.1);
+  EXPECT_NEAR(std::abs(param(w.final, "wave_yaw.amplitude_deg")), 20.0, 2.0);
+  EXPECT_LT(w.final.validation_rms_heading_deg, 0.7 * w.base.validation_rms_heading_deg) << summary(w);
+  for (const auto& u : w.unexplained) EXPECT_NE(u.kind, "periodic") << summary(w);
+}
+
+// --- the campaigns of a different simulator ---------------------------------
+
+class OtherSimulator : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(OtherSimulator, NamesWhatIsHidden) {
+  std::ifstream in(nomoto::test::data_path("hidden_other_simulator/cases.json"));
+  const auto cases = nlohmann::json::parse(in);
+  const auto& c = cases.at(GetParam());
+  std::vector<TimeSeries> files;
+  for (const auto& f : c["files"]) files.push_back(read_csv(nomoto::test::data_path("hidden_other_simulator/" + f.get<std::string>())));
+  const Diagnosis d = diagnose(files, builtin());
+  const auto& missing = c["expect"]["missing"];
+  if (missing.empty()) {
+    EXPECT_TRUE(d.missing_effects.empty()) << summary(d);
+  } else {
+    ASSERT_FALSE(d.missing_effects.empty()) << summary(d);
+    EXPECT_EQ(d.missing_effects[0], missing[0].get<std::string>()) << summary(d);
+    EXPECT_GE(fall(d), 0.7) << summary(d);
+  }
+  for (const auto& [name, tol] : c["expect"]["params"].items())
+    EXPECT_NEAR(param(d.final, name), tol[0].get<double>(), tol[1].get<double>()) << summary(d);
+}
+
+INSTANTIATE_TEST_SUITE_P(Cases, OtherSimulator, ::testing::Values("d01", "d02", "d03", "d04"));
