@@ -47,6 +47,7 @@ function(nomoto_part part)
   file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR}/include/nomoto/${part} ${root}/nomoto/${part} SYMBOLIC)
   add_library(nomoto_${part} SHARED ${P_SOURCES})
   add_library(nomoto::${part} ALIAS nomoto_${part})
+  set_target_properties(nomoto_${part} PROPERTIES EXPORT_NAME ${part})  # installed: nomoto::${part} too
   target_include_directories(nomoto_${part} PUBLIC
     $<BUILD_INTERFACE:${root}>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

@@ -64,3 +64,20 @@ nomoto_test(hidden_test hidden)
 add_dependencies(hidden_test nomoto_example_wave_yaw)
 target_compile_definitions(hidden_test PRIVATE NOMOTO_WAVE_PLUGIN="$<TARGET_FILE:nomoto_example_wave_yaw>")
 set_tests_properties(${hidden_test_TESTS} PROPERTIES TIMEOUT 300)
+# The report renders in headless Chromium and every plot loads.
+add_test(NAME hidden.report_renders_in_chromium
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/report_test.sh $<TARGET_FILE:nomoto_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data/hidden_other_simulator)
+set_tests_properties(hidden.report_renders_in_chromium PROPERTIES LABELS hidden TIMEOUT 300)
+# The README's plugin walk, end to end (install, build the plugin with
+# find_package(nomoto), diagnose without and with it).
+add_test(NAME hidden.readme_plugin_walk
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/plugin_walk_test.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+set_tests_properties(hidden.readme_plugin_walk PROPERTIES LABELS hidden TIMEOUT 600)
+# Plugins: the example loads, a mismatched interface and a non-plugin are refused.
+add_library(nomoto_test_old_abi MODULE plugins/old_abi.cpp)
+target_link_libraries(nomoto_test_old_abi PRIVATE nomoto_model)
+add_library(nomoto_test_not_a_plugin MODULE plugins/not_a_plugin.cpp)
+nomoto_test(plugin_test unit)
+add_dependencies(plugin_test nomoto_example_wave_yaw nomoto_test_old_abi nomoto_test_not_a_plugin)
+target_compile_definitions(plugin_test PRIVATE NOMOTO_WAVE_PLUGIN="$<TARGET_FILE:nomoto_example_wave_yaw>"
+  NOMOTO_OLD_ABI_PLUGIN="$<TARGET_FILE:nomoto_test_old_abi>" NOMOTO_NOT_A_PLUGIN="$<TARGET_FILE:nomoto_test_not_a_plugin>")

@@ -264,7 +264,18 @@ std::string write_report(const Diagnosis& d, const std::vector<TimeSeries>& file
       h << "<tr><td></td><td>" << esc(s.kind) << "</td><td>" << fmt(s.t0_s, 4) << "-" << fmt(s.t1_s, 4) << "</td><td>"
         << fmt(s.rms_heading_deg, 3) << "</td><td>" << fmt(s.max_heading_deg, 3) << "</td></tr>\n";
   }
-  h << "</table>\n<p>Machine-readable: <a href=\"diagnosis.json\">diagnosis.json</a>.</p>\n</body></html>\n";
+  h << "</table>\n<p>Machine-readable: <a href=\"diagnosis.json\">diagnosis.json</a>.</p>\n";
+  // a plot that did not load says so on the page (and marks itself for tests)
+  h << "<script>window.addEventListener('load', function () {\n"
+       "  var bad = 0;\n"
+       "  document.querySelectorAll('img').forEach(function (im) {\n"
+       "    var ok = im.complete && im.naturalWidth > 0;\n"
+       "    im.setAttribute('data-loaded', ok ? 'yes' : 'no');\n"
+       "    if (!ok) { bad++; var p = document.createElement('p'); p.textContent = 'plot missing: ' + im.getAttribute('src');\n"
+       "      im.parentNode.insertBefore(p, im); }\n"
+       "  });\n"
+       "  document.body.setAttribute('data-images-missing', String(bad));\n"
+       "});</script>\n</body></html>\n";
   if (!h) throw std::runtime_error("cannot write " + path);
   return path;
 }

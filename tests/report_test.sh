@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# The diagnosis report renders in a real browser: nomoto diagnose on the
+# other simulator's rudder-bias campaign writes DIR/report.html; headless
+# Chromium loads it, runs its script, and the DOM it dumps must show every
+# image loaded (data-loaded="yes", none missing) and the sections; a
+# screenshot must be written.
+#   tests/report_test.sh NOMOTO DATA_DIR
+set -euo pipefail
+nomoto=$1; data=$2
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+"$nomoto" diagnose "$data"/d01_*.csv --out "$tmp/diag" > "$tmp/summary.txt"
+grep -q "missing effects: rudder_bias" "$tmp/summary.txt"
+chrome=$(command -v chromium || command -v chromium-browser || true)
+[ -n "$chrome" ] || { echo "no chromium (scripts/setup installs it)"; exit 1; }
+flags=(--headless --disable-gpu --no-sandbox --allow-file-access-from-files --virtual-time-budget=10000
+       --user-data-dir="$tmp/profile")
+"$chrome" "${flags[@]}" --dump-dom "file://$tmp/diag/report.html" > "$tmp/dom.html" 2> "$tmp/chrome.log"
+imgs=$(grep -o '<img ' "$tmp/dom.html" | wc -l)
+loaded=$(grep -o 'data-loaded="yes"' "$tmp/dom.html" | wc -l)
+echo "report: $imgs images, $loaded loaded"
+[ "$imgs" -ge 4 ] || { echo "expected at least 4 images"; exit 1; }
+[ "$imgs" -eq "$loaded" ] || { echo "images missing:"; grep -o '<img[^>]*>' "$tmp/dom.html"; exit 1; }
+grep -q 'data-images-missing="0"' "$tmp/dom.html"
+for s in "The ladder" "Final parameters" "Where the final model still fails" "rudder_bias.bias_deg"; do
+  grep -q "$s" "$tmp/dom.html" || { echo "section missing: $s"; exit 1; }
+done
+"$chrome" "${flags[@]}" --window-size=1200,3000 --screenshot="$tmp/shot.png" "file://$tmp/diag/report.html" 2>> "$tmp/chrome.log"
+[ "$(stat -c %s "$tmp/shot.png")" -gt 20000 ] || { echo "screenshot too small"; exit 1; }
+echo "report renders; every image loads"
