@@ -294,3 +294,81 @@ TEST(Cli, CompareAndFitValidateJudgeAModelOnOtherFiles) {
   EXPECT_TRUE(std::filesystem::exists(tmp("c_zz20.png"))) << p.text;
   EXPECT_EQ(sh("compare " + tmp("nosuch.json") + " " + tmp("zz20.csv")).code, 2);
 }
+
+TEST(Cli, DiagnoseRefusesBadCampaignsWithTheirReasonAndWritesNothing) {
+  // a zigzag of a first-order ship, then broken copies of it
+  const std::string zz = tmp("diag_zz.csv");
+  ASSERT_EQ(sh("run --model nomoto1 --param K=0.06 --param T=25 --law hysteresis --duration 200 --csv " + zz).code, 0);
+  std::vector<std::vector<std::string>> rows;
+  std::vector<std::string> header;
+  {
+    std::ifstream in(zz);
+    std::string line;
+    std::getline(in, line);
+    std::stringstream hs(line);
+    for (std::string c; std::getline(hs, c, ',');) header.push_back(c);
+    while (std::getline(in, line)) {
+      std::stringstream ls(line);
+      std::vector<std::string> r;
+      for (std::string c; std::getline(ls, c, ',');) r.push_back(c);
+      rows.push_back(r);
+    }
+  }
+  auto col = [&](const std::string& n) { return std::find(header.begin(), header.end(), n) - header.begin(); };
+  auto write = [&](const std::string& name, std::vector<std::vector<std::string>> rs, std::vector<std::string> hdr,
+                   size_t n = 0) {
+    std::ofstream o(tmp(name));
+    for (size_t i = 0; i < hdr.size(); ++i) o << (i ? "," : "") << hdr[i];
+    o << "\n";
+    for (size_t k = 0; k < (n ? n : rs.size()); ++k) {
+      for (size_t i = 0; i < rs[k].size(); ++i) o << (i ? "," : "") << rs[k][i];
+      o << "\n";
+    }
+    return tmp(name);
+  };
+  struct Case {
+    std::string file, expect;
+  };
+  std::vector<Case> cases;
+  cases.push_back({write("d_few.csv", rows, header, 30), "30 samples; a diagnosis needs at least 50"});
+  {
+    std::vector<std::string> h2;
+    std::vector<std::vector<std::string>> r2;
+    std::vector<size_t> keep;
+    for (size_t i = 0; i < header.size(); ++i)
+      if (header[i] != "rudder_deg" && header[i] != "rudder_cmd_deg") keep.push_back(i), h2.push_back(header[i]);
+    for (const auto& r : rows) {
+      std::vector<std::string> x;
+      for (size_t i : keep) x.push_back(r[i]);
+      r2.push_back(x);
+    }
+    cases.push_back({write("d_norudder.csv", r2, h2), "neither rudder_deg nor rudder_cmd_deg"});
+  }
+  {
+    auto r = rows;
+    r[100][0] = r[99][0];
+    cases.push_back({write("d_dup.csv", r, header), "line 102"});
+  }
+  {
+    auto r = rows;
+    r[50][col("heading_deg")] = "nan";
+    cases.push_back({write("d_nan.csv", r, header), "line 52"});
+  }
+  {
+    auto r = rows;
+    for (auto& x : r) x[col("heading_deg")] = std::to_string(std::stod(x[col("heading_deg")]) * M_PI / 180.0);
+    cases.push_back({write("d_rad.csv", r, header), "looks like radians"});
+  }
+  {
+    auto r = rows;
+    for (auto& x : r) x[col("rudder_deg")] = x[col("rudder_cmd_deg")] = "0";
+    cases.push_back({write("d_still.csv", r, header), "the rudder never moves"});
+  }
+  for (const auto& c : cases) {
+    const std::string out = tmp("diag_out_" + std::filesystem::path(c.file).stem().string());
+    auto o = sh("diagnose " + c.file + " --out " + out);
+    EXPECT_EQ(o.code, 2) << c.file << ": " << o.text;
+    EXPECT_TRUE(has(o, c.expect)) << c.file << ": " << o.text;
+    EXPECT_FALSE(std::filesystem::exists(out + "/diagnosis.json")) << c.file;
+  }
+}

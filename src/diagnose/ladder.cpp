@@ -1,5 +1,8 @@
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <mutex>
+#include <thread>
 #include <sstream>
 #include <stdexcept>
 
@@ -54,9 +57,11 @@ struct Ladder {
   const DiagnoseOptions& opt;
   DataSummary summary;
   double noise_deg = 0;  ///< median heading noise of the files
-  int fits = 0;
+  std::atomic<int> fits{0};
+  mutable std::mutex say_mutex;
 
   void say(const std::string& line) const {
+    std::lock_guard<std::mutex> lock(say_mutex);
     if (opt.progress) opt.progress(line);
   }
 
@@ -363,19 +368,27 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
     LadderStep S;
     S.from = current.label;
     S.from_validation_rms_deg = current.validation_rms_heading_deg;
+    std::vector<std::pair<std::string, bool>> jobs;  // effect, per-file form
     for (const auto& name : testable) {
       if (std::find(in_model.begin(), in_model.end(), name) != in_model.end()) continue;
       const auto eff = make_effect(name);
       bool has_pf = false;
       for (const auto& p : eff->params()) has_pf = has_pf || p.per_file;
-      for (int form = 0; form < (has_pf && files.size() > 1 ? 2 : 1); ++form) {
-        const std::string spec = spec_plus(current.model, name);
+      for (int form = 0; form < (has_pf && files.size() > 1 ? 2 : 1); ++form) jobs.push_back({name, form == 1});
+    }
+    // the candidates are independent: fit them on the machine's cores (the
+    // result does not depend on the order they finish in)
+    S.candidates.resize(jobs.size());
+    std::atomic<size_t> next{0};
+    auto worker = [&] {
+      for (size_t j = next++; j < jobs.size(); j = next++) {
+        const std::string spec = spec_plus(current.model, jobs[j].first);
         Evaluation c;
         try {
-          c = L.evaluate_candidate(spec, name, form == 1, &current);
+          c = L.evaluate_candidate(spec, jobs[j].first, jobs[j].second, &current);
         } catch (const std::exception& ex) {
           c.model = spec;
-          c.effect = name;
+          c.effect = jobs[j].first;
           c.label = spec;
           c.valid = false;
           c.status = std::string("could not be fitted: ") + ex.what();
@@ -384,9 +397,13 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
         L.say("diagnose: step " + std::to_string(step + 1) + ": " + c.label + ": RMS " + fmt(c.rms_heading_deg) +
               " deg, validation " + fmt(c.validation_rms_heading_deg) + " deg" +
               (c.valid ? std::string() : " (" + c.status + ")"));
-        S.candidates.push_back(std::move(c));
+        S.candidates[j] = std::move(c);
       }
-    }
+    };
+    const size_t nthreads = std::max<size_t>(1, std::min<size_t>(jobs.size(), std::thread::hardware_concurrency()));
+    std::vector<std::thread> pool;
+    for (size_t w = 0; w < nthreads; ++w) pool.emplace_back(worker);
+    for (auto& th : pool) th.join();
     // the rule
     const double cur = current.validation_rms_heading_deg;
     const double noise = L.noise_deg;

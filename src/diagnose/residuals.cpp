@@ -74,8 +74,19 @@ double pearson(const std::vector<double>& a, const std::vector<double>& b) {
 double amplitude_at(const std::vector<double>& t, const std::vector<double>& e, double P) {
   const double w = 2 * M_PI / P;
   double ss = 0, cc = 0, sc = 0, es = 0, ec = 0;
+  // sin and cos by rotation from sample to sample (exact for a uniform step,
+  // recomputed where the step changes and every 512 samples against drift)
+  double s = 0, c = 1, rs = 0, rc = 1, step = NAN;
   for (size_t i = 0; i < e.size(); ++i) {
-    const double s = std::sin(w * t[i]), c = std::cos(w * t[i]);
+    if (i % 512 == 0) {
+      s = std::sin(w * t[i]), c = std::cos(w * t[i]);
+    } else {
+      const double h = t[i] - t[i - 1];
+      if (h != step) step = h, rs = std::sin(w * h), rc = std::cos(w * h);
+      const double s2 = s * rc + c * rs;
+      c = c * rc - s * rs;
+      s = s2;
+    }
     ss += s * s, cc += c * c, sc += s * c, es += e[i] * s, ec += e[i] * c;
   }
   const double det = ss * cc - sc * sc;
