@@ -6,18 +6,15 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "format.hpp"
 #include "nomoto/diagnose/diagnose.hpp"
 #include "nomoto/model/model.hpp"
 
 namespace nomoto {
 namespace {
 
-std::string fmt(double v, int prec = 3) {
-  std::ostringstream o;
-  o.precision(prec);
-  o << v;
-  return o.str();
-}
+using diagnose_detail::fmt;
+
 
 /// Standard normal quantile, by bisection on erfc (the tests need 4 digits).
 double normal_quantile(double p) {

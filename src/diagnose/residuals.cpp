@@ -4,17 +4,14 @@
 #include <complex>
 #include <sstream>
 
+#include "format.hpp"
 #include "nomoto/diagnose/diagnose.hpp"
 
 namespace nomoto {
 namespace {
 
-std::string fmt(double v, int prec = 3) {
-  std::ostringstream o;
-  o.precision(prec);
-  o << v;
-  return o.str();
-}
+using diagnose_detail::fmt;
+
 
 double median(std::vector<double> v) {
   if (v.empty()) return NAN;
@@ -151,19 +148,23 @@ void analyse_residuals(const std::vector<TimeSeries>& files, const FitResult& fi
   G = {};
   std::vector<std::vector<double>> det;
   for (const auto& R : D->residuals) det.push_back(detrend(R.t_s, R.residual_deg));
+  // the amplitude at period Q, pooled over the files by their sample counts
+  auto pooled = [&](double Q) {
+    double a2 = 0;
+    size_t w = 0;
+    for (size_t f = 0; f < det.size(); ++f) {
+      const double a = amplitude_at(D->residuals[f].t_s, det[f], Q);
+      a2 += a * a * det[f].size();
+      w += det[f].size();
+    }
+    return std::sqrt(a2 / w);
+  };
   if (pmax > 2 * pmin) {
     const int n = 400;
     for (int k = 0; k < n; ++k) {
       const double P = pmin * std::pow(pmax / pmin, static_cast<double>(k) / (n - 1));
-      double a2 = 0;
-      size_t w = 0;
-      for (size_t f = 0; f < det.size(); ++f) {
-        const double a = amplitude_at(D->residuals[f].t_s, det[f], P);
-        a2 += a * a * det[f].size();
-        w += det[f].size();
-      }
       G.period_s.push_back(P);
-      G.amplitude_deg.push_back(std::sqrt(a2 / w));
+      G.amplitude_deg.push_back(pooled(P));
     }
     G.median_amplitude_deg = median(G.amplitude_deg);
     const size_t k = std::max_element(G.amplitude_deg.begin(), G.amplitude_deg.end()) - G.amplitude_deg.begin();
@@ -174,14 +175,7 @@ void analyse_residuals(const std::vector<TimeSeries>& files, const FitResult& fi
       const double lo = P * 0.985, hi = P * 1.015;
       for (int j = 0; j <= 300; ++j) {
         const double Q = lo + (hi - lo) * j / 300.0;
-        double a2 = 0;
-        size_t w = 0;
-        for (size_t f = 0; f < det.size(); ++f) {
-          const double a = amplitude_at(D->residuals[f].t_s, det[f], Q);
-          a2 += a * a * det[f].size();
-          w += det[f].size();
-        }
-        const double a = std::sqrt(a2 / w);
+        const double a = pooled(Q);
         if (a > A) A = a, P = Q;
       }
     }
