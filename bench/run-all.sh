@@ -13,5 +13,7 @@ echo "=== fits (build/bench/fit_bench)"
 "$build/bench/fit_bench" --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
 echo "=== nomoto fit against scipy (bench/fit_vs_scipy.sh)"
 "$here/bench/fit_vs_scipy.sh" "$build"
+echo "=== the diagnosis (bench/diagnose_bench.sh)"
+"$here/bench/diagnose_bench.sh" "$build"
 echo "=== LCM processes (bench/loop_processes.sh, $dur s realtime)"
 "$here/bench/loop_processes.sh" "$build" "$dur"
