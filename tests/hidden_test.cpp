@@ -90,6 +90,15 @@ double fall(const Diagnosis& d) {
   return 1.0 - d.final.validation_rms_heading_deg / d.base.validation_rms_heading_deg;
 }
 
+/// The checks of a campaign with one hidden effect: named first, `name`
+/// within `tol` of `value`, the validation error falling by >= 70 %.
+void expect_found(const Diagnosis& d, const std::string& effect, const std::string& name, double value, double tol) {
+  ASSERT_FALSE(d.missing_effects.empty()) << summary(d);
+  EXPECT_EQ(d.missing_effects[0], effect) << summary(d);
+  EXPECT_NEAR(param(d.final, name), value, tol) << summary(d);
+  EXPECT_GE(fall(d), 0.7) << summary(d);
+}
+
 DiagnoseOptions builtin() {
   DiagnoseOptions o;
   o.effects = builtin_effect_names();
@@ -110,10 +119,7 @@ TEST(Hidden, CleanCampaignClaimsNothing) {
 TEST(Hidden, RudderBias) {
   const Ship s = ship_from_args("nomoto1+rudder_bias", {"K=0.05", "T=30", "rudder_bias.bias_deg=0.8"});
   const Diagnosis d = diagnose(zigzags(s, 12, kCampaign), builtin());
-  ASSERT_FALSE(d.missing_effects.empty()) << summary(d);
-  EXPECT_EQ(d.missing_effects[0], "rudder_bias") << summary(d);
-  EXPECT_NEAR(param(d.final, "rudder_bias.bias_deg"), 0.8, 0.1) << summary(d);
-  EXPECT_GE(fall(d), 0.7) << summary(d);
+  expect_found(d, "rudder_bias", "rudder_bias.bias_deg", 0.8, 0.1);
 }
 
 TEST(Hidden, RudderBiasDifferentInEachRunIsFoundPerFile) {
@@ -139,28 +145,19 @@ TEST(Hidden, RudderBiasDifferentInEachRunIsFoundPerFile) {
 TEST(Hidden, CubicYaw) {
   const Ship s = ship_from_args("nomoto1+cubic_yaw", {"K=0.08", "T=15", "cubic_yaw.p=1500"});
   const Diagnosis d = diagnose(zigzags(s, 13, kCampaign), builtin());
-  ASSERT_FALSE(d.missing_effects.empty()) << summary(d);
-  EXPECT_EQ(d.missing_effects[0], "cubic_yaw") << summary(d);
-  EXPECT_NEAR(param(d.final, "cubic_yaw.p"), 1500.0, 150.0) << summary(d);
-  EXPECT_GE(fall(d), 0.7) << summary(d);
+  expect_found(d, "cubic_yaw", "cubic_yaw.p", 1500.0, 150.0);
 }
 
 TEST(Hidden, SensorDelay) {
   const Ship s = ship_from_args("nomoto1+sensor_delay", {"K=0.05", "T=20", "sensor_delay.delay_s=2"});
   const Diagnosis d = diagnose(zigzags(s, 14, kCampaign), builtin());
-  ASSERT_FALSE(d.missing_effects.empty()) << summary(d);
-  EXPECT_EQ(d.missing_effects[0], "sensor_delay") << summary(d);
-  EXPECT_NEAR(param(d.final, "sensor_delay.delay_s"), 2.0, 0.2) << summary(d);
-  EXPECT_GE(fall(d), 0.7) << summary(d);
+  expect_found(d, "sensor_delay", "sensor_delay.delay_s", 2.0, 0.2);
 }
 
 TEST(Hidden, SecondOrder) {
   const Ship s = ship_from_args("nomoto2", {"K=0.09", "T1=45", "T2=6", "T3=10"});
   const Diagnosis d = diagnose(zigzags(s, 15, kCampaign), builtin());
-  ASSERT_FALSE(d.missing_effects.empty()) << summary(d);
-  EXPECT_EQ(d.missing_effects[0], "second_order") << summary(d);
-  EXPECT_NEAR(param(d.final, "nomoto2.T2"), 6.0, 1.5) << summary(d);
-  EXPECT_GE(fall(d), 0.7) << summary(d);
+  expect_found(d, "second_order", "nomoto2.T2", 6.0, 1.5);
 }
 
 TEST(Hidden, RudderRateLimitFromACommandOnlyCampaign) {
@@ -168,10 +165,7 @@ TEST(Hidden, RudderRateLimitFromACommandOnlyCampaign) {
   const auto files = zigzags(s, 16, kCampaign, /*commands_only=*/true);
   ASSERT_FALSE(files[0].has_rudder());
   const Diagnosis d = diagnose(files, builtin());
-  ASSERT_FALSE(d.missing_effects.empty()) << summary(d);
-  EXPECT_EQ(d.missing_effects[0], "rudder_rate_limit") << summary(d);
-  EXPECT_NEAR(param(d.final, "rudder_rate_limit.rate_degps"), 1.5, 0.1) << summary(d);
-  EXPECT_GE(fall(d), 0.7) << summary(d);
+  expect_found(d, "rudder_rate_limit", "rudder_rate_limit.rate_degps", 1.5, 0.1);
 }
 
 TEST(Hidden, RateLimitIsUntestableWhereTheRudderIsMeasured) {
@@ -207,10 +201,7 @@ TEST(Hidden, AWrappedCompassHeading) {
   ASSERT_LT(lo, 20.0);  // the compass wraps through north
   ASSERT_GT(hi, 340.0);
   const Diagnosis d = diagnose(files, builtin());
-  ASSERT_FALSE(d.missing_effects.empty()) << summary(d);
-  EXPECT_EQ(d.missing_effects[0], "rudder_bias") << summary(d);
-  EXPECT_NEAR(param(d.final, "rudder_bias.bias_deg"), -0.7, 0.1) << summary(d);
-  EXPECT_GE(fall(d), 0.7) << summary(d);
+  expect_found(d, "rudder_bias", "rudder_bias.bias_deg", -0.7, 0.1);
 }
 
 TEST(Hidden, SpeedDependenceDrivenByTheMeasuredSpeed) {
@@ -226,8 +217,6 @@ TEST(Hidden, SpeedDependenceDrivenByTheMeasuredSpeed) {
     LoopOptions o;
     o.duration_s = 400;
     TimeSeries ts = run_law(s0, law, o).series;
-    double rmax = 0;
-    for (double r : ts.yaw_rate_degps) rmax = std::max(rmax, std::abs(r));
     ts.speed_mps.resize(ts.size());
     for (size_t i = 0; i < ts.size(); ++i) {
       const double q = ts.yaw_rate_degps[i] / 1.5;  // deg/s of the largest turn

@@ -54,16 +54,15 @@ class DiagnoseVerb final : public Verb {
     }
     FILE* out = json_ == "-" ? stderr : stdout;
     std::fputs(summary_text(d).c_str(), out);
+    std::string jp;  // DIR/diagnosis.json
     if (!out_.empty()) {
       std::filesystem::create_directories(out_);
-      const std::string jp = (std::filesystem::path(out_) / "diagnosis.json").string();
+      jp = (std::filesystem::path(out_) / "diagnosis.json").string();
       write_json(j, jp);
       const std::string page = write_report(d, series, out_);
       std::fprintf(out, "wrote %s and %s\n", jp.c_str(), page.c_str());
     }
-    if (!json_.empty() && (json_ == "-" || out_.empty() ||
-                           std::filesystem::path(json_) != std::filesystem::path(out_) / "diagnosis.json"))
-      write_json(j, json_);
+    if (!json_.empty() && json_ != jp) write_json(j, json_);
     return 0;
   }
 

@@ -92,7 +92,6 @@ bool plot_periodogram(const Diagnosis& d, const std::string& png) {
   g.data("p", {d.periodogram.period_s, d.periodogram.amplitude_deg});
   g.line("set grid\nset logscale x\nset xlabel 'period [s]'\nset ylabel 'amplitude [deg]'");
   g.line("set title " + Gnuplot::quote("periodogram of the final residual (pooled over the files)"));
-  std::string extra;
   for (const auto& u : d.unexplained)
     if (u.kind == "periodic")
       g.line("set arrow from " + fmt(u.period_s, 8) + ", graph 0 to " + fmt(u.period_s, 8) +

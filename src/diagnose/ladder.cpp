@@ -1,5 +1,6 @@
 #include <algorithm>
 #include <atomic>
+#include <cstdint>
 #include <cmath>
 #include <mutex>
 #include <thread>
@@ -53,26 +54,31 @@ struct Ladder {
   const std::vector<TimeSeries>& files;
   const DiagnoseOptions& opt;
   DataSummary summary;
-  double noise_deg = 0;  ///< median heading noise of the files
-  std::atomic<int> fits{0};
-  mutable std::mutex say_mutex;
+  mutable std::mutex say_mutex{};
 
   void say(const std::string& line) const {
     std::lock_guard<std::mutex> lock(say_mutex);
     if (opt.progress) opt.progress(line);
   }
 
+  /// Options of a fit from `start`; with `states`, each file's initial state
+  /// and per-file values start from that fit's (leaving out file `skip`,
+  /// the one held out).
   FitOptions options_for(const std::vector<std::string>& per_file,
                          const std::vector<std::pair<std::string, double>>& start,
-                         const FitResult* states = nullptr) const {
+                         const FitResult* states = nullptr, size_t skip = SIZE_MAX) const {
     FitOptions o = opt.fit;
     o.per_file = per_file;
     o.start = start;
     if (states) {
-      for (const auto& f : states->files) o.start_states.push_back({f.psi0_deg, f.r0_degps, f.rdot0_degps2});
+      for (size_t j = 0; j < states->files.size(); ++j) {
+        const auto& f = states->files[j];
+        if (j != skip) o.start_states.push_back({f.psi0_deg, f.r0_degps, f.rdot0_degps2});
+      }
       for (size_t k = 0; k < states->per_file.size(); ++k) {
         std::vector<double> v;
-        for (const auto& f : states->files) v.push_back(f.per_file_values[k]);
+        for (size_t j = 0; j < states->files.size(); ++j)
+          if (j != skip) v.push_back(states->files[j].per_file_values[k]);
         o.start_per_file.push_back({states->per_file[k], v});
       }
     }
@@ -80,14 +86,12 @@ struct Ladder {
     return o;
   }
 
-  /// Fits spec from the nested start and from each further start of the
-  /// effect; keeps the lowest cost among the fits that ran.
-  FitResult fit_from_starts(const std::vector<TimeSeries>& fs, const std::string& spec,
-                            const std::vector<std::string>& per_file,
-                            const std::vector<std::pair<std::string, double>>& start,
-                            const Effect* effect, const Model& model, const FitResult* parent) {
-    FitResult best = fit_model(fs, spec, options_for(per_file, start, parent));
-    ++fits;
+  /// Fits e's model to all files from the nested start and from each further
+  /// start of the effect; keeps the lowest cost among the fits that ran.
+  FitResult fit_from_starts(Evaluation* e, const std::vector<std::pair<std::string, double>>& start,
+                            const Effect* effect, const FitResult* parent) const {
+    FitResult best = fit_model(files, e->model, options_for(e->per_file, start, parent));
+    ++e->fits;
     if (!effect) return best;
     const auto more = effect->more_starts(summary);
     const auto ps = effect->params();
@@ -98,19 +102,18 @@ struct Ladder {
         s.erase(std::remove_if(s.begin(), s.end(), [&](const auto& x) { return x.first == n; }), s.end());
         s.push_back({n, alt[j]});
       }
-      FitResult r = fit_model(fs, spec, options_for(per_file, s, parent));
-      ++fits;
+      FitResult r = fit_model(files, e->model, options_for(e->per_file, s, parent));
+      ++e->fits;
       const bool r_ok = std::isfinite(r.cost) && r.shooting == "single";
       const bool b_ok = std::isfinite(best.cost) && best.shooting == "single";
       if (r_ok && (!b_ok || r.cost < best.cost)) best = r;
     }
-    (void)model;
     return best;
   }
 
   /// Leave-one-manoeuvre-out: fit to the other files (from the all-files
   /// estimate), simulate the held-out file with those parameters fixed.
-  void validate(Evaluation* e) {
+  void validate(Evaluation* e) const {
     const size_t n = files.size();
     e->validation_file_rms_deg.assign(n, NAN);
     if (n < 2) {  // nothing to hold out: the fit's own error
@@ -124,24 +127,14 @@ struct Ladder {
     size_t count = 0;
     for (size_t k = 0; k < n; ++k) {
       std::vector<TimeSeries> train;
-      FitOptions o = options_for(e->per_file, start);
-      o.start_per_file.assign(e->fit.per_file.size(), {});
-      for (size_t q = 0; q < e->fit.per_file.size(); ++q) o.start_per_file[q].first = e->fit.per_file[q];
       for (size_t j = 0; j < n; ++j)
-        if (j != k) {
-          train.push_back(files[j]);
-          const auto& f = e->fit.files[j];
-          o.start_states.push_back({f.psi0_deg, f.r0_degps, f.rdot0_degps2});
-          for (size_t q = 0; q < e->fit.per_file.size(); ++q) o.start_per_file[q].second.push_back(f.per_file_values[q]);
-        }
-      FitResult t = fit_model(train, e->model, o);
-      ++fits;
+        if (j != k) train.push_back(files[j]);
+      FitResult t = fit_model(train, e->model, options_for(e->per_file, start, &e->fit, k));
       ++e->fits;
       FitOptions vo = options_for(e->per_file, {});
       for (size_t q = 0; q < t.per_file.size(); ++q)
         for (const auto& tf : t.files) vo.per_file_starts.push_back({t.per_file[q], tf.per_file_values[q]});
       FitResult v = evaluate_model({files[k]}, e->model, t.params, vo);
-      ++fits;
       ++e->fits;
       const double rms = v.files.empty() ? NAN : v.files[0].sim_rms_heading_deg;
       if (!std::isfinite(rms) || !std::isfinite(t.cost)) {
@@ -158,7 +151,7 @@ struct Ladder {
 
   /// Fits and judges one model; parent: the model it extends (null for the base).
   Evaluation evaluate_candidate(const std::string& spec, const std::string& effect_name, bool per_file_form,
-                                const Evaluation* parent) {
+                                const Evaluation* parent) const {
     Evaluation e;
     e.model = spec;
     e.effect = effect_name;
@@ -185,8 +178,7 @@ struct Ladder {
       effect->start(summary, s0.data());
       for (size_t j = 0; j < ps.size(); ++j) start.push_back({effect_name + "." + ps[j].name, s0[j]});
     }
-    e.fit = fit_from_starts(files, spec, e.per_file, start, effect, model, parent ? &parent->fit : nullptr);
-    e.fits += 1 + static_cast<int>(effect ? effect->more_starts(summary).size() : 0);
+    e.fit = fit_from_starts(&e, start, effect, parent ? &parent->fit : nullptr);
     e.rms_heading_deg = e.fit.sim_rms_heading_deg;
 
     // may it be ranked?
@@ -312,12 +304,6 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
   Diagnosis D;
   for (const auto& f : files) D.inputs.push_back(f.source);
   Ladder L{files, opt, summarise_data(files)};
-  {
-    std::vector<double> noises;
-    for (const auto& f : files) noises.push_back(noise_level(unwrap_deg(f.heading_deg)));
-    std::nth_element(noises.begin(), noises.begin() + noises.size() / 2, noises.end());
-    L.noise_deg = noises[noises.size() / 2];
-  }
   D.rule = "accept the candidate with the lowest leave-one-manoeuvre-out validation error (whole-run simulation "
            "of each held-out file, parameters fixed, initial state estimated) if it is at least " +
            fmt(100 * opt.margin) + " % below the current model's, the heading error it explains (sqrt of the difference of the squared "
@@ -351,17 +337,15 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
   D.accepted_path.push_back(current);
   std::vector<std::string> in_model;
 
+  bool analysed = false;  // D holds the residual analysis of `current`
   for (int step = 0; step < opt.max_steps; ++step) {
-    {  // the line in the current model's residual, for periodic effects' starts
-      Diagnosis tmp;
-      analyse_residuals(files, current.fit, &tmp);
-      const auto& G = tmp.periodogram;
-      L.summary.residual_period_s = NAN;
-      L.summary.residual_amplitude_deg = NAN;
-      for (const auto& u : tmp.unexplained)
-        if (u.kind == "periodic") L.summary.residual_period_s = u.period_s, L.summary.residual_amplitude_deg = u.amplitude_deg;
-      (void)G;
-    }
+    // what the current model leaves (its line starts a periodic effect)
+    analyse_residuals(files, current.fit, &D);
+    analysed = true;
+    L.summary.residual_period_s = NAN;
+    L.summary.residual_amplitude_deg = NAN;
+    for (const auto& u : D.unexplained)
+      if (u.kind == "periodic") L.summary.residual_period_s = u.period_s, L.summary.residual_amplitude_deg = u.amplitude_deg;
     LadderStep S;
     S.from = current.label;
     S.from_validation_rms_deg = current.validation_rms_heading_deg;
@@ -403,7 +387,7 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
     for (auto& th : pool) th.join();
     // the rule
     const double cur = current.validation_rms_heading_deg;
-    const double noise = L.noise_deg;
+    const double noise = D.noise_deg;
     std::vector<int> pass;
     for (size_t i = 0; i < S.candidates.size(); ++i) {
       auto& c = S.candidates[i];
@@ -484,12 +468,15 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
     D.missing_effects.push_back(c.effect);
     in_model.push_back(c.effect);
     current = c;
+    analysed = false;
     D.accepted_path.push_back(c);
     D.steps.push_back(std::move(S));
   }
   D.final = current;
-  analyse_residuals(files, current.fit, &D);
-  D.fits = L.fits;
+  if (!analysed) analyse_residuals(files, current.fit, &D);
+  D.fits = D.base.fits;
+  for (const auto& s : D.steps)
+    for (const auto& c : s.candidates) D.fits += c.fits;
   return D;
 }
 

@@ -558,7 +558,6 @@ void data_start(const std::vector<Prepared>& files, double* K, double* T, double
 DataSummary summarise(const std::vector<Prepared>& files, const std::vector<TimeSeries>& series) {
   DataSummary s;
   data_start(files, &s.K0, &s.T0, &s.bias0_deg);
-  s.files = files.size();
   s.rudder_measured = !series.empty();
   s.rudder_commanded = !series.empty();
   s.speed = !series.empty();
@@ -571,13 +570,6 @@ DataSummary summarise(const std::vector<Prepared>& files, const std::vector<Time
   size_t hn = 0;
   for (const auto& d : files) {
     for (double v : d.r_s) s.max_abs_yaw_rate_radps = std::max(s.max_abs_yaw_rate_radps, std::abs(v));
-    for (size_t i = 0; i < d.delta.size(); ++i) {
-      s.max_abs_rudder_deg = std::max(s.max_abs_rudder_deg, std::abs(d.delta[i]) * kDeg);
-      if (i > 0 && d.t[i] > d.t[i - 1])
-        s.max_rudder_rate_degps =
-            std::max(s.max_rudder_rate_degps, std::abs(d.delta[i] - d.delta[i - 1]) / (d.t[i] - d.t[i - 1]) * kDeg);
-    }
-    s.duration_s = std::max(s.duration_s, d.t.back() - d.t.front());
     hsum += d.t.back() - d.t.front();
     hn += d.t.size() - 1;
     if (d.has_speed && d.u0 > 0) {
@@ -1031,10 +1023,7 @@ FitResult evaluate_model(const std::vector<TimeSeries>& files, const std::string
   }
   for (const auto& p : alts) {
     FitResult r = solve(files, spec, o, &p, o.shooting == Shooting::kMultiple);
-    if (std::isfinite(r.cost) && (!std::isfinite(best.cost) || r.cost < best.cost)) {
-      r.params = best.params.size() == r.params.size() ? r.params : r.params;
-      best = std::move(r);
-    }
+    if (std::isfinite(r.cost) && (!std::isfinite(best.cost) || r.cost < best.cost)) best = std::move(r);
   }
   return best;
 }

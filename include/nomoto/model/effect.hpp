@@ -44,11 +44,7 @@ struct DataSummary {
   double K0 = 0.05, T0 = 30.0;     ///< equation-error K [1/s] and T [s] of nomoto1
   double bias0_deg = 0.0;          ///< equation-error rudder bias [deg]
   double max_abs_yaw_rate_radps = 0.0;
-  double max_abs_rudder_deg = 0.0;
-  double max_rudder_rate_degps = 0.0;  ///< of the input driving the model
-  double sample_s = 0.1;           ///< sampling interval [s]
-  double duration_s = 0.0;         ///< of the longest file [s]
-  size_t files = 0;
+  double sample_s = 0.1;           ///< mean sampling interval [s]
   bool rudder_measured = false;    ///< every file records rudder_deg
   bool rudder_commanded = false;   ///< every file records rudder_cmd_deg
   bool speed = false;              ///< every file records speed_mps
