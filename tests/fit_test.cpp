@@ -8,6 +8,7 @@
 #include <random>
 
 #include "nomoto/ident/fit.hpp"
+#include "nomoto/io/csv.hpp"
 #include "nomoto/sim/closed_loop.hpp"
 #include "test_util.hpp"
 
@@ -89,6 +90,23 @@ TEST(Fit, RudderRateLimitFromCommandsOnly) {
   EXPECT_NEAR(r.param("rudder_rate_limit.rate_degps"), 1.5, 0.05) << r.report();
   EXPECT_NEAR(r.param("nomoto1.K"), 0.05, 0.002) << r.report();
   EXPECT_NEAR(r.param("nomoto1.T"), 30.0, 1.0) << r.report();
+}
+
+TEST(Fit, TheFittedGearStartsAtRestWhenTheRecordStartsWithANewOrder) {
+  // Another simulator's command-only campaign (rate 1.5 deg/s, K 0.05, T 30,
+  // heading noise 0.05 deg): each record starts on a straight course with the
+  // command already at its new angle and the rudder still amidships. A gear
+  // that starts at the command (as the fit's did) leaves 0.19 deg RMS; one
+  // that starts where it holds the initial yaw rate reaches the noise.
+  std::vector<TimeSeries> files;
+  for (const char* f : {"d03_zz10.csv", "d03_zz20.csv", "d03_mz5_1.csv", "d03_turn35.csv"})
+    files.push_back(read_csv(nomoto::test::data_path(std::string("hidden_other_simulator/") + f)));
+  ASSERT_FALSE(files[0].has_rudder());
+  const FitResult r = fit_model(files, "nomoto1+rudder_rate_limit");
+  ASSERT_TRUE(r.converged) << r.report();
+  EXPECT_LT(r.sim_rms_heading_deg, 0.07) << r.report();
+  EXPECT_NEAR(r.param("rudder_rate_limit.rate_degps"), 1.5, 0.02) << r.report();
+  EXPECT_NEAR(r.param("nomoto1.T"), 30.0, 0.3) << r.report();
 }
 
 TEST(Fit, ValidationWithFixedParametersEstimatesOnlyTheInitialState) {
