@@ -76,6 +76,24 @@ TEST(Fit, CubicYaw) {
   expect_recovered(fit_model(campaign(s, 4), "nomoto1+cubic_yaw"), s);
 }
 
+// A course-unstable ship with a spiral loop (K, T, p all negative), from the
+// data's own start: the Norrbin regression decides the sign, the fit runs in
+// Norrbin's coordinates and single shooting stands. Before: the fit from the
+// linear regression's stable start ran to T -> 7e5 s and fell to multiple
+// shooting (K 887, p 9e8).
+TEST(Fit, ACourseUnstableShipWithASpiralLoopFromTheDatasOwnStart) {
+  Ship s = ship_from_args("nomoto1+cubic_yaw", {"K=-0.05", "T=-40", "cubic_yaw.p=-82000", "allow_unstable=true"});
+  const FitResult r = fit_model(campaign(s, 9), "nomoto1+cubic_yaw");
+  EXPECT_EQ(r.shooting, "single") << r.report();
+  EXPECT_TRUE(r.norrbin);
+  expect_recovered(r, s);
+  const NorrbinForm n = norrbin_form(r);
+  ASSERT_TRUE(n.valid);
+  EXPECT_EQ(n.n1, -1.0);
+  EXPECT_NEAR(n.T_s, 40.0, 1.0);
+  EXPECT_NEAR(n.loop_yaw_rate_degps, 180.0 / M_PI / std::sqrt(82000.0), 0.005);
+}
+
 TEST(Fit, SensorDelay) {
   Ship s = ship_from_args("nomoto1+sensor_delay", {"K=0.05", "T=20", "sensor_delay.delay_s=1.5"});
   expect_recovered(fit_model(campaign(s, 5), "nomoto1+sensor_delay"), s);

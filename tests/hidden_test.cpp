@@ -17,6 +17,7 @@
 
 #include "nomoto/diagnose/diagnose.hpp"
 #include "nomoto/io/csv.hpp"
+#include "nomoto/io/ship_file.hpp"
 #include "nomoto/model/plugin.hpp"
 #include "nomoto/model/ship.hpp"
 #include "nomoto/sim/closed_loop.hpp"
@@ -146,6 +147,43 @@ TEST(Hidden, CubicYaw) {
   const Ship s = ship_from_args("nomoto1+cubic_yaw", {"K=0.08", "T=15", "cubic_yaw.p=1500"});
   const Diagnosis d = diagnose(zigzags(s, 13, kCampaign), builtin());
   expect_found(d, "cubic_yaw", "cubic_yaw.p", 1500.0, 150.0);
+}
+
+// A course-unstable ship (Norrbin's T r' - r + n3 r^3 = K delta with T 40 s,
+// K 0.05 1/s, n3 82,000 s^2: a spiral loop of +-0.2 deg/s), in nomoto's
+// names K, T and p all negative. The linear regression and the stable
+// parent's estimate both say "stable"; the cubic candidate starts from the
+// Norrbin regression, whose sign of the linear term is the data's, and is
+// fitted in Norrbin's coordinates (1/T, K/T, p/T). Before, the candidate
+// fell to multiple shooting and nothing was named (nomoto1 alone, 7.4 deg).
+TEST(Hidden, ACourseUnstableShipIsNamedUnstableWithItsSpiralLoop) {
+  const Ship s = ship_from_args("nomoto1+cubic_yaw",
+                                {"K=-0.05", "T=-40", "cubic_yaw.p=-82000", "allow_unstable=true"});
+  const Diagnosis d = diagnose(zigzags(s, 19, kCampaign), builtin());
+  expect_found(d, "cubic_yaw", "cubic_yaw.p", -82000.0, 2000.0);
+  EXPECT_NEAR(d.final.fit.param("nomoto1.K"), -0.05, 0.002) << summary(d);
+  EXPECT_NEAR(d.final.fit.param("nomoto1.T"), -40.0, 1.5) << summary(d);
+  EXPECT_TRUE(d.final.fit.norrbin);
+  EXPECT_LT(d.final.validation_rms_heading_deg, 0.06) << summary(d);  // at the 0.05 deg noise
+}
+
+// Fujino & Motora's unstable nonlinear ship (sec 2.2: T1' = -11.78, T2' =
+// 0.484, T3' = 0.895, K' = -6.20, p' = -20; L/U = 39.8 s): so close to marginal
+// (T1 = -469 s) that a first-order fit ran to T -> infinity; in Norrbin's
+// coordinates it passes through the marginal ship. Before: the ladder stopped
+// at a stable nomoto1 + per-file bias (K 0.074, T 168 s, 1.9 deg).
+TEST(Hidden, FujinosUnstableNonlinearShipIsFoundSecondOrderAndUnstable) {
+  const Ship s = load_ship(nomoto::test::ship_path("fujino_unstable_nonlinear.toml"));
+  const Diagnosis d = diagnose(zigzags(s, 20, kCampaign), builtin());
+  ASSERT_GE(d.missing_effects.size(), 2u) << summary(d);
+  EXPECT_EQ(d.missing_effects[0], "cubic_yaw") << summary(d);
+  EXPECT_NE(std::find(d.missing_effects.begin(), d.missing_effects.end(), "second_order"), d.missing_effects.end())
+      << summary(d);
+  const double LU = 307.0 / 7.7166667;
+  EXPECT_NEAR(d.final.fit.param("nomoto2.K"), -6.20 / LU, 0.01 * 6.20 / LU) << summary(d);
+  EXPECT_NEAR(d.final.fit.param("nomoto2.T1"), -11.78 * LU, 0.03 * 11.78 * LU) << summary(d);
+  EXPECT_NEAR(d.final.fit.param("cubic_yaw.p"), -20.0 * LU * LU, 0.03 * 20.0 * LU * LU) << summary(d);
+  EXPECT_GE(fall(d), 0.7) << summary(d);
 }
 
 TEST(Hidden, SensorDelay) {

@@ -93,16 +93,31 @@ struct Ladder {
     FitResult best = fit_model(files, e->model, options_for(e->per_file, start, parent));
     ++e->fits;
     if (!effect) return best;
-    const auto more = effect->more_starts(summary);
+    auto more = effect->more_starts(summary);
     const auto ps = effect->params();
-    for (const auto& alt : more) {
+    // the base model's start the effect implies (a cubic's Norrbin regression
+    // may say the ship is course-unstable, where the parent's estimate is stable)
+    double K = NAN, T = NAN;
+    effect->base_start(summary, &K, &T);
+    const bool base_alt = std::isfinite(K) && std::isfinite(T);
+    if (base_alt) {
+      std::vector<double> own(ps.size());
+      effect->start(summary, own.data());
+      more.insert(more.begin(), own);
+    }
+    const Model model = Model::parse(e->model);
+    const std::string kname = model.second_order() ? "nomoto2.K" : "nomoto1.K";
+    const std::string tname = model.second_order() ? "nomoto2.T1" : "nomoto1.T";
+    for (size_t m = 0; m < more.size(); ++m) {
+      const auto& alt = more[m];
       auto s = start;
-      for (size_t j = 0; j < alt.size() && j < ps.size(); ++j) {
-        const std::string n = effect->name() + "." + ps[j].name;
+      auto put = [&](const std::string& n, double v) {
         s.erase(std::remove_if(s.begin(), s.end(), [&](const auto& x) { return x.first == n; }), s.end());
-        s.push_back({n, alt[j]});
-      }
-      FitResult r = fit_model(files, e->model, options_for(e->per_file, s, parent));
+        s.push_back({n, v});
+      };
+      for (size_t j = 0; j < alt.size() && j < ps.size(); ++j) put(effect->name() + "." + ps[j].name, alt[j]);
+      if (base_alt) put(kname, K), put(tname, T);
+      FitResult r = fit_model(files, e->model, options_for(e->per_file, s, base_alt ? nullptr : parent));
       ++e->fits;
       const bool r_ok = std::isfinite(r.cost) && r.shooting == "single";
       const bool b_ok = std::isfinite(best.cost) && best.shooting == "single";
@@ -207,6 +222,7 @@ struct Ladder {
     if (effect && e.valid) {
       double w = 0;
       double dof = 0;
+      bool vanished = true;  // every parameter with a null value sits on it (a bound)
       const auto ps = effect->params();
       for (const auto& p : ps) {
         if (!std::isfinite(p.null_value)) continue;
@@ -225,12 +241,21 @@ struct Ladder {
           continue;
         }
         const size_t i = *model.find_param(full);
+        const bool on_null = e.fit.at_bound[i] && std::abs(e.fit.params[i] - p.null_value) <= 1e-9 * std::max(1.0, std::abs(p.null_value));
+        vanished = vanished && on_null;
         if (e.fit.at_bound[i] || !(e.fit.stderr_[i] > 0)) continue;  // on a bound: validation alone
-        const double z = (e.fit.params[i] - p.null_value) / e.fit.stderr_[i];
+        // against 0 in the coordinates the fit estimated it in (Norrbin's p/T for a cubic)
+        const bool fitted = p.null_value == 0.0 && i < e.fit.fitted_z.size() && std::isfinite(e.fit.fitted_z[i]);
+        const double z = fitted ? e.fit.fitted_z[i] : (e.fit.params[i] - p.null_value) / e.fit.stderr_[i];
         w += z * z;
         dof += 1;
       }
-      if (dof > 0) {
+      if (vanished && dof == 0 && std::any_of(ps.begin(), ps.end(), [](const ParamInfo& q) { return std::isfinite(q.null_value); })) {
+        // the effect sits where it vanishes: the model is its parent's, and a
+        // lower error is the fit escaping the parent's local minimum, not the effect
+        e.significant = false;
+        e.vanishes = true;
+      } else if (dof > 0) {
         e.wald = w;
         e.wald_threshold = chi2_quantile(opt.confidence, dof);
         e.significant = w >= e.wald_threshold;
@@ -411,6 +436,11 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
       if (explained < noise) {
         c.verdict = "explains a heading error of " + fmt(explained) + " deg RMS, less than the heading noise " +
                     fmt(noise) + " deg: statistically visible, physically negligible";
+        continue;
+      }
+      if (c.vanishes) {
+        c.verdict = "its parameters sit where the effect vanishes: the same model as " + current.label +
+                    ", a lower error only from a different local minimum of the fit";
         continue;
       }
       if (!c.significant) {

@@ -137,6 +137,29 @@ Prepared prepare(const TimeSeries& ts, const Model& model, const FitOptions& o) 
   return d;
 }
 
+/// Norrbin's coordinates of a model with a cubic yaw term: the fit estimates
+///   u = 1/T,  v = K/T,  w = p/T      (nomoto2: T1 in place of T)
+/// in place of K, T, p, so that r' = v (delta + b) - u r - w r^3 passes
+/// smoothly through the marginal ship u = 0 (T = +-infinity), where the
+/// sign of the linear damping (Norrbin's n1 = sign u) is the data's: a
+/// course-unstable ship is u < 0 with w < 0 (n3 > 0). K, T, p are reported.
+struct Norrbin {
+  int iK = -1, iT = -1, ip = -1;  // indices in the model's parameters; iK < 0: not used
+  bool on() const { return iK >= 0; }
+  /// u of at least 1e-12 1/s in size (T of at most 1e12 s): K, T, p stay finite.
+  static double guard(double u) { return std::abs(u) < 1e-12 ? std::copysign(1e-12, u == 0.0 ? 1.0 : u) : u; }
+  void to_internal(double* m) const {
+    if (!on()) return;
+    const double T = m[iT];
+    m[iK] /= T, m[ip] /= T, m[iT] = 1.0 / T;
+  }
+  void to_model(double* m) const {
+    if (!on()) return;
+    const double u = guard(m[iT]);
+    m[iK] /= u, m[ip] /= u, m[iT] = 1.0 / u;
+  }
+};
+
 /// The ODE of one file for the fit: [psi, r, (z), (delta of the fitted gear)].
 class FitOde final : public OdeSystem {
  public:
@@ -153,10 +176,12 @@ class FitOde final : public OdeSystem {
   std::vector<double>& p() { return p_; }
   double input(double t) const { return interp(d_.delta, t); }
   double speed(double t) const { return d_.has_speed ? interp(d_.speed, t) : NAN; }
-  YawCoefficients coeffs(double t) const { return m_.coefficients(p_.data(), Signals{speed(t), t}, ctx_); }
+  /// The fit estimates K, T, p in Norrbin's coordinates (struct Norrbin).
+  void set_norrbin(const Norrbin& n) { norrbin_ = n; }
+  YawCoefficients coeffs(double t) const { return m_.coefficients(model_params(p_.data()), Signals{speed(t), t}, ctx_); }
 
   int rhs(double t, const double* y, double* ydot) override {
-    m_.yaw_rhs(coeffs(t), p_.data(), gear_ ? y[ig_] : input(t), y, ydot);
+    m_.yaw_rhs(coeffs(t), model_params(p_.data()), gear_ ? y[ig_] : input(t), y, ydot);
     if (gear_) {
       const double R = p_[rate_idx_] * kRad;
       ydot[ig_] = smooth_rate_limited_rate(input(t), y[ig_], R);
@@ -171,7 +196,7 @@ class FitOde final : public OdeSystem {
   /// (K (delta + b) = r + p r^3), within the command's range: a record starts
   /// from a steady course or turn, not with the rudder already at a new order.
   void initial_state(double t, double psi, double r, double rdot, const double* params, double* y) const {
-    const YawCoefficients c = m_.coefficients(params, Signals{speed(t), t}, ctx_);
+    const YawCoefficients c = m_.coefficients(model_params(params), Signals{speed(t), t}, ctx_);
     y[0] = psi;
     y[1] = r;
     double delta = input(t);
@@ -184,6 +209,13 @@ class FitOde final : public OdeSystem {
   }
 
  private:
+  /// The model's own parameters from the fit's (the same unless Norrbin's coordinates are used).
+  const double* model_params(const double* p) const {
+    if (!norrbin_.on()) return p;
+    q_.assign(p, p + m_.num_params());
+    norrbin_.to_model(q_.data());
+    return q_.data();
+  }
   double interp(const std::vector<double>& v, double t) const {
     const auto& ts = d_.t;
     if (t <= ts.front()) return v.front();
@@ -200,6 +232,8 @@ class FitOde final : public OdeSystem {
   size_t rate_idx_ = 0;
   int n_ = 2, ig_ = 2;
   double max_abs_input_ = 0.0;
+  Norrbin norrbin_;
+  mutable std::vector<double> q_;
 };
 
 struct Problem {
@@ -217,6 +251,7 @@ struct Problem {
   long simulations = 0;
   bool linear = false;               // exact discretisation instead of CVODES (linear_fit.hpp)
   int iK = 0, iT1 = 1, iT2 = -1, iT3 = -1, ibias = -1;  // parameter indices of the linear form
+  Norrbin norrbin;                   // K, T, p estimated as 1/T, K/T, p/T (struct Norrbin)
 
   size_t nfree_model() const { return free.size(); }
   // theta = [shared free parameters | per file: (initial state), per-file parameters]
@@ -376,6 +411,7 @@ bool evaluate(Problem& P, const std::vector<double>& mp, const std::vector<doubl
     }
     ModelContext ctx{d.u0};
     FitOde ode(P.model, d, ctx, mp.size() + P.n_ic);
+    ode.set_norrbin(P.norrbin);
     const std::vector<double> mpf = P.file_params(mp, pfv, f);
     std::copy(mpf.begin(), mpf.end(), ode.p().begin());
     const size_t ic0 = mp.size();
@@ -530,34 +566,50 @@ bool evaluate(Problem& P, const std::vector<double>& mp, const std::vector<doubl
   return true;
 }
 
-/// Equation-error start: r' = a delta + b r + c over all files (T r' + r = K (delta + bias)).
-void data_start(const std::vector<Prepared>& files, double* K, double* T, double* bias_deg) {
-  Eigen::MatrixXd A;
-  Eigen::VectorXd y;
+/// Equation-error starts over all files: r' = a delta + b r + c
+/// (T r' + r = K (delta + bias)), and the same with e r^3 (Norrbin's form,
+/// the sign of the linear term decided by the data: T r' + r + p r^3 = K delta).
+void data_start(const std::vector<Prepared>& files, DataSummary* s) {
   size_t n = 0;
-  for (const auto& d : files) n += d.t.size();
-  A.resize(n, 3);
-  y.resize(n);
+  double rmax = 0.0;
+  for (const auto& d : files) {
+    n += d.t.size();
+    for (double v : d.r_s) rmax = std::max(rmax, std::abs(v));
+  }
+  Eigen::MatrixXd A(n, 4);
+  Eigen::VectorXd y(n);
   size_t k = 0;
+  const double r3 = rmax > 0.0 ? 1.0 / (rmax * rmax * rmax) : 1.0;  // column of order 1
   for (const auto& d : files)
     for (size_t i = 0; i < d.t.size(); ++i, ++k) {
       A(k, 0) = d.delta[i];
       A(k, 1) = d.r_s[i];
       A(k, 2) = 1.0;
+      A(k, 3) = d.r_s[i] * d.r_s[i] * d.r_s[i] * r3;
       y(k) = d.rdot_s[i];
     }
-  const Eigen::Vector3d c = A.colPivHouseholderQr().solve(y);
-  *T = std::abs(c(1)) > 1e-6 ? -1.0 / c(1) : 1000.0;
-  *K = c(0) * *T;
-  *bias_deg = std::abs(c(0)) > 1e-12 ? c(2) / c(0) * kDeg : 0.0;
-  if (!std::isfinite(*T) || std::abs(*T) < 1.0) *T = 30.0;
-  if (!std::isfinite(*K) || *K == 0.0) *K = 0.05;
-  if (!std::isfinite(*bias_deg) || std::abs(*bias_deg) > 10.0) *bias_deg = 0.0;
+  const Eigen::Vector3d c = A.leftCols(3).colPivHouseholderQr().solve(y);
+  double T = std::abs(c(1)) > 1e-6 ? -1.0 / c(1) : 1000.0;
+  double K = c(0) * T;
+  double bias_deg = std::abs(c(0)) > 1e-12 ? c(2) / c(0) * kDeg : 0.0;
+  if (!std::isfinite(T) || std::abs(T) < 1.0) T = 30.0;
+  if (!std::isfinite(K) || K == 0.0) K = 0.05;
+  if (!std::isfinite(bias_deg) || std::abs(bias_deg) > 10.0) bias_deg = 0.0;
+  s->K0 = K, s->T0 = T, s->bias0_deg = bias_deg;
+  s->K0_cubic = s->T0_cubic = s->p0_cubic = NAN;
+  // the cubic form only where the yaw rate makes r^3 differ from r (0.05 deg/s,
+  // cubic_yaw's own testability bound)
+  if (!(rmax > 0.05 * kRad)) return;
+  const Eigen::Vector4d q = A.colPivHouseholderQr().solve(y);
+  if (!(std::abs(q(1)) > 1e-6)) return;
+  const double Tc = -1.0 / q(1), Kc = q(0) * Tc, pc = q(3) * r3 / q(1);
+  if (std::isfinite(Tc) && std::abs(Tc) >= 1.0 && std::isfinite(Kc) && Kc != 0.0 && std::isfinite(pc))
+    s->K0_cubic = Kc, s->T0_cubic = Tc, s->p0_cubic = pc;
 }
 
 DataSummary summarise(const std::vector<Prepared>& files, const std::vector<TimeSeries>& series) {
   DataSummary s;
-  data_start(files, &s.K0, &s.T0, &s.bias0_deg);
+  data_start(files, &s);
   s.rudder_measured = !series.empty();
   s.rudder_commanded = !series.empty();
   s.speed = !series.empty();
@@ -639,7 +691,7 @@ FitResult solve(const std::vector<TimeSeries>& series, const std::string& spec, 
         d.delta[i] = delta;
       }
     }
-    data_start(seen, &summary.K0, &summary.T0, &summary.bias0_deg);
+    data_start(seen, &summary);
   }
   P.scale.assign(np, 1.0);
   P.lower.assign(np, -INFINITY);
@@ -649,6 +701,8 @@ FitResult solve(const std::vector<TimeSeries>& series, const std::string& spec, 
     P.lower[i] = info.lower;
     P.upper[i] = info.upper;
   }
+  double K0 = summary.K0, T0 = summary.T0;  // the base's start, unless an effect implies another
+  for (const auto& e : model.effects()) e->base_start(summary, &K0, &T0);
   for (const auto& b : model.blocks()) {
     if (b.effect) {
       if (b.params.empty()) continue;
@@ -659,9 +713,9 @@ FitResult solve(const std::vector<TimeSeries>& series, const std::string& spec, 
     for (size_t j = 0; j < b.params.size(); ++j) {
       const std::string& nm = b.params[j].name;
       const size_t i = b.offset + j;
-      if (nm == "K") mp[i] = summary.K0, P.scale[i] = std::abs(summary.K0);
-      else if (nm == "T" || nm == "T1") mp[i] = summary.T0, P.scale[i] = std::abs(summary.T0);
-      else mp[i] = 0.1 * std::abs(summary.T0), P.scale[i] = 1.0;  // T2, T3
+      if (nm == "K") mp[i] = K0, P.scale[i] = std::abs(K0);
+      else if (nm == "T" || nm == "T1") mp[i] = T0, P.scale[i] = std::abs(T0);
+      else mp[i] = 0.1 * std::abs(T0), P.scale[i] = 1.0;  // T2, T3
     }
   }
   for (const auto& [name, v] : opt.start) {
@@ -697,6 +751,27 @@ FitResult solve(const std::vector<TimeSeries>& series, const std::string& spec, 
     if (at == P.pf.end() || values.size() != P.files.size()) continue;
     for (size_t f = 0; f < P.files.size(); ++f)
       if (std::isfinite(values[f])) pfv[f * P.pf.size() + (at - P.pf.begin())] = values[f];
+  }
+
+  // A model with a cubic is estimated in Norrbin's coordinates (struct
+  // Norrbin) unless one of K, T, p is held or per file.
+  if (!P.linear && model.find_param("cubic_yaw.p")) {
+    Norrbin n;
+    n.iK = static_cast<int>(*model.find_param(model.second_order() ? "nomoto2.K" : "nomoto1.K"));
+    n.iT = static_cast<int>(*model.find_param(model.second_order() ? "nomoto2.T1" : "nomoto1.T"));
+    n.ip = static_cast<int>(*model.find_param("cubic_yaw.p"));
+    bool usable = mp[n.iT] != 0.0;
+    for (int i : {n.iK, n.iT, n.ip})
+      usable = usable && !P.is_fixed[i] && std::find(P.pf.begin(), P.pf.end(), static_cast<size_t>(i)) == P.pf.end();
+    if (usable) {
+      const double T0 = mp[n.iT];
+      P.scale[n.iK] = std::max(std::abs(mp[n.iK]), P.scale[n.iK]) / std::abs(T0);
+      P.scale[n.ip] = std::max(std::abs(mp[n.ip]), P.scale[n.ip]) / std::abs(T0);
+      P.scale[n.iT] = 1.0 / std::abs(T0);
+      for (int i : {n.iK, n.iT, n.ip}) P.lower[i] = -INFINITY, P.upper[i] = INFINITY;
+      n.to_internal(mp.data());
+      P.norrbin = n;
+    }
   }
 
   // initial states: heading offset 0, measured yaw rate and its derivative
@@ -775,7 +850,9 @@ FitResult solve(const std::vector<TimeSeries>& series, const std::string& spec, 
   lsq.evaluate = [&](const Eigen::VectorXd& th, Eigen::VectorXd* r, Eigen::MatrixXd* J) {
     std::vector<double> m, ic, pv;
     unpack(th, &m, &ic, &pv);
-    if (!at_start && !valid(m)) return false;
+    std::vector<double> mm = m;
+    P.norrbin.to_model(mm.data());
+    if (!at_start && !valid(mm)) return false;
     at_start = false;
     return evaluate(P, m, ic, pv, r, J, J ? &per_file : nullptr, multiple);
   };
@@ -804,8 +881,10 @@ FitResult solve(const std::vector<TimeSeries>& series, const std::string& spec, 
     R.termination = "the simulation diverged at the start values";
     R.converged = false;
     R.params = mp;
+    P.norrbin.to_model(R.params.data());
     R.simulations = P.simulations;
     R.stderr_.assign(np, 0.0);
+    R.fitted_z.assign(np, NAN);
     R.fixed = P.is_fixed;
     R.at_bound.assign(np, false);
     return R;
@@ -824,6 +903,7 @@ FitResult solve(const std::vector<TimeSeries>& series, const std::string& spec, 
   R.cost = L.cost;
   R.fixed = P.is_fixed;
   R.stderr_.assign(np, 0.0);
+  R.fitted_z.assign(np, NAN);
   R.at_bound.assign(np, false);
   const Eigen::Index N = res.size(), Pn = static_cast<Eigen::Index>(P.ntheta());
   for (size_t i : P.pf) R.per_file.push_back(names[i]);
@@ -839,6 +919,7 @@ FitResult solve(const std::vector<TimeSeries>& series, const std::string& spec, 
     mp[P.pf[k]] = s / static_cast<double>(P.files.size());
   }
   R.params = mp;
+  P.norrbin.to_model(R.params.data());
   // The heading residual's colour (whole runs of a model that misses an
   // effect are far from white) shrinks the information in N samples.
   {
@@ -870,6 +951,27 @@ FitResult solve(const std::vector<TimeSeries>& series, const std::string& spec, 
       }
       const double n = static_cast<double>(P.files.size());
       R.stderr_[P.pf[k]] = g * std::sqrt(std::max(0.0, v)) / n;
+    }
+    for (size_t j = 0; j < P.free.size(); ++j)
+      R.fitted_z[P.free[j]] = mp[P.free[j]] / R.stderr_[P.free[j]];
+    if (P.norrbin.on()) {
+      // K, T, p from u, v, w by the delta method (the z's stay Norrbin's:
+      // p/T vanishes exactly where p does, and is what the data determine)
+      const Norrbin& nb = P.norrbin;
+      auto at = [&](int i) { return std::find(P.free.begin(), P.free.end(), static_cast<size_t>(i)) - P.free.begin(); };
+      const Eigen::Index ju = at(nb.iT), jv = at(nb.iK), jw = at(nb.ip);
+      Eigen::Matrix3d C;
+      const Eigen::Index js[3] = {ju, jv, jw};
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) C(a, b) = g * g * cov.cov(js[a], js[b]);
+      const double u = Norrbin::guard(mp[nb.iT]), v = mp[nb.iK], w = mp[nb.ip];
+      Eigen::Matrix3d G;  // rows K, T, p; columns u, v, w
+      G << -v / (u * u), 1.0 / u, 0.0, -1.0 / (u * u), 0.0, 0.0, -w / (u * u), 0.0, 1.0 / u;
+      const Eigen::Matrix3d V = G * C * G.transpose();
+      R.stderr_[nb.iK] = std::sqrt(std::max(0.0, V(0, 0)));
+      R.stderr_[nb.iT] = std::sqrt(std::max(0.0, V(1, 1)));
+      R.stderr_[nb.ip] = std::sqrt(std::max(0.0, V(2, 2)));
+      R.norrbin = true;
     }
   }
   for (size_t i = 0; i < np; ++i)
@@ -903,10 +1005,20 @@ FitResult solve(const std::vector<TimeSeries>& series, const std::string& spec, 
   return R;
 }
 
+/// A single-shooting fit that must not stand: not converged, a marginal or
+/// vanishing model, a whole-run simulation that diverged, or a course-unstable
+/// linear part with nothing to bound it (its open-loop simulation grows
+/// without limit). An unstable ship whose yaw equation has a stabilising
+/// cubic (T < 0 with p < 0: Norrbin's n1 < 0, n3 > 0, a spiral loop) stands.
 bool collapsed(const FitResult& r) {
   if (!r.converged) return true;
   const double T = r.params[1], K = r.params[0];
-  return T < 0.0 || std::abs(T) > 500.0 || std::abs(K) < 1e-4 || !std::isfinite(r.sim_rms_heading_deg);
+  // (a time constant beyond 500 s is a collapse of T r' + r = K delta, but in
+  // Norrbin's coordinates a nearly marginal ship, u = 1/T near 0, is a result)
+  if ((std::abs(T) > 500.0 && !r.norrbin) || std::abs(K) < 1e-4 || !std::isfinite(r.sim_rms_heading_deg)) return true;
+  if (T >= 0.0) return false;
+  const YawCoefficients c = Model::parse(r.model).coefficients(r.params.data(), Signals{}, ModelContext{});
+  return !(c.p < 0.0);
 }
 
 }  // namespace
@@ -955,6 +1067,23 @@ std::vector<double> unwrap_deg(const std::vector<double>& h) {
   return out;
 }
 
+NorrbinForm norrbin_form(const FitResult& r) {
+  NorrbinForm n;
+  const bool two = std::find(r.names.begin(), r.names.end(), "nomoto2.T1") != r.names.end();
+  const std::string kn = two ? "nomoto2.K" : "nomoto1.K", tn = two ? "nomoto2.T1" : "nomoto1.T";
+  for (const auto& name : {kn, tn, std::string("cubic_yaw.p")})
+    if (std::find(r.names.begin(), r.names.end(), name) == r.names.end()) return n;
+  const double K = r.param(kn), T = r.param(tn), p = r.param("cubic_yaw.p");
+  if (!std::isfinite(T) || T == 0.0) return n;
+  n.valid = true;
+  n.n1 = T < 0.0 ? -1.0 : 1.0;
+  n.T_s = std::abs(T);
+  n.K_per_s = n.n1 * K;
+  n.n3_s2 = n.n1 * p;
+  if (n.n1 < 0.0 && n.n3_s2 > 0.0) n.loop_yaw_rate_degps = kDeg / std::sqrt(n.n3_s2);
+  return n;
+}
+
 double FitResult::param(const std::string& full_name) const {
   for (size_t i = 0; i < names.size(); ++i)
     if (names[i] == full_name) return params[i];
@@ -973,6 +1102,12 @@ std::string FitResult::report() const {
     else o << " +- " << stderr_[i];
     if (at_bound[i]) o << " (at its bound)";
     o << "\n";
+  }
+  if (const NorrbinForm n = norrbin_form(*this); n.valid) {
+    o << "  Norrbin form: " << n.T_s << " r' " << (n.n1 < 0 ? "- r" : "+ r") << " + " << n.n3_s2
+      << " r^3 = " << n.K_per_s << " delta: course-" << (n.n1 < 0 ? "unstable" : "stable");
+    if (std::isfinite(n.loop_yaw_rate_degps)) o << ", spiral loop to +-" << n.loop_yaw_rate_degps << " deg/s";
+    o << (norrbin ? " (estimated as 1/T, K/T, p/T)" : "") << "\n";
   }
   o << "  RMS heading " << rms_heading_deg << " deg (whole-run simulation " << sim_rms_heading_deg
     << " deg, short-horizon prediction " << pred_rms_heading_deg << " deg)\n";

@@ -36,6 +36,14 @@ json to_json(const Evaluation& e) {
                      {"shooting", e.fit.shooting},
                      {"iterations", e.fit.iterations},
                      {"stderr_inflation", num_or_null(e.fit.stderr_inflation)}}}};
+  j["fit"]["coordinates"] = e.fit.norrbin ? "norrbin" : "nomoto";
+  if (const NorrbinForm n = norrbin_form(e.fit); n.valid)
+    j["norrbin"] = {{"n1", n.n1},
+                    {"T_s", num_or_null(n.T_s)},
+                    {"K_per_s", num_or_null(n.K_per_s)},
+                    {"n3_s2", num_or_null(n.n3_s2)},
+                    {"course_unstable", n.n1 < 0},
+                    {"loop_yaw_rate_degps", num_or_null(n.loop_yaw_rate_degps)}};
   if (!e.effect.empty()) {
     j["effect"] = e.effect;
     j["form"] = e.form;

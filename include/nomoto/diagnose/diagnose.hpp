@@ -77,6 +77,8 @@ struct Evaluation {
   size_t added_parameters = 0;
   double wald = NAN, wald_threshold = NAN;  ///< NaN: judged on validation alone
   bool significant = false;
+  /// Its parameters sit on their null values (on a bound): the model is its parent's.
+  bool vanishes = false;
   bool accepted = false;
   std::string verdict;                ///< why accepted or not, in words
   int fits = 0;                       ///< fits and evaluations it took

@@ -89,6 +89,13 @@ struct FitResult {
   std::vector<std::string> names;    ///< full parameter names
   std::vector<double> params;        ///< estimates (units of the names)
   std::vector<double> stderr_;       ///< standard errors (0 for fixed)
+  /// Each free parameter's estimate over its standard error in the
+  /// coordinates the fit estimated it in (NaN: held or per file). With a
+  /// cubic these are Norrbin's (norrbin = true): 1/T, K/T and p/T for T, K
+  /// and p, whose p/T vanishes exactly where p does and stays determined when
+  /// T is not (a nearly marginal ship); the significance of p is judged there.
+  std::vector<double> fitted_z;
+  bool norrbin = false;
   std::vector<bool> fixed;
   std::vector<bool> at_bound;
   std::vector<std::string> per_file;  ///< full names of the per-file parameters
@@ -112,6 +119,18 @@ struct FitResult {
   /// A short human report (Ceres-style summary).
   std::string report() const;
 };
+
+/// A fitted cubic model in Norrbin's form T r' + n1 r + n3 r^3 = K delta
+/// with T > 0 and n1 = +-1 (nomoto2: T is T1 and the rest of the equation is
+/// divided alike): n1 = -1 is a course-unstable ship, whose spiral loop
+/// reaches r = +-1/sqrt(n3) [rad/s] at delta = 0.
+struct NorrbinForm {
+  bool valid = false;    ///< the model has K, T (T1) and cubic_yaw.p
+  double n1 = 1.0;
+  double T_s = NAN, K_per_s = NAN, n3_s2 = NAN;
+  double loop_yaw_rate_degps = NAN;  ///< 1/sqrt(n3) for an unstable ship with n3 > 0, else NaN
+};
+NorrbinForm norrbin_form(const FitResult& fit);
 
 /// Fits `spec` to the files. Throws std::invalid_argument for an unusable file
 /// (no rudder column, fewer than 10 samples) naming it.

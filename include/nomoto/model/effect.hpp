@@ -43,6 +43,13 @@ struct ParamInfo {
 struct DataSummary {
   double K0 = 0.05, T0 = 30.0;     ///< equation-error K [1/s] and T [s] of nomoto1
   double bias0_deg = 0.0;          ///< equation-error rudder bias [deg]
+  /// The same regression with a cubic yaw term (Norrbin's form
+  /// T r' + n1 r + n3 r^3 = K delta, n1 = +-1 decided by the data; written in
+  /// nomoto's names: T r' + r + p r^3 = K delta, so an unstable ship has K, T
+  /// and p all negative). NaN where the regression cannot tell them.
+  double K0_cubic = std::numeric_limits<double>::quiet_NaN();
+  double T0_cubic = std::numeric_limits<double>::quiet_NaN();
+  double p0_cubic = std::numeric_limits<double>::quiet_NaN();
   double max_abs_yaw_rate_radps = 0.0;
   double sample_s = 0.1;           ///< mean sampling interval [s]
   bool rudder_measured = false;    ///< every file records rudder_deg
@@ -130,6 +137,13 @@ class Effect {
     for (size_t i = 0; i < ps.size(); ++i)
       s[i] = ps[i].scale > 0.0 ? ps[i].scale : (std::abs(ps[i].typical) > 1.0 ? std::abs(ps[i].typical) : 1.0);
   }
+  /// Start values of the base model's K and T (nomoto2: T1) that this effect
+  /// implies, overriding the linear regression's; left unchanged: none. The
+  /// cubic takes them from the Norrbin regression, whose sign of the linear
+  /// term is the data's (a course-unstable ship starts unstable). The
+  /// diagnosis fits such a candidate from these too, beside the smaller
+  /// model's estimate.
+  virtual void base_start(const DataSummary& /*d*/, double* /*K*/, double* /*T*/) const {}
   /// Further start values where one start is known to stick (a rate limit, a
   /// delay): the diagnosis fits from each and keeps the best.
   virtual std::vector<std::vector<double>> more_starts(const DataSummary& /*d*/) const { return {}; }
@@ -146,7 +160,7 @@ using EffectFactory = std::unique_ptr<Effect> (*)();
 /// The version of this interface a plugin was compiled against
 /// (plugin.hpp); bumped whenever Effect, ParamInfo, DataSummary,
 /// YawCoefficients or Signals change layout.
-constexpr int kEffectAbiVersion = 2;
+constexpr int kEffectAbiVersion = 3;
 
 /// Registers a factory under its effect's name(); returns true.
 bool register_effect(EffectFactory factory);

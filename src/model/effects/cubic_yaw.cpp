@@ -1,6 +1,7 @@
 #include "nomoto/model/effect.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace nomoto {
 /// Course-stability nonlinearity (Fujino & Motora 1970 eq. 11, Norrbin):
@@ -19,7 +20,15 @@ class CubicYaw final : public Effect {
     p.null_value = 0.0;
     return {p};
   }
-  void start(const DataSummary& /*d*/, double* p) const override { p[0] = 0.0; }
+  /// From the Norrbin regression (its sign decided by the data), else 0.
+  void start(const DataSummary& d, double* p) const override {
+    p[0] = std::isfinite(d.p0_cubic) ? d.p0_cubic : 0.0;
+  }
+  /// K and T of the same regression: an unstable ship (n1 < 0) starts with
+  /// K, T < 0 and p < 0 (a spiral loop), never across the T = 0 singularity.
+  void base_start(const DataSummary& d, double* K, double* T) const override {
+    if (std::isfinite(d.K0_cubic) && std::isfinite(d.T0_cubic)) *K = d.K0_cubic, *T = d.T0_cubic;
+  }
   /// The fit's step: p r^2 of order 1 at the largest yaw rate recorded.
   void fit_scales(const DataSummary& d, double* s) const override {
     const double r = std::max(d.max_abs_yaw_rate_radps, 1e-3);
