@@ -199,15 +199,21 @@ TEST(Fit, ExactDiscretisationEqualsCvodes) {
   // A model linear in its state is simulated by the exact first-order-hold
   // discretisation with dual-number sensitivities instead of CVODES: the same
   // residuals and estimates as CVODES run tight (rtol 1e-8), on
-  // nomoto1+rudder_bias and nomoto2, single and multiple shooting, and for
-  // evaluate_model.
+  // nomoto1+rudder_bias, nomoto2 and nomoto1+sensor_delay (the delayed rudder
+  // interpolated between samples, d/dtau its slope), single and multiple
+  // shooting, and for evaluate_model.
   for (auto [spec, args] : {std::pair<std::string, std::vector<std::string>>{
                                 "nomoto1+rudder_bias", {"K=0.06", "T=25", "rudder_bias.bias_deg=0.7"}},
                             std::pair<std::string, std::vector<std::string>>{
-                                "nomoto2", {"K=0.09", "T1=45", "T2=6", "T3=10"}}}) {
+                                "nomoto2", {"K=0.09", "T1=45", "T2=6", "T3=10"}},
+                            std::pair<std::string, std::vector<std::string>>{
+                                "nomoto1+sensor_delay", {"K=0.05", "T=20", "sensor_delay.delay_s=1.73"}}}) {
     Ship s = ship_from_args(spec, args);
     const auto files = campaign(s, 7);
     for (Shooting sh : {Shooting::kSingle, Shooting::kMultiple}) {
+      // (multiple shooting of a delay: segments restarted from the measured,
+      // i.e. delayed, state; CVODES itself does not converge there in 60 iterations)
+      if (sh == Shooting::kMultiple && spec == "nomoto1+sensor_delay") continue;
       FitOptions exact, cvodes;
       exact.shooting = cvodes.shooting = sh;
       cvodes.exact_linear = false;
@@ -237,4 +243,17 @@ TEST(Fit, ASegmentLengthOfZeroIsAnErrorNotAHang) {
   o.shooting = Shooting::kMultiple;
   o.segment_s = 0.0;
   EXPECT_THROW(fit_model(campaign(s, 3), "nomoto1", o), std::invalid_argument);
+}
+
+// A heading kept to a fixed resolution (the MARIN files' three significant
+// digits: 0.1 deg above 10 deg) has most second differences exactly 0: the
+// noise is its quantisation, not none. Before: 0, and the diagnosis called a
+// 7 deg residual "inf times the heading noise".
+TEST(Fit, TheNoiseOfAQuantisedSignalIsItsQuantisationNotZero) {
+  std::vector<double> x;
+  for (int i = 0; i < 4000; ++i) x.push_back(std::round((20.0 + 5.0 * std::sin(i * 0.001)) / 0.1) * 0.1);
+  const double q = 0.1 / std::sqrt(12.0);
+  const double n = noise_level(x);
+  EXPECT_GT(n, q / 10.0);
+  EXPECT_LT(n, q * 2.0);
 }

@@ -160,7 +160,7 @@ std::string summary_text(const Diagnosis& d) {
     o << "    " << d.final.fit.names[i] << " = " << fmt(d.final.fit.params[i], 6) << " +- "
       << fmt(d.final.fit.stderr_[i], 3) << "\n";
   if (const NorrbinForm n = norrbin_form(d.final.fit); n.valid) {
-    o << "    Norrbin form: " << fmt(n.T_s, 4) << " r' " << (n.n1 < 0 ? "- r" : "+ r") << " + " << fmt(n.n3_s2, 4)
+    o << "    Norrbin form: " << fmt(n.T_s, 4) << " r' " << (n.n1 < 0 ? "- r" : "+ r") << (n.n3_s2 < 0 ? " - " : " + ") << fmt(std::abs(n.n3_s2), 4)
       << " r^3 = " << fmt(n.K_per_s, 4) << " delta: course-" << (n.n1 < 0 ? "unstable" : "stable");
     if (std::isfinite(n.loop_yaw_rate_degps)) o << ", spiral loop to +-" << fmt(n.loop_yaw_rate_degps, 3) << " deg/s";
     o << "\n";

@@ -99,15 +99,20 @@ struct Ladder {
     // may say the ship is course-unstable, where the parent's estimate is stable)
     double K = NAN, T = NAN;
     effect->base_start(summary, &K, &T);
-    const bool base_alt = std::isfinite(K) && std::isfinite(T);
+    const Model model = Model::parse(e->model);
+    const std::string kname = model.second_order() ? "nomoto2.K" : "nomoto1.K";
+    const std::string tname = model.second_order() ? "nomoto2.T1" : "nomoto1.T";
+    // worth a fit of its own where it is on the other side of the marginal
+    // ship from the start already made (the parent's estimate)
+    double T_start = NAN;
+    for (const auto& [n, v] : start)
+      if (n == tname) T_start = v;
+    const bool base_alt = std::isfinite(K) && std::isfinite(T) && !(T * T_start > 0.0);
     if (base_alt) {
       std::vector<double> own(ps.size());
       effect->start(summary, own.data());
       more.insert(more.begin(), own);
     }
-    const Model model = Model::parse(e->model);
-    const std::string kname = model.second_order() ? "nomoto2.K" : "nomoto1.K";
-    const std::string tname = model.second_order() ? "nomoto2.T1" : "nomoto1.T";
     for (size_t m = 0; m < more.size(); ++m) {
       const auto& alt = more[m];
       auto s = start;
@@ -144,7 +149,9 @@ struct Ladder {
       std::vector<TimeSeries> train;
       for (size_t j = 0; j < n; ++j)
         if (j != k) train.push_back(files[j]);
-      FitResult t = fit_model(train, e->model, options_for(e->per_file, start, &e->fit, k));
+      FitOptions to = options_for(e->per_file, start, &e->fit, k);
+      to.standard_errors = false;  // only its estimate is used, on the held-out file
+      FitResult t = fit_model(train, e->model, to);
       ++e->fits;
       FitOptions vo = options_for(e->per_file, {});
       for (size_t q = 0; q < t.per_file.size(); ++q)
@@ -504,6 +511,27 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
   }
   D.final = current;
   if (!analysed) analyse_residuals(files, current.fit, &D);
+  // An effect found untestable in one step (an unbounded error from one
+  // parent) but accepted in a later one was testable after all.
+  D.untestable.erase(std::remove_if(D.untestable.begin(), D.untestable.end(),
+                                    [&](const Untestable& u) {
+                                      return std::find(D.missing_effects.begin(), D.missing_effects.end(),
+                                                       u.effect) != D.missing_effects.end();
+                                    }),
+                     D.untestable.end());
+  // Where the speed fell and the speed-scaled indices were tried (or are in
+  // the model) but the error stays, the manoeuvre is beyond a Nomoto model.
+  bool speed_tried = current.model.find("speed_dependence") != std::string::npos;
+  for (const auto& s : D.steps)
+    for (const auto& c : s.candidates) speed_tried = speed_tried || c.effect == "speed_dependence";
+  for (auto& u : D.unexplained)
+    if (u.kind == "window" && speed_tried && u.speed_loss >= 0.1)
+      u.hint = "speed falls " + fmt(100 * u.speed_loss, 2) + " % here" +
+               (u.segment.empty() ? std::string() : " (" + u.segment + ")") +
+               " and the speed-scaled indices (speed_dependence, " +
+               (current.model.find("speed_dependence") != std::string::npos ? "in the model" : "tried, not accepted") +
+               ") do not follow it: beyond a Nomoto model (drift angle, propeller race and the flow of a "
+               "hard turn change with the speed; no index model holds there)";
   D.fits = D.base.fits;
   for (const auto& s : D.steps)
     for (const auto& c : s.candidates) D.fits += c.fits;

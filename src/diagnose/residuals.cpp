@@ -252,6 +252,8 @@ void analyse_residuals(const std::vector<TimeSeries>& files, const FitResult& fi
       std::string kind;
       for (const auto& s : R.segments)
         if (s.t0_s <= 0.5 * (a + b) && 0.5 * (a + b) <= s.t1_s) kind = s.kind;
+      F.segment = kind;
+      if (ts.has_speed() && std::isfinite(u0) && u0 > 0) F.speed_loss = 1.0 - u_min / u0;
       if (ts.has_speed() && std::isfinite(u0) && u_min < 0.9 * u0)
         F.hint = "speed falls " + fmt(100 * (1 - u_min / u0), 2) + " % here: the indices change with speed "
                  "(speed_dependence), or a turn beyond a Nomoto model";

@@ -64,7 +64,16 @@ double noise_from_second_differences(const std::vector<double>& x) {
   std::vector<double> a(d.size());
   for (size_t i = 0; i < d.size(); ++i) a[i] = std::abs(d[i]);
   std::nth_element(a.begin(), a.begin() + a.size() / 2, a.end());
-  return 1.4826 * a[a.size() / 2] / std::sqrt(6.0);
+  const double mad = 1.4826 * a[a.size() / 2] / std::sqrt(6.0);
+  if (mad > 0.0) return mad;
+  // Quantised (most second differences exactly 0: a heading kept to three
+  // significant digits): the RMS of the second differences below their 95th
+  // percentile, the size of the quantisation noise rather than none.
+  std::sort(a.begin(), a.end());
+  const size_t keep = a.size() - a.size() / 20;
+  double ss = 0;
+  for (size_t i = 0; i < keep; ++i) ss += a[i] * a[i];
+  return keep ? std::sqrt(ss / static_cast<double>(keep)) / std::sqrt(6.0) : 0.0;
 }
 
 struct Prepared {
@@ -250,7 +259,7 @@ struct Problem {
   std::vector<double> scale;         // pbar
   long simulations = 0;
   bool linear = false;               // exact discretisation instead of CVODES (linear_fit.hpp)
-  int iK = 0, iT1 = 1, iT2 = -1, iT3 = -1, ibias = -1;  // parameter indices of the linear form
+  int iK = 0, iT1 = 1, iT2 = -1, iT3 = -1, ibias = -1, idelay = -1;  // parameter indices of the linear form
   Norrbin norrbin;                   // K, T, p estimated as 1/T, K/T, p/T (struct Norrbin)
 
   size_t nfree_model() const { return free.size(); }
@@ -326,7 +335,30 @@ bool one_linear(const Problem& P, size_t f, const std::vector<double>& mp_shared
   c.T3 = param(P.iT3);
   c.bias = param(P.ibias) * D(kRad);
   const auto st = linear_fit::discretise(c, d.h);
+  // A sensor delay tau: the measurement at t is the state at t - tau, which
+  // for a linear ship is the response to the rudder delayed by tau (the
+  // initial state is the one at t0 - tau, estimated like any other). The
+  // delayed rudder is the recorded one interpolated at t - tau, so d/dtau is
+  // minus its slope there (the CVODES path does the same in shifted time).
+  std::vector<D> udel;
+  if (P.idelay >= 0) {
+    const D tau = param(P.idelay);
+    udel.resize(d.t.size());
+    const size_t n = d.t.size();
+    for (size_t i = 0; i < n; ++i) {
+      const double s = (d.t[i] - d.t[0] - tau.v) / d.h;
+      if (s <= 0.0) { udel[i] = D(d.delta[0]); continue; }
+      size_t k = static_cast<size_t>(s);
+      if (k + 1 >= n) { udel[i] = D(d.delta[n - 1]); continue; }
+      const double slope = (d.delta[k + 1] - d.delta[k]) / d.h;
+      D u(d.delta[k] + (s - static_cast<double>(k)) * (d.delta[k + 1] - d.delta[k]));
+      for (int j = 0; j < N; ++j) u.d[j] = -slope * tau.d[j];
+      udel[i] = u;
+    }
+  }
   const auto segs = shooting_segments(d, multiple, P.opt.segment_s);
+  rv->reserve(d.t.size() * (d.has_r ? 2 : 1));
+  if (jac) jrows->reserve(d.t.size() * (d.has_r ? 2 : 1) * nth);
   double ss_psi = 0, ss_r = 0;
   size_t count = 0;
   bool ok = true;
@@ -342,13 +374,14 @@ bool one_linear(const Problem& P, size_t f, const std::vector<double>& mp_shared
       x[1] = D(d.r_s[a]);
       rdot0 = D(d.rdot_s[a]);
     }
-    if (c.second) x[2] = rdot0 - c.K * c.T3 * (D(d.delta[a]) + c.bias) / (c.T1 * c.T2);
+    const D u_a = udel.empty() ? D(d.delta[a]) : udel[a];
+    if (c.second) x[2] = rdot0 - c.K * c.T3 * (u_a + c.bias) / (c.T1 * c.T2);
     if (a == 0 && !multiple) {
       ff->psi0_deg = x[0].v * kDeg;
       ff->r0_degps = x[1].v * kDeg;
       ff->rdot0_degps2 = rdot0.v * kDeg;
     }
-    linear_fit::run(st, c.bias, d.delta, a, b, x, [&](size_t i, const D* y) {
+    auto out = [&](size_t i, const D* y) {
       if (!std::isfinite(y[0].v) || std::abs(y[1].v) > kImplausibleYawRateRadps) ok = false;
       const double e_psi = y[0].v - d.psi[i];
       ff->model_heading_deg.push_back(y[0].v * kDeg);
@@ -369,7 +402,9 @@ bool one_linear(const Problem& P, size_t f, const std::vector<double>& mp_shared
           for (size_t s = 0; s < theta_of.size(); ++s) (*jrows)[at + theta_of[s]] = y[1].d[s] / d.sig_r;
         }
       }
-    });
+    };
+    if (udel.empty()) linear_fit::run(st, c.bias, d.delta, a, b, x, out);
+    else linear_fit::run(st, c.bias, udel, a, b, x, out);
     if (!ok) return false;
   }
   ff->samples = count;
@@ -440,6 +475,8 @@ bool evaluate(Problem& P, const std::vector<double>& mp, const std::vector<doubl
       pbar.push_back(std::max(std::abs(mpf[P.pf[k]]), P.scale[P.pf[k]]));
     }
     const int ns = static_cast<int>(plist.size());
+    rv.reserve(d.t.size() * (d.has_r ? 2 : 1));
+    if (jac) jrows.reserve(d.t.size() * (d.has_r ? 2 : 1) * nth);
     IntegratorOptions io;
     io.method = IntegratorOptions::Method::kBdf;
     // tolerances from the noise: the simulation need not be more exact than 1e-4 of it
@@ -517,18 +554,20 @@ bool evaluate(Problem& P, const std::vector<double>& mp, const std::vector<doubl
               if (tout > s0) integ.sensitivities(&sens);
               else sens = yS0;
             }
-            std::vector<double> row_psi(nth, 0.0), row_r(nth, 0.0);
+            // the rows appended in place: heading, then (with use_r) yaw rate
+            const size_t at = jrows.size();
+            jrows.resize(at + nth * (use_r ? 2 : 1), 0.0);
+            double* row_psi = jrows.data() + at;
+            double* row_r = use_r ? row_psi + nth : nullptr;
             for (int s = 0; s < ns; ++s) {
               row_psi[theta_of[s]] = sens[s * n + 0] / d.sig_psi;
-              row_r[theta_of[s]] = sens[s * n + 1] / d.sig_r;
+              if (row_r) row_r[theta_of[s]] = sens[s * n + 1] / d.sig_r;
             }
             if (delay_i >= 0 && !P.is_fixed[delay_i]) {
               const size_t j = std::find(P.free.begin(), P.free.end(), static_cast<size_t>(delay_i)) - P.free.begin();
               row_psi[j] = -ydot[0] / d.sig_psi;  // psi_meas(t) = psi(t - tau)
-              row_r[j] = -ydot[1] / d.sig_r;
+              if (row_r) row_r[j] = -ydot[1] / d.sig_r;
             }
-            jrows.insert(jrows.end(), row_psi.begin(), row_psi.end());
-            if (use_r) jrows.insert(jrows.end(), row_r.begin(), row_r.end());
           }
         }
       } catch (const SolverError&) {
@@ -656,7 +695,7 @@ FitResult solve(const std::vector<TimeSeries>& series, const std::string& spec, 
   {
     bool linear = opt.exact_linear;
     for (const auto& e : model.effects())
-      if (e->name() != "rudder_bias" && e->name() != "second_order") linear = false;
+      if (e->name() != "rudder_bias" && e->name() != "second_order" && e->name() != "sensor_delay") linear = false;
     if (linear) {
       P.linear = true;
       P.iK = static_cast<int>(*model.find_param(model.second_order() ? "nomoto2.K" : "nomoto1.K"));
@@ -666,6 +705,7 @@ FitResult solve(const std::vector<TimeSeries>& series, const std::string& spec, 
         P.iT3 = static_cast<int>(*model.find_param("nomoto2.T3"));
       }
       if (auto b = model.find_param("rudder_bias.bias_deg")) P.ibias = static_cast<int>(*b);
+      if (auto b = model.find_param("sensor_delay.delay_s")) P.idelay = static_cast<int>(*b);
     }
   }
 
@@ -922,7 +962,8 @@ FitResult solve(const std::vector<TimeSeries>& series, const std::string& spec, 
   P.norrbin.to_model(R.params.data());
   // The heading residual's colour (whole runs of a model that misses an
   // effect are far from white) shrinks the information in N samples.
-  {
+  const bool errors = opt.standard_errors && (!P.free.empty() || npf > 0);
+  if (errors) {
     std::vector<double> e;
     double fac_sum = 0;
     size_t fac_n = 0;
@@ -937,7 +978,7 @@ FitResult solve(const std::vector<TimeSeries>& series, const std::string& spec, 
     }
     R.stderr_inflation = fac_n ? std::sqrt(std::max(1.0, fac_sum / static_cast<double>(fac_n))) : 1.0;
   }
-  if (Pn > 0 && N > Pn && J.rows() == N) {
+  if (errors && Pn > 0 && N > Pn && J.rows() == N) {
     const double s2 = res.squaredNorm() / static_cast<double>(N - Pn);
     const Covariance cov = covariance_from_jacobian(J, s2);
     const double g = R.stderr_inflation;
@@ -1104,7 +1145,7 @@ std::string FitResult::report() const {
     o << "\n";
   }
   if (const NorrbinForm n = norrbin_form(*this); n.valid) {
-    o << "  Norrbin form: " << n.T_s << " r' " << (n.n1 < 0 ? "- r" : "+ r") << " + " << n.n3_s2
+    o << "  Norrbin form: " << n.T_s << " r' " << (n.n1 < 0 ? "- r" : "+ r") << (n.n3_s2 < 0 ? " - " : " + ") << std::abs(n.n3_s2)
       << " r^3 = " << n.K_per_s << " delta: course-" << (n.n1 < 0 ? "unstable" : "stable");
     if (std::isfinite(n.loop_yaw_rate_degps)) o << ", spiral loop to +-" << n.loop_yaw_rate_degps << " deg/s";
     o << (norrbin ? " (estimated as 1/T, K/T, p/T)" : "") << "\n";

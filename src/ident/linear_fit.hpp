@@ -153,9 +153,10 @@ Step<S> discretise(const Coefficients<S>& c, double h) {
 }
 
 /// Runs the recurrence over samples [a, b) from x (the state at sample a),
-/// with the rudder u (rad) at the samples; calls out(i, x) at each sample.
-template <class S, class Out>
-void run(const Step<S>& st, const S& bias, const std::vector<double>& u, size_t a, size_t b, S* x, Out&& out) {
+/// with the rudder u (rad) at the samples (numbers, or duals where the input
+/// depends on a parameter: a delayed rudder); calls out(i, x) at each sample.
+template <class S, class U, class Out>
+void run(const Step<S>& st, const S& bias, const std::vector<U>& u, size_t a, size_t b, S* x, Out&& out) {
   const int n = st.n;
   for (size_t i = a; i < b; ++i) {
     out(i, x);

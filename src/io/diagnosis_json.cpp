@@ -66,6 +66,8 @@ json to_json(const Finding& f) {
     j["file"] = f.file;
     j["t0_s"] = num_or_null(f.t0_s);
     j["t1_s"] = num_or_null(f.t1_s);
+    j["speed_loss"] = num_or_null(f.speed_loss);
+    j["segment"] = f.segment;
     j["rms_deg"] = num_or_null(f.rms_deg);
   } else if (f.kind == "correlation") {
     j["regressor"] = f.regressor;

@@ -105,6 +105,8 @@ struct Finding {
   std::string kind;     ///< "periodic", "window", "correlation", "residual" (RMS against noise)
   std::string file;     ///< window
   double t0_s = NAN, t1_s = NAN, rms_deg = NAN;          ///< window
+  double speed_loss = NAN;  ///< window: the largest 1 - U/U0 in it (NaN: no speed)
+  std::string segment;      ///< window: the kind of manoeuvre segment it is in
   double period_s = NAN, amplitude_deg = NAN, power_ratio = NAN;  ///< periodic
   std::string regressor;                                  ///< correlation
   double correlation = NAN;                               ///< correlation

@@ -58,6 +58,9 @@ struct FitOptions {
   std::vector<std::pair<std::string, std::vector<double>>> start_per_file;
   bool estimate_initial_state = true;  ///< else: measured heading and yaw rate at t0
   bool progress = false;               ///< one line per iteration on stderr
+  /// Standard errors (and the residual's autocorrelation they are scaled
+  /// by); off where only the estimate is used (the diagnosis's held-out fits).
+  bool standard_errors = true;
   /// For a model linear in its state (nomoto1 or nomoto2, + rudder_bias) on
   /// uniformly sampled files: simulate by the exact discretisation of the
   /// linearly interpolated rudder, with exact sensitivities, instead of
