@@ -94,6 +94,31 @@ TEST(Fit, ACourseUnstableShipWithASpiralLoopFromTheDatasOwnStart) {
   EXPECT_NEAR(n.loop_yaw_rate_degps, 180.0 / M_PI / std::sqrt(82000.0), 0.005);
 }
 
+// Multiple shooting with continuity: the same unstable ship fitted from a
+// stable start (T = +200 s, the side a stable parent's estimate is on).
+// Single shooting from there sticks on the stable side (a whole run drifts
+// off); the segments, each with its own estimated state and joined by
+// penalties, reach the unstable ship, and its whole run is at the noise.
+TEST(Fit, ContinuityShootingCrossesToTheUnstableShipFromAStableStart) {
+  Ship s = ship_from_args("nomoto1+cubic_yaw", {"K=-0.05", "T=-40", "cubic_yaw.p=-82000", "allow_unstable=true"});
+  FitOptions o;
+  o.start = {{"nomoto1.K", 0.02}, {"nomoto1.T", 200.0}, {"cubic_yaw.p", 1000.0}};
+  o.shooting = Shooting::kSingle;
+  const auto files = campaign(s, 9);
+  const FitResult single = fit_model(files, "nomoto1+cubic_yaw", o);
+  EXPECT_GT(single.sim_rms_heading_deg, 0.5) << single.report();  // stuck: what continuity is for
+  o.shooting = Shooting::kContinuity;
+  const FitResult r = fit_model(files, "nomoto1+cubic_yaw", o);
+  EXPECT_EQ(r.shooting, "continuity");
+  ASSERT_TRUE(r.converged) << r.report();
+  EXPECT_NEAR(r.param("nomoto1.K"), -0.05, 0.001) << r.report();
+  EXPECT_NEAR(r.param("nomoto1.T"), -40.0, 1.0) << r.report();
+  EXPECT_NEAR(r.param("cubic_yaw.p"), -82000.0, 1500.0) << r.report();
+  EXPECT_LT(r.sim_rms_heading_deg, 0.06) << r.report();
+  // the criterion and the whole run side by side: both at the noise
+  EXPECT_LT(r.rms_heading_deg, 0.06) << r.report();
+}
+
 TEST(Fit, SensorDelay) {
   Ship s = ship_from_args("nomoto1+sensor_delay", {"K=0.05", "T=20", "sensor_delay.delay_s=1.5"});
   expect_recovered(fit_model(campaign(s, 5), "nomoto1+sensor_delay"), s);

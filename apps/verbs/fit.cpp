@@ -24,10 +24,11 @@ class FitVerb final : public Verb {
     fit->add_option("--model", model_, "model spec, e.g. nomoto1+rudder_bias+cubic_yaw")->capture_default_str();
     fit->add_option("--json", json_, "write the result as JSON here ('-': stdout)");
     fit->add_option("--shooting", shooting_,
-                    "auto (single, or multiple when single collapses or the ship is unstable) | single | multiple")
-        ->check(CLI::IsMember({"auto", "single", "multiple"}))
+                    "auto (single; where it collapses, continuity, then multiple) | single | multiple (segments "
+                    "from the measured state) | continuity (segments with estimated states joined by penalties)")
+        ->check(CLI::IsMember({"auto", "single", "multiple", "continuity"}))
         ->capture_default_str();
-    fit->add_option("--segment", segment_, "multiple shooting segment length [s]")->capture_default_str();
+    fit->add_option("--segment", segment_, "multiple shooting (and continuity) segment length [s]")->capture_default_str();
     fit->add_option("--max-iterations", max_iterations_, "Levenberg-Marquardt iterations")->capture_default_str();
     fit->add_option("--fix", fixed_, "hold a parameter at its start value (full name, repeatable)");
     fit->add_option("--start", start_, "start value NAME=VALUE (default: from the data), repeatable");
@@ -47,8 +48,9 @@ class FitVerb final : public Verb {
     for (const auto& f : files_) series.push_back(read_series(f));
     FitOptions o;
     o.shooting = shooting_ == "single" ? Shooting::kSingle
-                 : shooting_ == "multiple" ? Shooting::kMultiple
-                                           : Shooting::kAuto;
+                 : shooting_ == "multiple"   ? Shooting::kMultiple
+                 : shooting_ == "continuity" ? Shooting::kContinuity
+                                             : Shooting::kAuto;
     o.segment_s = segment_;
     o.max_iterations = max_iterations_;
     o.use_yaw_rate = !no_yaw_rate_;

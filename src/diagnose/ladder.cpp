@@ -102,12 +102,10 @@ struct Ladder {
     const Model model = Model::parse(e->model);
     const std::string kname = model.second_order() ? "nomoto2.K" : "nomoto1.K";
     const std::string tname = model.second_order() ? "nomoto2.T1" : "nomoto1.T";
-    // worth a fit of its own where it is on the other side of the marginal
-    // ship from the start already made (the parent's estimate)
-    double T_start = NAN;
-    for (const auto& [n, v] : start)
-      if (n == tname) T_start = v;
-    const bool base_alt = std::isfinite(K) && std::isfinite(T) && !(T * T_start > 0.0);
+    // (a fit of its own even on the parent's side of the marginal ship: the
+    // regression with the cubic starts nearer than the linear parent's
+    // estimate where the nonlinearity is strong, Fujino's unstable ship)
+    const bool base_alt = std::isfinite(K) && std::isfinite(T);
     if (base_alt) {
       std::vector<double> own(ps.size());
       effect->start(summary, own.data());
@@ -124,9 +122,11 @@ struct Ladder {
       if (base_alt) put(kname, K), put(tname, T);
       FitResult r = fit_model(files, e->model, options_for(e->per_file, s, base_alt ? nullptr : parent));
       ++e->fits;
-      const bool r_ok = std::isfinite(r.cost) && r.shooting == "single";
-      const bool b_ok = std::isfinite(best.cost) && best.shooting == "single";
-      if (r_ok && (!b_ok || r.cost < best.cost)) best = r;
+      // ranked by the whole run (costs of different criteria do not compare)
+      auto ok = [](const FitResult& x) {
+        return std::isfinite(x.sim_rms_heading_deg) && (x.shooting == "single" || x.shooting == "continuity");
+      };
+      if (ok(r) && (!ok(best) || r.sim_rms_heading_deg < best.sim_rms_heading_deg)) best = r;
     }
     return best;
   }
@@ -151,6 +151,8 @@ struct Ladder {
         if (j != k) train.push_back(files[j]);
       FitOptions to = options_for(e->per_file, start, &e->fit, k);
       to.standard_errors = false;  // only its estimate is used, on the held-out file
+      // fitted as the candidate was on all files (no fallback to another criterion)
+      to.shooting = e->fit.shooting == "continuity" ? Shooting::kContinuity : Shooting::kSingle;
       FitResult t = fit_model(train, e->model, to);
       ++e->fits;
       FitOptions vo = options_for(e->per_file, {});
@@ -211,7 +213,8 @@ struct Ladder {
       e.valid = false;
     };
     if (!e.fit.converged) invalid("failed fit: " + e.fit.termination);
-    if (e.fit.shooting != "single")
+    // (continuity: multiple shooting joined by penalties, judged on the whole run like single shooting)
+    if (e.fit.shooting != "single" && e.fit.shooting != "continuity")
       invalid("the fit switched to multiple shooting (the whole-run simulation collapses or diverges): "
               "not ranked on its segment-wise error");
     if (!std::isfinite(e.fit.sim_rms_heading_deg)) invalid("the whole-run simulation diverges");

@@ -262,12 +262,43 @@ struct Problem {
   int iK = 0, iT1 = 1, iT2 = -1, iT3 = -1, ibias = -1, idelay = -1;  // parameter indices of the linear form
   Norrbin norrbin;                   // K, T, p estimated as 1/T, K/T, p/T (struct Norrbin)
 
+  /// Multiple shooting with continuity (Shooting::kContinuity): each segment
+  /// its own estimated initial state, the segments joined by penalties.
+  bool cont = false;
+  std::vector<size_t> nseg;    // per file: initial states estimated (0, 1, or one per segment)
+  std::vector<size_t> nblk;    // per file: initial states held in `ics` (at least 1)
+  std::vector<size_t> off;     // per file: theta index of its block
+  std::vector<size_t> ic_off;  // per file: index of its first initial state in `ics` (in states)
+  std::vector<size_t> extra;   // per file: continuity rows after its sample rows (set by evaluate)
+  size_t nth_ = 0;
+
+  /// The theta layout for the current mode (after files, ic, cont are set).
+  void layout() {
+    nseg.assign(files.size(), 0);
+    nblk.assign(files.size(), 1);
+    off.assign(files.size(), 0);
+    ic_off.assign(files.size(), 0);
+    extra.assign(files.size(), 0);
+    size_t at = free.size(), ic_at = 0;
+    for (size_t f = 0; f < files.size(); ++f) {
+      if (cont) nblk[f] = segments_of(f).size();
+      nseg[f] = cont ? nblk[f] : (ic ? 1 : 0);
+      off[f] = at;
+      ic_off[f] = ic_at;
+      at += nseg[f] * n_ic + pf.size();
+      ic_at += nblk[f];
+    }
+    nth_ = at;
+  }
+  std::vector<std::pair<size_t, size_t>> segments_of(size_t f) const;
   size_t nfree_model() const { return free.size(); }
-  // theta = [shared free parameters | per file: (initial state), per-file parameters]
-  size_t blk() const { return (ic ? n_ic : 0) + pf.size(); }
-  size_t ntheta() const { return free.size() + blk() * files.size(); }
-  size_t th_ic(size_t f, size_t j) const { return free.size() + f * blk() + j; }
-  size_t th_pf(size_t f, size_t k) const { return free.size() + f * blk() + (ic ? n_ic : 0) + k; }
+  // theta = [shared free parameters | per file: (initial states), per-file parameters]
+  size_t ntheta() const { return nth_; }
+  size_t th_ic(size_t f, size_t j, size_t seg = 0) const { return off[f] + seg * n_ic + j; }
+  size_t th_pf(size_t f, size_t k) const { return off[f] + nseg[f] * n_ic + k; }
+  /// Index in `ics` of initial-state value j of segment seg of file f.
+  size_t ic_at(size_t f, size_t j, size_t seg = 0) const { return (ic_off[f] + seg) * n_ic + j; }
+  size_t num_ics() const { return files.empty() ? 0 : (ic_off.back() + nblk.back()) * n_ic; }
   /// The model parameters of file f: the shared ones with its per-file values.
   std::vector<double> file_params(const std::vector<double>& mp, const std::vector<double>& pfv, size_t f) const {
     std::vector<double> m = mp;
@@ -290,6 +321,10 @@ std::vector<std::pair<size_t, size_t>> shooting_segments(const Prepared& d, bool
     a = b;
   }
   return segs;
+}
+
+std::vector<std::pair<size_t, size_t>> Problem::segments_of(size_t f) const {
+  return shooting_segments(files[f], cont, opt.segment_s);
 }
 
 /// One file by the exact discretisation (linear_fit.hpp): residuals, and with
@@ -324,7 +359,7 @@ bool one_linear(const Problem& P, size_t f, const std::vector<double>& mp_shared
     for (size_t k = 0; k < P.pf.size(); ++k) theta_of.push_back(P.th_pf(f, k));
   }
   auto ic = [&](size_t j) -> D {
-    const double v = ics[f * P.n_ic + j];
+    const double v = ics[P.ic_at(f, j)];
     return jac && ic_free ? D::var(v, static_cast<int>(nfree + j)) : D(v);
   };
   linear_fit::Coefficients<D> c;
@@ -451,8 +486,9 @@ bool evaluate(Problem& P, const std::vector<double>& mp, const std::vector<doubl
     std::copy(mpf.begin(), mpf.end(), ode.p().begin());
     const size_t ic0 = mp.size();
     if (!multiple)
-      for (size_t j = 0; j < P.n_ic; ++j) ode.p()[ic0 + j] = ics[f * P.n_ic + j];
+      for (size_t j = 0; j < P.n_ic; ++j) ode.p()[ic0 + j] = ics[P.ic_at(f, j)];
     const int n = ode.n();
+    const bool cont = P.cont && !multiple;  // segments with estimated states, joined by penalties
     // sensitivities: free model params (excluding the delay, which only shifts time), then ICs
     std::vector<int> plist;
     std::vector<size_t> theta_of;  // theta index of each sensitivity
@@ -463,7 +499,8 @@ bool evaluate(Problem& P, const std::vector<double>& mp, const std::vector<doubl
       theta_of.push_back(j);
       pbar.push_back(std::max(std::abs(mp[P.free[j]]), P.scale[P.free[j]]));
     }
-    if (!multiple && P.ic)
+    const size_t ic_pos = theta_of.size();  // (the segment's states in continuity mode)
+    if (!multiple && P.nseg[f] > 0)
       for (size_t j = 0; j < P.n_ic; ++j) {
         plist.push_back(static_cast<int>(ic0 + j));
         theta_of.push_back(P.th_ic(f, j));
@@ -486,19 +523,37 @@ bool evaluate(Problem& P, const std::vector<double>& mp, const std::vector<doubl
     Integrator integ(ode, n, io);
     if (jac && ns > 0) integ.enable_sensitivities(ns, ode.p().data(), pbar, plist);
 
-    const auto segs = shooting_segments(d, multiple, P.opt.segment_s);
+    const auto segs = shooting_segments(d, multiple || cont, P.opt.segment_s);
     FileFit ff;
     ff.file = d.name;
     double ss_psi = 0, ss_r = 0;
     size_t count = 0;
     std::vector<double> y(n), ydot(n), sens, yS0;
-    for (const auto& [a, b] : segs) {
+    // continuity: the previous segment's state at this segment's start, its
+    // sensitivities and their theta columns; the penalty rows, appended last
+    std::vector<double> y_end, S_end, crv, cjrows, ydot_end(n);
+    std::vector<size_t> theta_prev;
+    const bool gear = P.model.has_effect("rudder_rate_limit");
+    auto sigma_c = [&](int i) {  // 1/10 of a sample's noise: continuity weighs ten samples
+      const double sr = d.has_r ? d.sig_r : d.sig_psi;
+      if (i == 0 || (gear && i == n - 1)) return 0.1 * d.sig_psi;
+      return 0.1 * sr;  // r [rad/s], z [rad/s^2] per second
+    };
+    for (size_t si = 0; si < segs.size(); ++si) {
+      const auto [a, b] = segs[si];
       const double s0 = d.t[a] - tau;
+      if (cont) {
+        for (size_t j = 0; j < P.n_ic; ++j) {
+          ode.p()[ic0 + j] = ics[P.ic_at(f, j, si)];
+          if (P.nseg[f] > 0) theta_of[ic_pos + j] = P.th_ic(f, j, si);
+        }
+      }
       auto y0_of = [&](const double* params) {
         std::vector<double> y0(n);
         if (!multiple) {
           const double* icp = params + ic0;
-          ode.initial_state(s0, d.psi[0] + icp[0], icp[1], P.n_ic > 2 ? icp[2] : 0.0, params, y0.data());
+          ode.initial_state(s0, (cont ? d.psi[a] : d.psi[0]) + icp[0], icp[1], P.n_ic > 2 ? icp[2] : 0.0, params,
+                            y0.data());
         } else {
           ode.initial_state(s0, d.psi_s[a], d.r_s[a], d.rdot_s[a], params, y0.data());
         }
@@ -528,6 +583,25 @@ bool evaluate(Problem& P, const std::vector<double>& mp, const std::vector<doubl
             for (int i = 0; i < n; ++i) yS0[s * n + i] = (yp[i] - ym[i]) / (2 * h);
           }
           integ.set_initial_sensitivities(yS0);
+        }
+        if (cont && si > 0) {
+          // continuity: the previous segment's end against this start
+          const int jdelay = delay_i >= 0 && !P.is_fixed[delay_i]
+                                 ? static_cast<int>(std::find(P.free.begin(), P.free.end(), static_cast<size_t>(delay_i)) - P.free.begin())
+                                 : -1;
+          for (int i = 0; i < n; ++i) {
+            const double sc = sigma_c(i);
+            crv.push_back((y_end[i] - y0[i]) / sc);
+            if (!jac) continue;
+            const size_t at = cjrows.size();
+            cjrows.resize(at + nth, 0.0);
+            double* row = cjrows.data() + at;
+            for (int s = 0; s < ns; ++s) {
+              row[theta_prev[s]] += S_end[s * n + i] / sc;
+              row[theta_of[s]] -= yS0[s * n + i] / sc;
+            }
+            if (jdelay >= 0) row[jdelay] += -ydot_end[i] / sc;
+          }
         }
         for (size_t i = a; i < b; ++i) {
           const double tout = d.t[i] - tau;
@@ -570,10 +644,23 @@ bool evaluate(Problem& P, const std::vector<double>& mp, const std::vector<doubl
             }
           }
         }
+        if (cont && si + 1 < segs.size()) {
+          // on to the next segment's first sample: the state it must continue
+          const double tb = d.t[b] - tau;
+          double tret = tb;
+          y_end.assign(n, 0.0);
+          integ.advance(tb, y_end.data(), &tret);
+          ode.rhs(tb, y_end.data(), ydot_end.data());
+          if (jac && ns > 0) integ.sensitivities(&S_end);
+          theta_prev = theta_of;
+        }
       } catch (const SolverError&) {
         return false;
       }
     }
+    P.extra[f] = crv.size();
+    rv.insert(rv.end(), crv.begin(), crv.end());
+    jrows.insert(jrows.end(), cjrows.begin(), cjrows.end());
     ff.samples = count;
     ff.rms_heading_deg = std::sqrt(ss_psi / count) * kDeg;
     if (d.has_r) ff.rms_yaw_rate_degps = std::sqrt(ss_r / count) * kDeg;
@@ -678,7 +765,7 @@ bool time_constant(const std::string& name) {
 }
 
 FitResult solve(const std::vector<TimeSeries>& series, const std::string& spec, const FitOptions& opt,
-                const std::vector<double>* fixed_params, bool multiple) {
+                const std::vector<double>* fixed_params, bool multiple, bool continuity = false) {
   if (!(opt.segment_s > 0.0 && std::isfinite(opt.segment_s)))
     throw std::invalid_argument("multiple shooting segment length must be > 0 s (got " +
                                 std::to_string(opt.segment_s) + ")");
@@ -690,10 +777,11 @@ FitResult solve(const std::vector<TimeSeries>& series, const std::string& spec, 
   const size_t np = model.num_params();
   P.n_ic = model.second_order() ? 3 : 2;
   P.ic = opt.estimate_initial_state && !multiple;
+  P.cont = continuity && !multiple;
   // Linear in the state (only rudder_bias and second_order on top of the
   // base): the exact discretisation replaces CVODES (linear_fit.hpp).
   {
-    bool linear = opt.exact_linear;
+    bool linear = opt.exact_linear && !P.cont;
     for (const auto& e : model.effects())
       if (e->name() != "rudder_bias" && e->name() != "second_order" && e->name() != "sensor_delay") linear = false;
     if (linear) {
@@ -814,17 +902,24 @@ FitResult solve(const std::vector<TimeSeries>& series, const std::string& spec, 
     }
   }
 
-  // initial states: heading offset 0, measured yaw rate and its derivative
-  std::vector<double> ics(P.n_ic * P.files.size(), 0.0);
+  // initial states (of each segment with continuity): heading offset 0,
+  // measured yaw rate and its derivative
+  P.layout();
+  std::vector<double> ics(P.num_ics(), 0.0);
   for (size_t f = 0; f < P.files.size(); ++f) {
-    ics[f * P.n_ic + 0] = P.files[f].psi_s[0] - P.files[f].psi[0];
-    ics[f * P.n_ic + 1] = P.files[f].r_s[0];
-    if (P.n_ic > 2) ics[f * P.n_ic + 2] = P.files[f].rdot_s[0];
+    const auto segs = P.segments_of(f);
+    const auto& d = P.files[f];
+    for (size_t si = 0; si < P.nblk[f]; ++si) {
+      const size_t a = P.cont ? segs[si].first : 0;
+      ics[P.ic_at(f, 0, si)] = d.psi_s[a] - d.psi[a];
+      ics[P.ic_at(f, 1, si)] = d.r_s[a];
+      if (P.n_ic > 2) ics[P.ic_at(f, 2, si)] = d.rdot_s[a];
+    }
     if (opt.start_states.size() == P.files.size()) {
       const auto& s = opt.start_states[f];
-      if (std::isfinite(s[0])) ics[f * P.n_ic + 0] = s[0] * kRad - P.files[f].psi[0];
-      if (std::isfinite(s[1])) ics[f * P.n_ic + 1] = s[1] * kRad;
-      if (P.n_ic > 2 && std::isfinite(s[2])) ics[f * P.n_ic + 2] = s[2] * kRad;
+      if (std::isfinite(s[0])) ics[P.ic_at(f, 0)] = s[0] * kRad - d.psi[0];
+      if (std::isfinite(s[1])) ics[P.ic_at(f, 1)] = s[1] * kRad;
+      if (P.n_ic > 2 && std::isfinite(s[2])) ics[P.ic_at(f, 2)] = s[2] * kRad;
     }
   }
 
@@ -833,8 +928,8 @@ FitResult solve(const std::vector<TimeSeries>& series, const std::string& spec, 
     Eigen::VectorXd th(P.ntheta());
     for (size_t j = 0; j < P.free.size(); ++j) th(j) = mp[P.free[j]];
     for (size_t f = 0; f < P.files.size(); ++f) {
-      if (P.ic)
-        for (size_t j = 0; j < P.n_ic; ++j) th(P.th_ic(f, j)) = ics[f * P.n_ic + j];
+      for (size_t si = 0; si < P.nseg[f]; ++si)
+        for (size_t j = 0; j < P.n_ic; ++j) th(P.th_ic(f, j, si)) = ics[P.ic_at(f, j, si)];
       for (size_t k = 0; k < npf; ++k) th(P.th_pf(f, k)) = pfv[f * npf + k];
     }
     return th;
@@ -847,8 +942,8 @@ FitResult solve(const std::vector<TimeSeries>& series, const std::string& spec, 
     for (size_t j = 0; j < P.free.size(); ++j)
       (*m)[P.free[j]] = std::clamp(th(j), P.lower[P.free[j]], P.upper[P.free[j]]);
     for (size_t f = 0; f < P.files.size(); ++f) {
-      if (P.ic)
-        for (size_t j = 0; j < P.n_ic; ++j) (*ic)[f * P.n_ic + j] = th(P.th_ic(f, j));
+      for (size_t si = 0; si < P.nseg[f]; ++si)
+        for (size_t j = 0; j < P.n_ic; ++j) (*ic)[P.ic_at(f, j, si)] = th(P.th_ic(f, j, si));
       for (size_t k = 0; k < npf; ++k)
         (*pv)[f * npf + k] = std::clamp(th(P.th_pf(f, k)), P.lower[P.pf[k]], P.upper[P.pf[k]]);
     }
@@ -869,8 +964,8 @@ FitResult solve(const std::vector<TimeSeries>& series, const std::string& spec, 
   FitResult R;
   R.model = spec;
   R.names = names;
-  R.shooting = multiple ? "multiple" : "single";
-  R.segment_s = multiple ? opt.segment_s : 0.0;
+  R.shooting = P.cont ? "continuity" : multiple ? "multiple" : "single";
+  R.segment_s = multiple || P.cont ? opt.segment_s : 0.0;
   // The one bounded Levenberg-Marquardt (least_squares.hpp) over the free
   // parameters and, with single shooting, each file's initial state.
   LeastSquaresProblem lsq;
@@ -973,6 +1068,7 @@ FitResult solve(const std::vector<TimeSeries>& series, const std::string& spec, 
       e.clear();
       for (size_t i = 0; i < per_file[f].samples && at < static_cast<size_t>(res.size()); ++i, at += stride)
         e.push_back(res(static_cast<Eigen::Index>(at)));
+      at += P.extra[f];  // (continuity rows follow a file's samples)
       fac_sum += autocorrelation_factor(e) * static_cast<double>(e.size());
       fac_n += e.size();
     }
@@ -1021,8 +1117,23 @@ FitResult solve(const std::vector<TimeSeries>& series, const std::string& spec, 
   std::vector<FileFit> sim_files, pred_files;
   Eigen::VectorXd tmp;
   bool sim_ok = true;
-  if (multiple || !P.ic) sim_ok = evaluate(P, mp, ics, pfv, &tmp, nullptr, &sim_files, false);
-  else sim_files = per_file;  // single shooting: the criterion is the whole-run simulation
+  if (P.cont) {
+    // the whole run from each file's first segment's state
+    std::vector<double> ics1;
+    for (size_t f = 0; f < P.files.size(); ++f)
+      for (size_t j = 0; j < P.n_ic; ++j) ics1.push_back(ics[P.ic_at(f, j)]);
+    P.cont = false;
+    P.layout();
+    sim_ok = evaluate(P, mp, ics1, pfv, &tmp, nullptr, &sim_files, false);
+    P.cont = true;
+    P.layout();
+    if (sim_ok)
+      for (size_t f = 0; f < R.files.size(); ++f) R.files[f].model_heading_deg = sim_files[f].model_heading_deg;
+  } else if (multiple || !P.ic) {
+    sim_ok = evaluate(P, mp, ics, pfv, &tmp, nullptr, &sim_files, false);
+  } else {
+    sim_files = per_file;  // single shooting: the criterion is the whole-run simulation
+  }
   const bool pred_ok = evaluate(P, mp, ics, pfv, &tmp, nullptr, &pred_files, true);
   double ss = 0, ss_sim = 0, ss_pred = 0;
   size_t cnt = 0;
@@ -1134,8 +1245,9 @@ double FitResult::param(const std::string& full_name) const {
 std::string FitResult::report() const {
   std::ostringstream o;
   o.precision(5);
-  o << "fit of " << model << " (" << shooting << " shooting";
+  o << "fit of " << model << " (" << (shooting == "continuity" ? std::string("multiple") : shooting) << " shooting";
   if (shooting == "multiple") o << ", " << segment_s << " s segments re-initialised from the measured state";
+  if (shooting == "continuity") o << " with continuity: " << segment_s << " s segments, each its own estimated state, joined by penalties";
   o << ")\n";
   for (size_t i = 0; i < names.size(); ++i) {
     o << "  " << names[i] << " = " << params[i];
@@ -1162,8 +1274,16 @@ std::string FitResult::report() const {
 FitResult fit_model(const std::vector<TimeSeries>& files, const std::string& spec, const FitOptions& o) {
   if (files.empty()) throw std::invalid_argument("fit needs at least one file");
   if (o.shooting == Shooting::kMultiple) return solve(files, spec, o, nullptr, true);
+  if (o.shooting == Shooting::kContinuity) return solve(files, spec, o, nullptr, false, true);
   FitResult single = solve(files, spec, o, nullptr, false);
   if (o.shooting == Shooting::kSingle || !collapsed(single)) return single;
+  // multiple shooting joined by continuity penalties: finite where a whole
+  // run drifts away, and at its optimum the whole run's own (nearly)
+  FitResult cont = solve(files, spec, o, nullptr, false, true);
+  if (!collapsed(cont)) {
+    cont.termination += " (single shooting " + std::string(single.converged ? "converged to an unstable or collapsed model" : "failed: " + single.termination) + ", so multiple shooting with continuity)";
+    return cont;
+  }
   FitResult multi = solve(files, spec, o, nullptr, true);
   multi.termination += " (single shooting " + std::string(single.converged ? "converged to an unstable or collapsed model" : "failed: " + single.termination) + ", so multiple shooting)";
   return multi;
@@ -1171,7 +1291,7 @@ FitResult fit_model(const std::vector<TimeSeries>& files, const std::string& spe
 
 FitResult evaluate_model(const std::vector<TimeSeries>& files, const std::string& spec,
                          const std::vector<double>& params, const FitOptions& o) {
-  FitResult best = solve(files, spec, o, &params, o.shooting == Shooting::kMultiple);
+  FitResult best = solve(files, spec, o, &params, o.shooting == Shooting::kMultiple, o.shooting == Shooting::kContinuity);
   if (o.per_file.empty()) return best;
   // A per-file parameter of a new file (a wave's phase) may have local
   // minima: start it also from its effect's further starts and the values
@@ -1198,7 +1318,7 @@ FitResult evaluate_model(const std::vector<TimeSeries>& files, const std::string
     alts.push_back(p);
   }
   for (const auto& p : alts) {
-    FitResult r = solve(files, spec, o, &p, o.shooting == Shooting::kMultiple);
+    FitResult r = solve(files, spec, o, &p, o.shooting == Shooting::kMultiple, o.shooting == Shooting::kContinuity);
     if (std::isfinite(r.cost) && (!std::isfinite(best.cost) || r.cost < best.cost)) best = std::move(r);
   }
   return best;

@@ -28,7 +28,14 @@
 
 namespace nomoto {
 
-enum class Shooting { kAuto, kSingle, kMultiple };
+/// The fit's criterion: single shooting (the whole run from an estimated
+/// initial state), multiple (segments re-initialised from the measured
+/// state: a short-horizon prediction error, no continuity), or continuity
+/// (segments each with an estimated state, joined by continuity penalties of
+/// a tenth of the noise: finite for a ship that drifts off in a whole run,
+/// the whole run's optimum as the penalties close). kAuto: single, then
+/// continuity where single collapses, then multiple.
+enum class Shooting { kAuto, kSingle, kMultiple, kContinuity };
 
 struct FitOptions {
   Shooting shooting = Shooting::kAuto;
