@@ -12,9 +12,11 @@
 int main(int argc, char** argv) {
   CLI::App app{"nomoto-ship: integrates the ship model and publishes SHIP_STATE (subscribes RUDDER_STATE)"};
   nomoto::cli::ShipArgs ship_args;
+  nomoto::cli::PluginArgs plugins;
   nomoto::cli::NodeArgs node;
   nomoto::ShipNodeOptions o;
   ship_args.add(&app);
+  plugins.add(&app);
   node.add(&app);
   app.add_option("--duration", o.duration_s, "ship time to run [s]")->capture_default_str();
   app.add_option("--heading0", o.heading0_deg, "initial course [deg]")->capture_default_str();
@@ -28,6 +30,7 @@ int main(int argc, char** argv) {
   if (const int rc = nomoto::cli::parse_or_exit(app, argc, argv); rc >= 0) return rc;
   try {
     o.common = node.get();
+    plugins.load();  // before the model that names their effects is parsed
     const nomoto::Ship ship = ship_args.build();
     nomoto::cli::install_stop_handlers();
     return nomoto::run_ship_node(ship, o);

@@ -41,6 +41,8 @@ function(nomoto_lcm_test name)
   gtest_discover_tests(${name} PROPERTIES LABELS integration TIMEOUT 180 DISCOVERY_TIMEOUT 60)
 endfunction()
 nomoto_lcm_test(integration_test)
+add_dependencies(integration_test nomoto_example_wave_yaw)
+target_compile_definitions(integration_test PRIVATE NOMOTO_WAVE_PLUGIN="$<TARGET_FILE:nomoto_example_wave_yaw>")
 # LCM logs written and read in process (no network): a unit test.
 add_executable(lcm_log_test lcm_log_test.cpp)
 target_link_libraries(lcm_log_test PRIVATE nomoto_lcm GTest::gtest_main)

@@ -139,6 +139,39 @@ TEST(Integration, LockstepRecordingMatchesInProcessRun) {
   std::filesystem::remove(csv);
 }
 
+TEST(Integration, APluginEffectRunsInTheShipProcessAsInProcess) {
+  // run --processes --plugin: the ship process loads the effect's plugin
+  // (here the example wave yaw moment, a time-dependent forcing) and the
+  // lockstep recording equals the in-process run. Before: "plugins are loaded
+  // in process only".
+  const std::string log = tmp("wave.lcmlog"), csv = tmp("wave.csv"), ref_csv = tmp("wave_ref.csv");
+  const std::vector<std::string> scenario = {
+      "--model", "nomoto1+wave_yaw", "--param", "K=0.06", "--param", "T=25", "--param", "wave_yaw.amplitude_deg=3",
+      "--param", "wave_yaw.period_s=40", "--param", "wave_yaw.phase_deg=30", "--speed", "8", "--plugin",
+      NOMOTO_WAVE_PLUGIN, "--law", "pid", "--kp", "1", "--kd", "10", "--setpoint", "5", "--duration", "300"};
+  auto with = [&](std::vector<std::string> a, const std::vector<std::string>& more) {
+    a.insert(a.begin(), "run");
+    a.insert(a.end(), more.begin(), more.end());
+    return a;
+  };
+  Proc run(kBin + "/nomoto", with(scenario, {"--processes", "--record", log}));
+  ASSERT_EQ(run.wait_for(120), 0);
+  Proc conv(kBin + "/nomoto", {"convert", log, "--csv", csv});
+  ASSERT_EQ(conv.wait_for(30), 0);
+  Proc in(kBin + "/nomoto", with(scenario, {"--csv", ref_csv}));
+  ASSERT_EQ(in.wait_for(60), 0);
+  const TimeSeries rec = read_csv(csv), ref = read_csv(ref_csv);
+  ASSERT_EQ(rec.size(), ref.size());
+  double worst = 0, swing = 0;
+  for (size_t i = 0; i < ref.size(); ++i) {
+    worst = std::max(worst, std::abs(rec.heading_deg[i] - ref.heading_deg[i]));
+    swing = std::max(swing, std::abs(ref.rudder_cmd_deg[i]));
+  }
+  EXPECT_LT(worst, 0.01);
+  EXPECT_GT(swing, 1.0);  // the pilot works against the wave moment
+  for (const auto& f : {log, csv, ref_csv}) std::filesystem::remove(f);
+}
+
 TEST(Integration, RealtimePidCourseChangeSettles) {
   // Realtime, 10 Hz, the Table I whaler (K = 0.2 1/s, T = 5 s): a 20 deg course
   // change by PID settles within +-1 deg in 40 s of wall time, the rudder within

@@ -4,6 +4,7 @@
 //   ship file / --model --param --> Ship --> run_law | run_programme --> CSV
 //                                        \-> nomoto-ship + nomoto-gear + nomoto-pilot (+ recorder) --> log --> CSV
 #include <cmath>
+#include <filesystem>
 #include <random>
 #include <cstdio>
 
@@ -75,8 +76,6 @@ class RunVerb final : public Verb {
   }
 
   int run() override {
-    if (processes_ && !plugins_.paths.empty())
-      throw CLI::ValidationError("--plugin", "plugins are loaded in process only (not with --processes)");
     plugins_.load();
     return processes_ ? run_processes_() : run_in_process();
   }
@@ -117,6 +116,8 @@ class RunVerb final : public Verb {
     if (r.recorder == "nomoto-record" && clock_ != "lockstep")
       throw CLI::ValidationError("run", "nomoto-record's handshake needs --clock lockstep; use --recorder lcm-logger");
     r.ship_argv = ship_.argv();
+    for (const auto& p : plugins_.paths)  // the ship integrates the model: it loads the effects' plugins
+      r.ship_argv.insert(r.ship_argv.end(), {"--plugin", std::filesystem::absolute(p).string()});
     if (!record_.empty() && r.recorder == "nomoto-record") r.ship_argv.push_back("--wait-recorder");
     r.ship_argv.insert(r.ship_argv.end(), common.begin(), common.end());
     r.ship_argv.insert(r.ship_argv.end(),

@@ -522,13 +522,13 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
                                                        u.effect) != D.missing_effects.end();
                                     }),
                      D.untestable.end());
-  // Where the speed fell and the speed-scaled indices were tried (or are in
+  // Where the speed fell by a quarter or more and the speed-scaled indices were tried (or are in
   // the model) but the error stays, the manoeuvre is beyond a Nomoto model.
   bool speed_tried = current.model.find("speed_dependence") != std::string::npos;
   for (const auto& s : D.steps)
     for (const auto& c : s.candidates) speed_tried = speed_tried || c.effect == "speed_dependence";
   for (auto& u : D.unexplained)
-    if (u.kind == "window" && speed_tried && u.speed_loss >= 0.1)
+    if (u.kind == "window" && speed_tried && u.speed_loss >= 0.25)
       u.hint = "speed falls " + fmt(100 * u.speed_loss, 2) + " % here" +
                (u.segment.empty() ? std::string() : " (" + u.segment + ")") +
                " and the speed-scaled indices (speed_dependence, " +

@@ -64,11 +64,20 @@ double noise_from_second_differences(const std::vector<double>& x) {
   std::vector<double> a(d.size());
   for (size_t i = 0; i < d.size(); ++i) a[i] = std::abs(d[i]);
   std::nth_element(a.begin(), a.begin() + a.size() / 2, a.end());
-  const double mad = 1.4826 * a[a.size() / 2] / std::sqrt(6.0);
-  if (mad > 0.0) return mad;
-  // Quantised (most second differences exactly 0: a heading kept to three
-  // significant digits): the RMS of the second differences below their 95th
-  // percentile, the size of the quantisation noise rather than none.
+  return 1.4826 * a[a.size() / 2] / std::sqrt(6.0);
+}
+
+/// noise_from_second_differences, and where that is 0 because the signal is
+/// quantised (most second differences exactly 0: a heading kept to three
+/// significant digits), the RMS of the second differences below their 95th
+/// percentile: the size of the quantisation noise rather than none. (The
+/// fit keeps the MAD with its floor as the weight: a turn's coarse heading
+/// resolution must not hand the criterion to the yaw rate.)
+double quantisation_aware_noise(const std::vector<double>& x) {
+  const double mad = noise_from_second_differences(x);
+  if (mad > 0.0 || x.size() < 5) return mad;
+  std::vector<double> a;
+  for (size_t i = 1; i + 1 < x.size(); ++i) a.push_back(std::abs(x[i + 1] - 2 * x[i] + x[i - 1]));
   std::sort(a.begin(), a.end());
   const size_t keep = a.size() - a.size() / 20;
   double ss = 0;
@@ -1175,7 +1184,7 @@ bool collapsed(const FitResult& r) {
 
 }  // namespace
 
-double noise_level(const std::vector<double>& x) { return noise_from_second_differences(x); }
+double noise_level(const std::vector<double>& x) { return quantisation_aware_noise(x); }
 
 DataSummary summarise_data(const std::vector<TimeSeries>& series) {
   const Model m = Model::parse("nomoto1");

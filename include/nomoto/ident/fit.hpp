@@ -161,7 +161,8 @@ DataSummary summarise_data(const std::vector<TimeSeries>& files);
 double autocorrelation_factor(const std::vector<double>& residual);
 
 /// White-noise level of a sampled signal from its second differences
-/// (median absolute deviation, robust to manoeuvres), in its own unit.
+/// (median absolute deviation, robust to manoeuvres), in its own unit; for a
+/// quantised signal, whose MAD is 0, the size of its quantisation noise.
 double noise_level(const std::vector<double>& x);
 
 /// Compass heading unwrapped to a continuous angle [deg].
