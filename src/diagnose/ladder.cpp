@@ -533,8 +533,9 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
                (u.segment.empty() ? std::string() : " (" + u.segment + ")") +
                " and the speed-scaled indices (speed_dependence, " +
                (current.model.find("speed_dependence") != std::string::npos ? "in the model" : "tried, not accepted") +
-               ") do not follow it: beyond a Nomoto model (drift angle, propeller race and the flow of a "
-               "hard turn change with the speed; no index model holds there)";
+               ") do not follow it: with a quarter of the speed lost the drift angle, the propeller race and "
+               "the flow change beyond what speed-scaled indices hold; a manoeuvre beyond a Nomoto model, or "
+               "one the other manoeuvres pull the model away from: diagnose it apart to tell";
   D.fits = D.base.fits;
   for (const auto& s : D.steps)
     for (const auto& c : s.candidates) D.fits += c.fits;
