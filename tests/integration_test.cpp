@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <lcm/lcm-cpp.hpp>
 #include <thread>
@@ -170,6 +171,23 @@ TEST(Integration, APluginEffectRunsInTheShipProcessAsInProcess) {
   EXPECT_LT(worst, 0.01);
   EXPECT_GT(swing, 1.0);  // the pilot works against the wave moment
   for (const auto& f : {log, csv, ref_csv}) std::filesystem::remove(f);
+}
+
+TEST(Integration, ARecordingIsNeverOverwritten) {
+  // nomoto-record creates its file exclusively and refuses an existing one
+  // (exit 2, the file untouched); nomoto run --processes --record refuses
+  // before starting anything. Before: both truncated the old recording.
+  const std::string log = tmp("kept.lcmlog");
+  { std::ofstream(log) << "an earlier recording"; }
+  Proc rec(kBin + "/nomoto-record", {log});
+  EXPECT_EQ(rec.wait_for(30), 2);
+  Proc run(kBin + "/nomoto", {"run", "--processes", "--ship", ship_file("nomoto_freighter.toml"), "--duration", "5",
+                              "--record", log});
+  EXPECT_EQ(run.wait_for(30), 2);
+  std::ifstream in(log);
+  std::string kept((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(kept, "an earlier recording");
+  std::filesystem::remove(log);
 }
 
 TEST(Integration, RealtimePidCourseChangeSettles) {

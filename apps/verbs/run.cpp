@@ -110,6 +110,8 @@ class RunVerb final : public Verb {
     const auto num = flag_number;
     ProcessRun r;
     r.lcm_url = lcm_url_;
+    if (!record_.empty() && std::filesystem::exists(record_))
+      throw CLI::ValidationError("--record", record_ + " exists: a recording is never overwritten (remove it or name another)");
     r.record = record_;
     const std::vector<std::string> common = {"--clock", clock_, "--dt", num(dt_), "--timeout", num(timeout_)};
     r.recorder = !recorder_.empty() ? recorder_ : (clock_ == "lockstep" ? "nomoto-record" : "lcm-logger");

@@ -2,6 +2,11 @@
 // acknowledgement of each complete ship tick on RECORDER_ACK.
 //
 //   every channel --> lcm::LogFile (lcm-logger's format) ; complete tick k --> RECORDER_ACK
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 #include <map>
 
 #include "node_util.hpp"
@@ -15,9 +20,23 @@ namespace nomoto {
 using namespace lcm_node;
 
 int run_recorder_node(const RecorderNodeOptions& o) {
+  // A recording is never overwritten: the file is created exclusively
+  // (O_EXCL), before anything else, or the recorder refuses.
+  {
+    const int fd = ::open(o.path.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0644);
+    if (fd < 0) {
+      if (errno == EEXIST)
+        std::fprintf(stderr, "recorder: %s exists: a recording is never overwritten (remove it or name another)\n",
+                     o.path.c_str());
+      else
+        std::fprintf(stderr, "recorder: cannot create %s: %s\n", o.path.c_str(), std::strerror(errno));
+      return kExitBadInput;
+    }
+    ::close(fd);
+  }
   lcm::LCM lcm(o.common.lcm_url);
   if (!opened(lcm, "recorder", o.common.lcm_url)) return kExitLcm;
-  lcm::LogFile log(o.path, "w");
+  lcm::LogFile log(o.path, "w");  // the empty file just created
   if (!log.good()) {
     std::fprintf(stderr, "recorder: cannot write %s\n", o.path.c_str());
     return kExitBadInput;
