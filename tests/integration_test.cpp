@@ -447,6 +447,42 @@ TEST(Integration, ShipWithoutRudderKeepsTheLastAndFlagsIt) {
   EXPECT_NE(states.got.back().status & ship_state_t::STALE_INPUT, 0);
 }
 
+TEST(Integration, ARestartedGearTakesTheShipsRudderInsteadOfZero) {
+  // Realtime zigzag: the gear is killed while the rudder is over (|delta| > 5
+  // deg) and restarted 0.5 s later. The new gear takes the rudder the ship
+  // last reported until its first command, so the ship's rudder moves no
+  // faster than the gear can (2.32 deg/s) allowing for a late tick. Before: it
+  // jumped to 0 (97.7 deg/s over one tick).
+  const std::string ship_f = ship_file("nomoto_freighter.toml");
+  const std::vector<std::string> gear_args = {"--clock", "realtime", "--rate-degps", "2.32", "--max-deg", "35"};
+  auto gear = std::make_unique<Proc>(kBin + "/nomoto-gear", gear_args);
+  Proc pilot(kBin + "/nomoto-pilot", {"--clock", "realtime", "--law", "hysteresis", "--delta", "10", "--psi", "10",
+                                      "--setpoint", "0"});
+  Proc ship(kBin + "/nomoto-ship", {"--clock", "realtime", "--ship", ship_f, "--duration", "60"});
+  lcm::LCM lcm;
+  Listener<ship_state_t> states;
+  lcm.subscribe("SHIP_STATE", &Listener<ship_state_t>::handle, &states);
+  ASSERT_TRUE(pump_until(lcm, 40, [&] {
+    return !states.got.empty() && states.got.back().t_sim > 15 && std::abs(states.got.back().rudder) > 5 * kRad;
+  }));
+  gear->stop(SIGKILL);
+  const double killed_at = states.got.back().t_sim;
+  pump_until(lcm, 0.5, [] { return false; });
+  gear = std::make_unique<Proc>(kBin + "/nomoto-gear", gear_args);
+  ASSERT_TRUE(pump_until(lcm, 20, [&] { return !states.got.empty() && states.got.back().t_sim > killed_at + 5; }));
+  ship.stop();
+  // the rudder's change from tick to tick: the gear's 0.23 deg per 0.1 s, a
+  // few times that where the loaded machine makes the realtime ship late;
+  // the old jump to 0 was the whole 10 deg
+  double worst = 0;
+  for (size_t i = 1; i < states.got.size(); ++i) {
+    const auto &a = states.got[i - 1], &b = states.got[i];
+    if (b.seq != a.seq + 1 || b.source != a.source) continue;
+    worst = std::max(worst, std::abs(b.rudder - a.rudder) * kDeg);
+  }
+  EXPECT_LT(worst, 3.0);  // deg per tick
+}
+
 TEST(Integration, KillAndRestartTheAutopilotMidRun) {
   // Lockstep with the handshake recorder: the autopilot is killed mid-run and
   // restarted 1.5 s later. The ship publishes the waiting tick again, the new

@@ -9,6 +9,7 @@
 #include "nomoto/gear/steering_gear.hpp"
 #include "nomoto/rudder_cmd_t.hpp"
 #include "nomoto/rudder_state_t.hpp"
+#include "nomoto/ship_state_t.hpp"
 
 namespace nomoto {
 using namespace lcm_node;
@@ -33,6 +34,18 @@ int run_gear_node(const GearNodeOptions& o) {
         return Verdict::kOk;
       },
       rejects, false, Authority{true, o.common.accept_source, o.common.timeout_s});
+  // The ship reports the rudder it integrates with: a gear (re)started
+  // mid-run takes that angle instead of 0 until its first command, so a
+  // restart never jumps the rudder (a HIL gear would read its own sensor).
+  Rejects ship_rejects;
+  Inbox<ship_state_t> ships(
+      lcm, o.common.channels.ship_state,
+      [&](const ship_state_t& m) {
+        if (!finite_all({m.rudder, m.t_sim})) return Verdict::kNonFinite;
+        if (std::abs(m.rudder) > o.gear.max_deg * M_PI / 180.0 + 1e-9 || m.t_sim < 0) return Verdict::kRange;
+        return Verdict::kOk;
+      },
+      ship_rejects, true, Authority{true, 0, o.common.timeout_s});
   SteeringGear gear(o.gear);
   Stamp stamp;
   int64_t answers = -1;
@@ -54,15 +67,37 @@ int run_gear_node(const GearNodeOptions& o) {
   };
   std::fprintf(stderr, "gear: max %g deg, rate %g deg/s, lag %g s, dead zone %g deg, %s clock\n", o.gear.max_deg,
                o.gear.rate_degps, o.gear.lag_s, o.gear.deadzone_deg, lockstep ? "lockstep" : "realtime");
+  bool commanded = false;
+  auto adopt = [&]() {  // before the first command: the rudder the ship last reported
+    ship_state_t m;
+    bool got = false;
+    while (ships.pop(&m)) got = true;
+    if (!got || commanded) return false;
+    if (lockstep) t_gear = std::max(t_gear, m.t_sim);
+    t_sim = m.t_sim;
+    if (std::abs(m.rudder - gear.angle(now_gear())) > 1e-12) {
+      gear.reset(now_gear(), m.rudder);
+      std::fprintf(stderr, "gear: took the ship's rudder %.3f deg at t = %.1f s\n", m.rudder * 180.0 / M_PI, m.t_sim);
+    }
+    return true;
+  };
+  // a ship already running publishes within its tick (or its lockstep repeat):
+  // wait for it briefly before the first answer
+  for (const double w0 = mono_s(); mono_s() - w0 < 0.5 && !stop_requested();) {
+    pump(lcm, 0.02);
+    if (adopt()) break;
+  }
   publish();  // tells the ship the gear is there
   const double period = 1.0 / o.publish_hz;
   while (!stop_requested()) {
     pump(lcm, lockstep ? 0.05 : std::min(period, 0.01));
+    if (adopt()) publish();
     rudder_cmd_t c;
     while (cmds.pop(&c)) {
       if (lockstep) t_gear = std::max(t_gear, c.t_sim);
       const double t = now_gear();
       gear.command(t, c.angle);
+      commanded = true;
       answers = c.answers_seq;
       t_sim = c.t_sim;
       stale = false;
