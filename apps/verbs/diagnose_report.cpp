@@ -159,12 +159,7 @@ std::string summary_text(const Diagnosis& d) {
   for (size_t i = 0; i < d.final.fit.names.size(); ++i)
     o << "    " << d.final.fit.names[i] << " = " << fmt(d.final.fit.params[i], 6) << " +- "
       << fmt(d.final.fit.stderr_[i], 3) << "\n";
-  if (const NorrbinForm n = norrbin_form(d.final.fit); n.valid) {
-    o << "    Norrbin form: " << fmt(n.T_s, 4) << " r' " << (n.n1 < 0 ? "- r" : "+ r") << (n.n3_s2 < 0 ? " - " : " + ") << fmt(std::abs(n.n3_s2), 4)
-      << " r^3 = " << fmt(n.K_per_s, 4) << " delta: course-" << (n.n1 < 0 ? "unstable" : "stable");
-    if (std::isfinite(n.loop_yaw_rate_degps)) o << ", spiral loop to +-" << fmt(n.loop_yaw_rate_degps, 3) << " deg/s";
-    o << "\n";
-  }
+  if (const std::string n = describe(norrbin_form(d.final.fit)); !n.empty()) o << "    " << n << "\n";
   for (const auto& u : d.untestable) o << "  untestable: " << u.effect << ": " << u.reason << "\n";
   for (const auto& x : d.indistinguishable) o << "  indistinguishable: " << x.a << " and " << x.b << ": " << x.reason << "\n";
   if (d.unexplained.empty()) o << "  unexplained: nothing (the residual is at the noise level)\n";
@@ -211,6 +206,7 @@ std::string write_report(const Diagnosis& d, const std::vector<TimeSeries>& file
   if (val_ok) h << "<img src=\"validation.png\" alt=\"validation error by step\">\n";
   h << "<h2>Final parameters</h2>\n";
   params_table(h, d.final);
+  if (const std::string n = describe(norrbin_form(d.final.fit)); !n.empty()) h << "<p>" << esc(n) << ".</p>\n";
   h << "<p>" << esc(d.stderr_method) << ".</p>\n";
   h << "<h2>The ladder</h2>\n<p>Rule: " << esc(d.rule) << ".</p>\n";
   for (size_t s = 0; s < d.steps.size(); ++s) {

@@ -1245,6 +1245,16 @@ NorrbinForm norrbin_form(const FitResult& r) {
   return n;
 }
 
+std::string describe(const NorrbinForm& n) {
+  if (!n.valid) return {};
+  std::ostringstream o;
+  o.precision(4);
+  o << "Norrbin form: " << n.T_s << " r' " << (n.n1 < 0 ? "- r" : "+ r") << (n.n3_s2 < 0 ? " - " : " + ")
+    << std::abs(n.n3_s2) << " r^3 = " << n.K_per_s << " delta: course-" << (n.n1 < 0 ? "unstable" : "stable");
+  if (std::isfinite(n.loop_yaw_rate_degps)) o << ", spiral loop to +-" << n.loop_yaw_rate_degps << " deg/s";
+  return o.str();
+}
+
 double FitResult::param(const std::string& full_name) const {
   for (size_t i = 0; i < names.size(); ++i)
     if (names[i] == full_name) return params[i];
@@ -1265,12 +1275,8 @@ std::string FitResult::report() const {
     if (at_bound[i]) o << " (at its bound)";
     o << "\n";
   }
-  if (const NorrbinForm n = norrbin_form(*this); n.valid) {
-    o << "  Norrbin form: " << n.T_s << " r' " << (n.n1 < 0 ? "- r" : "+ r") << (n.n3_s2 < 0 ? " - " : " + ") << std::abs(n.n3_s2)
-      << " r^3 = " << n.K_per_s << " delta: course-" << (n.n1 < 0 ? "unstable" : "stable");
-    if (std::isfinite(n.loop_yaw_rate_degps)) o << ", spiral loop to +-" << n.loop_yaw_rate_degps << " deg/s";
-    o << (norrbin ? " (estimated as 1/T, K/T, p/T)" : "") << "\n";
-  }
+  if (const std::string n = describe(norrbin_form(*this)); !n.empty())
+    o << "  " << n << (norrbin ? " (estimated as 1/T, K/T, p/T)" : "") << "\n";
   o << "  RMS heading " << rms_heading_deg << " deg (whole-run simulation " << sim_rms_heading_deg
     << " deg, short-horizon prediction " << pred_rms_heading_deg << " deg)\n";
   for (const auto& f : files)

@@ -141,6 +141,9 @@ struct NorrbinForm {
   double loop_yaw_rate_degps = NAN;  ///< 1/sqrt(n3) for an unstable ship with n3 > 0, else NaN
 };
 NorrbinForm norrbin_form(const FitResult& fit);
+/// "Norrbin form: T r' - r + n3 r^3 = K delta: course-unstable, spiral loop
+/// to +-X deg/s"; empty when not valid.
+std::string describe(const NorrbinForm& n);
 
 /// Fits `spec` to the files. Throws std::invalid_argument for an unusable file
 /// (no rudder column, fewer than 10 samples) naming it.
