@@ -340,6 +340,42 @@ TEST(Integration, ARogueAutopilotCannotTakeTheRudder) {
   EXPECT_TRUE(flagged) << "the gear never flagged the foreign commands";
 }
 
+TEST(Integration, APoisonedStringLengthCannotKillTheGearOrTheRecorder) {
+  // A RUDDER_CMD with the right fingerprint whose `law` string has length 0:
+  // LCM 1.3.1's generated decoder throws std::length_error there, which took
+  // nomoto-gear and nomoto-record down (found by the fuzz test). Now it is
+  // rejected and counted, and the next good command is answered.
+  const std::string log = tmp("poison.lcmlog");
+  Proc gear(kBin + "/nomoto-gear", {"--clock", "realtime"});
+  Proc rec(kBin + "/nomoto-record", {log});
+  lcm::LCM lcm;
+  Listener<rudder_state_t> states;
+  lcm.subscribe("RUDDER_STATE", &Listener<rudder_state_t>::handle, &states);
+  ASSERT_TRUE(pump_until(lcm, 10, [&] { return !states.got.empty(); }));
+  rudder_cmd_t c{};
+  c.source = 9;
+  c.answers_seq = -1;
+  c.law = "";
+  std::string bytes(static_cast<size_t>(c.getEncodedSize()), '\0');
+  c.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+  // fingerprint (8) + four int64 + two doubles: the law's length field
+  std::fill(bytes.begin() + 56, bytes.begin() + 60, '\0');
+  for (int i = 0; i < 5; ++i) lcm.publish("RUDDER_CMD", bytes.data(), static_cast<unsigned>(bytes.size()));
+  c.seq = 1;
+  c.angle = 5 * kRad;
+  c.law = "pid";
+  lcm.publish("RUDDER_CMD", &c);
+  ASSERT_TRUE(pump_until(lcm, 5, [&] { return !states.got.empty() && states.got.back().commanded > 4 * kRad; }));
+  EXPECT_TRUE(gear.alive());
+  EXPECT_TRUE(rec.alive());
+  bool flagged = false;
+  for (const auto& m : states.got) flagged = flagged || (m.status & rudder_state_t::REJECTED_INPUT);
+  EXPECT_TRUE(flagged);
+  gear.stop();
+  rec.stop();
+  std::filesystem::remove(log);
+}
+
 TEST(Integration, ShipRejectsRudderBeyondTheGearLimitAndNaN) {
   Proc ship(kBin + "/nomoto-ship", {"--clock", "realtime", "--ship", ship_file("nomoto_freighter.toml"), "--duration",
                                     "5", "--timeout", "10"});

@@ -1,3 +1,4 @@
+#include "nomoto/lcm/decode.hpp"
 #include "nomoto/lcm/log.hpp"
 
 #include "nomoto/io/csv.hpp"
@@ -22,7 +23,7 @@ constexpr double kDeg = 180.0 / M_PI;
 
 template <class M>
 bool decode(const lcm::LogEvent* ev, M* m) {
-  return m->decode(ev->data, 0, ev->datalen) >= 0;
+  return decode_message(m, ev->data, ev->datalen);
 }
 
 lcm::LogFile open_log(const std::string& path) {

@@ -15,6 +15,7 @@
 #include <string>
 #include <type_traits>
 
+#include "nomoto/lcm/decode.hpp"
 #include "nomoto/gear/steering_gear.hpp"
 #include "nomoto/lcm/nodes.hpp"
 #include "nomoto/rudder_state_t.hpp"
@@ -162,9 +163,9 @@ class Inbox {
  private:
   void handle(const lcm::ReceiveBuffer* rbuf, const std::string& /*chan*/) {
     M m;
-    if (m.decode(rbuf->data, 0, rbuf->data_size) < 0) {
+    if (!decode_message(&m, rbuf->data, static_cast<int>(rbuf->data_size))) {
       ++rejects_.type;
-      std::fprintf(stderr, "rejected a message on %s: not a %s (wrong type or fingerprint)\n", channel_.c_str(),
+      std::fprintf(stderr, "rejected a message on %s: not a %s (wrong type, fingerprint or a malformed field)\n", channel_.c_str(),
                    M::getTypeName());
       return;
     }

@@ -10,6 +10,7 @@
 #include <map>
 
 #include "node_util.hpp"
+#include "nomoto/lcm/decode.hpp"
 #include "nomoto/autopilot_status_t.hpp"
 #include "nomoto/recorder_ack_t.hpp"
 #include "nomoto/rudder_cmd_t.hpp"
@@ -76,23 +77,23 @@ int run_recorder_node(const RecorderNodeOptions& o) {
     bool repeat = false;
     if (chan == ch.ship_state) {
       ship_state_t m;
-      if (m.decode(rbuf->data, 0, rbuf->data_size) < 0) return;
+      if (!decode_message(&m, rbuf->data, static_cast<int>(rbuf->data_size))) return;
       k = m.seq;
       repeat = (m.status & ship_state_t::REPEAT) != 0;
       ticks[k].state = true;
     } else if (chan == ch.rudder_cmd) {
       rudder_cmd_t m;
-      if (m.decode(rbuf->data, 0, rbuf->data_size) < 0 || m.answers_seq < 0) return;
+      if (!decode_message(&m, rbuf->data, static_cast<int>(rbuf->data_size)) || m.answers_seq < 0) return;
       k = m.answers_seq;
       ticks[k].cmd = true;
     } else if (chan == ch.rudder_state) {
       rudder_state_t m;
-      if (m.decode(rbuf->data, 0, rbuf->data_size) < 0 || m.answers_seq < 0) return;
+      if (!decode_message(&m, rbuf->data, static_cast<int>(rbuf->data_size)) || m.answers_seq < 0) return;
       k = m.answers_seq;
       ticks[k].rudder = true;
     } else if (chan == ch.autopilot_status) {
       autopilot_status_t m;
-      if (m.decode(rbuf->data, 0, rbuf->data_size) < 0 || m.answers_seq < 0) return;
+      if (!decode_message(&m, rbuf->data, static_cast<int>(rbuf->data_size)) || m.answers_seq < 0) return;
       k = m.answers_seq;
       ticks[k].status = true;
     } else {
