@@ -29,6 +29,7 @@
 #include "nomoto/rudder_state_t.hpp"
 #include "nomoto/ship_state_t.hpp"
 #include "nomoto/heading_setpoint_t.hpp"
+#include "nomoto/autopilot_status_t.hpp"
 #include "test_util.hpp"
 
 namespace fs = std::filesystem;
@@ -176,7 +177,14 @@ TEST(Fuzz, MessageDecoders) {
   std::fill(poisoned.begin() + 56, poisoned.begin() + 60, '\0');  // fingerprint, 4 int64, 2 double
   rudder_cmd_t p;
   EXPECT_FALSE(decode_message(&p, poisoned.data(), static_cast<int>(poisoned.size())));
-  fuzz("messages", {encoded(st), encoded(cmd), encoded(rs), encoded(sp), poisoned}, [](const std::string& b) {
+  // and its length INT32_MIN, on which the decoder's length - 1 overflows (UBSan, scripts/fuzz)
+  std::string overflow = poisoned;
+  overflow[56] = '\x80';
+  EXPECT_FALSE(decode_message(&p, overflow.data(), static_cast<int>(overflow.size())));
+  autopilot_status_t as{};
+  as.seq = 2, as.law = "pid", as.setpoint = 0.3;
+  fuzz("messages", {encoded(st), encoded(cmd), encoded(rs), encoded(sp), encoded(as), poisoned, overflow},
+       [](const std::string& b) {
     // decode_message, as every node and the log reader decode: true or false,
     // never an exception (LCM's own decoders throw std::length_error on a
     // string length of 0: found by this test, in rudder_cmd_t.law)
@@ -184,9 +192,11 @@ TEST(Fuzz, MessageDecoders) {
     rudder_cmd_t c;
     rudder_state_t r;
     heading_setpoint_t h;
+    autopilot_status_t s;
     const int len = static_cast<int>(b.size());
     for (bool ok : {decode_message(&a, b.data(), len), decode_message(&c, b.data(), len),
-                    decode_message(&r, b.data(), len), decode_message(&h, b.data(), len)})
+                    decode_message(&r, b.data(), len), decode_message(&h, b.data(), len),
+                    decode_message(&s, b.data(), len)})
       (void)ok;
     if (decode_message(&c, b.data(), len)) ASSERT_LE(c.law.size(), b.size());
   });
