@@ -86,8 +86,9 @@ struct Ladder {
     return o;
   }
 
-  /// Fits e's model to all files from the nested start and from each further
-  /// start of the effect; keeps the lowest cost among the fits that ran.
+  /// Fits e's model to all files from the nested start, from the base start
+  /// the effect implies and from each of its further starts; keeps the fit
+  /// with the lowest whole-run error among those that may be ranked.
   FitResult fit_from_starts(Evaluation* e, const std::vector<std::pair<std::string, double>>& start,
                             const Effect* effect, const FitResult* parent) const {
     FitResult best = fit_model(files, e->model, options_for(e->per_file, start, parent));
@@ -111,8 +112,11 @@ struct Ladder {
       effect->start(summary, own.data());
       more.insert(more.begin(), own);
     }
-    for (size_t m = 0; m < more.size(); ++m) {
-      const auto& alt = more[m];
+    // ranked by the whole run (costs of different criteria do not compare)
+    auto ok = [](const FitResult& x) {
+      return std::isfinite(x.sim_rms_heading_deg) && (x.shooting == "single" || x.shooting == "continuity");
+    };
+    for (const auto& alt : more) {
       auto s = start;
       auto put = [&](const std::string& n, double v) {
         s.erase(std::remove_if(s.begin(), s.end(), [&](const auto& x) { return x.first == n; }), s.end());
@@ -122,10 +126,6 @@ struct Ladder {
       if (base_alt) put(kname, K), put(tname, T);
       FitResult r = fit_model(files, e->model, options_for(e->per_file, s, base_alt ? nullptr : parent));
       ++e->fits;
-      // ranked by the whole run (costs of different criteria do not compare)
-      auto ok = [](const FitResult& x) {
-        return std::isfinite(x.sim_rms_heading_deg) && (x.shooting == "single" || x.shooting == "continuity");
-      };
       if (ok(r) && (!ok(best) || r.sim_rms_heading_deg < best.sim_rms_heading_deg)) best = r;
     }
     return best;
@@ -524,7 +524,8 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
                      D.untestable.end());
   // Where the speed fell by a quarter or more and the speed-scaled indices were tried (or are in
   // the model) but the error stays, the manoeuvre is beyond a Nomoto model.
-  bool speed_tried = current.model.find("speed_dependence") != std::string::npos;
+  const bool speed_in_model = current.model.find("speed_dependence") != std::string::npos;
+  bool speed_tried = speed_in_model;
   for (const auto& s : D.steps)
     for (const auto& c : s.candidates) speed_tried = speed_tried || c.effect == "speed_dependence";
   for (auto& u : D.unexplained)
@@ -532,7 +533,7 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
       u.hint = "speed falls " + fmt(100 * u.speed_loss, 2) + " % here" +
                (u.segment.empty() ? std::string() : " (" + u.segment + ")") +
                " and the speed-scaled indices (speed_dependence, " +
-               (current.model.find("speed_dependence") != std::string::npos ? "in the model" : "tried, not accepted") +
+               (speed_in_model ? "in the model" : "tried, not accepted") +
                ") do not follow it: with a quarter of the speed lost the drift angle, the propeller race and "
                "the flow change beyond what speed-scaled indices hold; a manoeuvre beyond a Nomoto model, or "
                "one the other manoeuvres pull the model away from: diagnose it apart to tell";

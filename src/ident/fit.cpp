@@ -92,6 +92,7 @@ struct Prepared {
   bool has_r = false, has_speed = false;
   double u0 = NAN;
   double h = NAN;  // the sampling interval when uniform (to 1e-9), else NaN
+  double max_abs_delta = 0.0;  // of the input, after smoothing
   double sig_psi = 0, sig_r = 0;
 };
 
@@ -139,6 +140,7 @@ Prepared prepare(const TimeSeries& ts, const Model& model, const FitOptions& o) 
     local_fit(d.t, d.delta, std::max(1, static_cast<int>(std::lround(0.3 / dt))), 2, &smooth, &slope);
     d.delta = smooth;
   }
+  for (double v : d.delta) d.max_abs_delta = std::max(d.max_abs_delta, std::abs(v));
   local_fit(d.t, d.psi, w, 2, &d.psi_s, &slope);
   if (!d.r.empty()) {
     local_fit(d.t, d.r, w, 2, &d.r_s, &d.rdot_s);
@@ -188,7 +190,6 @@ class FitOde final : public OdeSystem {
     if (gear_) rate_idx_ = *m.find_param("rudder_rate_limit.rate_degps");
     n_ = (second_ ? 3 : 2) + (gear_ ? 1 : 0);
     ig_ = second_ ? 3 : 2;
-    for (double v : d.delta) max_abs_input_ = std::max(max_abs_input_, std::abs(v));
   }
   int n() const { return n_; }
   std::vector<double>& p() { return p_; }
@@ -196,10 +197,10 @@ class FitOde final : public OdeSystem {
   double speed(double t) const { return d_.has_speed ? interp(d_.speed, t) : NAN; }
   /// The fit estimates K, T, p in Norrbin's coordinates (struct Norrbin).
   void set_norrbin(const Norrbin& n) { norrbin_ = n; }
-  YawCoefficients coeffs(double t) const { return m_.coefficients(model_params(p_.data()), Signals{speed(t), t}, ctx_); }
 
   int rhs(double t, const double* y, double* ydot) override {
-    m_.yaw_rhs(coeffs(t), model_params(p_.data()), gear_ ? y[ig_] : input(t), y, ydot);
+    const double* mp = model_params(p_.data());  // (converted once per call)
+    m_.yaw_rhs(m_.coefficients(mp, Signals{speed(t), t}, ctx_), mp, gear_ ? y[ig_] : input(t), y, ydot);
     if (gear_) {
       const double R = p_[rate_idx_] * kRad;
       ydot[ig_] = smooth_rate_limited_rate(input(t), y[ig_], R);
@@ -219,7 +220,7 @@ class FitOde final : public OdeSystem {
     y[1] = r;
     double delta = input(t);
     if (gear_ && c.K != 0.0) {
-      const double lim = std::max(std::abs(input(t)), max_abs_input_);
+      const double lim = std::max(std::abs(input(t)), d_.max_abs_delta);
       delta = std::clamp((r + c.p * r * r * r) / c.K - c.bias_rad, -lim, lim);
     }
     if (second_) y[2] = m_.z_of(c, delta, rdot);
@@ -249,7 +250,6 @@ class FitOde final : public OdeSystem {
   bool second_ = false, gear_ = false;
   size_t rate_idx_ = 0;
   int n_ = 2, ig_ = 2;
-  double max_abs_input_ = 0.0;
   Norrbin norrbin_;
   mutable std::vector<double> q_;
 };
@@ -467,6 +467,10 @@ bool evaluate(Problem& P, const std::vector<double>& mp, const std::vector<doubl
   std::vector<double> jrows;  // row-major, nth per row
   const int delay_i = P.model.find_param("sensor_delay.delay_s") ? static_cast<int>(*P.model.find_param("sensor_delay.delay_s")) : -1;
   const double tau = delay_i >= 0 ? mp[delay_i] : 0.0;
+  // the delay's theta column (it only shifts time: its derivative is -y' there), -1: none or held
+  const int jdelay = delay_i >= 0 && !P.is_fixed[delay_i]
+                         ? static_cast<int>(std::find(P.free.begin(), P.free.end(), static_cast<size_t>(delay_i)) - P.free.begin())
+                         : -1;
   if (per_file) per_file->clear();
   struct FileOut {
     std::vector<double> rv;
@@ -595,9 +599,6 @@ bool evaluate(Problem& P, const std::vector<double>& mp, const std::vector<doubl
         }
         if (cont && si > 0) {
           // continuity: the previous segment's end against this start
-          const int jdelay = delay_i >= 0 && !P.is_fixed[delay_i]
-                                 ? static_cast<int>(std::find(P.free.begin(), P.free.end(), static_cast<size_t>(delay_i)) - P.free.begin())
-                                 : -1;
           for (int i = 0; i < n; ++i) {
             const double sc = sigma_c(i);
             crv.push_back((y_end[i] - y0[i]) / sc);
@@ -646,10 +647,9 @@ bool evaluate(Problem& P, const std::vector<double>& mp, const std::vector<doubl
               row_psi[theta_of[s]] = sens[s * n + 0] / d.sig_psi;
               if (row_r) row_r[theta_of[s]] = sens[s * n + 1] / d.sig_r;
             }
-            if (delay_i >= 0 && !P.is_fixed[delay_i]) {
-              const size_t j = std::find(P.free.begin(), P.free.end(), static_cast<size_t>(delay_i)) - P.free.begin();
-              row_psi[j] = -ydot[0] / d.sig_psi;  // psi_meas(t) = psi(t - tau)
-              if (row_r) row_r[j] = -ydot[1] / d.sig_r;
+            if (jdelay >= 0) {
+              row_psi[jdelay] = -ydot[0] / d.sig_psi;  // psi_meas(t) = psi(t - tau)
+              if (row_r) row_r[jdelay] = -ydot[1] / d.sig_r;
             }
           }
         }
@@ -731,6 +731,7 @@ void data_start(const std::vector<Prepared>& files, DataSummary* s) {
   if (!std::isfinite(K) || K == 0.0) K = 0.05;
   if (!std::isfinite(bias_deg) || std::abs(bias_deg) > 10.0) bias_deg = 0.0;
   s->K0 = K, s->T0 = T, s->bias0_deg = bias_deg;
+  s->max_abs_yaw_rate_radps = rmax;
   s->K0_cubic = s->T0_cubic = s->p0_cubic = NAN;
   // the cubic form only where the yaw rate makes r^3 differ from r (0.05 deg/s,
   // cubic_yaw's own testability bound)
@@ -756,7 +757,6 @@ DataSummary summarise(const std::vector<Prepared>& files, const std::vector<Time
   double hsum = 0;
   size_t hn = 0;
   for (const auto& d : files) {
-    for (double v : d.r_s) s.max_abs_yaw_rate_radps = std::max(s.max_abs_yaw_rate_radps, std::abs(v));
     hsum += d.t.back() - d.t.front();
     hn += d.t.size() - 1;
     if (d.has_speed && d.u0 > 0) {
@@ -1294,13 +1294,16 @@ FitResult fit_model(const std::vector<TimeSeries>& files, const std::string& spe
   if (o.shooting == Shooting::kSingle || !collapsed(single)) return single;
   // multiple shooting joined by continuity penalties: finite where a whole
   // run drifts away, and at its optimum the whole run's own (nearly)
+  const std::string why = " (single shooting " +
+                          (single.converged ? std::string("converged to an unstable or collapsed model")
+                                            : "failed: " + single.termination);
   FitResult cont = solve(files, spec, o, nullptr, false, true);
   if (!collapsed(cont)) {
-    cont.termination += " (single shooting " + std::string(single.converged ? "converged to an unstable or collapsed model" : "failed: " + single.termination) + ", so multiple shooting with continuity)";
+    cont.termination += why + ", so multiple shooting with continuity)";
     return cont;
   }
   FitResult multi = solve(files, spec, o, nullptr, true);
-  multi.termination += " (single shooting " + std::string(single.converged ? "converged to an unstable or collapsed model" : "failed: " + single.termination) + ", so multiple shooting)";
+  multi.termination += why + ", so multiple shooting)";
   return multi;
 }
 

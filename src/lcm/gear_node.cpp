@@ -42,7 +42,7 @@ int run_gear_node(const GearNodeOptions& o) {
       lcm, o.common.channels.ship_state,
       [&](const ship_state_t& m) {
         if (!finite_all({m.rudder, m.t_sim})) return Verdict::kNonFinite;
-        if (std::abs(m.rudder) > o.gear.max_deg * M_PI / 180.0 + 1e-9 || m.t_sim < 0) return Verdict::kRange;
+        if (std::abs(m.rudder) > o.gear.max_deg * kRad + 1e-9 || m.t_sim < 0) return Verdict::kRange;
         return Verdict::kOk;
       },
       ship_rejects, true, Authority{true, 0, o.common.timeout_s});
@@ -77,7 +77,7 @@ int run_gear_node(const GearNodeOptions& o) {
     t_sim = m.t_sim;
     if (std::abs(m.rudder - gear.angle(now_gear())) > 1e-12) {
       gear.reset(now_gear(), m.rudder);
-      std::fprintf(stderr, "gear: took the ship's rudder %.3f deg at t = %.1f s\n", m.rudder * 180.0 / M_PI, m.t_sim);
+      std::fprintf(stderr, "gear: took the ship's rudder %.3f deg at t = %.1f s\n", m.rudder / kRad, m.t_sim);
     }
     return true;
   };
