@@ -21,6 +21,7 @@
 #include "nomoto/model/plugin.hpp"
 #include "nomoto/model/ship.hpp"
 #include "nomoto/sim/closed_loop.hpp"
+#include "nomoto/sim/sensors.hpp"
 #include "test_util.hpp"
 
 using namespace nomoto;
@@ -28,18 +29,9 @@ using nomoto::test::kRad;
 
 namespace {
 
-struct Noise {
-  double heading_deg = 0.05, yaw_rate_degps = 0.02;
-};
-
 /// Measurement noise (seeded) and, with `compass`, the heading wrapped to [0, 360).
-void measure(TimeSeries& ts, std::mt19937& gen, const Noise& n, bool compass = false) {
-  std::normal_distribution<double> g(0.0, 1.0);
-  for (size_t i = 0; i < ts.size(); ++i) {
-    ts.heading_deg[i] += n.heading_deg * g(gen);
-    if (ts.has_yaw_rate()) ts.yaw_rate_degps[i] += n.yaw_rate_degps * g(gen);
-    if (compass) ts.heading_deg[i] = std::fmod(std::fmod(ts.heading_deg[i], 360.0) + 360.0, 360.0);
-  }
+void measure(TimeSeries& ts, std::mt19937& gen, bool compass = false) {
+  add_instrument_noise(ts, {0.05, 0.02, compass}, gen);
 }
 
 struct Manoeuvre {
@@ -58,7 +50,7 @@ std::vector<TimeSeries> zigzags(const Ship& ship, unsigned seed, const std::vect
     o.duration_s = m.duration_s;
     o.heading0_deg = heading0;
     TimeSeries ts = run_law(ship, law, o).series;
-    measure(ts, gen, Noise{}, compass);
+    measure(ts, gen, compass);
     if (commands_only) ts.rudder_deg.clear();
     ts.source = "zz" + std::to_string(static_cast<int>(m.delta_deg)) + "_" + std::to_string(static_cast<int>(m.psi_deg)) + ".csv";
     out.push_back(ts);
@@ -268,7 +260,7 @@ TEST(Hidden, SpeedDependenceDrivenByTheMeasuredSpeed) {
     const FitResult r = evaluate_model({ts}, "nomoto1+speed_dependence", {0.08, 20.0}, fo);
     ASSERT_EQ(r.files.size(), 1u);
     ts.heading_deg = r.files[0].model_heading_deg;
-    measure(ts, gen, Noise{});
+    measure(ts, gen);
     ts.source = "zz" + std::to_string(static_cast<int>(m.delta_deg)) + ".csv";
     files.push_back(ts);
   }

@@ -15,6 +15,7 @@
 #include "nomoto/io/csv.hpp"
 #include "nomoto/lcm/log.hpp"
 #include "nomoto/sim/closed_loop.hpp"
+#include "nomoto/sim/sensors.hpp"
 
 namespace nomoto::cli {
 namespace {
@@ -83,12 +84,7 @@ class RunVerb final : public Verb {
   /// The recording as the instruments would give it: noise (seeded) and a compass.
   void measure(TimeSeries& ts) const {
     std::mt19937 gen(seed_);
-    std::normal_distribution<double> n(0.0, 1.0);
-    for (size_t i = 0; i < ts.size(); ++i) {
-      if (heading_noise_ > 0) ts.heading_deg[i] += heading_noise_ * n(gen);
-      if (yaw_rate_noise_ > 0 && ts.has_yaw_rate()) ts.yaw_rate_degps[i] += yaw_rate_noise_ * n(gen);
-      if (compass_) ts.heading_deg[i] = std::fmod(std::fmod(ts.heading_deg[i], 360.0) + 360.0, 360.0);
-    }
+    add_instrument_noise(ts, {heading_noise_, yaw_rate_noise_, compass_}, gen);
   }
 
  private:

@@ -37,4 +37,13 @@ ShipState Sensors::at(double t) const {
   return out;
 }
 
+void add_instrument_noise(TimeSeries& ts, const InstrumentNoise& n, std::mt19937& gen) {
+  std::normal_distribution<double> g(0.0, 1.0);
+  for (size_t i = 0; i < ts.size(); ++i) {
+    if (n.heading_deg > 0) ts.heading_deg[i] += n.heading_deg * g(gen);
+    if (n.yaw_rate_degps > 0 && ts.has_yaw_rate()) ts.yaw_rate_degps[i] += n.yaw_rate_degps * g(gen);
+    if (n.compass) ts.heading_deg[i] = std::fmod(std::fmod(ts.heading_deg[i], 360.0) + 360.0, 360.0);
+  }
+}
+
 }  // namespace nomoto

@@ -8,8 +8,10 @@
 /// the tick history by cubic Hermite interpolation in psi (psi' = r) and in r
 /// (r' = rdot); before the first tick the ship is at its initial state.
 
+#include <random>
 #include <vector>
 
+#include "nomoto/model/time_series.hpp"
 #include "nomoto/sim/ship_sim.hpp"
 
 namespace nomoto {
@@ -27,5 +29,17 @@ class Sensors {
   double delay_;
   std::vector<ShipState> history_;
 };
+
+/// White instrument noise on a recording, and a compass's wrap.
+struct InstrumentNoise {
+  double heading_deg = 0.0;     ///< standard deviation added to the heading [deg]
+  double yaw_rate_degps = 0.0;  ///< ... to the yaw rate, where recorded [deg/s]
+  bool compass = false;         ///< the heading written as a compass reads it, wrapped to [0, 360)
+};
+
+/// Adds `n` to the recording `ts` (the loop steered on the true state):
+/// N(0, sd) per sample from `gen`, heading before yaw rate, a zero sd drawing
+/// nothing, so a seeded generator gives the same recording every time.
+void add_instrument_noise(TimeSeries& ts, const InstrumentNoise& n, std::mt19937& gen);
 
 }  // namespace nomoto
