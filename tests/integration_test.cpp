@@ -14,6 +14,7 @@
 #include <fstream>
 #include <functional>
 #include <lcm/lcm-cpp.hpp>
+#include <set>
 #include <thread>
 
 #include "nomoto/io/csv.hpp"
@@ -517,6 +518,121 @@ TEST(Integration, ARestartedGearTakesTheShipsRudderInsteadOfZero) {
     worst = std::max(worst, std::abs(b.rudder - a.rudder) * kDeg);
   }
   EXPECT_LT(worst, 3.0);  // deg per tick
+}
+
+TEST(Integration, ARestartedLockstepShipIsANewRunAtFullSpeed) {
+  // Lockstep with the handshake recorder, a zigzag: the ship is killed while
+  // the helm is at -10 deg and the rudder over, and started again at once.
+  // Before: the recorder never acknowledged the new ship's ticks (they were
+  // "older" than the last one it had acked), so it crawled at one tick per
+  // timeout; the gear held the rudder until the new ship time passed the old
+  // one; the autopilot went on from the old run's helm; the ship began with
+  // the rudder at 0; and convert dropped one of the runs. Now the new run
+  // says RESTART, starts with the gear's rudder, the helmsman starts the
+  // zigzag again (+10 deg first), the rudder follows at the gear's rate, the
+  // run completes at the paced speed and the recording holds both runs.
+  const std::string log = tmp("ship_restart.lcmlog");
+  const std::string ship_f = ship_file("nomoto_freighter.toml");
+  const std::vector<std::string> ship_args = {"--clock", "lockstep", "--ship", ship_f, "--duration", "30",
+                                              "--max-rate", "200", "--wait-recorder", "--timeout", "0.5"};
+  Proc rec(kBin + "/nomoto-record", {log});
+  Proc gear(kBin + "/nomoto-gear", {"--clock", "lockstep", "--timeout", "0.5"});
+  Proc pilot(kBin + "/nomoto-pilot", {"--clock", "lockstep", "--law", "hysteresis", "--delta", "10", "--psi", "1",
+                                      "--setpoint", "0", "--timeout", "0.5"});
+  auto ship = std::make_unique<Proc>(kBin + "/nomoto-ship", ship_args);
+  lcm::LCM lcm;
+  Listener<ship_state_t> states;
+  Listener<rudder_cmd_t> cmds;
+  lcm.subscribe("SHIP_STATE", &Listener<ship_state_t>::handle, &states)->setQueueCapacity(100000);
+  lcm.subscribe("RUDDER_CMD", &Listener<rudder_cmd_t>::handle, &cmds)->setQueueCapacity(100000);
+  ASSERT_TRUE(pump_until(lcm, 60, [&] {
+    return !states.got.empty() && !cmds.got.empty() && states.got.back().seq > 100 &&
+           cmds.got.back().angle < -9 * kRad && std::abs(states.got.back().rudder) > 5 * kRad;
+  }));
+  ship->stop(SIGKILL);
+  ship = std::make_unique<Proc>(kBin + "/nomoto-ship", ship_args);
+  // 301 ticks at 200 steps/s: 1.5 s; the crawl took 0.5 s a tick
+  ASSERT_EQ(ship->wait_for(40), 0);
+  sleep_s(0.3);
+  rec.stop();
+  LogReadReport rep;
+  const std::vector<LogRun> runs = read_lcm_runs(log, Channels{}, &rep);
+  ASSERT_EQ(runs.size(), 2u) << rep.summary();
+  EXPECT_THROW(read_lcm_log(log), std::runtime_error);  // never one run silently
+  const TimeSeries &a = runs[0].series, &b = runs[1].series;
+  EXPECT_FALSE(runs[0].restart);
+  EXPECT_TRUE(runs[1].restart);
+  EXPECT_GT(a.size(), 100u);
+  ASSERT_EQ(b.size(), 301u);
+  // the new run starts with the rudder where the gear had it (the gear does
+  // not move while lockstep time stands still), not at 0
+  EXPECT_NEAR(b.rudder_deg[0], a.rudder_deg.back(), 0.3);
+  EXPECT_GT(std::abs(b.rudder_deg[0]), 4.0);
+  EXPECT_NEAR(b.rudder_cmd_deg[0], 10.0, 1e-9);  // the zigzag begins again: helm to +delta*
+  // the rudder follows the command at the gear's rate (2.32 deg/s = 0.232 deg a tick)
+  int followed = 0;
+  for (size_t i = 1; i < b.size(); ++i) {
+    if (std::abs(b.rudder_cmd_deg[i - 1] - b.rudder_deg[i - 1]) < 0.5) continue;
+    EXPECT_GT(std::abs(b.rudder_deg[i] - b.rudder_deg[i - 1]), 0.2) << "t " << b.t_s[i];
+    ++followed;
+  }
+  EXPECT_GT(followed, 20);
+  std::filesystem::remove(log);
+}
+
+TEST(Integration, ARestartedRealtimeShipIsKeptAsASecondRunByConvert) {
+  // Realtime, recorded with the stock lcm-logger: the ship is killed 3 s into
+  // the run and started again. Before: convert wrote one run's ticks and
+  // silently dropped the other's ("0 sequence gaps"). Now it writes each run
+  // to its own CSV (OUT.csv, OUT.run2.csv), every tick of both.
+  const std::string log = tmp("rt_restart.lcmlog"), csv = tmp("rt_restart.csv");
+  const std::string ship_f = ship_file("nomoto_freighter.toml");
+  const std::vector<std::string> ship_args = {"--clock", "realtime", "--ship", ship_f, "--duration", "3"};
+  Proc logger("/usr/bin/lcm-logger", {"-q", log});
+  Proc gear(kBin + "/nomoto-gear", {"--clock", "realtime"});
+  Proc pilot(kBin + "/nomoto-pilot", {"--clock", "realtime", "--law", "pid", "--setpoint", "20", "--kp", "1.5",
+                                      "--ki", "0.002", "--kd", "30"});
+  lcm::LCM lcm;
+  Listener<ship_state_t> states;
+  lcm.subscribe("SHIP_STATE", &Listener<ship_state_t>::handle, &states)->setQueueCapacity(100000);
+  // the logger and the processes are listening once the pilot's status is heard
+  Listener<autopilot_status_t> status;
+  lcm.subscribe("AUTOPILOT_STATUS", &Listener<autopilot_status_t>::handle, &status);
+  ASSERT_TRUE(pump_until(lcm, 20, [&] { return !status.got.empty(); }));
+  sleep_s(0.3);
+  auto ship = std::make_unique<Proc>(kBin + "/nomoto-ship", ship_args);
+  ASSERT_TRUE(pump_until(lcm, 20, [&] { return !states.got.empty() && states.got.back().seq >= 20; }));
+  ship->stop(SIGKILL);
+  const int64_t first_source = states.got.back().source;
+  const int64_t last_seq = states.got.back().seq;
+  ship = std::make_unique<Proc>(kBin + "/nomoto-ship", ship_args);
+  ASSERT_EQ(ship->wait_for(30), 0);
+  pump_until(lcm, 0.5, [] { return false; });
+  logger.stop(SIGINT);
+  ASSERT_EQ(logger.wait_for(10), 0);
+  Proc convert(kBin + "/nomoto", {"convert", log, "--csv", csv});
+  ASSERT_EQ(convert.wait_for(30), 0);
+  const TimeSeries a = read_csv(csv), b = read_csv(tmp("rt_restart.run2.csv"));
+  // every tick in the log is in a CSV: the distinct (source, tick) of SHIP_STATE
+  std::set<std::pair<int64_t, int64_t>> logged;
+  {
+    lcm::LogFile f(log, "r");
+    while (const lcm::LogEvent* ev = f.readNextEvent()) {
+      ship_state_t m;
+      if (ev->channel == "SHIP_STATE" && m.decode(ev->data, 0, ev->datalen) >= 0) logged.insert({m.source, m.seq});
+    }
+  }
+  EXPECT_EQ(a.size() + b.size(), logged.size());
+  EXPECT_GE(static_cast<int64_t>(a.size()), last_seq - 2);  // the first run, up to the kill
+  EXPECT_LE(std::abs(a.t_s.front()), 1e-9);
+  EXPECT_GE(b.size(), 25u);  // the second run, from its start to its end
+  EXPECT_LE(std::abs(b.t_s.front()), 0.1 + 1e-9);
+  EXPECT_NEAR(b.t_s.back(), 3.0, 1e-9);
+  const std::vector<LogRun> runs = read_lcm_runs(log);
+  ASSERT_EQ(runs.size(), 2u);
+  EXPECT_EQ(runs[0].ship_source, first_source);
+  EXPECT_TRUE(runs[1].restart);
+  std::filesystem::remove(log);
 }
 
 TEST(Integration, KillAndRestartTheAutopilotMidRun) {

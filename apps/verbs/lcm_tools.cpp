@@ -71,18 +71,54 @@ class ConvertVerb final : public Verb {
 
   int run() override {
     LogReadReport rep;
-    auto ts = read_lcm_log(in_, Channels{}, &rep);
+    const std::vector<LogRun> runs = read_lcm_runs(in_, Channels{}, &rep);
     long missing = 0, jumps = 0;
-    for (const auto& g : log_gaps(in_))
-      if (g.source == rep.ship_source || g.source == rep.pilot_source) missing += g.missing, jumps += g.jumps;
-    write_csv(ts, csv_);
+    for (const auto& g : log_gaps(in_)) {
+      bool ours = false;
+      for (const auto& r : runs) {
+        ours = ours || g.source == r.ship_source;
+        for (long long p : r.pilot_sources) ours = ours || g.source == p;
+      }
+      if (ours) missing += g.missing, jumps += g.jumps;
+    }
+    std::vector<std::string> out;
+    for (size_t i = 0; i < runs.size(); ++i) {
+      out.push_back(i == 0 ? csv_ : run_file(csv_, i + 1));
+      write_csv(runs[i].series, out.back());
+    }
     std::printf("%s: %s; %ld sequence gaps%s in the authoritative streams -> %s\n", in_.c_str(),
                 rep.summary().c_str(), missing, jumps ? (", " + std::to_string(jumps) + " jumps").c_str() : "",
                 csv_.c_str());
+    if (runs.size() > 1) {
+      // a restart is an event, never a silent loss: each run to its own CSV
+      for (size_t i = 0; i < runs.size(); ++i) {
+        const auto& r = runs[i];
+        std::printf("  run %zu: %zu ticks of ship source %lld, t = %.1f..%.1f s%s -> %s\n", i + 1, r.series.size(),
+                    r.ship_source, r.series.t_s.empty() ? 0.0 : r.series.t_s.front(),
+                    r.series.t_s.empty() ? 0.0 : r.series.t_s.back(),
+                    i == 0 ? "" : (r.restart ? ", the ship restarted (RESTART) " + gap(runs[i - 1], r) + " after run " + std::to_string(i)
+                                             : ", a new ship " + gap(runs[i - 1], r) + " after run " + std::to_string(i)).c_str(),
+                    out[i].c_str());
+      }
+    }
     return 0;
   }
 
  private:
+  /// OUT.csv -> OUT.runN.csv
+  static std::string run_file(const std::string& csv, size_t n) {
+    const auto slash = csv.find_last_of('/');
+    const auto dot = csv.find_last_of('.');
+    const std::string tag = ".run" + std::to_string(n);
+    if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return csv + tag;
+    return csv.substr(0, dot) + tag + csv.substr(dot);
+  }
+  static std::string gap(const LogRun& a, const LogRun& b) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.1f s", b.log_start_s - a.log_end_s);
+    return buf;
+  }
+
   std::string in_, csv_;
 };
 

@@ -94,6 +94,15 @@ int run_gear_node(const GearNodeOptions& o) {
     if (adopt()) publish();
     rudder_cmd_t c;
     while (cmds.pop(&c)) {
+      if (lockstep && c.t_sim < t_gear - 1e-9) {
+        // Ship time went back: the ship began a new run (it restarted). The
+        // rudder stays where it is, at rest, on the new run's clock.
+        const double at = gear.angle(t_gear);
+        std::fprintf(stderr, "gear: ship time went back from %.1f to %.1f s (a new run): the rudder stays at %.3f deg\n",
+                     t_gear, c.t_sim, at / kRad);
+        gear.reset(c.t_sim, at);
+        t_gear = c.t_sim;
+      }
       if (lockstep) t_gear = std::max(t_gear, c.t_sim);
       const double t = now_gear();
       gear.command(t, c.angle);

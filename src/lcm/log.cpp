@@ -8,6 +8,8 @@
 #include <cstring>
 #include <fstream>
 #include <lcm/lcm-cpp.hpp>
+#include <algorithm>
+#include <climits>
 #include <map>
 #include <stdexcept>
 
@@ -43,7 +45,8 @@ bool is_lcm_log(const std::string& path) {
 }
 
 std::string LogReadReport::summary() const {
-  std::string o = std::to_string(kept) + " ticks of ship source " + std::to_string(ship_source);
+  std::string o = runs > 1 ? std::to_string(kept) + " ticks in " + std::to_string(runs) + " runs of the ship"
+                           : std::to_string(kept) + " ticks of ship source " + std::to_string(ship_source);
   if (foreign + invalid + repeats + out_of_order == 0) return o + "; nothing dropped";
   o += "; dropped:";
   if (foreign) o += " " + std::to_string(foreign) + " from other sources";
@@ -53,13 +56,50 @@ std::string LogReadReport::summary() const {
   return o;
 }
 
-TimeSeries read_lcm_log(const std::string& path, const Channels& ch, LogReadReport* report) {
+namespace {
+/// Messages of one publisher source, with the log times of the first and last.
+template <class M>
+struct Stream {
+  std::vector<M> msgs;
+  std::vector<int64_t> at;  // log time of each [us]
+  int64_t first() const { return at.front(); }
+  int64_t last() const { return at.back(); }
+};
+
+/// The sources that are successive runs of one publisher: the largest first,
+/// then each next largest that publishes at no time another chosen one does.
+/// Returned in time order; every other source is foreign.
+template <class M>
+std::vector<int64_t> successive(const std::map<int64_t, Stream<M>>& by_source) {
+  std::vector<int64_t> order;
+  for (const auto& [src, st] : by_source) order.push_back(src);
+  std::stable_sort(order.begin(), order.end(), [&](int64_t a, int64_t b) {
+    const auto &x = by_source.at(a), &y = by_source.at(b);
+    if (x.msgs.size() != y.msgs.size()) return x.msgs.size() > y.msgs.size();
+    return x.first() < y.first();
+  });
+  std::vector<int64_t> chosen;
+  for (int64_t s : order) {
+    const auto& st = by_source.at(s);
+    bool overlaps = false;
+    for (int64_t c : chosen) {
+      const auto& o = by_source.at(c);
+      if (st.first() <= o.last() && o.first() <= st.last()) overlaps = true;
+    }
+    if (!overlaps) chosen.push_back(s);
+  }
+  std::sort(chosen.begin(), chosen.end(),
+            [&](int64_t a, int64_t b) { return by_source.at(a).first() < by_source.at(b).first(); });
+  return chosen;
+}
+}  // namespace
+
+std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& ch, LogReadReport* report) {
   lcm::LogFile log = open_log(path);
   if (!log.good()) throw std::runtime_error("cannot open LCM log " + path);
   LogReadReport rep;
-  std::map<int64_t, std::vector<ship_state_t>> states;  // by source, in log order
-  std::map<int64_t, std::vector<rudder_cmd_t>> cmds;
-  std::vector<int64_t> ship_order, pilot_order;  // sources in the order first heard
+  std::map<int64_t, Stream<ship_state_t>> states;  // by source, in log order
+  std::map<int64_t, Stream<rudder_cmd_t>> cmds;
   auto valid_state = [](const ship_state_t& m) {
     return std::isfinite(m.t_sim) && std::isfinite(m.heading) && std::isfinite(m.yaw_rate) &&
            std::isfinite(m.speed) && std::isfinite(m.rudder) && m.t_sim >= 0 && m.speed >= 0 &&
@@ -72,8 +112,8 @@ TimeSeries read_lcm_log(const std::string& path, const Channels& ch, LogReadRepo
         ++rep.invalid;
         continue;
       }
-      if (!states.count(m.source)) ship_order.push_back(m.source);
-      states[m.source].push_back(m);
+      states[m.source].msgs.push_back(m);
+      states[m.source].at.push_back(ev->timestamp);
     } else if (ev->channel == ch.rudder_cmd) {
       rudder_cmd_t m;
       if (!decode(ev, &m) || !std::isfinite(m.angle) || !std::isfinite(m.t_sim)) {
@@ -81,52 +121,81 @@ TimeSeries read_lcm_log(const std::string& path, const Channels& ch, LogReadRepo
         continue;
       }
       if (m.answers_seq < 0) continue;  // a safe-state command answers no tick
-      if (!cmds.count(m.source)) pilot_order.push_back(m.source);
-      cmds[m.source].push_back(m);
+      cmds[m.source].msgs.push_back(m);
+      cmds[m.source].at.push_back(ev->timestamp);
     }
   }
   if (states.empty())
     throw std::runtime_error("LCM log " + path + " holds no valid " + ch.ship_state + " messages");
-  auto most = [](const auto& by_source, const std::vector<int64_t>& order) {
-    int64_t best = order.front();
-    for (int64_t s : order)
-      if (by_source.at(s).size() > by_source.at(best).size()) best = s;
-    return best;
-  };
-  rep.ship_source = most(states, ship_order);
-  for (const auto& [src, v] : states)
-    if (src != rep.ship_source) rep.foreign += static_cast<long>(v.size());
-  std::map<int64_t, double> cmd;
-  if (!cmds.empty()) {
-    rep.pilot_source = most(cmds, pilot_order);
-    for (const auto& [src, v] : cmds)
-      if (src != rep.pilot_source) rep.foreign += static_cast<long>(v.size());
-    for (const auto& c : cmds[rep.pilot_source]) cmd[c.answers_seq] = c.angle;
-  }
-  std::map<int64_t, ship_state_t> ticks;
-  for (const auto& m : states[rep.ship_source])
-    if (!ticks.emplace(m.seq, m).second) ++rep.repeats;  // the first of any repeats
-  TimeSeries ts;
-  ts.source = path;
-  double last_cmd = NAN, last_t = -INFINITY;
-  for (const auto& [k, s] : ticks) {
-    if (!(s.t_sim > last_t)) {
-      ++rep.out_of_order;
-      continue;
+  const std::vector<int64_t> ships = successive(states);
+  for (const auto& [src, st] : states)
+    if (std::find(ships.begin(), ships.end(), src) == ships.end()) rep.foreign += static_cast<long>(st.msgs.size());
+  std::vector<LogRun> runs;
+  long cmds_used = 0, cmds_total = 0;
+  for (const auto& [src, st] : cmds) cmds_total += static_cast<long>(st.msgs.size());
+  for (size_t r = 0; r < ships.size(); ++r) {
+    const auto& st = states[ships[r]];
+    LogRun run;
+    run.ship_source = ships[r];
+    run.log_start_s = st.first() * 1e-6;
+    run.log_end_s = st.last() * 1e-6;
+    // the run's commands: those logged from its first state to the next run's
+    const int64_t from = st.first(), to = r + 1 < ships.size() ? states[ships[r + 1]].first() : INT64_MAX;
+    std::map<int64_t, Stream<rudder_cmd_t>> window;
+    for (const auto& [csrc, cst] : cmds)
+      for (size_t i = 0; i < cst.msgs.size(); ++i)
+        if (cst.at[i] >= from && cst.at[i] < to) {
+          window[csrc].msgs.push_back(cst.msgs[i]);
+          window[csrc].at.push_back(cst.at[i]);
+        }
+    std::map<int64_t, double> cmd;  // answers_seq -> angle; a later autopilot's answer wins
+    if (!window.empty()) {
+      for (int64_t p : successive(window)) {
+        run.pilot_sources.push_back(p);
+        for (const auto& c : window[p].msgs) cmd[c.answers_seq] = c.angle;
+        cmds_used += static_cast<long>(window[p].msgs.size());
+      }
     }
-    last_t = s.t_sim;
-    auto c = cmd.find(k);
-    if (c != cmd.end()) last_cmd = c->second;
-    ts.t_s.push_back(s.t_sim);
-    ts.rudder_cmd_deg.push_back(std::isfinite(last_cmd) ? last_cmd * kDeg : 0.0);
-    ts.rudder_deg.push_back(s.rudder * kDeg);
-    ts.heading_deg.push_back(s.heading * kDeg);
-    ts.yaw_rate_degps.push_back(s.yaw_rate * kDeg);
-    ts.speed_mps.push_back(s.speed);
+    std::map<int64_t, ship_state_t> ticks;
+    for (const auto& m : st.msgs)
+      if (!ticks.emplace(m.seq, m).second) ++rep.repeats;  // the first of any repeats
+    run.restart = !ticks.empty() && ticks.begin()->first == 0 && (ticks.begin()->second.status & ship_state_t::RESTART);
+    TimeSeries& ts = run.series;
+    ts.source = ships.size() > 1 ? path + " (run " + std::to_string(r + 1) + ")" : path;
+    double last_cmd = NAN, last_t = -INFINITY;
+    for (const auto& [k, s] : ticks) {
+      if (!(s.t_sim > last_t)) {
+        ++rep.out_of_order;
+        continue;
+      }
+      last_t = s.t_sim;
+      auto c = cmd.find(k);
+      if (c != cmd.end()) last_cmd = c->second;
+      ts.t_s.push_back(s.t_sim);
+      ts.rudder_cmd_deg.push_back(std::isfinite(last_cmd) ? last_cmd * kDeg : 0.0);
+      ts.rudder_deg.push_back(s.rudder * kDeg);
+      ts.heading_deg.push_back(s.heading * kDeg);
+      ts.yaw_rate_degps.push_back(s.yaw_rate * kDeg);
+      ts.speed_mps.push_back(s.speed);
+    }
+    rep.kept += static_cast<long>(ts.size());
+    runs.push_back(std::move(run));
   }
-  rep.kept = static_cast<long>(ts.size());
+  rep.foreign += cmds_total - cmds_used;
+  rep.runs = static_cast<long>(runs.size());
+  rep.ship_source = runs.front().ship_source;
+  rep.pilot_source = runs.front().pilot_sources.empty() ? 0 : runs.front().pilot_sources.front();
   if (report) *report = rep;
-  return ts;
+  return runs;
+}
+
+TimeSeries read_lcm_log(const std::string& path, const Channels& ch, LogReadReport* report) {
+  std::vector<LogRun> runs = read_lcm_runs(path, ch, report);
+  if (runs.size() > 1)
+    throw std::runtime_error("LCM log " + path + " holds " + std::to_string(runs.size()) +
+                             " runs of the ship (its process restarted): `nomoto convert " + path +
+                             " --csv OUT.csv` writes one CSV per run; analyse those");
+  return std::move(runs.front().series);
 }
 
 TimeSeries read_series(const std::string& path) {

@@ -94,6 +94,12 @@ int run_pilot_node(const PilotNodeOptions& o) {
     bool got = false;
     while (states.pop(&s)) {
       got = true;
+      if (std::isfinite(last_t) && s.t_sim < last_t - 1e-9) {
+        // the ship began a new run (it restarted): the helmsman starts again too
+        std::fprintf(stderr, "autopilot: ship time went back from %.1f to %.1f s (a new run): law reset\n", last_t,
+                     s.t_sim);
+        pilot->reset();
+      }
       try {
         command = pilot->step(s.t_sim, s.heading, s.yaw_rate, s.rudder_at_limit);
       } catch (const std::exception& e) {

@@ -49,7 +49,7 @@ int run_recorder_node(const RecorderNodeOptions& o) {
   };
   std::map<int64_t, Tick> ticks;
   Stamp stamp;
-  int64_t recorded = 0, acked = -1;
+  int64_t recorded = 0, acked = -1, ship_source = 0;
   auto ack = [&](int64_t k) {
     recorder_ack_t a{};
     stamp(a);
@@ -80,6 +80,12 @@ int run_recorder_node(const RecorderNodeOptions& o) {
       if (!decode_message(&m, rbuf->data, static_cast<int>(rbuf->data_size))) return;
       k = m.seq;
       repeat = (m.status & ship_state_t::REPEAT) != 0;
+      if (m.source != ship_source && k < acked) {
+        // a new ship counting from tick 0 again (it restarted): a new run
+        acked = -1;
+        ticks.clear();
+      }
+      ship_source = m.source;
       ticks[k].state = true;
     } else if (chan == ch.rudder_cmd) {
       rudder_cmd_t m;
@@ -117,7 +123,7 @@ int run_recorder_node(const RecorderNodeOptions& o) {
       std::fflush(log.getFilePtr());
       last_flush = mono_s();
     }
-    if (acked < 0 && mono_s() - last_hello > 0.5) {  // tells a waiting ship the recorder is there
+    if (mono_s() - last_hello > 0.5) {  // tells a waiting (or restarted) ship the recorder is there
       ack(-1);
       last_hello = mono_s();
     }

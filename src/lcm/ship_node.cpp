@@ -17,6 +17,7 @@
 #include "node_util.hpp"
 #include "nomoto/gear/steering_gear.hpp"
 #include "nomoto/model/limits.hpp"
+#include "nomoto/autopilot_status_t.hpp"
 #include "nomoto/recorder_ack_t.hpp"
 #include "nomoto/rudder_state_t.hpp"
 #include "nomoto/ship_state_t.hpp"
@@ -80,16 +81,67 @@ class ShipNode {
     lcm_.subscribe(ch.autopilot_status, &ShipNode::on_pilot_status, this);
     acks_ = std::make_unique<Inbox<recorder_ack_t>>(
         lcm_, ch.recorder_ack, [](const recorder_ack_t&) { return Verdict::kOk; }, rejects_);
-    sim_.start(0.0, o_.heading0_deg * kRad, 0.0, 0.0, std::make_shared<SegmentSource>(rudder_gear_.segment()));
-    measure(0);
     const bool lockstep = o_.common.clock == Clock::kLockstep;
     std::fprintf(stderr, "ship: %s, %s clock, dt %g s, %ld ticks\n", ship_.name.c_str(),
                  lockstep ? "lockstep" : "realtime", o_.common.dt, last_k_ + 1);
+    if (lockstep) wait_for_loop();
+    else wait_for_gear();
+    sim_.start(0.0, o_.heading0_deg * kRad, 0.0, 0.0, std::make_shared<SegmentSource>(rudder_gear_.segment()));
+    measure(0);
     return lockstep ? run_lockstep() : run_realtime();
   }
 
  private:
-  void on_pilot_status(const lcm::ReceiveBuffer*, const std::string&) { pilot_seen_ = true; }
+  void on_pilot_status(const lcm::ReceiveBuffer* rbuf, const std::string&) {
+    pilot_seen_ = true;
+    autopilot_status_t s;
+    if (decode_message(&s, rbuf->data, static_cast<int>(rbuf->data_size)) && s.answers_seq >= 0)
+      pilot_answered_ = std::max(pilot_answered_, s.answers_seq);
+  }
+
+  /// Takes the rudder states waiting: the run starts with the gear's rudder
+  /// (at rest), so that a restarted ship never jumps the rudder; a gear or
+  /// autopilot that has already answered ticks means the loop was running:
+  /// this run is a restart, flagged RESTART on its tick 0.
+  void take_gear_state() {
+    rudder_state_t m;
+    while (rudder_->pop(&m)) {
+      start_rudder_ = m.angle;
+      if (m.answers_seq >= 0) gear_answered_ = std::max(gear_answered_, m.answers_seq);
+    }
+  }
+  void begin_run() {
+    restart_ = gear_answered_ >= 0 || pilot_answered_ >= 0;
+    if (start_rudder_ != 0.0) rudder_gear_.reset(0.0, start_rudder_);
+    if (restart_)
+      std::fprintf(stderr,
+                   "ship: the loop was running (the gear had answered tick %lld, the autopilot tick %lld of an "
+                   "earlier ship): a new run from t = 0 with the gear's rudder %.3f deg, flagged RESTART\n",
+                   static_cast<long long>(gear_answered_), static_cast<long long>(pilot_answered_),
+                   start_rudder_ / kRad);
+  }
+  /// Lockstep: waits for the gear and autopilot (and the recorder) to appear.
+  void wait_for_loop() {
+    const double t_start = mono_s();
+    while (!(pilot_seen_ && rudder_->any() && (!o_.wait_recorder || acks_->any())) &&
+           mono_s() - t_start < o_.startup_wait_s && !stop_requested()) {
+      pump(lcm_, 0.05);
+      take_gear_state();
+      take_acks();
+    }
+    drain(lcm_);
+    take_gear_state();
+    begin_run();
+  }
+  /// Realtime: a running gear and autopilot publish on their own ticks; listens to them briefly.
+  void wait_for_gear() {
+    const double t_start = mono_s();
+    while (mono_s() - t_start < kListenS && !stop_requested()) pump(lcm_, 0.02);
+    drain(lcm_);
+    take_gear_state();
+    begin_run();
+  }
+  static constexpr double kListenS = 0.3;
 
   /// Integrates to tick k and takes the measurement of it. Throws SolverError.
   void step_to(long k) {
@@ -119,6 +171,7 @@ class ShipNode {
     if (rejects_.fresh()) m.status |= ship_state_t::REJECTED_INPUT;
     if (rejects_.fresh_foreign()) m.status |= ship_state_t::FOREIGN_SOURCE;
     if (k == last_k_) m.status |= ship_state_t::END;
+    if (k == 0 && restart_) m.status |= ship_state_t::RESTART;
     lcm_.publish(o_.common.channels.ship_state, &m);
   }
 
@@ -141,15 +194,6 @@ class ShipNode {
   }
 
   int run_lockstep() {
-    const double t_start = mono_s();
-    while (!(pilot_seen_ && rudder_->any() && (!o_.wait_recorder || acks_->any())) &&
-           mono_s() - t_start < o_.startup_wait_s && !stop_requested()) {
-      pump(lcm_, 0.05);
-      rudder_state_t tmp;
-      while (rudder_->pop(&tmp)) {
-      }
-      take_acks();
-    }
     const double t0 = mono_s();
     long k = 0;
     for (; k <= last_k_ && !stop_requested(); ++k) {
@@ -258,6 +302,9 @@ class ShipNode {
   std::unique_ptr<Inbox<rudder_state_t>> rudder_;
   std::unique_ptr<Inbox<recorder_ack_t>> acks_;
   bool pilot_seen_ = false;
+  int64_t gear_answered_ = -1, pilot_answered_ = -1;  // ticks answered before this run began
+  double start_rudder_ = 0.0;                          // the gear's rudder when this run began [rad]
+  bool restart_ = false;
   int64_t acked_ = -1;
   SteeringGear rudder_gear_;  // the rudder as the ship sees it: a replica of the gear
   Sensors sensors_;

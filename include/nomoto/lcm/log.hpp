@@ -10,10 +10,11 @@
 
 namespace nomoto {
 
-/// What read_lcm_log kept of a recording and what it dropped, and why.
+/// What read_lcm_runs kept of a recording and what it dropped, and why.
 struct LogReadReport {
-  long long ship_source = 0, pilot_source = 0;  ///< the authoritative publishers
-  long kept = 0;                ///< SHIP_STATE ticks in the series
+  long long ship_source = 0, pilot_source = 0;  ///< the first run's authoritative publishers
+  long kept = 0;                ///< SHIP_STATE ticks in the series, all runs
+  long runs = 0;                ///< runs of the ship (a restarted ship process begins a new one)
   long foreign = 0;             ///< SHIP_STATE / RUDDER_CMD from other sources
   long invalid = 0;             ///< non-finite, out of range (speed < 0, |r| > 2 rad/s, t < 0), undecodable
   long repeats = 0;             ///< the same tick again (REPEATs, duplicates)
@@ -21,13 +22,31 @@ struct LogReadReport {
   std::string summary() const;
 };
 
-/// One row per SHIP_STATE tick of the authoritative ship (the source with the
-/// most valid states; repeats dropped): t_s, rudder_cmd_deg (the authoritative
-/// autopilot's command answering that tick; the previous one where none did),
-/// rudder_deg, heading_deg, yaw_rate_degps, speed_mps. Messages from other
-/// sources, invalid values and ticks whose time does not advance are dropped
+/// One run of the ship in a recording: one ship process from its tick 0 on.
+struct LogRun {
+  TimeSeries series;
+  long long ship_source = 0;
+  std::vector<long long> pilot_sources;  ///< the autopilots that answered it, in order (a restarted one is a new source)
+  bool restart = false;       ///< its tick 0 says RESTART: it began while the loop was running
+  double log_start_s = 0.0, log_end_s = 0.0;  ///< log time of its first and last state [s since the epoch]
+};
+
+/// The runs of the ship in a recording, in time order. The ship's sources
+/// are told apart by time: sources that publish at the same time as a larger
+/// one are foreign (a rogue or a second ship) and dropped; a source that
+/// publishes only after another has stopped is the next run (a restarted ship
+/// process, which counts from tick 0 again). Each run has one row per
+/// SHIP_STATE tick (repeats dropped): t_s, rudder_cmd_deg (the command
+/// answering that tick from the autopilot(s) of the run, chosen the same way;
+/// the previous one where none did), rudder_deg, heading_deg, yaw_rate_degps,
+/// speed_mps. Invalid values and ticks whose time does not advance are dropped
 /// and counted in `report`. Throws std::runtime_error naming the file when it
 /// cannot be read or holds no valid SHIP_STATE.
+std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& channels = {},
+                                  LogReadReport* report = nullptr);
+
+/// The recording's one run (read_lcm_runs); a recording with several runs
+/// (the ship restarted) is an error that says so: convert it, one CSV per run.
 TimeSeries read_lcm_log(const std::string& path, const Channels& channels = {}, LogReadReport* report = nullptr);
 
 /// A CSV or an LCM log (recognised by its content), for every analysis verb.
