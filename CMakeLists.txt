@@ -107,7 +107,19 @@ add_custom_command(
   COMMAND ${LCM_GEN} --cpp --cpp-std c++11 --cpp-hpath ${NOMOTO_LCM_GEN_DIR} ${NOMOTO_LCM_TYPES}
   DEPENDS ${NOMOTO_LCM_TYPES}
   COMMENT "lcm-gen: C++ message types")
-add_custom_target(nomoto_lcmtypes DEPENDS ${NOMOTO_LCM_HEADERS})
+# the same types for Python (package `nomoto`; LCM's Python bindings are not in
+# Debian: scripts/python-env installs PyPI's `lcm` into a venv)
+set(NOMOTO_LCM_PY)
+foreach(f ${NOMOTO_LCM_TYPES})
+  get_filename_component(n ${f} NAME_WE)
+  list(APPEND NOMOTO_LCM_PY ${NOMOTO_LCM_GEN_DIR}/python/nomoto/${n}.py)
+endforeach()
+add_custom_command(
+  OUTPUT ${NOMOTO_LCM_PY}
+  COMMAND ${LCM_GEN} --python --ppath ${NOMOTO_LCM_GEN_DIR}/python ${NOMOTO_LCM_TYPES}
+  DEPENDS ${NOMOTO_LCM_TYPES}
+  COMMENT "lcm-gen: Python message types")
+add_custom_target(nomoto_lcmtypes ALL DEPENDS ${NOMOTO_LCM_HEADERS} ${NOMOTO_LCM_PY})
 
 # --- the LCM side: message conversion and the three processes' loops --------
 nomoto_part(lcm USES io sim pilot PRIVATE_LIBS ${LCM_LIBRARY} SOURCES
@@ -145,6 +157,7 @@ install(TARGETS nomoto ${NOMOTO_PARTS} EXPORT nomotoTargets
 install(TARGETS nomoto_cli nomoto-ship nomoto-gear nomoto-pilot nomoto-record RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY ${NOMOTO_LCM_GEN_DIR}/nomoto DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp")
 install(DIRECTORY lcmtypes/ DESTINATION ${CMAKE_INSTALL_DATADIR}/nomoto/lcmtypes)
+install(DIRECTORY ${NOMOTO_LCM_GEN_DIR}/python/nomoto DESTINATION ${CMAKE_INSTALL_DATADIR}/nomoto/python)
 install(DIRECTORY include/nomoto DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY ships/ DESTINATION ${CMAKE_INSTALL_DATADIR}/nomoto/ships)
 install(EXPORT nomotoTargets NAMESPACE nomoto::

@@ -57,6 +57,15 @@ add_test(NAME readme.commands_run_as_written
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/readme_test.sh ${PROJECT_SOURCE_DIR} $<TARGET_FILE_DIR:nomoto_cli>)
 set_tests_properties(readme.commands_run_as_written PROPERTIES LABELS integration TIMEOUT 600)
 
+# The tools LCM users already have: lcm-spy (scripts/spy, under Xvfb) and
+# LCM's Python log reader with our generated types (examples/python).
+foreach(mode spy python)
+  add_test(NAME tools.${mode}
+           COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns-run ${CMAKE_CURRENT_SOURCE_DIR}/tools_test.sh ${mode}
+                   ${PROJECT_SOURCE_DIR} $<TARGET_FILE_DIR:nomoto_cli>)
+  set_tests_properties(tools.${mode} PROPERTIES LABELS integration TIMEOUT 300)
+endforeach()
+
 # find_package(nomoto) from an installed tree works for a downstream project.
 add_test(NAME install.find_package_downstream
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/downstream/check.sh ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/downstream)
