@@ -230,10 +230,12 @@ TEST(Fuzz, LcmLogReader) {
       std::ofstream out(path, std::ios::binary);
       out << bytes;
     }
-    const TimeSeries ts = read_lcm_log(path);
-    for (size_t i = 0; i < ts.size(); ++i) {
-      ASSERT_TRUE(std::isfinite(ts.heading_deg[i]));
-      if (i) ASSERT_GT(ts.t_s[i], ts.t_s[i - 1]);
+    for (const LogRun& run : read_lcm_runs(path)) {  // every run of the ship convert would write
+      const TimeSeries& ts = run.series;
+      for (size_t i = 0; i < ts.size(); ++i) {
+        ASSERT_TRUE(std::isfinite(ts.heading_deg[i]));
+        if (i) ASSERT_GT(ts.t_s[i], ts.t_s[i - 1]);
+      }
     }
   });
   fs::remove_all(dir);
