@@ -73,7 +73,8 @@ nomoto_part(model USES gear SOURCES
   src/model/effects/speed_dependence.cpp
   src/model/model.cpp
   src/model/ship.cpp
-  src/model/responses.cpp)
+  src/model/responses.cpp
+  src/model/disturbance.cpp)
 nomoto_part(pilot USES gear SOURCES
   src/pilot/laws.cpp src/pilot/laws/hysteresis.cpp src/pilot/laws/deadband.cpp src/pilot/laws/pid.cpp
   src/pilot/law_registry.cpp src/pilot/law_spec.cpp src/pilot/programme.cpp src/pilot/autopilot.cpp)

@@ -26,7 +26,7 @@ inline std::string flag_number(double v) {
 
 /// A ship from a file and/or NAME=VALUE overrides (README, "Ship files").
 struct ShipArgs {
-  std::string ship_file, model;
+  std::string ship_file, model, sea, wind, sensor_noise;
   std::vector<std::string> params;
   double length = NAN, speed = NAN;
 
@@ -39,11 +39,35 @@ struct ShipArgs {
                     "allow_unstable=true; a _nd suffix gives a nondimensional value");
     app->add_option("--length", length, "ship length L [m] (short for --param length_m=)");
     app->add_option("--speed", speed, "approach speed U [m/s] (short for --param speed_mps=)");
+    app->add_option("--sea", sea,
+                    "waves as an equivalent rudder angle: rms_deg=R,omega=W,zeta=Z[,seed=N] (RMS [deg], peak "
+                    "encounter frequency [rad/s], damping ratio; the ship file's [sea])");
+    app->add_option("--wind", wind, "steady wind or current and gusts: steady_deg=S,gust_rms_deg=G,gust_tau_s=TAU ([wind])");
+    app->add_option("--sensor-noise", sensor_noise,
+                    "noise of the heading and yaw-rate sensors the autopilot reads: heading_deg=H,yaw_rate_degps=R "
+                    "([sensor_noise])");
+  }
+  /// --sea/--wind/--sensor-noise KEY=V,... as GROUP.KEY=V overrides.
+  static void spec_overrides(const std::string& group, const std::string& spec, std::vector<std::string>& out) {
+    size_t a = 0;
+    while (a <= spec.size()) {
+      const size_t b = std::min(spec.find(',', a), spec.size());
+      const std::string item = spec.substr(a, b - a);
+      if (!item.empty()) {
+        if (item.find('=') == std::string::npos)
+          throw CLI::ValidationError("--" + group, "'" + item + "': expected KEY=VALUE");
+        out.push_back(group + "." + item);
+      }
+      a = b + 1;
+    }
   }
   std::vector<std::string> overrides() const {
     std::vector<std::string> all;
     if (std::isfinite(length)) all.push_back("length_m=" + std::to_string(length));
     if (std::isfinite(speed)) all.push_back("speed_mps=" + std::to_string(speed));
+    spec_overrides("sea", sea, all);
+    spec_overrides("wind", wind, all);
+    spec_overrides("sensor_noise", sensor_noise, all);
     all.insert(all.end(), params.begin(), params.end());
     return all;
   }
@@ -127,6 +151,7 @@ struct NodeArgs {
     app->add_option("--ch-autopilot-status", common.channels.autopilot_status, "channel")->capture_default_str();
     app->add_option("--ch-heading-setpoint", common.channels.heading_setpoint, "channel")->capture_default_str();
     app->add_option("--ch-recorder-ack", common.channels.recorder_ack, "channel")->capture_default_str();
+    app->add_option("--ch-disturbance", common.channels.disturbance, "channel")->capture_default_str();
     app->set_config("--config", "", "TOML file with any of these options (name = value)");
   }
   NodeCommon get() const {

@@ -8,6 +8,8 @@
 // namespace (ctest launches this binary through scripts/netns-run).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <filesystem>
 #include <sstream>
 
@@ -83,6 +85,14 @@ const std::vector<Case>& cases() {
        {"--model", "nomoto1+rudder_bias+cubic_yaw", "--param", "rudder_bias.bias_deg=-0.5", "--param",
         "cubic_yaw.p=5", "--param", "gear.lag_s=0.5", "--law", "deadband", "--band", "1", "--gain", "1.5",
         "--lowpass", "2", "--setpoint", "25"}},
+      // a seaway: waves, wind with gusts and sensor noise, drawn by the ship process as in process
+      {"freighter_pid_in_a_seaway", "nomoto_freighter.toml",
+       {"--law", "pid", "--setpoint", "10", "--kp", "1.5", "--ki", "0.002", "--kd", "30", "--sea",
+        "rms_deg=2,omega=0.6,zeta=0.1,seed=7", "--wind", "steady_deg=1,gust_rms_deg=0.5,gust_tau_s=20",
+        "--sensor-noise", "heading_deg=0.1,yaw_rate_degps=0.01"}},
+      {"ship_a_deadband_lowpass_in_waves", "nomoto_ship_a.toml",
+       {"--law", "deadband", "--band", "1", "--gain", "1", "--lowpass", "10", "--setpoint", "5", "--sea",
+        "rms_deg=3,omega=0.5,zeta=0.15,seed=3"}},
   };
   return c;
 }
@@ -118,7 +128,10 @@ TEST_P(Parity, LockstepOverLcmEqualsTheInProcessCsv) {
   const Col cols[] = {{"heading_deg", &ref.heading_deg, &got.heading_deg},
                       {"yaw_rate_degps", &ref.yaw_rate_degps, &got.yaw_rate_degps},
                       {"rudder_deg", &ref.rudder_deg, &got.rudder_deg},
-                      {"rudder_cmd_deg", &ref.rudder_cmd_deg, &got.rudder_cmd_deg}};
+                      {"rudder_cmd_deg", &ref.rudder_cmd_deg, &got.rudder_cmd_deg},
+                      {"disturbance_deg", &ref.disturbance_deg, &got.disturbance_deg},
+                      {"disturbance_wave_deg", &ref.disturbance_wave_deg, &got.disturbance_wave_deg},
+                      {"disturbance_wind_deg", &ref.disturbance_wind_deg, &got.disturbance_wind_deg}};
   for (const auto& col : cols) {
     ASSERT_EQ(col.g->size(), col.r->size()) << col.name;
     long differ = 0;
@@ -136,6 +149,9 @@ TEST_P(Parity, LockstepOverLcmEqualsTheInProcessCsv) {
                          << " rows differ from the in-process CSV, worst by " << worst << ", first at t = "
                          << ref.t_s[first] << " s";
   }
+  // A seaway's case compares its disturbance columns too (not two empty ones).
+  if (std::find(c.args.begin(), c.args.end(), "--sea") != c.args.end())
+    EXPECT_EQ(ref.disturbance_deg.size(), ref.size());
   // The run did something: the ship turned, the rudder moved.
   double span = 0.0, rudder = 0.0;
   for (size_t i = 0; i < ref.size(); ++i) {

@@ -30,6 +30,11 @@ std::string to_csv(const TimeSeries& ts) {
   cols.push_back({"heading_deg", &ts.heading_deg});
   if (ts.has_yaw_rate()) cols.push_back({"yaw_rate_degps", &ts.yaw_rate_degps});
   if (ts.has_speed()) cols.push_back({"speed_mps", &ts.speed_mps});
+  if (ts.has_disturbance()) {  // the total ahead of its parts
+    cols.push_back({"disturbance_deg", &ts.disturbance_deg});
+    cols.push_back({"disturbance_wave_deg", &ts.disturbance_wave_deg});
+    cols.push_back({"disturbance_wind_deg", &ts.disturbance_wind_deg});
+  }
   std::string out;
   for (size_t c = 0; c < cols.size(); ++c) {
     out += cols[c].name;
@@ -79,7 +84,9 @@ TimeSeries parse_csv(const std::string& text, const std::string& source) {
   std::map<std::string, std::vector<double>*> known = {
       {"t_s", &ts.t_s},           {"rudder_cmd_deg", &ts.rudder_cmd_deg},
       {"rudder_deg", &ts.rudder_deg}, {"heading_deg", &ts.heading_deg},
-      {"yaw_rate_degps", &ts.yaw_rate_degps}, {"speed_mps", &ts.speed_mps}};
+      {"yaw_rate_degps", &ts.yaw_rate_degps}, {"speed_mps", &ts.speed_mps},
+      {"disturbance_deg", &ts.disturbance_deg}, {"disturbance_wave_deg", &ts.disturbance_wave_deg},
+      {"disturbance_wind_deg", &ts.disturbance_wind_deg}};
   std::vector<std::vector<double>*> target(names.size(), nullptr);
   for (size_t i = 0; i < names.size(); ++i) {
     auto it = known.find(names[i]);

@@ -14,6 +14,7 @@
 #include <stdexcept>
 
 #include "nomoto/autopilot_status_t.hpp"
+#include "nomoto/disturbance_t.hpp"
 #include "nomoto/heading_setpoint_t.hpp"
 #include "nomoto/rudder_cmd_t.hpp"
 #include "nomoto/rudder_state_t.hpp"
@@ -47,12 +48,14 @@ bool is_lcm_log(const std::string& path) {
 std::string LogReadReport::summary() const {
   std::string o = runs > 1 ? std::to_string(kept) + " ticks in " + std::to_string(runs) + " runs of the ship"
                            : std::to_string(kept) + " ticks of ship source " + std::to_string(ship_source);
-  if (foreign + invalid + repeats + out_of_order == 0) return o + "; nothing dropped";
+  if (foreign + invalid + repeats + out_of_order + disturbance_missing == 0) return o + "; nothing dropped";
   o += "; dropped:";
   if (foreign) o += " " + std::to_string(foreign) + " from other sources";
   if (invalid) o += " " + std::to_string(invalid) + " invalid";
   if (repeats) o += " " + std::to_string(repeats) + " repeats";
   if (out_of_order) o += " " + std::to_string(out_of_order) + " out of order in time";
+  if (disturbance_missing)
+    o += "; DISTURBANCE missing for " + std::to_string(disturbance_missing) + " ticks: its columns left out";
   return o;
 }
 
@@ -100,6 +103,7 @@ std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& ch, L
   LogReadReport rep;
   std::map<int64_t, Stream<ship_state_t>> states;  // by source, in log order
   std::map<int64_t, Stream<rudder_cmd_t>> cmds;
+  std::map<int64_t, std::map<int64_t, disturbance_t>> seas;  // by ship source, by tick
   auto valid_state = [](const ship_state_t& m) {
     return std::isfinite(m.t_sim) && std::isfinite(m.heading) && std::isfinite(m.yaw_rate) &&
            std::isfinite(m.speed) && std::isfinite(m.rudder) && m.t_sim >= 0 && m.speed >= 0 &&
@@ -123,6 +127,13 @@ std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& ch, L
       if (m.answers_seq < 0) continue;  // a safe-state command answers no tick
       cmds[m.source].msgs.push_back(m);
       cmds[m.source].at.push_back(ev->timestamp);
+    } else if (ev->channel == ch.disturbance) {
+      disturbance_t m;
+      if (!decode(ev, &m) || !std::isfinite(m.total) || !std::isfinite(m.wave) || !std::isfinite(m.wind)) {
+        ++rep.invalid;
+        continue;
+      }
+      seas[m.source].emplace(m.seq, m);
     }
   }
   if (states.empty())
@@ -163,12 +174,14 @@ std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& ch, L
     TimeSeries& ts = run.series;
     ts.source = ships.size() > 1 ? path + " (run " + std::to_string(r + 1) + ")" : path;
     double last_cmd = NAN, last_t = -INFINITY;
+    std::vector<int64_t> kept_ticks;
     for (const auto& [k, s] : ticks) {
       if (!(s.t_sim > last_t)) {
         ++rep.out_of_order;
         continue;
       }
       last_t = s.t_sim;
+      kept_ticks.push_back(k);
       auto c = cmd.find(k);
       if (c != cmd.end()) last_cmd = c->second;
       ts.t_s.push_back(s.t_sim);
@@ -177,6 +190,22 @@ std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& ch, L
       ts.heading_deg.push_back(s.heading * kDeg);
       ts.yaw_rate_degps.push_back(s.yaw_rate * kDeg);
       ts.speed_mps.push_back(s.speed);
+    }
+    // the seaway the ship published for each tick, where it sailed in one
+    if (auto sea = seas.find(ships[r]); sea != seas.end()) {
+      long missing = 0;
+      for (int64_t k : kept_ticks)
+        if (!sea->second.count(k)) ++missing;
+      if (missing == 0) {
+        for (int64_t k : kept_ticks) {
+          const disturbance_t& d = sea->second.at(k);
+          ts.disturbance_deg.push_back(d.total * kDeg);
+          ts.disturbance_wave_deg.push_back(d.wave * kDeg);
+          ts.disturbance_wind_deg.push_back(d.wind * kDeg);
+        }
+      } else {
+        rep.disturbance_missing += missing;
+      }
     }
     rep.kept += static_cast<long>(ts.size());
     runs.push_back(std::move(run));

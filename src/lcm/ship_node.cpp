@@ -18,6 +18,7 @@
 #include "nomoto/gear/steering_gear.hpp"
 #include "nomoto/model/limits.hpp"
 #include "nomoto/autopilot_status_t.hpp"
+#include "nomoto/disturbance_t.hpp"
 #include "nomoto/recorder_ack_t.hpp"
 #include "nomoto/rudder_state_t.hpp"
 #include "nomoto/ship_state_t.hpp"
@@ -58,7 +59,8 @@ class ShipNode {
         o_(o),
         lcm_(o.common.lcm_url),
         rudder_gear_(effective_gear(ship)),
-        sensors_(ship.model.sensor_delay_s(ship.params)),
+        sea_(seaway(ship)),
+        sensors_(ship.model.sensor_delay_s(ship.params), sea_),
         sim_(ship, o.integrator),
         last_k_(std::lround(std::floor(o.duration_s / o.common.dt + 1e-9))) {}
 
@@ -86,6 +88,8 @@ class ShipNode {
                  lockstep ? "lockstep" : "realtime", o_.common.dt, last_k_ + 1);
     if (lockstep) wait_for_loop();
     else wait_for_gear();
+    if (sea_) std::fprintf(stderr, "ship: seaway %s, published on %s\n", ship_.sea.describe().c_str(), ch.disturbance.c_str());
+    sim_.set_disturbance(sea_);
     sim_.start(0.0, o_.heading0_deg * kRad, 0.0, 0.0, std::make_shared<SegmentSource>(rudder_gear_.segment()));
     measure(0);
     return lockstep ? run_lockstep() : run_realtime();
@@ -156,6 +160,19 @@ class ShipNode {
   }
 
   void publish(long k, int32_t extra) {
+    if (sea_) {  // the seaway of this tick, ahead of its state
+      disturbance_t d{};
+      d.utime = wall_utime();
+      d.seq = k;
+      d.source = stamp_.source();
+      d.t_sim = t_tick_;
+      d.wave = sea_->wave(t_tick_);
+      d.wind = sea_->wind(t_tick_);
+      d.total = sea_->total(t_tick_);
+      d.heading_noise = sea_->heading_noise(k);
+      d.yaw_rate_noise = sea_->yaw_rate_noise(k);
+      lcm_.publish(o_.common.channels.disturbance, &d);
+    }
     ship_state_t m{};
     m.utime = wall_utime();
     m.seq = k;  // the tick number, by contract (a REPEAT publishes k again)
@@ -307,6 +324,7 @@ class ShipNode {
   bool restart_ = false;
   int64_t acked_ = -1;
   SteeringGear rudder_gear_;  // the rudder as the ship sees it: a replica of the gear
+  std::shared_ptr<const Disturbance> sea_;  // the seaway (null: calm)
   Sensors sensors_;
   ShipSimulator sim_;
   long last_k_;

@@ -118,6 +118,19 @@ Ship build_ship(const ShipDescription& raw, const std::string& source, const std
       *f = e.value;
       continue;
     }
+    if (e.key.rfind("sea.", 0) == 0 || e.key.rfind("wind.", 0) == 0 || e.key.rfind("sensor_noise.", 0) == 0) {
+      // the seaway ([sea], [wind], [sensor_noise]): the keys of --sea, --wind, --sensor-noise
+      const auto dot = e.key.find('.');
+      std::ostringstream v;
+      v.precision(15);
+      v << e.value;
+      try {
+        apply_sea_spec(ship.sea, e.key.substr(0, dot), e.key.substr(dot + 1) + "=" + v.str());
+      } catch (const std::invalid_argument& ex) {
+        throw ShipError("ship field " + e.key + " in " + e.where + ": " + ex.what());
+      }
+      continue;
+    }
     auto idx = ship.model.find_param(e.key);
     if (!idx) {
       std::string known;
@@ -164,6 +177,7 @@ std::string Ship::describe() const {
   o << "\n  gear: max " << fmt(gear.max_deg) << " deg, rate " << fmt(gear.rate_degps) << " deg/s";
   if (gear.lag_s > 0) o << ", lag " << fmt(gear.lag_s) << " s";
   if (gear.deadzone_deg > 0) o << ", dead zone " << fmt(gear.deadzone_deg) << " deg";
+  if (sea.any()) o << "\n  seaway: " << sea.describe();
   if (!std::isnan(length_m)) o << "\n  L = " << fmt(length_m) << " m";
   if (!std::isnan(speed_mps)) o << ", U = " << fmt(speed_mps) << " m/s";
   return o.str();

@@ -47,7 +47,13 @@ TimeSeries make_series(const Ship& ship, long n) {
   return ts;
 }
 
-void push_row(TimeSeries& ts, const Ship& ship, double t, double cmd, double rudder, const ShipState& meas) {
+void push_row(TimeSeries& ts, const Ship& ship, double t, double cmd, double rudder, const ShipState& meas,
+              const Disturbance* sea) {
+  if (sea) {
+    ts.disturbance_deg.push_back(sea->total(t) * kDeg);
+    ts.disturbance_wave_deg.push_back(sea->wave(t) * kDeg);
+    ts.disturbance_wind_deg.push_back(sea->wind(t) * kDeg);
+  }
   ts.t_s.push_back(t);
   ts.rudder_cmd_deg.push_back(cmd * kDeg);
   ts.rudder_deg.push_back(rudder * kDeg);
@@ -65,6 +71,10 @@ void collect(LoopStats& st, const ShipSimulator& sim, long ticks) {
 
 }  // namespace
 
+std::shared_ptr<const Disturbance> seaway(const Ship& ship) {
+  return ship.sea.any() ? std::make_shared<const Disturbance>(ship.sea) : nullptr;
+}
+
 GearParams effective_gear(const Ship& ship) {
   GearParams g = ship.gear;
   const double rate = ship.model.rudder_rate_limit_radps(ship.params);
@@ -81,6 +91,7 @@ LoopResult run_law(const Ship& ship, Law& law, const LoopOptions& o) {
   SteeringGear gear(effective_gear(ship));
   LoopResult res;
   res.series = make_series(ship, n);
+  const auto sea = seaway(ship);
 
   if (o.switching == Switching::kContinuous) {
     auto* relay_law = dynamic_cast<Hysteresis*>(&law);
@@ -95,7 +106,10 @@ LoopResult run_law(const Ship& ship, Law& law, const LoopOptions& o) {
     relay.filter = relay_law->has_filter();
     relay.gamma = relay_law->gamma();
     relay.T_D = relay_law->T_D();
+    if (ship.sea.noisy())
+      throw std::invalid_argument("continuous switching sees the true heading: sensor noise needs sampled switching");
     ShipSimulator sim(ship, o.integrator, &relay);
+    sim.set_disturbance(sea);
     sim.max_yaw_rate_radps = o.max_yaw_rate_degps * kRad;
     const double dstar = relay_law->delta_star();
     sim.on_switch([&](double ts) {
@@ -109,16 +123,17 @@ LoopResult run_law(const Ship& ship, Law& law, const LoopOptions& o) {
       const double t = k * o.dt;
       if (k > 0) sim.advance_to(t);
       relay_law->set_sign(sim.relay()->sign);
-      push_row(res.series, ship, t, sim.relay()->sign * dstar, gear.angle(t), sim.state());
+      push_row(res.series, ship, t, sim.relay()->sign * dstar, gear.angle(t), sim.state(), sea.get());
     }
     collect(res.stats, sim, n);
     return res;
   }
 
   ShipSimulator sim(ship, o.integrator);
+  sim.set_disturbance(sea);
   sim.max_yaw_rate_radps = o.max_yaw_rate_degps * kRad;
   sim.start(0.0, psi0, o.yaw_rate0_degps * kRad, 0.0, std::make_shared<SegmentSource>(gear.segment()));
-  Sensors sensors(delay);
+  Sensors sensors(delay, sea);
   Autopilot pilot(law.clone(), gear.params().max_deg * kRad, setpoint);
   for (long k = 0; k < n; ++k) {
     const double t = k * o.dt;
@@ -127,7 +142,7 @@ LoopResult run_law(const Ship& ship, Law& law, const LoopOptions& o) {
     truth.t = t;
     const ShipState meas = sensors.measure(truth);
     const double cmd = pilot.step(t, meas.psi, meas.r, gear.at_limit(t));
-    push_row(res.series, ship, t, cmd, gear.angle(t), meas);
+    push_row(res.series, ship, t, cmd, gear.angle(t), meas, sea.get());
     if (gear.command(t, cmd)) {
       sim.set_rudder(std::make_shared<SegmentSource>(gear.segment()));
       if (k > 0) res.stats.switch_times_s.push_back(t);
@@ -144,19 +159,21 @@ LoopResult run_programme(const Ship& ship, const Programme& programme, const Loo
   const double delay = ship.model.sensor_delay_s(ship.params);
   // The programme is the rudder itself: share it without taking ownership.
   std::shared_ptr<const RudderSource> src(std::shared_ptr<const RudderSource>{}, &programme);
+  const auto sea = seaway(ship);
   ShipSimulator sim(ship, o.integrator);
+  sim.set_disturbance(sea);
   sim.max_yaw_rate_radps = o.max_yaw_rate_degps * kRad;
   sim.start(0.0, o.heading0_deg * kRad, o.yaw_rate0_degps * kRad, 0.0, src);
   LoopResult res;
   res.series = make_series(ship, n);
-  Sensors sensors(delay);
+  Sensors sensors(delay, sea);
   for (long k = 0; k < n; ++k) {
     const double t = k * o.dt;
     if (k > 0) sim.advance_to(t);
     ShipState truth = sim.state();
     truth.t = t;
     const ShipState meas = sensors.measure(truth);
-    push_row(res.series, ship, t, programme.command(t), programme.angle(t), meas);
+    push_row(res.series, ship, t, programme.command(t), programme.angle(t), meas, sea.get());
   }
   collect(res.stats, sim, n);
   return res;

@@ -6,17 +6,24 @@
 
 namespace nomoto {
 
-Sensors::Sensors(double delay_s) : delay_(delay_s) {
+Sensors::Sensors(double delay_s, std::shared_ptr<const Disturbance> noise) : delay_(delay_s), noise_(std::move(noise)) {
   if (!(delay_s >= 0.0 && std::isfinite(delay_s))) throw std::invalid_argument("sensor delay must be >= 0 s");
 }
 
 ShipState Sensors::measure(const ShipState& truth) {
-  if (delay_ <= 0.0) return truth;
-  if (!history_.empty() && truth.t < history_.back().t)
-    throw std::invalid_argument("sensors: measurements must come in time order");
-  history_.push_back(truth);
-  ShipState m = at(truth.t - delay_);
-  m.t = truth.t;
+  const long k = tick_++;
+  ShipState m = truth;
+  if (delay_ > 0.0) {
+    if (!history_.empty() && truth.t < history_.back().t)
+      throw std::invalid_argument("sensors: measurements must come in time order");
+    history_.push_back(truth);
+    m = at(truth.t - delay_);
+    m.t = truth.t;
+  }
+  if (noise_) {  // the sensors' own noise: what the autopilot sees
+    m.psi += noise_->heading_noise(k);
+    m.r += noise_->yaw_rate_noise(k);
+  }
   return m;
 }
 

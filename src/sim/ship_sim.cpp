@@ -26,7 +26,7 @@ YawCoefficients ShipSimulator::coeffs(double t) const {
 }
 
 int ShipSimulator::rhs(double t, const double* y, double* ydot) {
-  ship_.model.yaw_rhs(coeffs(t), ship_.params.data(), rudder_->angle(t), y, ydot);
+  ship_.model.yaw_rhs(coeffs(t), ship_.params.data(), delta(t), y, ydot);
   if (relay_ && relay_state_.filter) {
     const double e = y[0] - relay_state_.psi_ref;
     ydot[nship_] = (e - y[nship_]) / (relay_state_.gamma * relay_state_.T_D);
@@ -48,7 +48,7 @@ void ShipSimulator::start(double t, double psi0, double r0, double rdot0,
   y_[0] = psi0;
   y_[1] = r0;
   if (nship_ == 3) {
-    y_[2] = ship_.model.z_of(coeffs(t), rudder_->angle(t), rdot0);
+    y_[2] = ship_.model.z_of(coeffs(t), delta(t), rdot0);
   }
   if (relay_ && relay_state_.filter) y_[nship_] = psi0 - relay_state_.psi_ref;  // filter at rest
   state_.t = t;

@@ -19,6 +19,7 @@ struct LogReadReport {
   long invalid = 0;             ///< non-finite, out of range (speed < 0, |r| > 2 rad/s, t < 0), undecodable
   long repeats = 0;             ///< the same tick again (REPEATs, duplicates)
   long out_of_order = 0;        ///< ship time not after the previous tick's
+  long disturbance_missing = 0; ///< ticks of a seaway run without their DISTURBANCE (columns then left out)
   std::string summary() const;
 };
 
@@ -39,7 +40,8 @@ struct LogRun {
 /// SHIP_STATE tick (repeats dropped): t_s, rudder_cmd_deg (the command
 /// answering that tick from the autopilot(s) of the run, chosen the same way;
 /// the previous one where none did), rudder_deg, heading_deg, yaw_rate_degps,
-/// speed_mps. Invalid values and ticks whose time does not advance are dropped
+/// speed_mps, and the disturbance columns where the ship published
+/// DISTURBANCE for every tick. Invalid values and ticks whose time does not advance are dropped
 /// and counted in `report`. Throws std::runtime_error naming the file when it
 /// cannot be read or holds no valid SHIP_STATE.
 std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& channels = {},

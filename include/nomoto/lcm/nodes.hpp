@@ -36,6 +36,7 @@ struct Channels {
   std::string autopilot_status = "AUTOPILOT_STATUS";
   std::string heading_setpoint = "HEADING_SETPOINT";
   std::string recorder_ack = "RECORDER_ACK";
+  std::string disturbance = "DISTURBANCE";
 };
 
 struct NodeCommon {

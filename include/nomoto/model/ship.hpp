@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "nomoto/gear/gear_params.hpp"
+#include "nomoto/model/disturbance.hpp"
 #include "nomoto/model/model.hpp"
 
 namespace nomoto {
@@ -29,6 +30,7 @@ struct Ship {
   double speed_mps = std::numeric_limits<double>::quiet_NaN();
   bool allow_unstable = false;
   GearParams gear;
+  SeaState sea;  ///< the seaway it sails in ([sea], [wind], [sensor_noise]); calm by default
 
   ModelContext context() const { return ModelContext{speed_mps}; }
   double param(const std::string& name) const;

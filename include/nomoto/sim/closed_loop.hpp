@@ -14,6 +14,7 @@
 /// exact crossing found by CVODE's root-finding.
 
 #include <limits>
+#include <memory>
 #include <vector>
 
 #include "nomoto/model/time_series.hpp"
@@ -61,6 +62,11 @@ LoopResult run_law(const Ship& ship, Law& law, const LoopOptions& options);
 
 /// Open loop with a helm programme (checked against the gear's limits).
 LoopResult run_programme(const Ship& ship, const Programme& programme, const LoopOptions& options);
+
+/// The ship's seaway as the loop's disturbance and sensor noise (null when calm).
+/// The in-process loop and the ship process make it the same way, so both
+/// draw the same sea from the same SeaState.
+std::shared_ptr<const Disturbance> seaway(const Ship& ship);
 
 /// The gear the ship steers with: the ship's [gear], with the rate of a
 /// rudder_rate_limit effect when the model has one.

@@ -6,7 +6,8 @@
 /// Today a pure transport delay on heading and yaw rate (the `sensor_delay`
 /// effect): the measurement at t is the true state at t - delay, taken from
 /// the tick history by cubic Hermite interpolation in psi (psi' = r) and in r
-/// (r' = rdot); before the first tick the ship is at its initial state.
+/// (r' = rdot); before the first tick the ship is at its initial state. A
+/// seaway's sensor noise (SeaState) is added to the measurement.
 
 #include <random>
 #include <vector>
@@ -18,7 +19,9 @@ namespace nomoto {
 
 class Sensors {
  public:
-  explicit Sensors(double delay_s = 0.0);
+  /// `noise`: a seaway whose sensor noise is added to each tick's measurement
+  /// (the k-th call gets tick k's draw); null for none.
+  explicit Sensors(double delay_s = 0.0, std::shared_ptr<const Disturbance> noise = nullptr);
   /// The measurement at the tick time truth.t of the true state `truth`.
   /// Call once per tick, in time order.
   ShipState measure(const ShipState& truth);
@@ -27,6 +30,8 @@ class Sensors {
  private:
   ShipState at(double t) const;
   double delay_;
+  std::shared_ptr<const Disturbance> noise_;
+  long tick_ = 0;
   std::vector<ShipState> history_;
 };
 

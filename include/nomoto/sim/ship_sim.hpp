@@ -24,6 +24,7 @@
 
 #include "nomoto/gear/rudder_source.hpp"
 #include "nomoto/gear/steering_gear.hpp"
+#include "nomoto/model/disturbance.hpp"
 #include "nomoto/model/limits.hpp"
 #include "nomoto/model/ship.hpp"
 #include "nomoto/sim/integrator.hpp"
@@ -58,6 +59,9 @@ class ShipSimulator final : public OdeSystem {
   void start(double t, double psi0, double r0, double rdot0, std::shared_ptr<const RudderSource> rudder);
   /// Replaces the rudder from the current time on (re-initialises).
   void set_rudder(std::shared_ptr<const RudderSource> rudder);
+  /// Adds a seaway's equivalent rudder angle d(t) to delta in the ship's
+  /// equation (null: calm). Set before start().
+  void set_disturbance(std::shared_ptr<const Disturbance> d) { disturbance_ = std::move(d); }
   /// Called at a relay switch with the switch time; it must call set_rudder().
   using SwitchHandler = std::function<void(double t)>;
   void on_switch(SwitchHandler h) { on_switch_ = std::move(h); }
@@ -89,6 +93,8 @@ class ShipSimulator final : public OdeSystem {
   YawCoefficients c0_;
   bool const_coeffs_;
   std::shared_ptr<const RudderSource> rudder_;
+  std::shared_ptr<const Disturbance> disturbance_;
+  double delta(double t) const { return rudder_->angle(t) + (disturbance_ ? disturbance_->total(t) : 0.0); }
   std::unique_ptr<Integrator> integrator_;
   std::vector<double> y_;
   ShipState state_;
