@@ -372,3 +372,55 @@ TEST(Cli, DiagnoseRefusesBadCampaignsWithTheirReasonAndWritesNothing) {
     EXPECT_FALSE(std::filesystem::exists(out + "/diagnosis.json")) << c.file;
   }
 }
+
+TEST(Cli, KeepComparesLawsOnTheSameSeededSeas) {
+  // Motora's claim (Nomoto 1957, appendix): a dead band with a low-pass ahead
+  // of it steers more quietly in a seaway than a plain dead band. Reported
+  // here (the table is printed), not asserted as a number: the test checks
+  // that each law ran on the same seeds and the summary is the mean of its runs.
+  const std::string out = tmp("keep.json");
+  auto o = sh("keep --ship " + nomoto::test::ship_path("nomoto_freighter.toml") +
+              " --sea rms_deg=5,omega=0.6,zeta=0.1 --wind steady_deg=1,gust_rms_deg=1 --sensor-noise heading_deg=0.05"
+              " --seeds 3 --duration 1200 --compare 'plain: --law deadband --band 1 --gain 1'"
+              " --compare 'lowpass: --law deadband --band 1 --gain 1 --lowpass 10'"
+              " --compare 'pid: --law pid --kp 1.5 --ki 0.002 --kd 30' --json " + out);
+  ASSERT_EQ(o.code, 0) << o.text;
+  std::printf("%s", o.text.c_str());
+  std::ifstream in(out);
+  const auto j = nlohmann::json::parse(in);
+  ASSERT_EQ(j["runs"].size(), 9u);
+  const char* keys[] = {"rms_heading_deg", "max_heading_deg", "rms_rudder_deg", "reversals_per_min",
+                        "rudder_travel_deg_per_h", "rate_limited_frac"};
+  for (const char* law : {"plain", "lowpass", "pid"}) {
+    ASSERT_TRUE(j["summary"].contains(law)) << law;
+    std::vector<int> seeds;
+    for (const char* k : keys) {
+      double sum = 0;
+      int n = 0;
+      for (const auto& r : j["runs"])
+        if (r["law"] == law) sum += r[k].get<double>(), ++n;
+      ASSERT_EQ(n, 3);
+      EXPECT_NEAR(j["summary"][law][k].get<double>(), sum / n, 1e-9) << law << " " << k;
+    }
+    for (const auto& r : j["runs"])
+      if (r["law"] == law) seeds.push_back(r["seed"].get<int>());
+    EXPECT_EQ(seeds, (std::vector<int>{1, 2, 3})) << law;
+  }
+  // the same sea: a law's run is reproducible to the last digit
+  auto again = sh("keep --ship " + nomoto::test::ship_path("nomoto_freighter.toml") +
+                  " --sea rms_deg=5,omega=0.6,zeta=0.1,seed=2 --wind steady_deg=1,gust_rms_deg=1"
+                  " --sensor-noise heading_deg=0.05 --duration 1200 --law pid --kp 1.5 --ki 0.002 --kd 30 --json -",
+                  true);
+  ASSERT_EQ(again.code, 0);
+  const auto a = nlohmann::json::parse(again.text);
+  for (const auto& r : j["runs"])
+    if (r["law"] == "pid" && r["seed"] == 2)
+      EXPECT_EQ(a["runs"][0]["rms_heading_deg"].get<double>(), r["rms_heading_deg"].get<double>());
+  // bad input names what is wrong
+  auto bad = sh("keep --ship " + nomoto::test::ship_path("nomoto_freighter.toml") + " --compare 'x --law pid'");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.text.find("NAME: --law L"), std::string::npos) << bad.text;
+  bad = sh("keep --ship " + nomoto::test::ship_path("nomoto_freighter.toml") + " --sea rms=2 --law pid");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.text.find("rms_deg, omega, zeta, seed"), std::string::npos) << bad.text;
+}

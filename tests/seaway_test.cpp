@@ -14,6 +14,7 @@
 #include "nomoto/pilot/law_spec.hpp"
 #include "nomoto/pilot/laws.hpp"
 #include "nomoto/sim/closed_loop.hpp"
+#include "nomoto/sim/keeping.hpp"
 #include "test_util.hpp"
 
 using namespace nomoto;
@@ -172,4 +173,38 @@ TEST(Seaway, ASteadyWindIsAnEquivalentRudderAngleThatThePidsIntegralCancels) {
   EXPECT_NEAR(ts.disturbance_deg.back(), 2.0, 1e-12);
   EXPECT_NEAR(ts.rudder_deg.back(), -2.0, 0.01);
   EXPECT_NEAR(ts.heading_deg.back(), 0.0, 0.01);
+}
+
+TEST(Keeping, MetricsOfKnownSignals) {
+  // heading 1.5 deg off a setpoint of 10; rudder a sine of 4 deg and 30 s
+  // over exactly 20 periods, well inside a 10 deg/s gear:
+  // RMS 4/sqrt(2), 2 reversals per period (4 per minute), travel 16 deg per
+  // period (1,920 deg/h), never at the rate limit.
+  std::vector<double> t, psi, rud;
+  for (int k = 0; k <= 6000; ++k) {
+    t.push_back(0.1 * k);
+    psi.push_back(11.5);
+    rud.push_back(4.0 * std::sin(2 * M_PI * (0.1 * k) / 30.0 + 0.3));
+  }
+  const KeepMetrics m = keeping_metrics(t, psi, rud, 10.0, 10.0, 0.0);
+  EXPECT_NEAR(m.rms_heading_deg, 1.5, 1e-12);
+  EXPECT_NEAR(m.max_heading_deg, 1.5, 1e-12);
+  EXPECT_NEAR(m.rms_rudder_deg, 4.0 / std::sqrt(2.0), 1e-3);
+  EXPECT_NEAR(m.reversals_per_min, 4.0, 0.15);  // 40 reversals in 600 s (the last one at the end may fall outside)
+  EXPECT_NEAR(m.rudder_travel_deg_per_h, 1920.0, 2.0);
+  EXPECT_EQ(m.rate_limited_frac, 0.0);
+  // a triangle at exactly the gear's 2 deg/s: always at the rate limit; after
+  // --skip 100 s only the rest counts
+  std::vector<double> tri;
+  for (double x : t) {
+    const double ph = std::fmod(x, 20.0);
+    tri.push_back(ph < 10 ? -10 + 2 * ph : 10 - 2 * (ph - 10));
+  }
+  const KeepMetrics r = keeping_metrics(t, psi, tri, 10.0, 2.0, 100.0);
+  EXPECT_NEAR(r.rate_limited_frac, 1.0, 1e-9);
+  EXPECT_NEAR(r.reversals_per_min, 6.0, 0.15);  // two per 20 s
+  EXPECT_NEAR(r.rudder_travel_deg_per_h, 7200.0, 1e-6);
+  EXPECT_THROW(keeping_metrics(t, psi, tri, 0, 2, 1e9), std::invalid_argument);
+  const KeepMetrics avg = mean_metrics({m, r});
+  EXPECT_NEAR(avg.rate_limited_frac, 0.5, 1e-9);
 }

@@ -124,6 +124,7 @@ LoopResult run_law(const Ship& ship, Law& law, const LoopOptions& o) {
       if (k > 0) sim.advance_to(t);
       relay_law->set_sign(sim.relay()->sign);
       push_row(res.series, ship, t, sim.relay()->sign * dstar, gear.angle(t), sim.state(), sea.get());
+      res.true_heading_deg.push_back(sim.state().psi * kDeg);
     }
     collect(res.stats, sim, n);
     return res;
@@ -143,6 +144,7 @@ LoopResult run_law(const Ship& ship, Law& law, const LoopOptions& o) {
     const ShipState meas = sensors.measure(truth);
     const double cmd = pilot.step(t, meas.psi, meas.r, gear.at_limit(t));
     push_row(res.series, ship, t, cmd, gear.angle(t), meas, sea.get());
+    res.true_heading_deg.push_back(truth.psi * kDeg);
     if (gear.command(t, cmd)) {
       sim.set_rudder(std::make_shared<SegmentSource>(gear.segment()));
       if (k > 0) res.stats.switch_times_s.push_back(t);
@@ -174,6 +176,7 @@ LoopResult run_programme(const Ship& ship, const Programme& programme, const Loo
     truth.t = t;
     const ShipState meas = sensors.measure(truth);
     push_row(res.series, ship, t, programme.command(t), programme.angle(t), meas, sea.get());
+    res.true_heading_deg.push_back(truth.psi * kDeg);
   }
   collect(res.stats, sim, n);
   return res;

@@ -48,8 +48,9 @@ struct LoopStats {
 };
 
 struct LoopResult {
-  TimeSeries series;
+  TimeSeries series;  ///< what the instruments recorded (sensor delay and noise included)
   LoopStats stats;
+  std::vector<double> true_heading_deg;  ///< the ship's heading at each tick, before the sensors
 };
 
 /// Throws std::invalid_argument naming the option when the loop's options are

@@ -1,0 +1,186 @@
+// nomoto keep: course keeping in a seaway (Nomoto 1957's appendix), every law
+// on the same seeded seas: heading error against steering-gear wear.
+//
+//   Ship (+ --sea --wind --sensor-noise) x seeds x laws --> run_law --> keeping_metrics --> table, JSON
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+#include <string>
+#include <thread>
+
+#include "../cli_common.hpp"
+#include "../verb.hpp"
+#include "nomoto/io/json.hpp"
+#include "nomoto/sim/closed_loop.hpp"
+#include "nomoto/sim/keeping.hpp"
+
+namespace nomoto::cli {
+namespace {
+
+struct Entry {
+  std::string name;
+  LawSpec law;
+};
+
+/// 'NAME: --law L --opt V ...' (a --compare entry) as its law.
+Entry parse_compare(const std::string& text) {
+  const auto colon = text.find(':');
+  if (colon == std::string::npos || colon == 0)
+    throw CLI::ValidationError("--compare", "'" + text + "': expected 'NAME: --law L OPTIONS'");
+  Entry e;
+  e.name = text.substr(0, colon);
+  while (!e.name.empty() && e.name.back() == ' ') e.name.pop_back();
+  while (!e.name.empty() && e.name.front() == ' ') e.name.erase(0, 1);
+  if (e.name.empty() || e.name.find_first_of(" \t\"") != std::string::npos)
+    throw CLI::ValidationError("--compare", "'" + text + "': NAME must be one word");
+  CLI::App sub{"--compare " + e.name};
+  LawArgs args;
+  auto* law_opt = LawArgs::add_law_flag(&sub, args.law);
+  args.add(&sub, false);
+  std::vector<std::string> tokens;
+  std::istringstream in(text.substr(colon + 1));
+  for (std::string tok; in >> tok;) tokens.push_back(tok);
+  std::reverse(tokens.begin(), tokens.end());  // CLI11 takes the arguments in reverse
+  try {
+    sub.parse(tokens);
+  } catch (const CLI::ParseError& ex) {
+    throw CLI::ValidationError("--compare", "'" + text + "': " + ex.what());
+  }
+  if (law_opt->count() == 0) throw CLI::ValidationError("--compare", "'" + text + "': give its --law");
+  e.law = args.spec();
+  e.law.make();  // its options are valid
+  return e;
+}
+
+class KeepVerb final : public Verb {
+ public:
+  CLI::App* add(CLI::App& app) override {
+    auto* k = app.add_subcommand("keep", "course keeping in a seaway: heading error and steering-gear wear of "
+                                         "laws on the same seeded seas");
+    ship_.add(k);
+    law_opt_ = LawArgs::add_law_flag(k, law_.law);
+    law_.add(k, false);
+    k->add_option("--compare", compare_,
+                  "'NAME: --law L OPTIONS', repeatable: laws compared on the same seas (NAME: the row's key)");
+    k->add_option("--seeds", seeds_, "seeded seas: the --sea seed and the N - 1 after it")->capture_default_str();
+    k->add_option("--setpoint", setpoint_, "course to keep [deg]")->capture_default_str();
+    k->add_option("--duration", duration_, "ship time of each run [s]")->capture_default_str();
+    k->add_option("--dt", dt_, "control period [s]")->capture_default_str();
+    k->add_option("--skip", skip_, "settling time left out of the statistics [s]")->capture_default_str();
+    k->add_option("--json", json_, "write runs and summary as JSON here ('-': stdout)");
+    return k;
+  }
+
+  int run() override {
+    if (!(seeds_ >= 1 && seeds_ <= 10000)) throw CLI::ValidationError("--seeds", "must be in [1, 10000]");
+    if (!(skip_ >= 0 && skip_ < duration_)) throw CLI::ValidationError("--skip", "must be >= 0 and below --duration");
+    const Ship ship = ship_.build();
+    if (!ship.sea.any())
+      std::fprintf(stderr, "keep: calm water (no --sea, --wind or --sensor-noise): the runs only hold the course\n");
+    std::vector<Entry> entries;
+    if (law_opt_->count() > 0 || compare_.empty()) {
+      Entry e{law_.law, law_.spec()};
+      e.law.make();
+      entries.push_back(e);
+    }
+    for (const auto& c : compare_) entries.push_back(parse_compare(c));
+    for (size_t i = 0; i < entries.size(); ++i)
+      for (size_t j = 0; j < i; ++j)
+        if (entries[i].name == entries[j].name)
+          throw CLI::ValidationError("--compare", "two rows are named '" + entries[i].name + "'");
+    LoopOptions o;
+    o.dt = dt_;
+    o.duration_s = duration_;
+    o.heading0_deg = setpoint_;
+    o.setpoint_deg = setpoint_;
+    validate_loop_options(o);
+    const GearParams gear = effective_gear(ship);
+
+    struct Job {
+      size_t entry;
+      uint64_t seed;
+      KeepMetrics m;
+      std::string error;
+    };
+    std::vector<Job> jobs;
+    for (size_t e = 0; e < entries.size(); ++e)
+      for (int s = 0; s < seeds_; ++s) jobs.push_back({e, ship.sea.seed + static_cast<uint64_t>(s), {}, ""});
+    std::atomic<size_t> next{0};
+    auto work = [&]() {
+      for (size_t i; (i = next++) < jobs.size();) {
+        Job& j = jobs[i];
+        try {
+          Ship sj = ship;
+          sj.sea.seed = j.seed;
+          auto law = entries[j.entry].law.make();
+          const LoopResult r = run_law(sj, *law, o);
+          j.m = keeping_metrics(r.series.t_s, r.true_heading_deg, r.series.rudder_deg, setpoint_, gear.rate_degps,
+                                skip_);
+        } catch (const std::exception& ex) {
+          j.error = ex.what();
+        }
+      }
+    };
+    std::vector<std::thread> pool;
+    const unsigned nt = std::max(1u, std::min<unsigned>(std::thread::hardware_concurrency(), jobs.size()));
+    for (unsigned t = 0; t < nt; ++t) pool.emplace_back(work);
+    for (auto& t : pool) t.join();
+    for (const auto& j : jobs)
+      if (!j.error.empty())
+        throw std::runtime_error("law " + entries[j.entry].name + ", seed " + std::to_string(j.seed) + ": " + j.error);
+
+    FILE* out = json_ == "-" ? stderr : stdout;
+    std::fprintf(out, "%s\n", ship.describe().c_str());
+    std::fprintf(out, "course %g deg kept for %g s, %d seed%s from %llu, statistics after %g s\n", setpoint_,
+                 duration_, seeds_, seeds_ > 1 ? "s" : "", static_cast<unsigned long long>(ship.sea.seed), skip_);
+    std::fprintf(out, "%-14s %12s %12s %11s %14s %13s %10s\n", "law", "RMS heading", "max heading", "RMS rudder",
+                 "reversals/min", "travel deg/h", "at rate");
+    nlohmann::json runs = nlohmann::json::array(), summary = nlohmann::json::object();
+    auto keys = [](const KeepMetrics& m, nlohmann::json j) {
+      j["rms_heading_deg"] = m.rms_heading_deg;
+      j["max_heading_deg"] = m.max_heading_deg;
+      j["rms_rudder_deg"] = m.rms_rudder_deg;
+      j["reversals_per_min"] = m.reversals_per_min;
+      j["rudder_travel_deg_per_h"] = m.rudder_travel_deg_per_h;
+      j["rate_limited_frac"] = m.rate_limited_frac;
+      return j;
+    };
+    for (size_t e = 0; e < entries.size(); ++e) {
+      std::vector<KeepMetrics> ms;
+      for (const auto& j : jobs)
+        if (j.entry == e) {
+          ms.push_back(j.m);
+          runs.push_back(keys(j.m, {{"law", entries[e].name}, {"seed", j.seed}}));
+        }
+      const KeepMetrics m = mean_metrics(ms);
+      summary[entries[e].name] = keys(m, nlohmann::json::object());
+      std::fprintf(out, "%-14s %8.3f deg %8.3f deg %7.3f deg %14.2f %13.0f %9.1f %%\n", entries[e].name.c_str(),
+                   m.rms_heading_deg, m.max_heading_deg, m.rms_rudder_deg, m.reversals_per_min,
+                   m.rudder_travel_deg_per_h, 100 * m.rate_limited_frac);
+      std::fprintf(out, "%-14s %s\n", "", entries[e].law.describe().c_str());
+    }
+    if (!json_.empty()) {
+      nlohmann::json j;
+      j["runs"] = runs;
+      j["summary"] = summary;
+      write_json(j, json_);
+    }
+    return 0;
+  }
+
+ private:
+  ShipArgs ship_;
+  LawArgs law_;
+  CLI::Option* law_opt_ = nullptr;
+  std::vector<std::string> compare_;
+  int seeds_ = 1;
+  double setpoint_ = 0.0, duration_ = 3600.0, dt_ = 0.1, skip_ = 60.0;
+  std::string json_;
+};
+
+}  // namespace
+
+NOMOTO_REGISTER_VERB(keep, 75, KeepVerb);
+
+}  // namespace nomoto::cli
