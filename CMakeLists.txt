@@ -81,7 +81,7 @@ nomoto_part(pilot USES gear SOURCES
 nomoto_part(sim USES model gear pilot PRIVATE_LIBS SUNDIALS::cvodes SOURCES
   src/sim/integrator.cpp src/sim/ship_sim.cpp src/sim/closed_loop.cpp src/sim/sensors.cpp src/sim/keeping.cpp)
 nomoto_part(ident USES model sim PRIVATE_LIBS Threads::Threads SOURCES
-  src/ident/derivatives.cpp src/ident/fit.cpp src/ident/zigzag.cpp src/ident/frequency.cpp
+  src/ident/stability.cpp src/ident/derivatives.cpp src/ident/fit.cpp src/ident/zigzag.cpp src/ident/frequency.cpp
   src/ident/limit_cycle.cpp src/ident/least_squares.cpp src/ident/compare.cpp)
 target_link_libraries(nomoto_ident PUBLIC Eigen3::Eigen)  # least_squares.hpp speaks Eigen
 nomoto_part(diagnose USES ident PRIVATE_LIBS Threads::Threads SOURCES src/diagnose/ladder.cpp src/diagnose/residuals.cpp)
@@ -140,7 +140,7 @@ target_link_libraries(nomoto_cli_common PUBLIC nomoto_lcm CLI11::CLI11)
 add_executable(nomoto_cli apps/nomoto_main.cpp
   apps/verbs/run.cpp apps/verbs/indices.cpp apps/verbs/zigzag.cpp apps/verbs/fit.cpp apps/verbs/freq.cpp
   apps/verbs/limit_cycle.cpp apps/verbs/lcm_tools.cpp apps/verbs/compare.cpp
-  apps/verbs/diagnose.cpp apps/verbs/diagnose_report.cpp apps/verbs/keep.cpp)
+  apps/verbs/diagnose.cpp apps/verbs/diagnose_report.cpp apps/verbs/keep.cpp apps/verbs/stability.cpp)
 set_target_properties(nomoto_cli PROPERTIES OUTPUT_NAME nomoto)
 target_compile_definitions(nomoto_cli PRIVATE NOMOTO_VERSION="${PROJECT_VERSION}")
 target_link_libraries(nomoto_cli PRIVATE nomoto_cli_common nlohmann_json::nlohmann_json)

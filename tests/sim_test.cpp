@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "nomoto/io/ship_file.hpp"
+#include "nomoto/pilot/law_spec.hpp"
 #include "nomoto/sim/closed_loop.hpp"
 #include "nomoto/sim/ship_sim.hpp"
 #include "rk4_reference.hpp"
@@ -222,4 +223,21 @@ TEST(ClosedLoop, RudderBiasTurnsTheShipWithMidshipsHelm) {
   o.duration_s = 300;
   auto res = run_programme(s, zero, o);
   EXPECT_NEAR(res.series.yaw_rate_degps.back(), 0.05 * 1.0 * (1 - std::exp(-10.0)), 1e-6);
+}
+
+TEST(ShipSim, AKinkWithinRoundoffOfTheCurrentTimeIsNoCvodeError) {
+  // Found by `nomoto stability`: Fujino's unstable ship (gear rate 1000 deg/s)
+  // under a dead band, 3.134... deg off course. A small command reached by
+  // the fast gear puts the rudder's next kink within roundoff of the tick
+  // time, and CVODE refused the step ("tout too close to t0", flag -27, at
+  // t = 6319.8 s). A kink that close is now taken as reached.
+  Ship s = load_ship(test::ship_path("fujino_table2_unstable.toml"));
+  auto law = LawSpec{"deadband", {{"band", 1.0}, {"gain", 1.0}}}.make();
+  LoopOptions o;
+  o.duration_s = 6400;
+  o.heading0_deg = 3.1341203412192797;
+  o.setpoint_deg = 0.0;
+  LoopResult r;
+  ASSERT_NO_THROW(r = run_law(s, *law, o));
+  EXPECT_EQ(r.series.size(), 64001u);
 }

@@ -1,9 +1,15 @@
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
 #include "nomoto/sim/ship_sim.hpp"
 
 namespace nomoto {
+namespace {
+/// Times closer than this are one time to the integrator (CVODE needs
+/// |tout - t| above 2 units in the last place of t; this is some 20 times that).
+double time_eps(double t) { return 1e-14 * std::max(1.0, std::abs(t)); }
+}  // namespace
 
 ShipSimulator::ShipSimulator(const Ship& ship, const IntegratorOptions& options,
                              const ContinuousRelay* relay)
@@ -62,7 +68,11 @@ void ShipSimulator::reinit_here() {
     rhs_ += integrator_->num_rhs_evals();
   }
   integrator_->reinit(state_.t, y_.data());
+  // A kink within roundoff of now is reached (CVODE refuses a stop time or an
+  // output time that close: "tout too close to t0"): the next one counts.
   stop_set_ = rudder_->next_breakpoint(state_.t);
+  while (stop_set_ != kNoBreakpoint && stop_set_ - state_.t <= time_eps(state_.t))
+    stop_set_ = rudder_->next_breakpoint(stop_set_);
   if (stop_set_ == kNoBreakpoint) integrator_->clear_stop_time();
   else integrator_->set_stop_time(stop_set_);
 }
@@ -85,6 +95,10 @@ void ShipSimulator::update_state() {
 
 void ShipSimulator::advance_to(double t) {
   while (state_.t < t) {
+    if (t - state_.t <= time_eps(t)) {  // there, to roundoff: CVODE cannot step that far
+      state_.t = t;
+      break;
+    }
     const double tb = stop_set_;
     const bool kink = tb <= t;
     const double tout = kink ? tb : t;

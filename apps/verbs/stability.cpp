@@ -1,0 +1,200 @@
+// nomoto stability: describing-function prediction of the self-excited
+// oscillations of a ship's loop with a nonlinear autopilot and gear
+// (generalised Nyquist criterion), checked against the time-domain simulation.
+//
+//   Ship + law + gear --> NonlinearLoop --> predict_cycles (harmonic balance, Loeb) --\
+//                     \-> run_law (calm water, from an offset course) --> simulated cycle --> report, JSON, Nyquist plot
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "../cli_common.hpp"
+#include "../plot.hpp"
+#include "../verb.hpp"
+#include "nomoto/ident/limit_cycle.hpp"
+#include "nomoto/ident/stability.hpp"
+#include "nomoto/io/json.hpp"
+#include "nomoto/sim/closed_loop.hpp"
+
+namespace nomoto::cli {
+namespace {
+
+constexpr double kRad = M_PI / 180.0;
+
+class StabilityVerb final : public Verb {
+ public:
+  CLI::App* add(CLI::App& app) override {
+    auto* s = app.add_subcommand("stability", "describing-function prediction of the loop's self-excited "
+                                              "oscillations (amplitude, period, stability) vs simulation");
+    ship_.add(s);
+    LawArgs::add_law_flag(s, law_.law);
+    law_.add(s, false);
+    s->add_option("--dt", dt_, "control period [s]")->capture_default_str();
+    s->add_option("--duration", duration_, "simulated time [s] (default: 20 predicted periods, at least 3,000 s)");
+    s->add_option("--offset", offset_, "initial heading off the course [deg] (default: 1.2 x the smallest stable "
+                                       "cycle predicted, else 10)");
+    s->add_option("--plot", plot_, "Nyquist plot of the loop with the -1/N(A) loci (PNG)");
+    s->add_option("--json", json_, "write the result as JSON here ('-': stdout)");
+    return s;
+  }
+
+  int run() override {
+    Ship ship = ship_.build();
+    if (ship.sea.any()) std::fprintf(stderr, "stability: the loop is analysed in calm water: the seaway is left out\n");
+    ship.sea = SeaState{};
+    const LawSpec spec = law_.spec();
+    auto law = spec.make();
+    const GearParams gear = effective_gear(ship);
+    double p = 0.0;
+    NonlinearLoop l;
+    l.ship = ship_indices(ship, &p);
+    l.max_rad = gear.max_deg * kRad;
+    l.rate_radps = gear.rate_degps * kRad;
+    l.backlash_rad = gear.deadzone_deg * kRad;
+    l.lag_s = gear.lag_s;
+    l.dt = dt_;
+    l.sensor_delay_s = ship.model.sensor_delay_s(ship.params);
+    if (spec.law == "hysteresis") {
+      l.law = NonlinearLoop::Law::kRelay;
+      l.delta_star = std::min(spec.get("delta"), gear.max_deg) * kRad;
+      const double psi = spec.get("psi");
+      l.psi_star = (std::isfinite(psi) ? psi : spec.get("delta")) * kRad;
+      l.gamma = spec.get("gamma");
+      l.T_D = spec.get("td");
+    } else if (spec.law == "deadband") {
+      l.law = NonlinearLoop::Law::kDeadband;
+      l.band = spec.get("band") * kRad;
+      l.gain = spec.get("gain");
+      l.tau = spec.get("lowpass");
+    } else if (spec.law == "pid") {
+      l.law = NonlinearLoop::Law::kPid;
+      l.kp = spec.get("kp"), l.ki = spec.get("ki"), l.kd = spec.get("kd");
+    } else {
+      throw CLI::ValidationError("--law", "stability knows hysteresis, deadband and pid, not " + spec.law);
+    }
+    const auto cycles = predict_cycles(l);
+    FILE* out = json_ == "-" ? stderr : stdout;
+    std::fprintf(out, "%s\nlaw %s; gear max %g deg, rate %g deg/s, backlash %g deg, lag %g s; control period %g s\n",
+                 ship.describe().c_str(), spec.describe().c_str(), gear.max_deg, gear.rate_degps, gear.deadzone_deg,
+                 gear.lag_s, dt_);
+    std::vector<std::string> notes;
+    if (p != 0)
+      notes.push_back("the ship's cubic yaw term is not in the linear part: the prediction uses its linear model");
+    std::fprintf(out, "describing function (harmonic balance 1 + N(A, w) L(jw) = 0): %zu cycle%s\n", cycles.size(),
+                 cycles.size() == 1 ? "" : "s");
+    nlohmann::json jc = nlohmann::json::array();
+    for (const auto& c : cycles) {
+      std::fprintf(out, "  heading amplitude %.3f deg, omega %.4f rad/s, period %.1f s, %s\n", c.amplitude_rad / kRad,
+                   c.omega, c.period_s, c.stable ? "stable (a limit cycle)" : "unstable (a threshold)");
+      jc.push_back({{"amplitude_deg", c.amplitude_rad / kRad},
+                    {"omega_radps", c.omega},
+                    {"period_s", c.period_s},
+                    {"stable", c.stable},
+                    {"input_amplitude_deg", c.x_amplitude / kRad}});
+    }
+    if (cycles.empty()) std::fprintf(out, "  none predicted: the loop settles (or diverges)\n");
+    std::fflush(out);
+    double smallest_stable = 0;  // start near it, inside its basin (above any threshold below it)
+    for (const auto& c : cycles)
+      if (c.stable && smallest_stable == 0) smallest_stable = c.amplitude_rad / kRad;
+    double period = 0;
+    for (const auto& c : cycles) period = std::max(period, c.period_s);
+    const double offset = std::isfinite(offset_) ? offset_ : (smallest_stable > 0 ? 1.2 * smallest_stable : 10.0);
+    const double duration = std::isfinite(duration_) ? duration_ : std::max(3000.0, 20 * period);
+    const SimulatedOscillation sim = simulate_oscillation(ship, *law, dt_, offset, duration);
+
+    std::fprintf(out, "simulated from %g deg off the course for %g s: ", offset, duration);
+    if (std::isfinite(sim.period_s))
+      std::fprintf(out, "heading amplitude %.3f deg, period %.1f s\n", sim.amplitude_deg, sim.period_s);
+    else
+      std::fprintf(out, "no periodic oscillation (last 40 %%: %.4f deg half peak to peak)\n", sim.amplitude_deg);
+    for (const auto& n : notes) std::fprintf(out, "note: %s\n", n.c_str());
+    if (!plot_.empty()) nyquist(l, cycles);
+    if (!json_.empty()) {
+      nlohmann::json j;
+      j["law"] = spec.describe();
+      j["cycles"] = jc;
+      j["simulated"] = {{"amplitude_deg", sim.amplitude_deg},
+                        {"period_s", std::isfinite(sim.period_s) ? nlohmann::json(sim.period_s) : nlohmann::json()}};
+      j["simulation"] = {{"offset_deg", offset}, {"duration_s", duration}};
+      j["notes"] = notes;
+      write_json(j, json_);
+    }
+    return 0;
+  }
+
+ private:
+  /// L(jw) and, at each predicted cycle's frequency (or where L crosses the
+  /// negative real axis), the locus -1/N(A, w) for A along its range.
+  void nyquist(const NonlinearLoop& l, const std::vector<PredictedCycle>& cycles) const {
+    std::vector<double> re, im;
+    for (int i = 0; i < 800; ++i) {
+      const double w = 1e-3 * std::pow(std::min(20.0, 0.9 * M_PI / l.dt) / 1e-3, i / 799.0);
+      const auto L = loop_linear_part(l, w);
+      re.push_back(L.real()), im.push_back(L.imag());
+    }
+    std::vector<double> freqs;
+    for (const auto& c : cycles) freqs.push_back(c.omega);
+    if (freqs.empty()) {  // where the phase of L passes -180 deg
+      for (int i = 1; i < 800; ++i)
+        if ((im[i - 1] < 0) != (im[i] < 0) && re[i] < 0) {
+          freqs.push_back(1e-3 * std::pow(std::min(20.0, 0.9 * M_PI / l.dt) / 1e-3, i / 799.0));
+          break;
+        }
+    }
+    Gnuplot g(plot_);
+    g.data("L", {re, im});
+    std::string plot = "plot $L with lines lw 2 title 'L(jw)'";
+    double scale = 0;
+    const double thr = l.law == NonlinearLoop::Law::kRelay ? l.psi_star : l.law == NonlinearLoop::Law::kDeadband ? l.band : 0;
+    for (size_t k = 0; k < freqs.size(); ++k) {
+      std::vector<double> nr, ni;
+      for (int i = 0; i < 200; ++i) {
+        const double A = std::max(thr * 1.001, 1e-4) * std::pow(1e3, i / 199.0);
+        const auto N = chain_describing_function(l, A, freqs[k]);
+        if (std::abs(N) < 1e-12) continue;
+        const auto m = -1.0 / N;
+        nr.push_back(m.real()), ni.push_back(m.imag());
+      }
+      const std::string name = "N" + std::to_string(k);
+      g.data(name, {nr, ni});
+      char t[96];
+      std::snprintf(t, sizeof t, "-1/N(A) at w = %.4f rad/s", freqs[k]);
+      plot += ", $" + name + " with lines lw 2 dt 2 title " + Gnuplot::quote(t);
+    }
+    for (const auto& c : cycles) {
+      const auto L = loop_linear_part(l, c.omega);
+      scale = std::max(scale, std::abs(L));
+    }
+    if (scale == 0) scale = 1;
+    char range[160];
+    std::snprintf(range, sizeof range, "set xrange [%g:%g]\nset yrange [%g:%g]", -4 * scale, 2 * scale, -3 * scale,
+                  3 * scale);
+    g.line("set title 'Nyquist: the loop L(jw) and the -1/N(A) loci; a crossing is a predicted oscillation'");
+    g.line("set xlabel 'Re'\nset ylabel 'Im'\nset grid\nset key bottom left\nset size ratio -1");
+    g.line(range);
+    if (!cycles.empty()) {
+      std::vector<double> cr, ci;
+      for (const auto& c : cycles) {
+        const auto L = loop_linear_part(l, c.omega);
+        cr.push_back(L.real()), ci.push_back(L.imag());
+      }
+      g.data("C", {cr, ci});
+      plot += ", $C with points pt 7 ps 2 title 'predicted cycles'";
+    }
+    g.line(plot);
+    if (g.run()) std::fprintf(stderr, "wrote %s\n", plot_.c_str());
+  }
+
+  ShipArgs ship_;
+  LawArgs law_;
+  double dt_ = 0.1, duration_ = NAN, offset_ = NAN;
+  std::string plot_, json_;
+};
+
+}  // namespace
+
+NOMOTO_REGISTER_VERB(stability, 76, StabilityVerb);
+
+}  // namespace nomoto::cli

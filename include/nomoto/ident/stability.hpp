@@ -1,0 +1,87 @@
+#pragma once
+/// Describing-function stability of a ship's closed loop with a nonlinear
+/// autopilot and steering gear (Nomoto 1957 appendix; the generalised Nyquist
+/// criterion of Kochenburger, Loeb's stability test of a predicted cycle).
+///
+/// The loop is split into a nonlinear chain and a linear part:
+///
+///   x --> law element --> clamp to the gear's travel --> backlash --> rate limit --> delta
+///   delta --> gear lag, control-tick hold, sensor delay --> ship G(s) = psi/delta --> psi --> -H(s) --> x
+///
+/// with the law's linear part H(s): the phase-lead filter G_D(s) of a relay
+/// (Fujino eq. 9), the low-pass 1/(1 + tau s) of a dead band, kp + ki/s + kd s
+/// of a PID (whose law element is the identity). The law elements: a relay
+/// with hysteresis (+-delta*, psi*), a dead band (gain, band); the gear's
+/// saturation, backlash (SteeringGear's dead zone: no motion while
+/// |cmd - delta| <= it) and rate limit make the chain's describing function
+/// N(A, omega) depend on the frequency as well as on the amplitude A of x
+/// (a rate limit does; the static elements do not). N is computed by
+/// simulating the chain on x = A sin(omega t) to its periodic state and
+/// taking the fundamental; checked against the closed forms of each element.
+///
+/// A self-excited oscillation is a solution (A, omega) of the harmonic
+/// balance 1 + N(A, omega) L(j omega) = 0, i.e. L(j omega) = -1/N(A, omega):
+/// where the Nyquist curve of L crosses the -1/N locus. It is stable when a
+/// small growth of A moves the balance to the damped side (Loeb).
+/// The ship is its linear model (a cubic yaw term is not in L: said in `notes`).
+
+#include <cmath>
+#include <complex>
+#include <string>
+#include <vector>
+
+#include "nomoto/model/responses.hpp"
+#include "nomoto/model/ship.hpp"
+#include "nomoto/pilot/laws.hpp"
+
+namespace nomoto {
+
+struct NonlinearLoop {
+  enum class Law { kRelay, kDeadband, kPid };
+  Law law = Law::kRelay;
+  // law element
+  double delta_star = 0.0, psi_star = 0.0;  ///< relay [rad]
+  double gain = 1.0, band = 0.0;            ///< dead band [rad/rad], [rad]
+  // law linear part H(s)
+  double gamma = 1.0, T_D = 0.0;            ///< relay phase lead (T_D = 0: none)
+  double tau = 0.0;                          ///< dead band low-pass [s]
+  double kp = 0.0, ki = 0.0, kd = 0.0;      ///< PID
+  // gear
+  double max_rad = 35.0 * M_PI / 180.0, rate_radps = INFINITY, backlash_rad = 0.0, lag_s = 0.0;
+  // the loop
+  double dt = 0.1;              ///< control period: a hold of dt/2 delay
+  double sensor_delay_s = 0.0;
+  Indices ship;                 ///< K, T1, T2 (0 for nomoto1), T3
+};
+
+/// The law's linear part H(j omega) alone (x = -H psi).
+std::complex<double> law_linear_part(const NonlinearLoop& loop, double omega);
+/// L(j omega): everything linear from delta round to x, so that x = -L delta.
+std::complex<double> loop_linear_part(const NonlinearLoop& loop, double omega);
+/// The nonlinear chain's describing function for x = A sin(omega t).
+std::complex<double> chain_describing_function(const NonlinearLoop& loop, double A, double omega);
+
+struct PredictedCycle {
+  double x_amplitude = 0.0;    ///< at the nonlinear chain's input [rad]
+  double amplitude_rad = 0.0;  ///< of the heading: x_amplitude / |H| [rad]
+  double omega = 0.0;          ///< [rad/s]
+  double period_s = 0.0;
+  bool stable = false;
+};
+
+/// Every harmonic-balance solution, in order of amplitude.
+std::vector<PredictedCycle> predict_cycles(const NonlinearLoop& loop);
+
+/// The heading's oscillation in the time domain: the closed loop run in calm
+/// water from `offset_deg` off a course of 0 for `duration_s`, measured over
+/// its last 40 %: half the peak to peak, and the period from the crossings of
+/// its mean (NaN with fewer than three: no periodic oscillation).
+struct SimulatedOscillation {
+  double amplitude_deg = 0.0;
+  double period_s = NAN;
+};
+SimulatedOscillation simulate_oscillation(const Ship& ship, Law& law, double dt, double offset_deg, double duration_s);
+/// The measurement alone, of a heading series [deg] at times t [s].
+SimulatedOscillation measure_oscillation(const std::vector<double>& t, const std::vector<double>& psi_deg);
+
+}  // namespace nomoto

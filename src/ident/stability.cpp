@@ -1,0 +1,188 @@
+#include "nomoto/ident/stability.hpp"
+
+#include "nomoto/sim/closed_loop.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace nomoto {
+namespace {
+using cd = std::complex<double>;
+const cd j1(0.0, 1.0);
+
+/// The chain's output over periods of x = A sin(omega t), sampled `n` per period.
+struct Chain {
+  const NonlinearLoop& L;
+  int relay = -1;   // relay state: -1 as if x came from below
+  double y = 0.0;   // rudder
+  double element(double x) {
+    switch (L.law) {
+      case NonlinearLoop::Law::kRelay:
+        if (relay < 0 && x >= L.psi_star) relay = +1;
+        else if (relay > 0 && x <= -L.psi_star) relay = -1;
+        return relay * L.delta_star;
+      case NonlinearLoop::Law::kDeadband:
+        return std::abs(x) <= L.band ? 0.0 : L.gain * (x - std::copysign(L.band, x));
+      case NonlinearLoop::Law::kPid:
+        return x;
+    }
+    return 0.0;
+  }
+  double step(double x, double h) {
+    const double c = std::clamp(element(x), -L.max_rad, L.max_rad);
+    double target = y;  // backlash: no motion while |c - y| <= it
+    if (c - y > L.backlash_rad) target = c - L.backlash_rad;
+    else if (c - y < -L.backlash_rad) target = c + L.backlash_rad;
+    const double lim = std::isfinite(L.rate_radps) ? L.rate_radps * h : INFINITY;
+    y += std::clamp(target - y, -lim, lim);
+    return y;
+  }
+};
+}  // namespace
+
+std::complex<double> law_linear_part(const NonlinearLoop& L, double w) {
+  const cd s = j1 * w;
+  switch (L.law) {
+    case NonlinearLoop::Law::kRelay:
+      return L.T_D > 0 ? L.gamma * (1.0 + L.T_D * s) / (1.0 + L.gamma * L.T_D * s) : cd(1.0);
+    case NonlinearLoop::Law::kDeadband:
+      return 1.0 / (1.0 + L.tau * s);
+    case NonlinearLoop::Law::kPid:
+      return L.kp + L.ki / s + L.kd * s;
+  }
+  return 1.0;
+}
+
+std::complex<double> loop_linear_part(const NonlinearLoop& L, double w) {
+  const cd s = j1 * w;
+  const Indices& k = L.ship;
+  const cd ship = k.K * (1.0 + k.T3 * s) / (s * (1.0 + k.T1 * s) * (1.0 + k.T2 * s));
+  const cd lag = 1.0 / (1.0 + L.lag_s * s);
+  const cd delay = std::exp(-s * (0.5 * L.dt + L.sensor_delay_s));
+  return law_linear_part(L, w) * ship * lag * delay;
+}
+
+std::complex<double> chain_describing_function(const NonlinearLoop& L, double A, double w) {
+  const int n = 1024, periods = 4;
+  const double T = 2 * M_PI / w, h = T / n;
+  Chain c{L};
+  double a = 0, b = 0;
+  for (int p = 0; p < periods; ++p)
+    for (int i = 0; i < n; ++i) {
+      const double t = (i + 0.5) * h;
+      const double y = c.step(A * std::sin(w * t), h);
+      if (p == periods - 1) a += y * std::sin(w * t), b += y * std::cos(w * t);
+    }
+  // fundamental y1 = a1 sin + b1 cos  ->  N = (a1 + j b1) / A
+  return cd(2 * a / n, 2 * b / n) / A;
+}
+
+std::vector<PredictedCycle> predict_cycles(const NonlinearLoop& L) {
+  // F(A, w) = 1 + N L; cycles where the curve of N(A, w) L(jw) crosses -1.
+  auto NL = [&](double A, double w) { return chain_describing_function(L, A, w) * loop_linear_part(L, w); };
+  const double thr = L.law == NonlinearLoop::Law::kRelay ? L.psi_star
+                     : L.law == NonlinearLoop::Law::kDeadband ? L.band : 0.0;
+  const double a_lo = std::max(thr * 1.0005, 1e-5), a_hi = std::max(100.0 * L.max_rad, 1000.0 * a_lo);
+  const double w_lo = 1e-3, w_hi = std::min(20.0, 0.9 * M_PI / L.dt);
+  const int na = 70, nw = 140;
+  std::vector<double> As(na), ws(nw);
+  for (int i = 0; i < na; ++i) As[i] = a_lo * std::pow(a_hi / a_lo, i / (na - 1.0));
+  for (int i = 0; i < nw; ++i) ws[i] = w_lo * std::pow(w_hi / w_lo, i / (nw - 1.0));
+  // phase crossings: Im(N L) = 0 with Re(N L) < 0, refined in w
+  auto crossings = [&](double A) {
+    std::vector<double> out;
+    cd prev = NL(A, ws[0]);
+    for (int i = 1; i < nw; ++i) {
+      const cd cur = NL(A, ws[i]);
+      if ((prev.imag() <= 0) != (cur.imag() <= 0) && (prev.real() < 0 || cur.real() < 0)) {
+        double lo = ws[i - 1], hi = ws[i];
+        double flo = prev.imag();
+        for (int it = 0; it < 50; ++it) {
+          const double mid = std::sqrt(lo * hi);
+          const double fm = NL(A, mid).imag();
+          if ((fm <= 0) == (flo <= 0)) lo = mid, flo = fm;
+          else hi = mid;
+        }
+        const double wc = std::sqrt(lo * hi);
+        if (NL(A, wc).real() < 0) out.push_back(wc);
+      }
+      prev = cur;
+    }
+    return out;
+  };
+  std::vector<PredictedCycle> cycles;
+  std::vector<double> prev_w = crossings(As[0]);
+  for (int i = 1; i < na; ++i) {
+    const std::vector<double> cur_w = crossings(As[i]);
+    if (cur_w.size() == prev_w.size()) {
+      for (size_t b = 0; b < cur_w.size(); ++b) {
+        // along branch b: g(A) = |N L| - 1 at its crossing
+        auto g = [&](double A, double w_guess) {
+          auto cs = crossings(A);
+          double best = w_guess;
+          double bd = INFINITY;
+          for (double w : cs)
+            if (std::abs(std::log(w / w_guess)) < bd) bd = std::abs(std::log(w / w_guess)), best = w;
+          return std::make_pair(-NL(A, best).real() - 1.0, best);
+        };
+        const double g0 = -NL(As[i - 1], prev_w[b]).real() - 1.0, g1 = -NL(As[i], cur_w[b]).real() - 1.0;
+        if ((g0 < 0) == (g1 < 0)) continue;
+        double lo = As[i - 1], hi = As[i], glo = g0, wl = prev_w[b];
+        for (int it = 0; it < 40; ++it) {
+          const double mid = std::sqrt(lo * hi);
+          const auto [gm, wm] = g(mid, wl);
+          if ((gm < 0) == (glo < 0)) lo = mid, glo = gm, wl = wm;
+          else hi = mid;
+        }
+        const double A0 = std::sqrt(lo * hi);
+        const double w0 = g(A0, wl).second;
+        // Loeb: with F = 1 + N L = U + jV, stable iff dU/dA dV/dw - dU/dw dV/dA > 0
+        const double dA = A0 * 1e-3, dw = w0 * 1e-3;
+        const cd FA = (NL(A0 + dA, w0) - NL(A0 - dA, w0)) / (2 * dA);
+        const cd Fw = (NL(A0, w0 + dw) - NL(A0, w0 - dw)) / (2 * dw);
+        PredictedCycle c;
+        c.x_amplitude = A0;
+        c.omega = w0;
+        c.period_s = 2 * M_PI / w0;
+        c.amplitude_rad = A0 / std::abs(law_linear_part(L, w0));
+        c.stable = FA.real() * Fw.imag() - Fw.real() * FA.imag() > 0;
+        cycles.push_back(c);
+      }
+    }
+    prev_w = cur_w;
+  }
+  std::sort(cycles.begin(), cycles.end(),
+            [](const PredictedCycle& a, const PredictedCycle& b) { return a.amplitude_rad < b.amplitude_rad; });
+  return cycles;
+}
+
+SimulatedOscillation measure_oscillation(const std::vector<double>& t, const std::vector<double>& psi) {
+  SimulatedOscillation s;
+  if (t.size() < 10) return s;
+  const size_t i0 = t.size() * 6 / 10;
+  double lo = INFINITY, hi = -INFINITY, mean = 0;
+  for (size_t i = i0; i < t.size(); ++i) lo = std::min(lo, psi[i]), hi = std::max(hi, psi[i]), mean += psi[i];
+  mean /= static_cast<double>(t.size() - i0);
+  s.amplitude_deg = 0.5 * (hi - lo);
+  if (s.amplitude_deg < 1e-3) return s;  // settled
+  std::vector<double> up;  // upward crossings of the mean, interpolated
+  for (size_t i = i0 + 1; i < t.size(); ++i)
+    if (psi[i - 1] < mean && psi[i] >= mean)
+      up.push_back(t[i - 1] + (t[i] - t[i - 1]) * (mean - psi[i - 1]) / (psi[i] - psi[i - 1]));
+  if (up.size() >= 3) s.period_s = (up.back() - up.front()) / static_cast<double>(up.size() - 1);
+  return s;
+}
+
+SimulatedOscillation simulate_oscillation(const Ship& ship, Law& law, double dt, double offset_deg, double duration_s) {
+  Ship calm = ship;
+  calm.sea = SeaState{};
+  LoopOptions o;
+  o.dt = dt;
+  o.duration_s = duration_s;
+  o.heading0_deg = offset_deg;
+  o.setpoint_deg = 0.0;
+  const LoopResult r = run_law(calm, law, o);
+  return measure_oscillation(r.series.t_s, r.true_heading_deg);
+}
+
+}  // namespace nomoto
