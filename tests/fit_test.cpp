@@ -119,6 +119,44 @@ TEST(Fit, ContinuityShootingCrossesToTheUnstableShipFromAStableStart) {
   EXPECT_LT(r.rms_heading_deg, 0.06) << r.report();
 }
 
+TEST(Fit, AKnownSeawayInTheRecordingDrivesTheModelAsItDroveTheShip) {
+  // Zigzags of the Fig. 2 freighter in waves (3 deg RMS at 0.5 rad/s) and
+  // gusts (1 deg): the run writes the seaway's equivalent rudder angle
+  // (disturbance_deg), and the fit adds it to the rudder as the ship's
+  // equation did: the parameters come back within 3 standard errors, the
+  // error near the noise level. Without it the seaway is unexplained input: the fit is far off.
+  Ship s = ship_from_args("nomoto2", {"K=0.09", "T1=45", "T2=6", "T3=10", "sea.rms_deg=3", "sea.omega=0.5",
+                                      "wind.gust_rms_deg=1"});
+  Ship truth = s;
+  truth.sea = SeaState{};
+  std::vector<TimeSeries> runs;
+  for (uint64_t seed : {1, 2}) {
+    s.sea.seed = seed;
+    s.sea.heading_noise_deg = 0.05, s.sea.yaw_rate_noise_degps = 0.02;
+    Hysteresis law(10 * kRad, 10 * kRad);
+    LoopOptions o;
+    o.duration_s = 600;
+    runs.push_back(run_law(s, law, o).series);
+    runs.back().source = "sea" + std::to_string(seed);
+  }
+  ASSERT_TRUE(runs[0].has_disturbance());
+  const FitResult r = fit_model(runs, "nomoto2");
+  ASSERT_TRUE(r.converged) << r.report();
+  for (const char* p : {"nomoto2.K", "nomoto2.T1", "nomoto2.T2", "nomoto2.T3"}) {
+    const double est = r.param(p), se = r.stderr_[*truth.model.find_param(p)];
+    EXPECT_NEAR(est, truth.params[*truth.model.find_param(p)], 3 * se) << p << "\n" << r.report();
+  }
+  // the noise (0.05 deg) and the seaway as the 10 Hz samples give it (the
+  // ship felt it on a 0.05 s grid)
+  EXPECT_LT(r.rms_heading_deg, 0.07) << r.report();
+  FitOptions blind;
+  blind.known_disturbance = false;
+  blind.max_iterations = 10;
+  blind.shooting = Shooting::kSingle;
+  const FitResult b = fit_model(runs, "nomoto2", blind);
+  EXPECT_GT(b.rms_heading_deg, 3 * 0.05) << b.report();
+}
+
 TEST(Fit, SensorDelay) {
   Ship s = ship_from_args("nomoto1+sensor_delay", {"K=0.05", "T=20", "sensor_delay.delay_s=1.5"});
   expect_recovered(fit_model(campaign(s, 5), "nomoto1+sensor_delay"), s);

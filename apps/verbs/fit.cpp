@@ -36,6 +36,8 @@ class FitVerb final : public Verb {
                                              "e.g. rudder_bias.bias_deg for runs in different wind");
     plugins_.add(fit);
     fit->add_flag("--no-yaw-rate", no_yaw_rate_, "fit the heading only, even where the yaw rate is recorded");
+    fit->add_flag("--ignore-disturbance", ignore_disturbance_,
+                  "do not add a recording's disturbance_deg column (a known seaway) to the rudder");
     fit->add_option("--validate", validate_,
                     "recordings to judge the fitted model on (parameters fixed, initial state estimated), "
                     "as nomoto compare does");
@@ -54,6 +56,7 @@ class FitVerb final : public Verb {
     o.segment_s = segment_;
     o.max_iterations = max_iterations_;
     o.use_yaw_rate = !no_yaw_rate_;
+    o.known_disturbance = !ignore_disturbance_;
     o.fixed = fixed_;
     o.per_file = per_file_;
     for (const auto& s : start_) {
@@ -88,7 +91,7 @@ class FitVerb final : public Verb {
   std::string model_ = "nomoto1", json_, shooting_ = "auto";
   double segment_ = 30.0;
   int max_iterations_ = 60;
-  bool no_yaw_rate_ = false;
+  bool no_yaw_rate_ = false, ignore_disturbance_ = false;
   std::vector<std::string> fixed_, start_, validate_, per_file_;
   PluginArgs plugins_;
 };

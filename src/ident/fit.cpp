@@ -140,6 +140,8 @@ Prepared prepare(const TimeSeries& ts, const Model& model, const FitOptions& o) 
     local_fit(d.t, d.delta, std::max(1, static_cast<int>(std::lround(0.3 / dt))), 2, &smooth, &slope);
     d.delta = smooth;
   }
+  if (o.known_disturbance && ts.disturbance_deg.size() == ts.size())  // after any smoothing of the measured rudder
+    for (size_t i = 0; i < ts.size(); ++i) d.delta[i] += ts.disturbance_deg[i] * kRad;
   for (double v : d.delta) d.max_abs_delta = std::max(d.max_abs_delta, std::abs(v));
   local_fit(d.t, d.psi, w, 2, &d.psi_s, &slope);
   if (!d.r.empty()) {

@@ -44,6 +44,10 @@ struct FitOptions {
   double sigma_heading_deg = 0;  ///< 0: estimated from the data (second differences)
   double sigma_yaw_rate_degps = 0;
   bool use_yaw_rate = true;      ///< fit the yaw rate too where recorded
+  /// A recording's disturbance_deg (a known equivalent rudder angle of the
+  /// seaway, as a simulated run writes it) is added to the rudder that drives
+  /// the model, as the ship's equation adds it to delta.
+  bool known_disturbance = true;
   /// Parameters held fixed at their start values (full names "block.param").
   std::vector<std::string> fixed;
   /// Start values by full or bare name; others come from the data (equation-error
