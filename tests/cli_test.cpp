@@ -424,3 +424,25 @@ TEST(Cli, KeepComparesLawsOnTheSameSeededSeas) {
   EXPECT_EQ(bad.code, 2);
   EXPECT_NE(bad.text.find("rms_deg, omega, zeta, seed"), std::string::npos) << bad.text;
 }
+
+TEST(Cli, StabilityWritesItsCyclesTheSimulationAndTheNyquistPlot) {
+  const std::string out = tmp("stab.json"), png = tmp("nyquist.png");
+  auto o = sh("stability --ship " + nomoto::test::ship_path("nomoto_freighter.toml") +
+              " --law hysteresis --delta 10 --psi 10 --plot " + png + " --json " + out);
+  ASSERT_EQ(o.code, 0) << o.text;
+  std::ifstream in(out);
+  const auto j = nlohmann::json::parse(in);
+  ASSERT_EQ(j["cycles"].size(), 1u);
+  for (const char* k : {"amplitude_deg", "omega_radps", "period_s", "stable"}) EXPECT_TRUE(j["cycles"][0].contains(k)) << k;
+  EXPECT_TRUE(j["cycles"][0]["stable"].get<bool>());
+  EXPECT_NEAR(j["cycles"][0]["amplitude_deg"].get<double>(), j["simulated"]["amplitude_deg"].get<double>(), 1.0);
+  EXPECT_NEAR(j["cycles"][0]["period_s"].get<double>(), j["simulated"]["period_s"].get<double>(), 10.0);
+  EXPECT_GT(std::filesystem::file_size(png), 10000u);
+  // none predicted: an empty list, and the simulation's period null
+  o = sh("stability --ship " + nomoto::test::ship_path("nomoto_freighter.toml") +
+             " --law pid --kp 1.5 --ki 0.002 --kd 30 --json -", true);
+  ASSERT_EQ(o.code, 0);
+  const auto n = nlohmann::json::parse(o.text);
+  EXPECT_TRUE(n["cycles"].empty());
+  EXPECT_TRUE(n["simulated"]["period_s"].is_null());
+}
