@@ -28,10 +28,12 @@ RT=${RT-$(if [ "$(id -u)" -eq 0 ] && command -v chrt >/dev/null; then echo "chrt
 echo "== realtime priority: ${RT:-none}"
 for hz in 10 50; do
   dt=$(python3 -c "print(1/$hz)")
+  echo "== the bare timer at $hz Hz for $dur s (the floor under the ship's tick lateness)"
+  $RT "$build/bench/timer_jitter" "$hz" "$dur"
   echo "== realtime $hz Hz for $dur s: loop latency (ship publishes k -> receives the rudder state answering k)"
   "$here/scripts/netns-run" sh -c "
     $RT '$build/nomoto-gear' --clock realtime --publish-hz $hz 2>/dev/null & g=\$!
     $RT '$build/nomoto-pilot' --clock realtime --law pid --setpoint 10 --kp 1.5 --ki 0.002 --kd 30 2>/dev/null & p=\$!
-    $RT '$build/nomoto-ship' --clock realtime --dt $dt --ship '$ship' --duration $dur 2>&1 | grep -E 'latency'
+    $RT '$build/nomoto-ship' --clock realtime --dt $dt --ship '$ship' --duration $dur 2>&1 | grep -E 'latency|lateness'
     kill \$g \$p; wait"
 done

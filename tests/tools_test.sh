@@ -17,9 +17,9 @@ fail() { echo "FAIL: $*" >&2; exit 1; }
 # waits up to $1 s for the command in the remaining arguments to succeed
 wait_for() { local end=$((SECONDS + $1)); shift; until "$@"; do [ $SECONDS -lt $end ] || return 1; sleep 0.2; done; }
 
-record() {  # a lockstep zigzag recorded by the handshake recorder
+record() {  # a lockstep zigzag in waves recorded by the handshake recorder
   "$bin/nomoto" run --processes --clock lockstep --ship "$src/ships/nomoto_freighter.toml" --law hysteresis \
-    --delta 10 --psi 10 --duration 120 --record "$1" >/dev/null
+    --delta 10 --psi 10 --duration 120 --sea rms_deg=2,omega=0.6,zeta=0.1 --record "$1" >/dev/null
 }
 
 case $mode in
@@ -31,6 +31,7 @@ spy)
   javac -nowarn -cp "/usr/share/java/lcm.jar:$jar" -d "$work" "$src/tests/java/DecodeLog.java"
   java -cp "/usr/share/java/lcm.jar:$jar:$work" DecodeLog "$work/run.lcmlog" | tee "$work/decoded.txt"
   grep -q "SHIP_STATE decoded 1201 undecodable 0" "$work/decoded.txt" || fail "SHIP_STATE: not 1201 decoded ticks"
+  grep -q "DISTURBANCE decoded 1201 undecodable 0" "$work/decoded.txt" || fail "DISTURBANCE: not 1201 decoded ticks"
   # lcm-spy on a display of its own, over a live realtime loop
   display=":$((50 + RANDOM % 400))"
   Xvfb "$display" -screen 0 1024x700x24 -nolisten tcp >"$work/xvfb.log" 2>&1 &
@@ -41,7 +42,9 @@ spy)
   pids+=($!)
   DISPLAY=$display "$src/scripts/spy" >"$work/spy.log" 2>&1 &
   pids+=($!)
-  wait_for 60 grep -q "Found 6 LCM types" "$work/spy.log" || { cat "$work/spy.log"; fail "lcm-spy did not find our 6 types"; }
+  ntypes=$(ls "$src"/lcmtypes/*.lcm | wc -l)
+  wait_for 60 grep -q "Found $ntypes LCM types" "$work/spy.log" ||
+    { cat "$work/spy.log"; fail "lcm-spy did not find our $ntypes types"; }
   # the window is drawn: its 800 x 600 light-grey pixels lift the mean of the
   # black 1024 x 700 root well above 0
   shot="$bin/spy_screenshot.png"

@@ -65,6 +65,7 @@ int run_gear_node(const GearNodeOptions& o) {
     lcm.publish(o.common.channels.rudder_state, &m);
     last_pub = mono_s();
   };
+  if (!lockstep) precise_timers();
   std::fprintf(stderr, "gear: max %g deg, rate %g deg/s, lag %g s, dead zone %g deg, %s clock\n", o.gear.max_deg,
                o.gear.rate_degps, o.gear.lag_s, o.gear.deadzone_deg, lockstep ? "lockstep" : "realtime");
   bool commanded = false;

@@ -5,6 +5,10 @@
 #include <chrono>
 #include <random>
 
+#include <poll.h>
+#include <sys/prctl.h>
+#include <time.h>
+
 namespace nomoto {
 namespace {
 std::atomic<bool> g_stop{false};
@@ -46,8 +50,21 @@ bool opened(lcm::LCM& lcm, const char* who, const std::string& url) {
 }
 
 void pump(lcm::LCM& lcm, double seconds) {
-  const int ms = std::max(0, static_cast<int>(seconds * 1000.0));
-  lcm.handleTimeout(ms);
+  // One wait on LCM's file descriptor and the deadline together, to the
+  // nanosecond (lcm.handleTimeout rounds to milliseconds): the only wake-ups
+  // are a message or the deadline. Then every message already waiting.
+  const double s = std::max(0.0, seconds);
+  timespec ts;
+  ts.tv_sec = static_cast<time_t>(s);
+  ts.tv_nsec = static_cast<long>((s - static_cast<double>(ts.tv_sec)) * 1e9);
+  pollfd fd{lcm.getFileno(), POLLIN, 0};
+  const int r = ::ppoll(&fd, 1, &ts, nullptr);
+  if (r > 0 && (fd.revents & POLLIN)) drain(lcm);
+}
+
+void precise_timers() {
+  // the kernel's default timer slack (50 us) delays every wake-up by up to it
+  ::prctl(PR_SET_TIMERSLACK, 1UL, 0, 0, 0);
 }
 
 void drain(lcm::LCM& lcm) {

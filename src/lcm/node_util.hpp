@@ -32,8 +32,11 @@ int64_t new_source_id();
 
 /// True when the LCM instance opened; else says so on stderr for `who`.
 bool opened(lcm::LCM& lcm, const char* who, const std::string& url);
-/// Waits up to `seconds`, handling LCM messages as they come.
+/// Waits up to `seconds` (to the nanosecond) for LCM's file descriptor; handles
+/// every message waiting once it is readable, then returns.
 void pump(lcm::LCM& lcm, double seconds);
+/// Realtime processes: a timer slack of 1 ns instead of the kernel's 50 us.
+void precise_timers();
 /// Handles every message already waiting, without blocking.
 void drain(lcm::LCM& lcm);
 

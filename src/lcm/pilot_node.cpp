@@ -84,6 +84,7 @@ int run_pilot_node(const PilotNodeOptions& o) {
     c.status = safe ? rudder_cmd_t::STALE_INPUT : 0;
     lcm.publish(ch.rudder_cmd, &c);
   };
+  if (!lockstep) precise_timers();
   std::fprintf(stderr, "autopilot: %s, %s clock\n", o.law.describe().c_str(), lockstep ? "lockstep" : "realtime");
   publish_status();  // tells the ship the autopilot is there
   while (!stop_requested()) {

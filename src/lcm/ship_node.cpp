@@ -265,7 +265,10 @@ class ShipNode {
   }
 
   int run_realtime() {
+    precise_timers();
     Latency lat;
+    std::vector<double> lateness_us;  // of each tick's start against its due time
+    lateness_us.reserve(last_k_ + 1);
     std::vector<double> pub_time(last_k_ + 1, 0.0);
     std::vector<char> answered(last_k_ + 1, 0);
     auto note_answer = [&](const rudder_state_t& m) {
@@ -289,6 +292,7 @@ class ShipNode {
         pump(lcm_, std::min(left, 0.01));
       }
       const double lateness = mono_s() - due;
+      lateness_us.push_back(lateness * 1e6);
       if (lateness > o_.common.dt) missed += static_cast<long>(lateness / o_.common.dt);
       if (lateness > 1e-3) ++late;
       try {
@@ -308,6 +312,14 @@ class ShipNode {
       while (rudder_->pop(&m)) note_answer(m);
     }
     lat.report(o_.latency_file, missed, late, last_k_ + 1);
+    if (!lateness_us.empty()) {
+      std::sort(lateness_us.begin(), lateness_us.end());
+      auto q = [&](double p) {
+        return lateness_us[std::min(lateness_us.size() - 1, static_cast<size_t>(p * (lateness_us.size() - 1) + 0.5))];
+      };
+      std::fprintf(stderr, "ship: tick lateness (wake-up after the due time) p50 %.0f us, p99 %.0f us, max %.0f us\n",
+                   q(0.5), q(0.99), lateness_us.back());
+    }
     return kExitOk;
   }
 

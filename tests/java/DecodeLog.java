@@ -17,6 +17,7 @@ public class DecodeLog {
     types.put("AUTOPILOT_STATUS", d -> new nomoto.autopilot_status_t(d));
     types.put("RECORDER_ACK", d -> new nomoto.recorder_ack_t(d));
     types.put("HEADING_SETPOINT", d -> new nomoto.heading_setpoint_t(d));
+    types.put("DISTURBANCE", d -> new nomoto.disturbance_t(d));
     Map<String, int[]> counts = new TreeMap<>();
     Log log = new Log(args[0], "r");
     try {
