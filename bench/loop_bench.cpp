@@ -8,6 +8,7 @@
 
 #include <cmath>
 
+#include "nomoto/pilot/law_spec.hpp"
 #include "nomoto/sim/closed_loop.hpp"
 #include "rk4_reference.hpp"
 
@@ -49,6 +50,33 @@ void BM_Zigzag1h_Adams_rtol1e8(benchmark::State& s) { run_cvode(s, nomoto::Integ
 void BM_Zigzag1h_Adams_rtol1e6(benchmark::State& s) { run_cvode(s, nomoto::IntegratorOptions::Method::kAdams, 1e-6); }
 void BM_Zigzag1h_Bdf_rtol1e8(benchmark::State& s) { run_cvode(s, nomoto::IntegratorOptions::Method::kBdf, 1e-8); }
 
+/// Every law: 1 h, the PID and the dead band from 20 deg off the course (the
+/// PID's output changes at every tick: some 36,000 commands, 72,000 kinks).
+void run_law_bench(benchmark::State& state, const nomoto::LawSpec& spec) {
+  const nomoto::Ship s = ship();
+  nomoto::LoopOptions o;
+  o.duration_s = 3600.0;
+  o.heading0_deg = -20.0;
+  o.setpoint_deg = 0.0;
+  nomoto::LoopResult res;
+  for (auto _ : state) {
+    auto law = spec.make();
+    res = nomoto::run_law(s, *law, o);
+    benchmark::DoNotOptimize(res.series.heading_deg.data());
+  }
+  auto ref_law = spec.make();
+  const auto ref = nomoto::test::rk4_zigzag_heading({0.09, 45, 6, 10, 200, 0.0, true}, s.gear, *ref_law, 0.1, 3600.0,
+                                                    20, -20.0 * kRad);
+  double worst = 0;
+  for (size_t i = 0; i < ref.size(); ++i) worst = std::max(worst, std::abs(ref[i] * kDeg - res.series.heading_deg[i]));
+  state.counters["steps"] = static_cast<double>(res.stats.steps);
+  state.counters["reinits"] = static_cast<double>(res.stats.reinits);
+  state.counters["commands"] = static_cast<double>(res.stats.switch_times_s.size());
+  state.counters["max_err_vs_rk4_deg"] = worst;
+}
+void BM_Pid1h(benchmark::State& s) { run_law_bench(s, {"pid", {{"kp", 1.5}, {"ki", 0.002}, {"kd", 30}}}); }
+void BM_Deadband1h(benchmark::State& s) { run_law_bench(s, {"deadband", {{"band", 1}, {"gain", 1}, {"lowpass", 10}}}); }
+
 void BM_Zigzag1h_Rk4_h5ms(benchmark::State& state) {
   const nomoto::Ship s = ship();
   for (auto _ : state) {
@@ -63,4 +91,6 @@ BENCHMARK(BM_Zigzag1h_Adams_rtol1e8)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Zigzag1h_Adams_rtol1e6)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Zigzag1h_Bdf_rtol1e8)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Zigzag1h_Rk4_h5ms)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Pid1h)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Deadband1h)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

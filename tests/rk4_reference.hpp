@@ -20,12 +20,12 @@ struct Rk4Ship {
 };
 
 inline std::vector<double> rk4_zigzag_heading(const Rk4Ship& s, const GearParams& gp, Law& law, double dt,
-                                              double duration, int substeps) {
+                                              double duration, int substeps, double psi0 = 0.0) {
   SteeringGear gear(gp);
   const long n = std::lround(duration / dt) + 1;
   std::vector<double> out;
   out.reserve(n);
-  double y[3] = {0.0, 0.0, 0.0};  // psi, r, r'
+  double y[3] = {psi0, 0.0, 0.0};  // psi, r, r' (any law: the error is psi - 0)
   auto f = [&](double t, const double* x, double* dx) {
     const double d = gear.angle(t) + s.bias_rad, dd = gear.rate(t);
     dx[0] = x[1];
