@@ -146,6 +146,7 @@ class ShipNode {
     begin_run();
   }
   static constexpr double kListenS = 0.3;
+  static constexpr double kSpinS = 300e-6;  ///< realtime: the last part of the wait for a tick, spent polling
 
   /// Integrates to tick k and takes the measurement of it. Throws SolverError.
   void step_to(long k) {
@@ -289,7 +290,10 @@ class ShipNode {
         }
         const double left = due - mono_s();
         if (left <= 0) break;
-        pump(lcm_, std::min(left, 0.01));
+        // sleep to within kSpinS of the tick (a wake-up here is some 100-250 us
+        // late), then poll without sleeping: the tick starts on time for at
+        // most kSpinS of spinning per tick
+        pump(lcm_, left > kSpinS ? std::min(left - kSpinS, 0.01) : 0.0);
       }
       const double lateness = mono_s() - due;
       lateness_us.push_back(lateness * 1e6);
