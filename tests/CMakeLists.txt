@@ -61,12 +61,13 @@ set_tests_properties(readme.commands_run_as_written PROPERTIES LABELS integratio
 
 # The tools LCM users already have: lcm-spy (scripts/spy, under Xvfb) and
 # LCM's Python log reader with our generated types (examples/python).
-foreach(mode spy python)
-  add_test(NAME tools.${mode}
-           COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns-run ${CMAKE_CURRENT_SOURCE_DIR}/tools_test.sh ${mode}
-                   ${PROJECT_SOURCE_DIR} $<TARGET_FILE_DIR:nomoto_cli>)
-  set_tests_properties(tools.${mode} PROPERTIES LABELS integration TIMEOUT 300)
-endforeach()
+add_test(NAME tools.spy
+         COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns-run ${CMAKE_CURRENT_SOURCE_DIR}/tools_test.sh spy
+                 ${PROJECT_SOURCE_DIR} $<TARGET_FILE_DIR:nomoto_cli>)
+# outside the namespace: scripts/python-env fetches PyPI's lcm into the venv once
+add_test(NAME tools.python
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools_test.sh python ${PROJECT_SOURCE_DIR} $<TARGET_FILE_DIR:nomoto_cli>)
+set_tests_properties(tools.spy tools.python PROPERTIES LABELS integration TIMEOUT 300)
 
 # find_package(nomoto) from an installed tree works for a downstream project.
 add_test(NAME install.find_package_downstream

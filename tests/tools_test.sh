@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# The tools LCM users already have, on nomoto's traffic and recordings (run
-# inside scripts/netns-run by ctest):
+# The tools LCM users already have, on nomoto's traffic and recordings (the
+# LCM parts inside scripts/netns-run; ctest runs the spy mode inside it, the
+# python mode outside, since making its venv needs PyPI):
 #   tools_test.sh spy SRC BIN      lcm-spy (scripts/spy) under Xvfb sees our
 #       types and draws its window over a live loop (screenshot kept in
 #       BIN/spy_screenshot.png); the jar's classes decode a whole recording.
@@ -17,8 +18,8 @@ fail() { echo "FAIL: $*" >&2; exit 1; }
 # waits up to $1 s for the command in the remaining arguments to succeed
 wait_for() { local end=$((SECONDS + $1)); shift; until "$@"; do [ $SECONDS -lt $end ] || return 1; sleep 0.2; done; }
 
-record() {  # a lockstep zigzag in waves recorded by the handshake recorder
-  "$bin/nomoto" run --processes --clock lockstep --ship "$src/ships/nomoto_freighter.toml" --law hysteresis \
+record() {  # a lockstep zigzag in waves recorded by the handshake recorder (in a namespace of its own)
+  "$src/scripts/netns-run" "$bin/nomoto" run --processes --clock lockstep --ship "$src/ships/nomoto_freighter.toml" --law hysteresis \
     --delta 10 --psi 10 --duration 120 --sea rms_deg=2,omega=0.6,zeta=0.1 --record "$1" >/dev/null
 }
 
