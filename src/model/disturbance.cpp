@@ -1,7 +1,6 @@
 #include "nomoto/model/disturbance.hpp"
 
 #include <cmath>
-#include <functional>
 #include <sstream>
 #include <stdexcept>
 
@@ -40,14 +39,14 @@ struct Disturbance::Stream {
   double phi[4]{}, L[4]{}, c[2]{}, x[2]{};
   std::mt19937_64 gen;
   std::normal_distribution<double> normal{0.0, 1.0};
+  double sd0[2]{};           // stationary standard deviation of each state: the draw at t = 0
   std::vector<double> y;     // output at the grid points drawn so far
-  std::function<void(Stream&)> start;
 
   Stream(uint64_t seed) : gen(seed) {}
   double at(size_t k) {
     while (y.size() <= k) {
       if (y.empty()) {
-        start(*this);
+        for (int i = 0; i < n; ++i) x[i] = sd0[i] * normal(gen);
       } else {
         const double n0 = normal(gen), n1 = n == 2 ? normal(gen) : 0.0;
         double nx[2];
@@ -111,32 +110,60 @@ std::string SeaState::describe() const {
   return o.str();
 }
 
-void apply_sea_spec(SeaState& s, const std::string& group, const std::string& spec) {
-  struct Key {
-    const char* name;
-    double* v;
-  };
+namespace {
+struct Field {
+  const char* name;
+  double* v;
+};
+/// The keys of one group and where they go; `seed` stands in for SeaState::seed.
+std::vector<Field> fields(SeaState& s, const std::string& group, double* seed) {
+  if (group == "sea") return {{"rms_deg", &s.wave_rms_deg}, {"omega", &s.wave_omega_radps}, {"zeta", &s.wave_zeta}, {"seed", seed}};
+  if (group == "wind") return {{"steady_deg", &s.steady_deg}, {"gust_rms_deg", &s.gust_rms_deg}, {"gust_tau_s", &s.gust_tau_s}};
+  if (group == "sensor_noise") return {{"heading_deg", &s.heading_noise_deg}, {"yaw_rate_degps", &s.yaw_rate_noise_degps}};
+  throw std::invalid_argument("unknown disturbance group '" + group + "'");
+}
+std::string allowed(const std::vector<Field>& f) {
+  std::string a;
+  for (const auto& k : f) a += std::string(a.empty() ? "" : ", ") + k.name;
+  return a;
+}
+double* find(const std::vector<Field>& f, const std::string& name) {
+  for (const auto& k : f)
+    if (name == k.name) return k.v;
+  return nullptr;
+}
+/// The seed back into its field (a whole number), then the whole state checked.
+void finish(SeaState& s, double seed) {
+  if (!(seed >= 0 && seed <= 9.007e15 && seed == std::floor(seed)))
+    throw std::invalid_argument("--sea seed = " + std::to_string(seed) + ": must be a whole number >= 0");
+  s.seed = static_cast<uint64_t>(seed);
+  const std::string err = s.check();
+  if (!err.empty()) throw std::invalid_argument(err);
+}
+}  // namespace
+
+void set_sea_field(SeaState& s, const std::string& group, const std::string& key, double value) {
   double seed = static_cast<double>(s.seed);
-  Key keys[4] = {};
-  int nkeys = 0;
-  auto key = [&](const char* name, double* v) { keys[nkeys++] = Key{name, v}; };
-  if (group == "sea") key("rms_deg", &s.wave_rms_deg), key("omega", &s.wave_omega_radps), key("zeta", &s.wave_zeta), key("seed", &seed);
-  else if (group == "wind") key("steady_deg", &s.steady_deg), key("gust_rms_deg", &s.gust_rms_deg), key("gust_tau_s", &s.gust_tau_s);
-  else if (group == "sensor_noise") key("heading_deg", &s.heading_noise_deg), key("yaw_rate_degps", &s.yaw_rate_noise_degps);
-  else throw std::invalid_argument("unknown disturbance group '" + group + "'");
-  std::string allowed;
-  for (int i = 0; i < nkeys; ++i) allowed += std::string(allowed.empty() ? "" : ", ") + keys[i].name;
+  const auto f = fields(s, group, &seed);
+  double* v = find(f, key);
+  if (!v) throw std::invalid_argument("--" + group + " key '" + key + "': KEY one of " + allowed(f));
+  if (!std::isfinite(value)) throw std::invalid_argument("--" + group + " " + key + ": not a finite number");
+  *v = value;
+  finish(s, seed);
+}
+
+void apply_sea_spec(SeaState& s, const std::string& group, const std::string& spec) {
+  double seed = static_cast<double>(s.seed);
+  const auto f = fields(s, group, &seed);
   std::stringstream in(spec);
   std::string item;
   while (std::getline(in, item, ',')) {
     if (item.empty()) continue;
     const auto eq = item.find('=');
     const std::string name = item.substr(0, eq);
-    const Key* k = nullptr;
-    for (int i = 0; i < nkeys; ++i)
-      if (name == keys[i].name) k = &keys[i];
-    if (eq == std::string::npos || !k)
-      throw std::invalid_argument("--" + group + " '" + item + "': expected KEY=VALUE with KEY one of " + allowed);
+    double* target = find(f, name);
+    if (eq == std::string::npos || !target)
+      throw std::invalid_argument("--" + group + " '" + item + "': expected KEY=VALUE with KEY one of " + allowed(f));
     const std::string val = item.substr(eq + 1);
     size_t used = 0;
     double v = NAN;
@@ -147,13 +174,9 @@ void apply_sea_spec(SeaState& s, const std::string& group, const std::string& sp
     }
     if (used != val.size() || val.empty() || !std::isfinite(v))
       throw std::invalid_argument("--" + group + " " + name + " = '" + val + "': not a finite number");
-    *k->v = v;
+    *target = v;
   }
-  if (!(seed >= 0 && seed <= 9.007e15 && seed == std::floor(seed)))
-    throw std::invalid_argument("--sea seed = " + std::to_string(seed) + ": must be a whole number >= 0");
-  s.seed = static_cast<uint64_t>(seed);
-  const std::string err = s.check();
-  if (!err.empty()) throw std::invalid_argument(err);
+  finish(s, seed);
 }
 
 Disturbance::Disturbance(const SeaState& s, double h) : sea_(s), h_(h) {
@@ -188,10 +211,7 @@ Disturbance::Disturbance(const SeaState& s, double h) : sea_(s), h_(h) {
     st.L[0] = l00, st.L[1] = 0.0, st.L[2] = l10, st.L[3] = l11;
     st.c[0] = 0.0;
     st.c[1] = s.wave_rms_deg * kRad * std::sqrt(4 * z * w);
-    st.start = [p0, p1](Stream& q) {
-      q.x[0] = std::sqrt(p0) * q.normal(q.gen);
-      q.x[1] = std::sqrt(p1) * q.normal(q.gen);
-    };
+    st.sd0[0] = std::sqrt(p0), st.sd0[1] = std::sqrt(p1);
   }
   // gusts: g' = -g / tau + noise, stationary RMS sigma; wind = steady + g
   gust_ = std::make_shared<Stream>(seeds[1]);
@@ -202,7 +222,7 @@ Disturbance::Disturbance(const SeaState& s, double h) : sea_(s), h_(h) {
     st.phi[0] = a;
     st.L[0] = sigma * std::sqrt(1.0 - a * a);
     st.c[0] = 1.0;
-    st.start = [sigma](Stream& q) { q.x[0] = sigma * q.normal(q.gen); };
+    st.sd0[0] = sigma;
   }
   // sensor noise: white per tick (a "process" with Phi = 0)
   auto white = [](uint64_t seed, double sigma) {
@@ -211,7 +231,7 @@ Disturbance::Disturbance(const SeaState& s, double h) : sea_(s), h_(h) {
     st->phi[0] = 0.0;
     st->L[0] = sigma;
     st->c[0] = 1.0;
-    st->start = [sigma](Stream& q) { q.x[0] = sigma * q.normal(q.gen); };
+    st->sd0[0] = sigma;
     return st;
   };
   hnoise_ = white(seeds[2], s.heading_noise_deg * kRad);

@@ -121,11 +121,8 @@ Ship build_ship(const ShipDescription& raw, const std::string& source, const std
     if (e.key.rfind("sea.", 0) == 0 || e.key.rfind("wind.", 0) == 0 || e.key.rfind("sensor_noise.", 0) == 0) {
       // the seaway ([sea], [wind], [sensor_noise]): the keys of --sea, --wind, --sensor-noise
       const auto dot = e.key.find('.');
-      std::ostringstream v;
-      v.precision(15);
-      v << e.value;
       try {
-        apply_sea_spec(ship.sea, e.key.substr(0, dot), e.key.substr(dot + 1) + "=" + v.str());
+        set_sea_field(ship.sea, e.key.substr(0, dot), e.key.substr(dot + 1), e.value);
       } catch (const std::invalid_argument& ex) {
         throw ShipError("ship field " + e.key + " in " + e.where + ": " + ex.what());
       }

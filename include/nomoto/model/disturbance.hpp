@@ -53,6 +53,8 @@ struct SeaState {
 /// "sensor_noise" (heading_deg, yaw_rate_degps). Throws std::invalid_argument
 /// naming the option, the key and the keys allowed.
 void apply_sea_spec(SeaState& s, const std::string& group, const std::string& spec);
+/// One field of a group by its key (a ship file's `[sea] rms_deg = 2`), checked the same way.
+void set_sea_field(SeaState& s, const std::string& group, const std::string& key, double value);
 
 /// The sample path of a SeaState. All angles in radians.
 class Disturbance {
