@@ -128,10 +128,11 @@ class StabilityVerb final : public Verb {
   /// L(jw) and, at each predicted cycle's frequency (or where L crosses the
   /// negative real axis), the locus -1/N(A, w) for A along its range.
   void nyquist(const NonlinearLoop& l, const std::vector<PredictedCycle>& cycles) const {
-    std::vector<double> re, im;
+    const auto [w_lo, w_hi] = frequency_range(l);
+    std::vector<double> ws, re, im;
     for (int i = 0; i < 800; ++i) {
-      const double w = 1e-3 * std::pow(std::min(20.0, 0.9 * M_PI / l.dt) / 1e-3, i / 799.0);
-      const auto L = loop_linear_part(l, w);
+      ws.push_back(w_lo * std::pow(w_hi / w_lo, i / 799.0));
+      const auto L = loop_linear_part(l, ws.back());
       re.push_back(L.real()), im.push_back(L.imag());
     }
     std::vector<double> freqs;
@@ -139,7 +140,7 @@ class StabilityVerb final : public Verb {
     if (freqs.empty()) {  // where the phase of L passes -180 deg
       for (int i = 1; i < 800; ++i)
         if ((im[i - 1] < 0) != (im[i] < 0) && re[i] < 0) {
-          freqs.push_back(1e-3 * std::pow(std::min(20.0, 0.9 * M_PI / l.dt) / 1e-3, i / 799.0));
+          freqs.push_back(ws[i]);
           break;
         }
     }
@@ -147,7 +148,7 @@ class StabilityVerb final : public Verb {
     g.data("L", {re, im});
     std::string plot = "plot $L with lines lw 2 title 'L(jw)'";
     double scale = 0;
-    const double thr = l.law == NonlinearLoop::Law::kRelay ? l.psi_star : l.law == NonlinearLoop::Law::kDeadband ? l.band : 0;
+    const double thr = chain_threshold(l);
     for (size_t k = 0; k < freqs.size(); ++k) {
       std::vector<double> nr, ni;
       for (int i = 0; i < 200; ++i) {

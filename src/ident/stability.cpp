@@ -40,6 +40,17 @@ struct Chain {
 };
 }  // namespace
 
+double chain_threshold(const NonlinearLoop& L) {
+  switch (L.law) {
+    case NonlinearLoop::Law::kRelay: return L.psi_star;
+    case NonlinearLoop::Law::kDeadband: return L.band;
+    case NonlinearLoop::Law::kPid: return 0.0;
+  }
+  return 0.0;
+}
+
+FrequencyRange frequency_range(const NonlinearLoop& L) { return {1e-3, std::min(20.0, 0.9 * M_PI / L.dt)}; }
+
 std::complex<double> law_linear_part(const NonlinearLoop& L, double w) {
   const cd s = j1 * w;
   switch (L.law) {
@@ -80,10 +91,8 @@ std::complex<double> chain_describing_function(const NonlinearLoop& L, double A,
 std::vector<PredictedCycle> predict_cycles(const NonlinearLoop& L) {
   // F(A, w) = 1 + N L; cycles where the curve of N(A, w) L(jw) crosses -1.
   auto NL = [&](double A, double w) { return chain_describing_function(L, A, w) * loop_linear_part(L, w); };
-  const double thr = L.law == NonlinearLoop::Law::kRelay ? L.psi_star
-                     : L.law == NonlinearLoop::Law::kDeadband ? L.band : 0.0;
-  const double a_lo = std::max(thr * 1.0005, 1e-5), a_hi = std::max(100.0 * L.max_rad, 1000.0 * a_lo);
-  const double w_lo = 1e-3, w_hi = std::min(20.0, 0.9 * M_PI / L.dt);
+  const double a_lo = std::max(chain_threshold(L) * 1.0005, 1e-5), a_hi = std::max(100.0 * L.max_rad, 1000.0 * a_lo);
+  const auto [w_lo, w_hi] = frequency_range(L);
   const int na = 70, nw = 140;
   std::vector<double> As(na), ws(nw);
   for (int i = 0; i < na; ++i) As[i] = a_lo * std::pow(a_hi / a_lo, i / (na - 1.0));

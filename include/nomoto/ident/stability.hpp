@@ -54,6 +54,16 @@ struct NonlinearLoop {
   Indices ship;                 ///< K, T1, T2 (0 for nomoto1), T3
 };
 
+/// The input amplitude below which the law's element gives nothing: a relay's
+/// psi*, a dead band's band, 0 for a PID [rad].
+double chain_threshold(const NonlinearLoop& loop);
+/// The frequencies searched for cycles (and plotted) [rad/s]: from 1e-3 to
+/// the lower of 20 and 0.9 x the control tick's Nyquist frequency pi / dt.
+struct FrequencyRange {
+  double lo, hi;
+};
+FrequencyRange frequency_range(const NonlinearLoop& loop);
+
 /// The law's linear part H(j omega) alone (x = -H psi).
 std::complex<double> law_linear_part(const NonlinearLoop& loop, double omega);
 /// L(j omega): everything linear from delta round to x, so that x = -L delta.
