@@ -31,6 +31,16 @@ namespace {
 
 using namespace lcm_node;
 
+/// p50, p99 and max of a sample (not empty).
+struct Percentiles {
+  double p50, p99, max;
+  explicit Percentiles(std::vector<double> s) {
+    std::sort(s.begin(), s.end());
+    auto q = [&](double p) { return s[std::min(s.size() - 1, static_cast<size_t>(p * (s.size() - 1) + 0.5))]; };
+    p50 = q(0.5), p99 = q(0.99), max = s.back();
+  }
+};
+
 struct Latency {
   std::vector<double> us;
   void report(const std::string& file, long missed, long late, long ticks) const {
@@ -38,13 +48,11 @@ struct Latency {
       std::fprintf(stderr, "ship: no loop latency measured\n");
       return;
     }
-    std::vector<double> s = us;
-    std::sort(s.begin(), s.end());
-    auto q = [&](double p) { return s[std::min(s.size() - 1, static_cast<size_t>(p * (s.size() - 1) + 0.5))]; };
+    const Percentiles q(us);
     std::fprintf(stderr,
                  "ship: loop latency over %zu ticks: p50 %.0f us, p99 %.0f us, max %.0f us; missed ticks %ld, late "
                  "(> 1 ms) %ld of %ld\n",
-                 s.size(), q(0.5), q(0.99), s.back(), missed, late, ticks);
+                 us.size(), q.p50, q.p99, q.max, missed, late, ticks);
     if (!file.empty()) {
       std::ofstream out(file);
       for (double v : us) out << v << "\n";
@@ -317,12 +325,9 @@ class ShipNode {
     }
     lat.report(o_.latency_file, missed, late, last_k_ + 1);
     if (!lateness_us.empty()) {
-      std::sort(lateness_us.begin(), lateness_us.end());
-      auto q = [&](double p) {
-        return lateness_us[std::min(lateness_us.size() - 1, static_cast<size_t>(p * (lateness_us.size() - 1) + 0.5))];
-      };
+      const Percentiles q(std::move(lateness_us));
       std::fprintf(stderr, "ship: tick lateness (wake-up after the due time) p50 %.0f us, p99 %.0f us, max %.0f us\n",
-                   q(0.5), q(0.99), lateness_us.back());
+                   q.p50, q.p99, q.max);
     }
     return kExitOk;
   }
