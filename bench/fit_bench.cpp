@@ -38,11 +38,15 @@ std::vector<nomoto::TimeSeries> campaign() {
   return out;
 }
 
-void BM_Fit4x5000(benchmark::State& state) {
+/// The cubic model under CVODES: analytic sensitivity right-hand sides and
+/// Jacobian (default) or CVODES' difference quotients.
+void fit_cubic(benchmark::State& state, bool analytic) {
   const auto files = campaign();
+  nomoto::FitOptions o;
+  o.analytic_sensitivities = analytic;
   nomoto::FitResult r;
   for (auto _ : state) {
-    r = nomoto::fit_model(files, "nomoto1+rudder_bias+cubic_yaw");
+    r = nomoto::fit_model(files, "nomoto1+rudder_bias+cubic_yaw", o);
     benchmark::DoNotOptimize(r.params.data());
   }
   state.counters["simulations"] = static_cast<double>(r.simulations);
@@ -53,6 +57,8 @@ void BM_Fit4x5000(benchmark::State& state) {
   state.counters["p"] = r.param("cubic_yaw.p");
   state.counters["samples"] = static_cast<double>(files[0].size() * files.size());
 }
+void BM_Fit4x5000(benchmark::State& s) { fit_cubic(s, true); }
+void BM_Fit4x5000_DifferenceQuotients(benchmark::State& s) { fit_cubic(s, false); }
 }  // namespace
 
 /// The linear models on the same campaign: the exact discretisation (default)
@@ -92,6 +98,7 @@ void BM_LadderStepNestedStart(benchmark::State& state) {
 }
 
 BENCHMARK(BM_Fit4x5000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Fit4x5000_DifferenceQuotients)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FitNomoto1_Exact)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FitNomoto1_Cvodes)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FitNomoto1Bias_Exact)->Unit(benchmark::kMillisecond);

@@ -320,3 +320,80 @@ TEST(Fit, TheNoiseOfAQuantisedSignalIsItsQuantisationNotZero) {
   EXPECT_GT(n, q / 10.0);
   EXPECT_LT(n, q * 2.0);
 }
+
+TEST(Fit, AnalyticSensitivitiesEqualCvodesDifferenceQuotients) {
+  // The closed-form sensitivity right-hand sides and Newton Jacobian against
+  // CVODES' difference quotients of the whole right-hand side: the same
+  // Jacobian of the residuals, so the same standard errors (to the
+  // quotients' error; both solved tightly so that the residuals agree), for
+  // every branch of the closed forms: first and second order, the cubic in
+  // Norrbin's coordinates, a per-file bias, speed-scaled indices with the
+  // propeller race, and the fitted gear of a command-only record. Evaluated
+  // at the truth without iterating.
+  struct Case {
+    std::string spec;
+    std::vector<std::pair<std::string, double>> truth;
+    bool commands_only, speed;
+  };
+  const std::vector<Case> cases = {
+      {"nomoto1+rudder_bias+cubic_yaw",
+       {{"nomoto1.K", 0.06}, {"nomoto1.T", 25}, {"rudder_bias.bias_deg", 0.5}, {"cubic_yaw.p", 800}}, false, false},
+      {"nomoto2+rudder_bias+cubic_yaw+propeller_race",
+       {{"nomoto2.K", 0.06}, {"nomoto2.T1", 25}, {"nomoto2.T2", 3}, {"nomoto2.T3", 5}, {"rudder_bias.bias_deg", 0.5},
+        {"cubic_yaw.p", 800}, {"propeller_race.a", 0.3}},
+       false, true},
+      {"nomoto1+rudder_rate_limit", {{"nomoto1.K", 0.06}, {"nomoto1.T", 25}, {"rudder_rate_limit.rate_degps", 1.5}},
+       true, false},
+  };
+  for (const auto& c : cases) {
+    const Model model = Model::parse(c.spec);
+    std::vector<double> truth;
+    std::vector<std::string> args;
+    for (const auto& [n, v] : c.truth) {
+      truth.push_back(v);
+      // (a base model's parameters by their bare names)
+      args.push_back((n.rfind("nomoto", 0) == 0 ? n.substr(n.find('.') + 1) : n) + "=" + std::to_string(v));
+    }
+    auto files = campaign(c.speed ? ship_from_args("nomoto1", {"K=0.06", "T=25"}) : ship_from_args(c.spec, args), 41,
+                          c.commands_only);
+    if (c.speed) {  // a speed falling with the yaw rate squared drives the true model
+      std::mt19937 gen(42);
+      std::normal_distribution<double> n_psi(0.0, 0.05);
+      for (auto& ts : files) {
+        ts.speed_mps.resize(ts.size());
+        for (size_t i = 0; i < ts.size(); ++i) {
+          const double q = ts.yaw_rate_degps[i] / 1.5;
+          ts.speed_mps[i] = 8.0 * (1.0 - 0.4 * std::min(1.0, q * q));
+        }
+        FitOptions fo;
+        fo.estimate_initial_state = false;
+        fo.use_yaw_rate = false;
+        ts.yaw_rate_degps.clear();
+        const FitResult r = evaluate_model({ts}, c.spec, truth, fo);
+        ASSERT_EQ(r.files.size(), 1u);
+        ts.heading_deg = r.files[0].model_heading_deg;
+        for (auto& h : ts.heading_deg) h += n_psi(gen);
+      }
+    }
+    FitOptions o;
+    o.max_iterations = 0;
+    o.shooting = Shooting::kSingle;
+    o.solver_rtol = 1e-8;
+    o.start = c.truth;
+    if (!c.speed && c.spec.find("rudder_bias") != std::string::npos) o.per_file = {"rudder_bias.bias_deg"};
+    o.analytic_sensitivities = true;
+    const FitResult a = fit_model(files, c.spec, o);
+    o.analytic_sensitivities = false;
+    const FitResult q = fit_model(files, c.spec, o);
+    ASSERT_EQ(a.stderr_.size(), q.stderr_.size()) << c.spec;
+    for (size_t i = 0; i < a.stderr_.size(); ++i) {
+      if (a.fixed[i]) continue;
+      EXPECT_NEAR(a.stderr_[i], q.stderr_[i], 1e-4 * q.stderr_[i]) << c.spec << " " << a.names[i] << "\n" << a.report();
+    }
+    ASSERT_EQ(a.files.size(), q.files.size());
+    for (size_t f = 0; f < a.files.size(); ++f)
+      for (size_t k = 0; k < a.files[f].per_file_stderr.size(); ++k)
+        EXPECT_NEAR(a.files[f].per_file_stderr[k], q.files[f].per_file_stderr[k], 1e-4 * q.files[f].per_file_stderr[k])
+            << c.spec << " per-file " << k;
+  }
+}

@@ -234,13 +234,14 @@ TEST(Hidden, AWrappedCompassHeading) {
   expect_found(d, "rudder_bias", "rudder_bias.bias_deg", -0.7, 0.1);
 }
 
-TEST(Hidden, SpeedDependenceDrivenByTheMeasuredSpeed) {
-  // The closed loop holds the speed; the speed loss in turns is made here: the
-  // recorded rudder of zigzags and a speed falling with the yaw rate squared
-  // (40 % at the largest rate) drive the model with speed_dependence, as the
-  // fit's own simulator does (whole run, true initial state).
-  const Ship s0 = ship_from_args("nomoto1", {"K=0.08", "T=20"});
-  std::mt19937 gen(21);
+/// The closed loop holds the speed; the speed loss in turns is made here: the
+/// recorded rudder of zigzags and a speed falling with the yaw rate squared
+/// (by `loss` at the largest rate) drive `spec` with `params`, as the fit's
+/// own simulator does (whole run, true initial state).
+std::vector<TimeSeries> speed_loss_campaign(const std::string& spec, const std::vector<double>& params,
+                                            double loss, unsigned seed) {
+  const Ship s0 = ship_from_args("nomoto1", {"K=" + std::to_string(params[0]), "T=" + std::to_string(params[1])});
+  std::mt19937 gen(seed);
   std::vector<TimeSeries> files;
   for (const auto& m : std::vector<Manoeuvre>{{20, 20}, {30, 30}, {25, 10}, {15, 15}}) {
     Hysteresis law(m.delta_deg * kRad, m.psi_deg * kRad);
@@ -250,23 +251,41 @@ TEST(Hidden, SpeedDependenceDrivenByTheMeasuredSpeed) {
     ts.speed_mps.resize(ts.size());
     for (size_t i = 0; i < ts.size(); ++i) {
       const double q = ts.yaw_rate_degps[i] / 1.5;  // deg/s of the largest turn
-      ts.speed_mps[i] = 8.0 * (1.0 - 0.4 * std::min(1.0, q * q));
+      ts.speed_mps[i] = 8.0 * (1.0 - loss * std::min(1.0, q * q));
     }
     for (size_t i = 0; i < 100; ++i) ts.speed_mps[i] = 8.0;  // approach at U0
     FitOptions fo;
     fo.estimate_initial_state = false;
     fo.use_yaw_rate = false;
     ts.yaw_rate_degps.clear();
-    const FitResult r = evaluate_model({ts}, "nomoto1+speed_dependence", {0.08, 20.0}, fo);
-    ASSERT_EQ(r.files.size(), 1u);
-    ts.heading_deg = r.files[0].model_heading_deg;
+    const FitResult r = evaluate_model({ts}, spec, params, fo);
+    EXPECT_EQ(r.files.size(), 1u);
+    ts.heading_deg = r.files.at(0).model_heading_deg;
     measure(ts, gen);
     ts.source = "zz" + std::to_string(static_cast<int>(m.delta_deg)) + ".csv";
     files.push_back(ts);
   }
-  const Diagnosis d = diagnose(files, builtin());
+  return files;
+}
+
+TEST(Hidden, SpeedDependenceDrivenByTheMeasuredSpeed) {
+  const Diagnosis d = diagnose(speed_loss_campaign("nomoto1+speed_dependence", {0.08, 20.0}, 0.4, 21), builtin());
   ASSERT_FALSE(d.missing_effects.empty()) << summary(d);
   EXPECT_EQ(d.missing_effects[0], "speed_dependence") << summary(d);
+  // (the propeller race, which holds it at a = 0, is tried and not needed)
+  EXPECT_EQ(std::count(d.missing_effects.begin(), d.missing_effects.end(), "propeller_race"), 0) << summary(d);
+  EXPECT_NEAR(d.final.fit.param("nomoto1.K"), 0.08, 0.004) << summary(d);
+  EXPECT_GE(fall(d), 0.7) << summary(d);
+}
+
+TEST(Hidden, ThePropellerRaceKeepsTheRudderWorkingAsTheShipSlows) {
+  // Half the speed lost at the largest rate, a third of the rudder's inflow
+  // from the race: speed-scaled indices alone under-predict the turns.
+  const Diagnosis d = diagnose(speed_loss_campaign("nomoto1+propeller_race", {0.08, 20.0, 0.3}, 0.5, 22), builtin());
+  ASSERT_FALSE(d.missing_effects.empty()) << summary(d);
+  EXPECT_EQ(d.missing_effects[0], "propeller_race") << summary(d);
+  EXPECT_EQ(d.final.model.find("speed_dependence"), std::string::npos) << summary(d);
+  EXPECT_NEAR(d.final.fit.param("propeller_race.a"), 0.3, 0.03) << summary(d);
   EXPECT_NEAR(d.final.fit.param("nomoto1.K"), 0.08, 0.004) << summary(d);
   EXPECT_GE(fall(d), 0.7) << summary(d);
 }

@@ -83,3 +83,34 @@ TEST(ModelCoefficients, EffectsContributeAndScale) {
   EXPECT_DOUBLE_EQ(c.p, 400.0);  // p ~ (U0/U)^2
   EXPECT_NEAR(c.bias_rad, 1.0 * M_PI / 180.0, 1e-15);
 }
+
+TEST(ModelCoefficients, ThePropellerRaceKeepsTheRudderGainWhenTheShipSlows) {
+  // rudder inflow U_R^2 = (1-a) U^2 + a U0^2: K ~ U_R^2/(U U0); the hull as speed_dependence
+  Model m = Model::parse("nomoto2+cubic_yaw+propeller_race");
+  Model sd = Model::parse("nomoto2+cubic_yaw+speed_dependence");
+  nomoto::Signals s;
+  s.speed_mps = 4.0;
+  nomoto::ModelContext ctx{8.0};
+  const auto c = m.coefficients({0.09, 45, 6, 10, 100.0, 0.3}, s, ctx);
+  EXPECT_DOUBLE_EQ(c.K, 0.09 * (0.7 * 0.25 + 0.3) / 0.5);  // 0.95 of its approach value, not half
+  EXPECT_DOUBLE_EQ(c.T1, 90.0);
+  EXPECT_DOUBLE_EQ(c.T3, 20.0);
+  EXPECT_DOUBLE_EQ(c.p, 400.0);
+  // a = 0 is speed_dependence
+  const auto c0 = m.coefficients({0.09, 45, 6, 10, 100.0, 0.0}, s, ctx);
+  const auto d0 = sd.coefficients({0.09, 45, 6, 10, 100.0}, s, ctx);
+  EXPECT_DOUBLE_EQ(c0.K, d0.K);
+  EXPECT_DOUBLE_EQ(c0.T1, d0.T1);
+  EXPECT_DOUBLE_EQ(c0.p, d0.p);
+}
+
+TEST(ModelSpec, AnEffectAndItsSpecialCaseAreNotOneModel) {
+  try {
+    Model::parse("nomoto1+speed_dependence+propeller_race");
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("propeller_race holds speed_dependence"), std::string::npos) << msg;
+  }
+  EXPECT_THROW(Model::parse("nomoto1+propeller_race+speed_dependence"), std::invalid_argument);
+}

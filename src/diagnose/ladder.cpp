@@ -183,7 +183,9 @@ struct Ladder {
     const Effect* effect = nullptr;
     for (const auto& x : model.effects())
       if (x->name() == effect_name) effect = x.get();
-    if (parent) e.per_file = parent->per_file;
+    if (parent)  // (those of an effect this candidate replaces leave with it)
+      for (const auto& n : parent->per_file)
+        if (model.find_param(n)) e.per_file.push_back(n);
     if (per_file_form && effect) {
       e.form = "per file";
       for (const auto& p : effect->params())
@@ -277,7 +279,16 @@ struct Ladder {
   }
 };
 
-std::string spec_plus(const std::string& spec, const std::string& effect) { return spec + "+" + effect; }
+/// The model with `effect` added; the effects it holds as special cases
+/// (generalises()) leave the model, since it replaces them.
+std::string spec_plus(const std::string& spec, const std::string& effect) {
+  const auto replaced = make_effect(effect)->generalises();
+  std::string out, part;
+  std::istringstream in(spec);
+  while (std::getline(in, part, '+'))
+    if (std::find(replaced.begin(), replaced.end(), part) == replaced.end()) out += (out.empty() ? "" : "+") + part;
+  return out + "+" + effect;
+}
 
 }  // namespace
 
@@ -387,6 +398,13 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
     std::vector<std::pair<std::string, bool>> jobs;  // effect, per-file form
     for (const auto& name : testable) {
       if (std::find(in_model.begin(), in_model.end(), name) != in_model.end()) continue;
+      // (an effect that one in the model holds as a special case is in it already)
+      bool held = false;
+      for (const auto& m : in_model) {
+        const auto g = make_effect(m)->generalises();
+        held = held || std::find(g.begin(), g.end(), name) != g.end();
+      }
+      if (held) continue;
       const auto eff = make_effect(name);
       bool has_pf = false;
       for (const auto& p : eff->params()) has_pf = has_pf || p.per_file;
@@ -505,6 +523,13 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
                 (std::isfinite(c.wald) ? ", Wald " + fmt(c.wald) + " >= " + fmt(c.wald_threshold) : std::string(", no parameter to test: validation alone"));
     S.accepted = chosen;
     L.say("diagnose: accepted " + c.label);
+    // an effect it holds as a special case leaves the model (and the named ones)
+    for (const auto& g : make_effect(c.effect)->generalises()) {
+      if (std::find(in_model.begin(), in_model.end(), g) == in_model.end()) continue;
+      c.verdict += "; it replaces " + g + ", its special case";
+      in_model.erase(std::remove(in_model.begin(), in_model.end(), g), in_model.end());
+      D.missing_effects.erase(std::remove(D.missing_effects.begin(), D.missing_effects.end(), g), D.missing_effects.end());
+    }
     D.missing_effects.push_back(c.effect);
     in_model.push_back(c.effect);
     current = c;
@@ -524,17 +549,22 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
                      D.untestable.end());
   // Where the speed fell by a quarter or more and the speed-scaled indices were tried (or are in
   // the model) but the error stays, the manoeuvre is beyond a Nomoto model.
-  const bool speed_in_model = current.model.find("speed_dependence") != std::string::npos;
+  bool speed_in_model = false;
+  std::string speed_effects;  // those tried
+  const Model final_model = Model::parse(current.model);
+  for (const auto& x : final_model.effects()) speed_in_model = speed_in_model || x->needs_speed();
   bool speed_tried = speed_in_model;
+  for (const auto& name : testable)
+    if (make_effect(name)->needs_speed()) speed_effects += (speed_effects.empty() ? "" : ", ") + name;
   for (const auto& s : D.steps)
-    for (const auto& c : s.candidates) speed_tried = speed_tried || c.effect == "speed_dependence";
+    for (const auto& c : s.candidates) speed_tried = speed_tried || (!c.effect.empty() && make_effect(c.effect)->needs_speed());
   for (auto& u : D.unexplained)
     if (u.kind == "window" && speed_tried && u.speed_loss >= 0.25)
       u.hint = "speed falls " + fmt(100 * u.speed_loss, 2) + " % here" +
                (u.segment.empty() ? std::string() : " (" + u.segment + ")") +
-               " and the speed-scaled indices (speed_dependence, " +
+               " and the speed-scaled indices (" + speed_effects + ", " +
                (speed_in_model ? "in the model" : "tried, not accepted") +
-               ") do not follow it: with a quarter of the speed lost the drift angle, the propeller race and "
+               ") do not follow it: with a quarter of the speed lost the drift angle and "
                "the flow change beyond what speed-scaled indices hold; a manoeuvre beyond a Nomoto model, or "
                "one the other manoeuvres pull the model away from: diagnose it apart to tell";
   D.fits = D.base.fits;

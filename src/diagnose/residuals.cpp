@@ -256,7 +256,7 @@ void analyse_residuals(const std::vector<TimeSeries>& files, const FitResult& fi
       if (ts.has_speed() && std::isfinite(u0) && u0 > 0) F.speed_loss = 1.0 - u_min / u0;
       if (ts.has_speed() && std::isfinite(u0) && u_min < 0.9 * u0)
         F.hint = "speed falls " + fmt(100 * (1 - u_min / u0), 2) + " % here: the indices change with speed "
-                 "(speed_dependence), or a turn beyond a Nomoto model";
+                 "(speed_dependence; with the rudder in the propeller race, propeller_race), or a turn beyond a Nomoto model";
       else if (n && ts.has_yaw_rate() && rabs / n > 1.5 * rabs_all / ts.size())
         F.hint = "large yaw rates here: a nonlinear yaw damping (cubic or r|r|) the model lacks";
       else if (kind == "transient")
@@ -305,7 +305,7 @@ void analyse_residuals(const std::vector<TimeSeries>& files, const FitResult& fi
   add("r^3", pearson(erate, r3), "cubic yaw damping (course-stability nonlinearity, cubic_yaw)");
   add("r|r|", pearson(erate, rr), "quadratic yaw damping r|r|");
   add("delta'", pearson(erate, ddot), "the rudder-rate term K T3 delta' (second_order) or a gear lag / rate limit");
-  add("speed change", pearson(erate, du), "indices that vary with speed (speed_dependence)");
+  add("speed change", pearson(erate, du), "indices that vary with speed (speed_dependence, propeller_race)");
   {  // a constant: the residual's rate has a mean, relative to its spread
     double m = 0, q = 0;
     for (double v : erate) m += v;

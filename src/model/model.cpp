@@ -1,5 +1,6 @@
 #include "nomoto/model/model.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -76,6 +77,13 @@ Model Model::parse(const std::string& spec) {
       throw std::invalid_argument("model spec '" + spec + "' names effect '" + name + "' twice");
     }
     auto e = make_effect(name);  // throws, listing the known names
+    for (const auto& x : m.effects_) {
+      const auto g = x->generalises(), h = e->generalises();
+      const bool a = std::find(g.begin(), g.end(), name) != g.end();
+      if (a || std::find(h.begin(), h.end(), x->name()) != h.end())
+        throw std::invalid_argument("model spec '" + spec + "': " + (a ? x->name() : name) + " holds " +
+                                    (a ? name : x->name()) + " as a special case; a model has one or the other");
+    }
     if (e->makes_second_order()) {
       if (m.base_ == BaseModel::kNomoto2) {
         throw std::invalid_argument("model spec '" + spec +

@@ -154,7 +154,7 @@ Ship build_ship(const ShipDescription& raw, const std::string& source, const std
   if (!gerr.empty()) throw ShipError("invalid ship parameter " + gerr + " in " + source);
   if (ship.model.needs_speed() && std::isnan(ship.speed_mps)) {
     throw ShipError("model " + ship.model.spec() + " in " + source +
-                    " has speed_dependence: it needs speed_mps (the approach speed U0)");
+                    " scales with speed: it needs speed_mps (the approach speed U0)");
   }
   return ship;
 }

@@ -82,6 +82,10 @@ Integrator::Integrator(OdeSystem& system, int n, const IntegratorOptions& option
     h_->ls.reset(SUNLinSol_Dense(h_->y.get(), h_->A.get(), ctx));
     if (!h_->ls) throw SolverError("SUNLinSol_Dense failed", 0.0);
     check(CVodeSetLinearSolver(mem, h_->ls.get(), h_->A.get()), "CVodeSetLinearSolver", 0.0);
+    if (system_.has_jacobian()) {
+      jac_.resize(static_cast<size_t>(n) * n);
+      check(CVodeSetJacFn(mem, &Integrator::jac_trampoline), "CVodeSetJacFn", 0.0);
+    }
   }
   const int nr = system_.num_roots();
   if (nr > 0) check(CVodeRootInit(mem, nr, &Integrator::root_trampoline), "CVodeRootInit", 0.0);
@@ -101,6 +105,36 @@ int Integrator::rhs_trampoline(double t, N_Vector y, N_Vector ydot, void* user) 
   auto* self = static_cast<Integrator*>(user);
   try {
     return self->system_.rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
+  } catch (...) {
+    return -1;
+  }
+}
+
+int Integrator::jac_trampoline(double t, N_Vector y, N_Vector /*fy*/, SUNMatrix J, void* user, N_Vector,
+                               N_Vector, N_Vector) {
+  auto* self = static_cast<Integrator*>(user);
+  try {
+    const int flag = self->system_.jacobian(t, N_VGetArrayPointer(y), self->jac_.data());
+    if (flag != 0) return flag;
+    const int n = self->n_;
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) SM_ELEMENT_D(J, i, j) = self->jac_[static_cast<size_t>(i) * n + j];
+    return 0;
+  } catch (...) {
+    return -1;
+  }
+}
+
+int Integrator::sens_trampoline(int ns, double t, N_Vector y, N_Vector /*ydot*/, N_Vector* yS, N_Vector* ySdot,
+                                void* user, N_Vector, N_Vector) {
+  auto* self = static_cast<Integrator*>(user);
+  try {
+    for (int i = 0; i < ns; ++i) {
+      self->sens_in_[i] = N_VGetArrayPointer(yS[i]);
+      self->sens_out_[i] = N_VGetArrayPointer(ySdot[i]);
+    }
+    return self->system_.sensitivity_rhs(t, N_VGetArrayPointer(y), ns, self->plist_.data(), self->sens_in_.data(),
+                                         self->sens_out_.data());
   } catch (...) {
     return -1;
   }
@@ -166,7 +200,14 @@ void Integrator::enable_sensitivities(int ns, double* p, const std::vector<doubl
   if (!h_->yS) throw SolverError("N_VCloneVectorArray failed", t_);
   N_Vector* yS = h_->yS.get();
   for (int i = 0; i < ns; ++i) N_VConst(0.0, yS[i]);
-  check(CVodeSensInit1(h_->mem.get(), ns, CV_STAGGERED, nullptr, yS), "CVodeSensInit1", t_);
+  plist_ = plist;
+  if (system_.has_sensitivity_rhs()) {
+    sens_in_.assign(ns, nullptr);
+    sens_out_.assign(ns, nullptr);
+    check(CVodeSensInit(h_->mem.get(), ns, CV_STAGGERED, &Integrator::sens_trampoline, yS), "CVodeSensInit", t_);
+  } else {
+    check(CVodeSensInit1(h_->mem.get(), ns, CV_STAGGERED, nullptr, yS), "CVodeSensInit1", t_);
+  }
   check(CVodeSensEEtolerances(h_->mem.get()), "CVodeSensEEtolerances", t_);
   check(CVodeSetSensErrCon(h_->mem.get(), SUNTRUE), "CVodeSetSensErrCon", t_);
   check(CVodeSetSensParams(h_->mem.get(), p, const_cast<double*>(pbar.data()), const_cast<int*>(plist.data())),

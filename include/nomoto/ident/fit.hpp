@@ -77,6 +77,14 @@ struct FitOptions {
   /// linearly interpolated rudder, with exact sensitivities, instead of
   /// CVODES (the same solution, to CVODES' tolerance; far cheaper).
   bool exact_linear = true;
+  /// CVODES' simulations of the other models: analytic sensitivity
+  /// right-hand sides and Newton Jacobian (df/dy, df/dcoefficients in closed
+  /// form; the coefficients' derivatives in the parameters by central
+  /// differences of the algebraic coefficient map, exact for the built-in
+  /// effects, which are linear in each parameter) instead of CVODES'
+  /// difference quotients of the whole right-hand side. Off, or for a model
+  /// with a plugin's yaw term: CVODES' difference quotients.
+  bool analytic_sensitivities = true;
   /// CVODES relative tolerance of the fit's simulations (absolute: 1e-4 of
   /// the noise); the simulation need not be more exact than the data.
   double solver_rtol = 1e-5;

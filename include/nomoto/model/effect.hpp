@@ -153,6 +153,11 @@ class Effect {
   virtual size_t added_parameters() const { return params().size(); }
   /// Effects whose fits these data may not tell from this one, with why.
   virtual std::vector<std::pair<std::string, std::string>> look_alikes() const { return {}; }
+  /// Effects this one holds as a special case (at its parameters' null
+  /// values: the propeller race at a = 0 is speed_dependence). A model holds
+  /// one or the other; the diagnosis's candidate with this effect replaces
+  /// them, and does not offer them once this one is in the model.
+  virtual std::vector<std::string> generalises() const { return {}; }
 };
 
 using EffectFactory = std::unique_ptr<Effect> (*)();
@@ -160,7 +165,7 @@ using EffectFactory = std::unique_ptr<Effect> (*)();
 /// The version of this interface a plugin was compiled against
 /// (plugin.hpp); bumped whenever Effect, ParamInfo, DataSummary,
 /// YawCoefficients or Signals change layout.
-constexpr int kEffectAbiVersion = 3;
+constexpr int kEffectAbiVersion = 4;
 
 /// Registers a factory under its effect's name(); returns true.
 bool register_effect(EffectFactory factory);

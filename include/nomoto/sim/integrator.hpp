@@ -14,6 +14,7 @@
 #include <vector>
 
 struct _generic_N_Vector;  // SUNDIALS N_Vector, kept out of the public header
+struct _generic_SUNMatrix;  // SUNDIALS SUNMatrix
 
 namespace nomoto {
 
@@ -42,6 +43,18 @@ class OdeSystem {
   virtual int rhs(double t, const double* y, double* ydot) = 0;
   virtual int num_roots() const { return 0; }
   virtual void roots(double /*t*/, const double* /*y*/, double* /*g*/) {}
+  /// An analytic Jacobian df/dy for BDF's Newton iteration (otherwise CVODE's
+  /// difference quotients): J row-major n x n. Must not throw.
+  virtual bool has_jacobian() const { return false; }
+  virtual int jacobian(double /*t*/, const double* /*y*/, double* /*J*/) { return -1; }
+  /// Analytic forward-sensitivity right-hand sides, all at once:
+  /// ySdot[i] = (df/dy) yS[i] + df/dp[plist[i]] (otherwise CVODES' difference
+  /// quotients). Must not throw.
+  virtual bool has_sensitivity_rhs() const { return false; }
+  virtual int sensitivity_rhs(double /*t*/, const double* /*y*/, int /*ns*/, const int* /*plist*/,
+                              const double* const* /*yS*/, double* const* /*ySdot*/) {
+    return -1;
+  }
 };
 
 class Integrator {
@@ -66,7 +79,8 @@ class Integrator {
   /// Which roots were found at the last kRoot (+1 rising, -1 falling, 0 none).
   std::vector<int> root_info() const;
 
-  /// Forward sensitivities (CVODES, staggered corrector, difference-quotient
+  /// Forward sensitivities (CVODES, staggered corrector; the system's
+  /// sensitivity_rhs() where it has one, else CVODES' difference-quotient
   /// sensitivity right-hand side) with respect to p[0..ns): the right-hand
   /// side must read its parameters from `p`, which CVODES perturbs; pbar are
   /// their scales, plist[i] the index in p of sensitivity i. Call before reinit(); reinit() then needs the initial
@@ -90,6 +104,10 @@ class Integrator {
   void check(int flag, const char* call, double t) const;
   static int rhs_trampoline(double t, _generic_N_Vector* y, _generic_N_Vector* ydot, void* user);
   static int root_trampoline(double t, _generic_N_Vector* y, double* g, void* user);
+  static int jac_trampoline(double t, _generic_N_Vector* y, _generic_N_Vector* fy, _generic_SUNMatrix* J,
+                            void* user, _generic_N_Vector* t1, _generic_N_Vector* t2, _generic_N_Vector* t3);
+  static int sens_trampoline(int ns, double t, _generic_N_Vector* y, _generic_N_Vector* ydot, _generic_N_Vector** yS,
+                             _generic_N_Vector** ySdot, void* user, _generic_N_Vector* t1, _generic_N_Vector* t2);
 
   struct Handles;  // the SUNDIALS objects, each in its unique_ptr (integrator.cpp)
   OdeSystem& system_;
@@ -99,6 +117,10 @@ class Integrator {
   double t_ = 0.0;
   long reinits_ = 0;
   int ns_ = 0;
+  std::vector<int> plist_;
+  std::vector<const double*> sens_in_;
+  std::vector<double*> sens_out_;
+  std::vector<double> jac_;
   bool initialised_ = false;
 };
 
