@@ -111,3 +111,37 @@ TEST(Compare, ModelFilesAreFitJsonDiagnosisJsonOrAShip) {
   EXPECT_THROW(load_fitted_model(bad), std::runtime_error);
   for (const auto& f : {fit, diag, bad}) std::filesystem::remove(f);
 }
+
+TEST(Compare, ATurnFromANeutralRudderOffZeroIsBeforeHelmTransientSteadyAndReleased) {
+  // A real ship's turn (the KVLCC2 tank tests): the rudder stands at its
+  // neutral 1.2 deg, goes to -35 deg at 2.32 deg/s, is held, then brought
+  // back to 0 while the ship has lost 60 % of its speed. Segments are
+  // measured from where the rudder stood: going to port is no reversal, and
+  // the rudder brought back is its own segment.
+  TimeSeries ts;
+  double r = 0, psi = 0, delta = 1.2;
+  const double K = 0.06, T = 25, dt = 0.5;
+  for (int i = 0; i <= 2000; ++i) {
+    const double t = i * dt;
+    const double target = t < 10 ? 1.2 : t < 600 ? -35.0 : 0.0;
+    ts.t_s.push_back(t);
+    ts.rudder_deg.push_back(delta);
+    ts.heading_deg.push_back(psi);
+    ts.yaw_rate_degps.push_back(r);
+    ts.speed_mps.push_back(t < 10 ? 8.0 : 8.0 - 5.0 * std::min(1.0, (t - 10) / 300.0));
+    delta += std::clamp(target - delta, -2.32 * dt, 2.32 * dt);
+    r += dt * (K * delta - r) / T;
+    psi += dt * r;
+  }
+  const auto segs = manoeuvre_segments(ts);
+  ASSERT_EQ(segs.size(), 4u);
+  EXPECT_EQ(segs[0].kind, "before helm");
+  EXPECT_EQ(segs[1].kind, "transient");
+  EXPECT_EQ(segs[2].kind, "steady");
+  EXPECT_EQ(segs[3].kind, "rudder released");
+  EXPECT_NEAR(segs[1].t0_s, 10.5, 0.6);  // the rudder 1 % of its travel from 1.2 deg
+  EXPECT_GT(segs[3].t0_s, 600.0);
+  EXPECT_LT(segs[3].t0_s, 620.0);  // back within a tenth of its travel of where it stood
+  EXPECT_LT(segs[0].speed_loss, 0.01);  // (its last sample is the helm's first)
+  EXPECT_NEAR(segs[2].speed_loss, 5.0 / 8.0, 1e-9);
+}

@@ -4,6 +4,7 @@
 // fit percentage (NRMSE); --plot draws measured vs model and the residual.
 //
 //   MODEL file --> load_fitted_model --> compare_model(recordings) --> table, JSON, PNG per file
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <stdexcept>
@@ -25,9 +26,12 @@ void print_comparison(FILE* out, const Comparison& c) {
   for (const auto& f : c.files) {
     std::fprintf(out, "  %-28s %8zu %10.4f %10.4f %8.2f\n", f.file.c_str(), f.samples, f.rms_heading_deg,
                  f.max_heading_deg, f.fit_percent);
-    for (const auto& s : f.segments)
-      std::fprintf(out, "      %-12s %7.1f-%7.1f s %10.4f %10.4f\n", s.kind.c_str(), s.t0_s, s.t1_s,
+    for (const auto& s : f.segments) {
+      std::fprintf(out, "      %-15s %7.1f-%7.1f s %10.4f %10.4f", s.kind.c_str(), s.t0_s, s.t1_s,
                    s.rms_heading_deg, s.max_heading_deg);
+      if (std::isfinite(s.speed_loss)) std::fprintf(out, "   speed loss %.0f %%", 100 * s.speed_loss);
+      std::fputc('\n', out);
+    }
   }
   std::fprintf(out, "  pooled RMS heading error %.4f deg\n", c.rms_heading_deg);
 }

@@ -162,6 +162,11 @@ std::string summary_text(const Diagnosis& d) {
   if (const std::string n = describe(norrbin_form(d.final.fit)); !n.empty()) o << "    " << n << "\n";
   for (const auto& u : d.untestable) o << "  untestable: " << u.effect << ": " << u.reason << "\n";
   for (const auto& x : d.indistinguishable) o << "  indistinguishable: " << x.a << " and " << x.b << ": " << x.reason << "\n";
+  for (const auto& r : d.residuals)  // the segments the model cannot reach
+    for (const auto& s : r.segments)
+      if (s.verdict.rfind("beyond", 0) == 0)
+        o << "  segment " << stem(r.file) << " " << s.kind << " " << fmt(s.t0_s, 4) << "-" << fmt(s.t1_s, 4)
+          << " s: " << s.verdict << "\n";
   if (d.unexplained.empty()) o << "  unexplained: nothing (the residual is at the noise level)\n";
   for (const auto& u : d.unexplained) {
     o << "  unexplained " << u.kind << ": ";
@@ -257,13 +262,15 @@ std::string write_report(const Diagnosis& d, const std::vector<TimeSeries>& file
     h << "<tr" << (c.significant ? " class=\"acc\"" : "") << "><td>" << esc(c.regressor) << "</td><td>"
       << fmt(c.correlation, 3) << "</td><td>" << esc(c.hint) << "</td></tr>\n";
   h << "</table>\n<h3>Per file and per manoeuvre segment (final model)</h3>\n<table><tr><th>file</th><th>segment</th>"
-       "<th>t [s]</th><th>RMS [deg]</th><th>max [deg]</th></tr>\n";
+       "<th>t [s]</th><th>RMS [deg]</th><th>max [deg]</th><th>speed loss</th><th>verdict</th></tr>\n";
   for (const auto& r : d.residuals) {
     h << "<tr><td>" << esc(stem(r.file)) << "</td><td>whole run</td><td></td><td>" << fmt(r.rms_deg, 3)
-      << "</td><td></td></tr>\n";
+      << "</td><td></td><td></td><td></td></tr>\n";
     for (const auto& s : r.segments)
       h << "<tr><td></td><td>" << esc(s.kind) << "</td><td>" << fmt(s.t0_s, 4) << "-" << fmt(s.t1_s, 4) << "</td><td>"
-        << fmt(s.rms_heading_deg, 3) << "</td><td>" << fmt(s.max_heading_deg, 3) << "</td></tr>\n";
+        << fmt(s.rms_heading_deg, 3) << "</td><td>" << fmt(s.max_heading_deg, 3) << "</td><td>"
+        << (std::isfinite(s.speed_loss) ? fmt(100 * s.speed_loss, 2) + " %" : std::string()) << "</td><td>"
+        << esc(s.verdict) << "</td></tr>\n";
   }
   h << "</table>\n<p>Machine-readable: <a href=\"diagnosis.json\">diagnosis.json</a>.</p>\n";
   // a plot that did not load says so on the page (and marks itself for tests)

@@ -550,12 +550,17 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
   // Where the speed fell by a quarter or more and the speed-scaled indices were tried (or are in
   // the model) but the error stays, the manoeuvre is beyond a Nomoto model.
   bool speed_in_model = false;
-  std::string speed_effects;  // those tried
+  std::string speed_effects;  // those in the model, else those tried
   const Model final_model = Model::parse(current.model);
-  for (const auto& x : final_model.effects()) speed_in_model = speed_in_model || x->needs_speed();
+  for (const auto& x : final_model.effects())
+    if (x->needs_speed()) {
+      speed_in_model = true;
+      speed_effects += (speed_effects.empty() ? "" : ", ") + x->name();
+    }
   bool speed_tried = speed_in_model;
-  for (const auto& name : testable)
-    if (make_effect(name)->needs_speed()) speed_effects += (speed_effects.empty() ? "" : ", ") + name;
+  if (!speed_in_model)
+    for (const auto& name : testable)
+      if (make_effect(name)->needs_speed()) speed_effects += (speed_effects.empty() ? "" : ", ") + name;
   for (const auto& s : D.steps)
     for (const auto& c : s.candidates) speed_tried = speed_tried || (!c.effect.empty() && make_effect(c.effect)->needs_speed());
   for (auto& u : D.unexplained)
@@ -567,6 +572,28 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
                ") do not follow it: with a quarter of the speed lost the drift angle and "
                "the flow change beyond what speed-scaled indices hold; a manoeuvre beyond a Nomoto model, or "
                "one the other manoeuvres pull the model away from: diagnose it apart to tell";
+  // Each segment's verdict on the final model: at the noise, beyond a Nomoto
+  // model where the speed fell by a quarter and the speed-scaled indices were
+  // tried, else what the model misses there.
+  for (auto& R : D.residuals) {
+    const double noise = std::max(R.noise_deg, D.noise_deg);
+    for (auto& seg : R.segments) {
+      if (!std::isfinite(seg.rms_heading_deg)) continue;
+      const std::string rms = fmt(seg.rms_heading_deg, 3) + " deg";
+      if (seg.rms_heading_deg <= 3.0 * noise) {
+        seg.verdict = "explained: " + rms + ", at the noise (" + fmt(noise, 2) + " deg)";
+      } else if (std::isfinite(seg.speed_loss) && seg.speed_loss >= 0.25 && speed_tried) {
+        seg.verdict = "beyond a Nomoto model: " + rms + " with the speed down " + fmt(100 * seg.speed_loss, 2) +
+                      " %; speed-scaled indices (" + speed_effects + (speed_in_model ? ", in the model" : ", tried") +
+                      ") do not hold the drift angle and the flow of so slow a turn";
+      } else if (seg.kind == "rudder released") {
+        seg.verdict = "not explained: " + rms + " after the rudder was brought back: the ship's own stability "
+                      "(course-unstable: it keeps turning, a spiral loop) differs from the model's";
+      } else {
+        seg.verdict = "not explained: " + rms + ", " + fmt(seg.rms_heading_deg / noise, 2) + " times the noise";
+      }
+    }
+  }
   D.fits = D.base.fits;
   for (const auto& s : D.steps)
     for (const auto& c : s.candidates) D.fits += c.fits;

@@ -121,10 +121,7 @@ Prepared prepare(const TimeSeries& ts, const Model& model, const FitOptions& o) 
   d.has_speed = ts.has_speed();
   if (d.has_speed) {
     d.speed = ts.speed_mps;
-    double s = 0;
-    int n = 0;
-    for (size_t i = 0; i < ts.size() && ts.t_s[i] - ts.t_s[0] <= 10.0; ++i, ++n) s += ts.speed_mps[i];
-    d.u0 = s / std::max(n, 1);
+    d.u0 = ts.approach_speed_mps();
   }
   const double dt = (d.t.back() - d.t.front()) / (d.t.size() - 1);
   d.h = dt;

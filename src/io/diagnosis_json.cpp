@@ -104,7 +104,9 @@ json to_json(const Diagnosis& d) {
                       {"t0_s", num_or_null(s.t0_s)},
                       {"t1_s", num_or_null(s.t1_s)},
                       {"rms_heading_deg", num_or_null(s.rms_heading_deg)},
-                      {"max_heading_deg", num_or_null(s.max_heading_deg)}});
+                      {"max_heading_deg", num_or_null(s.max_heading_deg)},
+                      {"speed_loss", num_or_null(s.speed_loss)},
+                      {"verdict", s.verdict}});
     files.push_back({{"file", r.file},
                      {"rms_heading_deg", num_or_null(r.rms_deg)},
                      {"noise_deg", num_or_null(r.noise_deg)},

@@ -147,7 +147,8 @@ json to_json(const Comparison& c) {
                       {"t1_s", num_or_null(s.t1_s)},
                       {"samples", s.samples},
                       {"rms_heading_deg", num_or_null(s.rms_heading_deg)},
-                      {"max_heading_deg", num_or_null(s.max_heading_deg)}});
+                      {"max_heading_deg", num_or_null(s.max_heading_deg)},
+                      {"speed_loss", num_or_null(s.speed_loss)}});
     files.push_back({{"file", f.file},
                      {"samples", f.samples},
                      {"rms_heading_deg", num_or_null(f.rms_heading_deg)},

@@ -7,10 +7,13 @@
 ///
 ///   fit %  = 100 (1 - |psi - psi_model| / |psi - mean(psi)|)   (NRMSE fit, 100 = perfect)
 ///
-/// Segments follow the rudder: each half-cycle of a zigzag (from one rudder
-/// reversal to the next), and for a turn its transient (from the start of
-/// helm until the yaw rate is within 10 % of its final value) and its steady
-/// part.
+/// Segments follow the rudder, measured from where it stood at the start (a
+/// real ship's neutral rudder is off zero): the stretch before the helm;
+/// each half-cycle of a zigzag (from one rudder reversal to the next); for a
+/// turn its transient (from the start of helm until the yaw rate is within
+/// 10 % of its value at the end of the helm) and its steady part; and, where
+/// the rudder is brought back to where it stood, the rest of the record
+/// ("rudder released": the ship's own stability shows there).
 
 #include <string>
 #include <vector>
@@ -21,10 +24,14 @@
 namespace nomoto {
 
 struct SegmentError {
-  std::string kind;  ///< "before helm", "half-cycle", "transient", "steady"
+  std::string kind;  ///< "before helm", "half-cycle", "transient", "steady", "rudder released"
   double t0_s = NAN, t1_s = NAN;
   double rms_heading_deg = NAN, max_heading_deg = NAN;
   size_t samples = 0;
+  /// The largest speed loss in it, 1 - U/U0 (U0: TimeSeries::approach_speed_mps; NaN without speed).
+  double speed_loss = NAN;
+  /// The diagnosis's verdict on the final model here (empty elsewhere).
+  std::string verdict;
 };
 
 struct FileComparison {

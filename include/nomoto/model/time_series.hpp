@@ -3,6 +3,8 @@
 /// contract (docs/architecture.md, "Files"), degrees at the edge. A plain data
 /// type shared by the simulator, the identification and the readers in io/.
 
+#include <algorithm>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -28,6 +30,15 @@ struct TimeSeries {
   bool has_disturbance() const {
     return !disturbance_deg.empty() && disturbance_wave_deg.size() == disturbance_deg.size() &&
            disturbance_wind_deg.size() == disturbance_deg.size();
+  }
+  /// The approach speed U0: the mean measured speed of the first 10 s (NaN
+  /// without speed).
+  double approach_speed_mps() const {
+    if (!has_speed() || t_s.empty()) return std::numeric_limits<double>::quiet_NaN();
+    double s = 0;
+    int n = 0;
+    for (size_t i = 0; i < size() && t_s[i] - t_s[0] <= 10.0; ++i, ++n) s += speed_mps[i];
+    return s / std::max(n, 1);
   }
 };
 
