@@ -278,16 +278,53 @@ TEST(Hidden, SpeedDependenceDrivenByTheMeasuredSpeed) {
   EXPECT_GE(fall(d), 0.7) << summary(d);
 }
 
+TEST(Hidden, SpeedScaledIndicesThatFitWorseAreAResultNotAFailedFit) {
+  // Constant indices, though the speed falls by 40 %: speed-scaled indices
+  // are another model, not an extension (no parameter gives the constant
+  // ones back), so fitting worse is what they do here, ranked and rejected,
+  // not a failed fit.
+  const Diagnosis d = diagnose(speed_loss_campaign("nomoto1", {0.08, 20.0}, 0.4, 23), builtin());
+  EXPECT_TRUE(d.missing_effects.empty()) << summary(d);
+  ASSERT_FALSE(d.steps.empty());
+  size_t seen = 0;
+  for (const auto& c : d.steps[0].candidates)
+    if (c.effect == "speed_dependence" || c.effect == "propeller_race") {
+      ++seen;
+      EXPECT_TRUE(c.valid) << c.label << ": " << c.status;
+      EXPECT_GT(c.rms_heading_deg, d.base.rms_heading_deg) << c.label;
+      EXPECT_GT(c.validation_rms_heading_deg, d.base.validation_rms_heading_deg) << c.label;
+      EXPECT_FALSE(c.accepted);
+    }
+  EXPECT_EQ(seen, 2u) << summary(d);
+}
+
 TEST(Hidden, ThePropellerRaceKeepsTheRudderWorkingAsTheShipSlows) {
   // Half the speed lost at the largest rate, a third of the rudder's inflow
   // from the race: speed-scaled indices alone under-predict the turns.
-  const Diagnosis d = diagnose(speed_loss_campaign("nomoto1+propeller_race", {0.08, 20.0, 0.3}, 0.5, 22), builtin());
+  const auto files = speed_loss_campaign("nomoto1+propeller_race", {0.08, 20.0, 0.3}, 0.5, 22);
+  const Diagnosis d = diagnose(files, builtin());
   ASSERT_FALSE(d.missing_effects.empty()) << summary(d);
   EXPECT_EQ(d.missing_effects[0], "propeller_race") << summary(d);
   EXPECT_EQ(d.final.model.find("speed_dependence"), std::string::npos) << summary(d);
   EXPECT_NEAR(d.final.fit.param("propeller_race.a"), 0.3, 0.03) << summary(d);
   EXPECT_NEAR(d.final.fit.param("nomoto1.K"), 0.08, 0.004) << summary(d);
   EXPECT_GE(fall(d), 0.7) << summary(d);
+  // Each segment's verdict: with the race every one is explained; without it
+  // in the catalog, the slowest half-cycles are beyond the speed-scaled indices.
+  size_t slow = 0, beyond = 0;
+  for (const auto& r : d.residuals)
+    for (const auto& seg : r.segments) EXPECT_EQ(seg.verdict.rfind("explained", 0), 0u) << r.file << " " << seg.verdict;
+  DiagnoseOptions without = builtin();
+  without.effects.erase(std::remove(without.effects.begin(), without.effects.end(), "propeller_race"), without.effects.end());
+  const Diagnosis w = diagnose(files, without);
+  for (const auto& r : w.residuals)
+    for (const auto& seg : r.segments) {
+      if (seg.speed_loss < 0.25 || seg.rms_heading_deg < 3 * w.noise_deg) continue;
+      ++slow;
+      if (seg.verdict.rfind("beyond a Nomoto model", 0) == 0) ++beyond;
+    }
+  EXPECT_GT(slow, 0u) << summary(w);
+  EXPECT_EQ(beyond, slow) << summary(w);
 }
 
 TEST(Hidden, APeriodicDisturbanceOutsideTheCatalogIsUnexplainedThenThePluginExplainsIt) {

@@ -223,8 +223,13 @@ struct Ladder {
     for (size_t i = 0; i < e.fit.names.size(); ++i)
       if (!e.fit.fixed[i] && !std::isfinite(e.fit.stderr_[i]))
         invalid("unbounded standard error of " + e.fit.names[i] + ": the data do not determine it");
-    // (1 %: the fits' own stopping tolerance is a fraction of that)
-    if (parent && e.valid && e.rms_heading_deg > parent->rms_heading_deg * 1.01 + 1e-9)
+    // (1 %: the fits' own stopping tolerance is a fraction of that; an effect
+    // that does not hold its parent as a special case may fit worse: a result)
+    bool extends = !effect || effect->extends_parent();
+    if (effect && parent)  // (or it replaces its own special case, which the parent holds)
+      for (const auto& g : effect->generalises())
+        extends = extends || Model::parse(parent->model).has_effect(g);
+    if (parent && e.valid && e.rms_heading_deg > parent->rms_heading_deg * 1.01 + 1e-9 && extends)
       invalid("fits worse than the model it extends (" + fmt(e.rms_heading_deg) + " against " +
               fmt(parent->rms_heading_deg) + " deg): a failed fit, not a result");
     if (e.valid) validate(&e);
@@ -594,6 +599,16 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
       }
     }
   }
+  // Segments beyond a Nomoto model pull the shared indices away from the others.
+  bool any_beyond = false;
+  for (const auto& R : D.residuals)
+    for (const auto& seg : R.segments) any_beyond = any_beyond || seg.verdict.rfind("beyond", 0) == 0;
+  if (any_beyond)
+    for (auto& R : D.residuals)
+      for (auto& seg : R.segments)
+        if (seg.verdict.rfind("not explained", 0) == 0)
+          seg.verdict += "; the segments beyond a Nomoto model pull the shared indices away from this one: "
+                         "diagnose the files without them apart";
   D.fits = D.base.fits;
   for (const auto& s : D.steps)
     for (const auto& c : s.candidates) D.fits += c.fits;

@@ -158,6 +158,12 @@ class Effect {
   /// one or the other; the diagnosis's candidate with this effect replaces
   /// them, and does not offer them once this one is in the model.
   virtual std::vector<std::string> generalises() const { return {}; }
+  /// Whether the model it is added to is its special case (at its
+  /// parameters' null values, or a rate limit at infinity): then a fit that
+  /// is worse than the smaller model's is a failed fit. Indices rescaled by
+  /// the measured speed are another model, not an extension: no value of
+  /// their parameters gives the constant indices back, and worse is a result.
+  virtual bool extends_parent() const { return !needs_speed(); }
 };
 
 using EffectFactory = std::unique_ptr<Effect> (*)();
