@@ -299,9 +299,9 @@ TEST(Hidden, SpeedScaledIndicesThatFitWorseAreAResultNotAFailedFit) {
 }
 
 TEST(Hidden, ThePropellerRaceKeepsTheRudderWorkingAsTheShipSlows) {
-  // Half the speed lost at the largest rate, a third of the rudder's inflow
+  // 60 % of the speed lost at the largest rate, a third of the rudder's inflow
   // from the race: speed-scaled indices alone under-predict the turns.
-  const auto files = speed_loss_campaign("nomoto1+propeller_race", {0.08, 20.0, 0.3}, 0.5, 22);
+  const auto files = speed_loss_campaign("nomoto1+propeller_race", {0.08, 20.0, 0.3}, 0.6, 22);
   const Diagnosis d = diagnose(files, builtin());
   ASSERT_FALSE(d.missing_effects.empty()) << summary(d);
   EXPECT_EQ(d.missing_effects[0], "propeller_race") << summary(d);
@@ -310,7 +310,7 @@ TEST(Hidden, ThePropellerRaceKeepsTheRudderWorkingAsTheShipSlows) {
   EXPECT_NEAR(d.final.fit.param("nomoto1.K"), 0.08, 0.004) << summary(d);
   EXPECT_GE(fall(d), 0.7) << summary(d);
   // Each segment's verdict: with the race every one is explained; without it
-  // in the catalog, the slowest half-cycles are beyond the speed-scaled indices.
+  // in the catalog, the half-cycles that halve the speed are beyond the speed-scaled indices.
   size_t slow = 0, beyond = 0;
   for (const auto& r : d.residuals)
     for (const auto& seg : r.segments) EXPECT_EQ(seg.verdict.rfind("explained", 0), 0u) << r.file << " " << seg.verdict;
@@ -319,7 +319,7 @@ TEST(Hidden, ThePropellerRaceKeepsTheRudderWorkingAsTheShipSlows) {
   const Diagnosis w = diagnose(files, without);
   for (const auto& r : w.residuals)
     for (const auto& seg : r.segments) {
-      if (seg.speed_loss < 0.25 || seg.rms_heading_deg < 3 * w.noise_deg) continue;
+      if (seg.speed_loss < 0.5 || seg.rms_heading_deg < 3 * w.noise_deg) continue;
       ++slow;
       if (seg.verdict.rfind("beyond a Nomoto model", 0) == 0) ++beyond;
     }

@@ -69,3 +69,40 @@ TEST(LeastSquares, CovarianceIsRankCheckedNotInvertedBlindly) {
   EXPECT_TRUE(d.full_rank);
   EXPECT_LT((d.cov - 2.0 * (K.transpose() * K).inverse()).norm(), 1e-12);
 }
+
+TEST(LeastSquares, AStepWithinTheSimulationsResolutionEndsTheFitInsteadOfRetrying) {
+  // A residual computed by an inexact simulation: the exact line fit plus an
+  // error that changes irregularly with x (as an ODE solver's does with its
+  // step sequence), adding about 0.5 to the cost. Near the optimum the
+  // Gauss-Newton step promises less than that and is rejected, again and
+  // again; told the resolution, the fit stops at the first such rejection.
+  auto make = [](int* evaluations) {
+    LeastSquaresProblem p;
+    p.evaluate = [evaluations](const Eigen::VectorXd& x, Eigen::VectorXd* r, Eigen::MatrixXd* J) {
+      ++*evaluations;
+      r->resize(50);
+      if (J) J->resize(50, 2);
+      const double h = std::sin(1e7 * x(0)) + std::cos(3e7 * x(1));  // the solver's irregular error
+      for (int i = 0; i < 50; ++i) {
+        const double t = 0.1 * i, noise = std::sin(7.0 * i);  // the data's own noise
+        (*r)(i) = x(0) + x(1) * t - (1.0 + 0.5 * t + noise) + 0.1 * h * std::cos(0.3 * i);
+        if (J) (*J)(i, 0) = 1.0, (*J)(i, 1) = t;
+      }
+      return true;
+    };
+    return p;
+  };
+  int plain = 0, told = 0, asked = 0;
+  nomoto::LeastSquaresOptions o;
+  o.max_iterations = 30;
+  const auto a = nomoto::levenberg_marquardt(make(&plain), Eigen::Vector2d(0.0, 0.0), o);
+  o.resolution = [&](const Eigen::VectorXd&, double) { ++asked; return 0.5; };
+  const auto b = nomoto::levenberg_marquardt(make(&told), Eigen::Vector2d(0.0, 0.0), o);
+  EXPECT_GT(a.rejected_trials, b.rejected_trials);
+  EXPECT_LT(told, plain);
+  EXPECT_EQ(asked, 1);
+  EXPECT_TRUE(b.converged);
+  EXPECT_EQ(b.termination, "predicted decrease within the simulation's resolution");
+  EXPECT_NEAR(b.x(0), a.x(0), 0.05);  // the same optimum, to what the simulation resolves
+  EXPECT_NEAR(b.x(1), a.x(1), 0.02);
+}

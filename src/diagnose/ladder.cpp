@@ -577,9 +577,10 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
                ") do not follow it: with a quarter of the speed lost the drift angle and "
                "the flow change beyond what speed-scaled indices hold; a manoeuvre beyond a Nomoto model, or "
                "one the other manoeuvres pull the model away from: diagnose it apart to tell";
-  // Each segment's verdict on the final model: at the noise, beyond a Nomoto
-  // model where the speed fell by a quarter and the speed-scaled indices were
-  // tried, else what the model misses there.
+  // Each segment's verdict on the final model: at the noise; beyond a Nomoto
+  // model where the speed has halved (Nomoto's indices linearise about the
+  // approach speed; a tight turn that halves it has drift angles far outside
+  // that) and the speed-scaled indices were tried; else what the model misses.
   for (auto& R : D.residuals) {
     const double noise = std::max(R.noise_deg, D.noise_deg);
     for (auto& seg : R.segments) {
@@ -587,7 +588,7 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
       const std::string rms = fmt(seg.rms_heading_deg, 3) + " deg";
       if (seg.rms_heading_deg <= 3.0 * noise) {
         seg.verdict = "explained: " + rms + ", at the noise (" + fmt(noise, 2) + " deg)";
-      } else if (std::isfinite(seg.speed_loss) && seg.speed_loss >= 0.25 && speed_tried) {
+      } else if (std::isfinite(seg.speed_loss) && seg.speed_loss >= 0.5 && speed_tried) {
         seg.verdict = "beyond a Nomoto model: " + rms + " with the speed down " + fmt(100 * seg.speed_loss, 2) +
                       " %; speed-scaled indices (" + speed_effects + (speed_in_model ? ", in the model" : ", tried") +
                       ") do not hold the drift angle and the flow of so slow a turn";

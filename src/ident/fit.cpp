@@ -1148,6 +1148,20 @@ FitResult solve(const std::vector<TimeSeries>& series, const std::string& spec, 
   lo.predicted_retry_rel = 1e-5;
   lo.decrease_abs = 0.1;
   lo.decrease_rel = 1e-5;
+  // The simulation's own resolution: the cost at the solver's tolerance
+  // against a tenth of it. A whole-run simulation's global error can inflate
+  // the cost by a percent (4 x 5,000 samples at rtol 1e-5: 193 of 20,727),
+  // and a Gauss-Newton step that promises less than that is chasing it.
+  lo.resolution = [&](const Eigen::VectorXd& th, double cost) {
+    std::vector<double> m, ic, pv;
+    unpack(th, &m, &ic, &pv);
+    const double keep = P.opt.solver_rtol;
+    P.opt.solver_rtol = keep / 10.0;
+    Eigen::VectorXd r;
+    const bool ok = evaluate(P, m, ic, pv, &r, nullptr, nullptr, multiple);
+    P.opt.solver_rtol = keep;
+    return ok && std::isfinite(r.squaredNorm()) ? std::abs(cost - 0.5 * r.squaredNorm()) : 0.0;
+  };
   if (opt.progress) {
     lo.on_accept = [&](int it, double cost, double lambda) {
       std::fprintf(stderr, "fit %s: iteration %d cost %.6g lambda %.2g\n", spec.c_str(), it, cost, lambda);

@@ -31,6 +31,7 @@ LeastSquaresResult levenberg_marquardt(const LeastSquaresProblem& P, const Eigen
     return R;
   }
   double lambda = o.lambda0;
+  double solver_floor = -1.0, floor_cost = 0.0;  // not asked yet; the cost where it was
   int it = 0;
   for (; it < o.max_iterations; ++it) {
     const Eigen::MatrixXd JtJ = R.J.transpose() * R.J;
@@ -51,6 +52,12 @@ LeastSquaresResult levenberg_marquardt(const LeastSquaresProblem& P, const Eigen
       if (floor > 0 && predicted < floor) {
         R.converged = true;
         R.termination = "predicted decrease below the residual's resolution";
+        stop = true;
+        break;
+      }
+      if (solver_floor > 0 && R.cost >= 0.5 * floor_cost && predicted < 2.0 * solver_floor) {
+        R.converged = true;
+        R.termination = "predicted decrease within the simulation's resolution";
         stop = true;
         break;
       }
@@ -79,6 +86,14 @@ LeastSquaresResult levenberg_marquardt(const LeastSquaresProblem& P, const Eigen
       }
       ++R.rejected_trials;
       if (o.on_reject) o.on_reject(it + 1, trial + 1, lambda, predicted);
+      // (asked where the step promises little, near the optimum, where the
+      // residual is the noise and the solver's error adds to it; asked again
+      // once the cost has halved since)
+      if (o.resolution && predicted < 0.05 * R.cost && (solver_floor < 0 || R.cost < 0.5 * floor_cost)) {
+        solver_floor = std::max(0.0, o.resolution(R.x, R.cost));
+        floor_cost = R.cost;
+        R.resolution = solver_floor;
+      }
       lambda *= o.lambda_up;
       if (lambda > o.max_lambda) break;
     }

@@ -9,6 +9,7 @@
 ///   step:     (J^T J + lambda diag(J^T J)) dx = -J^T r,  x+ = clamp(x + dx)
 
 #include <Eigen/Dense>
+#include <cmath>
 #include <functional>
 #include <string>
 
@@ -35,6 +36,12 @@ struct LeastSquaresOptions {
   /// max(decrease_abs, decrease_rel cost), or moved x by less than step_rel |x|.
   double decrease_abs = 0, decrease_rel = 1e-14, step_rel = 1e-10;
   double lambda0 = 1e-3, lambda_up = 5.0, lambda_down = 3.0;
+  /// The cost's own numerical resolution at x (an ODE solver's error: the
+  /// cost at its tolerance against a tighter one), asked once, at the first
+  /// rejected trial; from then on a predicted decrease below twice it stops
+  /// the fit ("within the simulation's resolution") instead of retrying
+  /// steps the solver cannot resolve. Unset: none.
+  std::function<double(const Eigen::VectorXd& x, double cost)> resolution;
   std::function<void(int iteration, double cost, double lambda)> on_accept;
   std::function<void(int iteration, int trial, double lambda, double predicted)> on_reject;
 };
@@ -46,6 +53,7 @@ struct LeastSquaresResult {
   double cost = NAN;         ///< 1/2 |r|^2
   int iterations = 0;
   int rejected_trials = 0;
+  double resolution = NAN;   ///< the cost's numerical resolution, where it was asked
   bool converged = false;
   std::string termination;
 };
