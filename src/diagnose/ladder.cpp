@@ -205,6 +205,41 @@ struct Ladder {
       for (size_t j = 0; j < ps.size(); ++j) start.push_back({effect_name + "." + ps[j].name, s0[j]});
     }
     e.fit = fit_from_starts(&e, start, effect, parent ? &parent->fit : nullptr);
+    // (an effect that does not hold its parent as a special case may fit worse: a result)
+    bool extends = !effect || effect->extends_parent();
+    if (effect && parent)  // (or it replaces its own special case, which the parent holds)
+      for (const auto& g : effect->generalises())
+        extends = extends || Model::parse(parent->model).has_effect(g);
+    // (1 %: the fits' own stopping tolerance is a fraction of that)
+    auto worse = [&](const FitResult& f) {
+      return !(f.sim_rms_heading_deg <= parent->rms_heading_deg * 1.01 + 1e-9);
+    };
+    if (parent && effect && extends && worse(e.fit)) {
+      // Refitted from the model it extends itself: the effect's parameters
+      // where it vanishes (a rate limit at its largest rate; a second order
+      // with T3 = T2, its zero cancelling its pole), so the fit starts at the
+      // parent's error; only if that fails too is it a failed fit.
+      auto strict = nested_start(parent->fit, model);
+      const auto ps = effect->params();
+      std::vector<double> s0(ps.size());
+      effect->start(summary, s0.data());
+      for (size_t j = 0; j < ps.size(); ++j)
+        strict.push_back({effect_name + "." + ps[j].name,
+                          std::isfinite(ps[j].null_value) ? ps[j].null_value
+                                                          : std::isfinite(ps[j].upper) ? ps[j].upper : s0[j]});
+      if (effect->makes_second_order() && model.find_param("nomoto2.T1")) {
+        double T1 = 0;
+        for (const auto& [n, v] : strict)
+          if (n == "nomoto2.T1") T1 = v;
+        const double t2 = 0.1 * std::max(std::abs(T1), 1.0);
+        strict.push_back({"nomoto2.T2", t2});
+        strict.push_back({"nomoto2.T3", t2});
+      }
+      FitResult r = fit_model(files, e.model, options_for(e.per_file, strict, &parent->fit));
+      ++e.fits;
+      const bool r_ok = std::isfinite(r.sim_rms_heading_deg) && (r.shooting == "single" || r.shooting == "continuity");
+      if (r_ok && r.converged && r.sim_rms_heading_deg < e.fit.sim_rms_heading_deg) e.fit = r;
+    }
     e.rms_heading_deg = e.fit.sim_rms_heading_deg;
 
     // may it be ranked?
@@ -223,13 +258,7 @@ struct Ladder {
     for (size_t i = 0; i < e.fit.names.size(); ++i)
       if (!e.fit.fixed[i] && !std::isfinite(e.fit.stderr_[i]))
         invalid("unbounded standard error of " + e.fit.names[i] + ": the data do not determine it");
-    // (1 %: the fits' own stopping tolerance is a fraction of that; an effect
-    // that does not hold its parent as a special case may fit worse: a result)
-    bool extends = !effect || effect->extends_parent();
-    if (effect && parent)  // (or it replaces its own special case, which the parent holds)
-      for (const auto& g : effect->generalises())
-        extends = extends || Model::parse(parent->model).has_effect(g);
-    if (parent && e.valid && e.rms_heading_deg > parent->rms_heading_deg * 1.01 + 1e-9 && extends)
+    if (parent && e.valid && extends && worse(e.fit))
       invalid("fits worse than the model it extends (" + fmt(e.rms_heading_deg) + " against " +
               fmt(parent->rms_heading_deg) + " deg): a failed fit, not a result");
     if (e.valid) validate(&e);
