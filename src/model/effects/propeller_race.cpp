@@ -1,4 +1,5 @@
 #include "nomoto/model/effect.hpp"
+#include "speed_scaling.hpp"
 
 #include <cmath>
 
@@ -35,10 +36,7 @@ class PropellerRace final : public Effect {
     if (!(u > 0.0) || !(u0 > 0.0)) return;
     const double k = u / u0;
     c.K *= ((1.0 - p[0]) * k * k + p[0]) / k;
-    c.T1 /= k;
-    c.T2 /= k;
-    c.T3 /= k;
-    c.p /= k * k;
+    effects::scale_hull_with_speed(c, k);
   }
 };
 NOMOTO_REGISTER_EFFECT(PropellerRace)

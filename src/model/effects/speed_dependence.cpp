@@ -1,4 +1,5 @@
 #include "nomoto/model/effect.hpp"
+#include "speed_scaling.hpp"
 
 #include <cmath>
 
@@ -26,10 +27,7 @@ class SpeedDependence final : public Effect {
     if (!(u > 0.0) || !(u0 > 0.0)) return;  // no speed: indices as given
     const double k = u / u0;
     c.K *= k;
-    c.T1 /= k;
-    c.T2 /= k;
-    c.T3 /= k;
-    c.p /= k * k;
+    effects::scale_hull_with_speed(c, k);
   }
 };
 NOMOTO_REGISTER_EFFECT(SpeedDependence)
