@@ -19,7 +19,7 @@ done
 echo "== lockstep throughput, 36001 steps, handshake recorder (nomoto-record)"
 for i in 1 2 3; do
   "$here/scripts/netns-run" "$build/nomoto" run --processes --ship "$ship" --law hysteresis --delta 10 \
-    --duration 3600 --record "$tmp/run.lcmlog" 2>&1 | grep -E "lockstep done|sequence gaps"
+    --duration 3600 --record "$tmp/run$i.lcmlog" 2>&1 | grep -E "lockstep done|sequence gaps"
 done
 # Hardware-in-the-loop practice: the loop's processes run with real-time
 # priority where allowed (root: SCHED_FIFO 50), so other work on the machine
