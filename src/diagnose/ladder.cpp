@@ -50,6 +50,13 @@ std::vector<std::pair<std::string, double>> nested_start(const FitResult& parent
   return s;
 }
 
+/// A fit that may be ranked on its whole run (single shooting, or segments
+/// joined by continuity) and whose whole run is finite; costs of other
+/// criteria do not compare.
+bool rankable(const FitResult& x) {
+  return std::isfinite(x.sim_rms_heading_deg) && (x.shooting == "single" || x.shooting == "continuity");
+}
+
 struct Ladder {
   const std::vector<TimeSeries>& files;
   const DiagnoseOptions& opt;
@@ -112,10 +119,6 @@ struct Ladder {
       effect->start(summary, own.data());
       more.insert(more.begin(), own);
     }
-    // ranked by the whole run (costs of different criteria do not compare)
-    auto ok = [](const FitResult& x) {
-      return std::isfinite(x.sim_rms_heading_deg) && (x.shooting == "single" || x.shooting == "continuity");
-    };
     for (const auto& alt : more) {
       auto s = start;
       auto put = [&](const std::string& n, double v) {
@@ -126,7 +129,7 @@ struct Ladder {
       if (base_alt) put(kname, K), put(tname, T);
       FitResult r = fit_model(files, e->model, options_for(e->per_file, s, base_alt ? nullptr : parent));
       ++e->fits;
-      if (ok(r) && (!ok(best) || r.sim_rms_heading_deg < best.sim_rms_heading_deg)) best = r;
+      if (rankable(r) && (!rankable(best) || r.sim_rms_heading_deg < best.sim_rms_heading_deg)) best = r;
     }
     return best;
   }
@@ -197,13 +200,13 @@ struct Ladder {
     e.added_parameters = effect ? (per_file_form ? effect->added_parameters() * files.size()
                                                  : effect->added_parameters())
                                 : 0;
-    auto start = parent ? nested_start(parent->fit, model) : std::vector<std::pair<std::string, double>>{};
-    if (effect) {  // the effect's own start, from what the diagnosis knows (the residual's line)
-      const auto ps = effect->params();
-      std::vector<double> s0(ps.size());
-      effect->start(summary, s0.data());
-      for (size_t j = 0; j < ps.size(); ++j) start.push_back({effect_name + "." + ps[j].name, s0[j]});
-    }
+    const auto nested = parent ? nested_start(parent->fit, model) : std::vector<std::pair<std::string, double>>{};
+    // the effect's own start, from what the diagnosis knows (the residual's line)
+    const auto ps = effect ? effect->params() : std::vector<ParamInfo>{};
+    std::vector<double> s0(ps.size());
+    if (effect) effect->start(summary, s0.data());
+    auto start = nested;
+    for (size_t j = 0; j < ps.size(); ++j) start.push_back({effect_name + "." + ps[j].name, s0[j]});
     e.fit = fit_from_starts(&e, start, effect, parent ? &parent->fit : nullptr);
     // (an effect that does not hold its parent as a special case may fit worse: a result)
     bool extends = !effect || effect->extends_parent();
@@ -219,10 +222,7 @@ struct Ladder {
       // where it vanishes (a rate limit at its largest rate; a second order
       // with T3 = T2, its zero cancelling its pole), so the fit starts at the
       // parent's error; only if that fails too is it a failed fit.
-      auto strict = nested_start(parent->fit, model);
-      const auto ps = effect->params();
-      std::vector<double> s0(ps.size());
-      effect->start(summary, s0.data());
+      auto strict = nested;
       for (size_t j = 0; j < ps.size(); ++j)
         strict.push_back({effect_name + "." + ps[j].name,
                           std::isfinite(ps[j].null_value) ? ps[j].null_value
@@ -237,8 +237,7 @@ struct Ladder {
       }
       FitResult r = fit_model(files, e.model, options_for(e.per_file, strict, &parent->fit));
       ++e.fits;
-      const bool r_ok = std::isfinite(r.sim_rms_heading_deg) && (r.shooting == "single" || r.shooting == "continuity");
-      if (r_ok && r.converged && r.sim_rms_heading_deg < e.fit.sim_rms_heading_deg) e.fit = r;
+      if (rankable(r) && r.converged && r.sim_rms_heading_deg < e.fit.sim_rms_heading_deg) e.fit = r;
     }
     e.rms_heading_deg = e.fit.sim_rms_heading_deg;
 
@@ -269,7 +268,6 @@ struct Ladder {
       double w = 0;
       double dof = 0;
       bool vanished = true;  // every parameter with a null value sits on it (a bound)
-      const auto ps = effect->params();
       for (const auto& p : ps) {
         if (!std::isfinite(p.null_value)) continue;
         const std::string full = effect_name + "." + p.name;
@@ -316,11 +314,11 @@ struct Ladder {
 /// The model with `effect` added; the effects it holds as special cases
 /// (generalises()) leave the model, since it replaces them.
 std::string spec_plus(const std::string& spec, const std::string& effect) {
-  const auto replaced = make_effect(effect)->generalises();
+  const auto added = make_effect(effect);
   std::string out, part;
   std::istringstream in(spec);
   while (std::getline(in, part, '+'))
-    if (std::find(replaced.begin(), replaced.end(), part) == replaced.end()) out += (out.empty() ? "" : "+") + part;
+    if (!holds_special_case(*added, part)) out += (out.empty() ? "" : "+") + part;
   return out + "+" + effect;
 }
 
@@ -434,10 +432,7 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
       if (std::find(in_model.begin(), in_model.end(), name) != in_model.end()) continue;
       // (an effect that one in the model holds as a special case is in it already)
       bool held = false;
-      for (const auto& m : in_model) {
-        const auto g = make_effect(m)->generalises();
-        held = held || std::find(g.begin(), g.end(), name) != g.end();
-      }
+      for (const auto& m : in_model) held = held || holds_special_case(*make_effect(m), name);
       if (held) continue;
       const auto eff = make_effect(name);
       bool has_pf = false;

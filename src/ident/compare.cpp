@@ -15,7 +15,13 @@ std::vector<SegmentError> manoeuvre_segments(const TimeSeries& ts) {
   const double d0 = d.front();
   double range = 0;
   for (double v : d) range = std::max(range, std::abs(v - d0));
-  if (range <= 0) return {{"no helm", ts.t_s.front(), ts.t_s.back()}};
+  if (range <= 0) {
+    SegmentError all;
+    all.kind = "no helm";
+    all.t0_s = ts.t_s.front();
+    all.t1_s = ts.t_s.back();
+    return {all};
+  }
   // start of helm: the rudder 1 % of its travel away from where it stood
   size_t i0 = 0;
   while (i0 < d.size() && std::abs(d[i0] - d0) < 0.01 * range) ++i0;
@@ -63,6 +69,7 @@ std::vector<SegmentError> manoeuvre_segments(const TimeSeries& ts) {
   }
   if (released) cuts.push_back(ts.t_s[k_end + 1]);
   cuts.push_back(ts.t_s.back() + 1e-9);
+  const double u0 = ts.approach_speed_mps();
   for (size_t s = 0; s + 1 < cuts.size(); ++s) {
     SegmentError e;
     e.t0_s = cuts[s];
@@ -73,7 +80,6 @@ std::vector<SegmentError> manoeuvre_segments(const TimeSeries& ts) {
     else if (reversals > 0) e.kind = "half-cycle";
     else e.kind = s + (released ? 3 : 2) == cuts.size() ? "steady" : "transient";
     if (ts.has_speed()) {
-      const double u0 = ts.approach_speed_mps();
       double u_min = INFINITY;
       for (size_t i = 0; i < ts.size(); ++i)
         if (ts.t_s[i] >= e.t0_s && ts.t_s[i] <= e.t1_s) u_min = std::min(u_min, ts.speed_mps[i]);

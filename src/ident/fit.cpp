@@ -342,8 +342,8 @@ class FitOde final : public OdeSystem {
     const size_t np = m_.num_params();
     const bool timeless = !m_.needs_speed() && !m_.has_forcing();
     if (timeless && dc_valid_ && std::equal(p_.begin(), p_.begin() + np, dc_p_.begin())) return dc_.data();
-    dc_.assign(6 * np, 0.0);
-    std::vector<double> mp(model_params(p_.data()), model_params(p_.data()) + np), dm(6 * np);
+    const double* m = model_params(p_.data());
+    std::vector<double> mp(m, m + np), dm(6 * np);
     const Signals s{speed(t), t};
     auto put = [](const YawCoefficients& c, double* v) {
       v[0] = c.K, v[1] = c.T1, v[2] = c.T2, v[3] = c.T3, v[4] = c.p, v[5] = c.bias_rad;
@@ -359,8 +359,7 @@ class FitOde final : public OdeSystem {
       for (int q = 0; q < 6; ++q) dm[q * np + k] = (hi[q] - lo[q]) / (2.0 * h);
     }
     // dmp/dtheta: the identity, but for Norrbin's K = v/u, T = 1/u, p = w/u
-    for (int q = 0; q < 6; ++q)
-      for (size_t k = 0; k < np; ++k) dc_[q * np + k] = dm[q * np + k];
+    dc_ = dm;
     if (norrbin_.on()) {
       const size_t iK = norrbin_.iK, iT = norrbin_.iT, ip = norrbin_.ip;
       const double u = Norrbin::guard(p_[iT]), v = p_[iK], w = p_[ip];

@@ -78,9 +78,8 @@ Model Model::parse(const std::string& spec) {
     }
     auto e = make_effect(name);  // throws, listing the known names
     for (const auto& x : m.effects_) {
-      const auto g = x->generalises(), h = e->generalises();
-      const bool a = std::find(g.begin(), g.end(), name) != g.end();
-      if (a || std::find(h.begin(), h.end(), x->name()) != h.end())
+      const bool a = holds_special_case(*x, name);
+      if (a || holds_special_case(*e, x->name()))
         throw std::invalid_argument("model spec '" + spec + "': " + (a ? x->name() : name) + " holds " +
                                     (a ? name : x->name()) + " as a special case; a model has one or the other");
     }

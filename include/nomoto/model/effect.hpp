@@ -166,6 +166,13 @@ class Effect {
   virtual bool extends_parent() const { return !needs_speed(); }
 };
 
+/// Whether `e` holds the effect named `other` as a special case (Effect::generalises).
+inline bool holds_special_case(const Effect& e, const std::string& other) {
+  for (const auto& g : e.generalises())
+    if (g == other) return true;
+  return false;
+}
+
 using EffectFactory = std::unique_ptr<Effect> (*)();
 
 /// The version of this interface a plugin was compiled against
