@@ -72,6 +72,7 @@ nomoto_part(model USES gear SOURCES
   src/model/effects/sensor_delay.cpp
   src/model/effects/speed_dependence.cpp
   src/model/effects/propeller_race.cpp
+  src/model/effects/nonlinear_rudder.cpp
   src/model/model.cpp
   src/model/ship.cpp
   src/model/responses.cpp

@@ -178,6 +178,16 @@ TEST(Hidden, FujinosUnstableNonlinearShipIsFoundSecondOrderAndUnstable) {
   EXPECT_GE(fall(d), 0.7) << summary(d);
 }
 
+TEST(Hidden, ARudderWhoseLiftBendsOverAtLargeAngles) {
+  // delta (1 - c delta^2/6) with c = 1.5: at 35 deg the rudder gives 31.7;
+  // at 10 deg 9.9. The steady turns alone could take it for a cubic yaw
+  // damping; the transients at four rudder angles tell them apart.
+  const Ship s = ship_from_args("nomoto1+nonlinear_rudder", {"K=0.08", "T=20", "nonlinear_rudder.c=1.5"});
+  const Diagnosis d = diagnose(zigzags(s, 19, {{20, 20}, {30, 30}, {35, 10}, {10, 10}}), builtin());
+  expect_found(d, "nonlinear_rudder", "nonlinear_rudder.c", 1.5, 0.15);
+  EXPECT_EQ(std::count(d.missing_effects.begin(), d.missing_effects.end(), "cubic_yaw"), 0) << summary(d);
+}
+
 TEST(Hidden, SensorDelay) {
   const Ship s = ship_from_args("nomoto1+sensor_delay", {"K=0.05", "T=20", "sensor_delay.delay_s=2"});
   const Diagnosis d = diagnose(zigzags(s, 14, kCampaign), builtin());

@@ -104,6 +104,40 @@ TEST(ModelCoefficients, ThePropellerRaceKeepsTheRudderGainWhenTheShipSlows) {
   EXPECT_DOUBLE_EQ(c0.p, d0.p);
 }
 
+TEST(ModelRhs, ANonlinearRudderIsTheRudderAngleTheHullRespondsTo) {
+  // delta (1 - c delta^2/6): c = 1 is sin(delta) to third order; in both
+  // bases, in r' (nomoto1), in z' and in the K T3 delta term of r' (nomoto2)
+  const double delta = 0.6, c = 1.0, eff = delta * (1.0 - c * delta * delta / 6.0);
+  EXPECT_NEAR(eff, std::sin(delta), 2e-3);
+  {
+    const Model m = Model::parse("nomoto1+rudder_bias+nonlinear_rudder");
+    const Model lin = Model::parse("nomoto1+rudder_bias");
+    const std::vector<double> p{0.05, 20.0, 1.0, c}, pl{0.05, 20.0, 1.0};
+    const auto k = m.coefficients(p, {}, {});
+    double y[2] = {0.0, 0.01}, yd[2], yl[2];
+    m.yaw_rhs(k, p.data(), delta, y, yd);
+    lin.yaw_rhs(lin.coefficients(pl, {}, {}), pl.data(), eff, y, yl);
+    EXPECT_DOUBLE_EQ(yd[1], yl[1]);
+    EXPECT_DOUBLE_EQ(yd[1], (0.05 * (eff + 1.0 * M_PI / 180.0) - 0.01) / 20.0);  // the bias is not bent
+  }
+  {
+    const Model m = Model::parse("nomoto2+nonlinear_rudder");
+    const Model lin = Model::parse("nomoto2");
+    const std::vector<double> p{0.05, 20.0, 4.0, 2.0, c}, pl{0.05, 20.0, 4.0, 2.0};
+    const auto k = m.coefficients(p, {}, {});
+    const auto kl = lin.coefficients(pl, {}, {});
+    EXPECT_DOUBLE_EQ(m.z_of(k, p.data(), delta, 0.001), lin.z_of(kl, pl.data(), eff, 0.001));
+    double y[3] = {0.0, 0.01, 0.002}, yd[3], yl[3];
+    m.yaw_rhs(k, p.data(), delta, y, yd);
+    lin.yaw_rhs(kl, pl.data(), eff, y, yl);
+    EXPECT_DOUBLE_EQ(yd[1], yl[1]);
+    EXPECT_DOUBLE_EQ(yd[2], yl[2]);
+  }
+  // c = 0 is the linear rudder
+  const Model m = Model::parse("nomoto1+nonlinear_rudder");
+  EXPECT_DOUBLE_EQ(m.effective_rudder(delta, std::vector<double>{0.05, 20.0, 0.0}.data()), delta);
+}
+
 TEST(ModelSpec, AnEffectAndItsSpecialCaseAreNotOneModel) {
   try {
     Model::parse("nomoto1+speed_dependence+propeller_race");

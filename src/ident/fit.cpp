@@ -210,7 +210,7 @@ class FitOde final : public OdeSystem {
   }
 
   // ---- analytic derivatives: the Newton Jacobian and the sensitivity right-hand sides ----
-  void set_analytic(bool on) { analytic_ = on && !m_.has_yaw_terms(); }
+  void set_analytic(bool on) { analytic_ = on && !m_.has_yaw_terms() && !m_.has_rudder_map(); }
   bool has_jacobian() const override { return analytic_; }
   bool has_sensitivity_rhs() const override { return analytic_; }
 
@@ -261,7 +261,7 @@ class FitOde final : public OdeSystem {
       const double lim = std::max(std::abs(input(t)), d_.max_abs_delta);
       delta = std::clamp((r + c.p * r * r * r) / c.K - c.bias_rad, -lim, lim);
     }
-    if (second_) y[2] = m_.z_of(c, delta, rdot);
+    if (second_) y[2] = m_.z_of(c, model_params(params), delta, rdot);
     if (gear_) y[ig_] = delta;
   }
 
@@ -868,6 +868,10 @@ void data_start(const std::vector<Prepared>& files, DataSummary* s) {
   if (!std::isfinite(bias_deg) || std::abs(bias_deg) > 10.0) bias_deg = 0.0;
   s->K0 = K, s->T0 = T, s->bias0_deg = bias_deg;
   s->max_abs_yaw_rate_radps = rmax;
+  double dmax = 0.0;
+  for (const auto& d : files)
+    for (double v : d.delta) dmax = std::max(dmax, std::abs(v));
+  s->max_abs_rudder_rad = dmax;
   s->K0_cubic = s->T0_cubic = s->p0_cubic = NAN;
   // the cubic form only where the yaw rate makes r^3 differ from r (0.05 deg/s,
   // cubic_yaw's own testability bound)

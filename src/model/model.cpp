@@ -107,6 +107,7 @@ void Model::build_blocks() {
   blocks_.push_back(base);
   has_yaw_terms_ = false;
   has_forcing_ = false;
+  has_rudder_map_ = false;
   for (const auto& e : effects_) {
     ParamBlock b;
     b.name = e->name();
@@ -116,6 +117,7 @@ void Model::build_blocks() {
     off += b.params.size();
     has_yaw_terms_ = has_yaw_terms_ || e->has_yaw_term();
     has_forcing_ = has_forcing_ || e->has_forcing();
+    has_rudder_map_ = has_rudder_map_ || e->has_rudder_map();
     blocks_.push_back(b);  // parameterless effects keep a block too, for reporting
   }
   num_params_ = off;
@@ -171,6 +173,12 @@ YawCoefficients Model::coefficients(const double* p, const Signals& s, const Mod
   return c;
 }
 
+double Model::apply_rudder_maps(double delta, const double* p) const {
+  for (size_t i = 1; i < blocks_.size(); ++i)
+    if (blocks_[i].effect->has_rudder_map()) delta = blocks_[i].effect->rudder_map(delta, p + blocks_[i].offset);
+  return delta;
+}
+
 double Model::yaw_terms(double r, const YawCoefficients& c, const double* p) const {
   double n = 0.0;
   for (size_t i = 1; i < blocks_.size(); ++i)
@@ -179,7 +187,7 @@ double Model::yaw_terms(double r, const YawCoefficients& c, const double* p) con
 }
 
 void Model::yaw_rhs(const YawCoefficients& c, const double* p, double delta, const double* y, double* ydot) const {
-  const double d = delta + c.bias_rad;
+  const double d = effective_rudder(delta, p) + c.bias_rad;
   const double r = y[1];
   double lhs = r + c.p * r * r * r;
   if (has_yaw_terms_) lhs += yaw_terms(r, c, p);

@@ -54,7 +54,7 @@ void ShipSimulator::start(double t, double psi0, double r0, double rdot0,
   y_[0] = psi0;
   y_[1] = r0;
   if (nship_ == 3) {
-    y_[2] = ship_.model.z_of(coeffs(t), delta(t), rdot0);
+    y_[2] = ship_.model.z_of(coeffs(t), ship_.params.data(), delta(t), rdot0);
   }
   if (relay_ && relay_state_.filter) y_[nship_] = psi0 - relay_state_.psi_ref;  // filter at rest
   state_.t = t;

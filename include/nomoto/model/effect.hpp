@@ -51,6 +51,7 @@ struct DataSummary {
   double T0_cubic = std::numeric_limits<double>::quiet_NaN();
   double p0_cubic = std::numeric_limits<double>::quiet_NaN();
   double max_abs_yaw_rate_radps = 0.0;
+  double max_abs_rudder_rad = 0.0;  ///< largest |delta| recorded (or commanded)
   double sample_s = 0.1;           ///< mean sampling interval [s]
   bool rudder_measured = false;    ///< every file records rudder_deg
   bool rudder_commanded = false;   ///< every file records rudder_cmd_deg
@@ -113,6 +114,12 @@ class Effect {
   virtual double rudder_rate_limit_radps(const double* /*p*/) const {
     return std::numeric_limits<double>::infinity();
   }
+  /// The rudder angle the hull responds to for a rudder at delta [rad]: a
+  /// lift that is not linear in the angle (the default: delta itself). It
+  /// acts on the rudder angle (measured, or the gear's), before the bias.
+  virtual double rudder_map(double delta_rad, const double* /*p*/) const { return delta_rad; }
+  /// Whether rudder_map() is overridden.
+  virtual bool has_rudder_map() const { return false; }
   /// True for `second_order`, which turns nomoto1 into nomoto2.
   virtual bool makes_second_order() const { return false; }
   /// True when the effect needs the measured speed (`speed_mps`).
@@ -178,7 +185,7 @@ using EffectFactory = std::unique_ptr<Effect> (*)();
 /// The version of this interface a plugin was compiled against
 /// (plugin.hpp); bumped whenever Effect, ParamInfo, DataSummary,
 /// YawCoefficients or Signals change layout.
-constexpr int kEffectAbiVersion = 4;
+constexpr int kEffectAbiVersion = 5;
 
 /// Registers a factory under its effect's name(); returns true.
 bool register_effect(EffectFactory factory);

@@ -64,18 +64,25 @@ class Model {
   }
   double yaw_terms(double r, const YawCoefficients& c, const double* p) const;
   bool has_yaw_terms() const { return has_yaw_terms_; }
+  /// The rudder angle the hull responds to (the effects' rudder_map()s in
+  /// turn; delta itself where there is none).
+  double effective_rudder(double delta, const double* p) const {
+    return has_rudder_map_ ? apply_rudder_maps(delta, p) : delta;
+  }
+  bool has_rudder_map() const { return has_rudder_map_; }
   /// Whether some effect adds a time-dependent forcing (Effect::force).
   bool has_forcing() const { return has_forcing_; }
 
   /// The yaw equation in state form, so that delta' is never differentiated:
   ///   y = [psi, r] (nomoto1) or [psi, r, z] (nomoto2), z = r' - K T3 (delta + b)/(T1 T2);
+  ///   delta here is the effective rudder (effective_rudder()) of the rudder angle passed;
   ///   psi' = r;  nomoto1: T r' = K (delta + b) - r - p r^3 - n(r)
   ///   nomoto2: r' = z + K T3 (delta + b)/(T1 T2),  T1 T2 z' = K (delta + b) - r - p r^3 - n(r) - (T1 + T2) r'
   /// Writes ydot[0..num_states()).
   void yaw_rhs(const YawCoefficients& c, const double* p, double delta, const double* y, double* ydot) const;
   /// z of a nomoto2 state with yaw acceleration rdot under rudder delta.
-  double z_of(const YawCoefficients& c, double delta, double rdot) const {
-    return rdot - c.K * c.T3 * (delta + c.bias_rad) / (c.T1 * c.T2);
+  double z_of(const YawCoefficients& c, const double* p, double delta, double rdot) const {
+    return rdot - c.K * c.T3 * (effective_rudder(delta, p) + c.bias_rad) / (c.T1 * c.T2);
   }
   int num_states() const { return second_order() ? 3 : 2; }
   double sensor_delay_s(const std::vector<double>& p) const;
@@ -99,6 +106,8 @@ class Model {
   size_t num_params_ = 0;
   bool has_yaw_terms_ = false;
   bool has_forcing_ = false;
+  bool has_rudder_map_ = false;
+  double apply_rudder_maps(double delta, const double* p) const;
 };
 
 }  // namespace nomoto
