@@ -252,6 +252,8 @@ class FitOde final : public OdeSystem {
   /// The fitted gear's rudder starts where it holds the yaw rate r steady
   /// (K (delta + b) = r + p r^3), within the command's range: a record starts
   /// from a steady course or turn, not with the rudder already at a new order.
+  /// (With a rudder map, nonlinear_rudder, that rudder is the linear one's: a
+  /// start within c delta^3/6 of steady, which the fit's first seconds absorb.)
   void initial_state(double t, double psi, double r, double rdot, const double* params, double* y) const {
     const YawCoefficients c = m_.coefficients(model_params(params), Signals{speed(t), t}, ctx_);
     y[0] = psi;
