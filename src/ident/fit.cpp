@@ -844,10 +844,11 @@ bool evaluate(Problem& P, const std::vector<double>& mp, const std::vector<doubl
 /// the sign of the linear term decided by the data: T r' + r + p r^3 = K delta).
 void data_start(const std::vector<Prepared>& files, DataSummary* s) {
   size_t n = 0;
-  double rmax = 0.0;
+  double rmax = 0.0, dmax = 0.0;
   for (const auto& d : files) {
     n += d.t.size();
     for (double v : d.r_s) rmax = std::max(rmax, std::abs(v));
+    dmax = std::max(dmax, d.max_abs_delta);
   }
   Eigen::MatrixXd A(n, 4);
   Eigen::VectorXd y(n);
@@ -870,9 +871,6 @@ void data_start(const std::vector<Prepared>& files, DataSummary* s) {
   if (!std::isfinite(bias_deg) || std::abs(bias_deg) > 10.0) bias_deg = 0.0;
   s->K0 = K, s->T0 = T, s->bias0_deg = bias_deg;
   s->max_abs_yaw_rate_radps = rmax;
-  double dmax = 0.0;
-  for (const auto& d : files)
-    for (double v : d.delta) dmax = std::max(dmax, std::abs(v));
   s->max_abs_rudder_rad = dmax;
   s->K0_cubic = s->T0_cubic = s->p0_cubic = NAN;
   // the cubic form only where the yaw rate makes r^3 differ from r (0.05 deg/s,
