@@ -10,6 +10,9 @@ endif()
 
 option(NOMOTO_BUILD_TESTS "Build the tests" ON)
 option(NOMOTO_BUILD_BENCH "Build the benchmarks" ON)
+# scripts/build turns it on: a warning anywhere (library, CLI, tests) fails the build
+option(NOMOTO_WERROR "Treat compiler warnings as errors" OFF)
+set(CMAKE_COMPILE_WARNING_AS_ERROR ${NOMOTO_WERROR})
 
 include(GNUInstallDirs)
 # installed binaries find the installed library
@@ -64,6 +67,7 @@ endfunction()
 nomoto_part(gear SOURCES src/gear/gear_params.cpp src/gear/steering_gear.cpp)
 nomoto_part(model USES gear SOURCES
   src/model/effect.cpp
+  src/model/suggest.cpp
   src/model/plugin.cpp
   src/model/effects/rudder_bias.cpp
   src/model/effects/cubic_yaw.cpp
@@ -135,8 +139,12 @@ target_include_directories(nomoto_lcm PUBLIC
 target_link_libraries(nomoto_lcm PUBLIC ${LCM_LIBRARY})
 
 # --- the CLI and the processes ---------------------------------------------
-add_library(nomoto_cli_common STATIC apps/cli_common.cpp apps/processes.cpp apps/verb.cpp apps/plot.cpp)
+add_library(nomoto_cli_common STATIC apps/cli_common.cpp apps/processes.cpp apps/verb.cpp apps/plot.cpp
+  apps/progress.cpp)
 target_link_libraries(nomoto_cli_common PUBLIC nomoto_lcm CLI11::CLI11)
+# a binary still in the build tree finds the clone's ship files by name (README, "Ship files")
+target_compile_definitions(nomoto_cli_common PRIVATE NOMOTO_BUILD_TREE="${CMAKE_CURRENT_BINARY_DIR}"
+  NOMOTO_SOURCE_SHIPS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/ships")
 # the verbs register themselves: they are the executable's own objects (never
 # in a static library, whose unreferenced objects the linker would drop)
 add_executable(nomoto_cli apps/nomoto_main.cpp
@@ -150,6 +158,24 @@ foreach(app ship gear pilot record)
   add_executable(nomoto-${app} apps/nomoto_${app}.cpp)
   target_link_libraries(nomoto-${app} PRIVATE nomoto_cli_common)
 endforeach()
+
+# --- man pages: help2man on the programs' own --help (scripts/make-man) -----
+find_program(HELP2MAN help2man)
+if(HELP2MAN)
+  set(NOMOTO_MAN_DIR ${CMAKE_CURRENT_BINARY_DIR}/man)
+  set(NOMOTO_MAN_PAGES)
+  foreach(p nomoto nomoto-ship nomoto-gear nomoto-pilot nomoto-record)
+    list(APPEND NOMOTO_MAN_PAGES ${NOMOTO_MAN_DIR}/${p}.1)
+  endforeach()
+  add_custom_command(OUTPUT ${NOMOTO_MAN_PAGES}
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/make-man $<TARGET_FILE_DIR:nomoto_cli> ${NOMOTO_MAN_DIR} ${PROJECT_VERSION}
+    DEPENDS nomoto_cli nomoto-ship nomoto-gear nomoto-pilot nomoto-record ${CMAKE_CURRENT_SOURCE_DIR}/scripts/make-man
+    COMMENT "help2man: the man pages")
+  add_custom_target(nomoto_man ALL DEPENDS ${NOMOTO_MAN_PAGES})
+  install(FILES ${NOMOTO_MAN_PAGES} DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+else()
+  message(STATUS "help2man not found (scripts/setup installs it): no man pages")
+endif()
 
 # --- install and export ------------------------------------------------------
 include(CMakePackageConfigHelpers)

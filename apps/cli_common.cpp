@@ -1,6 +1,12 @@
 #include "cli_common.hpp"
 
+#include <unistd.h>
+
 #include <csignal>
+#include <filesystem>
+#include <system_error>
+
+#include "processes.hpp"
 
 namespace nomoto::cli {
 namespace {
@@ -29,4 +35,90 @@ namespace nomoto::cli {
 void PluginArgs::load() const {
   for (const auto& p : paths) load_plugin(p);
 }
+}  // namespace nomoto::cli
+
+namespace nomoto::cli {
+namespace fs = std::filesystem;
+
+std::string installed_ships_dir() {
+  const std::string bin = self_dir();
+  if (bin.empty()) return {};
+  return (fs::path(bin).parent_path() / "share" / "nomoto" / "ships").lexically_normal().string();
+}
+
+std::vector<std::string> ship_search_dirs() {
+  std::vector<std::string> dirs;
+  if (const std::string d = installed_ships_dir(); !d.empty()) dirs.push_back(d);
+#if defined(NOMOTO_BUILD_TREE) && defined(NOMOTO_SOURCE_SHIPS_DIR)
+  // a binary still in its build tree finds the clone's ships/ (an installed one never does)
+  std::error_code ec;
+  if (fs::equivalent(self_dir(), NOMOTO_BUILD_TREE, ec)) dirs.push_back(NOMOTO_SOURCE_SHIPS_DIR);
+#endif
+  return dirs;
+}
+
+std::string find_ship_file(const std::string& name) {
+  std::error_code ec;
+  const fs::path given(name);
+  // a bare name (no folder in it) is looked up in the ship folders
+  if (fs::exists(given, ec) || given.is_absolute() || given.has_parent_path()) return name;
+  std::string looked;
+  for (const auto& d : ship_search_dirs()) {
+    const fs::path p = fs::path(d) / name;
+    if (fs::is_regular_file(p, ec)) return p.string();
+    looked += (looked.empty() ? "" : ", ") + d;
+  }
+  throw ShipError("cannot open ship file " + name + ": not in the working directory (" +
+                  fs::current_path(ec).string() + ")" +
+                  (looked.empty() ? std::string() : " nor in the ship files of this nomoto (" + looked + ")"));
+}
+
+namespace {
+/// "" if `dir` is a folder this process may write into, else why not.
+std::string writable_folder(const fs::path& dir, const std::string& path) {
+  std::error_code ec;
+  const fs::path d = dir.empty() ? fs::path(".") : dir;
+  if (!fs::exists(d, ec)) return path + ": folder " + d.string() + " does not exist";
+  if (!fs::is_directory(d, ec)) return path + ": " + d.string() + " is not a folder";
+  if (::access(d.c_str(), W_OK | X_OK) != 0) return path + ": folder " + d.string() + " is not writable";
+  return {};
+}
+}  // namespace
+
+CLI::Validator output_file() {
+  return CLI::Validator(
+      [](std::string& path) -> std::string {
+        if (path == "-") return {};
+        std::error_code ec;
+        if (path.empty()) return "empty output path";
+        if (fs::is_directory(path, ec)) return path + " is a folder, not a file";
+        if (fs::exists(path, ec) && ::access(path.c_str(), W_OK) != 0) return path + " exists and is not writable";
+        return writable_folder(fs::path(path).parent_path(), path);
+      },
+      "FILE (writable)", "output_file");
+}
+
+CLI::Validator output_dir() {
+  return CLI::Validator(
+      [](std::string& path) -> std::string {
+        std::error_code ec;
+        if (path.empty()) return "empty output folder";
+        fs::path p = fs::absolute(path, ec);
+        if (fs::exists(p, ec)) return fs::is_directory(p, ec) ? writable_folder(p, path) : path + " is not a folder";
+        while (!p.empty() && !fs::exists(p, ec) && p != p.parent_path()) p = p.parent_path();
+        return writable_folder(p, path);
+      },
+      "DIR (writable)", "output_dir");
+}
+
+CLI::Validator output_prefix() {
+  return CLI::Validator(
+      [](std::string& prefix) -> std::string {
+        const fs::path p(prefix);
+        // "dir/" is a prefix inside dir; "dir/compare_" one in dir
+        return writable_folder(prefix.empty() || prefix.back() == '/' ? p : p.parent_path(), prefix);
+      },
+      "PREFIX (writable folder)", "output_prefix");
+}
+
 }  // namespace nomoto::cli

@@ -24,6 +24,30 @@ inline std::string flag_number(double v) {
   return b;
 }
 
+/// The installed ship files: PREFIX/share/nomoto/ships of the prefix this
+/// executable was installed in (PREFIX/bin/nomoto).
+std::string installed_ships_dir();
+
+/// Where a bare ship file name is looked up after the working directory:
+/// installed_ships_dir(), and for a binary in its build tree the clone's ships/.
+std::vector<std::string> ship_search_dirs();
+
+/// The ship file `name` names: as given (absolute, with a folder, or found
+/// from the working directory), else a bare name in ship_search_dirs();
+/// throws ShipError saying where it looked.
+std::string find_ship_file(const std::string& name);
+
+/// Output paths are checked when the command line is parsed, before any work
+/// (a 3000 s run never simulates to fail on its CSV): the folder must exist
+/// and be writable, and the path must not be a folder. "-" (stdout) passes.
+/// Nothing is created or truncated by the check.
+CLI::Validator output_file();
+/// A folder to write into (created if absent): its nearest existing parent
+/// must be a writable folder; the path itself, if it exists, a folder.
+CLI::Validator output_dir();
+/// A path prefix (PREFIX<name>.png): its folder must exist and be writable.
+CLI::Validator output_prefix();
+
 /// A ship from a file and/or NAME=VALUE overrides (README, "Ship files").
 struct ShipArgs {
   std::string ship_file, model, sea, wind, sensor_noise;
@@ -31,7 +55,9 @@ struct ShipArgs {
   double length = NAN, speed = NAN;
 
   void add(CLI::App* app) {
-    app->add_option("--ship", ship_file, "ship parameter file (ships/*.toml)");
+    app->add_option("--ship", ship_file,
+                    "ship parameter file (ships/*.toml; a name not found from the working directory is looked "
+                    "up in the installed PREFIX/share/nomoto/ships)");
     app->add_option("--model", model, "model spec, e.g. nomoto1+rudder_bias+cubic_yaw (replaces the file's)");
     app->add_option("--param", params,
                     "NAME=VALUE override, repeatable: K, T, T1, T2, T3, cubic_yaw.p, rudder_bias.bias_deg, "
@@ -75,12 +101,12 @@ struct ShipArgs {
     if (ship_file.empty() && model.empty())
       throw ShipError("give a ship: --ship FILE, or --model SPEC with --param NAME=VALUE ...");
     if (ship_file.empty()) return ship_from_args(model, overrides());
-    return load_ship(ship_file, model, overrides());
+    return load_ship(find_ship_file(ship_file), model, overrides());
   }
   /// The same ship as flags for a child process.
   std::vector<std::string> argv() const {
     std::vector<std::string> a;
-    if (!ship_file.empty()) a.insert(a.end(), {"--ship", ship_file});
+    if (!ship_file.empty()) a.insert(a.end(), {"--ship", find_ship_file(ship_file)});
     if (!model.empty()) a.insert(a.end(), {"--model", model});
     for (const auto& p : overrides()) a.insert(a.end(), {"--param", p});
     return a;

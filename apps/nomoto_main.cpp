@@ -18,42 +18,18 @@
 #include <algorithm>
 #include <cstdio>
 
+#include "nomoto/model/suggest.hpp"
 #include "verb.hpp"
 
 #ifndef NOMOTO_VERSION
 #define NOMOTO_VERSION "unknown"
 #endif
 
-namespace {
-
-size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<size_t> prev(b.size() + 1), cur(b.size() + 1);
-  for (size_t j = 0; j <= b.size(); ++j) prev[j] = j;
-  for (size_t i = 1; i <= a.size(); ++i) {
-    cur[0] = i;
-    for (size_t j = 1; j <= b.size(); ++j)
-      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
-    std::swap(prev, cur);
-  }
-  return prev[b.size()];
-}
-
-/// The closest of `names` to `word`, if close enough to be a typo.
-std::string closest(const std::string& word, const std::vector<std::string>& names) {
-  std::string best;
-  size_t d = std::max<size_t>(2, word.size() / 3) + 1;
-  for (const auto& n : names) {
-    const size_t e = edit_distance(word, n);
-    if (e < d) d = e, best = n;
-  }
-  return best;
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"nomoto: ship-steering simulator, autopilot and steering-quality identification "
-               "(Nomoto et al. 1957; Fujino & Motora 1970)"};
+               "(Nomoto et al. 1957; Fujino & Motora 1970). `nomoto help VERB` or `nomoto VERB --help` "
+               "documents a verb; `man nomoto` has them all."};
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("nomoto ") + NOMOTO_VERSION);
   std::vector<std::pair<CLI::App*, std::unique_ptr<nomoto::cli::Verb>>> verbs;
@@ -64,11 +40,31 @@ int main(int argc, char** argv) {
     verb_names.push_back(sub->get_name());
     verbs.emplace_back(sub, std::move(v));
   }
+  // `nomoto help [VERB]`: the same text as `nomoto [VERB] --help` (and the man page's)
+  if (argc > 1 && std::string(argv[1]) == "help") {
+    if (argc == 2) {
+      std::fputs(app.help().c_str(), stdout);
+      return 0;
+    }
+    if (argc > 3) {
+      std::fprintf(stderr, "nomoto help: one verb at a time (nomoto help VERB)\n");
+      return 2;
+    }
+    for (auto& [sub, verb] : verbs)
+      if (sub->get_name() == argv[2]) {
+        std::fputs(sub->help().c_str(), stdout);
+        return 0;
+      }
+    const std::string guess = nomoto::closest_name(argv[2], verb_names);
+    std::fprintf(stderr, "nomoto help: unknown verb '%s'%s (nomoto help lists them)\n", argv[2],
+                 guess.empty() ? "" : ("; did you mean '" + guess + "'?").c_str());
+    return 2;
+  }
   // An unknown verb is an error even with --help after it (CLI11 would print
   // the main help and exit 0).
   if (argc > 1 && argv[1][0] != '-' &&
       std::find(verb_names.begin(), verb_names.end(), argv[1]) == verb_names.end()) {
-    const std::string guess = closest(argv[1], verb_names);
+    const std::string guess = nomoto::closest_name(argv[1], verb_names);
     std::fprintf(stderr, "nomoto: unknown verb '%s'%s; the verbs: ", argv[1],
                  guess.empty() ? "" : ("; did you mean '" + guess + "'?").c_str());
     for (size_t i = 0; i < verb_names.size(); ++i) std::fprintf(stderr, "%s%s", i ? ", " : "", verb_names[i].c_str());
@@ -78,22 +74,24 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    if (code == 0) return 0;  // --help, --version
-    // a misspelled option: suggest the nearest one of the verb being parsed
-    for (auto& [sub, verb] : verbs) {
-      if (!sub->parsed()) continue;
-      std::vector<std::string> options;
-      for (const CLI::Option* o : sub->get_options())
-        for (const auto& l : o->get_lnames()) options.push_back("--" + l);
-      for (const auto& extra : sub->remaining()) {
-        if (extra.rfind("--", 0) != 0) continue;
-        const std::string word = extra.substr(0, extra.find('='));
-        const std::string guess = closest(word, options);
-        if (!guess.empty()) std::fprintf(stderr, "nomoto %s: did you mean %s?\n", sub->get_name().c_str(), guess.c_str());
+    // a misspelled option: the suggestion first, then CLI11's own message
+    if (e.get_exit_code() != 0) {
+      for (auto& [sub, verb] : verbs) {
+        if (!sub->parsed()) continue;
+        std::vector<std::string> options;
+        for (const CLI::Option* o : sub->get_options())
+          for (const auto& l : o->get_lnames()) options.push_back("--" + l);
+        for (const auto& extra : sub->remaining()) {
+          if (extra.rfind("--", 0) != 0) continue;
+          const std::string word = extra.substr(0, extra.find('='));
+          const std::string guess = nomoto::closest_name(word, options);
+          if (!guess.empty())
+            std::fprintf(stderr, "nomoto %s: unknown option %s: did you mean %s?\n", sub->get_name().c_str(),
+                         word.c_str(), guess.c_str());
+        }
       }
     }
-    return 2;
+    return app.exit(e) == 0 ? 0 : 2;  // 0: --help, --version
   }
   try {
     for (auto& [sub, verb] : verbs)

@@ -114,7 +114,9 @@ int run_processes(const ProcessRun& r) {
   const pid_t ship = spawn(dir + "/nomoto-ship", with_url(r.ship_argv));
   // SIGTERM/SIGINT to nomoto stops the scenario: pass it to the ship, then stop the rest as usual.
   int rc = -1;
+  const auto started = std::chrono::steady_clock::now();
   for (;;) {
+    if (r.on_wait) r.on_wait(std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
     int status = 0;
     const pid_t w = waitpid(ship, &status, WNOHANG);
     if (w == ship) {
@@ -132,7 +134,7 @@ int run_processes(const ProcessRun& r) {
     children.stop_now(logger);
   }
   if (rc != 0) std::fprintf(stderr, "nomoto: the ship process ended with code %d\n", rc);
-  if (!r.record.empty()) {
+  if (!r.record.empty() && !r.record_is_temporary) {
     long missing = 0, messages = 0;
     for (const auto& g : log_gaps(r.record)) {
       missing += g.missing;

@@ -2,6 +2,7 @@
 // `nomoto run --processes`: starts nomoto-gear, nomoto-pilot, nomoto-ship (and
 // lcm-logger with --record), found next to this executable, waits for the
 // ship to finish the scenario, stops the others and reports the recording.
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -11,8 +12,11 @@ struct ProcessRun {
   std::vector<std::string> ship_argv, gear_argv, pilot_argv;  // flags for each process
   std::string lcm_url;
   std::string record;        // recording file ("" = none)
+  bool record_is_temporary = false;  // made for --csv alone: not reported as a recording
   std::string recorder = "lcm-logger";  // lcm-logger (stock) | nomoto-record (handshake, lockstep)
   bool verbose = true;
+  /// Called about every 20 ms while the ship runs, with the wall time since it started [s].
+  std::function<void(double)> on_wait;
 };
 
 /// Returns the ship's exit code (0 = scenario completed).

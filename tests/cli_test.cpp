@@ -262,7 +262,7 @@ TEST(Cli, ZigzagRefusesASineAndJsonDashIsPureJson) {
         "freq " + tmp("sine.csv") + " --json -"}) {
     auto o = sh_stdout(args);
     EXPECT_EQ(o.code, 0) << args;
-    EXPECT_NO_THROW((void)nlohmann::json::parse(o.text)) << args << " wrote:\n" << o.text;
+    EXPECT_TRUE(nlohmann::json::accept(o.text)) << args << " wrote:\n" << o.text;
   }
   // a plot leaves only the picture behind
   const auto before = std::distance(std::filesystem::directory_iterator(tmp.dir), {});

@@ -26,10 +26,13 @@ void print_comparison(FILE* out, const Comparison& c) {
   for (const auto& f : c.files) {
     std::fprintf(out, "  %-28s %8zu %10.4f %10.4f %8.2f\n", f.file.c_str(), f.samples, f.rms_heading_deg,
                  f.max_heading_deg, f.fit_percent);
+    // the speed loss only where the speed changed (a run at constant speed says nothing of it)
+    bool slowed = false;
+    for (const auto& s : f.segments) slowed = slowed || (std::isfinite(s.speed_loss) && s.speed_loss >= 0.005);
     for (const auto& s : f.segments) {
       std::fprintf(out, "      %-15s %7.1f-%7.1f s %10.4f %10.4f", s.kind.c_str(), s.t0_s, s.t1_s,
                    s.rms_heading_deg, s.max_heading_deg);
-      if (std::isfinite(s.speed_loss)) std::fprintf(out, "   speed loss %.0f %%", 100 * s.speed_loss);
+      if (slowed && std::isfinite(s.speed_loss)) std::fprintf(out, "   speed loss %.0f %%", 100 * s.speed_loss);
       std::fputc('\n', out);
     }
   }
@@ -62,10 +65,10 @@ class CompareVerb final : public Verb {
                                             "recordings, parameters fixed: whole-run and per-segment error, fit %");
     c->add_option("model", model_, "fit --json file, diagnosis.json or ship file (.toml)")->required();
     c->add_option("files", files_, "recordings: CSV or LCM log")->required();
-    c->add_option("--json", json_, "write the result as JSON here ('-': stdout only JSON)");
+    c->add_option("--json", json_, "write the result as JSON here ('-': stdout only JSON)")->check(output_file());
     plugins_.add(c);
     c->add_flag("--plot", plot_, "measured vs model and the residual, one PNG per file (compare_<file>.png)");
-    c->add_option("--plot-prefix", prefix_, "path prefix of the PNGs")->capture_default_str();
+    c->add_option("--plot-prefix", prefix_, "path prefix of the PNGs")->check(output_prefix())->capture_default_str();
     return c;
   }
 

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "../cli_common.hpp"
+#include "../progress.hpp"
 #include "../verb.hpp"
 #include "diagnose_report.hpp"
 #include "nomoto/diagnose/diagnose.hpp"
@@ -23,14 +24,14 @@ class DiagnoseVerb final : public Verb {
     auto* c = app.add_subcommand("diagnose", "the model ladder: which effect the model misses, added one by one "
                                              "while it lowers the leave-one-out error; where the model still fails");
     c->add_option("files", files_, "recordings: CSV or LCM log (one manoeuvre each)")->required();
-    c->add_option("--out", out_, "directory for diagnosis.json and report.html (created if absent)");
+    c->add_option("--out", out_, "directory for diagnosis.json and report.html (created if absent)")->check(output_dir());
     c->add_option("--base", base_, "base model")->check(CLI::IsMember({"nomoto1", "nomoto2"}))->capture_default_str();
     c->add_option("--effects", effects_, "comma-separated effects to try (default: every known effect)")->delimiter(',');
     plugins_.add(c);
     c->add_option("--length", length_, "ship length L [m]: the report gives K' and T' too");
     c->add_option("--speed", speed_, "approach speed U [m/s]: the report gives K' and T' too");
-    c->add_option("--json", json_, "also write diagnosis.json here ('-': stdout only JSON)");
-    c->add_flag("--progress", progress_, "one line per fit on stderr");
+    c->add_option("--json", json_, "also write diagnosis.json here ('-': stdout only JSON)")->check(output_file());
+    add_progress_flag(c, progress_);
     return c;
   }
 
@@ -43,8 +44,13 @@ class DiagnoseVerb final : public Verb {
     DiagnoseOptions o;
     o.base = base_;
     o.effects = effects_;
-    if (progress_) o.progress = [](const std::string& s) { std::fprintf(stderr, "%s\n", s.c_str()); };
+    Progress bar("diagnose", progress_);
+    if (bar.mode() == Progress::Mode::kLines) o.progress = [&](const std::string& s) { bar.note(s); };
+    o.on_fit = [&](size_t done, size_t planned, const std::string& model) {
+      bar.update(done, planned, "fits, last " + model, true);
+    };
     const Diagnosis d = diagnose(series, o);
+    bar.finish();
     nlohmann::json j = to_json(d);
     if (std::isfinite(length_) && std::isfinite(speed_) && length_ > 0 && speed_ > 0) {
       const auto& f = d.final.fit;

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "../cli_common.hpp"
+#include "../progress.hpp"
 #include "../verb.hpp"
 #include "compare_report.hpp"
 #include "nomoto/ident/compare.hpp"
@@ -22,7 +23,8 @@ class FitVerb final : public Verb {
     auto* fit = app.add_subcommand("fit", "output-error fit of a model to recordings (CSV or LCM log), jointly");
     fit->add_option("files", files_, "recordings: CSV (README, \"Data format\") or LCM log")->required();
     fit->add_option("--model", model_, "model spec, e.g. nomoto1+rudder_bias+cubic_yaw")->capture_default_str();
-    fit->add_option("--json", json_, "write the result as JSON here ('-': stdout)");
+    fit->add_option("--json", json_, "write the result as JSON here ('-': stdout)")->check(output_file());
+    add_progress_flag(fit, progress_);
     fit->add_option("--shooting", shooting_,
                     "auto (single; where it collapses, continuity, then multiple) | single | multiple (segments "
                     "from the measured state) | continuity (segments with estimated states joined by penalties)")
@@ -64,8 +66,13 @@ class FitVerb final : public Verb {
       if (eq == std::string::npos) throw CLI::ValidationError("--start", "wants NAME=VALUE, got '" + s + "'");
       o.start.push_back({s.substr(0, eq), std::stod(s.substr(eq + 1))});
     }
-    o.progress = true;
+    Progress bar("fit", progress_);
+    o.progress = [&](int it, const std::string& line) {
+      if (bar.mode() == Progress::Mode::kLines) bar.note("fit " + line);
+      else bar.update(static_cast<size_t>(it), 0, "iterations (at most " + std::to_string(max_iterations_) + ")");
+    };
     const auto r = fit_model(series, model_, o);
+    bar.finish();
     for (size_t i = 0; i < r.params.size(); ++i)
       if (!std::isfinite(r.params[i]))
         throw std::runtime_error("the fit of " + model_ + " gave a non-finite " + r.names[i] + " (" + r.termination +
@@ -91,7 +98,7 @@ class FitVerb final : public Verb {
   std::string model_ = "nomoto1", json_, shooting_ = "auto";
   double segment_ = 30.0;
   int max_iterations_ = 60;
-  bool no_yaw_rate_ = false, ignore_disturbance_ = false;
+  bool no_yaw_rate_ = false, ignore_disturbance_ = false, progress_ = false;
   std::vector<std::string> fixed_, start_, validate_, per_file_;
   PluginArgs plugins_;
 };

@@ -5,9 +5,11 @@
 //   CSV / LCM logs --> frequency_points --> fit_transfer_function --> table, JSON, PNG
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <stdexcept>
 
 #include "../plot.hpp"
+#include "../cli_common.hpp"
 #include "../verb.hpp"
 #include "nomoto/ident/frequency.hpp"
 #include "nomoto/io/json.hpp"
@@ -25,8 +27,8 @@ class FreqVerb final : public Verb {
     freq->add_option("--route", route_, "auto | harmonic (sine or limit cycle) | impulse")
         ->check(CLI::IsMember({"auto", "harmonic", "impulse"}))
         ->capture_default_str();
-    freq->add_option("--json", json_, "write the result as JSON here ('-': stdout)");
-    freq->add_option("--plot", plot_, "write a Bode plot (PNG, gnuplot) here");
+    freq->add_option("--json", json_, "write the result as JSON here ('-': stdout)")->check(output_file());
+    freq->add_option("--plot", plot_, "write a Bode plot (PNG, gnuplot) here")->check(output_file());
     return freq;
   }
 
@@ -72,7 +74,13 @@ class FreqVerb final : public Verb {
     std::vector<double> w, gain, phase;
     for (const auto& p : pts) w.push_back(p.omega), gain.push_back(p.gain()), phase.push_back(p.phase_deg());
     g.data("points", {w, gain, phase});
-    g.line("set multiplot layout 2,1\nset logscale xy\nset grid\nset ylabel '|r/delta| [1/s]'");
+    std::string names;
+    for (const auto& f : files_) names += (names.empty() ? "" : ", ") + std::filesystem::path(f).filename().string();
+    if (names.size() > 90) names = names.substr(0, 87) + "...";
+    g.line("set multiplot layout 2,1 title " +
+           Gnuplot::quote("Bode plot of r/delta" + std::string(have_fit ? " with the fitted K, T1, T2, T3" : "") +
+                          ": " + names));
+    g.line("set logscale xy\nset grid\nset key top right\nset ylabel '|r/delta| [1/s]'\nset xlabel 'omega [rad/s]'");
     if (have_fit) {
       char b[512];
       std::snprintf(b, sizeof b,
@@ -83,7 +91,7 @@ class FreqVerb final : public Verb {
     }
     g.line(std::string("plot $points using 1:2 with points pt 7 title 'measured'") +
            (have_fit ? ", H(x) with lines title 'fit'" : ""));
-    g.line("unset logscale y\nset ylabel 'phase [deg]'\nset xlabel 'omega [rad/s]'");
+    g.line("unset logscale y\nset ylabel 'phase [deg]'\nset key bottom left");
     g.line(std::string("plot $points using 1:3 with points pt 7 title 'measured'") +
            (have_fit && fit.K > 0 && fit.T1 > 0 ? ", P(x) with lines title 'fit'" : ""));
     g.line("unset multiplot");

@@ -4,6 +4,7 @@
 //   derivatives TOML --> indices_from_derivatives --> report, JSON
 #include <cstdio>
 
+#include "../cli_common.hpp"
 #include "../verb.hpp"
 #include "nomoto/io/derivatives_file.hpp"
 #include "nomoto/io/json.hpp"
@@ -18,7 +19,8 @@ class IndicesVerb final : public Verb {
     indices->add_option("--derivatives", file_, "TOML file of the derivatives (x 1e-3)")->required();
     indices->add_option("--json", json_, "print the indices as JSON (to FILE if given; '-' or nothing: stdout)")
         ->expected(0, 1)
-        ->default_str("-");
+        ->default_str("-")
+        ->check(output_file());
     return indices;
   }
 

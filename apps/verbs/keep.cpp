@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "../cli_common.hpp"
+#include "../progress.hpp"
 #include "../verb.hpp"
 #include "nomoto/io/json.hpp"
 #include "nomoto/sim/closed_loop.hpp"
@@ -68,7 +69,8 @@ class KeepVerb final : public Verb {
     k->add_option("--duration", duration_, "ship time of each run [s]")->capture_default_str();
     k->add_option("--dt", dt_, "control period [s]")->capture_default_str();
     k->add_option("--skip", skip_, "settling time left out of the statistics [s]")->capture_default_str();
-    k->add_option("--json", json_, "write runs and summary as JSON here ('-': stdout)");
+    k->add_option("--json", json_, "write runs and summary as JSON here ('-': stdout)")->check(output_file());
+    add_progress_flag(k, progress_);
     return k;
   }
 
@@ -106,7 +108,8 @@ class KeepVerb final : public Verb {
     std::vector<Job> jobs;
     for (size_t e = 0; e < entries.size(); ++e)
       for (int s = 0; s < seeds_; ++s) jobs.push_back({e, ship.sea.seed + static_cast<uint64_t>(s), {}, ""});
-    std::atomic<size_t> next{0};
+    std::atomic<size_t> next{0}, done{0};
+    Progress bar("keep", progress_);
     auto work = [&]() {
       for (size_t i; (i = next++) < jobs.size();) {
         Job& j = jobs[i];
@@ -120,12 +123,15 @@ class KeepVerb final : public Verb {
         } catch (const std::exception& ex) {
           j.error = ex.what();
         }
+        bar.update(++done, jobs.size(),
+                   "runs, last law " + entries[j.entry].name + " seed " + std::to_string(j.seed));
       }
     };
     std::vector<std::thread> pool;
     const unsigned nt = std::max(1u, std::min<unsigned>(std::thread::hardware_concurrency(), jobs.size()));
     for (unsigned t = 0; t < nt; ++t) pool.emplace_back(work);
     for (auto& t : pool) t.join();
+    bar.finish();
     for (const auto& j : jobs)
       if (!j.error.empty())
         throw std::runtime_error("law " + entries[j.entry].name + ", seed " + std::to_string(j.seed) + ": " + j.error);
@@ -177,6 +183,7 @@ class KeepVerb final : public Verb {
   int seeds_ = 1;
   double setpoint_ = 0.0, duration_ = 3600.0, dt_ = 0.1, skip_ = 60.0;
   std::string json_;
+  bool progress_ = false;
 };
 
 }  // namespace

@@ -16,6 +16,9 @@
 namespace nomoto::cli {
 namespace {
 
+/// `nomoto setpoint`: the order was sent but no autopilot's status shows it taken.
+constexpr int kExitNotTaken = 4;
+
 class SetpointVerb final : public Verb {
  public:
   CLI::App* add(CLI::App& app) override {
@@ -24,22 +27,48 @@ class SetpointVerb final : public Verb {
     sp->add_option("courses", courses_, "courses to steer [deg]");
     sp->add_option("--lcm-url", node_.common.lcm_url, "LCM URL (default: LCM's default)");
     sp->add_option("--ch-heading-setpoint", node_.common.channels.heading_setpoint, "channel")->capture_default_str();
+    sp->add_option("--ch-autopilot-status", node_.common.channels.autopilot_status, "channel")->capture_default_str();
+    sp->add_option("--wait", wait_s_,
+                   "first wait up to this long for an autopilot to be heard on AUTOPILOT_STATUS [s] (a loop "
+                   "that is still starting)")
+        ->check(CLI::Range(0.0, 3600.0))
+        ->capture_default_str();
+    sp->add_option("--confirm", confirm_s_,
+                   "after each order, wait up to this long for an autopilot's status steering it [s]; none: "
+                   "exit 4, nobody took the order")
+        ->check(CLI::Range(0.0, 3600.0))
+        ->capture_default_str();
     return sp;
   }
 
   int run() override {
     SetpointSender s(node_.common);
     if (!s.good()) throw std::runtime_error("cannot open LCM");
+    if (wait_s_ > 0 && !s.wait_for_autopilot(wait_s_))
+      std::fprintf(stderr, "nomoto setpoint: no autopilot heard on %s within %g s; sending anyway\n",
+                   node_.common.channels.autopilot_status.c_str(), wait_s_);
+    int rc = 0;
     auto send = [&](double c) {
       if (!std::isfinite(c) || std::abs(c) > 1e5)
         throw std::invalid_argument("course " + std::to_string(c) + " deg: must be a finite number within +-1e5 deg");
       s.send(c);
-      std::printf("HEADING_SETPOINT %.3f deg sent\n", c);
+      if (confirm_s_ <= 0) {
+        std::printf("HEADING_SETPOINT %.3f deg sent (not confirmed: --confirm 0)\n", c);
+      } else if (s.confirmed(c, confirm_s_)) {
+        std::printf("HEADING_SETPOINT %.3f deg sent; the autopilot (source %lld) steers it\n", c,
+                    static_cast<long long>(s.last_status_source()));
+      } else {
+        std::printf("HEADING_SETPOINT %.3f deg sent, but no autopilot took it: %s within %g s\n", c,
+                    s.statuses_heard() == 0 ? ("nothing heard on " + node_.common.channels.autopilot_status).c_str()
+                                            : "no status steering it",
+                    confirm_s_);
+        rc = kExitNotTaken;
+      }
       std::fflush(stdout);
     };
     if (!courses_.empty()) {
       for (double c : courses_) send(c);
-      return 0;
+      return rc;
     }
     std::string line;
     while (std::getline(std::cin, line)) {
@@ -52,10 +81,11 @@ class SetpointVerb final : public Verb {
       }
       send(c);
     }
-    return 0;
+    return rc;
   }
 
  private:
+  double wait_s_ = 0.0, confirm_s_ = 2.0;
   std::vector<double> courses_;
   NodeArgs node_;
 };
@@ -65,7 +95,7 @@ class ConvertVerb final : public Verb {
   CLI::App* add(CLI::App& app) override {
     auto* convert = app.add_subcommand("convert", "LCM recording of a run to the CSV (README, \"Data format\")");
     convert->add_option("log", in_, "LCM log file (lcm-logger or nomoto-record)")->required();
-    convert->add_option("--csv", csv_, "output CSV")->required();
+    convert->add_option("--csv", csv_, "output CSV")->check(output_file())->required();
     return convert;
   }
 

@@ -28,7 +28,7 @@ class LimitCycleVerb final : public Verb {
     lc->add_option("--psi-star", psi_, "switching heading psi* [deg]")->capture_default_str();
     lc->add_option("--delta-star", delta_, "relay rudder delta* [deg]")->capture_default_str();
     lc->add_option("--duration", duration_, "simulated time [s]")->capture_default_str();
-    lc->add_option("--json", json_, "write the result as JSON here ('-': stdout)");
+    lc->add_option("--json", json_, "write the result as JSON here ('-': stdout)")->check(output_file());
     return lc;
   }
 
@@ -83,7 +83,7 @@ class KStarVerb final : public Verb {
     ship_.add(ks);
     ks->add_option("--ratios", ratios_, "psi*/delta* values")->delimiter(',');
     ks->add_option("--delta-star", delta_, "relay rudder delta* [deg]")->capture_default_str();
-    ks->add_option("--json", json_, "write the result as JSON here ('-': stdout)");
+    ks->add_option("--json", json_, "write the result as JSON here ('-': stdout)")->check(output_file());
     return ks;
   }
 

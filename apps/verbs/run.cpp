@@ -3,12 +3,16 @@
 //
 //   ship file / --model --param --> Ship --> run_law | run_programme --> CSV
 //                                        \-> nomoto-ship + nomoto-gear + nomoto-pilot (+ recorder) --> log --> CSV
+#include <unistd.h>
+
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <random>
 #include <cstdio>
 
 #include "../cli_common.hpp"
+#include "../progress.hpp"
 #include "../processes.hpp"
 #include "../verb.hpp"
 #include "nomoto/ident/zigzag.hpp"
@@ -21,6 +25,28 @@ namespace nomoto::cli {
 namespace {
 
 constexpr double kRad = M_PI / 180.0;
+
+/// A folder of its own under $TMPDIR (or /tmp), removed with everything in it.
+class TempDir {
+ public:
+  TempDir() = default;
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  ~TempDir() {
+    std::error_code ec;
+    if (!path_.empty()) std::filesystem::remove_all(path_, ec);
+  }
+  const std::string& make() {
+    const char* t = std::getenv("TMPDIR");
+    std::string tmpl = std::string(t && *t ? t : "/tmp") + "/nomoto-run-XXXXXX";
+    if (!::mkdtemp(tmpl.data())) throw std::runtime_error("cannot make a temporary folder " + tmpl);
+    path_ = tmpl;
+    return path_;
+  }
+
+ private:
+  std::string path_;
+};
 
 class RunVerb final : public Verb {
  public:
@@ -48,7 +74,8 @@ class RunVerb final : public Verb {
     run_->add_option("--duration", duration_, "ship time [s]")->capture_default_str();
     run_->add_option("--dt", dt_, "control period [s]")->capture_default_str();
     run_->add_option("--heading0", heading0_, "initial course [deg]")->capture_default_str();
-    run_->add_option("--csv", csv_, "write the time series here (columns: README, \"Data format\")");
+    run_->add_option("--csv", csv_, "write the time series here (columns: README, \"Data format\")")
+        ->check(output_file());
     run_->add_option("--heading-noise", heading_noise_,
                      "white noise [deg] added to the written heading (a compass; the loop steers on the true state)")
         ->check(CLI::NonNegativeNumber);
@@ -62,7 +89,7 @@ class RunVerb final : public Verb {
         ->check(CLI::IsMember({"realtime", "lockstep"}))
         ->capture_default_str();
     run_->add_option("--record", record_,
-                     "with --processes: record every channel to this LCM log (see --recorder)");
+                     "with --processes: record every channel to this LCM log (see --recorder)")->check(output_file());
     run_->add_option("--lcm-url", lcm_url_, "with --processes: LCM URL (default: LCM's default)");
     run_->add_option("--recorder", recorder_,
                      "with --record: nomoto-record (handshake recorder, the default in lockstep: no gaps at any "
@@ -73,6 +100,7 @@ class RunVerb final : public Verb {
         ->capture_default_str();
     run_->add_option("--timeout", timeout_, "with --processes: input timeout of each process [s]")
         ->capture_default_str();
+    add_progress_flag(run_, progress_);
     return run_;
   }
 
@@ -109,6 +137,12 @@ class RunVerb final : public Verb {
     if (!record_.empty() && std::filesystem::exists(record_))
       throw CLI::ValidationError("--record", record_ + " exists: a recording is never overwritten (remove it or name another)");
     r.record = record_;
+    // --csv without --record: the run is recorded to a temporary log, converted, and the log removed
+    TempDir scratch;
+    if (record_.empty() && !csv_.empty()) {
+      r.record = scratch.make() + "/run.lcmlog";
+      r.record_is_temporary = true;
+    }
     const std::vector<std::string> common = {"--clock", clock_, "--dt", num(dt_), "--timeout", num(timeout_)};
     r.recorder = !recorder_.empty() ? recorder_ : (clock_ == "lockstep" ? "nomoto-record" : "lcm-logger");
     if (r.recorder == "nomoto-record" && clock_ != "lockstep")
@@ -133,10 +167,20 @@ class RunVerb final : public Verb {
                 lcm_url_.empty() ? "LCM's default URL" : lcm_url_.c_str(), clock_.c_str(), law.describe().c_str());
     install_stop_handlers();
     std::fflush(stdout);
+    // a realtime run takes its ship time in wall time: say how far it is
+    Progress bar("run", progress_);
+    if (clock_ == "realtime")
+      r.on_wait = [&](double wall) {
+        const auto done = static_cast<size_t>(std::min(wall, duration_));
+        bar.update(done, static_cast<size_t>(std::ceil(duration_)), "s of ship time");
+      };
     const int rc = run_processes(r);
-    if (rc == 0 && !record_.empty()) {
-      auto ts = read_lcm_log(record_);
-      std::printf("  %zu ticks recorded; final heading %.3f deg\n", ts.size(), ts.heading_deg.back());
+    bar.finish();
+    if (rc == 0 && !r.record.empty()) {
+      auto ts = read_lcm_log(r.record);
+      if (ts.size() == 0) throw std::runtime_error("the recording " + r.record + " holds no tick of the ship");
+      std::printf("  %zu ticks %s; final heading %.3f deg\n", ts.size(), r.record_is_temporary ? "run" : "recorded",
+                  ts.heading_deg.back());
       if (!csv_.empty()) {
         measure(ts);
         write_csv(ts, csv_);
@@ -230,7 +274,7 @@ class RunVerb final : public Verb {
   bool compass_ = false;
   LawArgs law_;
   std::string programme_, csv_, switching_ = "sampled", record_, lcm_url_, clock_ = "lockstep", recorder_;
-  bool processes_ = false;
+  bool processes_ = false, progress_ = false;
   double setpoint_ = NAN;
   double amplitude_ = 10.0, period_ = 60.0, t1_ = NAN, t2_ = 60.0;
   double duration_ = 600.0, dt_ = 0.1, heading0_ = 0.0, max_rate_ = 0.0, timeout_ = 1.0;

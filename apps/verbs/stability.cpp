@@ -34,8 +34,8 @@ class StabilityVerb final : public Verb {
     s->add_option("--duration", duration_, "simulated time [s] (default: 20 predicted periods, at least 3,000 s)");
     s->add_option("--offset", offset_, "initial heading off the course [deg] (default: 1.2 x the smallest stable "
                                        "cycle predicted, else 10)");
-    s->add_option("--plot", plot_, "Nyquist plot of the loop with the -1/N(A) loci (PNG)");
-    s->add_option("--json", json_, "write the result as JSON here ('-': stdout)");
+    s->add_option("--plot", plot_, "Nyquist plot of the loop with the -1/N(A) loci (PNG)")->check(output_file());
+    s->add_option("--json", json_, "write the result as JSON here ('-': stdout)")->check(output_file());
     return s;
   }
 
@@ -173,7 +173,8 @@ class StabilityVerb final : public Verb {
     std::snprintf(range, sizeof range, "set xrange [%g:%g]\nset yrange [%g:%g]", -4 * scale, 2 * scale, -3 * scale,
                   3 * scale);
     g.line("set title 'Nyquist: the loop L(jw) and the -1/N(A) loci; a crossing is a predicted oscillation'");
-    g.line("set xlabel 'Re'\nset ylabel 'Im'\nset grid\nset key bottom left\nset size ratio -1");
+    // the legend below the axes, never over the curves
+    g.line("set xlabel 'Re L'\nset ylabel 'Im L'\nset grid\nset key outside below center horizontal\nset size ratio -1");
     g.line(range);
     if (!cycles.empty()) {
       std::vector<double> cr, ci;

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "../cli_common.hpp"
 #include "../verb.hpp"
 #include "nomoto/ident/zigzag.hpp"
 #include "nomoto/io/json.hpp"
@@ -19,7 +20,7 @@ class ZigzagVerb final : public Verb {
   CLI::App* add(CLI::App& app) override {
     auto* zz = app.add_subcommand("zigzag", "Kempf zigzag analysis (Nomoto 1957 eqs. 10-15, residual-helm correction)");
     zz->add_option("file", file_, "recording: CSV or LCM log")->required();
-    zz->add_option("--json", json_, "write the result as JSON here ('-': stdout)");
+    zz->add_option("--json", json_, "write the result as JSON here ('-': stdout)")->check(output_file());
     zz->add_option("--length", length_, "ship length L [m], for K', T'");
     zz->add_option("--speed", speed_, "speed U [m/s], for K', T' (default: the speed_mps column)");
     return zz;

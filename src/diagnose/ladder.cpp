@@ -68,6 +68,22 @@ struct Ladder {
     if (opt.progress) opt.progress(line);
   }
 
+  /// Fits done, and planned: this step's candidates at the fits a candidate
+  /// took in the last step (later steps are not known until this one ends).
+  mutable std::atomic<size_t> fits_done{0}, fits_planned{0};
+
+  /// One more fit (or evaluation) of candidate e.
+  void count_fit(Evaluation& e) const {
+    ++e.fits;
+    const size_t d = ++fits_done;
+    size_t p = fits_planned.load();
+    while (p <= d && !fits_planned.compare_exchange_weak(p, d + 1)) {
+    }
+    if (!opt.on_fit) return;
+    std::lock_guard<std::mutex> lock(say_mutex);
+    opt.on_fit(d, std::max(p, d + 1), e.label);
+  }
+
   /// Options of a fit from `start`; with `states`, each file's initial state
   /// and per-file values start from that fit's (leaving out file `skip`,
   /// the one held out).
@@ -89,7 +105,7 @@ struct Ladder {
         o.start_per_file.push_back({states->per_file[k], v});
       }
     }
-    o.progress = false;
+    o.progress = nullptr;
     return o;
   }
 
@@ -99,7 +115,7 @@ struct Ladder {
   FitResult fit_from_starts(Evaluation* e, const std::vector<std::pair<std::string, double>>& start,
                             const Effect* effect, const FitResult* parent) const {
     FitResult best = fit_model(files, e->model, options_for(e->per_file, start, parent));
-    ++e->fits;
+    count_fit(*e);
     if (!effect) return best;
     auto more = effect->more_starts(summary);
     const auto ps = effect->params();
@@ -128,7 +144,7 @@ struct Ladder {
       for (size_t j = 0; j < alt.size() && j < ps.size(); ++j) put(effect->name() + "." + ps[j].name, alt[j]);
       if (base_alt) put(kname, K), put(tname, T);
       FitResult r = fit_model(files, e->model, options_for(e->per_file, s, base_alt ? nullptr : parent));
-      ++e->fits;
+      count_fit(*e);
       if (rankable(r) && (!rankable(best) || r.sim_rms_heading_deg < best.sim_rms_heading_deg)) best = r;
     }
     return best;
@@ -157,12 +173,12 @@ struct Ladder {
       // fitted as the candidate was on all files (no fallback to another criterion)
       to.shooting = e->fit.shooting == "continuity" ? Shooting::kContinuity : Shooting::kSingle;
       FitResult t = fit_model(train, e->model, to);
-      ++e->fits;
+      count_fit(*e);
       FitOptions vo = options_for(e->per_file, {});
       for (size_t q = 0; q < t.per_file.size(); ++q)
         for (const auto& tf : t.files) vo.per_file_starts.push_back({t.per_file[q], tf.per_file_values[q]});
       FitResult v = evaluate_model({files[k]}, e->model, t.params, vo);
-      ++e->fits;
+      count_fit(*e);
       const double rms = v.files.empty() ? NAN : v.files[0].sim_rms_heading_deg;
       if (!std::isfinite(rms) || !std::isfinite(t.cost)) {
         e->validation_rms_heading_deg = INFINITY;
@@ -236,7 +252,7 @@ struct Ladder {
         strict.push_back({"nomoto2.T3", t2});
       }
       FitResult r = fit_model(files, e.model, options_for(e.per_file, strict, &parent->fit));
-      ++e.fits;
+      count_fit(e);
       if (rankable(r) && r.converged && r.sim_rms_heading_deg < e.fit.sim_rms_heading_deg) e.fit = r;
     }
     e.rms_heading_deg = e.fit.sim_rms_heading_deg;
@@ -406,6 +422,8 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
   }
 
   L.say("diagnose: fitting " + opt.base + " to " + std::to_string(files.size()) + " files");
+  // the base: one fit, and a fit and an evaluation per held-out file
+  L.fits_planned = 1 + (files.size() > 1 ? 2 * files.size() : 0);
   Evaluation current = L.evaluate_candidate(opt.base, "", false, nullptr);
   if (!current.valid)
     L.say("diagnose: the base model " + opt.base + " is not a sound fit: " + current.status);
@@ -442,6 +460,15 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
     // the candidates are independent: fit them on the machine's cores (the
     // result does not depend on the order they finish in)
     S.candidates.resize(jobs.size());
+    {  // the plan: each candidate as many fits as the last step's took on average
+      double per = static_cast<double>(D.base.fits);
+      if (!D.steps.empty() && !D.steps.back().candidates.empty()) {
+        double sum = 0;
+        for (const auto& c : D.steps.back().candidates) sum += c.fits;
+        per = sum / static_cast<double>(D.steps.back().candidates.size());
+      }
+      L.fits_planned = L.fits_done + static_cast<size_t>(std::ceil(per * static_cast<double>(jobs.size())));
+    }
     std::atomic<size_t> next{0};
     auto worker = [&] {
       for (size_t j = next++; j < jobs.size(); j = next++) {

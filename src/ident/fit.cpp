@@ -1167,11 +1167,15 @@ FitResult solve(const std::vector<TimeSeries>& series, const std::string& spec, 
   };
   if (opt.progress) {
     lo.on_accept = [&](int it, double cost, double lambda) {
-      std::fprintf(stderr, "fit %s: iteration %d cost %.6g lambda %.2g\n", spec.c_str(), it, cost, lambda);
+      char b[256];
+      std::snprintf(b, sizeof b, "%s: iteration %d cost %.6g lambda %.2g", spec.c_str(), it, cost, lambda);
+      opt.progress(it, b);
     };
     lo.on_reject = [&](int it, int trial, double lambda, double predicted) {
-      std::fprintf(stderr, "fit %s: iteration %d trial %d rejected (lambda %.2g, predicted decrease %.3g)\n",
-                   spec.c_str(), it, trial, lambda, predicted);
+      char b[256];
+      std::snprintf(b, sizeof b, "%s: iteration %d trial %d rejected (lambda %.2g, predicted decrease %.3g)",
+                    spec.c_str(), it, trial, lambda, predicted);
+      opt.progress(it, b);
     };
   }
   const LeastSquaresResult L = levenberg_marquardt(lsq, pack(), lo);

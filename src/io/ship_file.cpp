@@ -10,6 +10,7 @@
 #include <toml++/toml.h>
 
 #include "nomoto/model/ship_description.hpp"
+#include "nomoto/model/suggest.hpp"
 
 namespace nomoto {
 namespace {
@@ -68,8 +69,9 @@ ShipDescription read_toml(const std::string& text, const std::string& source) {
         raw.entries.push_back({full, number(pv, "[" + key + "] " + pkey, pwhere), nd, pwhere});
       }
     } else {
-      throw ShipError("unknown ship field '" + key + "' in " + where +
-                      "; known: name, model, length_m, speed_mps, allow_unstable, [params], "
+      throw ShipError("unknown ship field '" + key + "' in " + where + ": " +
+                      did_you_mean(key, {"name", "model", "length_m", "speed_mps", "allow_unstable"}) +
+                      "known: name, model, length_m, speed_mps, allow_unstable, [params], "
                       "[params_nd], [gear], one table per effect");
     }
   }

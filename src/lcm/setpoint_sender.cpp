@@ -1,8 +1,13 @@
 // An operator's course order on HEADING_SETPOINT.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
 #include <memory>
 
 #include "node_util.hpp"
+#include "nomoto/autopilot_status_t.hpp"
 #include "nomoto/heading_setpoint_t.hpp"
+#include "nomoto/lcm/decode.hpp"
 
 namespace nomoto {
 using namespace lcm_node;
@@ -11,10 +16,47 @@ struct SetpointSender::Impl {
   lcm::LCM lcm;
   NodeCommon common;
   Stamp stamp;
-  explicit Impl(const NodeCommon& c) : lcm(c.lcm_url), common(c) {}
+  long heard = 0;
+  int64_t source = 0;
+  double setpoint = NAN;  // of the last status [rad]
+  explicit Impl(const NodeCommon& c) : lcm(c.lcm_url), common(c) {
+    if (lcm.good()) lcm.subscribe(common.channels.autopilot_status, &Impl::on_status, this);
+  }
+  void on_status(const lcm::ReceiveBuffer* rbuf, const std::string&) {
+    autopilot_status_t s;
+    if (!decode_message(&s, rbuf->data, static_cast<int>(rbuf->data_size))) return;
+    ++heard;
+    source = s.source;
+    setpoint = s.setpoint;
+  }
+  /// Handles messages until pred() or the timeout.
+  template <class P>
+  bool until(double timeout_s, P pred) {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    while (!pred()) {
+      const auto left = std::chrono::duration<double>(end - std::chrono::steady_clock::now()).count();
+      if (left <= 0) return false;
+      lcm.handleTimeout(std::max(1, static_cast<int>(std::min(left, 0.1) * 1000)));
+    }
+    return true;
+  }
 };
 
 SetpointSender::SetpointSender(const NodeCommon& common) : impl_(std::make_unique<Impl>(common)) {}
+
+bool SetpointSender::wait_for_autopilot(double timeout_s) {
+  return impl_->until(timeout_s, [&] { return impl_->heard > 0; });
+}
+
+bool SetpointSender::confirmed(double course_deg, double timeout_s) {
+  const double want = course_deg * kRad;
+  const long before = impl_->heard;
+  // a status heard after the order, steering it
+  return impl_->until(timeout_s, [&] { return impl_->heard > before && std::abs(impl_->setpoint - want) <= 1e-9; });
+}
+
+long SetpointSender::statuses_heard() const { return impl_->heard; }
+int64_t SetpointSender::last_status_source() const { return impl_->source; }
 SetpointSender::~SetpointSender() = default;
 bool SetpointSender::good() const { return impl_->lcm.good(); }
 

@@ -100,7 +100,11 @@ class ShipNode {
     sim_.set_disturbance(sea_);
     sim_.start(0.0, o_.heading0_deg * kRad, 0.0, 0.0, std::make_shared<SegmentSource>(rudder_gear_.segment()));
     measure(0);
-    return lockstep ? run_lockstep() : run_realtime();
+    const int rc = lockstep ? run_lockstep() : run_realtime();
+    if (rc == kExitOk)
+      std::fprintf(stderr, "ship: final: t = %.1f s, heading %.3f deg, yaw rate %.4f deg/s\n", t_tick_,
+                   meas_.psi / kRad, meas_.r / kRad);
+    return rc;
   }
 
  private:

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "nomoto/model/plugin.hpp"
+#include "nomoto/model/suggest.hpp"
 
 namespace nomoto {
 namespace {
@@ -54,8 +55,9 @@ std::unique_ptr<Effect> make_effect(const std::string& name) {
   auto it = registry().find(name);
   if (it == registry().end()) {
     std::string known = "nomoto1, nomoto2";
-    for (const auto& n : effect_names()) known += ", " + n;
-    throw std::invalid_argument("unknown model part '" + name + "'; known: " + known +
+    std::vector<std::string> names = {"nomoto1", "nomoto2"};
+    for (const auto& n : effect_names()) known += ", " + n, names.push_back(n);
+    throw std::invalid_argument("unknown model part '" + name + "': " + did_you_mean(name, names) + "known: " + known +
                                 " (an effect from a plugin needs --plugin LIB.so)");
   }
   return it->second.factory();

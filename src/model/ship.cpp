@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "nomoto/model/ship_description.hpp"
+#include "nomoto/model/suggest.hpp"
 
 namespace nomoto {
 namespace {
@@ -112,8 +113,10 @@ Ship build_ship(const ShipDescription& raw, const std::string& source, const std
       double* f = gear_field(ship.gear, e.key.substr(5));
       if (!f) {
         std::string known;
-        for (const auto& g : kGearFields) known += " gear." + g;
-        throw ShipError("unknown ship field " + e.key + " in " + e.where + "; known:" + known);
+        std::vector<std::string> names;
+        for (const auto& g : kGearFields) known += " gear." + g, names.push_back("gear." + g);
+        throw ShipError("unknown ship field " + e.key + " in " + e.where + ": " + did_you_mean(e.key, names) +
+                        "known:" + known);
       }
       *f = e.value;
       continue;
@@ -131,9 +134,15 @@ Ship build_ship(const ShipDescription& raw, const std::string& source, const std
     auto idx = ship.model.find_param(e.key);
     if (!idx) {
       std::string known;
-      for (const auto& n : ship.model.param_names()) known += " " + n;
+      std::vector<std::string> names;  // a key without a block is matched against the short names
+      for (const auto& n : ship.model.param_names()) {
+        known += " " + n;
+        names.push_back(e.key.find('.') == std::string::npos && n.find('.') != std::string::npos
+                            ? n.substr(n.rfind('.') + 1)
+                            : n);
+      }
       throw ShipError("ship field " + e.key + " in " + e.where + " is not a parameter of model " +
-                      ship.model.spec() + "; its parameters:" + known);
+                      ship.model.spec() + ": " + did_you_mean(e.key, names) + "its parameters:" + known);
     }
     double v = e.value;
     if (e.nd) v *= nd_factor(ship.model.param_info(*idx).unit, ship.length_m, ship.speed_mps);

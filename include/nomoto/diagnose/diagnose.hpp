@@ -57,8 +57,13 @@ struct DiagnoseOptions {
   double confidence = 0.999;        ///< of the significance test
   int max_steps = 8;                ///< of the ladder
   FitOptions fit;                   ///< for every fit (starts and per_file are set per candidate)
-  /// Called with one line per fit (progress); may be empty.
+  /// Called with one line per candidate judged and per acceptance; may be empty.
   std::function<void(const std::string&)> progress;
+  /// Called after every fit and evaluation: how many are done, how many are
+  /// planned so far (the current step's candidates at the fits a candidate
+  /// took in the step before: an estimate, and later steps are not in it),
+  /// and the candidate's label; may be empty. Calls are serialised.
+  std::function<void(size_t done, size_t planned, const std::string& model)> on_fit;
 };
 
 /// One model judged.

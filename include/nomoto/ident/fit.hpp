@@ -20,6 +20,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -68,7 +69,9 @@ struct FitOptions {
   /// in file order), e.g. a smaller model's estimate; else the shared start.
   std::vector<std::pair<std::string, std::vector<double>>> start_per_file;
   bool estimate_initial_state = true;  ///< else: measured heading and yaw rate at t0
-  bool progress = false;               ///< one line per iteration on stderr
+  /// Called with a line per accepted and per rejected iteration (progress;
+  /// the library prints nothing itself); may be empty.
+  std::function<void(int iteration, const std::string& line)> progress;
   /// Standard errors (and the residual's autocorrelation they are scaled
   /// by); off where only the estimate is used (the diagnosis's held-out fits).
   bool standard_errors = true;

@@ -109,6 +109,17 @@ class SetpointSender {
   ~SetpointSender();
   bool good() const;
   void send(double course_deg);
+  /// Listens on AUTOPILOT_STATUS until an autopilot is heard or `timeout_s`
+  /// passes; true if one was heard (since this sender was made).
+  bool wait_for_autopilot(double timeout_s);
+  /// Listens on AUTOPILOT_STATUS until a status steers `course_deg` (its
+  /// setpoint within 1e-9 rad of it) or `timeout_s` passes. An autopilot
+  /// that takes the order shows it in its next status (each SHIP_STATE it
+  /// answers); none within the timeout: nobody took the order.
+  bool confirmed(double course_deg, double timeout_s);
+  /// How many statuses were heard, and the source of the last one.
+  long statuses_heard() const;
+  int64_t last_status_source() const;
 
  private:
   struct Impl;
