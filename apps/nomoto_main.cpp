@@ -50,11 +50,18 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "nomoto help: one verb at a time (nomoto help VERB)\n");
       return 2;
     }
-    for (auto& [sub, verb] : verbs)
-      if (sub->get_name() == argv[2]) {
-        std::fputs(sub->help().c_str(), stdout);
-        return 0;
+    bool known = false;
+    for (auto& [sub, verb] : verbs) known = known || sub->get_name() == argv[2];
+    if (known) {  // exactly `nomoto VERB --help`
+      static char help_flag[] = "--help";
+      char* args[] = {argv[0], argv[2], help_flag, nullptr};
+      try {
+        app.parse(3, args);
+      } catch (const CLI::ParseError& e) {
+        return app.exit(e);
       }
+      return 0;
+    }
     const std::string guess = nomoto::closest_name(argv[2], verb_names);
     std::fprintf(stderr, "nomoto help: unknown verb '%s'%s (nomoto help lists them)\n", argv[2],
                  guess.empty() ? "" : ("; did you mean '" + guess + "'?").c_str());

@@ -446,3 +446,156 @@ TEST(Cli, StabilityWritesItsCyclesTheSimulationAndTheNyquistPlot) {
   EXPECT_TRUE(n["cycles"].empty());
   EXPECT_TRUE(n["simulated"]["period_s"].is_null());
 }
+
+// --- first contact (a new user's mistakes and long work) ---------------------
+
+TEST(FirstContact, TheSuggestionComesFirstForAMisspelledOption) {
+  auto o = sh("run --ship " + nomoto::test::ship_path("nomoto_freighter.toml") + " --dleta 10");
+  EXPECT_EQ(o.code, 2) << o.text;
+  // the first line a user reads says what to type
+  EXPECT_EQ(o.text.substr(0, o.text.find('\n')), "nomoto run: unknown option --dleta: did you mean --delta?") << o.text;
+}
+
+TEST(FirstContact, AMisspelledModelPartOrShipKeyGetsADidYouMean) {
+  auto m = sh("run --model nomoto1+rudder_bais --param K=0.05 --param T=30 --law hysteresis");
+  EXPECT_EQ(m.code, 2) << m.text;
+  EXPECT_TRUE(has(m, "unknown model part 'rudder_bais': did you mean 'rudder_bias'?")) << m.text;
+  const std::string f = tmp("typo.toml");
+  std::ofstream(f) << "model = \"nomoto2\"\n[params]\nK = 0.05\nTl = 30\nT2 = 1\nT3 = 1\n";
+  auto k = sh("run --ship " + f + " --law hysteresis");
+  EXPECT_EQ(k.code, 2) << k.text;
+  EXPECT_TRUE(has(k, "ship field Tl in " + f + " line 4")) << k.text;
+  EXPECT_TRUE(has(k, "did you mean 'T1'?")) << k.text;
+  std::ofstream(tmp("typo2.toml")) << "modle = \"nomoto1\"\n";
+  auto t = sh("run --ship " + tmp("typo2.toml") + " --law hysteresis");
+  EXPECT_EQ(t.code, 2) << t.text;
+  EXPECT_TRUE(has(t, "did you mean 'model'?")) << t.text;
+  auto g = sh("run --ship " + nomoto::test::ship_path("nomoto_freighter.toml") + " --param gear.rate_dgps=2 --law hysteresis");
+  EXPECT_EQ(g.code, 2) << g.text;
+  EXPECT_TRUE(has(g, "did you mean 'gear.rate_degps'?")) << g.text;
+}
+
+TEST(FirstContact, EveryOutputPathIsCheckedBeforeTheWorkStarts) {
+  const std::string ship = " --ship " + nomoto::test::ship_path("nomoto_freighter.toml");
+  const std::string plain = tmp("a_plain_file");  // a file where a folder should be
+  std::ofstream(plain) << "x";
+  // a 100 000 s run would take minutes: the CSV's folder is refused at once, before a tick
+  for (const std::string& args : std::vector<std::string>{
+           "run" + ship + " --law hysteresis --duration 100000 --csv /nonexistent/dir/x.csv",
+        "run" + ship + " --law hysteresis --duration 100000 --csv " + std::filesystem::temp_directory_path().string(),
+        "keep" + ship + " --law pid --seeds 50 --json /nonexistent/dir/k.json",
+        "zigzag x.csv --json /nonexistent/dir/z.json", "fit x.csv --json /nonexistent/dir/f.json",
+        "freq x.csv --plot /nonexistent/dir/b.png", "diagnose x.csv --out " + plain + "/sub",
+        "compare m.json x.csv --plot --plot-prefix /nonexistent/dir/c_", "convert x.lcmlog --csv /nonexistent/dir/x.csv",
+        "stability" + ship + " --law hysteresis --plot /nonexistent/dir/n.png"}) {
+    auto o = sh(args);
+    EXPECT_EQ(o.code, 2) << args << "\n" << o.text;
+    EXPECT_TRUE(has(o, "/nonexistent") || has(o, "is a folder") || has(o, "is not a folder")) << args << "\n" << o.text;
+    EXPECT_FALSE(has(o, "ran ")) << args << ": the work started\n" << o.text;
+    EXPECT_FALSE(has(o, "cannot open x")) << args << ": the input was read before the output was checked\n" << o.text;
+  }
+  // and a good path is neither created nor truncated by the check
+  const std::string keep = tmp("keep_me.json");
+  std::ofstream(keep) << "precious";
+  EXPECT_EQ(sh("zigzag /nonexistent.csv --json " + keep).code, 2);
+  std::ifstream in(keep);
+  std::string s;
+  in >> s;
+  EXPECT_EQ(s, "precious");
+}
+
+TEST(FirstContact, HelpVerbGivesTheSameTextAsDashDashHelp) {
+  for (const char* verb : {"run", "diagnose", "setpoint", "convert"}) {
+    auto a = sh(std::string("help ") + verb, true);
+    auto b = sh(std::string(verb) + " --help", true);
+    EXPECT_EQ(a.code, 0) << verb;
+    EXPECT_EQ(a.text, b.text) << verb;
+  }
+  auto u = sh("help diagnsoe");
+  EXPECT_EQ(u.code, 2);
+  EXPECT_TRUE(has(u, "did you mean 'diagnose'?")) << u.text;
+}
+
+TEST(FirstContact, ProgressPrintsALinePerUnitOfWork) {
+  // keep: a line per run, counting to the total, with the time left
+  auto k = sh("keep --ship " + nomoto::test::ship_path("nomoto_freighter.toml") +
+              " --law pid --seeds 4 --duration 200 --skip 20 --sea rms_deg=2,omega=0.6,zeta=0.1 --progress");
+  ASSERT_EQ(k.code, 0) << k.text;
+  for (int i = 1; i <= 4; ++i) EXPECT_TRUE(has(k, "keep: " + std::to_string(i) + " of 4 runs")) << k.text;
+  // without --progress and without a terminal: nothing
+  auto q = sh("keep --ship " + nomoto::test::ship_path("nomoto_freighter.toml") +
+              " --law pid --seeds 2 --duration 200 --skip 20");
+  ASSERT_EQ(q.code, 0) << q.text;
+  EXPECT_FALSE(has(q, "keep: 1 of")) << q.text;
+  // fit: a line per iteration; the library itself prints nothing
+  const std::string zz = tmp("progress_zz.csv");
+  ASSERT_EQ(sh("run --ship " + nomoto::test::ship_path("nomoto_freighter.toml") +
+               " --law hysteresis --duration 300 --csv " + zz).code, 0);
+  auto f = sh("fit " + zz + " --model nomoto1 --progress");
+  ASSERT_EQ(f.code, 0) << f.text;
+  EXPECT_TRUE(has(f, "fit nomoto1: iteration 1 ")) << f.text;
+  auto fq = sh("fit " + zz + " --model nomoto1");
+  EXPECT_FALSE(has(fq, "iteration 1 ")) << fq.text;
+}
+
+TEST(FirstContact, DiagnoseProgressCountsEveryFit) {
+  std::string files;
+  int seed = 0;
+  for (const char* z : {"--delta 10 --psi 10", "--delta 20 --psi 20"}) {
+    const std::string f = tmp("dp" + std::to_string(++seed) + ".csv");
+    ASSERT_EQ(sh(std::string("run --model nomoto1+rudder_bias --param K=0.05 --param T=30 ") +
+                 "--param rudder_bias.bias_deg=0.5 --law hysteresis " + z + " --duration 300 --heading-noise 0.05 " +
+                 "--yaw-rate-noise 0.02 --seed " + std::to_string(seed) + " --csv " + f).code, 0);
+    files += " " + f;
+  }
+  const std::string j = tmp("dp.json");
+  auto d = sh("diagnose" + files + " --effects rudder_bias --json " + j + " --out " + tmp("dp") + " --progress");
+  ASSERT_EQ(d.code, 0) << d.text;
+  std::ifstream in(j);
+  const auto json = nlohmann::json::parse(in);
+  const int fits = json["fits"].get<int>();
+  ASSERT_GT(fits, 3);
+  // one line per fit, each counted once, up to the diagnosis's own total
+  for (int k = 1; k <= fits; ++k) {
+    const std::string line = "diagnose: " + std::to_string(k) + " of ~";
+    const size_t at = d.text.find(line);
+    EXPECT_NE(at, std::string::npos) << line << "\n" << d.text;
+    if (at != std::string::npos) EXPECT_EQ(d.text.find(line, at + 1), std::string::npos) << line << " twice";
+  }
+  EXPECT_FALSE(has(d, "diagnose: " + std::to_string(fits + 1) + " of")) << d.text;
+}
+
+TEST(FirstContact, AnInstalledNomotoFindsItsShipsByNameAndHasAManPage) {
+  const auto build = std::filesystem::path(NOMOTO_CLI).parent_path();
+  const std::string prefix = tmp("prefix");
+  ASSERT_EQ(std::system(("cmake --install " + build.string() + " --prefix " + prefix + " > /dev/null").c_str()), 0);
+  const std::string nomoto = prefix + "/bin/nomoto";
+  auto run = [&](const std::string& args) {
+    const std::string cmd = "cd " + tmp("") + " && " + nomoto + " " + args + " 2>&1";
+    FILE* p = popen(cmd.c_str(), "r");
+    std::string text;
+    std::array<char, 4096> buf{};
+    while (size_t n = fread(buf.data(), 1, buf.size(), p)) text.append(buf.data(), n);
+    return Out{WEXITSTATUS(pclose(p)), text};
+  };
+  auto o = run("run --ship nomoto_freighter.toml --law hysteresis --duration 60");
+  EXPECT_EQ(o.code, 0) << o.text;
+  EXPECT_TRUE(has(o, prefix + "/share/nomoto/ships/nomoto_freighter.toml")) << o.text;
+  // a name found nowhere says where it looked
+  auto n = run("run --ship no_such_ship.toml --law hysteresis");
+  EXPECT_EQ(n.code, 2);
+  EXPECT_TRUE(has(n, "not in the working directory")) << n.text;
+  EXPECT_TRUE(has(n, prefix + "/share/nomoto/ships")) << n.text;
+  // the man page holds every verb's --help
+  const std::string man = prefix + "/share/man/man1/nomoto.1";
+  ASSERT_TRUE(std::filesystem::exists(man));
+  FILE* p = popen(("MANPAGER=cat MANWIDTH=200 man -l " + man + " 2>&1").c_str(), "r");
+  std::string page;
+  std::array<char, 4096> buf{};
+  while (size_t k = fread(buf.data(), 1, buf.size(), p)) page.append(buf.data(), k);
+  pclose(p);
+  for (const char* s : {"nomoto diagnose", "nomoto setpoint", "--progress", "--plot-prefix", "--switching"})
+    EXPECT_NE(page.find(s), std::string::npos) << s;
+  for (const char* proc : {"nomoto-ship", "nomoto-gear", "nomoto-pilot", "nomoto-record"})
+    EXPECT_TRUE(std::filesystem::exists(prefix + "/share/man/man1/" + proc + ".1")) << proc;
+}

@@ -752,3 +752,11 @@ TEST(Integration, OperatorSetpointSteersTheRealtimeLoop) {
   EXPECT_TRUE(pump_until(lcm, 30, [&] { return std::abs(states.got.back().heading - 15 * kRad) < 1 * kRad; }))
       << "heading " << states.got.back().heading / kRad;
 }
+
+TEST(Integration, ASetpointNobodyTakesSaysSo) {
+  // No loop on the network: the order goes out, no autopilot's status shows
+  // it taken, and `nomoto setpoint` says so with exit code 4 (it used to print
+  // "sent" and exit 0).
+  Proc order(kBin + "/nomoto", {"setpoint", "15", "--confirm", "1"});
+  EXPECT_EQ(order.wait_for(20), 4);
+}

@@ -16,7 +16,7 @@ class IndicesVerb final : public Verb {
  public:
   CLI::App* add(CLI::App& app) override {
     auto* indices = app.add_subcommand("indices", "Fujino Table 2 hydrodynamic derivatives to T1', T2', T3', K'");
-    indices->add_option("--derivatives", file_, "TOML file of the derivatives (x 1e-3)")->required();
+    indices->add_option("--derivatives", file_, "TOML file of the derivatives (x 1e-3; a bare name is looked up as --ship is)")->required();
     indices->add_option("--json", json_, "print the indices as JSON (to FILE if given; '-' or nothing: stdout)")
         ->expected(0, 1)
         ->default_str("-")
@@ -25,7 +25,8 @@ class IndicesVerb final : public Verb {
   }
 
   int run() override {
-    const auto ix = indices_from_derivatives(load_derivatives(file_));
+    // (a bare name is found where the ship files are, as --ship is)
+    const auto ix = indices_from_derivatives(load_derivatives(find_ship_file(file_)));
     FILE* out = json_ == "-" ? stderr : stdout;
     std::fprintf(out, "%s (Fujino & Motora 1970 Table 2 form)\n", file_.c_str());
     std::fprintf(out, "  T1' = %.6g\n  T2' = %.6g\n  T3' = %.6g\n  K'  = %.6g\n", ix.T1, ix.T2, ix.T3, ix.K);
