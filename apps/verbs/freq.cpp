@@ -80,7 +80,7 @@ class FreqVerb final : public Verb {
     g.line("set multiplot layout 2,1 title " +
            Gnuplot::quote("Bode plot of r/delta" + std::string(have_fit ? " with the fitted K, T1, T2, T3" : "") +
                           ": " + names));
-    g.line("set logscale xy\nset grid\nset key top right\nset ylabel '|r/delta| [1/s]'\nset xlabel 'omega [rad/s]'");
+    g.line("set logscale xy\nset grid\nset key outside right top vertical\nset ylabel '|r/delta| [1/s]'\nset xlabel 'omega [rad/s]'");
     if (have_fit) {
       char b[512];
       std::snprintf(b, sizeof b,
@@ -91,7 +91,7 @@ class FreqVerb final : public Verb {
     }
     g.line(std::string("plot $points using 1:2 with points pt 7 title 'measured'") +
            (have_fit ? ", H(x) with lines title 'fit'" : ""));
-    g.line("unset logscale y\nset ylabel 'phase [deg]'\nset key bottom left");
+    g.line("unset logscale y\nset ylabel 'phase [deg]'");
     g.line(std::string("plot $points using 1:3 with points pt 7 title 'measured'") +
            (have_fit && fit.K > 0 && fit.T1 > 0 ? ", P(x) with lines title 'fit'" : ""));
     g.line("unset multiplot");
