@@ -744,7 +744,7 @@ TEST(Integration, OperatorSetpointSteersTheRealtimeLoop) {
   lcm.subscribe("AUTOPILOT_STATUS", &Listener<autopilot_status_t>::handle, &status);
   lcm.subscribe("SHIP_STATE", &Listener<ship_state_t>::handle, &states);
   ASSERT_TRUE(pump_until(lcm, 10, [&] { return states.got.size() > 20; }));
-  Proc order(kBin + "/nomoto", {"setpoint", "15"});
+  Proc order(kBin + "/nomoto", {"setpoint", "15", "--confirm", "10"});  // exit 0: the autopilot took it
   ASSERT_EQ(order.wait_for(10), 0);
   EXPECT_TRUE(pump_until(lcm, 5, [&] {
     return !status.got.empty() && std::abs(status.got.back().setpoint - 15 * kRad) < 1e-12;
