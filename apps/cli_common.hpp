@@ -12,6 +12,7 @@
 #include "nomoto/io/ship_file.hpp"
 #include "nomoto/lcm/nodes.hpp"
 #include "nomoto/model/ship.hpp"
+#include "nomoto/model/time_series.hpp"
 #include "nomoto/pilot/law_registry.hpp"
 #include "nomoto/pilot/law_spec.hpp"
 
@@ -47,6 +48,14 @@ CLI::Validator output_file();
 CLI::Validator output_dir();
 /// A path prefix (PREFIX<name>.png): its folder must exist and be writable.
 CLI::Validator output_prefix();
+
+/// A recording (CSV or LCM log) as every analysis verb reads it: through
+/// read_series, then check_recording_units (a heading in radians, a yaw rate
+/// in rad/s or of the wrong sign is refused, naming the file and column).
+TimeSeries read_recording(const std::string& path);
+/// Several recordings; the same content given twice (the same manoeuvre
+/// twice: a held-out file validated against itself) is refused, naming both.
+std::vector<TimeSeries> read_recordings(const std::vector<std::string>& paths);
 
 /// A ship from a file and/or NAME=VALUE overrides (README, "Ship files").
 struct ShipArgs {

@@ -599,3 +599,85 @@ TEST(FirstContact, AnInstalledNomotoFindsItsShipsByNameAndHasAManPage) {
   for (const char* proc : {"nomoto-ship", "nomoto-gear", "nomoto-pilot", "nomoto-record"})
     EXPECT_TRUE(std::filesystem::exists(prefix + "/share/man/man1/" + proc + ".1")) << proc;
 }
+
+// --- inputs the analyses cannot judge (refused, never fitted with confidence) ---
+
+namespace {
+/// A 10/10 zigzag of the freighter, and copies of it with one column spoiled.
+struct SpoiltRecordings {
+  std::string good = tmp("units_good.csv"), rad_heading = tmp("units_rad_heading.csv"),
+              rad_yaw = tmp("units_rad_yaw.csv"), both_rad = tmp("units_both_rad.csv"),
+              flipped = tmp("units_flipped.csv"), copy = tmp("units_copy.csv");
+  SpoiltRecordings() {
+    EXPECT_EQ(sh("run --ship " + nomoto::test::ship_path("nomoto_freighter.toml") +
+                 " --law hysteresis --delta 10 --psi 10 --duration 400 --heading-noise 0.05 --yaw-rate-noise 0.02 "
+                 "--csv " + good).code, 0);
+    const auto ts = nomoto::read_csv(good);
+    const double k = M_PI / 180;
+    auto spoil = [&](const std::string& path, double heading, double yaw) {
+      auto s = ts;
+      for (auto& h : s.heading_deg) h *= heading;
+      for (auto& r : s.yaw_rate_degps) r *= yaw;
+      nomoto::write_csv(s, path);
+    };
+    spoil(rad_heading, k, 1);
+    spoil(rad_yaw, 1, k);
+    spoil(both_rad, k, k);
+    spoil(flipped, 1, -1);
+    std::filesystem::copy_file(good, copy, std::filesystem::copy_options::overwrite_existing);
+  }
+};
+}  // namespace
+
+TEST(HonestInputs, AHeadingOrYawRateInRadiansOrOfTheWrongSignIsRefusedByEveryVerb) {
+  const SpoiltRecordings r;
+  const std::string sine = tmp("units_sine.csv");
+  for (const auto& [file, words] : std::vector<std::pair<std::string, std::string>>{
+           {r.rad_heading, "heading_deg looks like radians"},
+           {r.rad_yaw, "yaw_rate_degps looks like rad/s"},
+           {r.flipped, "opposite signs"},
+           {r.both_rad, "heading_deg looks like radians"}}) {  // both in radians: the zigzag's psi* gives it away
+    for (const std::string& verb : {std::string("fit ") + file + " --model nomoto1", "zigzag " + file,
+                                    "freq " + file, "compare " + nomoto::test::ship_path("nomoto_freighter.toml") + " " + file,
+                                    "diagnose " + file + " " + r.good + " --out " + tmp("units_diag")}) {
+      auto o = sh(verb);
+      EXPECT_EQ(o.code, 2) << verb << "\n" << o.text;
+      EXPECT_TRUE(has(o, file)) << verb << ": names the file\n" << o.text;
+      EXPECT_TRUE(has(o, words)) << verb << ": says which column and why\n" << o.text;
+    }
+  }
+  // the good recording passes every verb's check
+  EXPECT_EQ(sh("fit " + r.good + " --model nomoto1").code, 0);
+  EXPECT_EQ(sh("zigzag " + r.good).code, 0);
+}
+
+TEST(HonestInputs, TheSameManoeuvreTwiceIsRefusedNamingBoth) {
+  const SpoiltRecordings r;
+  for (const std::string& verb : {"diagnose " + r.good + " " + r.copy + " --out " + tmp("dup_diag"),
+                                  "fit " + r.good + " " + r.copy + " --model nomoto1",
+                                  "fit " + r.good + " " + r.good + " --model nomoto1"}) {
+    auto o = sh(verb);
+    EXPECT_EQ(o.code, 2) << verb << "\n" << o.text;
+    EXPECT_TRUE(has(o, "have the same content")) << verb << "\n" << o.text;
+    EXPECT_TRUE(has(o, r.good)) << o.text;
+  }
+}
+
+TEST(HonestInputs, OneManoeuvreIsNotValidatedAndSaysSo) {
+  const SpoiltRecordings r;
+  auto o = sh("diagnose " + r.good + " --out " + tmp("one_diag"));
+  EXPECT_EQ(o.code, 2) << o.text;
+  EXPECT_TRUE(has(o, "no manoeuvre can be held out")) << o.text;
+  // asked for: judged in sample, and the JSON holds no validation error
+  auto i = sh("diagnose " + r.good + " --in-sample --effects rudder_bias --json " + tmp("one.json") + " --out " +
+              tmp("one_diag"));
+  ASSERT_EQ(i.code, 0) << i.text;
+  EXPECT_TRUE(has(i, "none can be held out, so nothing is validated")) << i.text;
+  EXPECT_FALSE(has(i, "validation 0")) << i.text;
+  std::ifstream in(tmp("one.json"));
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_FALSE(j["held_out"].get<bool>());
+  EXPECT_TRUE(j["final"]["validation_rms_heading_deg"].is_null()) << j["final"].dump();
+  EXPECT_TRUE(j["base"]["validation_rms_heading_deg"].is_null());
+  for (const auto& p : j["path"]) EXPECT_TRUE(p["validation_rms_heading_deg"].is_null());
+}

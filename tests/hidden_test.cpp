@@ -194,6 +194,61 @@ TEST(Hidden, SensorDelay) {
   expect_found(d, "sensor_delay", "sensor_delay.delay_s", 2.0, 0.2);
 }
 
+/// A heading sensor's delay on a second-order ship: the ladder's first step
+/// takes the second order, which absorbs the delay with a zero in the right
+/// half plane (T3 < 0, a delay's Pade signature); the delay is then tried from
+/// the Pade relation with the second order's zero cancelling its pole, and
+/// found. It used to be missed (the delay candidate sat at its null) and the
+/// residual's line at the 3rd harmonic of a zigzag was reported as waves.
+void expect_delay_on_second_order(const Ship& s, unsigned seed, double delay) {
+  const Diagnosis d = diagnose(zigzags(s, seed, {{10, 10}, {20, 20}, {15, 5}}), builtin());
+  const auto has = [&](const std::string& e) {
+    return std::count(d.missing_effects.begin(), d.missing_effects.end(), e) == 1;
+  };
+  EXPECT_TRUE(has("sensor_delay")) << summary(d);
+  EXPECT_TRUE(has("second_order")) << summary(d);
+  EXPECT_NEAR(param(d.final, "sensor_delay.delay_s"), delay, 0.2) << summary(d);
+  EXPECT_GT(param(d.final, "nomoto2.T3"), 0.0) << summary(d);
+  EXPECT_GE(fall(d), 0.7) << summary(d);
+  for (const auto& u : d.unexplained) EXPECT_NE(u.kind, "periodic") << summary(d);
+}
+
+TEST(Hidden, AHeadingDelayOnASecondOrderShipIsNamedNotBlamedOnWaves) {
+  // Nomoto's ship a (K 0.1, T1 5.9, T2 1.1, T3 2.9) with a 2 s compass delay
+  expect_delay_on_second_order(ship_from_args("nomoto2+sensor_delay",
+                                              {"K=0.10", "T1=5.9", "T2=1.1", "T3=2.9", "sensor_delay.delay_s=2"}),
+                               21, 2.0);
+}
+
+TEST(Hidden, ALongerDelayOnTheSlowerFreighter) {
+  // Nomoto's Fig. 2 freighter (K 0.09, T1 45, T2 6, T3 10) with a 3 s delay
+  expect_delay_on_second_order(ship_from_args("nomoto2+sensor_delay",
+                                              {"K=0.09", "T1=45", "T2=6", "T3=10", "sensor_delay.delay_s=3"}),
+                               22, 3.0);
+}
+
+TEST(Hidden, ALineAtAZigzagsHarmonicIsTheManoeuvreNotAWave) {
+  // The delay left out of the catalog: the second order cannot hold it, and
+  // the residual keeps a line at a harmonic of one zigzag's period. It is the
+  // model's misfit to the helm (manoeuvre_harmonic), never "periodic" (waves).
+  const Ship s = ship_from_args("nomoto2+sensor_delay",
+                                {"K=0.10", "T1=5.9", "T2=1.1", "T3=2.9", "sensor_delay.delay_s=2"});
+  DiagnoseOptions o;
+  for (const auto& e : builtin_effect_names())
+    if (e != "sensor_delay") o.effects.push_back(e);
+  const Diagnosis d = diagnose(zigzags(s, 21, {{10, 10}, {20, 20}, {15, 5}}), o);
+  int harmonics = 0;
+  for (const auto& u : d.unexplained) {
+    EXPECT_NE(u.kind, "periodic") << summary(d);
+    if (u.kind != "manoeuvre_harmonic") continue;
+    ++harmonics;
+    EXPECT_GE(u.harmonic, 1);
+    EXPECT_NEAR(u.period_s * u.harmonic / u.manoeuvre_period_s, 1.0, 0.02) << summary(d);
+    EXPECT_NE(u.hint.find("not waves"), std::string::npos) << u.hint;
+  }
+  EXPECT_GE(harmonics, 1) << summary(d);
+}
+
 TEST(Hidden, SecondOrder) {
   const Ship s = ship_from_args("nomoto2", {"K=0.09", "T1=45", "T2=6", "T3=10"});
   const Diagnosis d = diagnose(zigzags(s, 15, kCampaign), builtin());

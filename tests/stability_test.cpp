@@ -8,6 +8,7 @@
 #include <complex>
 #include <cstdio>
 
+#include "nomoto/ident/frequency.hpp"
 #include "nomoto/ident/limit_cycle.hpp"
 #include "nomoto/ident/stability.hpp"
 #include "nomoto/io/ship_file.hpp"
@@ -96,12 +97,8 @@ TEST(DescribingFunction, ARateLimitedGearMakesItDependOnFrequency) {
 
 namespace {
 NonlinearLoop loop_of(const Ship& ship, NonlinearLoop::Law law) {
-  NonlinearLoop l;
+  NonlinearLoop l = loop_of_ship(ship, 0.1);
   l.law = law;
-  l.ship = ship_indices(ship);
-  l.max_rad = ship.gear.max_deg * kRad;
-  l.rate_radps = ship.gear.rate_degps * kRad;
-  l.backlash_rad = ship.gear.deadzone_deg * kRad;
   return l;
 }
 void print(const char* what, const std::vector<PredictedCycle>& cs, const SimulatedOscillation& s) {
@@ -205,4 +202,68 @@ TEST(Stability, ALinearPidLoopPredictsNothing) {
   Pid law(1.5, 0.002, 30);
   const auto sim = simulate_oscillation(ship, law, 0.1, 10.0, 3000);
   EXPECT_LT(sim.amplitude_deg, 0.05);
+}
+
+TEST(Stability, FujinosTable2ShipsInTheModifiedZigzagHaveTheCycleLimitCycleAndTheSimulationFind) {
+  // Fujino & Motora's Table 2 ships steered by modified zigzags: every one
+  // has a limit cycle (Fujino's point). The loop's phase is flat within
+  // 3 deg of -157 over a decade here, and the grid in omega at fixed A used
+  // to step over the pair of crossings: `stability` printed "0 cycles" and
+  // then a simulated 2.3 deg cycle. The prediction must find the cycle that
+  // Fujino's describing function (`limit-cycle`) and the simulation find,
+  // amplitude within 15 % of both. (Nearer the unstable ship's critical
+  // ratio 0.174, at psi*/delta* = 0.16, the describing function's cycle is
+  // 22 % above the simulated one: within its known accuracy, not within 15 %.)
+  struct Case {
+    const char* ship;
+    double delta, psi;
+  };
+  for (const Case& c : {Case{"fujino_table2_stable.toml", 5, 1}, Case{"fujino_table2_stable.toml", 10, 2},
+                        Case{"fujino_table2_unstable.toml", 5, 0.5}}) {
+    const Ship ship = load_ship(test::ship_path(c.ship));
+    NonlinearLoop l = loop_of(ship, NonlinearLoop::Law::kRelay);
+    l.delta_star = c.delta * kRad, l.psi_star = c.psi * kRad;
+    const auto cs = predict_cycles(l);
+    const PredictedCycle* stable = nullptr;
+    for (const auto& x : cs)
+      if (x.stable && !stable) stable = &x;
+    ASSERT_NE(stable, nullptr) << c.ship << " " << c.delta << "/" << c.psi;
+    Hysteresis law(c.delta * kRad, c.psi * kRad);
+    const auto sim = simulate_oscillation(ship, law, 0.1, 1.2 * stable->amplitude_rad / kRad, 20 * stable->period_s);
+    print(c.ship, cs, sim);
+    ASSERT_TRUE(std::isfinite(sim.period_s)) << c.ship;
+    EXPECT_NEAR(stable->amplitude_rad / kRad / sim.amplitude_deg, 1.0, 0.15) << c.ship << " " << c.psi;
+    EXPECT_TRUE(judge_prediction(cs, sim).agrees) << judge_prediction(cs, sim).reason;
+    double p = 0;
+    const auto roots = describing_function_roots(ship_indices(ship, &p), p, c.psi * kRad, c.delta * kRad);
+    const DfRoot* fujino = nullptr;
+    for (const auto& r : roots)
+      if (r.stable && !fujino) fujino = &r;
+    ASSERT_NE(fujino, nullptr) << c.ship;
+    EXPECT_NEAR(stable->amplitude_rad / fujino->amplitude, 1.0, 0.15) << c.ship << " " << c.psi;
+  }
+}
+
+TEST(Stability, APredictionTheSimulationContradictsIsFlagged) {
+  // Fujino's unstable ship at psi*/delta* = 0.2, above its critical ratio:
+  // no cycle predicted, yet started near the course the loop settles into a
+  // 6 deg cycle. The verdict says they disagree, and why.
+  const Ship ship = load_ship(test::ship_path("fujino_table2_unstable.toml"));
+  NonlinearLoop l = loop_of(ship, NonlinearLoop::Law::kRelay);
+  l.delta_star = 5 * kRad, l.psi_star = 1 * kRad;
+  const auto cs = predict_cycles(l);
+  Hysteresis law(5 * kRad, 1 * kRad);
+  const auto sim = simulate_oscillation(ship, law, 0.1, 1.5, 3000);
+  ASSERT_TRUE(std::isfinite(sim.period_s));
+  const Agreement a = judge_prediction(cs, sim);
+  EXPECT_FALSE(a.agrees);
+  EXPECT_NE(a.reason.find("predicts no limit cycle"), std::string::npos) << a.reason;
+  // and a cycle the simulation confirms agrees
+  SimulatedOscillation near;
+  near.amplitude_deg = 2.3, near.period_s = 194;
+  PredictedCycle c;
+  c.amplitude_rad = 2.45 * kRad, c.period_s = 198.7, c.stable = true;
+  EXPECT_TRUE(judge_prediction({c}, near).agrees);
+  near.amplitude_deg = 1.5;  // 63 % off
+  EXPECT_FALSE(judge_prediction({c}, near).agrees);
 }

@@ -76,7 +76,7 @@ class CompareVerb final : public Verb {
     plugins_.load();
     const FittedModel m = load_fitted_model(model_);
     std::vector<TimeSeries> series;
-    for (const auto& f : files_) series.push_back(read_series(f));
+    series = read_recordings(files_);
     const Comparison c = compare_model(series, m.spec, m.params, m.per_file);
     if (!c.ok) throw std::runtime_error(model_ + " on these files: " + c.note);
     FILE* out = json_ == "-" ? stderr : stdout;

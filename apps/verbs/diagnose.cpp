@@ -32,6 +32,9 @@ class DiagnoseVerb final : public Verb {
     c->add_option("--speed", speed_, "approach speed U [m/s]: the report gives K' and T' too");
     c->add_option("--json", json_, "also write diagnosis.json here ('-': stdout only JSON)")->check(output_file());
     add_progress_flag(c, progress_);
+    c->add_flag("--in-sample", in_sample_,
+                "allow one recording: judged on the fit's own error (nothing held out; the JSON's validation "
+                "errors are null)");
     return c;
   }
 
@@ -40,7 +43,11 @@ class DiagnoseVerb final : public Verb {
       throw CLI::ValidationError("--out", "give --out DIR (or --json - for the JSON alone)");
     plugins_.load();
     std::vector<TimeSeries> series;
-    for (const auto& f : files_) series.push_back(read_series(f));
+    if (files_.size() < 2 && !in_sample_)
+      throw CLI::ValidationError(
+          "files", "one recording: no manoeuvre can be held out, so the validation the rule judges on is "
+                   "impossible; give two or more manoeuvres, or --in-sample to judge this one on the fit's own error");
+    series = read_recordings(files_);
     DiagnoseOptions o;
     o.base = base_;
     o.effects = effects_;
@@ -77,7 +84,7 @@ class DiagnoseVerb final : public Verb {
   std::string out_, json_, base_ = "nomoto1";
   PluginArgs plugins_;
   double length_ = NAN, speed_ = NAN;
-  bool progress_ = false;
+  bool progress_ = false, in_sample_ = false;
 };
 
 }  // namespace

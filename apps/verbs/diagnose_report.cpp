@@ -93,7 +93,7 @@ bool plot_periodogram(const Diagnosis& d, const std::string& png) {
   g.line("set grid\nset logscale x\nset xlabel 'period [s]'\nset ylabel 'amplitude [deg]'");
   g.line("set title " + Gnuplot::quote("periodogram of the final residual (pooled over the files)"));
   for (const auto& u : d.unexplained)
-    if (u.kind == "periodic")
+    if (u.kind == "periodic" || u.kind == "manoeuvre_harmonic")
       g.line("set arrow from " + fmt(u.period_s, 8) + ", graph 0 to " + fmt(u.period_s, 8) +
              ", graph 1 nohead lc rgb 'red' dt 2");
   g.line("plot $p using 1:2 with lines lw 2 title 'amplitude', " + fmt(d.periodogram.median_amplitude_deg, 8) +
@@ -141,20 +141,24 @@ void params_table(std::ostream& h, const Evaluation& e) {
 
 std::string summary_text(const Diagnosis& d) {
   std::ostringstream o;
+  const char* v = d.in_sample ? "in-sample" : "validation";
   o << "diagnosis of " << d.inputs.size() << " files (" << d.fits << " fits):\n";
-  o << "  base " << d.base.label << ": RMS " << fmt(d.base.rms_heading_deg, 3) << " deg, validation "
+  if (d.in_sample)
+    o << "  one manoeuvre: none can be held out, so nothing is validated; every error below is the fit's own\n"
+         "  (in sample), and an effect may fit this one run without being the ship's\n";
+  o << "  base " << d.base.label << ": RMS " << fmt(d.base.rms_heading_deg, 3) << " deg, " << v << " "
     << fmt(d.base.validation_rms_heading_deg, 3) << " deg\n";
   for (size_t s = 0; s < d.steps.size(); ++s) {
     const auto& S = d.steps[s];
-    o << "  step " << s + 1 << " from " << S.from << " (validation " << fmt(S.from_validation_rms_deg, 3) << " deg):\n";
+    o << "  step " << s + 1 << " from " << S.from << " (" << v << " " << fmt(S.from_validation_rms_deg, 3) << " deg):\n";
     for (const auto& c : S.candidates)
-      o << "    " << (c.accepted ? "* " : "  ") << c.label << ": validation " << fmt(c.validation_rms_heading_deg, 3)
+      o << "    " << (c.accepted ? "* " : "  ") << c.label << ": " << v << " " << fmt(c.validation_rms_heading_deg, 3)
         << " deg; " << c.verdict << "\n";
   }
   o << "  missing effects: ";
   if (d.missing_effects.empty()) o << "none (the base model explains the data)";
   for (size_t i = 0; i < d.missing_effects.size(); ++i) o << (i ? ", " : "") << d.missing_effects[i];
-  o << "\n  final " << d.final.label << ": RMS " << fmt(d.final.rms_heading_deg, 3) << " deg, validation "
+  o << "\n  final " << d.final.label << ": RMS " << fmt(d.final.rms_heading_deg, 3) << " deg, " << v << " "
     << fmt(d.final.validation_rms_heading_deg, 3) << " deg (noise " << fmt(d.noise_deg, 2) << " deg)\n";
   for (size_t i = 0; i < d.final.fit.names.size(); ++i)
     o << "    " << d.final.fit.names[i] << " = " << fmt(d.final.fit.params[i], 6) << " +- "
@@ -170,7 +174,8 @@ std::string summary_text(const Diagnosis& d) {
   if (d.unexplained.empty()) o << "  unexplained: nothing (the residual is at the noise level)\n";
   for (const auto& u : d.unexplained) {
     o << "  unexplained " << u.kind << ": ";
-    if (u.kind == "periodic") o << "period " << fmt(u.period_s, 3) << " s, amplitude " << fmt(u.amplitude_deg, 3) << " deg";
+    if (u.kind == "periodic" || u.kind == "manoeuvre_harmonic")
+      o << "period " << fmt(u.period_s, 3) << " s, amplitude " << fmt(u.amplitude_deg, 3) << " deg";
     else if (u.kind == "window") o << stem(u.file) << " " << fmt(u.t0_s, 4) << "-" << fmt(u.t1_s, 4) << " s, RMS " << fmt(u.rms_deg, 3) << " deg";
     else o << "RMS " << fmt(u.rms_deg, 3) << " deg";
     o << " -- " << u.hint << "\n";
@@ -201,11 +206,15 @@ std::string write_report(const Diagnosis& d, const std::vector<TimeSeries>& file
   h << "<h1>Diagnosis</h1>\n<p>" << d.inputs.size() << " files: ";
   for (size_t i = 0; i < d.inputs.size(); ++i) h << (i ? ", " : "") << "<code>" << esc(stem(d.inputs[i])) << "</code>";
   h << ". " << d.fits << " fits.</p>\n";
+  const char* v = d.in_sample ? "in-sample" : "validation";
+  if (d.in_sample)
+    h << "<p><b>One manoeuvre: none can be held out, so nothing is validated.</b> Every error below is the "
+         "fit's own (in sample); an effect may fit this one run without being the ship's.</p>\n";
   h << "<h2>Result</h2>\n<p>Missing effects: <b>";
   if (d.missing_effects.empty()) h << "none: the base model explains the data";
   for (size_t i = 0; i < d.missing_effects.size(); ++i) h << (i ? ", " : "") << esc(d.missing_effects[i]);
   h << "</b>. Final model <code>" << esc(d.final.label) << "</code>: RMS heading error "
-    << fmt(d.final.rms_heading_deg, 3) << " deg, validation " << fmt(d.final.validation_rms_heading_deg, 3)
+    << fmt(d.final.rms_heading_deg, 3) << " deg, " << v << " " << fmt(d.final.validation_rms_heading_deg, 3)
     << " deg (base " << esc(d.base.label) << ": " << fmt(d.base.validation_rms_heading_deg, 3)
     << " deg); heading noise " << fmt(d.noise_deg, 2) << " deg.</p>\n";
   if (val_ok) h << "<img src=\"validation.png\" alt=\"validation error by step\">\n";
@@ -216,9 +225,9 @@ std::string write_report(const Diagnosis& d, const std::vector<TimeSeries>& file
   h << "<h2>The ladder</h2>\n<p>Rule: " << esc(d.rule) << ".</p>\n";
   for (size_t s = 0; s < d.steps.size(); ++s) {
     const auto& S = d.steps[s];
-    h << "<h3>Step " << s + 1 << ": from <code>" << esc(S.from) << "</code> (validation "
+    h << "<h3>Step " << s + 1 << ": from <code>" << esc(S.from) << "</code> (" << v << " "
       << fmt(S.from_validation_rms_deg, 3) << " deg)</h3>\n";
-    h << "<table><tr><th>candidate</th><th>RMS [deg]</th><th>validation [deg]</th><th>Wald / threshold</th>"
+    h << "<table><tr><th>candidate</th><th>RMS [deg]</th><th>" << v << " [deg]</th><th>Wald / threshold</th>"
          "<th>added params</th><th>verdict</th></tr>\n";
     for (const auto& c : S.candidates)
       h << "<tr" << (c.accepted ? " class=\"acc\"" : "") << "><td>" << esc(c.label) << "</td><td>"
@@ -247,7 +256,7 @@ std::string write_report(const Diagnosis& d, const std::vector<TimeSeries>& file
     h << "<table><tr><th>kind</th><th>where / what</th><th>size</th><th>hint</th></tr>\n";
     for (const auto& u : d.unexplained) {
       h << "<tr><td>" << esc(u.kind) << "</td><td>";
-      if (u.kind == "periodic") h << "period " << fmt(u.period_s, 3) << " s</td><td>amplitude " << fmt(u.amplitude_deg, 3) << " deg (power " << fmt(u.power_ratio, 3) << " x median)";
+      if (u.kind == "periodic" || u.kind == "manoeuvre_harmonic") h << "period " << fmt(u.period_s, 3) << " s</td><td>amplitude " << fmt(u.amplitude_deg, 3) << " deg (power " << fmt(u.power_ratio, 3) << " x median)";
       else if (u.kind == "window") h << esc(stem(u.file)) << " " << fmt(u.t0_s, 4) << "-" << fmt(u.t1_s, 4) << " s</td><td>RMS " << fmt(u.rms_deg, 3) << " deg";
       else h << "whole campaign</td><td>RMS " << fmt(u.rms_deg, 3) << " deg (noise " << fmt(u.amplitude_deg, 2) << " deg)";
       h << "</td><td>" << esc(u.hint) << "</td></tr>\n";

@@ -49,7 +49,7 @@ class FitVerb final : public Verb {
   int run() override {
     plugins_.load();
     std::vector<TimeSeries> series;
-    for (const auto& f : files_) series.push_back(read_series(f));
+    series = read_recordings(files_);
     FitOptions o;
     o.shooting = shooting_ == "single" ? Shooting::kSingle
                  : shooting_ == "multiple"   ? Shooting::kMultiple
@@ -82,7 +82,7 @@ class FitVerb final : public Verb {
     nlohmann::json j = to_json(r);
     if (!validate_.empty()) {
       std::vector<TimeSeries> held;
-      for (const auto& f : validate_) held.push_back(read_series(f));
+      held = read_recordings(validate_);
       const Comparison c = compare_model(held, r.model, r.params);
       if (!c.ok) throw std::runtime_error("validation of the fitted " + r.model + ": " + c.note);
       std::fprintf(out, "validation on %zu other file(s):\n", held.size());

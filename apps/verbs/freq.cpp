@@ -38,7 +38,7 @@ class FreqVerb final : public Verb {
                                                        : FrequencyRoute::kAuto;
     std::vector<FrequencyPoint> pts;
     for (const auto& f : files_)
-      for (auto& p : frequency_points(read_series(f), route)) pts.push_back(p);
+      for (auto& p : frequency_points(read_recording(f), route)) pts.push_back(p);
     FILE* out = json_ == "-" ? stderr : stdout;
     std::fprintf(out, "%-10s %-12s %-12s %-10s %s\n", "omega", "gain 1/s", "phase deg", "source", "file");
     nlohmann::json jp = nlohmann::json::array();

@@ -12,6 +12,7 @@
 #include "../verb.hpp"
 #include "nomoto/ident/frequency.hpp"
 #include "nomoto/ident/limit_cycle.hpp"
+#include "nomoto/ident/stability.hpp"
 #include "nomoto/io/json.hpp"
 
 namespace nomoto::cli {
@@ -65,7 +66,51 @@ class LimitCycleVerb final : public Verb {
       std::fprintf(out, "simulated: %s\n", c.error.c_str());
     else
       std::fprintf(out, "simulated: no sustained cycle in %g s (%zu switches)\n", duration_, c.switches);
-    write_json({{"describing_function", jr}, {"critical_ratio", num_or_null(crit)}, {"simulated", to_json(c, Lu)}},
+    // The same loop by the harmonic balance of `nomoto stability`: the whole
+    // chain (relay, the gear's travel and rate) rather than Fujino's ideal
+    // relay; both are judged against the simulation.
+    NonlinearLoop l = loop_of_ship(ship, 1e-3);  // (the simulation switches at the exact crossing: no hold)
+    l.law = NonlinearLoop::Law::kRelay;
+    l.psi_star = ps;
+    l.delta_star = std::min(ds, l.max_rad);
+    const auto loop_cycles = predict_cycles(l);
+    std::fprintf(out, "harmonic balance of the whole loop (relay and gear, as nomoto stability): %zu cycle%s\n",
+                 loop_cycles.size(), loop_cycles.size() == 1 ? "" : "s");
+    nlohmann::json jl = nlohmann::json::array();
+    for (const auto& lc : loop_cycles) {
+      std::fprintf(out, "  amplitude %.4g deg, omega %.5g rad/s, %s\n", lc.amplitude_rad / kRad, lc.omega,
+                   lc.stable ? "stable" : "unstable");
+      jl.push_back({{"amplitude_rad", lc.amplitude_rad}, {"omega", lc.omega}, {"stable", lc.stable}});
+    }
+    SimulatedOscillation so;
+    if (c.found) so.amplitude_deg = c.amplitude_rad / kRad, so.period_s = 2 * M_PI / c.omega;
+    // Fujino's roots and the whole loop's, each against the simulation
+    std::vector<PredictedCycle> fujino;
+    for (const auto& r : roots) {
+      PredictedCycle pc;
+      pc.amplitude_rad = r.amplitude;
+      pc.x_amplitude = r.amplitude;
+      pc.omega = r.omega;
+      pc.period_s = 2 * M_PI / r.omega;
+      pc.stable = r.stable;
+      fujino.push_back(pc);
+    }
+    const Agreement a_loop = judge_prediction(loop_cycles, so), a_fujino = judge_prediction(fujino, so);
+    if (!a_loop.agrees)
+      std::fprintf(out, "WARNING: the whole loop's harmonic balance and the simulation disagree: %s\n",
+                   a_loop.reason.c_str());
+    if (!a_fujino.agrees)
+      std::fprintf(out, "WARNING: Fujino's describing function (an ideal relay%s) and the simulation disagree: %s\n",
+                   std::isfinite(l.rate_radps) && l.rate_radps < 1e3 ? ", no rate limit" : "", a_fujino.reason.c_str());
+    if (!a_loop.agrees || !a_fujino.agrees)
+      std::fprintf(stderr, "limit-cycle: warning: a prediction and the simulation disagree\n");
+    write_json({{"describing_function", jr},
+                {"critical_ratio", num_or_null(crit)},
+                {"simulated", to_json(c, Lu)},
+                {"loop_harmonic_balance", jl},
+                {"agreement",
+                 {{"describing_function", {{"agrees", a_fujino.agrees}, {"reason", a_fujino.reason}}},
+                  {"loop_harmonic_balance", {{"agrees", a_loop.agrees}, {"reason", a_loop.reason}}}}}},
                json_);
     return 0;
   }

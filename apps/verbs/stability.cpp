@@ -47,14 +47,7 @@ class StabilityVerb final : public Verb {
     auto law = spec.make();
     const GearParams gear = effective_gear(ship);
     double p = 0.0;
-    NonlinearLoop l;
-    l.ship = ship_indices(ship, &p);
-    l.max_rad = gear.max_deg * kRad;
-    l.rate_radps = gear.rate_degps * kRad;
-    l.backlash_rad = gear.deadzone_deg * kRad;
-    l.lag_s = gear.lag_s;
-    l.dt = dt_;
-    l.sensor_delay_s = ship.model.sensor_delay_s(ship.params);
+    NonlinearLoop l = loop_of_ship(ship, dt_, &p);
     if (spec.law == "hysteresis") {
       l.law = NonlinearLoop::Law::kRelay;
       l.delta_star = std::min(spec.get("delta"), gear.max_deg) * kRad;
@@ -102,13 +95,29 @@ class StabilityVerb final : public Verb {
     for (const auto& c : cycles) period = std::max(period, c.period_s);
     const double offset = std::isfinite(offset_) ? offset_ : (smallest_stable > 0 ? 1.2 * smallest_stable : 10.0);
     const double duration = std::isfinite(duration_) ? duration_ : std::max(3000.0, 20 * period);
-    const SimulatedOscillation sim = simulate_oscillation(ship, *law, dt_, offset, duration);
-
-    std::fprintf(out, "simulated from %g deg off the course for %g s: ", offset, duration);
-    if (std::isfinite(sim.period_s))
-      std::fprintf(out, "heading amplitude %.3f deg, period %.1f s\n", sim.amplitude_deg, sim.period_s);
-    else
-      std::fprintf(out, "no periodic oscillation (last 40 %%: %.4f deg half peak to peak)\n", sim.amplitude_deg);
+    SimulatedOscillation sim = simulate_oscillation(ship, *law, dt_, offset, duration);
+    auto say = [&](double from, const SimulatedOscillation& so) {
+      std::fprintf(out, "simulated from %g deg off the course for %g s: ", from, duration);
+      if (std::isfinite(so.period_s))
+        std::fprintf(out, "heading amplitude %.3f deg, period %.1f s\n", so.amplitude_deg, so.period_s);
+      else
+        std::fprintf(out, "no periodic oscillation (last 40 %%: %.4f deg half peak to peak)\n", so.amplitude_deg);
+    };
+    say(offset, sim);
+    double sim_offset = offset;
+    if (!std::isfinite(offset_) && smallest_stable == 0 && !std::isfinite(sim.period_s)) {
+      // nothing predicted and nothing from far off: a cycle may still live
+      // near the course (the loop's behaviour depends on where it starts)
+      const double near = std::max(1.5 * chain_threshold(l) / kRad, 0.5);
+      const SimulatedOscillation s2 = simulate_oscillation(ship, *law, dt_, near, duration);
+      say(near, s2);
+      if (std::isfinite(s2.period_s)) sim = s2, sim_offset = near;
+    }
+    const Agreement agree = judge_prediction(cycles, sim);
+    if (!agree.agrees) {
+      std::fprintf(out, "WARNING: the prediction and the simulation disagree: %s\n", agree.reason.c_str());
+      if (out != stderr) std::fprintf(stderr, "stability: warning: the prediction and the simulation disagree\n");
+    }
     for (const auto& n : notes) std::fprintf(out, "note: %s\n", n.c_str());
     if (!plot_.empty()) nyquist(l, cycles);
     if (!json_.empty()) {
@@ -117,8 +126,9 @@ class StabilityVerb final : public Verb {
       j["cycles"] = jc;
       j["simulated"] = {{"amplitude_deg", sim.amplitude_deg},
                         {"period_s", std::isfinite(sim.period_s) ? nlohmann::json(sim.period_s) : nlohmann::json()}};
-      j["simulation"] = {{"offset_deg", offset}, {"duration_s", duration}};
+      j["simulation"] = {{"offset_deg", sim_offset}, {"duration_s", duration}};
       j["notes"] = notes;
+      j["agreement"] = {{"agrees", agree.agrees}, {"reason", agree.reason}};
       write_json(j, json_);
     }
     return 0;

@@ -27,7 +27,7 @@ class ZigzagVerb final : public Verb {
   }
 
   int run() override {
-    const auto ts = read_series(file_);
+    const auto ts = read_recording(file_);
     const auto z = analyse_zigzag(ts);
     if (!std::isfinite(z.K) || !std::isfinite(z.T))
       throw std::runtime_error(file_ + ": the zigzag analysis found no finite K, T (K = " + std::to_string(z.K) +

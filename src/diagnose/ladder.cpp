@@ -68,6 +68,10 @@ struct Ladder {
     if (opt.progress) opt.progress(line);
   }
 
+  /// The error the rule judges on, in words: with one file nothing is held
+  /// out, and the "validation" error is the fit's own.
+  std::string judged() const { return files.size() < 2 ? "in-sample" : "validation"; }
+
   /// Fits done, and planned: this step's candidates at the fits a candidate
   /// took in the last step (later steps are not known until this one ends).
   mutable std::atomic<size_t> fits_done{0}, fits_planned{0};
@@ -147,7 +151,54 @@ struct Ladder {
       count_fit(*e);
       if (rankable(r) && (!rankable(best) || r.sim_rms_heading_deg < best.sim_rms_heading_deg)) best = r;
     }
+    // A second order in the parent with a zero in the right half plane
+    // (T3 < 0) or a T2 on its bound is a delay's signature (first-order
+    // Pade: e^(-s tau) ~ (1 - s tau/2) / (1 + s tau/2), T2 = -T3 = tau/2),
+    // not a ship's: a delay added to it starts where it would be if the
+    // second order had not absorbed it, at the delays the Pade relation
+    // gives, with T2 = T3 (the second order's zero cancelling its pole).
+    if (parent && model.second_order() && has_delay(*effect)) {
+      const double T1p = value_of(*parent, "nomoto2.T1"), T2p = value_of(*parent, "nomoto2.T2"),
+                   T3p = value_of(*parent, "nomoto2.T3");
+      const bool t2_on_bound = at_bound_of(*parent, "nomoto2.T2");
+      if (std::isfinite(T2p) && std::isfinite(T3p) && (T3p < 0 || t2_on_bound)) {
+        const double lag = std::max(T2p - T3p, 2 * summary.sample_s);
+        const double cancel = std::max(std::abs(T2p), 0.05 * std::abs(T1p));
+        for (double tau : {lag, 2 * lag, -2 * T3p}) {
+          if (!(tau > 0)) continue;
+          auto s = start;
+          auto put = [&](const std::string& n, double v) {
+            s.erase(std::remove_if(s.begin(), s.end(), [&](const auto& x) { return x.first == n; }), s.end());
+            s.push_back({n, v});
+          };
+          put(effect->name() + "." + ps[0].name, tau);  // (has_delay: its one parameter is the delay)
+          put("nomoto2.T2", cancel);
+          put("nomoto2.T3", cancel);
+          FitResult r = fit_model(files, e->model, options_for(e->per_file, s, parent));
+          count_fit(*e);
+          if (rankable(r) && (!rankable(best) || r.sim_rms_heading_deg < best.sim_rms_heading_deg)) best = r;
+        }
+      }
+    }
     return best;
+  }
+
+  /// The effect delays the measurements (its sensor_delay_s hook is not 0).
+  static bool has_delay(const Effect& e) {
+    const auto ps = e.params();
+    if (ps.size() != 1) return false;
+    const double one = 1.0;
+    return e.sensor_delay_s(&one) > 0;
+  }
+  static double value_of(const FitResult& f, const std::string& name) {
+    for (size_t i = 0; i < f.names.size(); ++i)
+      if (f.names[i] == name) return f.params[i];
+    return NAN;
+  }
+  static bool at_bound_of(const FitResult& f, const std::string& name) {
+    for (size_t i = 0; i < f.names.size() && i < f.at_bound.size(); ++i)
+      if (f.names[i] == name) return f.at_bound[i];
+    return false;
   }
 
   /// Leave-one-manoeuvre-out: fit to the other files (from the all-files
@@ -512,7 +563,7 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
       }
       const bool better = c.validation_rms_heading_deg < cur * (1.0 - opt.margin);
       if (!better) {
-        c.verdict = "validation error " + fmt(c.validation_rms_heading_deg) + " deg is not " + fmt(100 * opt.margin) +
+        c.verdict = L.judged() + " error " + fmt(c.validation_rms_heading_deg) + " deg is not " + fmt(100 * opt.margin) +
                     " % below " + fmt(cur) + " deg";
         continue;
       }
@@ -562,7 +613,7 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
         for (const auto& [other, why] : make_effect(S.candidates[i].effect)->look_alikes())
           if (other == S.candidates[chosen].effect) x.reason = why;
       if (!x.reason.empty()) x.reason += "; ";
-      x.reason += "validation errors " + fmt(S.candidates[chosen].validation_rms_heading_deg) + " and " +
+      x.reason += L.judged() + " errors " + fmt(S.candidates[chosen].validation_rms_heading_deg) + " and " +
                   fmt(S.candidates[i].validation_rms_heading_deg) + " deg differ by less than " +
                   fmt(100 * opt.margin) + " %: the one adding fewer parameters (" +
                   std::to_string(S.candidates[chosen].added_parameters) + " against " +
@@ -572,11 +623,11 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
     }
     for (int i : pass)
       if (i != chosen && S.candidates[i].verdict.empty())
-        S.candidates[i].verdict = "passes the rule, but " + S.candidates[chosen].label + " validates better";
+        S.candidates[i].verdict = "passes the rule, but " + S.candidates[chosen].label + (L.files.size() < 2 ? " fits better" : " validates better");
     auto& c = S.candidates[chosen];
     c.accepted = true;
-    c.verdict = "accepted: validation " + fmt(cur) + " -> " + fmt(c.validation_rms_heading_deg) + " deg" +
-                (std::isfinite(c.wald) ? ", Wald " + fmt(c.wald) + " >= " + fmt(c.wald_threshold) : std::string(", no parameter to test: validation alone"));
+    c.verdict = "accepted: " + L.judged() + " " + fmt(cur) + " -> " + fmt(c.validation_rms_heading_deg) + " deg" +
+                (std::isfinite(c.wald) ? ", Wald " + fmt(c.wald) + " >= " + fmt(c.wald_threshold) : std::string(", no parameter to test: " + L.judged() + " alone"));
     S.accepted = chosen;
     L.say("diagnose: accepted " + c.label);
     // an effect it holds as a special case leaves the model (and the named ones)
@@ -661,6 +712,7 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
         if (seg.verdict.rfind("not explained", 0) == 0)
           seg.verdict += "; the segments beyond a Nomoto model pull the shared indices away from this one: "
                          "diagnose the files without them apart";
+  D.in_sample = files.size() < 2;
   D.fits = D.base.fits;
   for (const auto& s : D.steps)
     for (const auto& c : s.candidates) D.fits += c.fits;

@@ -195,19 +195,40 @@ void analyse_residuals(const std::vector<TimeSeries>& files, const FitResult& fi
     };
     const bool narrow = amp_near(P * 0.75) < 0.5 * A && (P * 1.33 > pmax || amp_near(P * 1.33) < 0.5 * A);
     F.significant = F.power_ratio >= 25.0 && narrow && P < pmax / 1.5 && A > 2.0 * D->noise_deg / std::sqrt(static_cast<double>(count) / 2.0) * 3.0;
-    // the manoeuvres' own period: twice the mean half-cycle of the zigzags
-    double half = 0;
-    int nh = 0;
-    for (const auto& R : D->residuals)
-      for (const auto& s : R.segments)
-        if (s.kind == "half-cycle") half += s.t1_s - s.t0_s, ++nh;
-    const double own = nh ? 2 * half / nh : NAN;
-    if (std::isfinite(own) && std::abs(P / own - 1.0) < 0.2)
-      F.hint = "at the zigzags' own period (" + fmt(own) + " s): a misfit of the model to the manoeuvre, "
-               "not an outside disturbance";
-    else
+    // A line at a manoeuvre's own period or one of its harmonics is the
+    // model's misfit to the helm, not an outside disturbance. The file that
+    // carries the line most is asked: its zigzag's period (twice its median
+    // half-cycle) over k = 1..6 within 2 % (a wave of 5-20 s never sits on
+    // the first six harmonics of a zigzag of 100 s or more).
+    size_t carrier = 0;
+    double carried = -1;
+    for (size_t f = 0; f < det.size(); ++f) {
+      const double a = amplitude_at(D->residuals[f].t_s, det[f], P);
+      if (a > carried) carried = a, carrier = f;
+    }
+    // (the median half-cycle: the first is shorter, from midships, and the last is cut by the record's end)
+    std::vector<double> halves;
+    for (const auto& s : D->residuals[carrier].segments)
+      if (s.kind == "half-cycle") halves.push_back(s.t1_s - s.t0_s);
+    const double own = halves.size() >= 3 ? 2 * median(halves) : NAN;
+    int harmonic = 0;
+    for (int k = 1; k <= 6 && std::isfinite(own); ++k)
+      if (std::abs(P * k / own - 1.0) < 0.02) {
+        harmonic = k;
+        break;
+      }
+    if (harmonic > 0) {
+      F.kind = "manoeuvre_harmonic";
+      F.file = D->residuals[carrier].file;
+      F.harmonic = harmonic;
+      F.manoeuvre_period_s = own;
+      const char* nth[] = {"", "own period", "2nd harmonic", "3rd harmonic", "4th harmonic", "5th harmonic", "6th harmonic"};
+      F.hint = std::string("at the ") + nth[harmonic] + " of the zigzag in " + F.file + " (period " + fmt(own) +
+               " s): the model's response to the helm, not waves; a misfit of the model to the manoeuvre";
+    } else {
       F.hint = "a periodic yaw the rudder does not explain: wave-induced yaw moment (encounter period " + fmt(P) +
                " s) or roll-yaw coupling; add a periodic forcing (a plugin effect)";
+    }
     if (F.significant) D->unexplained.push_back(F);
   }
 

@@ -1,9 +1,11 @@
 #include "nomoto/ident/stability.hpp"
 
+#include "nomoto/ident/limit_cycle.hpp"
 #include "nomoto/sim/closed_loop.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 namespace nomoto {
 namespace {
@@ -39,6 +41,21 @@ struct Chain {
   }
 };
 }  // namespace
+
+NonlinearLoop loop_of_ship(const Ship& ship, double dt, double* p) {
+  const GearParams gear = effective_gear(ship);
+  NonlinearLoop l;
+  double cubic = 0.0;
+  l.ship = ship_indices(ship, &cubic);
+  if (p) *p = cubic;
+  l.max_rad = gear.max_deg * M_PI / 180.0;
+  l.rate_radps = gear.rate_degps * M_PI / 180.0;
+  l.backlash_rad = gear.deadzone_deg * M_PI / 180.0;
+  l.lag_s = gear.lag_s;
+  l.dt = dt;
+  l.sensor_delay_s = ship.model.sensor_delay_s(ship.params);
+  return l;
+}
 
 double chain_threshold(const NonlinearLoop& L) {
   switch (L.law) {
@@ -160,6 +177,69 @@ std::vector<PredictedCycle> predict_cycles(const NonlinearLoop& L) {
     }
     prev_w = cur_w;
   }
+  // The same harmonic balance parametrised the other way: for each frequency
+  // the amplitude where |N L| = 1, then the frequencies where the phase of
+  // N L passes -180 deg. Where the loop's phase is flat near -180 + the
+  // relay's lag (a ship with T3 > T2 steered by a modified zigzag: L's phase
+  // within 3 deg of -157 over a decade), the crossings in w at a fixed A come
+  // in close pairs that a grid steps over; in this form they are single
+  // sign changes of a smooth function of w.
+  auto amplitude_at_unit_gain = [&](double w) -> double {
+    double lo = a_lo, hi = a_hi;
+    const double glo = std::abs(NL(lo, w)) - 1.0, ghi = std::abs(NL(hi, w)) - 1.0;
+    if ((glo < 0) == (ghi < 0)) return NAN;  // not bracketed: no amplitude with unit gain here
+    for (int it = 0; it < 40; ++it) {
+      const double mid = std::sqrt(lo * hi);
+      const double gm = std::abs(NL(mid, w)) - 1.0;
+      if ((gm < 0) == (glo < 0)) lo = mid;
+      else hi = mid;
+    }
+    return std::sqrt(lo * hi);
+  };
+  const int nw2 = 240;
+  double w_prev = NAN, A_prev = NAN;
+  cd v_prev;
+  for (int i = 0; i < nw2; ++i) {
+    const double w = w_lo * std::pow(w_hi / w_lo, i / (nw2 - 1.0));
+    const double A = amplitude_at_unit_gain(w);
+    const cd v = std::isfinite(A) ? NL(A, w) : cd(NAN, NAN);
+    if (std::isfinite(A) && std::isfinite(A_prev) && (v_prev.imag() <= 0) != (v.imag() <= 0) &&
+        v.real() < 0 && v_prev.real() < 0) {
+      double lo = w_prev, hi = w, flo = v_prev.imag();
+      for (int it = 0; it < 40; ++it) {
+        const double mid = std::sqrt(lo * hi);
+        const double Am = amplitude_at_unit_gain(mid);
+        if (!std::isfinite(Am)) break;
+        const double fm = NL(Am, mid).imag();
+        if ((fm <= 0) == (flo <= 0)) lo = mid, flo = fm;
+        else hi = mid;
+      }
+      const double w0 = std::sqrt(lo * hi), A0 = amplitude_at_unit_gain(w0);
+      if (std::isfinite(A0)) {
+        const double dA = A0 * 1e-3, dw = w0 * 1e-3;
+        const cd FA = (NL(A0 + dA, w0) - NL(A0 - dA, w0)) / (2 * dA);
+        const cd Fw = (NL(A0, w0 + dw) - NL(A0, w0 - dw)) / (2 * dw);
+        const bool stable = FA.real() * Fw.imag() - Fw.real() * FA.imag() > 0;
+        // the same cycle found by the other search: where the phase is this
+        // flat the two land a few per cent apart (the harmonic balance's own
+        // accuracy is coarser than that)
+        bool known = false;
+        for (const auto& c : cycles)
+          known = known || (c.stable == stable && std::abs(std::log(c.x_amplitude / A0)) < 0.05 &&
+                            std::abs(std::log(c.omega / w0)) < 0.10);
+        if (!known) {
+          PredictedCycle c;
+          c.x_amplitude = A0;
+          c.omega = w0;
+          c.period_s = 2 * M_PI / w0;
+          c.amplitude_rad = A0 / std::abs(law_linear_part(L, w0));
+          c.stable = stable;
+          cycles.push_back(c);
+        }
+      }
+    }
+    w_prev = w, A_prev = A, v_prev = v;
+  }
   std::sort(cycles.begin(), cycles.end(),
             [](const PredictedCycle& a, const PredictedCycle& b) { return a.amplitude_rad < b.amplitude_rad; });
   return cycles;
@@ -192,6 +272,48 @@ SimulatedOscillation simulate_oscillation(const Ship& ship, Law& law, double dt,
   o.setpoint_deg = 0.0;
   const LoopResult r = run_law(calm, law, o);
   return measure_oscillation(r.series.t_s, r.true_heading_deg);
+}
+
+Agreement judge_prediction(const std::vector<PredictedCycle>& cycles, const SimulatedOscillation& sim) {
+  auto num = [](double v, const char* f) {
+    char b[48];
+    std::snprintf(b, sizeof b, f, v);
+    return std::string(b);
+  };
+  const PredictedCycle* nearest = nullptr;  // the stable cycle nearest the simulated one
+  for (const auto& c : cycles) {
+    if (!c.stable) continue;
+    const double a = c.amplitude_rad * 180.0 / M_PI;
+    if (!nearest || std::abs(std::log(a / std::max(sim.amplitude_deg, 1e-9))) <
+                        std::abs(std::log(nearest->amplitude_rad * 180.0 / M_PI / std::max(sim.amplitude_deg, 1e-9))))
+      nearest = &c;
+  }
+  Agreement g;
+  if (std::isfinite(sim.period_s) && sim.amplitude_deg > 0) {
+    if (!nearest) {
+      g.agrees = false;
+      g.reason = "the simulation oscillates (heading amplitude " + num(sim.amplitude_deg, "%.3f") + " deg, period " +
+                 num(sim.period_s, "%.1f") + " s) but the describing function predicts no limit cycle";
+      return g;
+    }
+    const double a = nearest->amplitude_rad * 180.0 / M_PI;
+    const double ea = a / sim.amplitude_deg - 1.0, ep = nearest->period_s / sim.period_s - 1.0;
+    if (std::abs(ea) > 0.25 || std::abs(ep) > 0.20) {
+      g.agrees = false;
+      g.reason = "the nearest predicted limit cycle (" + num(a, "%.3f") + " deg, " + num(nearest->period_s, "%.1f") +
+                 " s) is " + num(100 * ea, "%+.0f") + " % in amplitude and " + num(100 * ep, "%+.0f") +
+                 " % in period from the simulated one (" + num(sim.amplitude_deg, "%.3f") + " deg, " +
+                 num(sim.period_s, "%.1f") + " s): beyond the describing function's accuracy (25 %, 20 %)";
+    }
+    return g;
+  }
+  if (nearest) {
+    g.agrees = false;
+    g.reason = "the describing function predicts a limit cycle (" +
+               num(nearest->amplitude_rad * 180.0 / M_PI, "%.3f") + " deg, " + num(nearest->period_s, "%.1f") +
+               " s) but the simulation started near it does not oscillate periodically";
+  }
+  return g;
 }
 
 }  // namespace nomoto

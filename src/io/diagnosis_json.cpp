@@ -1,6 +1,7 @@
 #include "nomoto/io/diagnosis_json.hpp"
 
 #include <cmath>
+#include <functional>
 
 #include "nomoto/io/json.hpp"
 
@@ -58,10 +59,15 @@ json to_json(const Evaluation& e) {
 
 json to_json(const Finding& f) {
   json j = {{"kind", f.kind}, {"hint", f.hint}};
-  if (f.kind == "periodic") {
+  if (f.kind == "periodic" || f.kind == "manoeuvre_harmonic") {
     j["period_s"] = num_or_null(f.period_s);
     j["amplitude_deg"] = num_or_null(f.amplitude_deg);
     j["power_ratio"] = num_or_null(f.power_ratio);
+    if (f.kind == "manoeuvre_harmonic") {
+      j["file"] = f.file;
+      j["harmonic"] = f.harmonic;
+      j["manoeuvre_period_s"] = num_or_null(f.manoeuvre_period_s);
+    }
   } else if (f.kind == "window") {
     j["file"] = f.file;
     j["t0_s"] = num_or_null(f.t0_s);
@@ -115,7 +121,8 @@ json to_json(const Diagnosis& d) {
   json path = json::array();
   for (const auto& e : d.accepted_path)
     path.push_back({{"model", e.label}, {"validation_rms_heading_deg", num_or_null(e.validation_rms_heading_deg)}});
-  return {{"schema", "nomoto.diagnosis/1"},
+  json out = {{"schema", "nomoto.diagnosis/1"},
+          {"held_out", !d.in_sample},
           {"inputs", d.inputs},
           {"base", to_json(d.base)},
           {"ladder", ladder},
@@ -132,6 +139,23 @@ json to_json(const Diagnosis& d) {
           {"stderr_method", d.stderr_method},
           {"rule", d.rule},
           {"fits", d.fits}};
+  if (d.in_sample) {
+    // one file: nothing was held out, so there is no validation error; the
+    // in-sample error the ladder judged on is rms_heading_deg
+    std::function<void(json&)> blank = [&](json& j) {
+      if (j.is_object()) {
+        for (auto it = j.begin(); it != j.end(); ++it) {
+          if (it.key() == "validation_rms_heading_deg") *it = nullptr;
+          else blank(*it);
+        }
+      } else if (j.is_array()) {
+        for (auto& x : j) blank(x);
+      }
+    };
+    blank(out);
+    out["validation"] = "impossible: one manoeuvre, none held out; judged on the in-sample error (rms_heading_deg)";
+  }
+  return out;
 }
 
 }  // namespace nomoto

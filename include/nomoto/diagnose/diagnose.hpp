@@ -107,12 +107,17 @@ struct Indistinguishable {
 
 /// Something the final model does not explain.
 struct Finding {
-  std::string kind;     ///< "periodic", "window", "correlation", "residual" (RMS against noise)
+  /// "periodic" (a line the manoeuvres do not explain), "manoeuvre_harmonic"
+  /// (a line at a zigzag's own period or a harmonic of it: the model's
+  /// misfit to the helm), "window", "correlation", "residual" (RMS against noise)
+  std::string kind;
   std::string file;     ///< window
   double t0_s = NAN, t1_s = NAN, rms_deg = NAN;          ///< window
   double speed_loss = NAN;  ///< window: the largest 1 - U/U0 in it (NaN: no speed)
   std::string segment;      ///< window: the kind of manoeuvre segment it is in
-  double period_s = NAN, amplitude_deg = NAN, power_ratio = NAN;  ///< periodic
+  double period_s = NAN, amplitude_deg = NAN, power_ratio = NAN;  ///< periodic, manoeuvre_harmonic
+  int harmonic = 0;                 ///< manoeuvre_harmonic: k (1: the zigzag's own period)
+  double manoeuvre_period_s = NAN;  ///< manoeuvre_harmonic: the zigzag's period (in `file`)
   std::string regressor;                                  ///< correlation
   double correlation = NAN;                               ///< correlation
   bool significant = false;  ///< periodic and correlation: above the noise rule
@@ -151,6 +156,9 @@ struct Diagnosis {
   std::string stderr_method;
   std::string rule;                          ///< the acceptance rule, in words
   int fits = 0;
+  /// One file: nothing to hold out; every "validation" error is the fit's
+  /// own (in-sample) error, and the JSON has none (null).
+  bool in_sample = false;
 };
 
 /// Runs the ladder and the residual analysis. Throws std::invalid_argument

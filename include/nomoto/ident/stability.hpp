@@ -54,6 +54,12 @@ struct NonlinearLoop {
   Indices ship;                 ///< K, T1, T2 (0 for nomoto1), T3
 };
 
+/// The loop of `ship` with its gear (effective_gear: travel, rate, backlash,
+/// lag), its sensor delay and the control period `dt`; the law's fields are
+/// the caller's. `p`: the ship's cubic coefficient, which the linear part
+/// leaves out (0 if none). One home for `stability` and `limit-cycle`.
+NonlinearLoop loop_of_ship(const Ship& ship, double dt, double* p = nullptr);
+
 /// The input amplitude below which the law's element gives nothing: a relay's
 /// psi*, a dead band's band, 0 for a PID [rad].
 double chain_threshold(const NonlinearLoop& loop);
@@ -91,6 +97,18 @@ struct SimulatedOscillation {
   double period_s = NAN;
 };
 SimulatedOscillation simulate_oscillation(const Ship& ship, Law& law, double dt, double offset_deg, double duration_s);
+/// The prediction against the simulation of the same loop. The describing
+/// function keeps the fundamental only, so it is an approximation: for these
+/// loops (the ship a low-pass well above the cycle's frequency) within about
+/// 25 % in amplitude and 20 % in period. Beyond that, or a cycle where the
+/// simulation settles, or no cycle where it oscillates, they disagree and
+/// `reason` says how.
+struct Agreement {
+  bool agrees = true;
+  std::string reason;
+};
+Agreement judge_prediction(const std::vector<PredictedCycle>& cycles, const SimulatedOscillation& sim);
+
 /// The measurement alone, of a heading series [deg] at times t [s].
 SimulatedOscillation measure_oscillation(const std::vector<double>& t, const std::vector<double>& psi_deg);
 
