@@ -23,7 +23,9 @@ trap 'rm -rf "$scratch"' EXIT
 export PATH="$build:$src/scripts:$PATH"
 cd "$scratch"
 mkdir -p "$scratch/.outputs"
-status_before=$(git -C "$src" status --porcelain 2>/dev/null)
+# the files the commands leave in the clone (untracked ones: edits to tracked files during a run are the developer's)
+untracked() { git -C "$src" status --porcelain --untracked-files=all 2>/dev/null | grep '^??' || true; }
+status_before=$(untracked)
 
 # --- 1. run the commands, keeping each one's stdout --------------------------
 n=0; failed=0
@@ -135,9 +137,9 @@ while IFS= read -r raw; do
 done < "$src/README.md"
 
 echo "$n commands from the README, $failed failed; $compared shown outputs compared, $mismatched differ"
-status_after=$(git -C "$src" status --porcelain 2>/dev/null)
+status_after=$(untracked)
 dirty=0
 if [ "$status_before" != "$status_after" ]; then
-  echo "the README's commands changed the clone (git status):"; echo "$status_after"; dirty=1
+  echo "the README's commands left files in the clone (git status):"; diff <(echo "$status_before") <(echo "$status_after"); dirty=1
 fi
 [ "$n" -gt 10 ] && [ "$failed" -eq 0 ] && [ "$compared" -ge 5 ] && [ "$mismatched" -eq 0 ] && [ "$dirty" -eq 0 ]

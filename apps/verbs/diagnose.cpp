@@ -43,11 +43,12 @@ class DiagnoseVerb final : public Verb {
       throw CLI::ValidationError("--out", "give --out DIR (or --json - for the JSON alone)");
     plugins_.load();
     std::vector<TimeSeries> series;
+    series = read_recordings(files_);
+    check_campaign(series);  // what is wrong with a file is said before what is wrong with the campaign
     if (files_.size() < 2 && !in_sample_)
       throw CLI::ValidationError(
           "files", "one recording: no manoeuvre can be held out, so the validation the rule judges on is "
                    "impossible; give two or more manoeuvres, or --in-sample to judge this one on the fit's own error");
-    series = read_recordings(files_);
     DiagnoseOptions o;
     o.base = base_;
     o.effects = effects_;
@@ -60,19 +61,28 @@ class DiagnoseVerb final : public Verb {
     bar.finish();
     nlohmann::json j = to_json(d);
     if (std::isfinite(length_) && std::isfinite(speed_) && length_ > 0 && speed_ > 0) {
+      // K' = K L/U and each time constant T' = T U/L, by name (nomoto1: K, T; nomoto2: K, T1, T2, T3)
       const auto& f = d.final.fit;
       const double L_U = length_ / speed_;
-      j["final"]["nondimensional"] = {{"K_nd", f.params[0] * L_U}, {"T_nd", f.params[1] / L_U},
-                                      {"length_m", length_}, {"speed_mps", speed_}};
+      nlohmann::json nd = {{"length_m", length_}, {"speed_mps", speed_}};
+      for (size_t i = 0; i < f.names.size(); ++i) {
+        const std::string n = f.names[i];
+        if (n == "nomoto1.K" || n == "nomoto2.K") nd["K_nd"] = f.params[i] * L_U;
+        if (n == "nomoto1.T") nd["T_nd"] = f.params[i] / L_U;
+        if (n == "nomoto2.T1") nd["T1_nd"] = f.params[i] / L_U, nd["T_nd"] = f.params[i] / L_U;
+        if (n == "nomoto2.T2") nd["T2_nd"] = f.params[i] / L_U;
+        if (n == "nomoto2.T3") nd["T3_nd"] = f.params[i] / L_U;
+      }
+      j["final"]["nondimensional"] = nd;
     }
     FILE* out = json_ == "-" ? stderr : stdout;
-    std::fputs(summary_text(d).c_str(), out);
+    std::fputs(summary_text(d, length_, speed_).c_str(), out);
     std::string jp;  // DIR/diagnosis.json
     if (!out_.empty()) {
       std::filesystem::create_directories(out_);
       jp = (std::filesystem::path(out_) / "diagnosis.json").string();
       write_json(j, jp);
-      const std::string page = write_report(d, series, out_);
+      const std::string page = write_report(d, series, out_, length_, speed_);
       std::fprintf(out, "wrote %s and %s\n", jp.c_str(), page.c_str());
     }
     if (!json_.empty() && json_ != jp) write_json(j, json_);

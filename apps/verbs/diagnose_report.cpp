@@ -47,7 +47,7 @@ bool plot_headings(const Evaluation& e, const std::vector<TimeSeries>& files, co
   Gnuplot g(png, 1000 * cols, std::max(300, 260 * rows));
   g.line("set multiplot layout " + std::to_string(rows) + "," + std::to_string(cols) + " title " +
          Gnuplot::quote(e.label + ": measured and simulated heading"));
-  g.line("set grid\nset ylabel 'heading [deg]'\nset key left top");
+  g.line("set grid\nset ylabel 'heading [deg]'\nset xlabel 't [s]'\nset key outside right top vertical");
   for (size_t f = 0; f < files.size() && f < e.fit.files.size(); ++f) {
     const auto& mh = e.fit.files[f].model_heading_deg;
     if (mh.size() != files[f].size()) continue;
@@ -137,9 +137,60 @@ void params_table(std::ostream& h, const Evaluation& e) {
   h << "</table>\n";
 }
 
+/// An angle to a side: "0.80 deg to starboard" (positive: starboard, the
+/// sign convention of the rudder and the yaw), "0 deg" below the printed precision.
+std::string side(double deg) {
+  if (std::abs(deg) < 0.005) return "0 deg";
+  char b[64];
+  std::snprintf(b, sizeof b, "%.2f deg to %s", std::abs(deg), deg > 0 ? "starboard" : "port");
+  return b;
+}
+
 }  // namespace
 
-std::string summary_text(const Diagnosis& d) {
+std::vector<std::string> in_words(const Diagnosis& d, double L, double U) {
+  std::vector<std::string> out;
+  const FitResult& f = d.final.fit;
+  const auto index = [&](const std::string& n) {
+    for (size_t i = 0; i < f.names.size(); ++i)
+      if (f.names[i] == n) return static_cast<int>(i);
+    return -1;
+  };
+  // the residual helm (rudder_bias): shared or per file
+  if (const int i = index("rudder_bias.bias_deg"); i >= 0) {
+    int per = -1;
+    for (size_t k = 0; k < f.per_file.size(); ++k)
+      if (f.per_file[k] == f.names[i]) per = static_cast<int>(k);
+    const std::string what = ": at indicated midships the ship turns as with that much rudder; "
+                             "a residual helm (the rudder's neutral off its indicated zero, or an asymmetry of "
+                             "the hull or the screw)";
+    if (per < 0) {
+      out.push_back("the rudder's neutral sits " + side(f.params[i]) + what);
+    } else {
+      out.push_back("the rudder's neutral differs from run to run" + what + ":");
+      for (const auto& ff : f.files) out.push_back("  " + stem(ff.file) + ": " + side(ff.per_file_values[per]));
+    }
+  }
+  if (const int i = index("sensor_delay.delay_s"); i >= 0 && f.params[i] >= 0.005)
+    out.push_back("the heading and yaw rate are measured " + fmt(f.params[i], 3) +
+                  " s late (a compass or gyro filter, or the bus's latency): a sensor to check");
+  if (std::isfinite(L) && std::isfinite(U) && L > 0 && U > 0) {
+    const double LU = L / U;
+    std::string nd;
+    for (const char* n : {"nomoto1.K", "nomoto2.K"})
+      if (const int i = index(n); i >= 0) nd += "K' = " + fmt(f.params[i] * LU, 4);
+    for (const char* n : {"nomoto1.T", "nomoto2.T1", "nomoto2.T2", "nomoto2.T3"})
+      if (const int i = index(n); i >= 0) {
+        const std::string short_name = std::string(n).substr(std::string(n).find('.') + 1);
+        nd += ", " + short_name + "' = " + fmt(f.params[i] / LU, 4);
+      }
+    if (!nd.empty())
+      out.push_back("nondimensional (L = " + fmt(L, 4) + " m, U = " + fmt(U, 4) + " m/s): " + nd);
+  }
+  return out;
+}
+
+std::string summary_text(const Diagnosis& d, double L, double U) {
   std::ostringstream o;
   const char* v = d.in_sample ? "in-sample" : "validation";
   o << "diagnosis of " << d.inputs.size() << " files (" << d.fits << " fits):\n";
@@ -164,6 +215,7 @@ std::string summary_text(const Diagnosis& d) {
     o << "    " << d.final.fit.names[i] << " = " << fmt(d.final.fit.params[i], 6) << " +- "
       << fmt(d.final.fit.stderr_[i], 3) << "\n";
   if (const std::string n = describe(norrbin_form(d.final.fit)); !n.empty()) o << "    " << n << "\n";
+  for (const auto& w : in_words(d, L, U)) o << "    " << w << "\n";
   for (const auto& u : d.untestable) o << "  untestable: " << u.effect << ": " << u.reason << "\n";
   for (const auto& x : d.indistinguishable) o << "  indistinguishable: " << x.a << " and " << x.b << ": " << x.reason << "\n";
   for (const auto& r : d.residuals)  // the segments the model cannot reach
@@ -183,7 +235,8 @@ std::string summary_text(const Diagnosis& d) {
   return o.str();
 }
 
-std::string write_report(const Diagnosis& d, const std::vector<TimeSeries>& files, const std::string& dir) {
+std::string write_report(const Diagnosis& d, const std::vector<TimeSeries>& files, const std::string& dir,
+                         double L, double U) {
   namespace fs = std::filesystem;
   fs::create_directories(dir);
   std::vector<std::string> heading_pngs;
@@ -221,6 +274,11 @@ std::string write_report(const Diagnosis& d, const std::vector<TimeSeries>& file
   h << "<h2>Final parameters</h2>\n";
   params_table(h, d.final);
   if (const std::string n = describe(norrbin_form(d.final.fit)); !n.empty()) h << "<p>" << esc(n) << ".</p>\n";
+  if (const auto words = in_words(d, L, U); !words.empty()) {
+    h << "<h2>In words</h2>\n<ul>\n";
+    for (const auto& w : words) h << "<li>" << esc(w) << "</li>\n";
+    h << "</ul>\n";
+  }
   h << "<p>" << esc(d.stderr_method) << ".</p>\n";
   h << "<h2>The ladder</h2>\n<p>Rule: " << esc(d.rule) << ".</p>\n";
   for (size_t s = 0; s < d.steps.size(); ++s) {
@@ -278,7 +336,9 @@ std::string write_report(const Diagnosis& d, const std::vector<TimeSeries>& file
     for (const auto& s : r.segments)
       h << "<tr><td></td><td>" << esc(s.kind) << "</td><td>" << fmt(s.t0_s, 4) << "-" << fmt(s.t1_s, 4) << "</td><td>"
         << fmt(s.rms_heading_deg, 3) << "</td><td>" << fmt(s.max_heading_deg, 3) << "</td><td>"
-        << (std::isfinite(s.speed_loss) ? fmt(100 * s.speed_loss, 2) + " %" : std::string()) << "</td><td>"
+        << (std::isfinite(s.speed_loss) ? (std::abs(s.speed_loss) < 5e-4 ? std::string("0 %") : fmt(100 * s.speed_loss, 2) + " %")
+                                        : std::string())
+        << "</td><td>"
         << esc(s.verdict) << "</td></tr>\n";
   }
   h << "</table>\n<p>Machine-readable: <a href=\"diagnosis.json\">diagnosis.json</a>.</p>\n";
