@@ -288,6 +288,40 @@ TEST(Hidden, APairThatOnlyTogetherExplainsTheData) {
   EXPECT_GE(fall(d), 0.7) << summary(d);
 }
 
+TEST(Hidden, OneHelmInEveryRunEndsWithOneHelm) {
+  // One residual helm, the same in every run, and a strong cubic: before the
+  // cubic is in, one helm cannot fit every run, so step 1 takes the per-file
+  // helm; once the cubic is in, the backward step finds one value for every
+  // file as good and keeps the smaller model. It used to end with four helm
+  // values of -0.598, -0.599, -0.599, -0.616 deg where one would do.
+  const Ship s = ship_from_args("nomoto1+rudder_bias+cubic_yaw",
+                                {"K=0.06", "T=25", "cubic_yaw.p=3000", "rudder_bias.bias_deg=-0.8"});
+  const Diagnosis d = diagnose(zigzags(s, 31, kCampaign), builtin());
+  EXPECT_TRUE(d.final.per_file.empty()) << summary(d);
+  EXPECT_EQ(std::count(d.missing_effects.begin(), d.missing_effects.end(), "rudder_bias"), 1) << summary(d);
+  EXPECT_EQ(std::count(d.missing_effects.begin(), d.missing_effects.end(), "cubic_yaw"), 1) << summary(d);
+  EXPECT_NEAR(param(d.final, "rudder_bias.bias_deg"), -0.8, 0.1) << summary(d);
+  EXPECT_NEAR(param(d.final, "cubic_yaw.p"), 3000, 300) << summary(d);
+  EXPECT_GE(fall(d), 0.7) << summary(d);
+}
+
+TEST(Hidden, APairNeitherOfWhichIsSignificantAloneIsAcceptedTogether) {
+  // A strong cubic with a helm: the cubic alone validates 38 % better but its
+  // standard error, from the coloured residual the missing helm leaves, makes
+  // it insignificant; the helm alone does not validate 10 % better. The ladder
+  // used to stop at the base model ("the base model explains the data", with
+  // a residual 45 times the noise); the pair is now tried and accepted, with
+  // one helm, not one per file.
+  const Ship s = ship_from_args("nomoto1+rudder_bias+cubic_yaw",
+                                {"K=0.06", "T=25", "cubic_yaw.p=10000", "rudder_bias.bias_deg=-0.6"});
+  const Diagnosis d = diagnose(zigzags(s, 32, kCampaign), builtin());
+  ASSERT_GE(d.missing_effects.size(), 2u) << summary(d);
+  EXPECT_TRUE(d.final.per_file.empty()) << summary(d);
+  EXPECT_NEAR(param(d.final, "rudder_bias.bias_deg"), -0.6, 0.1) << summary(d);
+  EXPECT_NEAR(param(d.final, "cubic_yaw.p"), 10000, 1000) << summary(d);
+  EXPECT_GE(fall(d), 0.7) << summary(d);
+}
+
 TEST(Hidden, AWrappedCompassHeading) {
   const Ship s = ship_from_args("nomoto1+rudder_bias", {"K=0.06", "T=25", "rudder_bias.bias_deg=-0.7"});
   const auto files = zigzags(s, 19, kCampaign, false, /*heading0=*/350.0, /*compass=*/true);

@@ -201,13 +201,16 @@ std::string summary_text(const Diagnosis& d, double L, double U) {
     << fmt(d.base.validation_rms_heading_deg, 3) << " deg\n";
   for (size_t s = 0; s < d.steps.size(); ++s) {
     const auto& S = d.steps[s];
-    o << "  step " << s + 1 << " from " << S.from << " (" << v << " " << fmt(S.from_validation_rms_deg, 3) << " deg):\n";
+    o << "  " << (S.backward ? "backward step from " : "step " + std::to_string(s + 1) + " from ") << S.from << " ("
+      << v << " " << fmt(S.from_validation_rms_deg, 3) << " deg):\n";
     for (const auto& c : S.candidates)
       o << "    " << (c.accepted ? "* " : "  ") << c.label << ": " << v << " " << fmt(c.validation_rms_heading_deg, 3)
         << " deg; " << c.verdict << "\n";
   }
   o << "  missing effects: ";
-  if (d.missing_effects.empty()) o << "none (the base model explains the data)";
+  if (d.missing_effects.empty())
+    o << (d.unexplained.empty() ? "none (the base model explains the data)"
+                                : "none accepted (the base model does not explain the data: see unexplained)");
   for (size_t i = 0; i < d.missing_effects.size(); ++i) o << (i ? ", " : "") << d.missing_effects[i];
   o << "\n  final " << d.final.label << ": RMS " << fmt(d.final.rms_heading_deg, 3) << " deg, " << v << " "
     << fmt(d.final.validation_rms_heading_deg, 3) << " deg (noise " << fmt(d.noise_deg, 2) << " deg)\n";
@@ -264,7 +267,9 @@ std::string write_report(const Diagnosis& d, const std::vector<TimeSeries>& file
     h << "<p><b>One manoeuvre: none can be held out, so nothing is validated.</b> Every error below is the "
          "fit's own (in sample); an effect may fit this one run without being the ship's.</p>\n";
   h << "<h2>Result</h2>\n<p>Missing effects: <b>";
-  if (d.missing_effects.empty()) h << "none: the base model explains the data";
+  if (d.missing_effects.empty())
+    h << (d.unexplained.empty() ? "none: the base model explains the data"
+                                : "none accepted: the base model does not explain the data (see what is unexplained)");
   for (size_t i = 0; i < d.missing_effects.size(); ++i) h << (i ? ", " : "") << esc(d.missing_effects[i]);
   h << "</b>. Final model <code>" << esc(d.final.label) << "</code>: RMS heading error "
     << fmt(d.final.rms_heading_deg, 3) << " deg, " << v << " " << fmt(d.final.validation_rms_heading_deg, 3)
@@ -283,7 +288,8 @@ std::string write_report(const Diagnosis& d, const std::vector<TimeSeries>& file
   h << "<h2>The ladder</h2>\n<p>Rule: " << esc(d.rule) << ".</p>\n";
   for (size_t s = 0; s < d.steps.size(); ++s) {
     const auto& S = d.steps[s];
-    h << "<h3>Step " << s + 1 << ": from <code>" << esc(S.from) << "</code> (" << v << " "
+    h << "<h3>" << (S.backward ? std::string("Backward step") : "Step " + std::to_string(s + 1)) << ": from <code>"
+      << esc(S.from) << "</code> (" << v << " "
       << fmt(S.from_validation_rms_deg, 3) << " deg)</h3>\n";
     h << "<table><tr><th>candidate</th><th>RMS [deg]</th><th>" << v << " [deg]</th><th>Wald / threshold</th>"
          "<th>added params</th><th>verdict</th></tr>\n";

@@ -2,6 +2,7 @@
 #include <atomic>
 #include <cstdint>
 #include <cmath>
+#include <functional>
 #include <mutex>
 #include <thread>
 #include <sstream>
@@ -48,6 +49,19 @@ std::vector<std::pair<std::string, double>> nested_start(const FitResult& parent
     if (child.find_param(n)) s.push_back({n, parent.params[i]});
   }
   return s;
+}
+
+/// f(0) ... f(n - 1) on the machine's cores (each index once; the results
+/// must not depend on the order they finish in).
+void parallel_for(size_t n, const std::function<void(size_t)>& f) {
+  std::atomic<size_t> next{0};
+  auto worker = [&] {
+    for (size_t j = next++; j < n; j = next++) f(j);
+  };
+  const size_t nthreads = std::max<size_t>(1, std::min<size_t>(n, std::thread::hardware_concurrency()));
+  std::vector<std::thread> pool;
+  for (size_t w = 0; w < nthreads; ++w) pool.emplace_back(worker);
+  for (auto& th : pool) th.join();
 }
 
 /// A fit that may be ranked on its whole run (single shooting, or segments
@@ -103,6 +117,8 @@ struct Ladder {
         if (j != skip) o.start_states.push_back({f.psi0_deg, f.r0_degps, f.rdot0_degps2});
       }
       for (size_t k = 0; k < states->per_file.size(); ++k) {
+        // (a parameter the candidate holds shared starts from its mean, in `start`)
+        if (std::find(per_file.begin(), per_file.end(), states->per_file[k]) == per_file.end()) continue;
         std::vector<double> v;
         for (size_t j = 0; j < states->files.size(); ++j)
           if (j != skip) v.push_back(states->files[j].per_file_values[k]);
@@ -243,95 +259,13 @@ struct Ladder {
     e->validation_rms_heading_deg = std::sqrt(ss / static_cast<double>(count));
   }
 
-  /// Fits and judges one model; parent: the model it extends (null for the base).
-  Evaluation evaluate_candidate(const std::string& spec, const std::string& effect_name, bool per_file_form,
-                                const Evaluation* parent) const {
-    Evaluation e;
-    e.model = spec;
-    e.effect = effect_name;
-    const Model model = Model::parse(spec);
-    const Effect* effect = nullptr;
-    for (const auto& x : model.effects())
-      if (x->name() == effect_name) effect = x.get();
-    if (parent)  // (those of an effect this candidate replaces leave with it)
-      for (const auto& n : parent->per_file)
-        if (model.find_param(n)) e.per_file.push_back(n);
-    if (per_file_form && effect) {
-      e.form = "per file";
-      for (const auto& p : effect->params())
-        if (p.per_file) e.per_file.push_back(effect_name + "." + p.name);
-    }
-    e.label = spec;
-    for (size_t i = 0; i < e.per_file.size(); ++i)
-      e.label += (i ? ", " : " (per file: ") + e.per_file[i] + (i + 1 == e.per_file.size() ? ")" : "");
-    e.added_parameters = effect ? (per_file_form ? effect->added_parameters() * files.size()
-                                                 : effect->added_parameters())
-                                : 0;
-    const auto nested = parent ? nested_start(parent->fit, model) : std::vector<std::pair<std::string, double>>{};
-    // the effect's own start, from what the diagnosis knows (the residual's line)
-    const auto ps = effect ? effect->params() : std::vector<ParamInfo>{};
-    std::vector<double> s0(ps.size());
-    if (effect) effect->start(summary, s0.data());
-    auto start = nested;
-    for (size_t j = 0; j < ps.size(); ++j) start.push_back({effect_name + "." + ps[j].name, s0[j]});
-    e.fit = fit_from_starts(&e, start, effect, parent ? &parent->fit : nullptr);
-    // (an effect that does not hold its parent as a special case may fit worse: a result)
-    bool extends = !effect || effect->extends_parent();
-    if (effect && parent)  // (or it replaces its own special case, which the parent holds)
-      for (const auto& g : effect->generalises())
-        extends = extends || Model::parse(parent->model).has_effect(g);
-    // (1 %: the fits' own stopping tolerance is a fraction of that)
-    auto worse = [&](const FitResult& f) {
-      return !(f.sim_rms_heading_deg <= parent->rms_heading_deg * 1.01 + 1e-9);
-    };
-    if (parent && effect && extends && worse(e.fit)) {
-      // Refitted from the model it extends itself: the effect's parameters
-      // where it vanishes (a rate limit at its largest rate; a second order
-      // with T3 = T2, its zero cancelling its pole), so the fit starts at the
-      // parent's error; only if that fails too is it a failed fit.
-      auto strict = nested;
-      for (size_t j = 0; j < ps.size(); ++j)
-        strict.push_back({effect_name + "." + ps[j].name,
-                          std::isfinite(ps[j].null_value) ? ps[j].null_value
-                                                          : std::isfinite(ps[j].upper) ? ps[j].upper : s0[j]});
-      if (effect->makes_second_order() && model.find_param("nomoto2.T1")) {
-        double T1 = 0;
-        for (const auto& [n, v] : strict)
-          if (n == "nomoto2.T1") T1 = v;
-        const double t2 = 0.1 * std::max(std::abs(T1), 1.0);
-        strict.push_back({"nomoto2.T2", t2});
-        strict.push_back({"nomoto2.T3", t2});
-      }
-      FitResult r = fit_model(files, e.model, options_for(e.per_file, strict, &parent->fit));
-      count_fit(e);
-      if (rankable(r) && r.converged && r.sim_rms_heading_deg < e.fit.sim_rms_heading_deg) e.fit = r;
-    }
-    e.rms_heading_deg = e.fit.sim_rms_heading_deg;
-
-    // may it be ranked?
-    e.valid = true;
-    e.status = "ok";
-    auto invalid = [&](const std::string& why) {
-      if (e.valid) e.status = why;
-      e.valid = false;
-    };
-    if (!e.fit.converged) invalid("failed fit: " + e.fit.termination);
-    // (continuity: multiple shooting joined by penalties, judged on the whole run like single shooting)
-    if (e.fit.shooting != "single" && e.fit.shooting != "continuity")
-      invalid("the fit switched to multiple shooting (the whole-run simulation collapses or diverges): "
-              "not ranked on its segment-wise error");
-    if (!std::isfinite(e.fit.sim_rms_heading_deg)) invalid("the whole-run simulation diverges");
-    for (size_t i = 0; i < e.fit.names.size(); ++i)
-      if (!e.fit.fixed[i] && !std::isfinite(e.fit.stderr_[i]))
-        invalid("unbounded standard error of " + e.fit.names[i] + ": the data do not determine it");
-    if (parent && e.valid && extends && worse(e.fit))
-      invalid("fits worse than the model it extends (" + fmt(e.rms_heading_deg) + " against " +
-              fmt(parent->rms_heading_deg) + " deg): a failed fit, not a result");
-    if (e.valid) validate(&e);
-    else e.validation_rms_heading_deg = INFINITY;
-
-    // significance of the effect's own parameters against their null values
-    if (effect && e.valid) {
+  /// The Wald test of `effect_name`'s parameters in e's fit against the
+  /// values where the effect vanishes (sets e.wald, e.wald_threshold,
+  /// e.significant, e.vanishes).
+  void judge_significance(Evaluation& e, const Model& model, const Effect& effect,
+                          const std::string& effect_name) const {
+    const auto ps = effect.params();
+    {
       double w = 0;
       double dof = 0;
       bool vanished = true;  // every parameter with a null value sits on it (a bound)
@@ -374,6 +308,101 @@ struct Ladder {
         e.significant = true;  // no parameter with a null value: validation alone
       }
     }
+  }
+
+  /// Fits and judges one model; parent: the model it extends (null for the base).
+  /// `shared_from`: the backward step, `parent`'s own model with effect
+  /// `effect_name` made one value for every file (a smaller model: it may fit
+  /// worse, which is its result).
+  Evaluation evaluate_candidate(const std::string& spec, const std::string& effect_name, bool per_file_form,
+                                const Evaluation* parent, bool shared_from = false) const {
+    Evaluation e;
+    e.model = spec;
+    e.effect = effect_name;
+    const Model model = Model::parse(spec);
+    const Effect* effect = nullptr;
+    for (const auto& x : model.effects())
+      if (x->name() == effect_name) effect = x.get();
+    if (parent)  // (those of an effect this candidate replaces leave with it)
+      for (const auto& n : parent->per_file)
+        if (model.find_param(n) && !(shared_from && n.rfind(effect_name + ".", 0) == 0)) e.per_file.push_back(n);
+    if (per_file_form && effect) {
+      e.form = "per file";
+      for (const auto& p : effect->params())
+        if (p.per_file) e.per_file.push_back(effect_name + "." + p.name);
+    }
+    e.label = spec;
+    for (size_t i = 0; i < e.per_file.size(); ++i)
+      e.label += (i ? ", " : " (per file: ") + e.per_file[i] + (i + 1 == e.per_file.size() ? ")" : "");
+    e.added_parameters = effect ? (per_file_form ? effect->added_parameters() * files.size()
+                                                 : effect->added_parameters())
+                                : 0;
+    const auto nested = parent ? nested_start(parent->fit, model) : std::vector<std::pair<std::string, double>>{};
+    // the effect's own start, from what the diagnosis knows (the residual's line)
+    const auto ps = effect ? effect->params() : std::vector<ParamInfo>{};
+    std::vector<double> s0(ps.size());
+    if (effect) effect->start(summary, s0.data());
+    auto start = nested;
+    if (!shared_from)  // (made shared, it starts from its mean over the files: in `nested`)
+      for (size_t j = 0; j < ps.size(); ++j) start.push_back({effect_name + "." + ps[j].name, s0[j]});
+    e.fit = fit_from_starts(&e, start, effect, parent ? &parent->fit : nullptr);
+    // (an effect that does not hold its parent as a special case may fit worse: a result)
+    bool extends = !effect || effect->extends_parent();
+    if (effect && parent)  // (or it replaces its own special case, which the parent holds)
+      for (const auto& g : effect->generalises())
+        extends = extends || Model::parse(parent->model).has_effect(g);
+    // (1 %: the fits' own stopping tolerance is a fraction of that)
+    auto worse = [&](const FitResult& f) {
+      return !(f.sim_rms_heading_deg <= parent->rms_heading_deg * 1.01 + 1e-9);
+    };
+    if (parent && effect && extends && !shared_from && worse(e.fit)) {
+      // Refitted from the model it extends itself: the effect's parameters
+      // where it vanishes (a rate limit at its largest rate; a second order
+      // with T3 = T2, its zero cancelling its pole), so the fit starts at the
+      // parent's error; only if that fails too is it a failed fit.
+      auto strict = nested;
+      for (size_t j = 0; j < ps.size(); ++j)
+        strict.push_back({effect_name + "." + ps[j].name,
+                          std::isfinite(ps[j].null_value) ? ps[j].null_value
+                                                          : std::isfinite(ps[j].upper) ? ps[j].upper : s0[j]});
+      if (effect->makes_second_order() && model.find_param("nomoto2.T1")) {
+        double T1 = 0;
+        for (const auto& [n, v] : strict)
+          if (n == "nomoto2.T1") T1 = v;
+        const double t2 = 0.1 * std::max(std::abs(T1), 1.0);
+        strict.push_back({"nomoto2.T2", t2});
+        strict.push_back({"nomoto2.T3", t2});
+      }
+      FitResult r = fit_model(files, e.model, options_for(e.per_file, strict, &parent->fit));
+      count_fit(e);
+      if (rankable(r) && r.converged && r.sim_rms_heading_deg < e.fit.sim_rms_heading_deg) e.fit = r;
+    }
+    e.rms_heading_deg = e.fit.sim_rms_heading_deg;
+
+    // may it be ranked?
+    e.valid = true;
+    e.status = "ok";
+    auto invalid = [&](const std::string& why) {
+      if (e.valid) e.status = why;
+      e.valid = false;
+    };
+    if (!e.fit.converged) invalid("failed fit: " + e.fit.termination);
+    // (continuity: multiple shooting joined by penalties, judged on the whole run like single shooting)
+    if (e.fit.shooting != "single" && e.fit.shooting != "continuity")
+      invalid("the fit switched to multiple shooting (the whole-run simulation collapses or diverges): "
+              "not ranked on its segment-wise error");
+    if (!std::isfinite(e.fit.sim_rms_heading_deg)) invalid("the whole-run simulation diverges");
+    for (size_t i = 0; i < e.fit.names.size(); ++i)
+      if (!e.fit.fixed[i] && !std::isfinite(e.fit.stderr_[i]))
+        invalid("unbounded standard error of " + e.fit.names[i] + ": the data do not determine it");
+    if (parent && e.valid && extends && !shared_from && worse(e.fit))
+      invalid("fits worse than the model it extends (" + fmt(e.rms_heading_deg) + " against " +
+              fmt(parent->rms_heading_deg) + " deg): a failed fit, not a result");
+    if (e.valid) validate(&e);
+    else e.validation_rms_heading_deg = INFINITY;
+
+    // significance of the effect's own parameters against their null values
+    if (effect && e.valid) judge_significance(e, model, *effect, effect_name);
     return e;
   }
 };
@@ -520,9 +549,8 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
       }
       L.fits_planned = L.fits_done + static_cast<size_t>(std::ceil(per * static_cast<double>(jobs.size())));
     }
-    std::atomic<size_t> next{0};
-    auto worker = [&] {
-      for (size_t j = next++; j < jobs.size(); j = next++) {
+    parallel_for(jobs.size(), [&](size_t j) {
+      {
         const std::string spec = spec_plus(current.model, jobs[j].first);
         Evaluation c;
         try {
@@ -540,11 +568,7 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
               (c.valid ? std::string() : " (" + c.status + ")"));
         S.candidates[j] = std::move(c);
       }
-    };
-    const size_t nthreads = std::max<size_t>(1, std::min<size_t>(jobs.size(), std::thread::hardware_concurrency()));
-    std::vector<std::thread> pool;
-    for (size_t w = 0; w < nthreads; ++w) pool.emplace_back(worker);
-    for (auto& th : pool) th.join();
+    });
     // the rule
     const double cur = current.validation_rms_heading_deg;
     const double noise = D.noise_deg;
@@ -585,6 +609,109 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
       pass.push_back(static_cast<int>(i));
     }
     if (pass.empty()) {
+      // A pair that only together explains the data: the best candidate that
+      // passes the rule but for its significance (its standard errors come
+      // from the coloured residual the missing partner leaves) is tried with
+      // each other effect; the pair is accepted when it passes the whole rule
+      // and both effects' parameters are significant in it.
+      int lone = -1;
+      for (size_t i = 0; i < S.candidates.size(); ++i) {
+        const auto& c = S.candidates[i];
+        if (!c.valid || c.significant || c.vanishes || !std::isfinite(c.wald)) continue;
+        const double ex = std::sqrt(std::max(0.0, cur * cur - c.validation_rms_heading_deg * c.validation_rms_heading_deg));
+        if (c.validation_rms_heading_deg < cur * (1.0 - opt.margin) && ex >= noise &&
+            (lone < 0 || c.validation_rms_heading_deg < S.candidates[lone].validation_rms_heading_deg))
+          lone = static_cast<int>(i);
+      }
+      int paired = -1;
+      if (lone >= 0) {
+        const Evaluation A = S.candidates[lone];
+        std::vector<std::pair<std::string, bool>> partners;
+        for (const auto& j : jobs)
+          if (j.first != A.effect && !holds_special_case(*make_effect(A.effect), j.first) &&
+              !holds_special_case(*make_effect(j.first), A.effect))
+            partners.push_back(j);
+        std::vector<Evaluation> pairs(partners.size());
+        parallel_for(partners.size(), [&](size_t j) {
+          const std::string spec = spec_plus(A.model, partners[j].first);
+          try {
+            pairs[j] = L.evaluate_candidate(spec, partners[j].first, partners[j].second, &A);
+          } catch (const std::exception& ex) {
+            pairs[j].model = pairs[j].label = spec;
+            pairs[j].effect = partners[j].first;
+            pairs[j].valid = false;
+            pairs[j].status = std::string("could not be fitted: ") + ex.what();
+          }
+        });
+        for (size_t j = 0; j < pairs.size(); ++j) {
+          auto& P = pairs[j];
+          if (!P.valid) {
+            P.verdict = "not ranked: " + P.status;
+            continue;
+          }
+          Evaluation withA = P;  // A's parameters in the pair's fit
+          L.judge_significance(withA, Model::parse(P.model), *make_effect(A.effect), A.effect);
+          const double ex =
+              std::sqrt(std::max(0.0, cur * cur - P.validation_rms_heading_deg * P.validation_rms_heading_deg));
+          if (!(P.validation_rms_heading_deg < cur * (1.0 - opt.margin)) || ex < noise) {
+            P.verdict = "together with " + A.effect + ": " + L.judged() + " error " + fmt(P.validation_rms_heading_deg) +
+                        " deg is not " + fmt(100 * opt.margin) + " % below " + fmt(cur) + " deg";
+          } else if (P.vanishes || withA.vanishes) {
+            P.verdict = "together with " + A.effect + ": an effect sits where it vanishes";
+          } else if (!P.significant || !withA.significant) {
+            P.verdict = "together with " + A.effect + ": not significant (Wald " + fmt(withA.wald) + " and " +
+                        fmt(P.wald) + ")";
+          } else {  // passes the whole rule together
+            if (paired < 0 || P.validation_rms_heading_deg < pairs[paired].validation_rms_heading_deg)
+              paired = static_cast<int>(j);
+            P.verdict = "accepted together with " + A.effect + ": " + L.judged() + " " + fmt(cur) + " -> " +
+                        fmt(P.validation_rms_heading_deg) + " deg, Wald " + fmt(withA.wald) + " (" + A.effect +
+                        ") and " + fmt(P.wald) + " (" + P.effect + ") >= " + fmt(P.wald_threshold);
+          }
+        }
+        // ties, as in a step: within the margin of the best pair, the one adding fewer parameters
+        if (paired >= 0) {
+          int lean = paired;
+          for (size_t j = 0; j < pairs.size(); ++j)
+            if (pairs[j].verdict.rfind("accepted", 0) == 0 &&
+                pairs[j].validation_rms_heading_deg * (1.0 - opt.margin) <= pairs[paired].validation_rms_heading_deg &&
+                pairs[j].added_parameters < pairs[lean].added_parameters)
+              lean = static_cast<int>(j);
+          paired = lean;
+        }
+        for (size_t j = 0; j < pairs.size(); ++j)
+          if (static_cast<int>(j) != paired && pairs[j].verdict.rfind("accepted", 0) == 0)
+            pairs[j].verdict = "passes the rule together with " + A.effect + ", but " + pairs[paired].label +
+                               (pairs[j].added_parameters > pairs[paired].added_parameters
+                                    ? " is as good with fewer parameters"
+                                    : " validates better");
+        if (paired >= 0) {
+          S.candidates[lone].verdict += "; alone, but with a partner it is accepted below";
+          const size_t at = S.candidates.size();
+          for (auto& P : pairs) S.candidates.push_back(std::move(P));
+          auto& c = S.candidates[at + paired];
+          c.accepted = true;
+          c.added_parameters += A.added_parameters;
+          S.accepted = static_cast<int>(at + paired);
+          L.say("diagnose: accepted " + c.label);
+          for (const std::string& e : {A.effect, c.effect}) {
+            for (const auto& g : make_effect(e)->generalises()) {
+              if (std::find(in_model.begin(), in_model.end(), g) == in_model.end()) continue;
+              in_model.erase(std::remove(in_model.begin(), in_model.end(), g), in_model.end());
+              D.missing_effects.erase(std::remove(D.missing_effects.begin(), D.missing_effects.end(), g),
+                                      D.missing_effects.end());
+            }
+            D.missing_effects.push_back(e);
+            in_model.push_back(e);
+          }
+          current = c;
+          analysed = false;
+          D.accepted_path.push_back(c);
+          D.steps.push_back(std::move(S));
+          continue;
+        }
+        for (auto& P : pairs) S.candidates.push_back(std::move(P));
+      }
       D.steps.push_back(std::move(S));
       break;
     }
@@ -643,6 +770,83 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
     analysed = false;
     D.accepted_path.push_back(c);
     D.steps.push_back(std::move(S));
+  }
+  // The backward step: is every choice still needed now that the later
+  // effects are in? Each per-file effect made one value for every file, and
+  // each accepted effect left out, is judged against the final model by the
+  // same margin: where the bigger model does not validate 10 % better, the
+  // smaller is kept (the smallest model the data support). One pass; the
+  // best smaller model wins.
+  if (!D.missing_effects.empty()) {
+    LadderStep B;
+    B.backward = true;
+    B.from = current.label;
+    B.from_validation_rms_deg = current.validation_rms_heading_deg;
+    std::vector<std::pair<std::string, std::string>> smaller;  // spec, effect made shared ("" : left out)
+    std::vector<std::string> effects_pf;
+    for (const auto& n : current.per_file) {
+      const std::string e = n.substr(0, n.find('.'));
+      if (std::find(effects_pf.begin(), effects_pf.end(), e) == effects_pf.end()) effects_pf.push_back(e);
+    }
+    for (const auto& e : effects_pf) smaller.push_back({current.model, e});
+    std::vector<std::string> left_out;
+    for (const auto& e : D.missing_effects) {
+      std::string spec, part;
+      std::istringstream in(current.model);
+      while (std::getline(in, part, '+'))
+        if (part != e) spec += (spec.empty() ? "" : "+") + part;
+      if (spec != current.model) smaller.push_back({spec, ""}), left_out.push_back(e);
+    }
+    B.candidates.resize(smaller.size());
+    parallel_for(smaller.size(), [&](size_t j) {
+      const auto& [spec, shared] = smaller[j];
+      try {
+        B.candidates[j] = L.evaluate_candidate(spec, shared, false, &current, true);
+      } catch (const std::exception& ex) {
+        B.candidates[j].model = B.candidates[j].label = spec;
+        B.candidates[j].valid = false;
+        B.candidates[j].status = std::string("could not be fitted: ") + ex.what();
+      }
+    });
+    size_t k = 0;  // the left-out effects, in order
+    int keep = -1;
+    for (size_t j = 0; j < B.candidates.size(); ++j) {
+      auto& c = B.candidates[j];
+      const std::string what = smaller[j].second.empty() ? "without " + left_out[k++]
+                                                         : smaller[j].second + " one value for every file";
+      c.effect = smaller[j].second.empty() ? left_out[k - 1] : smaller[j].second;
+      c.form = smaller[j].second.empty() ? "left out" : "shared";
+      if (!c.valid) {
+        c.verdict = what + ": not ranked: " + c.status;
+        continue;
+      }
+      const double cur = current.validation_rms_heading_deg;
+      if (cur < c.validation_rms_heading_deg * (1.0 - opt.margin)) {
+        c.verdict = what + ": " + current.label + " validates 10 % better (" + fmt(cur) + " deg): still needed";
+        continue;
+      }
+      c.verdict = what + ": not 10 % worse than " + current.label + " (" + fmt(cur) + " deg)";
+      if (keep < 0 || c.validation_rms_heading_deg < B.candidates[keep].validation_rms_heading_deg)
+        keep = static_cast<int>(j);
+    }
+    if (keep >= 0) {
+      auto& c = B.candidates[keep];
+      c.accepted = true;
+      c.verdict += ": the smaller model is kept";
+      B.accepted = keep;
+      if (c.form == "left out")
+        D.missing_effects.erase(std::remove(D.missing_effects.begin(), D.missing_effects.end(), c.effect),
+                                D.missing_effects.end());
+      D.indistinguishable.push_back({c.label, current.label,
+                                     "the backward step: " + current.label + " does not validate 10 % better than " +
+                                         c.label + " (" + fmt(current.validation_rms_heading_deg) + " against " +
+                                         fmt(c.validation_rms_heading_deg) + " deg): the smaller is kept"});
+      L.say("diagnose: backward step keeps " + c.label);
+      current = c;
+      analysed = false;
+      D.accepted_path.push_back(c);
+    }
+    D.steps.push_back(std::move(B));
   }
   D.final = current;
   if (!analysed) analyse_residuals(files, current.fit, &D);

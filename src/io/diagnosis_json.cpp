@@ -92,6 +92,7 @@ json to_json(const Diagnosis& d) {
     for (const auto& c : s.candidates) {
       json j = to_json(c);
       j["from"] = s.from;
+      j["backward"] = s.backward;
       ladder.push_back(j);
     }
   json untestable = json::array();

@@ -94,6 +94,10 @@ struct LadderStep {
   double from_validation_rms_deg = NAN;
   std::vector<Evaluation> candidates;
   int accepted = -1;                   ///< index into candidates, -1: none
+  /// The backward step after the ladder: its candidates are the final model
+  /// smaller (an effect made one value for every file, or left out); one is
+  /// accepted when the bigger model does not validate 10 % better.
+  bool backward = false;
 };
 
 struct Untestable {
