@@ -192,8 +192,10 @@ struct NodeArgs {
   NodeCommon get() const {
     NodeCommon c = common;
     c.clock = clock == "lockstep" ? Clock::kLockstep : Clock::kRealtime;
-    if (!(c.dt > 0)) throw std::invalid_argument("--dt must be > 0");
-    if (!(c.timeout_s > 0)) throw std::invalid_argument("--timeout must be > 0");
+    if (!(std::isfinite(c.dt) && c.dt > 0 && c.dt <= 60))
+      throw std::invalid_argument("--dt " + flag_number(c.dt) + ": must be a number in (0, 60] s");
+    if (!(std::isfinite(c.timeout_s) && c.timeout_s > 0 && c.timeout_s <= 3600))
+      throw std::invalid_argument("--timeout " + flag_number(c.timeout_s) + ": must be a number in (0, 3600] s");
     return c;
   }
 };

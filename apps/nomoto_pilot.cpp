@@ -4,7 +4,9 @@
 //
 // Answers each state as it arrives; without SHIP_STATE for --timeout it raises
 // an alarm and (realtime) commands midships or holds.
+#include <cmath>
 #include <cstdio>
+#include <stdexcept>
 
 #include "cli_common.hpp"
 
@@ -23,6 +25,10 @@ int main(int argc, char** argv) {
   if (const int rc = nomoto::cli::parse_or_exit(app, argc, argv); rc >= 0) return rc;
   try {
     o.common = node.get();
+    // (NaN: not given, the first heading heard)
+    if (std::isinf(o.setpoint_deg) || (std::isfinite(o.setpoint_deg) && std::abs(o.setpoint_deg) > 1e5))
+      throw std::invalid_argument("--setpoint " + nomoto::cli::flag_number(o.setpoint_deg) +
+                                  ": must be a course within +-1e5 deg");
     o.law = law.spec();
     nomoto::cli::install_stop_handlers();
     return nomoto::run_pilot_node(o);

@@ -5,7 +5,9 @@
 // Realtime: ticks on a monotonic clock and uses the latest rudder it holds.
 // Lockstep: publishes state k, integrates to k+1 once the rudder state
 // answering k arrives (publishing k again after --timeout while it waits).
+#include <cmath>
 #include <cstdio>
+#include <stdexcept>
 
 #include "cli_common.hpp"
 
@@ -30,6 +32,14 @@ int main(int argc, char** argv) {
   if (const int rc = nomoto::cli::parse_or_exit(app, argc, argv); rc >= 0) return rc;
   try {
     o.common = node.get();
+    // a run of at most 10^8 ticks (a day at 1 kHz), every value a finite number
+    if (!(std::isfinite(o.duration_s) && o.duration_s >= 0 && o.duration_s / o.common.dt <= 1e8))
+      throw std::invalid_argument("--duration " + nomoto::cli::flag_number(o.duration_s) +
+                                  ": must be a number in [0, 1e8 x --dt] s");
+    if (!std::isfinite(o.heading0_deg) || std::abs(o.heading0_deg) > 1e5)
+      throw std::invalid_argument("--heading0: must be a number within +-1e5 deg");
+    if (!(std::isfinite(o.max_rate_hz) && o.max_rate_hz >= 0))
+      throw std::invalid_argument("--max-rate: must be a number >= 0");
     plugins.load();  // before the model that names their effects is parsed
     const nomoto::Ship ship = ship_args.build();
     nomoto::cli::install_stop_handlers();

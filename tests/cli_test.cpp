@@ -681,3 +681,42 @@ TEST(HonestInputs, OneManoeuvreIsNotValidatedAndSaysSo) {
   EXPECT_TRUE(j["base"]["validation_rms_heading_deg"].is_null());
   for (const auto& p : j["path"]) EXPECT_TRUE(p["validation_rms_heading_deg"].is_null());
 }
+
+TEST(BadFlags, TheProcessesRefuseValuesNoRunCanHave) {
+  // --dt inf used to hang nomoto-ship, --duration nan report
+  // "-9223372036854775807 steps" with rc 0, -5 and 1e12 die in vector::reserve
+  // and bad_alloc; nomoto-pilot took --setpoint 1e300. Each is refused, exit 2,
+  // before any LCM is opened.
+  const auto bin = std::filesystem::path(NOMOTO_CLI).parent_path();
+  const std::string ship = (bin / "nomoto-ship").string() + " --ship " + nomoto::test::ship_path("nomoto_freighter.toml");
+  for (const auto& [cmd, words] : std::vector<std::pair<std::string, std::string>>{
+           {ship + " --dt inf", "--dt inf"},
+           {ship + " --duration nan", "--duration nan"},
+           {ship + " --duration -5", "--duration -5"},
+           {ship + " --duration 1e12", "--duration 1000000000000"},
+           {(bin / "nomoto-pilot").string() + " --setpoint 1e300", "--setpoint 1"},
+           {(bin / "nomoto-gear").string() + " --timeout nan", "--timeout nan"}}) {
+    FILE* p = popen(("timeout 20 " + cmd + " 2>&1").c_str(), "r");
+    std::string text;
+    std::array<char, 4096> buf{};
+    while (size_t n = fread(buf.data(), 1, buf.size(), p)) text.append(buf.data(), n);
+    EXPECT_EQ(WEXITSTATUS(pclose(p)), 2) << cmd << "\n" << text;
+    EXPECT_NE(text.find(words), std::string::npos) << cmd << "\n" << text;
+  }
+}
+
+TEST(BadFlags, SetpointOnStdinSendsOnlyWholeDecimalCourses) {
+  // "20abc" was sent as 20, "0x10" as 16, "2O" as 2, and one "nan" ended the
+  // input. Each is refused with a message and the input goes on (in-process
+  // LCM, memq://: no network; no autopilot, so the one order sent is not taken: exit 4).
+  const std::string in = tmp("courses.txt");
+  std::ofstream(in) << "20abc\n0x10\n2O\nnan\n\n   \n15\n";
+  auto o = sh("setpoint --lcm-url memq:// --confirm 0.1 < " + in);
+  EXPECT_EQ(o.code, 4) << o.text;
+  for (const char* bad : {"'20abc'", "'0x10'", "'2O'", "'nan'"})
+    EXPECT_TRUE(has(o, std::string(bad) + " is not a course in degrees")) << o.text;
+  EXPECT_TRUE(has(o, "HEADING_SETPOINT 15.000 deg sent")) << o.text;
+  EXPECT_FALSE(has(o, "HEADING_SETPOINT 20.000")) << o.text;
+  EXPECT_FALSE(has(o, "HEADING_SETPOINT 16.000")) << o.text;
+  EXPECT_FALSE(has(o, "HEADING_SETPOINT 2.000")) << o.text;
+}

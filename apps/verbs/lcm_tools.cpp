@@ -73,10 +73,16 @@ class SetpointVerb final : public Verb {
     std::string line;
     while (std::getline(std::cin, line)) {
       if (line.empty() || line[0] == '#') continue;
+      // the whole line one decimal number of degrees (not "20abc", "2O", "0x10", "nan")
+      const size_t a = line.find_first_not_of(" \t\r"), b = line.find_last_not_of(" \t\r");
+      const std::string word = a == std::string::npos ? std::string() : line.substr(a, b - a + 1);
+      if (word.empty()) continue;
       char* end = nullptr;
-      const double c = std::strtod(line.c_str(), &end);
-      if (end == line.c_str()) {
-        std::fprintf(stderr, "nomoto: '%s' is not a course in degrees; ignored\n", line.c_str());
+      const double c = std::strtod(word.c_str(), &end);
+      const bool decimal = !word.empty() && word.find_first_not_of("+-.0123456789eE") == std::string::npos;
+      if (!decimal || end != word.c_str() + word.size() || !std::isfinite(c) || std::abs(c) > 1e5) {
+        std::fprintf(stderr, "nomoto setpoint: '%s' is not a course in degrees (a decimal number within +-1e5); "
+                     "ignored, nothing sent\n", line.c_str());
         continue;
       }
       send(c);
