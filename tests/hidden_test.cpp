@@ -451,6 +451,23 @@ TEST(Hidden, APeriodicDisturbanceOutsideTheCatalogIsUnexplainedThenThePluginExpl
   EXPECT_NEAR(std::abs(param(w.final, "wave_yaw.amplitude_deg")), 20.0, 2.0);
   EXPECT_LT(w.final.validation_rms_heading_deg, 0.7 * w.base.validation_rms_heading_deg) << summary(w);
   for (const auto& u : w.unexplained) EXPECT_NE(u.kind, "periodic") << summary(w);
+  // the phase is an angle (ParamInfo::period 360): each file's wrapped to
+  // [0, 360), near its own (modulo the half turn a negative amplitude makes),
+  // and the value over the files their circular mean, in [0, 360) too (one
+  // file's phase used to be stored as 420 and the mean printed as 277)
+  const auto& f = w.final.fit;
+  const auto k = std::find(f.per_file.begin(), f.per_file.end(), "wave_yaw.phase_deg") - f.per_file.begin();
+  ASSERT_LT(static_cast<size_t>(k), f.per_file.size()) << summary(w);
+  for (size_t i = 0; i < f.files.size(); ++i) {
+    const double v = f.files[i].per_file_values[k];
+    EXPECT_GE(v, 0.0);
+    EXPECT_LT(v, 360.0);
+    const double off = std::fmod(v - (60 + 85 * i) + 720.0, 180.0);
+    EXPECT_LT(std::min(off, 180.0 - off), 10.0) << "file " << i << ": " << v;
+  }
+  const double mean = param(w.final, "wave_yaw.phase_deg");
+  EXPECT_GE(mean, 0.0);
+  EXPECT_LT(mean, 360.0);
 }
 
 // --- the campaigns of a different simulator ---------------------------------

@@ -214,9 +214,21 @@ std::string summary_text(const Diagnosis& d, double L, double U) {
   for (size_t i = 0; i < d.missing_effects.size(); ++i) o << (i ? ", " : "") << d.missing_effects[i];
   o << "\n  final " << d.final.label << ": RMS " << fmt(d.final.rms_heading_deg, 3) << " deg, " << v << " "
     << fmt(d.final.validation_rms_heading_deg, 3) << " deg (noise " << fmt(d.noise_deg, 2) << " deg)\n";
-  for (size_t i = 0; i < d.final.fit.names.size(); ++i)
-    o << "    " << d.final.fit.names[i] << " = " << fmt(d.final.fit.params[i], 6) << " +- "
-      << fmt(d.final.fit.stderr_[i], 3) << "\n";
+  for (size_t i = 0; i < d.final.fit.names.size(); ++i) {
+    const auto& f = d.final.fit;
+    size_t k = f.per_file.size();
+    for (size_t q = 0; q < f.per_file.size(); ++q)
+      if (f.per_file[q] == f.names[i]) k = q;
+    if (k == f.per_file.size()) {
+      o << "    " << f.names[i] << " = " << fmt(f.params[i], 6) << " +- " << fmt(f.stderr_[i], 3) << "\n";
+      continue;
+    }
+    // per file: each file's value, never one mean for all
+    o << "    " << f.names[i] << ", per file:";
+    for (const auto& ff : f.files)
+      o << " " << stem(ff.file) << " " << fmt(ff.per_file_values[k], 4) << " +- " << fmt(ff.per_file_stderr[k], 2) << ";";
+    o << "\n";
+  }
   if (const std::string n = describe(norrbin_form(d.final.fit)); !n.empty()) o << "    " << n << "\n";
   for (const auto& w : in_words(d, L, U)) o << "    " << w << "\n";
   for (const auto& u : d.untestable) o << "  untestable: " << u.effect << ": " << u.reason << "\n";

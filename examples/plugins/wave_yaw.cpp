@@ -34,6 +34,7 @@ class WaveYaw final : public nomoto::Effect {
     nomoto::ParamInfo phi{"phase_deg", "deg", -720.0, 720.0, 0.0, "phase at t = 0 of the run"};
     phi.scale = 10.0;
     phi.per_file = true;
+    phi.period = 360.0;  // reported wrapped to [0, 360), their circular mean over the files
     return {a, p, phi};
   }
   bool has_forcing() const override { return true; }

@@ -1214,8 +1214,24 @@ FitResult solve(const std::vector<TimeSeries>& series, const std::string& spec, 
     R.files[f].per_file_values.assign(pfv.begin() + f * npf, pfv.begin() + (f + 1) * npf);
     R.files[f].per_file_stderr.assign(npf, 0.0);
   }
-  // a per-file parameter is reported as its mean over the files
+  // a per-file parameter is reported as its mean over the files; an angle
+  // modulo a period (a phase) wrapped, each file's and their circular mean
   for (size_t k = 0; k < npf; ++k) {
+    const double period = P.model.param_info(P.pf[k]).period;
+    if (std::isfinite(period) && period > 0) {
+      double c = 0, sn = 0;
+      for (size_t f = 0; f < P.files.size(); ++f) {
+        const double a = 2 * M_PI * pfv[f * npf + k] / period;
+        c += std::cos(a), sn += std::sin(a);
+        double& v = R.files[f].per_file_values[k];
+        v = std::fmod(v, period);
+        if (v < 0) v += period;
+      }
+      double m = std::atan2(sn, c) * period / (2 * M_PI);
+      if (m < 0) m += period;
+      mp[P.pf[k]] = m;
+      continue;
+    }
     double s = 0;
     for (size_t f = 0; f < P.files.size(); ++f) s += pfv[f * npf + k];
     mp[P.pf[k]] = s / static_cast<double>(P.files.size());

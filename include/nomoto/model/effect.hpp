@@ -35,6 +35,11 @@ struct ParamInfo {
   /// May be estimated per file (each manoeuvre its own value: the neutral
   /// rudder of runs in different wind); the diagnosis tries both forms.
   bool per_file = false;
+  /// An angle modulo this (360 for a phase in degrees): a per-file value is
+  /// reported wrapped to [0, period), and the value over the files is their
+  /// circular mean, never the plain mean (60 and 300 deg are 0, not 180);
+  /// NaN: not an angle of that kind (a helm of 0.8 deg is not modulo anything).
+  double period = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// What a fit knows about the data before it starts: equation-error
@@ -185,7 +190,7 @@ using EffectFactory = std::unique_ptr<Effect> (*)();
 /// The version of this interface a plugin was compiled against
 /// (plugin.hpp); bumped whenever Effect, ParamInfo, DataSummary,
 /// YawCoefficients or Signals change layout.
-constexpr int kEffectAbiVersion = 5;
+constexpr int kEffectAbiVersion = 6;
 
 /// Registers a factory under its effect's name(); returns true.
 bool register_effect(EffectFactory factory);
