@@ -15,15 +15,18 @@ struct Out {
   int code;
   std::string text;
 };
-/// Runs nomoto with `args`: its stdout and stderr (or with stdout_only, stdout alone).
-Out sh(const std::string& args, bool stdout_only = false) {
-  const std::string cmd = std::string(NOMOTO_CLI) + " " + args + (stdout_only ? " 2>/dev/null" : " 2>&1");
+/// Runs a shell command line: its exit code and what it printed on stdout.
+Out capture(const std::string& cmd) {
   FILE* p = popen(cmd.c_str(), "r");
   std::string text;
   std::array<char, 4096> buf{};
   while (size_t n = fread(buf.data(), 1, buf.size(), p)) text.append(buf.data(), n);
   const int status = pclose(p);
   return {WEXITSTATUS(status), text};
+}
+/// Runs nomoto with `args`: its stdout and stderr (or with stdout_only, stdout alone).
+Out sh(const std::string& args, bool stdout_only = false) {
+  return capture(std::string(NOMOTO_CLI) + " " + args + (stdout_only ? " 2>/dev/null" : " 2>&1"));
 }
 /// Files in this process's scratch folder, removed at exit, passed or failed.
 std::string tmp(const std::string& name) {
@@ -570,14 +573,7 @@ TEST(FirstContact, AnInstalledNomotoFindsItsShipsByNameAndHasAManPage) {
   const std::string prefix = tmp("prefix");
   ASSERT_EQ(std::system(("cmake --install " + build.string() + " --prefix " + prefix + " > /dev/null").c_str()), 0);
   const std::string nomoto = prefix + "/bin/nomoto";
-  auto run = [&](const std::string& args) {
-    const std::string cmd = "cd " + tmp("") + " && " + nomoto + " " + args + " 2>&1";
-    FILE* p = popen(cmd.c_str(), "r");
-    std::string text;
-    std::array<char, 4096> buf{};
-    while (size_t n = fread(buf.data(), 1, buf.size(), p)) text.append(buf.data(), n);
-    return Out{WEXITSTATUS(pclose(p)), text};
-  };
+  auto run = [&](const std::string& args) { return capture("cd " + tmp("") + " && " + nomoto + " " + args + " 2>&1"); };
   auto o = run("run --ship nomoto_freighter.toml --law hysteresis --duration 60");
   EXPECT_EQ(o.code, 0) << o.text;
   EXPECT_TRUE(has(o, prefix + "/share/nomoto/ships/nomoto_freighter.toml")) << o.text;
@@ -589,11 +585,7 @@ TEST(FirstContact, AnInstalledNomotoFindsItsShipsByNameAndHasAManPage) {
   // the man page holds every verb's --help
   const std::string man = prefix + "/share/man/man1/nomoto.1";
   ASSERT_TRUE(std::filesystem::exists(man));
-  FILE* p = popen(("MANPAGER=cat MANWIDTH=200 man -l " + man + " 2>&1").c_str(), "r");
-  std::string page;
-  std::array<char, 4096> buf{};
-  while (size_t k = fread(buf.data(), 1, buf.size(), p)) page.append(buf.data(), k);
-  pclose(p);
+  const std::string page = capture("MANPAGER=cat MANWIDTH=200 man -l " + man + " 2>&1").text;
   for (const char* s : {"nomoto diagnose", "nomoto setpoint", "--progress", "--plot-prefix", "--switching"})
     EXPECT_NE(page.find(s), std::string::npos) << s;
   for (const char* proc : {"nomoto-ship", "nomoto-gear", "nomoto-pilot", "nomoto-record"})
@@ -696,12 +688,9 @@ TEST(BadFlags, TheProcessesRefuseValuesNoRunCanHave) {
            {ship + " --duration 1e12", "--duration 1000000000000"},
            {(bin / "nomoto-pilot").string() + " --setpoint 1e300", "--setpoint 1"},
            {(bin / "nomoto-gear").string() + " --timeout nan", "--timeout nan"}}) {
-    FILE* p = popen(("timeout 20 " + cmd + " 2>&1").c_str(), "r");
-    std::string text;
-    std::array<char, 4096> buf{};
-    while (size_t n = fread(buf.data(), 1, buf.size(), p)) text.append(buf.data(), n);
-    EXPECT_EQ(WEXITSTATUS(pclose(p)), 2) << cmd << "\n" << text;
-    EXPECT_NE(text.find(words), std::string::npos) << cmd << "\n" << text;
+    const Out o = capture("timeout 20 " + cmd + " 2>&1");
+    EXPECT_EQ(o.code, 2) << cmd << "\n" << o.text;
+    EXPECT_NE(o.text.find(words), std::string::npos) << cmd << "\n" << o.text;
   }
 }
 

@@ -10,6 +10,7 @@
 
 #include "format.hpp"
 #include "nomoto/diagnose/diagnose.hpp"
+#include "nomoto/ident/recording_check.hpp"
 #include "nomoto/model/model.hpp"
 
 namespace nomoto {
@@ -311,6 +312,24 @@ struct Ladder {
   }
 
   /// Fits and judges one model; parent: the model it extends (null for the base).
+  /// evaluate_candidate, or, where the fit throws, the candidate as not
+  /// ranked with the reason (every candidate pool of the ladder: a step, the
+  /// pairs, the backward step).
+  Evaluation try_candidate(const std::string& spec, const std::string& effect_name, bool per_file_form,
+                           const Evaluation* parent, bool shared_from = false) const {
+    try {
+      return evaluate_candidate(spec, effect_name, per_file_form, parent, shared_from);
+    } catch (const std::exception& ex) {
+      Evaluation c;
+      c.model = c.label = spec;
+      c.effect = effect_name;
+      c.valid = false;
+      c.status = std::string("could not be fitted: ") + ex.what();
+      c.validation_rms_heading_deg = INFINITY;
+      return c;
+    }
+  }
+
   /// `shared_from`: the backward step, `parent`'s own model with effect
   /// `effect_name` made one value for every file (a smaller model: it may fit
   /// worse, which is its result).
@@ -444,26 +463,9 @@ void check_campaign(const std::vector<TimeSeries>& files) {
     const auto& d = ts.has_rudder_cmd() ? ts.rudder_cmd_deg : ts.rudder_deg;
     const auto [lo, hi] = std::minmax_element(d.begin(), d.end());
     if (*hi - *lo > 0.5) any_helm = true;
-    // a heading in radians: its change disagrees with the integrated yaw rate
-    // by a factor of 57. Compared over 10 s strides, where the noise is small.
-    if (ts.has_yaw_rate()) {
-      const auto psi = unwrap_deg(ts.heading_deg);
-      double travel_psi = 0, travel_r = 0, turned = 0;
-      size_t a = 0;
-      for (size_t i = 1; i < ts.size(); ++i) {
-        turned += 0.5 * (ts.yaw_rate_degps[i] + ts.yaw_rate_degps[i - 1]) * (ts.t_s[i] - ts.t_s[i - 1]);
-        if (ts.t_s[i] - ts.t_s[a] >= 10.0 || i + 1 == ts.size()) {
-          travel_psi += std::abs(psi[i] - psi[a]);
-          travel_r += std::abs(turned);
-          turned = 0;
-          a = i;
-        }
-      }
-      if (travel_r > 10.0 && travel_psi < travel_r / 10.0)
-        throw std::invalid_argument(name + ": the heading changes by " + fmt(travel_psi) +
-                                    " in all where the integrated yaw rate turns " + fmt(travel_r) +
-                                    " deg: heading_deg looks like radians (it must be degrees)");
-    }
+    // units and signs (a heading in radians, a yaw rate in rad/s or of the
+    // wrong sign): the check every verb that reads a recording makes
+    check_recording_units(ts);
   }
   if (!any_helm)
     throw std::invalid_argument("the rudder never moves (by more than 0.5 deg) in any file: "
@@ -551,18 +553,7 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
     }
     parallel_for(jobs.size(), [&](size_t j) {
       {
-        const std::string spec = spec_plus(current.model, jobs[j].first);
-        Evaluation c;
-        try {
-          c = L.evaluate_candidate(spec, jobs[j].first, jobs[j].second, &current);
-        } catch (const std::exception& ex) {
-          c.model = spec;
-          c.effect = jobs[j].first;
-          c.label = spec;
-          c.valid = false;
-          c.status = std::string("could not be fitted: ") + ex.what();
-          c.validation_rms_heading_deg = INFINITY;
-        }
+        Evaluation c = L.try_candidate(spec_plus(current.model, jobs[j].first), jobs[j].first, jobs[j].second, &current);
         L.say("diagnose: step " + std::to_string(step + 1) + ": " + c.label + ": RMS " + fmt(c.rms_heading_deg) +
               " deg, validation " + fmt(c.validation_rms_heading_deg) + " deg" +
               (c.valid ? std::string() : " (" + c.status + ")"));
@@ -633,15 +624,7 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
             partners.push_back(j);
         std::vector<Evaluation> pairs(partners.size());
         parallel_for(partners.size(), [&](size_t j) {
-          const std::string spec = spec_plus(A.model, partners[j].first);
-          try {
-            pairs[j] = L.evaluate_candidate(spec, partners[j].first, partners[j].second, &A);
-          } catch (const std::exception& ex) {
-            pairs[j].model = pairs[j].label = spec;
-            pairs[j].effect = partners[j].first;
-            pairs[j].valid = false;
-            pairs[j].status = std::string("could not be fitted: ") + ex.what();
-          }
+          pairs[j] = L.try_candidate(spec_plus(A.model, partners[j].first), partners[j].first, partners[j].second, &A);
         });
         for (size_t j = 0; j < pairs.size(); ++j) {
           auto& P = pairs[j];
@@ -799,14 +782,7 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
     }
     B.candidates.resize(smaller.size());
     parallel_for(smaller.size(), [&](size_t j) {
-      const auto& [spec, shared] = smaller[j];
-      try {
-        B.candidates[j] = L.evaluate_candidate(spec, shared, false, &current, true);
-      } catch (const std::exception& ex) {
-        B.candidates[j].model = B.candidates[j].label = spec;
-        B.candidates[j].valid = false;
-        B.candidates[j].status = std::string("could not be fitted: ") + ex.what();
-      }
+      B.candidates[j] = L.try_candidate(smaller[j].first, smaller[j].second, false, &current, true);
     });
     size_t k = 0;  // the left-out effects, in order
     int keep = -1;

@@ -110,6 +110,20 @@ std::vector<PredictedCycle> predict_cycles(const NonlinearLoop& L) {
   auto NL = [&](double A, double w) { return chain_describing_function(L, A, w) * loop_linear_part(L, w); };
   const double a_lo = std::max(chain_threshold(L) * 1.0005, 1e-5), a_hi = std::max(100.0 * L.max_rad, 1000.0 * a_lo);
   const auto [w_lo, w_hi] = frequency_range(L);
+  // the cycle at (A0, w0), with its stability by Loeb: with F = 1 + N L =
+  // U + jV, stable iff dU/dA dV/dw - dU/dw dV/dA > 0
+  auto cycle_at = [&](double A0, double w0) {
+    const double dA = A0 * 1e-3, dw = w0 * 1e-3;
+    const cd FA = (NL(A0 + dA, w0) - NL(A0 - dA, w0)) / (2 * dA);
+    const cd Fw = (NL(A0, w0 + dw) - NL(A0, w0 - dw)) / (2 * dw);
+    PredictedCycle c;
+    c.x_amplitude = A0;
+    c.omega = w0;
+    c.period_s = 2 * M_PI / w0;
+    c.amplitude_rad = A0 / std::abs(law_linear_part(L, w0));
+    c.stable = FA.real() * Fw.imag() - Fw.real() * FA.imag() > 0;
+    return c;
+  };
   const int na = 70, nw = 140;
   std::vector<double> As(na), ws(nw);
   for (int i = 0; i < na; ++i) As[i] = a_lo * std::pow(a_hi / a_lo, i / (na - 1.0));
@@ -161,18 +175,7 @@ std::vector<PredictedCycle> predict_cycles(const NonlinearLoop& L) {
           else hi = mid;
         }
         const double A0 = std::sqrt(lo * hi);
-        const double w0 = g(A0, wl).second;
-        // Loeb: with F = 1 + N L = U + jV, stable iff dU/dA dV/dw - dU/dw dV/dA > 0
-        const double dA = A0 * 1e-3, dw = w0 * 1e-3;
-        const cd FA = (NL(A0 + dA, w0) - NL(A0 - dA, w0)) / (2 * dA);
-        const cd Fw = (NL(A0, w0 + dw) - NL(A0, w0 - dw)) / (2 * dw);
-        PredictedCycle c;
-        c.x_amplitude = A0;
-        c.omega = w0;
-        c.period_s = 2 * M_PI / w0;
-        c.amplitude_rad = A0 / std::abs(law_linear_part(L, w0));
-        c.stable = FA.real() * Fw.imag() - Fw.real() * FA.imag() > 0;
-        cycles.push_back(c);
+        cycles.push_back(cycle_at(A0, g(A0, wl).second));
       }
     }
     prev_w = cur_w;
@@ -216,26 +219,15 @@ std::vector<PredictedCycle> predict_cycles(const NonlinearLoop& L) {
       }
       const double w0 = std::sqrt(lo * hi), A0 = amplitude_at_unit_gain(w0);
       if (std::isfinite(A0)) {
-        const double dA = A0 * 1e-3, dw = w0 * 1e-3;
-        const cd FA = (NL(A0 + dA, w0) - NL(A0 - dA, w0)) / (2 * dA);
-        const cd Fw = (NL(A0, w0 + dw) - NL(A0, w0 - dw)) / (2 * dw);
-        const bool stable = FA.real() * Fw.imag() - Fw.real() * FA.imag() > 0;
+        const PredictedCycle found = cycle_at(A0, w0);
         // the same cycle found by the other search: where the phase is this
         // flat the two land a few per cent apart (the harmonic balance's own
         // accuracy is coarser than that)
         bool known = false;
         for (const auto& c : cycles)
-          known = known || (c.stable == stable && std::abs(std::log(c.x_amplitude / A0)) < 0.05 &&
+          known = known || (c.stable == found.stable && std::abs(std::log(c.x_amplitude / A0)) < 0.05 &&
                             std::abs(std::log(c.omega / w0)) < 0.10);
-        if (!known) {
-          PredictedCycle c;
-          c.x_amplitude = A0;
-          c.omega = w0;
-          c.period_s = 2 * M_PI / w0;
-          c.amplitude_rad = A0 / std::abs(law_linear_part(L, w0));
-          c.stable = stable;
-          cycles.push_back(c);
-        }
+        if (!known) cycles.push_back(found);
       }
     }
     w_prev = w, A_prev = A, v_prev = v;
