@@ -494,3 +494,42 @@ TEST_P(OtherSimulator, NamesWhatIsHidden) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Cases, OtherSimulator, ::testing::Values("d01", "d02", "d03", "d04"));
+
+TEST(Hidden, ACandidateThatCannotPassStopsItsHeldOutFitsWithTheSameAnswer) {
+  // The rule needs a validation error 10 % below the current model's: once
+  // the held-out files done already pool above that (over every file's
+  // samples, a lower bound), the rest cannot save it. Stopped there, the
+  // diagnosis must reach the same answer with fewer fits, and every number
+  // it reports for a stopped candidate must be a true lower bound.
+  const Ship s = ship_from_args("nomoto1+rudder_bias", {"K=0.05", "T=30", "rudder_bias.bias_deg=0.8"});
+  const auto files = zigzags(s, 12, kCampaign);
+  DiagnoseOptions all = builtin();
+  all.stop_early = false;
+  const Diagnosis full = diagnose(files, all), quick = diagnose(files, builtin());
+  EXPECT_EQ(quick.missing_effects, full.missing_effects) << summary(quick);
+  EXPECT_EQ(quick.final.label, full.final.label);
+  EXPECT_DOUBLE_EQ(quick.final.validation_rms_heading_deg, full.final.validation_rms_heading_deg);
+  EXPECT_LT(quick.fits, full.fits);
+  ASSERT_EQ(quick.steps.size(), full.steps.size());
+  size_t stopped = 0;
+  for (size_t k = 0; k < quick.steps.size(); ++k) {
+    ASSERT_EQ(quick.steps[k].candidates.size(), full.steps[k].candidates.size());
+    EXPECT_EQ(quick.steps[k].accepted, full.steps[k].accepted);
+    for (size_t i = 0; i < quick.steps[k].candidates.size(); ++i) {
+      const auto& q = quick.steps[k].candidates[i];
+      const auto& f = full.steps[k].candidates[i];
+      EXPECT_FALSE(f.validation_stopped);
+      if (!q.validation_stopped) {
+        if (q.valid) EXPECT_DOUBLE_EQ(q.validation_rms_heading_deg, f.validation_rms_heading_deg) << q.label;
+        continue;
+      }
+      ++stopped;
+      EXPECT_FALSE(q.accepted);
+      EXPECT_LT(q.validation_files_done, files.size());
+      EXPECT_LE(q.validation_rms_heading_deg, f.validation_rms_heading_deg * (1 + 1e-12)) << q.label;
+      EXPECT_TRUE(q.verdict.find("at least") != std::string::npos || q.verdict.find("at most") != std::string::npos)
+          << q.verdict;  // (said as a bound)
+    }
+  }
+  EXPECT_GT(stopped, 0u) << summary(quick);
+}

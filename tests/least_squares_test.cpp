@@ -106,3 +106,95 @@ TEST(LeastSquares, AStepWithinTheSimulationsResolutionEndsTheFitInsteadOfRetryin
   EXPECT_NEAR(b.x(0), a.x(0), 0.05);  // the same optimum, to what the simulation resolves
   EXPECT_NEAR(b.x(1), a.x(1), 0.02);
 }
+
+TEST(LeastSquares, AParameterHeldOnItsBoundLetsTheOthersTakeTheirWholeStep) {
+  // y = a u + b v with u and v nearly alike and b >= 0, where the data want
+  // b < 0 (as a delay at 0 s wants a negative delay): the optimum in the box
+  // is b = 0 and a the one-parameter fit. Clipping the full step left a
+  // compensating for the b it could not take: the fit crawled (a model with
+  // a sensor delay on its bound: 60 iterations at 0.1 % each, not converged).
+  // Held on its bound, b leaves a its own Gauss-Newton step: two iterations.
+  const int m = 200;
+  Eigen::VectorXd u(m), v(m), y(m);
+  for (int i = 0; i < m; ++i) {
+    const double t = 0.05 * i;
+    u(i) = std::sin(t);
+    v(i) = std::sin(t + 0.05);
+    y(i) = 2.0 * u(i) - 1.5 * v(i) + 0.01 * std::cos(13.0 * i);
+  }
+  nomoto::LeastSquaresProblem p;
+  p.lower = Eigen::Vector2d(-INFINITY, 0.0);
+  p.upper = Eigen::Vector2d(INFINITY, INFINITY);
+  p.evaluate = [&](const Eigen::VectorXd& x, Eigen::VectorXd* r, Eigen::MatrixXd* J) {
+    *r = x(0) * u + x(1) * v - y;
+    if (J) {
+      J->resize(m, 2);
+      J->col(0) = u;
+      J->col(1) = v;
+    }
+    return true;
+  };
+  nomoto::LeastSquaresOptions o;
+  o.max_iterations = 20;
+  o.decrease_rel = 1e-10;
+  const auto R = nomoto::levenberg_marquardt(p, Eigen::Vector2d(1.0, 1.0), o);
+  const double a_star = u.dot(y) / u.dot(u);  // b on its bound
+  EXPECT_TRUE(R.converged) << R.termination;
+  EXPECT_LE(R.iterations, 6);
+  EXPECT_DOUBLE_EQ(R.x(1), 0.0);
+  EXPECT_NEAR(R.x(0), a_star, 1e-6 * std::abs(a_star));
+}
+
+namespace {
+// A continuity fit's shape: one shared slope a and an offset per segment;
+// segment s's rows touch a and its own offset only. 80 segments of 50 rows.
+Eigen::MatrixXd segment_jacobian(int segments, int rows, Eigen::VectorXd* y) {
+  const int n = segments + 1;
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(segments * rows, n);
+  y->resize(segments * rows);
+  for (int s = 0; s < segments; ++s)
+    for (int i = 0; i < rows; ++i) {
+      const int k = s * rows + i;
+      const double t = 0.1 * i;
+      J(k, 0) = t;
+      J(k, 1 + s) = 1.0;
+      (*y)(k) = 0.7 * t + std::sin(0.3 * s) + 0.05 * std::sin(17.0 * k);
+    }
+  return J;
+}
+}  // namespace
+
+TEST(LeastSquares, ManyColumnsEachRowTouchingFewGiveTheDenseCovariance) {
+  Eigen::VectorXd y;
+  const Eigen::MatrixXd J = segment_jacobian(80, 50, &y);
+  const auto c = nomoto::covariance_from_jacobian(J, 2.0);
+  const Eigen::MatrixXd dense = 2.0 * (J.transpose() * J).inverse();
+  EXPECT_TRUE(c.full_rank);
+  EXPECT_EQ(c.rank, 81);
+  EXPECT_LT((c.cov - dense).cwiseAbs().maxCoeff(), 1e-9 * dense.cwiseAbs().maxCoeff());
+  // a segment whose offset is also another column: both unidentified, the rest not
+  Eigen::MatrixXd K(J.rows(), J.cols() + 1);
+  K << J, J.col(5);
+  const auto d = nomoto::covariance_from_jacobian(K, 2.0);
+  EXPECT_FALSE(d.full_rank);
+  EXPECT_EQ(d.rank, 81);
+  EXPECT_TRUE(std::isinf(d.cov(5, 5)));
+  EXPECT_TRUE(std::isinf(d.cov(81, 81)));
+  EXPECT_TRUE(std::isfinite(d.cov(0, 0)));
+  EXPECT_NEAR(d.cov(0, 0), dense(0, 0), 1e-9 * dense(0, 0));
+}
+
+TEST(LeastSquares, ManySegmentsSolveToTheDirectLeastSquares) {
+  Eigen::VectorXd y;
+  const Eigen::MatrixXd J = segment_jacobian(80, 50, &y);
+  nomoto::LeastSquaresProblem p;
+  p.evaluate = [&](const Eigen::VectorXd& x, Eigen::VectorXd* r, Eigen::MatrixXd* Jo) {
+    *r = J * x - y;
+    if (Jo) *Jo = J;
+    return true;
+  };
+  const auto R = nomoto::levenberg_marquardt(p, Eigen::VectorXd::Zero(81));
+  const Eigen::VectorXd direct = J.colPivHouseholderQr().solve(y);
+  EXPECT_TRUE(R.converged) << R.termination;
+  EXPECT_LT((R.x - direct).cwiseAbs().maxCoeff(), 1e-6);
+}

@@ -204,8 +204,8 @@ std::string summary_text(const Diagnosis& d, double L, double U) {
     o << "  " << (S.backward ? "backward step from " : "step " + std::to_string(s + 1) + " from ") << S.from << " ("
       << v << " " << fmt(S.from_validation_rms_deg, 3) << " deg):\n";
     for (const auto& c : S.candidates)
-      o << "    " << (c.accepted ? "* " : "  ") << c.label << ": " << v << " " << fmt(c.validation_rms_heading_deg, 3)
-        << " deg; " << c.verdict << "\n";
+      o << "    " << (c.accepted ? "* " : "  ") << c.label << ": " << v << " "
+        << (c.validation_stopped ? ">= " : "") << fmt(c.validation_rms_heading_deg, 3) << " deg; " << c.verdict << "\n";
   }
   o << "  missing effects: ";
   if (d.missing_effects.empty())
@@ -307,7 +307,8 @@ std::string write_report(const Diagnosis& d, const std::vector<TimeSeries>& file
          "<th>added params</th><th>verdict</th></tr>\n";
     for (const auto& c : S.candidates)
       h << "<tr" << (c.accepted ? " class=\"acc\"" : "") << "><td>" << esc(c.label) << "</td><td>"
-        << fmt(c.rms_heading_deg, 3) << "</td><td>" << fmt(c.validation_rms_heading_deg, 3) << "</td><td>"
+        << fmt(c.rms_heading_deg, 3) << "</td><td>" << (c.validation_stopped ? "&ge; " : "")
+        << fmt(c.validation_rms_heading_deg, 3) << "</td><td>"
         << (std::isfinite(c.wald) ? fmt(c.wald, 3) + " / " + fmt(c.wald_threshold, 3) : std::string("-"))
         << "</td><td>" << c.added_parameters << "</td><td>" << esc(c.verdict) << "</td></tr>\n";
     h << "</table>\n";

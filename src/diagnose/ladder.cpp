@@ -4,12 +4,12 @@
 #include <cmath>
 #include <functional>
 #include <mutex>
-#include <thread>
 #include <sstream>
 #include <stdexcept>
 
 #include "format.hpp"
 #include "nomoto/diagnose/diagnose.hpp"
+#include "nomoto/ident/parallel.hpp"
 #include "nomoto/ident/recording_check.hpp"
 #include "nomoto/model/model.hpp"
 
@@ -52,17 +52,12 @@ std::vector<std::pair<std::string, double>> nested_start(const FitResult& parent
   return s;
 }
 
-/// f(0) ... f(n - 1) on the machine's cores (each index once; the results
-/// must not depend on the order they finish in).
-void parallel_for(size_t n, const std::function<void(size_t)>& f) {
-  std::atomic<size_t> next{0};
-  auto worker = [&] {
-    for (size_t j = next++; j < n; j = next++) f(j);
-  };
-  const size_t nthreads = std::max<size_t>(1, std::min<size_t>(n, std::thread::hardware_concurrency()));
-  std::vector<std::thread> pool;
-  for (size_t w = 0; w < nthreads; ++w) pool.emplace_back(worker);
-  for (auto& th : pool) th.join();
+/// A candidate's validation error in words: "at least X (k of n held-out
+/// files: it cannot pass)" where its held-out fits were stopped.
+std::string validation_in_words(const Evaluation& c, size_t n, const std::string& so = "it cannot pass") {
+  if (!c.validation_stopped) return fmt(c.validation_rms_heading_deg) + " deg";
+  return "at least " + fmt(c.validation_rms_heading_deg) + " deg (from " + std::to_string(c.validation_files_done) + " of " +
+         std::to_string(n) + " held-out files: " + so + ", the rest were not fitted)";
 }
 
 /// A fit that may be ranked on its whole run (single shooting, or segments
@@ -220,7 +215,14 @@ struct Ladder {
 
   /// Leave-one-manoeuvre-out: fit to the other files (from the all-files
   /// estimate), simulate the held-out file with those parameters fixed.
-  void validate(Evaluation* e) const {
+  /// The held-out files run on the pool two at a time, those the candidate
+  /// fits worst first; once the pooled error of the files done (over every
+  /// file's samples: a lower bound of the whole) exceeds `stop_above`, the
+  /// candidate cannot pass the rule and the rest are not fitted
+  /// (e->validation_stopped; the error is that lower bound). Rounds and
+  /// order are fixed, so the result is the same on every run and machine.
+  void validate(Evaluation* e, double stop_above = INFINITY) const {
+    if (!opt.stop_early) stop_above = INFINITY;
     const size_t n = files.size();
     e->validation_file_rms_deg.assign(n, NAN);
     if (n < 2) {  // nothing to hold out: the fit's own error
@@ -230,9 +232,14 @@ struct Ladder {
     }
     std::vector<std::pair<std::string, double>> start;
     for (size_t i = 0; i < e->fit.names.size(); ++i) start.push_back({e->fit.names[i], e->fit.params[i]});
-    double ss = 0;
-    size_t count = 0;
-    for (size_t k = 0; k < n; ++k) {
+    std::vector<size_t> order(n);
+    for (size_t k = 0; k < n; ++k) order[k] = k;
+    auto in_sample = [&](size_t k) { return k < e->fit.files.size() ? e->fit.files[k].sim_rms_heading_deg : 0.0; };
+    std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return in_sample(a) > in_sample(b); });
+    double all = 0;  // every file's samples
+    for (const auto& f : files) all += static_cast<double>(f.t_s.size());
+    std::vector<double> rms(n, NAN), samples(n, 0.0);
+    auto one = [&](size_t k) {
       std::vector<TimeSeries> train;
       for (size_t j = 0; j < n; ++j)
         if (j != k) train.push_back(files[j]);
@@ -242,22 +249,45 @@ struct Ladder {
       to.shooting = e->fit.shooting == "continuity" ? Shooting::kContinuity : Shooting::kSingle;
       FitResult t = fit_model(train, e->model, to);
       count_fit(*e);
+      if (!std::isfinite(t.cost)) {
+        rms[k] = INFINITY;
+        return;
+      }
       FitOptions vo = options_for(e->per_file, {});
       for (size_t q = 0; q < t.per_file.size(); ++q)
         for (const auto& tf : t.files) vo.per_file_starts.push_back({t.per_file[q], tf.per_file_values[q]});
       FitResult v = evaluate_model({files[k]}, e->model, t.params, vo);
       count_fit(*e);
-      const double rms = v.files.empty() ? NAN : v.files[0].sim_rms_heading_deg;
-      if (!std::isfinite(rms) || !std::isfinite(t.cost)) {
-        e->validation_rms_heading_deg = INFINITY;
-        e->validation_file_rms_deg[k] = INFINITY;
+      rms[k] = v.files.empty() ? NAN : v.files[0].sim_rms_heading_deg;
+      if (!v.files.empty()) samples[k] = static_cast<double>(v.files[0].samples);
+    };
+    // (two at a time, on any machine: the same files done, so the same
+    // numbers, everywhere; the candidates of a step fill the other cores)
+    const size_t width = 2;
+    double ss = 0, count = 0;
+    for (size_t at = 0; at < n; at += width) {
+      const size_t m = std::min(width, n - at);
+      parallel_for(m, [&](size_t i) { one(order[at + i]); });
+      for (size_t i = 0; i < m; ++i) {
+        const size_t k = order[at + i];
+        if (!std::isfinite(rms[k])) {
+          e->validation_rms_heading_deg = INFINITY;
+          e->validation_file_rms_deg[k] = INFINITY;
+          return;
+        }
+        e->validation_file_rms_deg[k] = rms[k];
+        ss += rms[k] * rms[k] * samples[k];
+        count += samples[k];
+      }
+      if (at + m < n && std::sqrt(ss / std::max(all, count)) > stop_above) {
+        e->validation_rms_heading_deg = std::sqrt(ss / std::max(all, count));
+        e->validation_stopped = true;
+        e->validation_files_done = at + m;
         return;
       }
-      e->validation_file_rms_deg[k] = rms;
-      ss += rms * rms * static_cast<double>(v.files[0].samples);
-      count += v.files[0].samples;
     }
-    e->validation_rms_heading_deg = std::sqrt(ss / static_cast<double>(count));
+    e->validation_files_done = n;
+    e->validation_rms_heading_deg = std::sqrt(ss / count);
   }
 
   /// The Wald test of `effect_name`'s parameters in e's fit against the
@@ -316,9 +346,9 @@ struct Ladder {
   /// ranked with the reason (every candidate pool of the ladder: a step, the
   /// pairs, the backward step).
   Evaluation try_candidate(const std::string& spec, const std::string& effect_name, bool per_file_form,
-                           const Evaluation* parent, bool shared_from = false) const {
+                           const Evaluation* parent, bool shared_from, double stop_above) const {
     try {
-      return evaluate_candidate(spec, effect_name, per_file_form, parent, shared_from);
+      return evaluate_candidate(spec, effect_name, per_file_form, parent, shared_from, stop_above);
     } catch (const std::exception& ex) {
       Evaluation c;
       c.model = c.label = spec;
@@ -333,8 +363,11 @@ struct Ladder {
   /// `shared_from`: the backward step, `parent`'s own model with effect
   /// `effect_name` made one value for every file (a smaller model: it may fit
   /// worse, which is its result).
+  /// `stop_above`: the validation error above which it cannot pass (the
+  /// held-out fits stop there; see validate).
   Evaluation evaluate_candidate(const std::string& spec, const std::string& effect_name, bool per_file_form,
-                                const Evaluation* parent, bool shared_from = false) const {
+                                const Evaluation* parent, bool shared_from = false,
+                                double stop_above = INFINITY) const {
     Evaluation e;
     e.model = spec;
     e.effect = effect_name;
@@ -417,7 +450,7 @@ struct Ladder {
     if (parent && e.valid && extends && !shared_from && worse(e.fit))
       invalid("fits worse than the model it extends (" + fmt(e.rms_heading_deg) + " against " +
               fmt(parent->rms_heading_deg) + " deg): a failed fit, not a result");
-    if (e.valid) validate(&e);
+    if (e.valid) validate(&e, stop_above);
     else e.validation_rms_heading_deg = INFINITY;
 
     // significance of the effect's own parameters against their null values
@@ -551,11 +584,18 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
       }
       L.fits_planned = L.fits_done + static_cast<size_t>(std::ceil(per * static_cast<double>(jobs.size())));
     }
+    // a validation error above this fails the rule (10 % below the current
+    // model's, explaining at least the noise): the held-out fits stop there
+    const double pass_below =
+        std::min(current.validation_rms_heading_deg * (1.0 - opt.margin),
+                 std::sqrt(std::max(0.0, current.validation_rms_heading_deg * current.validation_rms_heading_deg -
+                                             D.noise_deg * D.noise_deg)));
     parallel_for(jobs.size(), [&](size_t j) {
       {
-        Evaluation c = L.try_candidate(spec_plus(current.model, jobs[j].first), jobs[j].first, jobs[j].second, &current);
+        Evaluation c = L.try_candidate(spec_plus(current.model, jobs[j].first), jobs[j].first, jobs[j].second,
+                                       &current, false, pass_below);
         L.say("diagnose: step " + std::to_string(step + 1) + ": " + c.label + ": RMS " + fmt(c.rms_heading_deg) +
-              " deg, validation " + fmt(c.validation_rms_heading_deg) + " deg" +
+              " deg, validation " + validation_in_words(c, files.size()) +
               (c.valid ? std::string() : " (" + c.status + ")"));
         S.candidates[j] = std::move(c);
       }
@@ -578,13 +618,14 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
       }
       const bool better = c.validation_rms_heading_deg < cur * (1.0 - opt.margin);
       if (!better) {
-        c.verdict = L.judged() + " error " + fmt(c.validation_rms_heading_deg) + " deg is not " + fmt(100 * opt.margin) +
+        c.verdict = L.judged() + " error " + validation_in_words(c, files.size()) + " is not " + fmt(100 * opt.margin) +
                     " % below " + fmt(cur) + " deg";
         continue;
       }
       const double explained = std::sqrt(std::max(0.0, cur * cur - c.validation_rms_heading_deg * c.validation_rms_heading_deg));
       if (explained < noise) {
-        c.verdict = "explains a heading error of " + fmt(explained) + " deg RMS, less than the heading noise " +
+        c.verdict = "explains a heading error of " + std::string(c.validation_stopped ? "at most " : "") + fmt(explained) +
+                    " deg RMS, less than the heading noise " +
                     fmt(noise) + " deg: statistically visible, physically negligible";
         continue;
       }
@@ -624,7 +665,8 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
             partners.push_back(j);
         std::vector<Evaluation> pairs(partners.size());
         parallel_for(partners.size(), [&](size_t j) {
-          pairs[j] = L.try_candidate(spec_plus(A.model, partners[j].first), partners[j].first, partners[j].second, &A);
+          pairs[j] = L.try_candidate(spec_plus(A.model, partners[j].first), partners[j].first, partners[j].second, &A,
+                                     false, pass_below);
         });
         for (size_t j = 0; j < pairs.size(); ++j) {
           auto& P = pairs[j];
@@ -637,8 +679,8 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
           const double ex =
               std::sqrt(std::max(0.0, cur * cur - P.validation_rms_heading_deg * P.validation_rms_heading_deg));
           if (!(P.validation_rms_heading_deg < cur * (1.0 - opt.margin)) || ex < noise) {
-            P.verdict = "together with " + A.effect + ": " + L.judged() + " error " + fmt(P.validation_rms_heading_deg) +
-                        " deg is not " + fmt(100 * opt.margin) + " % below " + fmt(cur) + " deg";
+            P.verdict = "together with " + A.effect + ": " + L.judged() + " error " + validation_in_words(P, files.size()) +
+                        " is not " + fmt(100 * opt.margin) + " % below " + fmt(cur) + " deg";
           } else if (P.vanishes || withA.vanishes) {
             P.verdict = "together with " + A.effect + ": an effect sits where it vanishes";
           } else if (!P.significant || !withA.significant) {
@@ -782,7 +824,9 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
     }
     B.candidates.resize(smaller.size());
     parallel_for(smaller.size(), [&](size_t j) {
-      B.candidates[j] = L.try_candidate(smaller[j].first, smaller[j].second, false, &current, true);
+      // (above this the bigger model validates 10 % better: still needed)
+      B.candidates[j] = L.try_candidate(smaller[j].first, smaller[j].second, false, &current, true,
+                                        current.validation_rms_heading_deg / (1.0 - opt.margin));
     });
     size_t k = 0;  // the left-out effects, in order
     int keep = -1;
@@ -798,7 +842,8 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
       }
       const double cur = current.validation_rms_heading_deg;
       if (cur < c.validation_rms_heading_deg * (1.0 - opt.margin)) {
-        c.verdict = what + ": " + current.label + " validates 10 % better (" + fmt(cur) + " deg): still needed";
+        c.verdict = what + ": " + current.label + " validates 10 % better (" + fmt(cur) + " deg against " +
+                    validation_in_words(c, files.size(), "it is worse either way") + "): still needed";
         continue;
       }
       c.verdict = what + ": not 10 % worse than " + current.label + " (" + fmt(cur) + " deg)";

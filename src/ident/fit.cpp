@@ -8,7 +8,7 @@
 #include <numeric>
 #include <sstream>
 #include <stdexcept>
-#include <thread>
+#include "nomoto/ident/parallel.hpp"
 
 #include "nomoto/gear/steering_gear.hpp"
 #include "nomoto/ident/least_squares.hpp"
@@ -815,13 +815,7 @@ bool evaluate(Problem& P, const std::vector<double>& mp, const std::vector<doubl
       return true;
   };
   // files are independent: simulate them on the machine's cores
-  const size_t nthreads = std::max<size_t>(1, std::min<size_t>(P.files.size(), std::thread::hardware_concurrency()));
-  std::vector<std::thread> pool;
-  for (size_t w = 0; w < nthreads; ++w)
-    pool.emplace_back([&, w] {
-      for (size_t f = w; f < P.files.size(); f += nthreads) outs[f].ok = one(f);
-    });
-  for (auto& th : pool) th.join();
+  parallel_for(P.files.size(), [&](size_t f) { outs[f].ok = one(f); });
   P.simulations += static_cast<long>(P.files.size());
   for (const auto& o : outs)
     if (!o.ok) return false;

@@ -3,8 +3,93 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 namespace nomoto {
+
+namespace {
+
+/// J^T J of a Jacobian whose rows touch few of its columns (with segments of
+/// their own states, a row touches the model's parameters and its segment's
+/// states: 10 of 665 columns on the six KVLCC2 runs). Row blocks of 64, each
+/// multiplied over the columns it touches only: the same sums as the dense
+/// product (up to their order), at a fraction of its cost where it is sparse.
+Eigen::MatrixXd normal_matrix(const Eigen::MatrixXd& J) {
+  const Eigen::Index N = J.rows(), n = J.cols();
+  if (n <= 48) return J.transpose() * J;  // (dense is as fast for a few columns)
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n, n);
+  std::vector<Eigen::Index> cols;
+  cols.reserve(static_cast<size_t>(n));
+  constexpr Eigen::Index kRows = 64;
+  Eigen::MatrixXd B;
+  for (Eigen::Index r0 = 0; r0 < N; r0 += kRows) {
+    const Eigen::Index m = std::min(kRows, N - r0);
+    cols.clear();
+    for (Eigen::Index c = 0; c < n; ++c) {
+      const double* col = J.data() + c * N + r0;  // (column-major: the block's part of column c)
+      for (Eigen::Index i = 0; i < m; ++i)
+        if (col[i] != 0.0) {
+          cols.push_back(c);
+          break;
+        }
+    }
+    const Eigen::Index k = static_cast<Eigen::Index>(cols.size());
+    B.resize(m, k);
+    for (Eigen::Index a = 0; a < k; ++a) B.col(a) = J.block(r0, cols[a], m, 1);
+    const Eigen::MatrixXd BtB = B.transpose() * B;
+    for (Eigen::Index a = 0; a < k; ++a)
+      for (Eigen::Index b = 0; b < k; ++b) A(cols[a], cols[b]) += BtB(a, b);
+  }
+  return A;
+}
+
+/// R of J P = Q R by Givens rotations, a row at a time, with the columns in
+/// P ordered by how many rows touch them (a segment's own states first, the
+/// model's parameters, which every row touches, last): a row then fills in
+/// only the columns its segment and its neighbours share, and the cost is
+/// that of J's nonzeros, not of the dense N x n (which made the covariance of
+/// a continuity fit on the six KVLCC2 runs, 97,000 x 665, take two minutes).
+/// R has J's singular values and, permuted back by P, its right vectors.
+Eigen::MatrixXd r_factor(const Eigen::MatrixXd& J, std::vector<Eigen::Index>* perm) {
+  const Eigen::Index N = J.rows(), n = J.cols();
+  std::vector<Eigen::Index> touched(static_cast<size_t>(n), 0);
+  for (Eigen::Index c = 0; c < n; ++c) {
+    const double* col = J.data() + c * N;
+    for (Eigen::Index i = 0; i < N; ++i) touched[c] += col[i] != 0.0;
+  }
+  perm->resize(static_cast<size_t>(n));
+  for (Eigen::Index c = 0; c < n; ++c) (*perm)[c] = c;
+  std::stable_sort(perm->begin(), perm->end(), [&](Eigen::Index a, Eigen::Index b) { return touched[a] < touched[b]; });
+  Eigen::MatrixXd R = Eigen::MatrixXd::Zero(n, n);  // (row-major use: R(k, k..n-1))
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> block;
+  std::vector<double> x(static_cast<size_t>(n));
+  constexpr Eigen::Index kRows = 64;
+  for (Eigen::Index r0 = 0; r0 < N; r0 += kRows) {
+    const Eigen::Index m = std::min(kRows, N - r0);
+    block.resize(m, n);
+    for (Eigen::Index c = 0; c < n; ++c) block.col(c) = J.block(r0, (*perm)[c], m, 1);
+    for (Eigen::Index i = 0; i < m; ++i) {
+      for (Eigen::Index c = 0; c < n; ++c) x[c] = block(i, c);
+      for (Eigen::Index k = 0; k < n; ++k) {
+        if (x[k] == 0.0) continue;
+        const double a = R(k, k), b = x[k];
+        const double h = std::hypot(a, b);
+        const double cs = a / h, sn = b / h;
+        R(k, k) = h;
+        x[k] = 0.0;
+        for (Eigen::Index j = k + 1; j < n; ++j) {
+          const double rj = R(k, j), xj = x[j];
+          if (rj == 0.0 && xj == 0.0) continue;
+          R(k, j) = cs * rj + sn * xj;
+          x[j] = cs * xj - sn * rj;
+        }
+      }
+    }
+  }
+  return R;
+}
+
+}  // namespace
 
 LeastSquaresResult levenberg_marquardt(const LeastSquaresProblem& P, const Eigen::VectorXd& x0,
                                        const LeastSquaresOptions& o) {
@@ -16,6 +101,48 @@ LeastSquaresResult levenberg_marquardt(const LeastSquaresProblem& P, const Eigen
       x(i) = std::clamp(x(i), lo, hi);
     }
     return x;
+  };
+  // The step of the damped system A s = -g within the bounds: a parameter
+  // that the step would carry across its bound (or out from the bound it
+  // sits on) stops on it, and the others are solved for again with it held
+  // there (an active set, grown until no step crosses). Clipping the full step instead leaves
+  // the free parameters compensating for a move the bound forbids: the fit
+  // then crawls (0.1 % per iteration for 60 iterations on a delay at 0 s).
+  auto bounded_step = [&](const Eigen::MatrixXd& A, const Eigen::VectorXd& g, const Eigen::VectorXd& x) {
+    Eigen::VectorXd step = Eigen::VectorXd::Zero(n);
+    std::vector<char> held(static_cast<size_t>(n), 0);
+    auto lo_of = [&](Eigen::Index i) { return P.lower.size() ? P.lower(i) : -INFINITY; };
+    auto hi_of = [&](Eigen::Index i) { return P.upper.size() ? P.upper(i) : INFINITY; };
+    for (Eigen::Index round = 0; round <= n; ++round) {
+      std::vector<Eigen::Index> fr;
+      for (Eigen::Index i = 0; i < n; ++i)
+        if (!held[i]) fr.push_back(i);
+      if (fr.empty()) break;
+      const Eigen::Index m = static_cast<Eigen::Index>(fr.size());
+      Eigen::MatrixXd Af(m, m);
+      Eigen::VectorXd bf(m);
+      const Eigen::VectorXd As = A * step;  // the held parameters' pull on the free ones
+      for (Eigen::Index a = 0; a < m; ++a) {
+        bf(a) = -g(fr[a]) - As(fr[a]);
+        for (Eigen::Index b = 0; b < m; ++b) Af(a, b) = A(fr[a], fr[b]);
+      }
+      const Eigen::VectorXd sf = Af.ldlt().solve(bf);
+      bool crossed = false;
+      for (Eigen::Index a = 0; a < m; ++a) {
+        const Eigen::Index i = fr[a];
+        step(i) = sf(a);
+        const double to = x(i) + sf(a);
+        if (to < lo_of(i) || to > hi_of(i)) {
+          step(i) = std::clamp(to, lo_of(i), hi_of(i)) - x(i);
+          held[i] = 1;
+          crossed = true;
+        }
+      }
+      if (!crossed) break;
+      for (Eigen::Index a = 0; a < m; ++a)  // the others again, with these on their bounds
+        if (!held[fr[a]]) step(fr[a]) = 0;
+    }
+    return step;
   };
   R.x = clamp(x0);
   if (!P.evaluate(R.x, &R.r, n > 0 ? &R.J : nullptr)) {
@@ -34,7 +161,7 @@ LeastSquaresResult levenberg_marquardt(const LeastSquaresProblem& P, const Eigen
   double solver_floor = -1.0, floor_cost = 0.0;  // not asked yet; the cost where it was
   int it = 0;
   for (; it < o.max_iterations; ++it) {
-    const Eigen::MatrixXd JtJ = R.J.transpose() * R.J;
+    const Eigen::MatrixXd JtJ = normal_matrix(R.J);
     const Eigen::VectorXd g = R.J.transpose() * R.r;
     if (g.lpNorm<Eigen::Infinity>() < o.gradient_tol * std::max(1.0, R.cost)) {
       R.converged = true;
@@ -45,7 +172,7 @@ LeastSquaresResult levenberg_marquardt(const LeastSquaresProblem& P, const Eigen
     for (int trial = 0; trial < o.max_trials && !accepted && !stop; ++trial) {
       Eigen::MatrixXd A = JtJ;
       for (Eigen::Index i = 0; i < n; ++i) A(i, i) += lambda * std::max(JtJ(i, i), 1e-12);
-      const Eigen::VectorXd step = A.ldlt().solve(-g);
+      const Eigen::VectorXd step = bounded_step(A, g, R.x);
       const double predicted = -(g.dot(step) + 0.5 * step.dot(JtJ * step));
       const double floor = trial == 0 ? std::max(o.predicted_abs, o.predicted_rel * R.cost)
                                       : std::max(o.predicted_retry_abs, o.predicted_retry_rel * R.cost);
@@ -119,15 +246,27 @@ Covariance covariance_from_jacobian(const Eigen::MatrixXd& J, double s2, double 
     c.full_rank = true;
     return c;
   }
-  Eigen::JacobiSVD<Eigen::MatrixXd> svd(J, Eigen::ComputeThinU | Eigen::ComputeThinV);
-  const Eigen::VectorXd& sv = svd.singularValues();
+  Eigen::VectorXd sv;
+  Eigen::MatrixXd V;
+  if (n <= 48 || J.rows() < n) {  // (a few columns: the SVD of J itself, as fast)
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd(J, Eigen::ComputeThinU | Eigen::ComputeThinV);
+    sv = svd.singularValues();
+    V = svd.matrixV();
+  } else {  // many columns, each row touching few: the SVD of J's R factor
+    std::vector<Eigen::Index> perm;
+    const Eigen::MatrixXd R = r_factor(J, &perm);
+    Eigen::BDCSVD<Eigen::MatrixXd> svd(R, Eigen::ComputeThinV);
+    sv = svd.singularValues();
+    V.resize(n, sv.size());
+    for (Eigen::Index i = 0; i < n; ++i) V.row(perm[i]) = svd.matrixV().row(i);
+  }
   const double smax = sv.size() ? sv(0) : 0.0;
-  const Eigen::MatrixXd& V = svd.matrixV();
-  for (Eigen::Index k = 0; k < sv.size(); ++k) {
-    if (smax > 0 && sv(k) > rcond * smax) {
-      ++c.rank;
-      c.cov += (s2 / (sv(k) * sv(k))) * V.col(k) * V.col(k).transpose();
-    }
+  for (Eigen::Index k = 0; k < sv.size(); ++k)
+    if (smax > 0 && sv(k) > rcond * smax) ++c.rank;
+  if (c.rank > 0) {
+    const Eigen::MatrixXd Vr = V.leftCols(c.rank);
+    const Eigen::VectorXd w = (s2 / sv.head(c.rank).array().square()).matrix();
+    c.cov = Vr * w.asDiagonal() * Vr.transpose();
   }
   c.full_rank = c.rank == n;
   for (Eigen::Index k = c.rank; k < n; ++k)

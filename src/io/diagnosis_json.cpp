@@ -26,7 +26,8 @@ json to_json(const Evaluation& e) {
             {"stderr", fit_params_json(e.fit, true)},
             {"per_file_params", e.per_file},
             {"rms_heading_deg", num_or_null(e.rms_heading_deg)},
-            {"validation_rms_heading_deg", num_or_null(e.validation_rms_heading_deg)},
+            {"validation_rms_heading_deg",
+             e.validation_stopped ? json(nullptr) : num_or_null(e.validation_rms_heading_deg)},
             {"files", files},
             {"valid", e.valid},
             {"status", e.status},
@@ -38,6 +39,11 @@ json to_json(const Evaluation& e) {
                      {"iterations", e.fit.iterations},
                      {"stderr_inflation", num_or_null(e.fit.stderr_inflation)}}}};
   j["fit"]["coordinates"] = e.fit.norrbin ? "norrbin" : "nomoto";
+  if (e.validation_stopped) {  // it could not pass: the held-out fits stopped, the error is a lower bound
+    j["validation_stopped"] = true;
+    j["validation_at_least_deg"] = num_or_null(e.validation_rms_heading_deg);
+    j["validation_files_done"] = e.validation_files_done;
+  }
   if (const NorrbinForm n = norrbin_form(e.fit); n.valid)
     j["norrbin"] = {{"n1", n.n1},
                     {"T_s", num_or_null(n.T_s)},

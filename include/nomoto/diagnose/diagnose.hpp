@@ -57,6 +57,9 @@ struct DiagnoseOptions {
   double confidence = 0.999;        ///< of the significance test
   int max_steps = 8;                ///< of the ladder
   FitOptions fit;                   ///< for every fit (starts and per_file are set per candidate)
+  /// Stop a candidate's held-out fits once it cannot pass the rule (its
+  /// validation error is then reported as a lower bound); false: all of them.
+  bool stop_early = true;
   /// Called with one line per candidate judged and per acceptance; may be empty.
   std::function<void(const std::string&)> progress;
   /// Called after every fit and evaluation: how many are done, how many are
@@ -76,7 +79,12 @@ struct Evaluation {
   FitResult fit;                      ///< on all files jointly
   double rms_heading_deg = NAN;       ///< whole-run simulation, all files
   double validation_rms_heading_deg = NAN;  ///< leave-one-out, pooled
-  std::vector<double> validation_file_rms_deg;  ///< each held-out file
+  std::vector<double> validation_file_rms_deg;  ///< each held-out file (NaN: not fitted, see below)
+  /// The held-out fits stopped once the candidate could no longer pass the
+  /// rule: validation_rms_heading_deg is then a lower bound (the files done,
+  /// pooled over every file's samples), from validation_files_done files.
+  bool validation_stopped = false;
+  size_t validation_files_done = 0;
   bool valid = false;                 ///< may be ranked (see status)
   std::string status;                 ///< "ok" or why it may not win
   size_t added_parameters = 0;
