@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include "nomoto/io/csv.hpp"
+#include "log_util.hpp"
 #include "test_util.hpp"
 
 namespace {
@@ -708,4 +709,22 @@ TEST(BadFlags, SetpointOnStdinSendsOnlyWholeDecimalCourses) {
   EXPECT_FALSE(has(o, "HEADING_SETPOINT 20.000")) << o.text;
   EXPECT_FALSE(has(o, "HEADING_SETPOINT 16.000")) << o.text;
   EXPECT_FALSE(has(o, "HEADING_SETPOINT 2.000")) << o.text;
+}
+
+TEST(Cli, ConvertOfACutRecordingSaysSoAndExits6) {
+  // HIL finding 7: a cut recording converted with rc 0 and "nothing
+  // dropped". The CSV still holds every whole tick (no data is lost by the
+  // refusal); the message says what the file lost, and the exit code is 6.
+  Scratch tmp("cutlog");
+  const std::string log = nomoto::test::clean_log("cli_cut");
+  auto whole = sh("convert " + log + " --csv " + tmp("whole.csv"));
+  EXPECT_EQ(whole.code, 0) << whole.text;
+  EXPECT_TRUE(has(whole, "nothing dropped")) << whole.text;
+  std::filesystem::resize_file(log, std::filesystem::file_size(log) * 2 / 3);
+  auto cut = sh("convert " + log + " --csv " + tmp("cut.csv"));
+  EXPECT_EQ(cut.code, 6) << cut.text;
+  EXPECT_TRUE(has(cut, "no END tick")) << cut.text;
+  EXPECT_FALSE(has(cut, "nothing dropped")) << cut.text;
+  EXPECT_GT(nomoto::read_csv(tmp("cut.csv")).size(), 700u);
+  std::filesystem::remove(log);
 }

@@ -21,6 +21,7 @@
 #include "nomoto/io/ship_file.hpp"
 #include "nomoto/autopilot_status_t.hpp"
 #include "nomoto/heading_setpoint_t.hpp"
+#include "nomoto/recorder_ack_t.hpp"
 #include "nomoto/lcm/log.hpp"
 #include "nomoto/rudder_cmd_t.hpp"
 #include "nomoto/rudder_state_t.hpp"
@@ -459,15 +460,21 @@ TEST(Integration, StaleInputSafeStatesAndRecovery) {
   const auto held = rudder.got.back();
   pump_until(lcm, 0.5, [] { return false; });
   EXPECT_EQ(rudder.got.back().angle, held.angle);
+  // a new autopilot commanding at 10 Hz takes over (a single message does
+  // not: the old one must stay unheard while the new one is heard)
   rudder_cmd_t c{};
   c.source = 5;
-  c.seq = 0;
   c.answers_seq = -1;
   c.angle = -5 * kRad;
-  lcm.publish("RUDDER_CMD", &c);
-  EXPECT_TRUE(pump_until(lcm, 5, [&] {
-    return (rudder.got.back().status & rudder_state_t::STALE_INPUT) == 0 && rudder.got.back().angle < held.angle;
-  }));
+  bool recovered = false;
+  for (int i = 0; i < 50 && !recovered; ++i) {
+    c.seq = i;
+    lcm.publish("RUDDER_CMD", &c);
+    recovered = pump_until(lcm, 0.1, [&] {
+      return (rudder.got.back().status & rudder_state_t::STALE_INPUT) == 0 && rudder.got.back().angle < held.angle;
+    });
+  }
+  EXPECT_TRUE(recovered);
   EXPECT_TRUE(gear.alive());
 }
 
@@ -759,4 +766,196 @@ TEST(Integration, ASetpointNobodyTakesSaysSo) {
   // "sent" and exit 0).
   Proc order(kBin + "/nomoto", {"setpoint", "15", "--confirm", "1"});
   EXPECT_EQ(order.wait_for(20), 4);
+}
+
+namespace {
+/// The pid of the one process whose command line holds `needle` (0: none).
+pid_t pid_of(const std::string& needle) {
+  const std::string cmd = "pgrep -f -- '" + needle + "'";
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return 0;
+  long pid = 0;
+  if (std::fscanf(p, "%ld", &pid) != 1) pid = 0;
+  pclose(p);
+  return static_cast<pid_t>(pid);
+}
+
+/// The PID course change of the rogue test, in process and over LCM (paced
+/// lockstep, the handshake recorder): the reference CSV and the run's args.
+struct PidScenario {
+  std::string log, csv, ref;
+  std::vector<std::string> args;
+  explicit PidScenario(const std::string& name)
+      : log(tmp(name + ".lcmlog")), csv(tmp(name + ".csv")), ref(tmp(name + "_ref.csv")) {
+    const std::vector<std::string> scenario = {"run", "--ship", ship_file("nomoto_freighter.toml"), "--law", "pid",
+                                               "--setpoint", "20", "--kp", "1.5", "--kd", "30", "--duration", "30"};
+    std::vector<std::string> a = scenario;
+    a.insert(a.end(), {"--csv", ref});
+    EXPECT_EQ(Proc(kBin + "/nomoto", a).wait(), 0);
+    args = scenario;
+    args.insert(args.end(), {"--processes", "--clock", "lockstep", "--max-rate", "100", "--record", log, "--csv", csv});
+  }
+  /// The run's CSV equals the in-process one at every row.
+  void expect_equal() const {
+    const TimeSeries r = read_csv(ref), g = read_csv(csv);
+    ASSERT_EQ(g.size(), r.size());
+    for (size_t i = 0; i < r.size(); ++i) {
+      ASSERT_EQ(g.rudder_cmd_deg[i], r.rudder_cmd_deg[i]) << "t = " << r.t_s[i];
+      ASSERT_EQ(g.rudder_deg[i], r.rudder_deg[i]) << "t = " << r.t_s[i];
+      ASSERT_EQ(g.heading_deg[i], r.heading_deg[i]) << "t = " << r.t_s[i];
+    }
+  }
+};
+}  // namespace
+
+TEST(Integration, AForeignShipCannotTakeTheAutopilotWhileTheRecorderStalls) {
+  // Found by attack: in lockstep a 1 kHz SHIP_STATE stream from a new source
+  // (heading +60 deg, the real ship's seq) plus seq-0 states from a third
+  // source: the seq-0 states reset the recorder, the ship waited ~1 s for
+  // its ack without a word, the autopilot found it silent for its 1 s
+  // timeout, took the fake ship and steered the real one to -61.7 deg; and
+  // convert chose the fake ship by its message count. Pausing the recorder
+  // for 1.5 s did the same. Now the waiting ship repeats its state three
+  // times per timeout, the recorder follows only its ship, and convert
+  // applies the loop's rule: the real ship's CSV equals the in-process run.
+  PidScenario sc("foreign_ship");
+  lcm::LCM lcm;
+  ASSERT_TRUE(lcm.good());
+  Listener<ship_state_t> states;
+  Listener<autopilot_status_t> status;
+  lcm.subscribe("SHIP_STATE", &Listener<ship_state_t>::handle, &states)->setQueueCapacity(1000000);
+  lcm.subscribe("AUTOPILOT_STATUS", &Listener<autopilot_status_t>::handle, &status)->setQueueCapacity(100000);
+  Proc run(kBin + "/nomoto", sc.args);
+  int64_t real = 0;
+  ASSERT_TRUE(pump_until(lcm, 30, [&] {
+    for (const auto& s : states.got)
+      if (s.seq >= 20) real = s.source;
+    return real != 0;
+  })) << "the loop did not start";
+  const pid_t rec = pid_of("nomoto-record " + sc.log);
+  ASSERT_GT(rec, 0) << "no recorder";
+  int rc = -1;
+  bool paused = false, resumed = false;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto next = t0;
+  ship_state_t last{};
+  for (int64_t i = 0; rc == -1 && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(90); ++i) {
+    // 1 kHz until the run ends (at most 90 s)
+    for (const auto& s : states.got)
+      if (s.source == real) last = s;
+    ship_state_t fake = last;
+    fake.source = 99999;
+    fake.heading = last.heading + 60 * kRad;
+    fake.utime = wall_utime();
+    fake.status = ship_state_t::LOCKSTEP;
+    lcm.publish("SHIP_STATE", &fake);
+    if (i % 100 == 0) {  // and a third source's tick 0
+      ship_state_t zero = good_state(0, 77777);
+      zero.status = ship_state_t::LOCKSTEP;
+      lcm.publish("SHIP_STATE", &zero);
+    }
+    const double since = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (!paused && since > 0.3) {
+      kill(rec, SIGSTOP);  // the recorder stalls for 1.5 s
+      paused = true;
+    }
+    if (paused && !resumed && since > 1.8) {
+      kill(rec, SIGCONT);
+      resumed = true;
+    }
+    states.got.clear();
+    next += std::chrono::milliseconds(1);
+    while (lcm.handleTimeout(0) > 0) {
+    }
+    std::this_thread::sleep_until(next);
+    if (i % 50 == 0) rc = run.wait_for(0.001);
+  }
+  if (!resumed) kill(rec, SIGCONT);
+  if (rc == -1) rc = run.wait_for(60);
+  ASSERT_EQ(rc, 0) << "the run over LCM did not end normally";
+  EXPECT_TRUE(resumed) << "the run ended before the recorder's stall was over";
+  sc.expect_equal();
+  bool foreign = false, takeover = false;
+  for (const auto& s : status.got) {
+    foreign = foreign || (s.alarms & autopilot_status_t::ALARM_FOREIGN_SOURCE);
+    takeover = takeover || (s.alarms & autopilot_status_t::ALARM_TAKEOVER);
+  }
+  EXPECT_TRUE(foreign) << "the autopilot never flagged the foreign ships";
+  EXPECT_FALSE(takeover) << "a foreign ship took over the autopilot";
+}
+
+TEST(Integration, AFakeRecorderAckCannotDisableTheHandshake) {
+  // Found by attack: one RECORDER_ACK with acked_seq 1e9 from a foreign
+  // source, then the recorder paused and killed: the ship ran on and exited
+  // 0 with 997 of 3,001 ticks recorded. An ack now counts only from the
+  // recorder the ship follows and only for a tick it has published: with the
+  // recorder gone the ship waits (repeating its tick) and never advances.
+  const std::string log = tmp("fake_ack.lcmlog");
+  Proc recp(kBin + "/nomoto-record", {log});
+  Proc gear(kBin + "/nomoto-gear", {"--clock", "lockstep"});
+  Proc pilot(kBin + "/nomoto-pilot", {"--clock", "lockstep", "--law", "hysteresis", "--delta", "10", "--psi", "10"});
+  Proc ship(kBin + "/nomoto-ship", {"--clock", "lockstep", "--ship", ship_file("nomoto_freighter.toml"), "--duration",
+                                    "300", "--max-rate", "200", "--wait-recorder", "--max-wait", "60"});
+  lcm::LCM lcm;
+  ASSERT_TRUE(lcm.good());
+  Listener<ship_state_t> states;
+  lcm.subscribe("SHIP_STATE", &Listener<ship_state_t>::handle, &states)->setQueueCapacity(1000000);
+  auto top = [&] {
+    int64_t k = -1;
+    for (const auto& s : states.got) k = std::max(k, s.seq);
+    return k;
+  };
+  ASSERT_TRUE(pump_until(lcm, 30, [&] { return top() >= 50; })) << "the loop did not start";
+  recorder_ack_t fake{};
+  fake.source = 4242;
+  fake.acked_seq = 1000000000;
+  for (int i = 0; i < 5; ++i) {
+    fake.seq = i;
+    fake.utime = wall_utime();
+    lcm.publish("RECORDER_ACK", &fake);
+    lcm.handleTimeout(5);
+  }
+  recp.stop(SIGKILL);
+  pump_until(lcm, 0.5, [] { return false; });  // what was in flight arrives
+  const int64_t at_kill = top();
+  // the recorder is gone: while the ship waits it repeats its tick, never the next
+  const int64_t repeats_before = static_cast<int64_t>(states.got.size());
+  ASSERT_TRUE(pump_until(lcm, 10, [&] { return static_cast<int64_t>(states.got.size()) >= repeats_before + 6; }))
+      << "the waiting ship fell silent";
+  EXPECT_LE(top(), at_kill + 1) << "the ship ran on without its recorder";
+  EXPECT_LT(at_kill, 3000) << "the run was over before the recorder was killed";
+  EXPECT_TRUE(ship.alive());
+  ship.stop(SIGTERM);
+}
+
+TEST(Integration, ARealtimeShipPausedTwoSecondsMissesTwentyTicksAndFlagsThem) {
+  // Found by attack: a realtime ship paused 2 s reported "missed ticks 190"
+  // (each late catch-up tick counted again for every tick it was late) and
+  // flagged nothing in its states. A tick is missed once, when it starts more
+  // than a tick late, and its state says LATE.
+  Proc gear(kBin + "/nomoto-gear", {"--clock", "realtime"});
+  Proc pilot(kBin + "/nomoto-pilot", {"--clock", "realtime", "--law", "hysteresis", "--delta", "10", "--psi", "10"});
+  const std::string err = tmp("paused_ship.err");
+  Proc ship(kBin + "/nomoto-ship",
+            {"--clock", "realtime", "--ship", ship_file("nomoto_freighter.toml"), "--duration", "8"}, err);
+  lcm::LCM lcm;
+  ASSERT_TRUE(lcm.good());
+  Listener<ship_state_t> states;
+  lcm.subscribe("SHIP_STATE", &Listener<ship_state_t>::handle, &states)->setQueueCapacity(100000);
+  ASSERT_TRUE(pump_until(lcm, 30, [&] { return !states.got.empty() && states.got.back().seq >= 20; }));
+  kill(ship.pid, SIGSTOP);
+  sleep_s(2.0);  // (the attack itself: a stall of 2 s)
+  kill(ship.pid, SIGCONT);
+  ASSERT_EQ(ship.wait_for(30), 0);
+  pump_until(lcm, 0.5, [] { return false; });
+  std::ifstream in(err);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto at = text.find("missed ticks ");
+  ASSERT_NE(at, std::string::npos) << text;
+  const long missed = std::stol(text.substr(at + 13));
+  EXPECT_GE(missed, 18) << text;  // 2 s of 0.1 s ticks, each once
+  EXPECT_LE(missed, 23) << text;
+  long flagged = 0;
+  for (const auto& s : states.got) flagged += (s.status & ship_state_t::LATE) != 0;
+  EXPECT_EQ(flagged, missed);
 }

@@ -12,33 +12,21 @@
 #include "nomoto/lcm/log.hpp"
 #include "nomoto/rudder_cmd_t.hpp"
 #include "nomoto/ship_state_t.hpp"
+#include "log_util.hpp"
 
 using namespace nomoto;
+using nomoto::test::clean_log;
+using nomoto::test::state;
+using nomoto::test::write;
 
 namespace {
-template <class M>
-void write(lcm::LogFile& log, const std::string& channel, M m, int64_t* n) {
-  std::vector<uint8_t> buf(m.getEncodedSize());
-  m.encode(buf.data(), 0, static_cast<int>(buf.size()));
-  lcm::LogEvent ev;
-  ev.eventnum = (*n)++;
-  ev.timestamp = *n;
-  ev.channel = channel;
-  ev.datalen = static_cast<int32_t>(buf.size());
-  ev.data = buf.data();
-  ASSERT_EQ(log.writeEvent(&ev), 0);
-}
-ship_state_t state(int64_t source, int64_t k, double t) {
-  ship_state_t s{};
-  s.seq = k;
-  s.source = source;
-  s.t_sim = t;
-  s.heading = 0.001 * k;
-  s.yaw_rate = 0.0001;
-  s.speed = 8.0;
-  return s;
+LogReadReport read_report(const std::string& path) {
+  LogReadReport rep;
+  read_lcm_runs(path, Channels{}, &rep);
+  return rep;
 }
 }  // namespace
+
 
 TEST(LcmLog, InjectedTrafficIsDroppedAndCounted) {
   const std::string path =
@@ -92,6 +80,66 @@ TEST(LcmLog, InjectedTrafficIsDroppedAndCounted) {
   for (const auto& g : log_gaps(path)) {
     EXPECT_GE(g.missing, 0) << g.channel << " " << g.source;
     EXPECT_LT(g.missing, 2000) << g.channel << " " << g.source;  // no overflow from the 2^62 jump
+  }
+  std::filesystem::remove(path);
+}
+
+
+TEST(LcmLog, ARecordingThatLostDataSaysSo) {
+  // Found by attack: a log cut at any byte, one corrupt event header mid-file
+  // (32 of 1,201 ticks kept) or a single flipped bit (958 ticks) converted
+  // with rc 0 and "nothing dropped", no word of the END tick missing or of the
+  // reader stopping early. Each now says what the file lost (and convert
+  // exits 6: Cli.ConvertOfACutRecordingSaysSoAndExits6).
+  const std::string path = clean_log("whole");
+  const auto whole = read_report(path);
+  EXPECT_FALSE(whole.incomplete()) << whole.summary();
+  EXPECT_NE(whole.summary().find("nothing dropped"), std::string::npos);
+  const auto size = std::filesystem::file_size(path);
+  std::vector<char> bytes(size);
+  {
+    std::FILE* f = std::fopen(path.c_str(), "rb");
+    ASSERT_EQ(std::fread(bytes.data(), 1, size, f), size);
+    std::fclose(f);
+  }
+  auto write_bytes = [&](const std::vector<char>& b) {
+    std::FILE* f = std::fopen(path.c_str(), "wb");
+    std::fwrite(b.data(), 1, b.size(), f);
+    std::fclose(f);
+  };
+  // cut at bytes across the file (inside events and between them)
+  for (size_t cut : {size / 7, size / 3, size / 2 + 5, size - 10}) {
+    write_bytes(std::vector<char>(bytes.begin(), bytes.begin() + static_cast<long>(cut)));
+    const auto rep = read_report(path);
+    EXPECT_TRUE(rep.incomplete()) << "cut at " << cut << ": " << rep.summary();
+    EXPECT_EQ(rep.summary().find("nothing dropped"), std::string::npos) << rep.summary();
+  }
+  // a corrupt event header mid-file: its sync word overwritten
+  {
+    auto b = bytes;
+    const char sync[4] = {'\xED', '\xA1', '\xDA', '\x01'};
+    size_t at = size / 2, hits = 0;
+    for (; at + 4 < size; ++at)
+      if (std::equal(sync, sync + 4, b.begin() + static_cast<long>(at)) && ++hits == 1) break;
+    ASSERT_LT(at + 4, size);
+    b[at] = 0;
+    write_bytes(b);
+    const auto rep = read_report(path);
+    EXPECT_TRUE(rep.incomplete()) << rep.summary();
+  }
+  // one flipped bit in an event's data length (the byte after the sync word,
+  // event number and timestamp: offset 4 + 8 + 8 + 4 of channel length)
+  {
+    auto b = bytes;
+    const char sync[4] = {'\xED', '\xA1', '\xDA', '\x01'};
+    size_t at = size / 3;
+    for (; at + 4 < size; ++at)
+      if (std::equal(sync, sync + 4, b.begin() + static_cast<long>(at))) break;
+    ASSERT_LT(at + 30, size);
+    b[at + 4 + 8 + 8 + 4 + 1] ^= 0x10;  // the data length's second byte
+    write_bytes(b);
+    const auto rep = read_report(path);
+    EXPECT_TRUE(rep.incomplete()) << rep.summary();
   }
   std::filesystem::remove(path);
 }

@@ -1,6 +1,7 @@
 #pragma once
 // A child process for the integration tests: started with posix_spawnp,
 // waited for with a bound, stopped (SIGTERM, then SIGKILL) when it goes out of scope.
+#include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -23,6 +24,17 @@ struct Proc {
     for (auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);
     if (posix_spawnp(&pid, exe.c_str(), nullptr, nullptr, argv.data(), environ) != 0) pid = 0;
+  }
+  /// The same, its stderr written to `stderr_path` (created or truncated).
+  Proc(const std::string& exe, const std::vector<std::string>& args, const std::string& stderr_path) {
+    std::vector<char*> argv{const_cast<char*>(exe.c_str())};
+    for (auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, 2, stderr_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (posix_spawnp(&pid, exe.c_str(), &fa, nullptr, argv.data(), environ) != 0) pid = 0;
+    posix_spawn_file_actions_destroy(&fa);
   }
   bool alive() const {
     if (pid <= 0) return false;

@@ -137,6 +137,11 @@ class ConvertVerb final : public Verb {
                     out[i].c_str());
       }
     }
+    if (rep.incomplete()) {
+      // the CSV holds what was read; the exit code says it is not the whole run
+      std::fprintf(stderr, "nomoto convert: %s is not a whole recording (see above): exit 6\n", in_.c_str());
+      return 6;
+    }
     return 0;
   }
 

@@ -6,6 +6,8 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <lcm/lcm-cpp.hpp>
 #include <algorithm>
@@ -48,7 +50,17 @@ bool is_lcm_log(const std::string& path) {
 std::string LogReadReport::summary() const {
   std::string o = runs > 1 ? std::to_string(kept) + " ticks in " + std::to_string(runs) + " runs of the ship"
                            : std::to_string(kept) + " ticks of ship source " + std::to_string(ship_source);
-  if (foreign + invalid + repeats + out_of_order + disturbance_missing == 0) return o + "; nothing dropped";
+  std::string lost;  // what the file itself lost: said first, never "nothing dropped"
+  if (events_missing)
+    lost += "; " + std::to_string(events_missing) +
+            " log events missing (their event numbers jump: damaged bytes the reader skipped)";
+  if (read_to_byte < file_bytes)
+    lost += "; the reader stopped at byte " + std::to_string(read_to_byte) + " of " + std::to_string(file_bytes) +
+            " (a cut or damaged file: the rest is not read)";
+  if (end_missing) lost += "; the last run has no END tick (the recording stops before the ship's end)";
+  o += lost;
+  if (foreign + invalid + repeats + out_of_order + disturbance_missing == 0)
+    return o + (lost.empty() ? "; nothing dropped" : "; nothing else dropped");
   o += "; dropped:";
   if (foreign) o += " " + std::to_string(foreign) + " from other sources";
   if (invalid) o += " " + std::to_string(invalid) + " invalid";
@@ -69,30 +81,42 @@ struct Stream {
   int64_t last() const { return at.back(); }
 };
 
-/// The sources that are successive runs of one publisher: the largest first,
-/// then each next largest that publishes at no time another chosen one does.
-/// Returned in time order; every other source is foreign.
+/// The sources that were the loop's, by the rule the loop's consumers use
+/// (SourceAuthority): the first heard is authoritative; another source
+/// becomes so only once the authoritative one has been silent for
+/// kTakeoverSilence_us of log time (a restarted process: a new run). Each
+/// authoritative source once, in the order it took over; every other source
+/// is foreign, however many messages it sent (a count once chose a fake ship
+/// of 4,000 states over the real one of 3,001).
+constexpr int64_t kTakeoverSilence_us = 1000000;  // the processes' default --timeout
 template <class M>
 std::vector<int64_t> successive(const std::map<int64_t, Stream<M>>& by_source) {
-  std::vector<int64_t> order;
-  for (const auto& [src, st] : by_source) order.push_back(src);
-  std::stable_sort(order.begin(), order.end(), [&](int64_t a, int64_t b) {
-    const auto &x = by_source.at(a), &y = by_source.at(b);
-    if (x.msgs.size() != y.msgs.size()) return x.msgs.size() > y.msgs.size();
-    return x.first() < y.first();
-  });
+  std::vector<std::pair<int64_t, int64_t>> events;  // (log time, source), in log order
+  for (const auto& [src, st] : by_source)
+    for (int64_t t : st.at) events.push_back({t, src});
+  std::stable_sort(events.begin(), events.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  // (and, as there, confirmed: the old source still unheard while the new
+  // one is heard for half as long again; a recorder that stalled logs its
+  // backlog at once, every source "silent" before it)
   std::vector<int64_t> chosen;
-  for (int64_t s : order) {
-    const auto& st = by_source.at(s);
-    bool overlaps = false;
-    for (int64_t c : chosen) {
-      const auto& o = by_source.at(c);
-      if (st.first() <= o.last() && o.first() <= st.last()) overlaps = true;
+  int64_t auth = 0, last = 0, pending = 0, pending_since = 0;
+  bool any = false;
+  for (const auto& [t, src] : events) {
+    if (any && src == auth) {
+      last = t;
+      pending = 0;
+      continue;
     }
-    if (!overlaps) chosen.push_back(s);
+    const bool silent = any && t - last > kTakeoverSilence_us;
+    if (silent && pending != src) pending = src, pending_since = t;
+    if (!any || (silent && pending == src && t - pending_since >= kTakeoverSilence_us / 2)) {
+      if (std::find(chosen.begin(), chosen.end(), src) == chosen.end()) chosen.push_back(src);
+      auth = src;
+      last = t;
+      pending = 0;
+      any = true;
+    }
   }
-  std::sort(chosen.begin(), chosen.end(),
-            [&](int64_t a, int64_t b) { return by_source.at(a).first() < by_source.at(b).first(); });
   return chosen;
 }
 }  // namespace
@@ -109,7 +133,13 @@ std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& ch, L
            std::isfinite(m.speed) && std::isfinite(m.rudder) && m.t_sim >= 0 && m.speed >= 0 &&
            std::abs(m.yaw_rate) <= 2.0 && std::abs(m.rudder) <= M_PI / 2 && m.seq >= 0;
   };
+  int64_t last_event = -1;
   while (const lcm::LogEvent* ev = log.readNextEvent()) {
+    // lcm-logger and nomoto-record number the events 0, 1, 2, ...: a jump is
+    // events the reader skipped (it re-synchronises past damaged bytes)
+    if (last_event >= 0 && ev->eventnum > last_event + 1) rep.events_missing += ev->eventnum - last_event - 1;
+    last_event = std::max(last_event, ev->eventnum);
+    if (FILE* fp = log.getFilePtr()) rep.read_to_byte = static_cast<long long>(std::ftell(fp));  // this event's end
     if (ev->channel == ch.ship_state) {
       ship_state_t m;
       if (!decode(ev, &m) || !valid_state(m)) {
@@ -135,6 +165,11 @@ std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& ch, L
       }
       seas[m.source].emplace(m.seq, m);
     }
+  }
+  {  // where the last whole event ended against the file's size (a cut event is lost)
+    std::error_code ec;
+    const auto size = std::filesystem::file_size(path, ec);
+    rep.file_bytes = ec ? rep.read_to_byte : static_cast<long long>(size);
   }
   if (states.empty())
     throw std::runtime_error("LCM log " + path + " holds no valid " + ch.ship_state + " messages");
@@ -171,6 +206,7 @@ std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& ch, L
     for (const auto& m : st.msgs)
       if (!ticks.emplace(m.seq, m).second) ++rep.repeats;  // the first of any repeats
     run.restart = !ticks.empty() && ticks.begin()->first == 0 && (ticks.begin()->second.status & ship_state_t::RESTART);
+    run.ended = !ticks.empty() && (ticks.rbegin()->second.status & ship_state_t::END);
     TimeSeries& ts = run.series;
     ts.source = ships.size() > 1 ? path + " (run " + std::to_string(r + 1) + ")" : path;
     double last_cmd = NAN, last_t = -INFINITY;
@@ -212,6 +248,7 @@ std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& ch, L
   }
   rep.foreign += cmds_total - cmds_used;
   rep.runs = static_cast<long>(runs.size());
+  rep.end_missing = !runs.back().ended;
   rep.ship_source = runs.front().ship_source;
   rep.pilot_source = runs.front().pilot_sources.empty() ? 0 : runs.front().pilot_sources.front();
   if (report) *report = rep;

@@ -76,6 +76,70 @@ struct Authority {
 /// True once per request_handover() (nodes.hpp) since the caller's last look.
 bool take_handover_request(long* seen);
 
+/// The one rule of who may feed a consumer on one channel (Authority): the
+/// named source, else the first heard; another source is refused (counted
+/// in Rejects::foreign, logged at most once per 100) until the authoritative
+/// one has been silent for stale_s, or an operator's hand-over. Every
+/// consumer uses it: the Inbox of each process, and the recorder, which
+/// writes every message but follows only the authoritative ones.
+class SourceAuthority {
+ public:
+  explicit SourceAuthority(Authority a = {}) : a_(a) {}
+  /// Whether a valid message from `source` on `channel` may be used now.
+  /// A take-over needs the authoritative source silent for stale_s and then
+  /// still unheard while the new one is heard for stale_s / 2 more: a
+  /// consumer that stalled itself (stopped, starved of CPU) finds every
+  /// source silent when it resumes, and must not follow the first message
+  /// of its backlog (a paused recorder once followed a fake ship so).
+  bool admit(int64_t source, const std::string& channel, Rejects& rejects) {
+    const double now = mono_s();
+    if (take_handover_request(&handovers_seen_)) {
+      std::fprintf(stderr, "%s: hand-over requested: the next source heard becomes authoritative\n", channel.c_str());
+      auth_ = 0;
+    }
+    if (auth_ == 0 && (a_.accept_source == 0 || source == a_.accept_source)) {
+      auth_ = source;
+      last_heard_ = now;
+      return true;
+    }
+    if (source == auth_) {
+      last_heard_ = now;
+      pending_ = 0;
+      return true;
+    }
+    const bool silent = auth_ != 0 && now - last_heard_ > a_.stale_s;
+    if (a_.accept_source == 0 && silent && pending_ != source) {
+      pending_ = source;  // a candidate: confirmed if the old source stays unheard
+      pending_since_ = now;
+    }
+    if (a_.accept_source == 0 && silent && pending_ == source && now - pending_since_ >= 0.5 * a_.stale_s) {
+      std::fprintf(stderr, "%s: source %lld silent for %.1f s: source %lld takes over (alarm)\n", channel.c_str(),
+                   (long long)auth_, now - last_heard_, (long long)source);
+      pending_ = 0;
+      auth_ = source;
+      last_heard_ = now;
+      ++takeovers_;
+      last_takeover_ = mono_s();
+      return true;
+    }
+    if (rejects.foreign++ % 100 == 0)
+      std::fprintf(stderr, "ignored %s from foreign source %lld (authoritative: %lld); %d so far\n", channel.c_str(),
+                   (long long)source, (long long)auth_, rejects.foreign);
+    return false;
+  }
+  int64_t source() const { return auth_; }
+  long takeovers() const { return takeovers_; }
+  /// A take-over within the last `seconds` (an alarm to raise while it is fresh).
+  bool took_over_within(double seconds) const { return takeovers_ > 0 && mono_s() - last_takeover_ <= seconds; }
+
+ private:
+  Authority a_;
+  int64_t auth_ = 0;     // the authoritative source (0: none yet)
+  int64_t pending_ = 0;  // a source waiting to take over from a silent one
+  double last_heard_ = 0.0, last_takeover_ = 0.0, pending_since_ = 0.0;
+  long handovers_seen_ = 0, takeovers_ = 0;
+};
+
 /// utime, seq and source of every message a node publishes.
 class Stamp {
  public:
@@ -126,6 +190,11 @@ inline bool finite_all(std::initializer_list<double> v) {
   return true;
 }
 
+/// A rejection worth a line on stderr: the first 10 of a kind, then one in
+/// 1,000 (the count says how many): a flood once printed some 30,000 lines a
+/// process, burying what mattered.
+inline bool worth_a_line(int count) { return count <= 10 || count % 1000 == 0; }
+
 /// Sequence-number rules of an inbox, per publisher source.
 inline constexpr int64_t kMaxSeqJump = 1000000;  ///< a jump beyond this is rejected (a poisoned seq)
 inline constexpr int kResyncAfter = 10;          ///< this many "old" in a row from a source: it restarted its count
@@ -161,44 +230,47 @@ class Inbox {
   double last_accept_mono() const { return last_accept_; }
   bool any() const { return last_accept_ > 0; }
   long resyncs() const { return resyncs_; }
-  int64_t authoritative_source() const { return auth_; }
+  int64_t authoritative_source() const { return who_.source(); }
+  const SourceAuthority& authority() const { return who_; }
 
  private:
   void handle(const lcm::ReceiveBuffer* rbuf, const std::string& /*chan*/) {
     M m;
     if (!decode_message(&m, rbuf->data, static_cast<int>(rbuf->data_size))) {
-      ++rejects_.type;
-      std::fprintf(stderr, "rejected a message on %s: not a %s (wrong type, fingerprint or a malformed field)\n", channel_.c_str(),
-                   M::getTypeName());
+      if (worth_a_line(++rejects_.type))
+        std::fprintf(stderr, "rejected a message on %s: not a %s (wrong type, fingerprint or a malformed field); %d so far\n",
+                     channel_.c_str(), M::getTypeName(), rejects_.type);
       return;
     }
     const Verdict v = check_(m);
     if (v == Verdict::kNonFinite) {
-      ++rejects_.nonfinite;
-      std::fprintf(stderr, "rejected %s seq %lld: non-finite value\n", channel_.c_str(), (long long)m.seq);
+      if (worth_a_line(++rejects_.nonfinite))
+        std::fprintf(stderr, "rejected %s seq %lld: non-finite value; %d so far\n", channel_.c_str(), (long long)m.seq,
+                     rejects_.nonfinite);
       return;
     }
     if (v == Verdict::kRange) {
-      ++rejects_.range;
-      std::fprintf(stderr, "rejected %s seq %lld: value out of range\n", channel_.c_str(), (long long)m.seq);
+      if (worth_a_line(++rejects_.range))
+        std::fprintf(stderr, "rejected %s seq %lld: value out of range; %d so far\n", channel_.c_str(), (long long)m.seq,
+                     rejects_.range);
       return;
     }
-    if (authority_.enforce && !admit(m.source)) return;
+    if (authority_.enforce && !who_.admit(m.source, channel_, rejects_)) return;
     auto it = last_seq_.find(m.source);
     if (it != last_seq_.end()) {
       SourceSeq& ss = it->second;
       const bool repeat_ok = allow_repeat_ && m.seq == ss.last && is_repeat(m);
       if (m.seq > ss.last && m.seq - ss.last > kMaxSeqJump) {
-        ++rejects_.order;
-        std::fprintf(stderr, "rejected %s seq %lld: a jump of more than %lld from %lld\n", channel_.c_str(),
-                     (long long)m.seq, (long long)kMaxSeqJump, (long long)ss.last);
+        if (worth_a_line(++rejects_.order))
+          std::fprintf(stderr, "rejected %s seq %lld: a jump of more than %lld from %lld; %d so far\n", channel_.c_str(),
+                       (long long)m.seq, (long long)kMaxSeqJump, (long long)ss.last, rejects_.order);
         return;
       }
       if (m.seq <= ss.last && !repeat_ok) {
         if (++ss.old_in_a_row < kResyncAfter) {
-          ++rejects_.order;
-          std::fprintf(stderr, "rejected %s seq %lld: duplicated or out of order (last %lld)\n", channel_.c_str(),
-                       (long long)m.seq, (long long)ss.last);
+          if (worth_a_line(++rejects_.order))
+            std::fprintf(stderr, "rejected %s seq %lld: duplicated or out of order (last %lld); %d so far\n",
+                         channel_.c_str(), (long long)m.seq, (long long)ss.last, rejects_.order);
           return;
         }
         ++resyncs_;
@@ -206,40 +278,33 @@ class Inbox {
                      (long long)m.source, (long long)m.seq);
       }
     } else if (m.seq < 0 || m.seq > kMaxSeqJump * 1000) {
-      ++rejects_.order;
-      std::fprintf(stderr, "rejected %s seq %lld from a new source: not a plausible sequence number\n",
-                   channel_.c_str(), (long long)m.seq);
+      if (worth_a_line(++rejects_.order))
+        std::fprintf(stderr, "rejected %s seq %lld from a new source: not a plausible sequence number; %d so far\n",
+                     channel_.c_str(), (long long)m.seq, rejects_.order);
       return;
+    }
+    if (last_seq_.size() >= kMaxSources && !last_seq_.count(m.source)) {
+      // (a flood from random sources once grew a process by 10 MB in 20 s:
+      // the source heard longest ago is forgotten)
+      auto oldest = last_seq_.begin();
+      for (auto i = last_seq_.begin(); i != last_seq_.end(); ++i)
+        if (i->second.heard < oldest->second.heard) oldest = i;
+      last_seq_.erase(oldest);
     }
     SourceSeq& ss = last_seq_[m.source];
     ss.last = m.seq;
     ss.old_in_a_row = 0;
     last_accept_ = mono_s();
+    ss.heard = last_accept_;
     queue_.push_back(m);
   }
-  /// Whether a valid message from `source` may be used (see Authority).
-  bool admit(int64_t source) {
-    if (take_handover_request(&handovers_seen_)) {
-      std::fprintf(stderr, "%s: hand-over requested: the next source heard becomes authoritative\n", channel_.c_str());
-      auth_ = 0;
-    }
-    if (auth_ == 0 && (authority_.accept_source == 0 || source == authority_.accept_source)) {
-      auth_ = source;
-      return true;
-    }
-    if (source == auth_) return true;
-    const bool silent = last_accept_ > 0 && mono_s() - last_accept_ > authority_.stale_s;
-    if (authority_.accept_source == 0 && silent && auth_ != 0) {
-      std::fprintf(stderr, "%s: source %lld silent for %.1f s: source %lld takes over\n", channel_.c_str(),
-                   (long long)auth_, authority_.stale_s, (long long)source);
-      auth_ = source;
-      return true;
-    }
-    if (rejects_.foreign++ % 100 == 0)
-      std::fprintf(stderr, "ignored %s from foreign source %lld (authoritative: %lld); %d so far\n", channel_.c_str(),
-                   (long long)source, (long long)auth_, rejects_.foreign);
-    return false;
-  }
+
+ public:
+  /// Sources whose sequence numbers are tracked (at most kMaxSources).
+  size_t sources_tracked() const { return last_seq_.size(); }
+  static constexpr size_t kMaxSources = 64;
+
+ private:
   static bool is_repeat(const M& m) {
     if constexpr (std::is_same_v<M, ship_state_t>) return (m.status & ship_state_t::REPEAT) != 0;
     return false;
@@ -252,12 +317,12 @@ class Inbox {
   struct SourceSeq {
     int64_t last = -1;
     int old_in_a_row = 0;
+    double heard = 0.0;  // when it was last accepted (monotonic)
   };
   std::map<int64_t, SourceSeq> last_seq_;  // per publisher source
   long resyncs_ = 0;
   Authority authority_;
-  int64_t auth_ = 0;          // the authoritative source (0: none yet)
-  long handovers_seen_ = 0;
+  SourceAuthority who_{authority_};
   double last_accept_ = 0.0;
   std::deque<M> queue_;
 };

@@ -65,7 +65,8 @@ int run_pilot_node(const PilotNodeOptions& o) {
     s.command = command;
     s.alarms = (stale ? autopilot_status_t::ALARM_STALE_STATE : 0) |
                (rejects.fresh() ? autopilot_status_t::ALARM_REJECTED : 0) |
-               (rejects.fresh_foreign() ? autopilot_status_t::ALARM_FOREIGN_SOURCE : 0);
+               (rejects.fresh_foreign() ? autopilot_status_t::ALARM_FOREIGN_SOURCE : 0) |
+               (states.authority().took_over_within(5.0) ? autopilot_status_t::ALARM_TAKEOVER : 0);
     s.rejected_nonfinite = rejects.nonfinite;
     s.rejected_range = rejects.range;
     s.rejected_type = rejects.type;

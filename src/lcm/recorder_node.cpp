@@ -49,7 +49,7 @@ int run_recorder_node(const RecorderNodeOptions& o) {
   };
   std::map<int64_t, Tick> ticks;
   Stamp stamp;
-  int64_t recorded = 0, acked = -1, ship_source = 0;
+  int64_t recorded = 0, acked = -1;
   auto ack = [&](int64_t k) {
     recorder_ack_t a{};
     stamp(a);
@@ -72,34 +72,45 @@ int run_recorder_node(const RecorderNodeOptions& o) {
       track(rbuf, chan);
     }
   } writer{&log, &recorded, nullptr};
+  // Every message is written; only the authoritative source of each loop
+  // channel completes a tick (a foreign ship's seq-0 states once reset the
+  // recorder, and the ship then waited for an ack long enough to look silent).
+  // A new ship is a new run only where it took over from a silent one.
+  Rejects rejects;
+  const Authority follow{true, 0, o.common.timeout_s};
+  SourceAuthority ship_auth(Authority{true, o.common.accept_source, o.common.timeout_s}), cmd_auth(follow),
+      rudder_auth(follow), status_auth(follow);
   writer.track = [&](const lcm::ReceiveBuffer* rbuf, const std::string& chan) {
     int64_t k = -1;
     bool repeat = false;
+    const int size = static_cast<int>(rbuf->data_size);
     if (chan == ch.ship_state) {
       ship_state_t m;
-      if (!decode_message(&m, rbuf->data, static_cast<int>(rbuf->data_size))) return;
+      if (!decode_message(&m, rbuf->data, size)) return;
+      const long before = ship_auth.takeovers();
+      if (!ship_auth.admit(m.source, chan, rejects)) return;
       k = m.seq;
       repeat = (m.status & ship_state_t::REPEAT) != 0;
-      if (m.source != ship_source && k < acked) {
-        // a new ship counting from tick 0 again (it restarted): a new run
+      if (ship_auth.takeovers() > before) {  // a new ship after the old fell silent (it restarted): a new run
         acked = -1;
         ticks.clear();
       }
-      ship_source = m.source;
       ticks[k].state = true;
     } else if (chan == ch.rudder_cmd) {
       rudder_cmd_t m;
-      if (!decode_message(&m, rbuf->data, static_cast<int>(rbuf->data_size)) || m.answers_seq < 0) return;
+      if (!decode_message(&m, rbuf->data, size) || m.answers_seq < 0 || !cmd_auth.admit(m.source, chan, rejects)) return;
       k = m.answers_seq;
       ticks[k].cmd = true;
     } else if (chan == ch.rudder_state) {
       rudder_state_t m;
-      if (!decode_message(&m, rbuf->data, static_cast<int>(rbuf->data_size)) || m.answers_seq < 0) return;
+      if (!decode_message(&m, rbuf->data, size) || m.answers_seq < 0 || !rudder_auth.admit(m.source, chan, rejects))
+        return;
       k = m.answers_seq;
       ticks[k].rudder = true;
     } else if (chan == ch.autopilot_status) {
       autopilot_status_t m;
-      if (!decode_message(&m, rbuf->data, static_cast<int>(rbuf->data_size)) || m.answers_seq < 0) return;
+      if (!decode_message(&m, rbuf->data, size) || m.answers_seq < 0 || !status_auth.admit(m.source, chan, rejects))
+        return;
       k = m.answers_seq;
       ticks[k].status = true;
     } else {
@@ -130,7 +141,8 @@ int run_recorder_node(const RecorderNodeOptions& o) {
   }
   drain(lcm);
   std::fflush(log.getFilePtr());
-  std::fprintf(stderr, "recorder: %lld messages written to %s\n", static_cast<long long>(recorded), o.path.c_str());
+  std::fprintf(stderr, "recorder: %lld messages written to %s (%d from foreign sources written but not followed)\n",
+               static_cast<long long>(recorded), o.path.c_str(), rejects.foreign);
   return kExitOk;
 }
 

@@ -89,8 +89,15 @@ class ShipNode {
         rejects_, false, Authority{true, o_.common.accept_source, o_.common.timeout_s});
     // The autopilot's status tells the ship, at start, that the autopilot is there.
     lcm_.subscribe(ch.autopilot_status, &ShipNode::on_pilot_status, this);
+    // The recorder's acks: from one recorder (the first heard), and never for
+    // a tick not yet published (one fake ack of tick 1e9 once disabled the
+    // handshake: the recorder stopped, and the ship ran on unrecorded).
     acks_ = std::make_unique<Inbox<recorder_ack_t>>(
-        lcm_, ch.recorder_ack, [](const recorder_ack_t&) { return Verdict::kOk; }, rejects_);
+        lcm_, ch.recorder_ack,
+        [this](const recorder_ack_t& a) {
+          return a.acked_seq <= published_k_ && a.acked_seq >= -1 ? Verdict::kOk : Verdict::kRange;
+        },
+        rejects_, false, Authority{true, 0, o_.common.timeout_s});
     const bool lockstep = o_.common.clock == Clock::kLockstep;
     std::fprintf(stderr, "ship: %s, %s clock, dt %g s, %ld ticks\n", ship_.name.c_str(),
                  lockstep ? "lockstep" : "realtime", o_.common.dt, last_k_ + 1);
@@ -202,7 +209,9 @@ class ShipNode {
     if (rejects_.fresh_foreign()) m.status |= ship_state_t::FOREIGN_SOURCE;
     if (k == last_k_) m.status |= ship_state_t::END;
     if (k == 0 && restart_) m.status |= ship_state_t::RESTART;
+    if (rudder_->authority().took_over_within(5.0)) m.status |= ship_state_t::TAKEOVER;
     lcm_.publish(o_.common.channels.ship_state, &m);
+    published_k_ = std::max<int64_t>(published_k_, k);
   }
 
   /// A rudder state as the rudder's motion from the current tick on. A state
@@ -239,7 +248,7 @@ class ShipNode {
       publish(k, 0);
       double last_pub = mono_s();
       const double wait_start = last_pub;
-      bool answered = false;
+      bool answered = false, said = false;
       auto done = [&]() { return answered && (!o_.wait_recorder || acked_ >= k); };
       while (!done() && !stop_requested()) {
         rudder_state_t m;
@@ -259,10 +268,19 @@ class ShipNode {
                        k, o_.max_wait_s);
           return kExitNoAnswer;
         }
-        if (mono_s() - last_pub > o_.common.timeout_s) {
-          std::fprintf(stderr, "ship: no %s for tick %ld within %.1f s: publishing it again\n",
-                       answered ? "RECORDER_ACK" : "RUDDER_STATE answering it", k, o_.common.timeout_s);
-          publish(k, ship_state_t::REPEAT | ship_state_t::STALE_INPUT);
+        // A heartbeat: while it waits, the ship repeats tick k three times
+        // per timeout, so that no consumer ever finds it silent for the
+        // timeout (a stalled recorder or gear once opened that window to a
+        // foreign ship: the autopilot followed a fake heading). Said once
+        // per tick, when the wait passes the timeout.
+        if (mono_s() - last_pub > o_.common.timeout_s / 3.0) {
+          const bool overdue = mono_s() - wait_start > o_.common.timeout_s;
+          if (overdue && !said) {
+            std::fprintf(stderr, "ship: no %s for tick %ld within %.1f s: repeating it while it waits\n",
+                         answered ? "RECORDER_ACK" : "RUDDER_STATE answering it", k, o_.common.timeout_s);
+            said = true;
+          }
+          publish(k, ship_state_t::REPEAT | (overdue && !answered ? ship_state_t::STALE_INPUT : 0));
           last_pub = mono_s();
         }
       }
@@ -309,7 +327,10 @@ class ShipNode {
       }
       const double lateness = mono_s() - due;
       lateness_us.push_back(lateness * 1e6);
-      if (lateness > o_.common.dt) missed += static_cast<long>(lateness / o_.common.dt);
+      // a tick that starts more than a tick late is missed, each once (after a
+      // 2 s stall the catch-up ticks were each counted again: "190" for 20)
+      const bool missed_tick = lateness > o_.common.dt;
+      if (missed_tick) ++missed;
       if (lateness > 1e-3) ++late;
       try {
         if (k > 0) step_to(k);
@@ -319,7 +340,7 @@ class ShipNode {
       const bool stale =
           k > 0 && (!rudder_->any() || mono_s() - rudder_->last_accept_mono() > o_.common.timeout_s);
       pub_time[k] = mono_s();
-      publish(k, stale ? ship_state_t::STALE_INPUT : 0);
+      publish(k, (stale ? ship_state_t::STALE_INPUT : 0) | (missed_tick ? ship_state_t::LATE : 0));
     }
     const double end = mono_s() + 0.2;  // give the last answer a moment, then report
     while (mono_s() < end) {
@@ -348,6 +369,7 @@ class ShipNode {
   double start_rudder_ = 0.0;                          // the gear's rudder when this run began [rad]
   bool restart_ = false;
   int64_t acked_ = -1;
+  int64_t published_k_ = -1;  // the last tick published (an ack beyond it is no ack)
   SteeringGear rudder_gear_;  // the rudder as the ship sees it: a replica of the gear
   std::shared_ptr<const Disturbance> sea_;  // the seaway (null: calm)
   Sensors sensors_;

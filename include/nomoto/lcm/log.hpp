@@ -20,6 +20,12 @@ struct LogReadReport {
   long repeats = 0;             ///< the same tick again (REPEATs, duplicates)
   long out_of_order = 0;        ///< ship time not after the previous tick's
   long disturbance_missing = 0; ///< ticks of a seaway run without their DISTURBANCE (columns then left out)
+  /// What the file itself lost (it was cut, or bytes of it were damaged):
+  long events_missing = 0;      ///< log events skipped (their event numbers jump: the reader re-synchronised past them)
+  long long read_to_byte = 0, file_bytes = 0;  ///< where the reader stopped, and the file's size
+  bool end_missing = false;     ///< the last run has no END tick: it stops before the ship's end
+  /// The recording is not whole (any of the three above): convert says so and exits 6.
+  bool incomplete() const { return events_missing > 0 || read_to_byte < file_bytes || end_missing; }
   std::string summary() const;
 };
 
@@ -29,14 +35,17 @@ struct LogRun {
   long long ship_source = 0;
   std::vector<long long> pilot_sources;  ///< the autopilots that answered it, in order (a restarted one is a new source)
   bool restart = false;       ///< its tick 0 says RESTART: it began while the loop was running
+  bool ended = false;         ///< its last tick says END: the ship finished (or failed) its scenario
   double log_start_s = 0.0, log_end_s = 0.0;  ///< log time of its first and last state [s since the epoch]
 };
 
 /// The runs of the ship in a recording, in time order. The ship's sources
-/// are told apart by time: sources that publish at the same time as a larger
-/// one are foreign (a rogue or a second ship) and dropped; a source that
-/// publishes only after another has stopped is the next run (a restarted ship
-/// process, which counts from tick 0 again). Each run has one row per
+/// are told apart by the rule the processes follow, replayed in log time:
+/// the first heard is the ship; another becomes the next run only once it
+/// has been silent for 1 s and stays so while the new one is heard for
+/// 0.5 s (a restarted ship process, which counts from tick 0 again); every
+/// other source is foreign (a rogue or a second ship), however many messages
+/// it sent. Each run has one row per
 /// SHIP_STATE tick (repeats dropped): t_s, rudder_cmd_deg (the command
 /// answering that tick from the autopilot(s) of the run, chosen the same way;
 /// the previous one where none did), rudder_deg, heading_deg, yaw_rate_degps,
