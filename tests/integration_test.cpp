@@ -769,9 +769,11 @@ TEST(Integration, ASetpointNobodyTakesSaysSo) {
 }
 
 namespace {
-/// The pid of the one process whose command line holds `needle` (0: none).
-pid_t pid_of(const std::string& needle) {
-  const std::string cmd = "pgrep -f -- '" + needle + "'";
+/// The pid of the one process whose command line holds `needle` (0: none),
+/// a child of `parent` where given.
+pid_t pid_of(const std::string& needle, pid_t parent = 0) {
+  const std::string cmd =
+      "pgrep " + (parent > 0 ? "-P " + std::to_string(parent) + " " : std::string()) + "-f -- '" + needle + "'";
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return 0;
   long pid = 0;
@@ -958,4 +960,105 @@ TEST(Integration, ARealtimeShipPausedTwoSecondsMissesTwentyTicksAndFlagsThem) {
   long flagged = 0;
   for (const auto& s : states.got) flagged += (s.status & ship_state_t::LATE) != 0;
   EXPECT_EQ(flagged, missed);
+}
+
+TEST(Integration, AHeldCourseOrderSurvivesARestartedAutopilotAndARogueOrderIsFlagged) {
+  // Found by attack: a restarted autopilot forgot the operator's course (back
+  // to 0 deg, rudder hard over, no alarm), and a rogue HEADING_SETPOINT at
+  // 2 Hz beat the operator's, unflagged. `nomoto setpoint COURSE --hold`
+  // keeps the order: it orders the course again whenever a status steers
+  // another, and says so; the autopilot flags an order from a new source.
+  Proc gear(kBin + "/nomoto-gear", {"--clock", "realtime"});
+  const std::vector<std::string> pilot_args = {"--clock", "realtime", "--law", "pid", "--kp", "1.5", "--kd", "30"};
+  auto pilot = std::make_unique<Proc>(kBin + "/nomoto-pilot", pilot_args);
+  Proc ship(kBin + "/nomoto-ship",
+            {"--clock", "realtime", "--ship", ship_file("nomoto_freighter.toml"), "--duration", "120"});
+  lcm::LCM lcm;
+  ASSERT_TRUE(lcm.good());
+  Listener<autopilot_status_t> status;
+  lcm.subscribe("AUTOPILOT_STATUS", &Listener<autopilot_status_t>::handle, &status)->setQueueCapacity(100000);
+  auto steers = [&](double deg, int64_t not_source) {
+    return [&, deg, not_source] {
+      for (const auto& s : status.got)
+        if (s.source != not_source && std::abs(s.setpoint - deg * kRad) < 1e-9 && s.answers_seq >= 0) return true;
+      return false;
+    };
+  };
+  ASSERT_TRUE(pump_until(lcm, 20, steers(0.0, 0))) << "the loop did not start";
+  const std::string err = tmp("hold.err");
+  Proc sender(kBin + "/nomoto", {"setpoint", "20", "--hold"}, err);
+  ASSERT_TRUE(pump_until(lcm, 20, steers(20.0, 0))) << "the order was not taken";
+  const int64_t first = status.got.back().source;
+  pilot->stop(SIGKILL);
+  status.got.clear();
+  pilot = std::make_unique<Proc>(kBin + "/nomoto-pilot", pilot_args);
+  // the new autopilot starts on 0 deg; the held order brings it back to 20
+  EXPECT_TRUE(pump_until(lcm, 20, steers(20.0, first))) << "the restarted autopilot forgot the course";
+  // a rogue order at 2 Hz: flagged by the autopilot, and the held order comes back
+  heading_setpoint_t rogue{};
+  rogue.source = 31337;
+  rogue.setpoint = 50 * kRad;
+  bool flagged = false;
+  for (int i = 0; i < 4; ++i) {
+    rogue.seq = i;
+    rogue.utime = wall_utime();
+    lcm.publish("HEADING_SETPOINT", &rogue);
+    pump_until(lcm, 0.5, [&] {
+      for (const auto& s : status.got) flagged = flagged || (s.alarms & autopilot_status_t::ALARM_SETPOINT_SOURCE);
+      return false;
+    });
+  }
+  EXPECT_TRUE(flagged) << "the autopilot never flagged the rogue order";
+  status.got.clear();
+  EXPECT_TRUE(pump_until(lcm, 10, steers(20.0, 0))) << "the held order did not come back";
+  kill(sender.pid, SIGTERM);  // the operator stops holding
+  EXPECT_EQ(sender.wait_for(10), 0);
+  std::ifstream in(err);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("ordering it again"), std::string::npos) << text;
+}
+
+TEST(Integration, ARogueAutopilotCannotTakeTheGearWhileTheShipIsStalled) {
+  // Found under load: a rogue 50 Hz RUDDER_CMD took the gear in a lockstep run
+  // whose ship was starved of CPU for over a second (its autopilot, with no
+  // state to answer, fell silent; the run then waited 30 s and failed). In
+  // lockstep the gear and the ship count silence in the ship's own states:
+  // a ship stopped for 2 s makes nobody silent, and the run equals the
+  // in-process one.
+  PidScenario sc("stalled_ship");
+  lcm::LCM lcm;
+  ASSERT_TRUE(lcm.good());
+  Listener<rudder_state_t> states;
+  lcm.subscribe("RUDDER_STATE", &Listener<rudder_state_t>::handle, &states)->setQueueCapacity(100000);
+  Proc run(kBin + "/nomoto", sc.args);
+  ASSERT_TRUE(pump_until(lcm, 30, [&] {
+    for (const auto& st : states.got)
+      if (st.answers_seq >= 20) return true;
+    return false;
+  })) << "the loop did not start";
+  const pid_t ship = pid_of("nomoto-ship", run.pid);
+  ASSERT_GT(ship, 0);
+  rudder_cmd_t rogue{};
+  rogue.source = 666;
+  rogue.angle = -35 * kRad;
+  int rc = -1;
+  bool stopped = false, resumed = false;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int64_t i = 0; rc == -1 && i < 50 * 90; ++i) {  // 50 Hz until the run ends (at most 90 s)
+    const double since = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (!stopped && since > 0.2) kill(ship, SIGSTOP), stopped = true;
+    if (stopped && !resumed && since > 2.2) kill(ship, SIGCONT), resumed = true;
+    rogue.seq = i;
+    rogue.answers_seq = i / 5;
+    rogue.t_sim = 0.02 * i;
+    rogue.utime = wall_utime();
+    lcm.publish("RUDDER_CMD", &rogue);
+    lcm.handleTimeout(20);
+    rc = run.wait_for(0.001);
+  }
+  if (!resumed) kill(ship, SIGCONT);
+  if (rc == -1) rc = run.wait_for(60);
+  ASSERT_EQ(rc, 0) << "the run over LCM did not end normally";
+  EXPECT_TRUE(resumed);
+  sc.expect_equal();
 }

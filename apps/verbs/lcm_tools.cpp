@@ -3,7 +3,10 @@
 //
 //   courses (arguments or stdin) --> SetpointSender --> HEADING_SETPOINT
 //   LCM log --> read_lcm_log, log_gaps --> CSV
+#include <poll.h>
+
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <iostream>
 
@@ -38,6 +41,10 @@ class SetpointVerb final : public Verb {
                    "exit 4, nobody took the order")
         ->check(CLI::Range(0.0, 3600.0))
         ->capture_default_str();
+    sp->add_flag("--hold", hold_,
+                 "keep the order: stay, and order the course again whenever an autopilot's status steers another "
+                 "(a restarted autopilot back on its start course, another order), saying so; until stopped "
+                 "(Ctrl-C) or, from stdin, the input ends");
     return sp;
   }
 
@@ -66,12 +73,39 @@ class SetpointVerb final : public Verb {
       }
       std::fflush(stdout);
     };
+    // --hold: the last order kept (until stopped, or until the next line)
+    double held = NAN;
+    long reorders = 0;
+    auto keep = [&](double seconds, int fd) {
+      double steered = NAN;
+      while (std::isfinite(held) && !stop_requested() && s.drifted(held, seconds, fd, &steered)) {
+        ++reorders;
+        if (reorders <= 10 || reorders % 100 == 0)
+          std::fprintf(stderr,
+                       "nomoto setpoint: the autopilot (source %lld) steers %.3f deg, not the ordered %.3f deg: "
+                       "ordering it again (%ld time%s)\n",
+                       static_cast<long long>(s.last_status_source()), steered, held, reorders,
+                       reorders == 1 ? "" : "s");
+        s.send(held);
+      }
+    };
+    if (hold_) {
+      std::signal(SIGINT, [](int) { request_stop(); });
+      std::signal(SIGTERM, [](int) { request_stop(); });
+    }
     if (!courses_.empty()) {
       for (double c : courses_) send(c);
+      if (hold_) {
+        held = courses_.back();
+        while (!stop_requested()) keep(1.0, -1);
+      }
       return rc;
     }
     std::string line;
-    while (std::getline(std::cin, line)) {
+    for (;;) {
+      if (hold_ && std::isfinite(held) && std::cin.rdbuf()->in_avail() <= 0)
+        while (!stop_requested() && !stdin_ready()) keep(1.0, 0);
+      if (stop_requested() || !std::getline(std::cin, line)) break;
       if (line.empty() || line[0] == '#') continue;
       // the whole line one decimal number of degrees (not "20abc", "2O", "0x10", "nan")
       const size_t a = line.find_first_not_of(" \t\r"), b = line.find_last_not_of(" \t\r");
@@ -86,11 +120,18 @@ class SetpointVerb final : public Verb {
         continue;
       }
       send(c);
+      held = c;
     }
     return rc;
   }
 
  private:
+  /// The operator's next line is there (or the input has ended).
+  static bool stdin_ready() {
+    pollfd p{0, POLLIN, 0};
+    return ::poll(&p, 1, 0) > 0;
+  }
+  bool hold_ = false;
   double wait_s_ = 0.0, confirm_s_ = 2.0;
   std::vector<double> courses_;
   NodeArgs node_;

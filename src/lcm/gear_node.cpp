@@ -24,6 +24,13 @@ int run_gear_node(const GearNodeOptions& o) {
   if (!opened(lcm, "gear", o.common.lcm_url)) return kExitLcm;
   const bool lockstep = o.common.clock == Clock::kLockstep;
   Rejects rejects;
+  // lockstep: the autopilot's silence counted in the ship's states (see Authority)
+  const Inbox<ship_state_t>* ships_seen = nullptr;
+  Authority cmd_authority{true, o.common.accept_source, o.common.timeout_s};
+  if (lockstep)
+    cmd_authority.clock = [&ships_seen, &o]() {
+      return ships_seen ? static_cast<double>(ships_seen->accepted()) * o.common.timeout_s / 3.0 : 0.0;
+    };
   Inbox<rudder_cmd_t> cmds(
       lcm, o.common.channels.rudder_cmd,
       [](const rudder_cmd_t& m) {
@@ -33,7 +40,7 @@ int run_gear_node(const GearNodeOptions& o) {
         if (m.t_sim < 0) return Verdict::kRange;
         return Verdict::kOk;
       },
-      rejects, false, Authority{true, o.common.accept_source, o.common.timeout_s});
+      rejects, false, cmd_authority);
   // The ship reports the rudder it integrates with: a gear (re)started
   // mid-run takes that angle instead of 0 until its first command, so a
   // restart never jumps the rudder (a HIL gear would read its own sensor).
@@ -46,6 +53,7 @@ int run_gear_node(const GearNodeOptions& o) {
         return Verdict::kOk;
       },
       ship_rejects, true, Authority{true, 0, o.common.timeout_s});
+  ships_seen = &ships;
   SteeringGear gear(o.gear);
   Stamp stamp;
   int64_t answers = -1;

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <lcm/lcm-cpp.hpp>
 #include <algorithm>
 #include <climits>
@@ -90,11 +91,14 @@ struct Stream {
 /// of 4,000 states over the real one of 3,001).
 constexpr int64_t kTakeoverSilence_us = 1000000;  // the processes' default --timeout
 template <class M>
-std::vector<int64_t> successive(const std::map<int64_t, Stream<M>>& by_source) {
+std::vector<int64_t> successive(const std::map<int64_t, Stream<M>>& by_source,
+                                const std::function<int64_t(int64_t)>& clock = {}) {
   std::vector<std::pair<int64_t, int64_t>> events;  // (log time, source), in log order
   for (const auto& [src, st] : by_source)
     for (int64_t t : st.at) events.push_back({t, src});
   std::stable_sort(events.begin(), events.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  if (clock)  // (silence on another clock: a lockstep ship's states)
+    for (auto& e : events) e.first = clock(e.first);
   // (and, as there, confirmed: the old source still unheard while the new
   // one is heard for half as long again; a recorder that stalled logs its
   // backlog at once, every source "silent" before it)
@@ -195,8 +199,18 @@ std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& ch, L
           window[csrc].at.push_back(cst.at[i]);
         }
     std::map<int64_t, double> cmd;  // answers_seq -> angle; a later autopilot's answer wins
+    // In lockstep an autopilot is silent only while the ship publishes: its
+    // silence counted in the ship's states (a third of a timeout each, the
+    // waiting ship's repeat), as the gear counts it; a stalled ship makes
+    // no autopilot silent
+    std::function<int64_t(int64_t)> ship_clock;
+    if (!st.msgs.empty() && (st.msgs.front().status & ship_state_t::LOCKSTEP))
+      ship_clock = [&st](int64_t t) {
+        const auto n = std::upper_bound(st.at.begin(), st.at.end(), t) - st.at.begin();
+        return static_cast<int64_t>(n) * (kTakeoverSilence_us / 3);
+      };
     if (!window.empty()) {
-      for (int64_t p : successive(window)) {
+      for (int64_t p : successive(window, ship_clock)) {
         run.pilot_sources.push_back(p);
         for (const auto& c : window[p].msgs) cmd[c.answers_seq] = c.angle;
         cmds_used += static_cast<long>(window[p].msgs.size());

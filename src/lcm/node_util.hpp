@@ -68,9 +68,18 @@ struct Rejects {
 /// authoritative one has been silent for `stale_s` (a restarted process keeps
 /// working), or after release() (an operator's hand-over, SIGUSR1 to the process).
 struct Authority {
+  Authority() = default;
+  Authority(bool e, int64_t accept, double stale, std::function<double()> c = {})
+      : enforce(e), accept_source(accept), stale_s(stale), clock(std::move(c)) {}
   bool enforce = false;
   int64_t accept_source = 0;
   double stale_s = 1.0;
+  /// The clock silence is measured on (empty: monotonic seconds). In
+  /// lockstep the gear and the ship measure it in the ship's own states
+  /// (timeout / 3 each: the waiting ship repeats three times a timeout), so
+  /// that a ship starved of CPU, which publishes nothing, never makes its
+  /// autopilot or gear look silent to them (a rogue then took the gear).
+  std::function<double()> clock;
 };
 
 /// True once per request_handover() (nodes.hpp) since the caller's last look.
@@ -92,7 +101,7 @@ class SourceAuthority {
   /// source silent when it resumes, and must not follow the first message
   /// of its backlog (a paused recorder once followed a fake ship so).
   bool admit(int64_t source, const std::string& channel, Rejects& rejects) {
-    const double now = mono_s();
+    const double now = a_.clock ? a_.clock() : mono_s();
     if (take_handover_request(&handovers_seen_)) {
       std::fprintf(stderr, "%s: hand-over requested: the next source heard becomes authoritative\n", channel.c_str());
       auth_ = 0;
@@ -113,8 +122,8 @@ class SourceAuthority {
       pending_since_ = now;
     }
     if (a_.accept_source == 0 && silent && pending_ == source && now - pending_since_ >= 0.5 * a_.stale_s) {
-      std::fprintf(stderr, "%s: source %lld silent for %.1f s: source %lld takes over (alarm)\n", channel.c_str(),
-                   (long long)auth_, now - last_heard_, (long long)source);
+      std::fprintf(stderr, "%s: source %lld silent for %.1f s%s: source %lld takes over (alarm)\n", channel.c_str(),
+                   (long long)auth_, now - last_heard_, a_.clock ? " (of the ship's states)" : "", (long long)source);
       pending_ = 0;
       auth_ = source;
       last_heard_ = now;
@@ -296,10 +305,13 @@ class Inbox {
     ss.old_in_a_row = 0;
     last_accept_ = mono_s();
     ss.heard = last_accept_;
+    ++accepted_;
     queue_.push_back(m);
   }
 
  public:
+  /// Messages accepted so far.
+  long accepted() const { return accepted_; }
   /// Sources whose sequence numbers are tracked (at most kMaxSources).
   size_t sources_tracked() const { return last_seq_.size(); }
   static constexpr size_t kMaxSources = 64;
@@ -324,6 +336,7 @@ class Inbox {
   Authority authority_;
   SourceAuthority who_{authority_};
   double last_accept_ = 0.0;
+  long accepted_ = 0;
   std::deque<M> queue_;
 };
 

@@ -55,6 +55,9 @@ int run_pilot_node(const PilotNodeOptions& o) {
   int64_t answers = -1;
   double last_t = NAN, command = 0.0, last_state = mono_s(), last_status = 0.0;
   bool stale = false;
+  int64_t sp_source = 0;  // who gave the last course order
+  double sp_switch = -1e9;
+  int sp_switches = 0;
   auto publish_status = [&]() {
     autopilot_status_t s{};
     status_stamp(s);
@@ -66,7 +69,8 @@ int run_pilot_node(const PilotNodeOptions& o) {
     s.alarms = (stale ? autopilot_status_t::ALARM_STALE_STATE : 0) |
                (rejects.fresh() ? autopilot_status_t::ALARM_REJECTED : 0) |
                (rejects.fresh_foreign() ? autopilot_status_t::ALARM_FOREIGN_SOURCE : 0) |
-               (states.authority().took_over_within(5.0) ? autopilot_status_t::ALARM_TAKEOVER : 0);
+               (states.authority().took_over_within(5.0) ? autopilot_status_t::ALARM_TAKEOVER : 0) |
+               (mono_s() - sp_switch <= 5.0 ? autopilot_status_t::ALARM_SETPOINT_SOURCE : 0);
     s.rejected_nonfinite = rejects.nonfinite;
     s.rejected_range = rejects.range;
     s.rejected_type = rejects.type;
@@ -91,7 +95,18 @@ int run_pilot_node(const PilotNodeOptions& o) {
   while (!stop_requested()) {
     pump(lcm, lockstep ? 0.05 : 0.01);
     heading_setpoint_t sp;
-    while (setpoints.pop(&sp)) pilot->set_setpoint(sp.setpoint);
+    while (setpoints.pop(&sp)) {
+      // HEADING_SETPOINT is open to every operator; an order from another
+      // source than the last one's is an alarm (two operators, or a rogue)
+      if (sp_source != 0 && sp.source != sp_source) {
+        sp_switch = mono_s();
+        if (worth_a_line(++sp_switches))
+          std::fprintf(stderr, "autopilot: course %.3f deg ordered by source %lld (the last order came from %lld): alarm\n",
+                       sp.setpoint / kRad, (long long)sp.source, (long long)sp_source);
+      }
+      sp_source = sp.source;
+      pilot->set_setpoint(sp.setpoint);
+    }
     ship_state_t s;
     bool got = false;
     while (states.pop(&s)) {

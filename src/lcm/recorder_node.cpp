@@ -76,8 +76,15 @@ int run_recorder_node(const RecorderNodeOptions& o) {
   // channel completes a tick (a foreign ship's seq-0 states once reset the
   // recorder, and the ship then waited for an ack long enough to look silent).
   // A new ship is a new run only where it took over from a silent one.
+  // The answers' silence: in lockstep counted in the followed ship's states
+  // (a third of a timeout each, as the gear and the ship count it), so that a
+  // stalled ship makes no autopilot or gear silent; in realtime, seconds.
   Rejects rejects;
-  const Authority follow{true, 0, o.common.timeout_s};
+  long ship_states = 0;
+  bool ship_lockstep = false;
+  const Authority follow(true, 0, o.common.timeout_s, [&]() {
+    return ship_lockstep ? static_cast<double>(ship_states) * o.common.timeout_s / 3.0 : mono_s();
+  });
   SourceAuthority ship_auth(Authority{true, o.common.accept_source, o.common.timeout_s}), cmd_auth(follow),
       rudder_auth(follow), status_auth(follow);
   writer.track = [&](const lcm::ReceiveBuffer* rbuf, const std::string& chan) {
@@ -91,6 +98,8 @@ int run_recorder_node(const RecorderNodeOptions& o) {
       if (!ship_auth.admit(m.source, chan, rejects)) return;
       k = m.seq;
       repeat = (m.status & ship_state_t::REPEAT) != 0;
+      ++ship_states;
+      ship_lockstep = (m.status & ship_state_t::LOCKSTEP) != 0;
       if (ship_auth.takeovers() > before) {  // a new ship after the old fell silent (it restarted): a new run
         acked = -1;
         ticks.clear();

@@ -1,4 +1,6 @@
 // An operator's course order on HEADING_SETPOINT.
+#include <poll.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -53,6 +55,29 @@ bool SetpointSender::confirmed(double course_deg, double timeout_s) {
   const long before = impl_->heard;
   // a status heard after the order, steering it
   return impl_->until(timeout_s, [&] { return impl_->heard > before && std::abs(impl_->setpoint - want) <= 1e-9; });
+}
+
+bool SetpointSender::drifted(double course_deg, double seconds, int fd, double* steered_deg) {
+  const double want = course_deg * kRad;
+  const long before = impl_->heard;
+  bool off = false;
+  const double end = mono_s() + seconds;
+  while (!off && !stop_requested()) {
+    const double left = end - mono_s();
+    if (left <= 0) break;
+    if (fd >= 0) {  // the operator's input or the autopilot's status, whichever comes first
+      pollfd p[2] = {{fd, POLLIN, 0}, {impl_->lcm.getFileno(), POLLIN, 0}};
+      if (::poll(p, 2, static_cast<int>(std::min(left, 0.1) * 1000) + 1) > 0) {
+        if (p[1].revents & POLLIN) impl_->lcm.handle();
+        if (p[0].revents & (POLLIN | POLLHUP)) return false;
+      }
+    } else {
+      impl_->lcm.handleTimeout(static_cast<int>(std::min(left, 0.1) * 1000) + 1);
+    }
+    off = impl_->heard > before && std::abs(impl_->setpoint - want) > 1e-9;
+  }
+  if (off && steered_deg) *steered_deg = impl_->setpoint / kRad;
+  return off;
 }
 
 long SetpointSender::statuses_heard() const { return impl_->heard; }

@@ -86,7 +86,7 @@ class ShipNode {
             return Verdict::kRange;
           return Verdict::kOk;
         },
-        rejects_, false, Authority{true, o_.common.accept_source, o_.common.timeout_s});
+        rejects_, false, gear_authority());
     // The autopilot's status tells the ship, at start, that the autopilot is there.
     lcm_.subscribe(ch.autopilot_status, &ShipNode::on_pilot_status, this);
     // The recorder's acks: from one recorder (the first heard), and never for
@@ -212,6 +212,7 @@ class ShipNode {
     if (rudder_->authority().took_over_within(5.0)) m.status |= ship_state_t::TAKEOVER;
     lcm_.publish(o_.common.channels.ship_state, &m);
     published_k_ = std::max<int64_t>(published_k_, k);
+    ++publications_;
   }
 
   /// A rudder state as the rudder's motion from the current tick on. A state
@@ -219,6 +220,17 @@ class ShipNode {
   void apply(const rudder_state_t& m) {
     if (rudder_gear_.follow(from_message(m, t_tick_)))
       sim_.set_rudder(std::make_shared<SegmentSource>(rudder_gear_.segment()));
+  }
+
+  /// Whom the ship follows on RUDDER_STATE. In lockstep the gear's silence
+  /// is counted in the ship's own publications (timeout / 3 each: it repeats
+  /// three times a timeout while it waits), so that a ship starved of CPU
+  /// never finds its gear silent for its own stall.
+  Authority gear_authority() {
+    Authority a{true, o_.common.accept_source, o_.common.timeout_s};
+    if (o_.common.clock == Clock::kLockstep)
+      a.clock = [this]() { return static_cast<double>(publications_) * o_.common.timeout_s / 3.0; };
+    return a;
   }
 
   int fail(const SolverError& e) {
@@ -370,6 +382,7 @@ class ShipNode {
   bool restart_ = false;
   int64_t acked_ = -1;
   int64_t published_k_ = -1;  // the last tick published (an ack beyond it is no ack)
+  long publications_ = 0;     // states published, repeats included (lockstep's clock of silence)
   SteeringGear rudder_gear_;  // the rudder as the ship sees it: a replica of the gear
   std::shared_ptr<const Disturbance> sea_;  // the seaway (null: calm)
   Sensors sensors_;

@@ -120,6 +120,12 @@ class SetpointSender {
   /// How many statuses were heard, and the source of the last one.
   long statuses_heard() const;
   int64_t last_status_source() const;
+  /// Listens on AUTOPILOT_STATUS for up to `seconds` (and returns early when
+  /// `fd`, if >= 0, is readable: an operator's next line). True when a status
+  /// heard meanwhile steers another course than `course_deg` (a restarted
+  /// autopilot back on its start course, or another order): its course in
+  /// *steered_deg.
+  bool drifted(double course_deg, double seconds, int fd, double* steered_deg);
 
  private:
   struct Impl;
