@@ -87,6 +87,29 @@ nomoto::ship_state_t good_state(int64_t seq, int64_t source) {
   return s;
 }
 
+/// A rogue autopilot: RUDDER_CMD at -35 deg from source 666, 50 Hz, until
+/// `run` ends (at most 90 s, then 60 s more for it to end); `meanwhile(t)`
+/// with the seconds since the rogue began, before each command. The run's
+/// exit code.
+int rogue_autopilot_until_done(lcm::LCM& lcm, Proc& run, const std::function<void(double)>& meanwhile = {}) {
+  rudder_cmd_t rogue{};
+  rogue.source = 666;
+  rogue.angle = -35 * kRad;
+  int rc = -1;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int64_t i = 0; rc == -1 && i < 50 * 90; ++i) {
+    if (meanwhile) meanwhile(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    rogue.seq = i;
+    rogue.answers_seq = i / 5;
+    rogue.t_sim = 0.02 * i;
+    rogue.utime = wall_utime();
+    lcm.publish("RUDDER_CMD", &rogue);
+    lcm.handleTimeout(20);
+    rc = run.wait_for(0.001);
+  }
+  return rc == -1 ? run.wait_for(60) : rc;
+}
+
 /// A realtime nomoto-pilot fed by the test: its commands and statuses are
 /// collected (queues large enough for every message), each state published is
 /// followed by a wait for the status that answers it.
@@ -316,20 +339,7 @@ TEST(Integration, ARogueAutopilotCannotTakeTheRudder) {
       if (st.answers_seq >= 1) return true;
     return false;
   })) << "the loop did not start";
-  rudder_cmd_t rogue{};
-  rogue.source = 666;
-  rogue.angle = -35 * kRad;
-  int rc = -1;
-  for (int64_t i = 0; rc == -1 && i < 50 * 90; ++i) {  // 50 Hz until the run ends (at most 90 s)
-    rogue.seq = i;
-    rogue.answers_seq = i / 5;
-    rogue.t_sim = 0.02 * i;
-    rogue.utime = wall_utime();
-    lcm.publish("RUDDER_CMD", &rogue);
-    lcm.handleTimeout(20);
-    rc = run.wait_for(0.001);
-  }
-  if (rc == -1) rc = run.wait_for(60);
+  const int rc = rogue_autopilot_until_done(lcm, run);
   ASSERT_EQ(rc, 0) << "the run over LCM did not end normally with rogue traffic";
   const TimeSeries r = read_csv(ref), g = read_csv(csv);
   ASSERT_EQ(g.size(), r.size());
@@ -1038,26 +1048,12 @@ TEST(Integration, ARogueAutopilotCannotTakeTheGearWhileTheShipIsStalled) {
   })) << "the loop did not start";
   const pid_t ship = pid_of("nomoto-ship", run.pid);
   ASSERT_GT(ship, 0);
-  rudder_cmd_t rogue{};
-  rogue.source = 666;
-  rogue.angle = -35 * kRad;
-  int rc = -1;
   bool stopped = false, resumed = false;
-  const auto t0 = std::chrono::steady_clock::now();
-  for (int64_t i = 0; rc == -1 && i < 50 * 90; ++i) {  // 50 Hz until the run ends (at most 90 s)
-    const double since = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const int rc = rogue_autopilot_until_done(lcm, run, [&](double since) {
     if (!stopped && since > 0.2) kill(ship, SIGSTOP), stopped = true;
     if (stopped && !resumed && since > 2.2) kill(ship, SIGCONT), resumed = true;
-    rogue.seq = i;
-    rogue.answers_seq = i / 5;
-    rogue.t_sim = 0.02 * i;
-    rogue.utime = wall_utime();
-    lcm.publish("RUDDER_CMD", &rogue);
-    lcm.handleTimeout(20);
-    rc = run.wait_for(0.001);
-  }
+  });
   if (!resumed) kill(ship, SIGCONT);
-  if (rc == -1) rc = run.wait_for(60);
   ASSERT_EQ(rc, 0) << "the run over LCM did not end normally";
   EXPECT_TRUE(resumed);
   sc.expect_equal();
