@@ -95,24 +95,22 @@ LeastSquaresResult levenberg_marquardt(const LeastSquaresProblem& P, const Eigen
                                        const LeastSquaresOptions& o) {
   LeastSquaresResult R;
   const Eigen::Index n = x0.size();
+  auto lo_of = [&](Eigen::Index i) { return P.lower.size() ? P.lower(i) : -INFINITY; };
+  auto hi_of = [&](Eigen::Index i) { return P.upper.size() ? P.upper(i) : INFINITY; };
   auto clamp = [&](Eigen::VectorXd x) {
-    for (Eigen::Index i = 0; i < n; ++i) {
-      const double lo = P.lower.size() ? P.lower(i) : -INFINITY, hi = P.upper.size() ? P.upper(i) : INFINITY;
-      x(i) = std::clamp(x(i), lo, hi);
-    }
+    for (Eigen::Index i = 0; i < n; ++i) x(i) = std::clamp(x(i), lo_of(i), hi_of(i));
     return x;
   };
   // The step of the damped system A s = -g within the bounds: a parameter
   // that the step would carry across its bound (or out from the bound it
   // sits on) stops on it, and the others are solved for again with it held
-  // there (an active set, grown until no step crosses). Clipping the full step instead leaves
-  // the free parameters compensating for a move the bound forbids: the fit
-  // then crawls (0.1 % per iteration for 60 iterations on a delay at 0 s).
+  // there (an active set, grown until no step crosses). Clipping the full
+  // step instead leaves the free parameters compensating for a move the
+  // bound forbids: the fit then crawls (0.1 % per iteration for 60
+  // iterations on a delay at 0 s).
   auto bounded_step = [&](const Eigen::MatrixXd& A, const Eigen::VectorXd& g, const Eigen::VectorXd& x) {
     Eigen::VectorXd step = Eigen::VectorXd::Zero(n);
     std::vector<char> held(static_cast<size_t>(n), 0);
-    auto lo_of = [&](Eigen::Index i) { return P.lower.size() ? P.lower(i) : -INFINITY; };
-    auto hi_of = [&](Eigen::Index i) { return P.upper.size() ? P.upper(i) : INFINITY; };
     for (Eigen::Index round = 0; round <= n; ++round) {
       std::vector<Eigen::Index> fr;
       for (Eigen::Index i = 0; i < n; ++i)

@@ -29,7 +29,7 @@ int run_gear_node(const GearNodeOptions& o) {
   Authority cmd_authority{true, o.common.accept_source, o.common.timeout_s};
   if (lockstep)
     cmd_authority.clock = [&ships_seen, &o]() {
-      return ships_seen ? static_cast<double>(ships_seen->accepted()) * o.common.timeout_s / 3.0 : 0.0;
+      return ships_seen ? ship_state_clock(ships_seen->accepted(), o.common.timeout_s) : 0.0;
     };
   Inbox<rudder_cmd_t> cmds(
       lcm, o.common.channels.rudder_cmd,

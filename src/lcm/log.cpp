@@ -22,6 +22,7 @@
 #include "nomoto/rudder_cmd_t.hpp"
 #include "nomoto/rudder_state_t.hpp"
 #include "nomoto/ship_state_t.hpp"
+#include "node_util.hpp"
 
 namespace nomoto {
 namespace {
@@ -92,34 +93,20 @@ struct Stream {
 constexpr int64_t kTakeoverSilence_us = 1000000;  // the processes' default --timeout
 template <class M>
 std::vector<int64_t> successive(const std::map<int64_t, Stream<M>>& by_source,
-                                const std::function<int64_t(int64_t)>& clock = {}) {
+                                const std::function<double(int64_t)>& clock = {}) {
   std::vector<std::pair<int64_t, int64_t>> events;  // (log time, source), in log order
   for (const auto& [src, st] : by_source)
     for (int64_t t : st.at) events.push_back({t, src});
   std::stable_sort(events.begin(), events.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-  if (clock)  // (silence on another clock: a lockstep ship's states)
-    for (auto& e : events) e.first = clock(e.first);
-  // (and, as there, confirmed: the old source still unheard while the new
-  // one is heard for half as long again; a recorder that stalled logs its
-  // backlog at once, every source "silent" before it)
+  // (the processes' rule, TakeoverRule, on log time or, given, another
+  // clock: a lockstep ship's states)
+  lcm_node::TakeoverRule rule(static_cast<double>(kTakeoverSilence_us));
   std::vector<int64_t> chosen;
-  int64_t auth = 0, last = 0, pending = 0, pending_since = 0;
-  bool any = false;
   for (const auto& [t, src] : events) {
-    if (any && src == auth) {
-      last = t;
-      pending = 0;
-      continue;
-    }
-    const bool silent = any && t - last > kTakeoverSilence_us;
-    if (silent && pending != src) pending = src, pending_since = t;
-    if (!any || (silent && pending == src && t - pending_since >= kTakeoverSilence_us / 2)) {
-      if (std::find(chosen.begin(), chosen.end(), src) == chosen.end()) chosen.push_back(src);
-      auth = src;
-      last = t;
-      pending = 0;
-      any = true;
-    }
+    const auto says = rule.hear(src, clock ? clock(t) : static_cast<double>(t));
+    if ((says == lcm_node::TakeoverRule::Says::kFirst || says == lcm_node::TakeoverRule::Says::kTakesOver) &&
+        std::find(chosen.begin(), chosen.end(), src) == chosen.end())
+      chosen.push_back(src);
   }
   return chosen;
 }
@@ -141,9 +128,18 @@ std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& ch, L
   while (const lcm::LogEvent* ev = log.readNextEvent()) {
     // lcm-logger and nomoto-record number the events 0, 1, 2, ...: a jump is
     // events the reader skipped (it re-synchronises past damaged bytes)
-    if (last_event >= 0 && ev->eventnum > last_event + 1) rep.events_missing += ev->eventnum - last_event - 1;
+    const bool jump = last_event >= 0 && ev->eventnum > last_event + 1;
+    if (jump) rep.events_missing += ev->eventnum - last_event - 1;
+    // this event's end: its header (sync, number, time, two lengths: 28
+    // bytes), channel and data past the last; asked of the file (a seek
+    // per call) only at the first event and where bytes were skipped
+    if (last_event < 0 || jump) {
+      FILE* fp = log.getFilePtr();
+      rep.read_to_byte = fp ? static_cast<long long>(std::ftell(fp)) : 0;
+    } else {
+      rep.read_to_byte += 28 + static_cast<long long>(ev->channel.size()) + ev->datalen;
+    }
     last_event = std::max(last_event, ev->eventnum);
-    if (FILE* fp = log.getFilePtr()) rep.read_to_byte = static_cast<long long>(std::ftell(fp));  // this event's end
     if (ev->channel == ch.ship_state) {
       ship_state_t m;
       if (!decode(ev, &m) || !valid_state(m)) {
@@ -203,11 +199,11 @@ std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& ch, L
     // silence counted in the ship's states (a third of a timeout each, the
     // waiting ship's repeat), as the gear counts it; a stalled ship makes
     // no autopilot silent
-    std::function<int64_t(int64_t)> ship_clock;
+    std::function<double(int64_t)> ship_clock;
     if (!st.msgs.empty() && (st.msgs.front().status & ship_state_t::LOCKSTEP))
       ship_clock = [&st](int64_t t) {
         const auto n = std::upper_bound(st.at.begin(), st.at.end(), t) - st.at.begin();
-        return static_cast<int64_t>(n) * (kTakeoverSilence_us / 3);
+        return lcm_node::ship_state_clock(static_cast<long>(n), static_cast<double>(kTakeoverSilence_us));
       };
     if (!window.empty()) {
       for (int64_t p : successive(window, ship_clock)) {

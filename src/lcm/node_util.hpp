@@ -85,6 +85,66 @@ struct Authority {
 /// True once per request_handover() (nodes.hpp) since the caller's last look.
 bool take_handover_request(long* seen);
 
+/// A waiting lockstep ship repeats its state this many times per timeout,
+/// and in lockstep a silence is counted in those states.
+inline constexpr int kRepeatsPerTimeout = 3;
+/// The lockstep clock of silence: `states` of the ship heard (or published),
+/// each a 1 / kRepeatsPerTimeout of `timeout_s`.
+inline double ship_state_clock(long states, double timeout_s) {
+  return static_cast<double>(states) * timeout_s / kRepeatsPerTimeout;
+}
+
+/// The take-over rule alone, on any clock (seconds of a process, or of a
+/// recording's log time): the first source heard is followed; another takes
+/// over only once the followed one has been silent for `stale` and stays
+/// unheard while the new one is heard for stale / 2 more (a consumer that
+/// stalled itself finds every source silent when it resumes, and must not
+/// follow the first message of its backlog: a paused recorder once followed a
+/// fake ship so). SourceAuthority applies it in the processes, read_lcm_runs
+/// replays it on a recording.
+class TakeoverRule {
+ public:
+  enum class Says { kFollowed, kFirst, kTakesOver, kForeign };
+  explicit TakeoverRule(double stale) : stale_(stale) {}
+  /// What a message from `source` at time `now` is; `may_take_over`: false
+  /// where the followed source is named (it is never replaced).
+  Says hear(int64_t source, double now, bool may_take_over = true) {
+    if (auth_ == 0) {
+      follow(source, now);
+      return Says::kFirst;
+    }
+    if (source == auth_) {
+      last_heard_ = now;
+      pending_ = 0;
+      return Says::kFollowed;
+    }
+    const bool silent = now - last_heard_ > stale_;
+    if (may_take_over && silent && pending_ != source) {
+      pending_ = source;  // a candidate: confirmed if the old source stays unheard
+      pending_since_ = now;
+    }
+    if (may_take_over && silent && pending_ == source && now - pending_since_ >= 0.5 * stale_) {
+      follow(source, now);
+      return Says::kTakesOver;
+    }
+    return Says::kForeign;
+  }
+  void forget() { auth_ = 0; }  ///< an operator's hand-over: the next source heard is followed
+  int64_t source() const { return auth_; }
+  double silent_for(double now) const { return now - last_heard_; }
+
+ private:
+  void follow(int64_t source, double now) {
+    auth_ = source;
+    last_heard_ = now;
+    pending_ = 0;
+  }
+  double stale_;
+  int64_t auth_ = 0;     // the followed source (0: none yet)
+  int64_t pending_ = 0;  // a source waiting to take over from a silent one
+  double last_heard_ = 0.0, pending_since_ = 0.0;
+};
+
 /// The one rule of who may feed a consumer on one channel (Authority): the
 /// named source, else the first heard; another source is refused (counted
 /// in Rejects::foreign, logged at most once per 100) until the authoritative
@@ -93,59 +153,48 @@ bool take_handover_request(long* seen);
 /// writes every message but follows only the authoritative ones.
 class SourceAuthority {
  public:
-  explicit SourceAuthority(Authority a = {}) : a_(a) {}
-  /// Whether a valid message from `source` on `channel` may be used now.
-  /// A take-over needs the authoritative source silent for stale_s and then
-  /// still unheard while the new one is heard for stale_s / 2 more: a
-  /// consumer that stalled itself (stopped, starved of CPU) finds every
-  /// source silent when it resumes, and must not follow the first message
-  /// of its backlog (a paused recorder once followed a fake ship so).
+  explicit SourceAuthority(Authority a = {}) : a_(a), rule_(a.stale_s) {}
+  /// Whether a valid message from `source` on `channel` may be used now
+  /// (TakeoverRule; a named source only, where one is named).
   bool admit(int64_t source, const std::string& channel, Rejects& rejects) {
     const double now = a_.clock ? a_.clock() : mono_s();
     if (take_handover_request(&handovers_seen_)) {
       std::fprintf(stderr, "%s: hand-over requested: the next source heard becomes authoritative\n", channel.c_str());
-      auth_ = 0;
+      rule_.forget();
     }
-    if (auth_ == 0 && (a_.accept_source == 0 || source == a_.accept_source)) {
-      auth_ = source;
-      last_heard_ = now;
-      return true;
+    if (rule_.source() == 0 && a_.accept_source != 0 && source != a_.accept_source) return refuse(source, channel, rejects);
+    const int64_t before = rule_.source();
+    const double silent = rule_.silent_for(now);
+    switch (rule_.hear(source, now, a_.accept_source == 0)) {
+      case TakeoverRule::Says::kFirst:
+      case TakeoverRule::Says::kFollowed:
+        return true;
+      case TakeoverRule::Says::kTakesOver:
+        std::fprintf(stderr, "%s: source %lld silent for %.1f s%s: source %lld takes over (alarm)\n", channel.c_str(),
+                     (long long)before, silent, a_.clock ? " (of the ship's states)" : "", (long long)source);
+        ++takeovers_;
+        last_takeover_ = mono_s();
+        return true;
+      case TakeoverRule::Says::kForeign:
+        break;
     }
-    if (source == auth_) {
-      last_heard_ = now;
-      pending_ = 0;
-      return true;
-    }
-    const bool silent = auth_ != 0 && now - last_heard_ > a_.stale_s;
-    if (a_.accept_source == 0 && silent && pending_ != source) {
-      pending_ = source;  // a candidate: confirmed if the old source stays unheard
-      pending_since_ = now;
-    }
-    if (a_.accept_source == 0 && silent && pending_ == source && now - pending_since_ >= 0.5 * a_.stale_s) {
-      std::fprintf(stderr, "%s: source %lld silent for %.1f s%s: source %lld takes over (alarm)\n", channel.c_str(),
-                   (long long)auth_, now - last_heard_, a_.clock ? " (of the ship's states)" : "", (long long)source);
-      pending_ = 0;
-      auth_ = source;
-      last_heard_ = now;
-      ++takeovers_;
-      last_takeover_ = mono_s();
-      return true;
-    }
-    if (rejects.foreign++ % 100 == 0)
-      std::fprintf(stderr, "ignored %s from foreign source %lld (authoritative: %lld); %d so far\n", channel.c_str(),
-                   (long long)source, (long long)auth_, rejects.foreign);
-    return false;
+    return refuse(source, channel, rejects);
   }
-  int64_t source() const { return auth_; }
+  int64_t source() const { return rule_.source(); }
   long takeovers() const { return takeovers_; }
   /// A take-over within the last `seconds` (an alarm to raise while it is fresh).
   bool took_over_within(double seconds) const { return takeovers_ > 0 && mono_s() - last_takeover_ <= seconds; }
 
  private:
+  bool refuse(int64_t source, const std::string& channel, Rejects& rejects) const {
+    if (rejects.foreign++ % 100 == 0)
+      std::fprintf(stderr, "ignored %s from foreign source %lld (authoritative: %lld); %d so far\n", channel.c_str(),
+                   (long long)source, (long long)rule_.source(), rejects.foreign);
+    return false;
+  }
   Authority a_;
-  int64_t auth_ = 0;     // the authoritative source (0: none yet)
-  int64_t pending_ = 0;  // a source waiting to take over from a silent one
-  double last_heard_ = 0.0, last_takeover_ = 0.0, pending_since_ = 0.0;
+  TakeoverRule rule_;
+  double last_takeover_ = 0.0;
   long handovers_seen_ = 0, takeovers_ = 0;
 };
 

@@ -83,7 +83,7 @@ int run_recorder_node(const RecorderNodeOptions& o) {
   long ship_states = 0;
   bool ship_lockstep = false;
   const Authority follow(true, 0, o.common.timeout_s, [&]() {
-    return ship_lockstep ? static_cast<double>(ship_states) * o.common.timeout_s / 3.0 : mono_s();
+    return ship_lockstep ? ship_state_clock(ship_states, o.common.timeout_s) : mono_s();
   });
   SourceAuthority ship_auth(Authority{true, o.common.accept_source, o.common.timeout_s}), cmd_auth(follow),
       rudder_auth(follow), status_auth(follow);

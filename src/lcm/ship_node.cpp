@@ -229,7 +229,7 @@ class ShipNode {
   Authority gear_authority() {
     Authority a{true, o_.common.accept_source, o_.common.timeout_s};
     if (o_.common.clock == Clock::kLockstep)
-      a.clock = [this]() { return static_cast<double>(publications_) * o_.common.timeout_s / 3.0; };
+      a.clock = [this]() { return ship_state_clock(publications_, o_.common.timeout_s); };
     return a;
   }
 
@@ -285,7 +285,7 @@ class ShipNode {
         // timeout (a stalled recorder or gear once opened that window to a
         // foreign ship: the autopilot followed a fake heading). Said once
         // per tick, when the wait passes the timeout.
-        if (mono_s() - last_pub > o_.common.timeout_s / 3.0) {
+        if (mono_s() - last_pub > o_.common.timeout_s / kRepeatsPerTimeout) {
           const bool overdue = mono_s() - wait_start > o_.common.timeout_s;
           if (overdue && !said) {
             std::fprintf(stderr, "ship: no %s for tick %ld within %.1f s: repeating it while it waits\n",
