@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <lcm/lcm-cpp.hpp>
 
+#include "nomoto/io/csv.hpp"
 #include "nomoto/lcm/log.hpp"
 #include "nomoto/rudder_cmd_t.hpp"
 #include "nomoto/ship_state_t.hpp"
@@ -141,5 +142,117 @@ TEST(LcmLog, ARecordingThatLostDataSaysSo) {
     const auto rep = read_report(path);
     EXPECT_TRUE(rep.incomplete()) << rep.summary();
   }
+  std::filesystem::remove(path);
+}
+
+namespace {
+rudder_cmd_t command(int64_t source, int64_t k, double angle_deg) {
+  rudder_cmd_t c{};
+  c.seq = k;
+  c.source = source;
+  c.answers_seq = k;
+  c.t_sim = k * 0.1;
+  c.angle = angle_deg * M_PI / 180;
+  return c;
+}
+std::string temp_log(const std::string& name) {
+  return (std::filesystem::temp_directory_path() / ("nomoto_" + name + std::to_string(getpid()) + ".lcmlog")).string();
+}
+}  // namespace
+
+TEST(LcmLog, ATickWithoutItsCommandHasAnEmptyCommandNeverZero) {
+  // Found by attack: a tick whose RUDDER_CMD the recording lost read as
+  // rudder_cmd 0.0 (the true value 10): a made-up number in the data. Now
+  // it is NaN, written as an empty cell, counted, and read back as such.
+  const std::string path = temp_log("nocmd");
+  {
+    lcm::LogFile log(path, "w");
+    int64_t n = 0;
+    for (int64_t k = 0; k <= 300; ++k) {
+      auto s = state(11, k, k * 0.1);
+      if (k == 300) s.status = ship_state_t::END;
+      write(log, "SHIP_STATE", s, &n);
+      if (k != 0 && k != 150) write(log, "RUDDER_CMD", command(22, k, 10.0), &n);  // 0 and 150 lost
+    }
+  }
+  LogReadReport rep;
+  const TimeSeries ts = read_lcm_log(path, Channels{}, &rep);
+  ASSERT_EQ(ts.size(), 301u);
+  EXPECT_EQ(rep.commands_missing, 2);
+  EXPECT_NE(rep.summary().find("2 ticks without the command"), std::string::npos) << rep.summary();
+  for (size_t i = 0; i < ts.size(); ++i) {
+    if (i == 0 || i == 150) EXPECT_TRUE(std::isnan(ts.rudder_cmd_deg[i])) << i << " " << ts.rudder_cmd_deg[i];
+    else EXPECT_NEAR(ts.rudder_cmd_deg[i], 10.0, 1e-9) << i;
+  }
+  // the CSV leaves the cell empty, and reads it back as not recorded
+  const std::string csv = to_csv(ts);
+  const size_t row150 = csv.find("\n15.000000,");
+  ASSERT_NE(row150, std::string::npos);
+  EXPECT_EQ(csv.substr(row150, 13), "\n15.000000,,0") << csv.substr(row150, 40);
+  const TimeSeries back = parse_csv(csv, "x.csv");
+  EXPECT_EQ(back.rudder_cmd_missing(), 2u);
+  EXPECT_FALSE(back.rudder_cmd_complete());
+  EXPECT_NEAR(back.rudder_cmd_deg[151], 10.0, 1e-9);
+  // without a rudder_deg column an empty command leaves nothing to drive a model: refused, naming the line
+  try {
+    parse_csv("t_s,rudder_cmd_deg,heading_deg\n0,1,0\n0.1,,0\n", "y.csv");
+    ADD_FAILURE() << "accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("y.csv line 3, column rudder_cmd_deg: empty"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(path);
+}
+
+TEST(LcmLog, AWallClockSteppedBackMidRunLosesNothing) {
+  // Found by attack: the recorder's wall clock stepped back 1 h mid-run sent
+  // 601 commands to "other sources"; in a restart log a step of -10 s
+  // dropped a whole run. The log's order and a clock that never goes back
+  // now decide, never the wall clock alone.
+  const std::string path = temp_log("clock");
+  const int64_t t0 = 1700000000000000;  // us since the epoch
+  {
+    lcm::LogFile log(path, "w");
+    int64_t n = 0;
+    for (int64_t k = 0; k <= 1200; ++k) {
+      const int64_t at = t0 + k * 1000 - (k >= 600 ? int64_t(3600) * 1000000 : 0);  // 1 ms a tick; -1 h at 600
+      auto s = state(11, k, k * 0.1);
+      if (k == 1200) s.status = ship_state_t::END;
+      write(log, "SHIP_STATE", s, &n, at);
+      write(log, "RUDDER_CMD", command(22, k, k < 900 ? 10.0 : -10.0), &n, at + 100);
+    }
+  }
+  LogReadReport rep;
+  const TimeSeries ts = read_lcm_log(path, Channels{}, &rep);
+  ASSERT_EQ(ts.size(), 1201u) << rep.summary();
+  EXPECT_EQ(rep.foreign, 0) << rep.summary();
+  EXPECT_EQ(rep.commands_missing, 0) << rep.summary();
+  for (size_t i = 0; i < ts.size(); ++i) ASSERT_NEAR(ts.rudder_cmd_deg[i], i < 900 ? 10.0 : -10.0, 1e-9) << i;
+
+  // a restart log: the ship's first run stops at tick 500, 2 s later a new
+  // ship process runs from tick 0, and at the restart the clock steps back 10 s
+  {
+    lcm::LogFile log(path, "w");
+    int64_t n = 0;
+    for (int64_t k = 0; k <= 500; ++k) {
+      write(log, "SHIP_STATE", state(11, k, k * 0.1), &n, t0 + k * 100000);
+      write(log, "RUDDER_CMD", command(22, k, 10.0), &n, t0 + k * 100000 + 100);
+    }
+    const int64_t t1 = t0 + 500 * 100000 + 2000000 - 10000000;  // 2 s later, the clock 10 s back
+    for (int64_t k = 0; k <= 800; ++k) {
+      auto s = state(12, k, k * 0.1);
+      if (k == 0) s.status = ship_state_t::RESTART;
+      if (k == 800) s.status = ship_state_t::END;
+      write(log, "SHIP_STATE", s, &n, t1 + k * 100000);
+      write(log, "RUDDER_CMD", command(22, k, -5.0), &n, t1 + k * 100000 + 100);
+    }
+  }
+  const auto runs = read_lcm_runs(path, Channels{}, &rep);
+  ASSERT_EQ(runs.size(), 2u) << rep.summary();
+  EXPECT_EQ(runs[0].series.size(), 501u);
+  EXPECT_EQ(runs[1].series.size(), 801u);
+  EXPECT_TRUE(runs[1].restart);
+  EXPECT_EQ(rep.foreign, 0) << rep.summary();
+  EXPECT_EQ(rep.commands_missing, 0) << rep.summary();
+  for (double c : runs[1].series.rudder_cmd_deg) ASSERT_NEAR(c, -5.0, 1e-9);
   std::filesystem::remove(path);
 }

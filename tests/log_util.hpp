@@ -18,12 +18,12 @@
 namespace nomoto::test {
 
 template <class M>
-inline void write(lcm::LogFile& log, const std::string& channel, M m, int64_t* n) {
+inline void write(lcm::LogFile& log, const std::string& channel, M m, int64_t* n, int64_t stamp_us = -1) {
   std::vector<uint8_t> buf(m.getEncodedSize());
   m.encode(buf.data(), 0, static_cast<int>(buf.size()));
   lcm::LogEvent ev;
   ev.eventnum = (*n)++;
-  ev.timestamp = *n;
+  ev.timestamp = stamp_us >= 0 ? stamp_us : *n;
   ev.channel = channel;
   ev.datalen = static_cast<int32_t>(buf.size());
   ev.data = buf.data();

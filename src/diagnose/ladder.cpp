@@ -486,14 +486,14 @@ void check_campaign(const std::vector<TimeSeries>& files) {
       const int line = static_cast<int>(i) + 2;  // header is line 1
       auto bad = [&](double v) { return !std::isfinite(v); };
       if (bad(ts.t_s[i]) || bad(ts.heading_deg[i]) || (ts.has_rudder() && bad(ts.rudder_deg[i])) ||
-          (ts.has_rudder_cmd() && bad(ts.rudder_cmd_deg[i])) || (ts.has_yaw_rate() && bad(ts.yaw_rate_degps[i])) ||
+          (ts.has_rudder_cmd() && !ts.has_rudder() && bad(ts.rudder_cmd_deg[i])) || (ts.has_yaw_rate() && bad(ts.yaw_rate_degps[i])) ||
           (ts.has_speed() && bad(ts.speed_mps[i])))
         throw std::invalid_argument(name + ": line " + std::to_string(line) + ": a value is not a finite number");
       if (i > 0 && !(ts.t_s[i] > ts.t_s[i - 1]))
         throw std::invalid_argument(name + ": line " + std::to_string(line) + ": time " + fmt(ts.t_s[i], 9) +
                                     " s does not increase (previous " + fmt(ts.t_s[i - 1], 9) + " s)");
     }
-    const auto& d = ts.has_rudder_cmd() ? ts.rudder_cmd_deg : ts.rudder_deg;
+    const auto& d = ts.rudder_cmd_complete() || !ts.has_rudder() ? ts.rudder_cmd_deg : ts.rudder_deg;
     const auto [lo, hi] = std::minmax_element(d.begin(), d.end());
     if (*hi - *lo > 0.5) any_helm = true;
     // units and signs (a heading in radians, a yaw rate in rad/s or of the

@@ -101,6 +101,13 @@ Prepared prepare(const TimeSeries& ts, const Model& model, const FitOptions& o) 
   if (ts.size() < 10) throw std::invalid_argument(name + ": fewer than 10 samples");
   const bool rate_limit = model.has_effect("rudder_rate_limit");
   const std::vector<double>* input = nullptr;
+  if (rate_limit && ts.has_rudder_cmd() && !ts.rudder_cmd_complete()) {
+    size_t i = 0;
+    while (ts.rudder_cmd_deg[i] == ts.rudder_cmd_deg[i]) ++i;
+    throw std::invalid_argument(name + ": rudder_cmd_deg is empty at " + std::to_string(ts.rudder_cmd_missing()) +
+                                " rows (the first at t = " + std::to_string(ts.t_s[i]) +
+                                " s): the recording lost those commands, and rudder_rate_limit needs every one");
+  }
   if (rate_limit && ts.has_rudder_cmd()) input = &ts.rudder_cmd_deg;
   else if (ts.has_rudder()) input = &ts.rudder_deg;
   else if (ts.has_rudder_cmd()) input = &ts.rudder_cmd_deg;
@@ -885,7 +892,7 @@ DataSummary summarise(const std::vector<Prepared>& files, const std::vector<Time
   s.speed = !series.empty();
   for (const auto& ts : series) {
     s.rudder_measured = s.rudder_measured && ts.has_rudder();
-    s.rudder_commanded = s.rudder_commanded && ts.has_rudder_cmd();
+    s.rudder_commanded = s.rudder_commanded && ts.rudder_cmd_complete();
     s.speed = s.speed && ts.has_speed();
   }
   double hsum = 0;

@@ -76,7 +76,7 @@ void check_recording_units(const TimeSeries& ts) {
     }
   }
   // a relay zigzag whose reversals come at headings far below any psi* run
-  const auto& cmd = ts.has_rudder_cmd() ? ts.rudder_cmd_deg : ts.rudder_deg;
+  const auto& cmd = ts.rudder_cmd_complete() || !ts.has_rudder() ? ts.rudder_cmd_deg : ts.rudder_deg;
   const double amp = ts.has_rudder_cmd() || ts.has_rudder() ? relay_amplitude(cmd) : NAN;
   if (std::isfinite(amp)) {
     double psi_star = NAN, delta0 = NAN;

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -43,8 +44,11 @@ std::string to_csv(const TimeSeries& ts) {
   char buf[64];
   for (size_t i = 0; i < ts.size(); ++i) {
     for (size_t c = 0; c < cols.size(); ++c) {
-      std::snprintf(buf, sizeof buf, "%.6f", (*cols[c].v)[i]);
-      out += buf;
+      const double v = (*cols[c].v)[i];
+      if (v == v) {  // a lost command (NaN) is an empty cell, never a number
+        std::snprintf(buf, sizeof buf, "%.6f", v);
+        out += buf;
+      }
       out += c + 1 < cols.size() ? ',' : '\n';
     }
   }
@@ -104,18 +108,34 @@ TimeSeries parse_csv(const std::string& text, const std::string& source) {
       throw std::runtime_error(source + ": missing required column " + std::string(req) +
                                " (header: " + excerpt(line) + ")");
   }
+  const bool has_rudder = std::find(names.begin(), names.end(), "rudder_deg") != names.end();
   while (std::getline(in, line)) {
     ++lineno;
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.empty() || line[0] == '#') continue;
-    std::stringstream ls(line);
-    std::string cell;
+    // the cells between commas (a trailing comma ends with an empty cell)
+    std::vector<std::string> cells;
+    for (size_t from = 0;;) {
+      const size_t comma = line.find(',', from);
+      cells.push_back(line.substr(from, comma == std::string::npos ? std::string::npos : comma - from));
+      if (comma == std::string::npos) break;
+      from = comma + 1;
+    }
+    if (cells.size() == names.size() + 1 && cells.back().empty()) cells.pop_back();  // "a,b," as "a,b"
     size_t c = 0;
     std::vector<double> row(names.size(), NAN);
-    while (std::getline(ls, cell, ',')) {
+    for (const std::string& cell : cells) {
       if (c >= names.size())
         throw std::runtime_error(source + " line " + std::to_string(lineno) + ": more cells than the " +
                                  std::to_string(names.size()) + " header columns");
+      if (target[c] == &ts.rudder_cmd_deg && cell.find_first_not_of(" \t") == std::string::npos) {
+        // a tick whose command the recording lost (convert leaves it empty)
+        if (!has_rudder)
+          throw std::runtime_error(source + " line " + std::to_string(lineno) +
+                                   ", column rudder_cmd_deg: empty, and there is no rudder_deg column to drive a model");
+        ++c;
+        continue;
+      }
       if (target[c]) {
         char* end = nullptr;
         const double v = std::strtod(cell.c_str(), &end);

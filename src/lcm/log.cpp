@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <climits>
 #include <map>
+#include <tuple>
 #include <stdexcept>
 
 #include "nomoto/autopilot_status_t.hpp"
@@ -61,13 +62,15 @@ std::string LogReadReport::summary() const {
             " (a cut or damaged file: the rest is not read)";
   if (end_missing) lost += "; the last run has no END tick (the recording stops before the ship's end)";
   o += lost;
-  if (foreign + invalid + repeats + out_of_order + disturbance_missing == 0)
+  if (foreign + invalid + repeats + out_of_order + disturbance_missing + commands_missing == 0)
     return o + (lost.empty() ? "; nothing dropped" : "; nothing else dropped");
   o += "; dropped:";
   if (foreign) o += " " + std::to_string(foreign) + " from other sources";
   if (invalid) o += " " + std::to_string(invalid) + " invalid";
   if (repeats) o += " " + std::to_string(repeats) + " repeats";
   if (out_of_order) o += " " + std::to_string(out_of_order) + " out of order in time";
+  if (commands_missing)
+    o += "; " + std::to_string(commands_missing) + " ticks without the command answering them (rudder_cmd_deg left empty)";
   if (disturbance_missing)
     o += "; DISTURBANCE missing for " + std::to_string(disturbance_missing) + " ticks: its columns left out";
   return o;
@@ -78,9 +81,35 @@ namespace {
 template <class M>
 struct Stream {
   std::vector<M> msgs;
-  std::vector<int64_t> at;  // log time of each [us]
+  std::vector<int64_t> at;     // log time of each [us], on the log's clock that never goes back
+  std::vector<int64_t> order;  // its place in the file
   int64_t first() const { return at.front(); }
   int64_t last() const { return at.back(); }
+  void add(const M& m, int64_t t, int64_t place) {
+    msgs.push_back(m);
+    at.push_back(t);
+    order.push_back(place);
+  }
+};
+
+/// The log's clock: the events' times in file order, each the last one's plus
+/// its step forward. The stamps are the recorder's wall clock; one stepped
+/// back 1 h mid-run once sent 601 commands to "other sources", and one
+/// stepped back 10 s dropped a whole run of a restart log. A step back counts
+/// as no time; a step forward as a silence, which the take-over rule
+/// survives (the followed source is heard again at once).
+class LogClock {
+ public:
+  int64_t operator()(int64_t stamp) {
+    clock_ = started_ ? clock_ + std::max<int64_t>(0, stamp - last_) : stamp;
+    started_ = true;
+    last_ = stamp;
+    return clock_;
+  }
+
+ private:
+  bool started_ = false;
+  int64_t last_ = 0, clock_ = 0;
 };
 
 /// The sources that were the loop's, by the rule the loop's consumers use
@@ -93,17 +122,17 @@ struct Stream {
 constexpr int64_t kTakeoverSilence_us = 1000000;  // the processes' default --timeout
 template <class M>
 std::vector<int64_t> successive(const std::map<int64_t, Stream<M>>& by_source,
-                                const std::function<double(int64_t)>& clock = {}) {
-  std::vector<std::pair<int64_t, int64_t>> events;  // (log time, source), in log order
+                                const std::function<double(int64_t place)>& clock = {}) {
+  std::vector<std::tuple<int64_t, int64_t, int64_t>> events;  // (place in the file, log time, source)
   for (const auto& [src, st] : by_source)
-    for (int64_t t : st.at) events.push_back({t, src});
-  std::stable_sort(events.begin(), events.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (size_t i = 0; i < st.at.size(); ++i) events.push_back({st.order[i], st.at[i], src});
+  std::sort(events.begin(), events.end());
   // (the processes' rule, TakeoverRule, on log time or, given, another
   // clock: a lockstep ship's states)
   lcm_node::TakeoverRule rule(static_cast<double>(kTakeoverSilence_us));
   std::vector<int64_t> chosen;
-  for (const auto& [t, src] : events) {
-    const auto says = rule.hear(src, clock ? clock(t) : static_cast<double>(t));
+  for (const auto& [place, t, src] : events) {
+    const auto says = rule.hear(src, clock ? clock(place) : static_cast<double>(t));
     if ((says == lcm_node::TakeoverRule::Says::kFirst || says == lcm_node::TakeoverRule::Says::kTakesOver) &&
         std::find(chosen.begin(), chosen.end(), src) == chosen.end())
       chosen.push_back(src);
@@ -124,8 +153,11 @@ std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& ch, L
            std::isfinite(m.speed) && std::isfinite(m.rudder) && m.t_sim >= 0 && m.speed >= 0 &&
            std::abs(m.yaw_rate) <= 2.0 && std::abs(m.rudder) <= M_PI / 2 && m.seq >= 0;
   };
-  int64_t last_event = -1;
+  int64_t last_event = -1, place = 0;
+  LogClock log_clock;
   while (const lcm::LogEvent* ev = log.readNextEvent()) {
+    const int64_t at = log_clock(ev->timestamp);
+    ++place;
     // lcm-logger and nomoto-record number the events 0, 1, 2, ...: a jump is
     // events the reader skipped (it re-synchronises past damaged bytes)
     const bool jump = last_event >= 0 && ev->eventnum > last_event + 1;
@@ -146,8 +178,7 @@ std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& ch, L
         ++rep.invalid;
         continue;
       }
-      states[m.source].msgs.push_back(m);
-      states[m.source].at.push_back(ev->timestamp);
+      states[m.source].add(m, at, place);
     } else if (ev->channel == ch.rudder_cmd) {
       rudder_cmd_t m;
       if (!decode(ev, &m) || !std::isfinite(m.angle) || !std::isfinite(m.t_sim)) {
@@ -155,8 +186,7 @@ std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& ch, L
         continue;
       }
       if (m.answers_seq < 0) continue;  // a safe-state command answers no tick
-      cmds[m.source].msgs.push_back(m);
-      cmds[m.source].at.push_back(ev->timestamp);
+      cmds[m.source].add(m, at, place);
     } else if (ev->channel == ch.disturbance) {
       disturbance_t m;
       if (!decode(ev, &m) || !std::isfinite(m.total) || !std::isfinite(m.wave) || !std::isfinite(m.wind)) {
@@ -186,14 +216,11 @@ std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& ch, L
     run.log_start_s = st.first() * 1e-6;
     run.log_end_s = st.last() * 1e-6;
     // the run's commands: those logged from its first state to the next run's
-    const int64_t from = st.first(), to = r + 1 < ships.size() ? states[ships[r + 1]].first() : INT64_MAX;
+    const int64_t from = st.order.front(), to = r + 1 < ships.size() ? states[ships[r + 1]].order.front() : INT64_MAX;
     std::map<int64_t, Stream<rudder_cmd_t>> window;
     for (const auto& [csrc, cst] : cmds)
       for (size_t i = 0; i < cst.msgs.size(); ++i)
-        if (cst.at[i] >= from && cst.at[i] < to) {
-          window[csrc].msgs.push_back(cst.msgs[i]);
-          window[csrc].at.push_back(cst.at[i]);
-        }
+        if (cst.order[i] >= from && cst.order[i] < to) window[csrc].add(cst.msgs[i], cst.at[i], cst.order[i]);
     std::map<int64_t, double> cmd;  // answers_seq -> angle; a later autopilot's answer wins
     // In lockstep an autopilot is silent only while the ship publishes: its
     // silence counted in the ship's states (a third of a timeout each, the
@@ -201,8 +228,8 @@ std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& ch, L
     // no autopilot silent
     std::function<double(int64_t)> ship_clock;
     if (!st.msgs.empty() && (st.msgs.front().status & ship_state_t::LOCKSTEP))
-      ship_clock = [&st](int64_t t) {
-        const auto n = std::upper_bound(st.at.begin(), st.at.end(), t) - st.at.begin();
+      ship_clock = [&st](int64_t place) {  // the ship's states logged up to this place in the file
+        const auto n = std::upper_bound(st.order.begin(), st.order.end(), place) - st.order.begin();
         return lcm_node::ship_state_clock(static_cast<long>(n), static_cast<double>(kTakeoverSilence_us));
       };
     if (!window.empty()) {
@@ -219,7 +246,7 @@ std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& ch, L
     run.ended = !ticks.empty() && (ticks.rbegin()->second.status & ship_state_t::END);
     TimeSeries& ts = run.series;
     ts.source = ships.size() > 1 ? path + " (run " + std::to_string(r + 1) + ")" : path;
-    double last_cmd = NAN, last_t = -INFINITY;
+    double last_t = -INFINITY;
     std::vector<int64_t> kept_ticks;
     for (const auto& [k, s] : ticks) {
       if (!(s.t_sim > last_t)) {
@@ -228,10 +255,12 @@ std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& ch, L
       }
       last_t = s.t_sim;
       kept_ticks.push_back(k);
+      // the command answering this tick; none recorded: NaN (an empty cell),
+      // never 0.0 or the last one (a lost command once read as 0.0, true 10)
       auto c = cmd.find(k);
-      if (c != cmd.end()) last_cmd = c->second;
       ts.t_s.push_back(s.t_sim);
-      ts.rudder_cmd_deg.push_back(std::isfinite(last_cmd) ? last_cmd * kDeg : 0.0);
+      ts.rudder_cmd_deg.push_back(c != cmd.end() ? c->second * kDeg : NAN);
+      if (c == cmd.end()) ++rep.commands_missing;
       ts.rudder_deg.push_back(s.rudder * kDeg);
       ts.heading_deg.push_back(s.heading * kDeg);
       ts.yaw_rate_degps.push_back(s.yaw_rate * kDeg);

@@ -20,6 +20,7 @@ struct LogReadReport {
   long repeats = 0;             ///< the same tick again (REPEATs, duplicates)
   long out_of_order = 0;        ///< ship time not after the previous tick's
   long disturbance_missing = 0; ///< ticks of a seaway run without their DISTURBANCE (columns then left out)
+  long commands_missing = 0;    ///< ticks without a RUDDER_CMD answering them (their rudder_cmd_deg is left empty)
   /// What the file itself lost (it was cut, or bytes of it were damaged):
   long events_missing = 0;      ///< log events skipped (their event numbers jump: the reader re-synchronised past them)
   long long read_to_byte = 0, file_bytes = 0;  ///< where the reader stopped, and the file's size

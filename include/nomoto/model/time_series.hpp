@@ -12,7 +12,9 @@ namespace nomoto {
 
 struct TimeSeries {
   std::vector<double> t_s;
-  std::vector<double> rudder_cmd_deg;  ///< empty when not recorded
+  /// Empty when not recorded; NaN at a tick whose command the recording
+  /// lost (an empty CSV cell: a converted LCM log never invents one).
+  std::vector<double> rudder_cmd_deg;
   std::vector<double> rudder_deg;      ///< empty when not recorded
   std::vector<double> heading_deg;
   std::vector<double> yaw_rate_degps;  ///< empty when not recorded
@@ -25,6 +27,12 @@ struct TimeSeries {
   size_t size() const { return t_s.size(); }
   bool has_rudder() const { return !rudder_deg.empty(); }
   bool has_rudder_cmd() const { return !rudder_cmd_deg.empty(); }
+  /// Rows whose command was not recorded (NaN: an empty cell).
+  size_t rudder_cmd_missing() const {
+    return static_cast<size_t>(std::count_if(rudder_cmd_deg.begin(), rudder_cmd_deg.end(), [](double v) { return v != v; }));
+  }
+  /// The command is recorded at every row: an analysis may use it.
+  bool rudder_cmd_complete() const { return has_rudder_cmd() && rudder_cmd_missing() == 0; }
   bool has_yaw_rate() const { return !yaw_rate_degps.empty(); }
   bool has_speed() const { return !speed_mps.empty(); }
   bool has_disturbance() const {
