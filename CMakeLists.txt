@@ -105,15 +105,19 @@ target_link_libraries(nomoto INTERFACE nomoto_gear nomoto_model nomoto_pilot nom
 # --- LCM message types, generated at build time -----------------------------
 file(GLOB NOMOTO_LCM_TYPES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lcmtypes/*.lcm)
 set(NOMOTO_LCM_GEN_DIR ${CMAKE_CURRENT_BINARY_DIR}/lcmtypes)
+# lcmtypes/legacy: the types as they were before a field was added, under a
+# _v1 name (LCM's fingerprint hashes the fields, not the name), so that the
+# readers of recordings still read older ones; C++ only, never published.
+file(GLOB NOMOTO_LCM_LEGACY_TYPES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lcmtypes/legacy/*.lcm)
 set(NOMOTO_LCM_HEADERS)
-foreach(f ${NOMOTO_LCM_TYPES})
+foreach(f ${NOMOTO_LCM_TYPES} ${NOMOTO_LCM_LEGACY_TYPES})
   get_filename_component(n ${f} NAME_WE)
   list(APPEND NOMOTO_LCM_HEADERS ${NOMOTO_LCM_GEN_DIR}/nomoto/${n}.hpp)
 endforeach()
 add_custom_command(
   OUTPUT ${NOMOTO_LCM_HEADERS}
-  COMMAND ${LCM_GEN} --cpp --cpp-std c++11 --cpp-hpath ${NOMOTO_LCM_GEN_DIR} ${NOMOTO_LCM_TYPES}
-  DEPENDS ${NOMOTO_LCM_TYPES}
+  COMMAND ${LCM_GEN} --cpp --cpp-std c++11 --cpp-hpath ${NOMOTO_LCM_GEN_DIR} ${NOMOTO_LCM_TYPES} ${NOMOTO_LCM_LEGACY_TYPES}
+  DEPENDS ${NOMOTO_LCM_TYPES} ${NOMOTO_LCM_LEGACY_TYPES}
   COMMENT "lcm-gen: C++ message types")
 # the same types for Python (package `nomoto`; LCM's Python bindings are not in
 # Debian: scripts/python-env installs PyPI's `lcm` into a venv)

@@ -174,12 +174,14 @@ TEST(Fuzz, MessageDecoders) {
   // found by this fuzzer: a rudder_cmd_t whose law string has length 0 made
   // LCM's decoder throw (and took nomoto-gear down): kept as a regression
   std::string poisoned = encoded(cmd);
-  std::fill(poisoned.begin() + 56, poisoned.begin() + 60, '\0');  // fingerprint, 4 int64, 2 double
+  const int at = first_string_offset<rudder_cmd_t>;  // fingerprint, 5 int64, 2 double
+  ASSERT_EQ(at, 8 + 5 * 8 + 2 * 8);
+  std::fill(poisoned.begin() + at, poisoned.begin() + at + 4, '\0');
   rudder_cmd_t p;
   EXPECT_FALSE(decode_message(&p, poisoned.data(), static_cast<int>(poisoned.size())));
   // and its length INT32_MIN, on which the decoder's length - 1 overflows (UBSan, scripts/fuzz)
   std::string overflow = poisoned;
-  overflow[56] = '\x80';
+  overflow[at] = '\x80';
   EXPECT_FALSE(decode_message(&p, overflow.data(), static_cast<int>(overflow.size())));
   autopilot_status_t as{};
   as.seq = 2, as.law = "pid", as.setpoint = 0.3;

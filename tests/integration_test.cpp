@@ -14,6 +14,7 @@
 #include <fstream>
 #include <functional>
 #include <lcm/lcm-cpp.hpp>
+#include <map>
 #include <set>
 #include <thread>
 
@@ -921,6 +922,7 @@ TEST(Integration, AFakeRecorderAckCannotDisableTheHandshake) {
   recorder_ack_t fake{};
   fake.source = 4242;
   fake.acked_seq = 1000000000;
+  fake.acked_source = states.got.back().source;  // naming the real ship (copied from its states)
   for (int i = 0; i < 5; ++i) {
     fake.seq = i;
     fake.utime = wall_utime();
@@ -1057,4 +1059,92 @@ TEST(Integration, ARogueAutopilotCannotTakeTheGearWhileTheShipIsStalled) {
   ASSERT_EQ(rc, 0) << "the run over LCM did not end normally";
   EXPECT_TRUE(resumed);
   sc.expect_equal();
+}
+
+TEST(Integration, TwoShipsOnOneUrlNeverAdvanceOnEachOthersAnswers) {
+  // Found by attack: two ships started together on one URL both exited 0;
+  // ship A "finished" with only half its states answered (it advanced on
+  // answers meant for B: answers_seq did not say which ship was answered),
+  // and convert kept B only. Now every answer names its ship
+  // (answers_source): A runs as if alone (its CSV equals the in-process
+  // run), B waits at tick 0, both flag OTHER_SHIP, B runs once A is done,
+  // and convert writes each ship's run as its own CSV.
+  const std::string log = tmp("two_ships.lcmlog"), csv = tmp("two_ships.csv");
+  const std::string ship_f = ship_file("nomoto_freighter.toml");
+  const Ship ship = load_ship(ship_f);
+  const GearParams g = effective_gear(ship);
+  auto num = [](double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.17g", v);
+    return std::string(b);
+  };
+  // the handshake recorder (the stock logger drops messages on a loaded
+  // machine): its acks name the ship too, so both the answers on
+  // RUDDER_STATE and the acks must name it for B to wait (either alone let
+  // B advance on A's ticks)
+  Proc rec(kBin + "/nomoto-record", {log});
+  Proc gear(kBin + "/nomoto-gear", {"--clock", "lockstep", "--max-deg", num(g.max_deg), "--rate-degps",
+                                    num(g.rate_degps), "--lag-s", num(g.lag_s), "--deadzone-deg", num(g.deadzone_deg)});
+  Proc pilot(kBin + "/nomoto-pilot", {"--clock", "lockstep", "--law", "hysteresis", "--delta", "10", "--psi", "10",
+                                      "--setpoint", "0", "--max-rudder-deg", num(g.max_deg)});
+  lcm::LCM lcm;
+  ASSERT_TRUE(lcm.good());
+  Listener<ship_state_t> states;
+  Listener<autopilot_status_t> status;
+  lcm.subscribe("SHIP_STATE", &Listener<ship_state_t>::handle, &states)->setQueueCapacity(1000000);
+  lcm.subscribe("AUTOPILOT_STATUS", &Listener<autopilot_status_t>::handle, &status)->setQueueCapacity(100000);
+  ASSERT_TRUE(pump_until(lcm, 20, [&] { return !status.got.empty(); })) << "no autopilot";
+  const std::vector<std::string> a_args = {"--clock", "lockstep", "--ship", ship_f, "--duration", "30",
+                                           "--max-rate", "100", "--wait-recorder"};
+  std::vector<std::string> b_args = a_args;
+  b_args[5] = "20";  // --duration
+  Proc a(kBin + "/nomoto-ship", a_args), b(kBin + "/nomoto-ship", b_args);
+  ASSERT_EQ(a.wait_for(60), 0) << "ship A";
+  ASSERT_EQ(b.wait_for(60), 0) << "ship B";
+  pump_until(lcm, 0.5, [] { return false; });
+  rec.stop();
+  // the ship the loop followed first (the autopilot heard it first) runs
+  // first; the other waits at its tick 0 until the first is done
+  int64_t first = 0;
+  size_t first_end = 0;
+  std::map<int64_t, int64_t> top;
+  for (size_t i = 0; i < states.got.size(); ++i) {
+    const auto& s = states.got[i];
+    top[s.source] = std::max(top[s.source], s.seq);
+    if (!first && (s.status & ship_state_t::END)) first = s.source, first_end = i;
+  }
+  ASSERT_EQ(top.size(), 2u);
+  ASSERT_NE(first, 0);
+  const int64_t second = first == top.begin()->first ? top.rbegin()->first : top.begin()->first;
+  const bool a_first = top[first] == 300;  // A: 30 s, B: 20 s
+  EXPECT_EQ(top[second], a_first ? 200 : 300);
+  bool first_flag = false, second_flag = false;
+  for (size_t i = 0; i < states.got.size(); ++i) {
+    const auto& s = states.got[i];
+    if (s.source == first) first_flag = first_flag || (s.status & ship_state_t::OTHER_SHIP);
+    if (s.source == second) second_flag = second_flag || (s.status & ship_state_t::OTHER_SHIP);
+    if (i < first_end && s.source == second) ASSERT_EQ(s.seq, 0) << "the second ship advanced while the first ran";
+  }
+  EXPECT_TRUE(first_flag) << "the first ship never flagged OTHER_SHIP";
+  EXPECT_TRUE(second_flag) << "the second ship never flagged OTHER_SHIP";
+  // convert: each ship's run as its own CSV, the first equal to the in-process run
+  Proc convert(kBin + "/nomoto", {"convert", log, "--csv", csv});
+  ASSERT_EQ(convert.wait_for(30), 0);
+  const TimeSeries r1 = read_csv(csv), r2 = read_csv(tmp("two_ships.run2.csv"));
+  Hysteresis law(10 * kRad, 10 * kRad);
+  LoopOptions o;
+  o.duration_s = a_first ? 30 : 20;
+  const TimeSeries ref = run_law(ship, law, o).series;
+  ASSERT_EQ(r1.size(), ref.size());
+  for (size_t i = 0; i < ref.size(); ++i) {
+    ASSERT_EQ(r1.rudder_cmd_deg[i], ref.rudder_cmd_deg[i]) << "t = " << ref.t_s[i];
+    ASSERT_NEAR(r1.heading_deg[i], ref.heading_deg[i], 0.01) << "t = " << ref.t_s[i];
+  }
+  ASSERT_EQ(r2.size(), a_first ? 201u : 301u);
+  EXPECT_EQ(r2.rudder_cmd_missing(), 0u);
+  const auto runs = read_lcm_runs(log);
+  ASSERT_EQ(runs.size(), 2u);
+  EXPECT_EQ(runs[0].ship_source, first);
+  EXPECT_EQ(runs[1].ship_source, second);
+  std::filesystem::remove(log);
 }

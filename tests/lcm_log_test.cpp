@@ -11,7 +11,10 @@
 
 #include "nomoto/io/csv.hpp"
 #include "nomoto/lcm/log.hpp"
+#include "nomoto/autopilot_status_v1_t.hpp"
 #include "nomoto/rudder_cmd_t.hpp"
+#include "nomoto/rudder_cmd_v1_t.hpp"
+#include "nomoto/rudder_state_v1_t.hpp"
 #include "nomoto/ship_state_t.hpp"
 #include "log_util.hpp"
 
@@ -254,5 +257,81 @@ TEST(LcmLog, AWallClockSteppedBackMidRunLosesNothing) {
   EXPECT_EQ(rep.foreign, 0) << rep.summary();
   EXPECT_EQ(rep.commands_missing, 0) << rep.summary();
   for (double c : runs[1].series.rudder_cmd_deg) ASSERT_NEAR(c, -5.0, 1e-9);
+  std::filesystem::remove(path);
+}
+
+TEST(LcmLog, ARecordingMadeBeforeAnswersNamedTheirShipStillReads) {
+  // RUDDER_CMD, RUDDER_STATE and AUTOPILOT_STATUS gained answers_source (the
+  // ship answered), which changes their LCM fingerprints: a recording made
+  // before is read through the types as they were (lcmtypes/legacy), never
+  // taken for undecodable traffic.
+  const std::string path = temp_log("v1");
+  {
+    lcm::LogFile log(path, "w");
+    int64_t n = 0;
+    for (int64_t k = 0; k <= 100; ++k) {
+      auto s = state(11, k, k * 0.1);
+      if (k == 100) s.status = ship_state_t::END;
+      write(log, "SHIP_STATE", s, &n);
+      rudder_cmd_v1_t c{};
+      c.seq = k, c.source = 22, c.answers_seq = k, c.t_sim = k * 0.1, c.angle = -7 * M_PI / 180, c.law = "pid";
+      write(log, "RUDDER_CMD", c, &n);
+      rudder_state_v1_t r{};
+      r.seq = k, r.source = 33, r.answers_seq = k, r.t_sim = k * 0.1;
+      write(log, "RUDDER_STATE", r, &n);
+      autopilot_status_v1_t a{};
+      a.seq = k, a.source = 22, a.answers_seq = k, a.law = "pid";
+      write(log, "AUTOPILOT_STATUS", a, &n);
+    }
+  }
+  LogReadReport rep;
+  const TimeSeries ts = read_lcm_log(path, Channels{}, &rep);
+  ASSERT_EQ(ts.size(), 101u);
+  EXPECT_EQ(rep.invalid, 0) << rep.summary();
+  EXPECT_EQ(rep.commands_missing, 0) << rep.summary();
+  for (double c : ts.rudder_cmd_deg) ASSERT_NEAR(c, -7.0, 1e-9);
+  for (const auto& g : log_gaps(path)) EXPECT_EQ(g.undecodable, 0) << g.channel;
+  std::filesystem::remove(path);
+}
+
+TEST(LcmLog, TheShipsOfTheLoopAreTheOnesItAnswered) {
+  // Two ships started together: B's states were logged first, but the loop
+  // answered A (commands name the ship they answer) while B waited at its
+  // tick 0, then B. The runs are A then B, each with its own commands; a
+  // ship nobody answered is foreign, however many states it sent.
+  const std::string path = temp_log("answered");
+  {
+    lcm::LogFile log(path, "w");
+    int64_t n = 0;
+    auto cmd = [](int64_t ship, int64_t k, double deg) {
+      rudder_cmd_t c = command(22, k, deg);
+      c.answers_source = ship;
+      return c;
+    };
+    for (int64_t k = 0; k <= 300; ++k) {
+      write(log, "SHIP_STATE", state(12, 0, 0.0), &n);  // B, waiting (repeats of its tick 0)
+      auto a = state(11, k, k * 0.1);
+      if (k == 300) a.status = ship_state_t::END;
+      write(log, "SHIP_STATE", a, &n);
+      write(log, "RUDDER_CMD", cmd(11, k, 10.0), &n);
+      for (int i = 0; i < 10; ++i) write(log, "SHIP_STATE", state(99, k, k * 0.1), &n);  // nobody answers it
+    }
+    for (int64_t k = 0; k <= 200; ++k) {
+      auto b = state(12, k, k * 0.1);
+      if (k == 200) b.status = ship_state_t::END;
+      write(log, "SHIP_STATE", b, &n);
+      write(log, "RUDDER_CMD", cmd(12, k, -3.0), &n);
+    }
+  }
+  LogReadReport rep;
+  const auto runs = read_lcm_runs(path, Channels{}, &rep);
+  ASSERT_EQ(runs.size(), 2u) << rep.summary();
+  EXPECT_EQ(runs[0].ship_source, 11);
+  EXPECT_EQ(runs[1].ship_source, 12);
+  ASSERT_EQ(runs[0].series.size(), 301u);
+  ASSERT_EQ(runs[1].series.size(), 201u);
+  for (double c : runs[0].series.rudder_cmd_deg) ASSERT_NEAR(c, 10.0, 1e-9);
+  for (double c : runs[1].series.rudder_cmd_deg) ASSERT_NEAR(c, -3.0, 1e-9);
+  EXPECT_EQ(rep.foreign, 3010) << rep.summary();  // the unanswered ship's states
   std::filesystem::remove(path);
 }

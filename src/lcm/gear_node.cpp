@@ -56,7 +56,7 @@ int run_gear_node(const GearNodeOptions& o) {
   ships_seen = &ships;
   SteeringGear gear(o.gear);
   Stamp stamp;
-  int64_t answers = -1;
+  int64_t answers = -1, answers_source = 0;  // the tick (and its ship) the last command answered
   double t_sim = 0.0, t_gear = 0.0;  // the gear's own time: ship time in lockstep, monotonic in realtime
   const double t_start = mono_s();
   double last_pub = 0.0, last_cmd = mono_s();
@@ -66,6 +66,7 @@ int run_gear_node(const GearNodeOptions& o) {
     rudder_state_t m = to_message(gear.report(now_gear()));
     stamp(m);
     m.answers_seq = answers;
+    m.answers_source = answers_source;
     m.t_sim = t_sim;
     m.status = (stale ? rudder_state_t::STALE_INPUT : 0) |
                (rejects.fresh() ? rudder_state_t::REJECTED_INPUT : 0) |
@@ -117,6 +118,7 @@ int run_gear_node(const GearNodeOptions& o) {
       gear.command(t, c.angle);
       commanded = true;
       answers = c.answers_seq;
+      answers_source = c.answers_source;
       t_sim = c.t_sim;
       stale = false;
       last_cmd = mono_s();

@@ -14,13 +14,17 @@
 #include <algorithm>
 #include <climits>
 #include <map>
+#include <set>
 #include <tuple>
 #include <stdexcept>
 
 #include "nomoto/autopilot_status_t.hpp"
 #include "nomoto/disturbance_t.hpp"
 #include "nomoto/heading_setpoint_t.hpp"
+#include "nomoto/autopilot_status_v1_t.hpp"
 #include "nomoto/rudder_cmd_t.hpp"
+#include "nomoto/rudder_cmd_v1_t.hpp"
+#include "nomoto/rudder_state_v1_t.hpp"
 #include "nomoto/rudder_state_t.hpp"
 #include "nomoto/ship_state_t.hpp"
 #include "node_util.hpp"
@@ -32,6 +36,18 @@ constexpr double kDeg = 180.0 / M_PI;
 template <class M>
 bool decode(const lcm::LogEvent* ev, M* m) {
   return decode_message(m, ev->data, ev->datalen);
+}
+
+/// A RUDDER_CMD of this version, or of a recording made before commands
+/// named the ship they answer (rudder_cmd_v1_t: answers_source 0).
+bool decode_command(const lcm::LogEvent* ev, rudder_cmd_t* m) {
+  if (decode(ev, m)) return true;
+  rudder_cmd_v1_t v1;
+  if (!decode(ev, &v1)) return false;
+  *m = rudder_cmd_t{};
+  m->utime = v1.utime, m->seq = v1.seq, m->source = v1.source, m->answers_seq = v1.answers_seq;
+  m->answers_source = 0, m->t_sim = v1.t_sim, m->angle = v1.angle, m->law = v1.law, m->status = v1.status;
+  return true;
 }
 
 lcm::LogFile open_log(const std::string& path) {
@@ -122,10 +138,12 @@ class LogClock {
 constexpr int64_t kTakeoverSilence_us = 1000000;  // the processes' default --timeout
 template <class M>
 std::vector<int64_t> successive(const std::map<int64_t, Stream<M>>& by_source,
-                                const std::function<double(int64_t place)>& clock = {}) {
+                                const std::function<double(int64_t place)>& clock = {},
+                                const std::function<bool(int64_t source)>& include = {}) {
   std::vector<std::tuple<int64_t, int64_t, int64_t>> events;  // (place in the file, log time, source)
   for (const auto& [src, st] : by_source)
-    for (size_t i = 0; i < st.at.size(); ++i) events.push_back({st.order[i], st.at[i], src});
+    if (!include || include(src))
+      for (size_t i = 0; i < st.at.size(); ++i) events.push_back({st.order[i], st.at[i], src});
   std::sort(events.begin(), events.end());
   // (the processes' rule, TakeoverRule, on log time or, given, another
   // clock: a lockstep ship's states)
@@ -181,7 +199,7 @@ std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& ch, L
       states[m.source].add(m, at, place);
     } else if (ev->channel == ch.rudder_cmd) {
       rudder_cmd_t m;
-      if (!decode(ev, &m) || !std::isfinite(m.angle) || !std::isfinite(m.t_sim)) {
+      if (!decode_command(ev, &m) || !std::isfinite(m.angle) || !std::isfinite(m.t_sim)) {
         ++rep.invalid;
         continue;
       }
@@ -203,7 +221,38 @@ std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& ch, L
   }
   if (states.empty())
     throw std::runtime_error("LCM log " + path + " holds no valid " + ch.ship_state + " messages");
-  const std::vector<int64_t> ships = successive(states);
+  // The ships of the loop are the ones the loop answered: commands name the
+  // ship they answer, so the runs are the ships the loop's autopilots (the
+  // take-over rule on RUDDER_CMD) answered, in the order they were first
+  // answered; a ship nobody answered is foreign however many states it sent
+  // (two ships started together once gave the second's run for the first's).
+  // A recording made before commands named their ship: the take-over rule
+  // on SHIP_STATE.
+  auto names_a_ship = [&](int64_t src) {
+    const auto& m = cmds.at(src).msgs;
+    return std::any_of(m.begin(), m.end(), [](const rudder_cmd_t& c) { return c.answers_source != 0; });
+  };
+  std::vector<int64_t> ships;
+  {
+    std::map<int64_t, int64_t> first_answer;  // ship -> place of the first command answering it
+    for (int64_t p : successive(cmds, {}, names_a_ship)) {
+      const auto& st = cmds.at(p);
+      for (size_t i = 0; i < st.msgs.size(); ++i) {
+        const int64_t s = st.msgs[i].answers_source;
+        if (s != 0 && states.count(s) && !first_answer.count(s)) first_answer[s] = st.order[i];
+        if (s != 0 && states.count(s)) first_answer[s] = std::min(first_answer[s], st.order[i]);
+      }
+    }
+    std::vector<std::pair<int64_t, int64_t>> by_place;
+    for (const auto& [s, at] : first_answer) by_place.push_back({at, s});
+    std::sort(by_place.begin(), by_place.end());
+    for (const auto& [at, s] : by_place) ships.push_back(s);
+  }
+  const bool named = std::any_of(cmds.begin(), cmds.end(), [&](const auto& c) { return names_a_ship(c.first); });
+  if (!named) ships = successive(states);
+  if (ships.empty())
+    throw std::runtime_error("LCM log " + path + ": none of its " + ch.ship_state +
+                             " sources was answered by the commands it holds (they answer ships not recorded)");
   for (const auto& [src, st] : states)
     if (std::find(ships.begin(), ships.end(), src) == ships.end()) rep.foreign += static_cast<long>(st.msgs.size());
   std::vector<LogRun> runs;
@@ -215,12 +264,17 @@ std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& ch, L
     run.ship_source = ships[r];
     run.log_start_s = st.first() * 1e-6;
     run.log_end_s = st.last() * 1e-6;
-    // the run's commands: those logged from its first state to the next run's
+    // the run's commands: those naming its ship as the one they answer (two
+    // ships at once never share one); in a recording made before commands
+    // named it, those logged from its first state to the next run's
     const int64_t from = st.order.front(), to = r + 1 < ships.size() ? states[ships[r + 1]].order.front() : INT64_MAX;
     std::map<int64_t, Stream<rudder_cmd_t>> window;
     for (const auto& [csrc, cst] : cmds)
-      for (size_t i = 0; i < cst.msgs.size(); ++i)
-        if (cst.order[i] >= from && cst.order[i] < to) window[csrc].add(cst.msgs[i], cst.at[i], cst.order[i]);
+      for (size_t i = 0; i < cst.msgs.size(); ++i) {
+        const int64_t answered = cst.msgs[i].answers_source;
+        if (answered != 0 ? answered == ships[r] : cst.order[i] >= from && cst.order[i] < to)
+          window[csrc].add(cst.msgs[i], cst.at[i], cst.order[i]);
+      }
     std::map<int64_t, double> cmd;  // answers_seq -> angle; a later autopilot's answer wins
     // In lockstep an autopilot is silent only while the ship publishes: its
     // silence counted in the ship's states (a third of a timeout each, the
@@ -340,10 +394,11 @@ std::vector<StreamGaps> log_gaps(const std::string& path, const Channels& ch) {
       return true;
     };
     bool ok = true;
+    // (a recording made before answers named their ship: its v1 types)
     if (ev->channel == ch.ship_state) ok = track(ship_state_t{});
-    else if (ev->channel == ch.rudder_cmd) ok = track(rudder_cmd_t{});
-    else if (ev->channel == ch.rudder_state) ok = track(rudder_state_t{});
-    else if (ev->channel == ch.autopilot_status) ok = track(autopilot_status_t{});
+    else if (ev->channel == ch.rudder_cmd) ok = track(rudder_cmd_t{}) || track(rudder_cmd_v1_t{});
+    else if (ev->channel == ch.rudder_state) ok = track(rudder_state_t{}) || track(rudder_state_v1_t{});
+    else if (ev->channel == ch.autopilot_status) ok = track(autopilot_status_t{}) || track(autopilot_status_v1_t{});
     else if (ev->channel == ch.heading_setpoint) ok = track(heading_setpoint_t{});
     if (!ok) ++bad[ev->channel];
   }

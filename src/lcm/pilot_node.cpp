@@ -52,7 +52,7 @@ int run_pilot_node(const PilotNodeOptions& o) {
       },
       rejects);
   Stamp cmd_stamp, status_stamp;
-  int64_t answers = -1;
+  int64_t answers = -1, answers_source = 0;  // the last state answered, and its ship
   double last_t = NAN, command = 0.0, last_state = mono_s(), last_status = 0.0;
   bool stale = false;
   int64_t sp_source = 0;  // who gave the last course order
@@ -62,6 +62,7 @@ int run_pilot_node(const PilotNodeOptions& o) {
     autopilot_status_t s{};
     status_stamp(s);
     s.answers_seq = answers;
+    s.answers_source = answers_source;
     s.law = stale ? "safe" : law->name();
     s.setpoint = std::isfinite(pilot->setpoint()) ? pilot->setpoint() : 0.0;
     s.error = pilot->error();
@@ -79,10 +80,11 @@ int run_pilot_node(const PilotNodeOptions& o) {
     lcm.publish(ch.autopilot_status, &s);
     last_status = mono_s();
   };
-  auto publish_cmd = [&](double angle, int64_t ans, double t_sim, bool safe) {
+  auto publish_cmd = [&](double angle, int64_t ans, int64_t ans_source, double t_sim, bool safe) {
     rudder_cmd_t c{};
     cmd_stamp(c);
     c.answers_seq = ans;
+    c.answers_source = ans_source;
     c.t_sim = t_sim;
     c.angle = angle;
     c.law = safe ? "safe" : law->name();
@@ -125,10 +127,11 @@ int run_pilot_node(const PilotNodeOptions& o) {
       }
       last_t = s.t_sim;
       answers = s.seq;
+      answers_source = s.source;
       if (stale) std::fprintf(stderr, "autopilot: SHIP_STATE back: steering again\n");
       stale = false;
       last_state = mono_s();
-      publish_cmd(command, s.seq, s.t_sim, false);
+      publish_cmd(command, s.seq, s.source, s.t_sim, false);
       publish_status();
     }
     if (!got && mono_s() - last_state > o.common.timeout_s) {
@@ -139,7 +142,7 @@ int run_pilot_node(const PilotNodeOptions& o) {
       stale = true;
       if (!lockstep && mono_s() - last_status >= o.common.dt) {
         if (!o.hold_on_stale) command = 0.0;
-        publish_cmd(command, -1, std::isfinite(last_t) ? last_t : 0.0, true);
+        publish_cmd(command, -1, 0, std::isfinite(last_t) ? last_t : 0.0, true);
         publish_status();
       }
     }

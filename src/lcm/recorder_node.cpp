@@ -50,10 +50,12 @@ int run_recorder_node(const RecorderNodeOptions& o) {
   std::map<int64_t, Tick> ticks;
   Stamp stamp;
   int64_t recorded = 0, acked = -1;
+  int64_t ship_source = 0;  // the ship followed (its ticks are acked)
   auto ack = [&](int64_t k) {
     recorder_ack_t a{};
     stamp(a);
     a.acked_seq = k;
+    a.acked_source = k >= 0 ? ship_source : 0;  // the ship whose tick it is (a hello names none)
     a.recorded = recorded;
     lcm.publish(ch.recorder_ack, &a);
   };
@@ -105,20 +107,25 @@ int run_recorder_node(const RecorderNodeOptions& o) {
         ticks.clear();
       }
       ticks[k].state = true;
+      ship_source = m.source;
     } else if (chan == ch.rudder_cmd) {
       rudder_cmd_t m;
-      if (!decode_message(&m, rbuf->data, size) || m.answers_seq < 0 || !cmd_auth.admit(m.source, chan, rejects)) return;
+      if (!decode_message(&m, rbuf->data, size) || m.answers_seq < 0 || m.answers_source != ship_source ||
+          !cmd_auth.admit(m.source, chan, rejects))
+        return;
       k = m.answers_seq;
       ticks[k].cmd = true;
     } else if (chan == ch.rudder_state) {
       rudder_state_t m;
-      if (!decode_message(&m, rbuf->data, size) || m.answers_seq < 0 || !rudder_auth.admit(m.source, chan, rejects))
+      if (!decode_message(&m, rbuf->data, size) || m.answers_seq < 0 || m.answers_source != ship_source ||
+          !rudder_auth.admit(m.source, chan, rejects))
         return;
       k = m.answers_seq;
       ticks[k].rudder = true;
     } else if (chan == ch.autopilot_status) {
       autopilot_status_t m;
-      if (!decode_message(&m, rbuf->data, size) || m.answers_seq < 0 || !status_auth.admit(m.source, chan, rejects))
+      if (!decode_message(&m, rbuf->data, size) || m.answers_seq < 0 || m.answers_source != ship_source ||
+          !status_auth.admit(m.source, chan, rejects))
         return;
       k = m.answers_seq;
       ticks[k].status = true;

@@ -89,12 +89,19 @@ class ShipNode {
         rejects_, false, gear_authority());
     // The autopilot's status tells the ship, at start, that the autopilot is there.
     lcm_.subscribe(ch.autopilot_status, &ShipNode::on_pilot_status, this);
+    // Another ship on this URL: an alarm (OTHER_SHIP), never an answer: the
+    // answers name the ship they answer (two ships once advanced on each
+    // other's answers, one "finishing" with half its states answered).
+    lcm_.subscribe(ch.ship_state, &ShipNode::on_ship_state, this);
     // The recorder's acks: from one recorder (the first heard), and never for
     // a tick not yet published (one fake ack of tick 1e9 once disabled the
     // handshake: the recorder stopped, and the ship ran on unrecorded).
+    // An ack names the ship whose tick it is: another ship's acks are not
+    // this ship's business (take_acks passes them by).
     acks_ = std::make_unique<Inbox<recorder_ack_t>>(
         lcm_, ch.recorder_ack,
         [this](const recorder_ack_t& a) {
+          if (a.acked_source != stamp_.source()) return Verdict::kOk;
           return a.acked_seq <= published_k_ && a.acked_seq >= -1 ? Verdict::kOk : Verdict::kRange;
         },
         rejects_, false, Authority{true, 0, o_.common.timeout_s});
@@ -115,6 +122,17 @@ class ShipNode {
   }
 
  private:
+  void on_ship_state(const lcm::ReceiveBuffer* rbuf, const std::string&) {
+    ship_state_t s;
+    if (!decode_message(&s, rbuf->data, static_cast<int>(rbuf->data_size)) || s.source == stamp_.source()) return;
+    last_other_ship_ = mono_s();
+    if (worth_a_line(++other_ship_states_))
+      std::fprintf(stderr,
+                   "ship: another ship (source %lld) publishes %s on this URL: alarm (OTHER_SHIP); only answers "
+                   "naming this ship (%lld) are taken; %ld of its states so far\n",
+                   (long long)s.source, o_.common.channels.ship_state.c_str(), (long long)stamp_.source(),
+                   other_ship_states_);
+  }
   void on_pilot_status(const lcm::ReceiveBuffer* rbuf, const std::string&) {
     pilot_seen_ = true;
     autopilot_status_t s;
@@ -210,6 +228,7 @@ class ShipNode {
     if (k == last_k_) m.status |= ship_state_t::END;
     if (k == 0 && restart_) m.status |= ship_state_t::RESTART;
     if (rudder_->authority().took_over_within(5.0)) m.status |= ship_state_t::TAKEOVER;
+    if (other_ship_states_ > 0 && mono_s() - last_other_ship_ <= 5.0) m.status |= ship_state_t::OTHER_SHIP;
     lcm_.publish(o_.common.channels.ship_state, &m);
     published_k_ = std::max<int64_t>(published_k_, k);
     ++publications_;
@@ -241,7 +260,8 @@ class ShipNode {
 
   void take_acks() {
     recorder_ack_t a;
-    while (acks_->pop(&a)) acked_ = std::max(acked_, a.acked_seq);
+    while (acks_->pop(&a))
+      if (a.acked_source == stamp_.source()) acked_ = std::max(acked_, a.acked_seq);
   }
 
   int run_lockstep() {
@@ -265,7 +285,7 @@ class ShipNode {
       while (!done() && !stop_requested()) {
         rudder_state_t m;
         while (!answered && rudder_->pop(&m)) {
-          if (m.answers_seq == k) {
+          if (m.answers_seq == k && m.answers_source == stamp_.source()) {
             apply(m);
             answered = true;
           }
@@ -315,12 +335,15 @@ class ShipNode {
     std::vector<double> pub_time(last_k_ + 1, 0.0);
     std::vector<char> answered(last_k_ + 1, 0);
     auto note_answer = [&](const rudder_state_t& m) {
-      if (m.answers_seq >= 0 && m.answers_seq <= last_k_ && !answered[m.answers_seq] && pub_time[m.answers_seq] > 0) {
+      if (m.answers_source == stamp_.source() && m.answers_seq >= 0 && m.answers_seq <= last_k_ &&
+          !answered[m.answers_seq] && pub_time[m.answers_seq] > 0) {
         answered[m.answers_seq] = 1;
         lat.us.push_back((mono_s() - pub_time[m.answers_seq]) * 1e6);
       }
     };
     long missed = 0, late = 0;
+    // when a rudder state for this ship was last applied (the gear heard at the start counts)
+    double last_rudder_mono = rudder_->any() ? rudder_->last_accept_mono() : -1e9;
     const double t0 = mono_s() + 0.05;
     for (long k = 0; k <= last_k_ && !stop_requested(); ++k) {
       const double due = t0 + k * o_.common.dt;
@@ -328,7 +351,11 @@ class ShipNode {
         rudder_state_t m;
         while (rudder_->pop(&m)) {
           note_answer(m);
+          // the gear's rudder for this ship: a state answering another ship
+          // is that ship's rudder, not this one's (0: the gear answered none yet)
+          if (m.answers_source != stamp_.source() && m.answers_source != 0) continue;
           apply(m);
+          last_rudder_mono = mono_s();
         }
         const double left = due - mono_s();
         if (left <= 0) break;
@@ -349,8 +376,7 @@ class ShipNode {
       } catch (const SolverError& e) {
         return fail(e);
       }
-      const bool stale =
-          k > 0 && (!rudder_->any() || mono_s() - rudder_->last_accept_mono() > o_.common.timeout_s);
+      const bool stale = k > 0 && mono_s() - last_rudder_mono > o_.common.timeout_s;
       pub_time[k] = mono_s();
       publish(k, (stale ? ship_state_t::STALE_INPUT : 0) | (missed_tick ? ship_state_t::LATE : 0));
     }
@@ -377,6 +403,8 @@ class ShipNode {
   std::unique_ptr<Inbox<rudder_state_t>> rudder_;
   std::unique_ptr<Inbox<recorder_ack_t>> acks_;
   bool pilot_seen_ = false;
+  long other_ship_states_ = 0;     // SHIP_STATE heard from other sources (another ship)
+  double last_other_ship_ = -1e9;  // when the last was heard (monotonic)
   int64_t gear_answered_ = -1, pilot_answered_ = -1;  // ticks answered before this run began
   double start_rudder_ = 0.0;                          // the gear's rudder when this run began [rad]
   bool restart_ = false;

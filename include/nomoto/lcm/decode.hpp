@@ -5,7 +5,9 @@
 #include <exception>
 
 #include "nomoto/autopilot_status_t.hpp"
+#include "nomoto/autopilot_status_v1_t.hpp"
 #include "nomoto/rudder_cmd_t.hpp"
+#include "nomoto/rudder_cmd_v1_t.hpp"
 
 namespace nomoto {
 
@@ -13,12 +15,17 @@ namespace nomoto {
 /// its encoding, where every field before it has a fixed size; -1: none.
 template <class M>
 constexpr int first_string_offset = -1;
-/// fingerprint 8 + utime, seq, source, answers_seq 4 x 8 + t_sim, angle 2 x 8
+/// fingerprint 8 + utime, seq, source, answers_seq, answers_source 5 x 8 + t_sim, angle 2 x 8
 template <>
-inline constexpr int first_string_offset<rudder_cmd_t> = 56;
-/// fingerprint 8 + utime, seq, source, answers_seq 4 x 8
+inline constexpr int first_string_offset<rudder_cmd_t> = 64;
+/// fingerprint 8 + utime, seq, source, answers_seq, answers_source 5 x 8
 template <>
-inline constexpr int first_string_offset<autopilot_status_t> = 40;
+inline constexpr int first_string_offset<autopilot_status_t> = 48;
+/// the types of older recordings (lcmtypes/legacy): no answers_source
+template <>
+inline constexpr int first_string_offset<rudder_cmd_v1_t> = 56;
+template <>
+inline constexpr int first_string_offset<autopilot_status_v1_t> = 40;
 
 /// Decodes `size` bytes as an M; false where they are not a valid M. LCM
 /// 1.3.1's generated C++ decoders take a string's length field on trust:
