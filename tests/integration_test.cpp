@@ -1148,3 +1148,47 @@ TEST(Integration, TwoShipsOnOneUrlNeverAdvanceOnEachOthersAnswers) {
   EXPECT_EQ(runs[1].ship_source, second);
   std::filesystem::remove(log);
 }
+
+TEST(Integration, AForeignRudderHeardFirstAtStartUpCannotStartTheRunHardOver) {
+  // Found by attack: a foreign RUDDER_STATE heard first at start-up started
+  // the run with the rudder at 35 deg, and a rudder that moved 35 deg in one
+  // 0.1 s tick (the gear's rate is 2.32 deg/s) was accepted and recorded: no
+  // continuity check against the gear's own limits. Now a source first heard
+  // before the run must have its rudder at rest (unless it answered ticks of
+  // a running loop), and no source's rudder may move faster than the gear:
+  // the injector, publishing from before the loop starts to its end, is
+  // rejected, and the run equals the in-process one.
+  PidScenario sc("rudder_first");
+  lcm::LCM lcm;
+  ASSERT_TRUE(lcm.good());
+  rudder_state_t fake{};
+  fake.source = 31337;
+  fake.answers_seq = -1;
+  fake.angle = fake.commanded = fake.target = 35 * kRad;
+  fake.at_limit = true;
+  fake.limit_flags = 1;
+  auto inject = [&](int64_t i) {
+    fake.seq = i;
+    fake.utime = wall_utime();
+    lcm.publish("RUDDER_STATE", &fake);
+  };
+  for (int64_t i = 0; i < 20; ++i) {  // 1 s of it before the loop starts
+    inject(i);
+    sleep_s(0.05);
+  }
+  Proc run(kBin + "/nomoto", sc.args, tmp("rudder_first.stderr"));
+  int rc = -1;
+  for (int64_t i = 20; rc == -1 && i < 20 * 120; ++i) {  // 20 Hz until the run ends (at most 2 min)
+    inject(i);
+    lcm.handleTimeout(50);
+    rc = run.wait_for(0.001);
+  }
+  if (rc == -1) run.stop(SIGTERM);
+  std::ifstream err(tmp("rudder_first.stderr"));
+  const std::string text((std::istreambuf_iterator<char>(err)), std::istreambuf_iterator<char>());
+  ASSERT_EQ(rc, 0) << "the run over LCM did not end normally: " << text.substr(text.size() > 4000 ? text.size() - 4000 : 0);
+  sc.expect_equal();
+  EXPECT_NE(text.find("from source 31337: the rudder at 35.00 deg, 35.00 deg from rest"),
+            std::string::npos)
+      << text.substr(0, 2000);
+}

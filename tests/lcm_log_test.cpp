@@ -12,6 +12,7 @@
 #include "nomoto/io/csv.hpp"
 #include "nomoto/lcm/log.hpp"
 #include "nomoto/autopilot_status_v1_t.hpp"
+#include "nomoto/disturbance_t.hpp"
 #include "nomoto/rudder_cmd_t.hpp"
 #include "nomoto/rudder_cmd_v1_t.hpp"
 #include "nomoto/rudder_state_v1_t.hpp"
@@ -333,5 +334,33 @@ TEST(LcmLog, TheShipsOfTheLoopAreTheOnesItAnswered) {
   for (double c : runs[0].series.rudder_cmd_deg) ASSERT_NEAR(c, 10.0, 1e-9);
   for (double c : runs[1].series.rudder_cmd_deg) ASSERT_NEAR(c, -3.0, 1e-9);
   EXPECT_EQ(rep.foreign, 3010) << rep.summary();  // the unanswered ship's states
+  std::filesystem::remove(path);
+}
+
+TEST(LcmLog, AForeignSeawayIsCountedNotSilentlyIgnored) {
+  // Found by attack: DISTURBANCE from a source that is no ship of the loop
+  // was ignored but never counted ("nothing dropped").
+  const std::string path = temp_log("foreign_sea");
+  {
+    lcm::LogFile log(path, "w");
+    int64_t n = 0;
+    for (int64_t k = 0; k <= 100; ++k) {
+      auto s = state(11, k, k * 0.1);
+      if (k == 100) s.status = ship_state_t::END;
+      write(log, "SHIP_STATE", s, &n);
+      write(log, "RUDDER_CMD", command(22, k, 5.0), &n);
+      disturbance_t d{};
+      d.seq = k % 3;  // a forged seaway, and repeated ticks
+      d.source = 99;
+      d.total = d.wave = 0.1;
+      write(log, "DISTURBANCE", d, &n);
+    }
+  }
+  LogReadReport rep;
+  const TimeSeries ts = read_lcm_log(path, Channels{}, &rep);
+  EXPECT_EQ(ts.size(), 101u);
+  EXPECT_FALSE(ts.has_disturbance());
+  EXPECT_EQ(rep.foreign, 101) << rep.summary();
+  EXPECT_EQ(rep.summary().find("nothing dropped"), std::string::npos) << rep.summary();
   std::filesystem::remove(path);
 }

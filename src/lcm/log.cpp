@@ -166,6 +166,7 @@ std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& ch, L
   std::map<int64_t, Stream<ship_state_t>> states;  // by source, in log order
   std::map<int64_t, Stream<rudder_cmd_t>> cmds;
   std::map<int64_t, std::map<int64_t, disturbance_t>> seas;  // by ship source, by tick
+  std::map<int64_t, long> sea_messages;                       // DISTURBANCE messages by source
   auto valid_state = [](const ship_state_t& m) {
     return std::isfinite(m.t_sim) && std::isfinite(m.heading) && std::isfinite(m.yaw_rate) &&
            std::isfinite(m.speed) && std::isfinite(m.rudder) && m.t_sim >= 0 && m.speed >= 0 &&
@@ -212,6 +213,7 @@ std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& ch, L
         continue;
       }
       seas[m.source].emplace(m.seq, m);
+      ++sea_messages[m.source];
     }
   }
   {  // where the last whole event ended against the file's size (a cut event is lost)
@@ -340,6 +342,10 @@ std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& ch, L
     runs.push_back(std::move(run));
   }
   rep.foreign += cmds_total - cmds_used;
+  // a seaway published by a source that is no ship of the loop (a foreign
+  // DISTURBANCE was ignored, and not counted)
+  for (const auto& [src, n] : sea_messages)
+    if (std::find(ships.begin(), ships.end(), src) == ships.end()) rep.foreign += n;
   rep.runs = static_cast<long>(runs.size());
   rep.end_missing = !runs.back().ended;
   rep.ship_source = runs.front().ship_source;

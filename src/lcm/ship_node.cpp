@@ -70,7 +70,9 @@ class ShipNode {
         sea_(seaway(ship)),
         sensors_(ship.model.sensor_delay_s(ship.params), sea_),
         sim_(ship, o.integrator),
-        last_k_(std::lround(std::floor(o.duration_s / o.common.dt + 1e-9))) {}
+        last_k_(std::lround(std::floor(o.duration_s / o.common.dt + 1e-9))) {
+    gear_rate_radps_ = effective_gear(ship).rate_degps * kRad;
+  }
 
   int run() {
     if (!opened(lcm_, "ship", o_.common.lcm_url)) return kExitLcm;
@@ -78,13 +80,13 @@ class ShipNode {
     const double max_rad = ship_.gear.max_deg * kRad;
     rudder_ = std::make_unique<Inbox<rudder_state_t>>(
         lcm_, ch.rudder_state,
-        [max_rad](const rudder_state_t& m) {
+        [this, max_rad](const rudder_state_t& m) {
           if (!finite_all({m.angle, m.rate, m.commanded, m.target, m.t_sim})) return Verdict::kNonFinite;
           const double lim = max_rad * (1 + 1e-9);
           if (std::abs(m.angle) > lim || std::abs(m.commanded) > lim || std::abs(m.target) > lim ||
               std::abs(m.rate) > 1e4 * kRad)
             return Verdict::kRange;
-          return Verdict::kOk;
+          return continuous(m) ? Verdict::kOk : Verdict::kRange;
         },
         rejects_, false, gear_authority());
     // The autopilot's status tells the ship, at start, that the autopilot is there.
@@ -122,6 +124,55 @@ class ShipNode {
   }
 
  private:
+  /// A rudder state a gear could have reported (HIL finding: a rudder that
+  /// moved 35 deg in one 0.1 s tick, the gear's rate 2.32 deg/s, was taken
+  /// and recorded; a foreign state heard first at start-up began the run at
+  /// 35 deg). From the same source's last state the rudder moves no faster
+  /// than the gear's rate (with half again, one tick and kRudderSlackDeg of
+  /// slack), on ship time in lockstep and on the publisher's stamps or the
+  /// arrival in realtime; a source first heard before the run starts at rest
+  /// unless it answered ticks of a running loop (a restarted ship), and one
+  /// first heard during the run starts near the rudder the ship has (a
+  /// restarted gear takes the ship's rudder).
+  bool continuous(const rudder_state_t& m) {
+    const double rate = gear_rate_radps_;
+    if (!(rate > 0) || !std::isfinite(rate)) return true;
+    const double slack = kRudderSlackDeg * kRad, dt = o_.common.dt, now = mono_s();
+    double from = 0.0, allowed = INFINITY;
+    const char* since = "";
+    auto it = seen_rudder_.find(m.source);
+    if (it != seen_rudder_.end()) {
+      const RudderSeen& p = it->second;
+      const double span = o_.common.clock == Clock::kLockstep
+                              ? std::max(0.0, m.t_sim - p.t_sim)
+                              : std::max({0.0, (m.utime - p.utime) * 1e-6, now - p.heard});
+      from = p.angle, allowed = rate * (1.5 * span + dt) + slack, since = "its last state";
+    } else if (!run_begun_) {
+      if (m.answers_seq < 0) allowed = slack, since = "rest (a gear that answered no tick)";
+    } else {
+      from = rudder_gear_.angle(t_tick_);
+      allowed = rate * (3 * o_.common.timeout_s + dt) + slack, since = "the ship's rudder (a source new in the run)";
+    }
+    if (std::abs(m.angle - from) > allowed) {
+      if (worth_a_line(++rudder_jumps_))
+        std::fprintf(stderr,
+                     "ship: rejected %s seq %lld from source %lld: the rudder at %.2f deg, %.2f deg from %s, at "
+                     "most %.2f deg at the gear's rate %.2f deg/s; %ld so far\n",
+                     o_.common.channels.rudder_state.c_str(), (long long)m.seq, (long long)m.source, m.angle / kRad,
+                     std::abs(m.angle - from) / kRad, since, allowed / kRad, rate / kRad, rudder_jumps_);
+      return false;
+    }
+    if (seen_rudder_.size() >= 64 && !seen_rudder_.count(m.source)) {  // the source heard longest ago is forgotten
+      auto oldest = seen_rudder_.begin();
+      for (auto i = seen_rudder_.begin(); i != seen_rudder_.end(); ++i)
+        if (i->second.heard < oldest->second.heard) oldest = i;
+      seen_rudder_.erase(oldest);
+    }
+    seen_rudder_[m.source] = RudderSeen{m.angle, m.t_sim, m.utime, now};
+    return true;
+  }
+  static constexpr double kRudderSlackDeg = 0.25;
+
   void on_ship_state(const lcm::ReceiveBuffer* rbuf, const std::string&) {
     ship_state_t s;
     if (!decode_message(&s, rbuf->data, static_cast<int>(rbuf->data_size)) || s.source == stamp_.source()) return;
@@ -152,6 +203,7 @@ class ShipNode {
     }
   }
   void begin_run() {
+    run_begun_ = true;
     restart_ = gear_answered_ >= 0 || pilot_answered_ >= 0;
     if (start_rudder_ != 0.0) rudder_gear_.reset(0.0, start_rudder_);
     if (restart_)
@@ -403,6 +455,15 @@ class ShipNode {
   std::unique_ptr<Inbox<rudder_state_t>> rudder_;
   std::unique_ptr<Inbox<recorder_ack_t>> acks_;
   bool pilot_seen_ = false;
+  bool run_begun_ = false;
+  double gear_rate_radps_ = 0.0;  // the ship's gear's rate: no rudder state may move faster
+  struct RudderSeen {
+    double angle, t_sim;
+    int64_t utime;
+    double heard;  // monotonic
+  };
+  std::map<int64_t, RudderSeen> seen_rudder_;  // the last plausible rudder state of each source
+  long rudder_jumps_ = 0;
   long other_ship_states_ = 0;     // SHIP_STATE heard from other sources (another ship)
   double last_other_ship_ = -1e9;  // when the last was heard (monotonic)
   int64_t gear_answered_ = -1, pilot_answered_ = -1;  // ticks answered before this run began

@@ -15,7 +15,7 @@ struct LogReadReport {
   long long ship_source = 0, pilot_source = 0;  ///< the first run's authoritative publishers
   long kept = 0;                ///< SHIP_STATE ticks in the series, all runs
   long runs = 0;                ///< runs of the ship (a restarted ship process begins a new one)
-  long foreign = 0;             ///< SHIP_STATE / RUDDER_CMD from other sources
+  long foreign = 0;             ///< SHIP_STATE / RUDDER_CMD / DISTURBANCE from other sources
   long invalid = 0;             ///< non-finite, out of range (speed < 0, |r| > 2 rad/s, t < 0), undecodable
   long repeats = 0;             ///< the same tick again (REPEATs, duplicates)
   long out_of_order = 0;        ///< ship time not after the previous tick's
