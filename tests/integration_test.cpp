@@ -1192,3 +1192,51 @@ TEST(Integration, AForeignRudderHeardFirstAtStartUpCannotStartTheRunHardOver) {
             std::string::npos)
       << text.substr(0, 2000);
 }
+
+TEST(Integration, ACopiedShipSourceWithAJumpedHeadingOrTimeIsRejected) {
+  // Physics bounds a message: a spoofer that copies the real ship's source
+  // and publishes its next tick ahead of it, with the heading 60 deg off
+  // (or its time far ahead of the run), used to be taken by the autopilot
+  // (the real tick then arrived as a duplicate). Now the autopilot refuses
+  // a heading that jumps more than the yaw rates allow and a time that is
+  // not the source's tick times its tick length, and convert, which finds
+  // the copies in the recording ahead of the real ticks, does the same: the
+  // run equals the in-process one.
+  PidScenario sc("copied_ship");
+  lcm::LCM lcm;
+  ASSERT_TRUE(lcm.good());
+  Listener<ship_state_t> states;
+  Listener<autopilot_status_t> status;
+  lcm.subscribe("SHIP_STATE", &Listener<ship_state_t>::handle, &states)->setQueueCapacity(1000000);
+  lcm.subscribe("AUTOPILOT_STATUS", &Listener<autopilot_status_t>::handle, &status)->setQueueCapacity(100000);
+  Proc run(kBin + "/nomoto", sc.args);
+  int rc = -1;
+  int64_t spoofed_up_to = -1, spoofs = 0;
+  constexpr int32_t kMark = -777;
+  const auto t0 = std::chrono::steady_clock::now();
+  while (rc == -1 && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(90)) {
+    lcm.handleTimeout(2);
+    for (const auto& s : states.got) {
+      if ((s.status & ship_state_t::REPEAT) || s.seq <= spoofed_up_to || s.rejected == kMark) continue;
+      ship_state_t fake = s;  // the real source, its next tick, ahead of it
+      fake.rejected = kMark;  // (this test hears its own copies: never copies them)
+      fake.seq = s.seq + 1;
+      fake.t_sim = s.t_sim + 0.1;
+      if (fake.seq % 2) fake.heading = s.heading + 60 * kRad;
+      else fake.t_sim = 1e6;
+      fake.utime = wall_utime();
+      lcm.publish("SHIP_STATE", &fake);
+      spoofed_up_to = s.seq;
+      ++spoofs;
+    }
+    states.got.clear();
+    rc = run.poll();
+  }
+  if (rc == -1) rc = run.wait_for(60);
+  ASSERT_EQ(rc, 0) << "the run over LCM did not end normally";
+  EXPECT_GT(spoofs, 250);
+  sc.expect_equal();
+  int32_t range = 0;
+  for (const auto& s : status.got) range = std::max(range, s.rejected_range);
+  EXPECT_GT(range, 100) << "the autopilot did not refuse the copies";
+}

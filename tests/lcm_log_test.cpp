@@ -74,9 +74,9 @@ TEST(LcmLog, InjectedTrafficIsDroppedAndCounted) {
   EXPECT_EQ(rep.ship_source, ship);
   EXPECT_EQ(rep.pilot_source, pilot);
   EXPECT_EQ(rep.kept, 1001);
-  EXPECT_EQ(rep.invalid, 303);     // NaN time, speed -1, Inf heading at 101 ticks
+  EXPECT_EQ(rep.invalid, 304);     // NaN time, speed -1, Inf heading at 101 ticks; the poisoned tick's time
   EXPECT_EQ(rep.foreign, 202);     // the rogue ship's states and commands
-  EXPECT_EQ(rep.out_of_order, 1);  // the poisoned tick goes back in time
+  EXPECT_EQ(rep.out_of_order, 0);  // (the poisoned tick: its time is not its tick x 0.1 s, invalid)
   for (size_t i = 0; i < ts.size(); ++i) {
     ASSERT_TRUE(std::isfinite(ts.heading_deg[i]) && ts.speed_mps[i] > 0) << i;
     if (i > 0) ASSERT_GT(ts.t_s[i], ts.t_s[i - 1]) << i;

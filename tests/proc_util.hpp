@@ -48,6 +48,13 @@ struct Proc {
     return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
   }
   /// Waits up to `seconds`; -1 if still running.
+  /// The exit code if the process has ended, else -1, without waiting.
+  int poll() {
+    int st = 0;
+    if (pid <= 0 || waitpid(pid, &st, WNOHANG) != pid) return -1;
+    pid = 0;
+    return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+  }
   int wait_for(double seconds) {
     const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
     while (std::chrono::steady_clock::now() < end) {

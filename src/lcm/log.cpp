@@ -174,6 +174,7 @@ std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& ch, L
   };
   int64_t last_event = -1, place = 0;
   LogClock log_clock;
+  lcm_node::ShipStateContinuity continuity;
   while (const lcm::LogEvent* ev = log.readNextEvent()) {
     const int64_t at = log_clock(ev->timestamp);
     ++place;
@@ -193,7 +194,10 @@ std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& ch, L
     last_event = std::max(last_event, ev->eventnum);
     if (ev->channel == ch.ship_state) {
       ship_state_t m;
-      if (!decode(ev, &m) || !valid_state(m)) {
+      // (and what the autopilot refuses: a copied source whose heading
+      // jumps, or whose time is not its tick times its tick length, logged
+      // ahead of the real tick, was once kept as that tick)
+      if (!decode(ev, &m) || !valid_state(m) || !continuity.check(m).empty()) {
         ++rep.invalid;
         continue;
       }

@@ -253,6 +253,54 @@ inline bool finite_all(std::initializer_list<double> v) {
 /// process, burying what mattered.
 inline bool worth_a_line(int count) { return count <= 10 || count % 1000 == 0; }
 
+/// Whether a SHIP_STATE could follow the same source's last one (HIL
+/// finding: physics bounds a message). Per source: its ship time is its
+/// tick times its own tick length (the contract t_sim = k dt, the tick
+/// length learned from its first state past tick 0), so a time far ahead of
+/// the run is refused; and its heading moves no more than the faster of the
+/// two yaw rates reported allows, with 2 deg/s and 15 deg of slack (sensor
+/// noise of a few degrees must never stall a lockstep loop, whose repeat of
+/// a refused state would be refused again), so a copied source with a
+/// jumped heading is refused.
+/// A source's first state is taken as it comes (the take-over rule decides
+/// who may speak). At most kMaxSources sources are remembered.
+class ShipStateContinuity {
+ public:
+  /// Empty when plausible, else why not (for the log line).
+  std::string check(const ship_state_t& m) {
+    auto it = seen_.find(m.source);
+    if (it != seen_.end()) {
+      Seen& p = it->second;
+      if (m.seq > 0 && p.dt > 0 && std::abs(m.t_sim - m.seq * p.dt) > 1e-6 * (1 + m.t_sim))
+        return "its time " + num(m.t_sim) + " s is not its tick " + std::to_string(m.seq) + " x its tick of " +
+               num(p.dt) + " s";
+      const double span = std::abs(m.t_sim - p.t_sim);
+      const double allowed = (std::max(std::abs(m.yaw_rate), std::abs(p.yaw_rate)) + kSlackRateRadps) * span + kSlackRad;
+      if (std::abs(m.heading - p.heading) > allowed)
+        return "its heading jumped " + num(std::abs(m.heading - p.heading) / kRad) + " deg in " + num(span) +
+               " s (at most " + num(allowed / kRad) + " deg at its yaw rates)";
+    }
+    if (seen_.size() >= kMaxSources && !seen_.count(m.source)) seen_.erase(seen_.begin());
+    Seen& s = seen_[m.source];
+    if (s.dt <= 0 && m.seq > 0 && m.t_sim > 0) s.dt = m.t_sim / m.seq;
+    s.t_sim = m.t_sim, s.heading = m.heading, s.yaw_rate = m.yaw_rate;
+    return {};
+  }
+  static constexpr size_t kMaxSources = 64;
+  static constexpr double kSlackRateRadps = 2.0 * kRad, kSlackRad = 15.0 * kRad;
+
+ private:
+  static std::string num(double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.4g", v);
+    return b;
+  }
+  struct Seen {
+    double t_sim = 0, heading = 0, yaw_rate = 0, dt = 0;
+  };
+  std::map<int64_t, Seen> seen_;
+};
+
 /// Sequence-number rules of an inbox, per publisher source.
 inline constexpr int64_t kMaxSeqJump = 1000000;  ///< a jump beyond this is rejected (a poisoned seq)
 inline constexpr int kResyncAfter = 10;          ///< this many "old" in a row from a source: it restarted its count

@@ -33,6 +33,8 @@ int run_pilot_node(const PilotNodeOptions& o) {
   const bool lockstep = o.common.clock == Clock::kLockstep;
   const auto& ch = o.common.channels;
   Rejects rejects;
+  ShipStateContinuity continuity;
+  long implausible = 0;
   Inbox<ship_state_t> states(
       lcm, ch.ship_state,
       [&](const ship_state_t& m) {
@@ -40,6 +42,13 @@ int run_pilot_node(const PilotNodeOptions& o) {
         if (!(m.speed > o.speed_min_mps) || std::abs(m.yaw_rate) > kImplausibleYawRateRadps || std::abs(m.rudder) > M_PI / 2 ||
             m.t_sim < 0)
           return Verdict::kRange;
+        const std::string why = continuity.check(m);
+        if (!why.empty()) {
+          if (worth_a_line(++implausible))
+            std::fprintf(stderr, "autopilot: rejected %s seq %lld from source %lld: %s; %ld so far\n",
+                         ch.ship_state.c_str(), (long long)m.seq, (long long)m.source, why.c_str(), implausible);
+          return Verdict::kRange;
+        }
         return Verdict::kOk;
       },
       rejects, /*allow_repeat=*/true, Authority{true, o.common.accept_source, o.common.timeout_s});

@@ -16,7 +16,7 @@ struct LogReadReport {
   long kept = 0;                ///< SHIP_STATE ticks in the series, all runs
   long runs = 0;                ///< runs of the ship (a restarted ship process begins a new one)
   long foreign = 0;             ///< SHIP_STATE / RUDDER_CMD / DISTURBANCE from other sources
-  long invalid = 0;             ///< non-finite, out of range (speed < 0, |r| > 2 rad/s, t < 0), undecodable
+  long invalid = 0;             ///< non-finite, out of range (speed < 0, |r| > 2 rad/s, t < 0), undecodable, or a state that cannot follow its source's last (a jumped heading, a time not its tick x its tick length)
   long repeats = 0;             ///< the same tick again (REPEATs, duplicates)
   long out_of_order = 0;        ///< ship time not after the previous tick's
   long disturbance_missing = 0; ///< ticks of a seaway run without their DISTURBANCE (columns then left out)
