@@ -13,11 +13,13 @@
 #include "nomoto/gear/steering_gear.hpp"
 #include "nomoto/ident/least_squares.hpp"
 #include "linear_fit.hpp"
+#include "sparse_rows.hpp"
 #include "nomoto/model/limits.hpp"
 #include "nomoto/sim/integrator.hpp"
 
 namespace nomoto {
 namespace {
+using ident_detail::SparseRows;
 
 constexpr double kRad = M_PI / 180.0;
 constexpr double kDeg = 180.0 / M_PI;
@@ -485,10 +487,10 @@ std::vector<std::pair<size_t, size_t>> Problem::segments_of(size_t f) const {
 template <int N>
 bool one_linear(const Problem& P, size_t f, const std::vector<double>& mp_shared, const std::vector<double>& ics,
                 const std::vector<double>& pfv, bool multiple, bool jac, std::vector<double>* rv,
-                std::vector<double>* jrows, FileFit* ff) {
+                SparseRows* jrows, FileFit* ff) {
   using D = linear_fit::Dual<N>;
   const Prepared& d = P.files[f];
-  const size_t nth = P.ntheta(), nfree = P.nfree_model();
+  const size_t nfree = P.nfree_model();
   const bool ic_free = !multiple && P.ic;
   const std::vector<double> mp = P.file_params(mp_shared, pfv, f);
   // each model parameter and each initial-state value as a dual number seeded
@@ -546,7 +548,7 @@ bool one_linear(const Problem& P, size_t f, const std::vector<double>& mp_shared
   }
   const auto segs = shooting_segments(d, multiple, P.opt.segment_s);
   rv->reserve(d.t.size() * (d.has_r ? 2 : 1));
-  if (jac) jrows->reserve(d.t.size() * (d.has_r ? 2 : 1) * nth);
+  if (jac) jrows->reserve(d.t.size() * (d.has_r ? 2 : 1), theta_of.size());
   double ss_psi = 0, ss_r = 0;
   size_t count = 0;
   bool ok = true;
@@ -581,13 +583,12 @@ bool one_linear(const Problem& P, size_t f, const std::vector<double>& mp_shared
         ss_r += e_r * e_r;
       }
       ++count;
-      if (jac) {  // rows of nth entries, appended flat
-        size_t at = jrows->size();
-        jrows->resize(at + nth * (d.has_r ? 2 : 1), 0.0);
-        for (size_t s = 0; s < theta_of.size(); ++s) (*jrows)[at + theta_of[s]] = y[0].d[s] / d.sig_psi;
+      if (jac) {  // the heading's row, then the yaw rate's
+        for (size_t s = 0; s < theta_of.size(); ++s) jrows->add(theta_of[s], y[0].d[s] / d.sig_psi);
+        jrows->end_row();
         if (d.has_r) {
-          at += nth;
-          for (size_t s = 0; s < theta_of.size(); ++s) (*jrows)[at + theta_of[s]] = y[1].d[s] / d.sig_r;
+          for (size_t s = 0; s < theta_of.size(); ++s) jrows->add(theta_of[s], y[1].d[s] / d.sig_r);
+          jrows->end_row();
         }
       }
     };
@@ -608,7 +609,6 @@ bool evaluate(Problem& P, const std::vector<double>& mp, const std::vector<doubl
               std::vector<FileFit>* per_file, bool multiple) {
   const size_t nth = P.ntheta();
   std::vector<double> rv;
-  std::vector<double> jrows;  // row-major, nth per row
   const int delay_i = P.model.find_param("sensor_delay.delay_s") ? static_cast<int>(*P.model.find_param("sensor_delay.delay_s")) : -1;
   const double tau = delay_i >= 0 ? mp[delay_i] : 0.0;
   // the delay's theta column (it only shifts time: its derivative is -y' there), -1: none or held
@@ -618,7 +618,7 @@ bool evaluate(Problem& P, const std::vector<double>& mp, const std::vector<doubl
   if (per_file) per_file->clear();
   struct FileOut {
     std::vector<double> rv;
-    std::vector<double> jrows;  // row-major, nth per row
+    SparseRows jrows;  // the Jacobian's rows of this file
     FileFit ff;
     bool ok = false;
   };
@@ -671,7 +671,7 @@ bool evaluate(Problem& P, const std::vector<double>& mp, const std::vector<doubl
     }
     const int ns = static_cast<int>(plist.size());
     rv.reserve(d.t.size() * (d.has_r ? 2 : 1));
-    if (jac) jrows.reserve(d.t.size() * (d.has_r ? 2 : 1) * nth);
+    if (jac) jrows.reserve(d.t.size() * (d.has_r ? 2 : 1), plist.size() + 1);
     IntegratorOptions io;
     io.method = IntegratorOptions::Method::kBdf;
     // tolerances from the noise: the simulation need not be more exact than 1e-4 of it
@@ -689,7 +689,8 @@ bool evaluate(Problem& P, const std::vector<double>& mp, const std::vector<doubl
     std::vector<double> y(n), ydot(n), sens, yS0;
     // continuity: the previous segment's state at this segment's start, its
     // sensitivities and their theta columns; the penalty rows, appended last
-    std::vector<double> y_end, S_end, crv, cjrows, ydot_end(n);
+    std::vector<double> y_end, S_end, crv, ydot_end(n);
+    SparseRows cjrows;
     std::vector<size_t> theta_prev;
     const bool gear = P.model.has_effect("rudder_rate_limit");
     auto sigma_c = [&](int i) {  // 1/10 of a sample's noise: continuity weighs ten samples
@@ -748,14 +749,12 @@ bool evaluate(Problem& P, const std::vector<double>& mp, const std::vector<doubl
             const double sc = sigma_c(i);
             crv.push_back((y_end[i] - y0[i]) / sc);
             if (!jac) continue;
-            const size_t at = cjrows.size();
-            cjrows.resize(at + nth, 0.0);
-            double* row = cjrows.data() + at;
             for (int s = 0; s < ns; ++s) {
-              row[theta_prev[s]] += S_end[s * n + i] / sc;
-              row[theta_of[s]] -= yS0[s * n + i] / sc;
+              cjrows.add(theta_prev[s], S_end[s * n + i] / sc);
+              cjrows.add(theta_of[s], -yS0[s * n + i] / sc);
             }
-            if (jdelay >= 0) row[jdelay] += -ydot_end[i] / sc;
+            if (jdelay >= 0) cjrows.add(jdelay, -ydot_end[i] / sc);
+            cjrows.end_row();
           }
         }
         for (size_t i = a; i < b; ++i) {
@@ -783,18 +782,14 @@ bool evaluate(Problem& P, const std::vector<double>& mp, const std::vector<doubl
               if (tout > s0) integ.sensitivities(&sens);
               else sens = yS0;
             }
-            // the rows appended in place: heading, then (with use_r) yaw rate
-            const size_t at = jrows.size();
-            jrows.resize(at + nth * (use_r ? 2 : 1), 0.0);
-            double* row_psi = jrows.data() + at;
-            double* row_r = use_r ? row_psi + nth : nullptr;
-            for (int s = 0; s < ns; ++s) {
-              row_psi[theta_of[s]] = sens[s * n + 0] / d.sig_psi;
-              if (row_r) row_r[theta_of[s]] = sens[s * n + 1] / d.sig_r;
-            }
-            if (jdelay >= 0) {
-              row_psi[jdelay] = -ydot[0] / d.sig_psi;  // psi_meas(t) = psi(t - tau)
-              if (row_r) row_r[jdelay] = -ydot[1] / d.sig_r;
+            // the heading's row, then (with use_r) the yaw rate's
+            for (int s = 0; s < ns; ++s) jrows.add(theta_of[s], sens[s * n + 0] / d.sig_psi);
+            if (jdelay >= 0) jrows.add(jdelay, -ydot[0] / d.sig_psi);  // psi_meas(t) = psi(t - tau)
+            jrows.end_row();
+            if (use_r) {
+              for (int s = 0; s < ns; ++s) jrows.add(theta_of[s], sens[s * n + 1] / d.sig_r);
+              if (jdelay >= 0) jrows.add(jdelay, -ydot[1] / d.sig_r);
+              jrows.end_row();
             }
           }
         }
@@ -814,7 +809,7 @@ bool evaluate(Problem& P, const std::vector<double>& mp, const std::vector<doubl
     }
     P.extra[f] = crv.size();
     rv.insert(rv.end(), crv.begin(), crv.end());
-    jrows.insert(jrows.end(), cjrows.begin(), cjrows.end());
+    jrows.append(cjrows);
     ff.samples = count;
     ff.rms_heading_deg = std::sqrt(ss_psi / count) * kDeg;
     if (d.has_r) ff.rms_yaw_rate_degps = std::sqrt(ss_r / count) * kDeg;
@@ -826,16 +821,18 @@ bool evaluate(Problem& P, const std::vector<double>& mp, const std::vector<doubl
   P.simulations += static_cast<long>(P.files.size());
   for (const auto& o : outs)
     if (!o.ok) return false;
-  for (auto& o : outs) {
-    rv.insert(rv.end(), o.rv.begin(), o.rv.end());
-    jrows.insert(jrows.end(), o.jrows.begin(), o.jrows.end());
-    if (per_file) per_file->push_back(o.ff);
+  std::vector<Eigen::Index> row0(outs.size() + 1, 0);  // each file's first row
+  for (size_t f = 0; f < outs.size(); ++f) {
+    rv.insert(rv.end(), outs[f].rv.begin(), outs[f].rv.end());
+    row0[f + 1] = row0[f] + static_cast<Eigen::Index>(outs[f].rv.size());
+    if (per_file) per_file->push_back(outs[f].ff);
   }
   *res = Eigen::Map<Eigen::VectorXd>(rv.data(), rv.size());
   if (jac) {
-    const size_t rows = nth ? jrows.size() / nth : 0;
-    *jac = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
-        jrows.data(), static_cast<Eigen::Index>(rows), static_cast<Eigen::Index>(nth));
+    // each file's entries straight into its rows (the storage is kept from
+    // the last evaluation of the same size)
+    jac->resize(nth ? row0.back() : 0, static_cast<Eigen::Index>(nth));
+    if (nth) parallel_for(outs.size(), [&](size_t f) { outs[f].jrows.scatter(*jac, row0[f]); });
   }
   return true;
 }
