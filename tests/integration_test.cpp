@@ -75,6 +75,18 @@ struct Listener {
   void handle(const lcm::ReceiveBuffer*, const std::string&, const M* m) { got.push_back(*m); }
 };
 
+/// The test's own LCM, hearing every ship state and autopilot status of a
+/// run (queues for all of them).
+struct LoopWatch {
+  lcm::LCM lcm;
+  Listener<ship_state_t> states;
+  Listener<autopilot_status_t> status;
+  LoopWatch() {
+    lcm.subscribe("SHIP_STATE", &Listener<ship_state_t>::handle, &states)->setQueueCapacity(1000000);
+    lcm.subscribe("AUTOPILOT_STATUS", &Listener<autopilot_status_t>::handle, &status)->setQueueCapacity(100000);
+  }
+};
+
 nomoto::ship_state_t good_state(int64_t seq, int64_t source) {
   nomoto::ship_state_t s{};
   s.utime = wall_utime();
@@ -832,12 +844,11 @@ TEST(Integration, AForeignShipCannotTakeTheAutopilotWhileTheRecorderStalls) {
   // times per timeout, the recorder follows only its ship, and convert
   // applies the loop's rule: the real ship's CSV equals the in-process run.
   PidScenario sc("foreign_ship");
-  lcm::LCM lcm;
-  ASSERT_TRUE(lcm.good());
-  Listener<ship_state_t> states;
-  Listener<autopilot_status_t> status;
-  lcm.subscribe("SHIP_STATE", &Listener<ship_state_t>::handle, &states)->setQueueCapacity(1000000);
-  lcm.subscribe("AUTOPILOT_STATUS", &Listener<autopilot_status_t>::handle, &status)->setQueueCapacity(100000);
+  LoopWatch watch;
+  ASSERT_TRUE(watch.lcm.good());
+  lcm::LCM& lcm = watch.lcm;
+  auto& states = watch.states;
+  auto& status = watch.status;
   Proc run(kBin + "/nomoto", sc.args);
   int64_t real = 0;
   ASSERT_TRUE(pump_until(lcm, 30, [&] {
@@ -1087,12 +1098,11 @@ TEST(Integration, TwoShipsOnOneUrlNeverAdvanceOnEachOthersAnswers) {
                                     num(g.rate_degps), "--lag-s", num(g.lag_s), "--deadzone-deg", num(g.deadzone_deg)});
   Proc pilot(kBin + "/nomoto-pilot", {"--clock", "lockstep", "--law", "hysteresis", "--delta", "10", "--psi", "10",
                                       "--setpoint", "0", "--max-rudder-deg", num(g.max_deg)});
-  lcm::LCM lcm;
-  ASSERT_TRUE(lcm.good());
-  Listener<ship_state_t> states;
-  Listener<autopilot_status_t> status;
-  lcm.subscribe("SHIP_STATE", &Listener<ship_state_t>::handle, &states)->setQueueCapacity(1000000);
-  lcm.subscribe("AUTOPILOT_STATUS", &Listener<autopilot_status_t>::handle, &status)->setQueueCapacity(100000);
+  LoopWatch watch;
+  ASSERT_TRUE(watch.lcm.good());
+  lcm::LCM& lcm = watch.lcm;
+  auto& states = watch.states;
+  auto& status = watch.status;
   ASSERT_TRUE(pump_until(lcm, 20, [&] { return !status.got.empty(); })) << "no autopilot";
   const std::vector<std::string> a_args = {"--clock", "lockstep", "--ship", ship_f, "--duration", "30",
                                            "--max-rate", "100", "--wait-recorder"};
@@ -1203,12 +1213,11 @@ TEST(Integration, ACopiedShipSourceWithAJumpedHeadingOrTimeIsRejected) {
   // the copies in the recording ahead of the real ticks, does the same: the
   // run equals the in-process one.
   PidScenario sc("copied_ship");
-  lcm::LCM lcm;
-  ASSERT_TRUE(lcm.good());
-  Listener<ship_state_t> states;
-  Listener<autopilot_status_t> status;
-  lcm.subscribe("SHIP_STATE", &Listener<ship_state_t>::handle, &states)->setQueueCapacity(1000000);
-  lcm.subscribe("AUTOPILOT_STATUS", &Listener<autopilot_status_t>::handle, &status)->setQueueCapacity(100000);
+  LoopWatch watch;
+  ASSERT_TRUE(watch.lcm.good());
+  lcm::LCM& lcm = watch.lcm;
+  auto& states = watch.states;
+  auto& status = watch.status;
   Proc run(kBin + "/nomoto", sc.args);
   int rc = -1;
   int64_t spoofed_up_to = -1, spoofs = 0;

@@ -22,7 +22,10 @@
 using namespace nomoto;
 using nomoto::test::clean_log;
 using nomoto::test::state;
+using nomoto::test::command;
+using nomoto::test::temp_log;
 using nomoto::test::write;
+using nomoto::test::write_ticks;
 
 namespace {
 LogReadReport read_report(const std::string& path) {
@@ -149,20 +152,6 @@ TEST(LcmLog, ARecordingThatLostDataSaysSo) {
   std::filesystem::remove(path);
 }
 
-namespace {
-rudder_cmd_t command(int64_t source, int64_t k, double angle_deg) {
-  rudder_cmd_t c{};
-  c.seq = k;
-  c.source = source;
-  c.answers_seq = k;
-  c.t_sim = k * 0.1;
-  c.angle = angle_deg * M_PI / 180;
-  return c;
-}
-std::string temp_log(const std::string& name) {
-  return (std::filesystem::temp_directory_path() / ("nomoto_" + name + std::to_string(getpid()) + ".lcmlog")).string();
-}
-}  // namespace
 
 TEST(LcmLog, ATickWithoutItsCommandHasAnEmptyCommandNeverZero) {
   // Found by attack: a tick whose RUDDER_CMD the recording lost read as
@@ -172,12 +161,9 @@ TEST(LcmLog, ATickWithoutItsCommandHasAnEmptyCommandNeverZero) {
   {
     lcm::LogFile log(path, "w");
     int64_t n = 0;
-    for (int64_t k = 0; k <= 300; ++k) {
-      auto s = state(11, k, k * 0.1);
-      if (k == 300) s.status = ship_state_t::END;
-      write(log, "SHIP_STATE", s, &n);
+    write_ticks(log, 11, 300, &n, [&](int64_t k) {
       if (k != 0 && k != 150) write(log, "RUDDER_CMD", command(22, k, 10.0), &n);  // 0 and 150 lost
-    }
+    });
   }
   LogReadReport rep;
   const TimeSeries ts = read_lcm_log(path, Channels{}, &rep);
@@ -270,10 +256,7 @@ TEST(LcmLog, ARecordingMadeBeforeAnswersNamedTheirShipStillReads) {
   {
     lcm::LogFile log(path, "w");
     int64_t n = 0;
-    for (int64_t k = 0; k <= 100; ++k) {
-      auto s = state(11, k, k * 0.1);
-      if (k == 100) s.status = ship_state_t::END;
-      write(log, "SHIP_STATE", s, &n);
+    write_ticks(log, 11, 100, &n, [&](int64_t k) {
       rudder_cmd_v1_t c{};
       c.seq = k, c.source = 22, c.answers_seq = k, c.t_sim = k * 0.1, c.angle = -7 * M_PI / 180, c.law = "pid";
       write(log, "RUDDER_CMD", c, &n);
@@ -283,7 +266,7 @@ TEST(LcmLog, ARecordingMadeBeforeAnswersNamedTheirShipStillReads) {
       autopilot_status_v1_t a{};
       a.seq = k, a.source = 22, a.answers_seq = k, a.law = "pid";
       write(log, "AUTOPILOT_STATUS", a, &n);
-    }
+    });
   }
   LogReadReport rep;
   const TimeSeries ts = read_lcm_log(path, Channels{}, &rep);
@@ -344,17 +327,14 @@ TEST(LcmLog, AForeignSeawayIsCountedNotSilentlyIgnored) {
   {
     lcm::LogFile log(path, "w");
     int64_t n = 0;
-    for (int64_t k = 0; k <= 100; ++k) {
-      auto s = state(11, k, k * 0.1);
-      if (k == 100) s.status = ship_state_t::END;
-      write(log, "SHIP_STATE", s, &n);
+    write_ticks(log, 11, 100, &n, [&](int64_t k) {
       write(log, "RUDDER_CMD", command(22, k, 5.0), &n);
       disturbance_t d{};
       d.seq = k % 3;  // a forged seaway, and repeated ticks
       d.source = 99;
       d.total = d.wave = 0.1;
       write(log, "DISTURBANCE", d, &n);
-    }
+    });
   }
   LogReadReport rep;
   const TimeSeries ts = read_lcm_log(path, Channels{}, &rep);

@@ -39,25 +39,38 @@ inline ship_state_t state(int64_t source, int64_t k, double t) {
   s.speed = 8.0;
   return s;
 }
+/// Ticks 0..last of ship `source` every 0.1 s (END on the last), each
+/// state followed by what `after(k)` writes for its tick.
+template <class After>
+inline void write_ticks(lcm::LogFile& log, int64_t source, int64_t last, int64_t* n, After after) {
+  for (int64_t k = 0; k <= last; ++k) {
+    auto s = state(source, k, k * 0.1);
+    if (k == last) s.status = ship_state_t::END;
+    write(log, "SHIP_STATE", s, n);
+    after(k);
+  }
+}
+/// Autopilot `source`'s command answering tick k (t_sim k x 0.1 s).
+inline rudder_cmd_t command(int64_t source, int64_t k, double angle_deg) {
+  rudder_cmd_t c{};
+  c.seq = k;
+  c.source = source;
+  c.answers_seq = k;
+  c.t_sim = k * 0.1;
+  c.angle = angle_deg * M_PI / 180;
+  return c;
+}
+/// A log file in the temporary folder, named for `name` and this process.
+inline std::string temp_log(const std::string& name) {
+  return (std::filesystem::temp_directory_path() / ("nomoto_" + name + std::to_string(getpid()) + ".lcmlog")).string();
+}
 /// A clean recording of 1,201 ticks (END on the last) and their commands
 /// (the event numbers as log times, in us) in the temporary folder.
 inline std::string clean_log(const std::string& name) {
-  const std::string path =
-      (std::filesystem::temp_directory_path() / ("nomoto_" + name + std::to_string(getpid()) + ".lcmlog")).string();
+  const std::string path = temp_log(name);
   lcm::LogFile log(path, "w");
   int64_t n = 0;
-  for (int64_t k = 0; k <= 1200; ++k) {
-    auto s = state(11, k, k * 0.1);
-    if (k == 1200) s.status = ship_state_t::END;
-    write(log, "SHIP_STATE", s, &n);
-    rudder_cmd_t c{};
-    c.seq = k;
-    c.source = 22;
-    c.answers_seq = k;
-    c.t_sim = k * 0.1;
-    c.angle = 10.0 * M_PI / 180;
-    write(log, "RUDDER_CMD", c, &n);
-  }
+  write_ticks(log, 11, 1200, &n, [&](int64_t k) { write(log, "RUDDER_CMD", command(22, k, 10.0), &n); });
   return path;
 }
 
