@@ -1249,3 +1249,80 @@ TEST(Integration, ACopiedShipSourceWithAJumpedHeadingOrTimeIsRejected) {
   for (const auto& s : status.got) range = std::max(range, s.rejected_range);
   EXPECT_GT(range, 100) << "the autopilot did not refuse the copies";
 }
+
+TEST(Integration, ASeqZeroFloodThroughARunNeitherStallsNorEndsIt) {
+  // Found by attack (finding 4): seq-0 SHIP_STATE from a foreign source at
+  // 1 kHz stalled a lockstep loop for as long as it lasted (21 s for 20 s)
+  // and, for 40 s, ended it ("tick 172 unanswered for 30 s", exit 5). Here
+  // the flood, from three foreign sources, begins once the loop runs and
+  // lasts to its end (301 ticks paced at 10 Hz: 30 s): the run ends
+  // normally and its CSV equals the in-process run. (A flood already there
+  // when the loop starts is heard first: README, "Trust and exposure".)
+  PidScenario sc("seq0_flood");
+  for (size_t i = 0; i + 1 < sc.args.size(); ++i)
+    if (sc.args[i] == "--max-rate") sc.args[i + 1] = "10";
+  LoopWatch watch;
+  ASSERT_TRUE(watch.lcm.good());
+  lcm::LCM& lcm = watch.lcm;
+  Proc run(kBin + "/nomoto", sc.args);
+  ASSERT_TRUE(pump_until(lcm, 30, [&] {
+    for (const auto& s : watch.states.got)
+      if (s.seq >= 20) return true;
+    return false;
+  })) << "the loop did not start";
+  int rc = -1;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto next = t0;
+  long sent = 0;
+  for (int64_t i = 0; rc == -1 && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(120); ++i) {
+    ship_state_t zero = good_state(0, 55555 + i % 3);  // 1 kHz of tick 0 from three sources
+    zero.status = ship_state_t::LOCKSTEP;
+    lcm.publish("SHIP_STATE", &zero);
+    ++sent;
+    next += std::chrono::milliseconds(1);
+    std::this_thread::sleep_until(next);
+    if (i % 50 == 0) rc = run.poll();
+  }
+  if (rc == -1) rc = run.wait_for(60);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("flood: %ld seq-0 states over %.1f s of the run\n", sent, wall);
+  ASSERT_EQ(rc, 0) << "the run over LCM did not end normally";
+  EXPECT_GT(sent, 20000);  // the flood ran through the run (30 s at 1 kHz, less what a loaded machine loses)
+  sc.expect_equal();
+}
+
+TEST(Integration, AShipWhoseAutopilotFollowsAnotherShipSaysSoWhenItGivesUp) {
+  // The limit of the first-heard rule: a foreign SHIP_STATE stream already
+  // there when the loop starts is the ship the autopilot hears first, and
+  // the real ship is never answered. It gives up after --max-wait, and says
+  // why: another ship on its URL, and what to do.
+  lcm::LCM lcm;
+  ASSERT_TRUE(lcm.good());
+  const std::string err = tmp("heard_first.stderr");
+  Proc gear(kBin + "/nomoto-gear", {"--clock", "lockstep"});
+  Proc pilot(kBin + "/nomoto-pilot", {"--clock", "lockstep", "--law", "hysteresis", "--delta", "10", "--psi", "10"});
+  auto flood = [&](double seconds) {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    for (int64_t i = 0; std::chrono::steady_clock::now() < end; ++i) {
+      ship_state_t fake = good_state(0, 44444);
+      fake.status = ship_state_t::LOCKSTEP;
+      lcm.publish("SHIP_STATE", &fake);
+      sleep_s(0.01);
+    }
+  };
+  flood(1.0);  // heard first
+  Proc ship(kBin + "/nomoto-ship", {"--clock", "lockstep", "--ship", ship_file("nomoto_freighter.toml"), "--duration",
+                                    "10", "--max-wait", "3"},
+            err);
+  int rc = -1;
+  for (int i = 0; rc == -1 && i < 300; ++i) {
+    flood(0.1);
+    rc = ship.poll();
+  }
+  ASSERT_EQ(rc, 5) << "the ship did not give up";
+  std::ifstream in(err);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("ship: another ship (source 44444) published SHIP_STATE on this URL meanwhile"),
+            std::string::npos)
+      << text.substr(0, 3000);
+}

@@ -177,6 +177,7 @@ class ShipNode {
     ship_state_t s;
     if (!decode_message(&s, rbuf->data, static_cast<int>(rbuf->data_size)) || s.source == stamp_.source()) return;
     last_other_ship_ = mono_s();
+    last_other_source_ = s.source;
     if (worth_a_line(++other_ship_states_))
       std::fprintf(stderr,
                    "ship: another ship (source %lld) publishes %s on this URL: alarm (OTHER_SHIP); only answers "
@@ -350,6 +351,12 @@ class ShipNode {
                        "ship: error: tick %ld unanswered for %.0f s: giving up (is a process down, or does "
                        "it reject this state?)\n",
                        k, o_.max_wait_s);
+          if (other_ship_states_ > 0 && mono_s() - last_other_ship_ <= o_.max_wait_s)
+            std::fprintf(stderr,
+                         "ship: another ship (source %lld) published %s on this URL meanwhile: the autopilot "
+                         "follows the ship it heard first, which may be that one; stop that publisher, or run "
+                         "this loop on a URL of its own (--lcm-url)\n",
+                         (long long)last_other_source_, o_.common.channels.ship_state.c_str());
           return kExitNoAnswer;
         }
         // A heartbeat: while it waits, the ship repeats tick k three times
@@ -466,6 +473,7 @@ class ShipNode {
   long rudder_jumps_ = 0;
   long other_ship_states_ = 0;     // SHIP_STATE heard from other sources (another ship)
   double last_other_ship_ = -1e9;  // when the last was heard (monotonic)
+  int64_t last_other_source_ = 0;
   int64_t gear_answered_ = -1, pilot_answered_ = -1;  // ticks answered before this run began
   double start_rudder_ = 0.0;                          // the gear's rudder when this run began [rad]
   bool restart_ = false;
