@@ -2,14 +2,15 @@
 # The diagnosis report renders in a real browser: nomoto diagnose on the
 # other simulator's rudder-bias campaign writes DIR/report.html; headless
 # Chromium loads it, runs its script, and the DOM it dumps must show every
-# image loaded (data-loaded="yes", none missing) and the sections; a
-# screenshot must be written.
+# image loaded (data-loaded="yes", none missing), the sections, and the
+# findings in the user's words (the helm as an angle and a side; K' and T'
+# for the length and speed given); a screenshot must be written.
 #   tests/report_test.sh NOMOTO DATA_DIR
 set -euo pipefail
 nomoto=$1; data=$2
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-"$nomoto" diagnose "$data"/d01_*.csv --out "$tmp/diag" > "$tmp/summary.txt"
+"$nomoto" diagnose "$data"/d01_*.csv --out "$tmp/diag" --length 150 --speed 8 > "$tmp/summary.txt"
 grep -q "missing effects: rudder_bias" "$tmp/summary.txt"
 chrome=$(command -v chromium || command -v chromium-browser || true)
 [ -n "$chrome" ] || { echo "no chromium (scripts/setup installs it)"; exit 1; }
@@ -22,7 +23,8 @@ echo "report: $imgs images, $loaded loaded"
 [ "$imgs" -ge 4 ] || { echo "expected at least 4 images"; exit 1; }
 [ "$imgs" -eq "$loaded" ] || { echo "images missing:"; grep -o '<img[^>]*>' "$tmp/dom.html"; exit 1; }
 grep -q 'data-images-missing="0"' "$tmp/dom.html"
-for s in "The ladder" "Final parameters" "Where the final model still fails" "rudder_bias.bias_deg"; do
+for s in "The ladder" "Final parameters" "Where the final model still fails" "rudder_bias.bias_deg" \
+         "the rudder's neutral sits 1.00 deg to port" "nondimensional (L = 150 m, U = 8 m/s): K' = 0.8437, T' = 1.867"; do
   grep -q "$s" "$tmp/dom.html" || { echo "section missing: $s"; exit 1; }
 done
 "$chrome" "${flags[@]}" --window-size=1200,3000 --screenshot="$tmp/shot.png" "file://$tmp/diag/report.html" 2>> "$tmp/chrome.log"
