@@ -27,6 +27,7 @@
 #include "nomoto/rudder_state_v1_t.hpp"
 #include "nomoto/rudder_state_t.hpp"
 #include "nomoto/ship_state_t.hpp"
+#include "continuity.hpp"
 #include "node_util.hpp"
 
 namespace nomoto {
@@ -167,6 +168,7 @@ std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& ch, L
   std::map<int64_t, Stream<rudder_cmd_t>> cmds;
   std::map<int64_t, std::map<int64_t, disturbance_t>> seas;  // by ship source, by tick
   std::map<int64_t, long> sea_messages;                       // DISTURBANCE messages by source
+  std::set<int64_t> naming_pilots;  // RUDDER_CMD sources whose commands name the ship they answer
   auto valid_state = [](const ship_state_t& m) {
     return std::isfinite(m.t_sim) && std::isfinite(m.heading) && std::isfinite(m.yaw_rate) &&
            std::isfinite(m.speed) && std::isfinite(m.rudder) && m.t_sim >= 0 && m.speed >= 0 &&
@@ -210,6 +212,7 @@ std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& ch, L
       }
       if (m.answers_seq < 0) continue;  // a safe-state command answers no tick
       cmds[m.source].add(m, at, place);
+      if (m.answers_source != 0) naming_pilots.insert(m.source);
     } else if (ev->channel == ch.disturbance) {
       disturbance_t m;
       if (!decode(ev, &m) || !std::isfinite(m.total) || !std::isfinite(m.wave) || !std::isfinite(m.wind)) {
@@ -234,28 +237,24 @@ std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& ch, L
   // (two ships started together once gave the second's run for the first's).
   // A recording made before commands named their ship: the take-over rule
   // on SHIP_STATE.
-  auto names_a_ship = [&](int64_t src) {
-    const auto& m = cmds.at(src).msgs;
-    return std::any_of(m.begin(), m.end(), [](const rudder_cmd_t& c) { return c.answers_source != 0; });
-  };
   std::vector<int64_t> ships;
-  {
+  if (naming_pilots.empty()) {
+    ships = successive(states);
+  } else {
     std::map<int64_t, int64_t> first_answer;  // ship -> place of the first command answering it
-    for (int64_t p : successive(cmds, {}, names_a_ship)) {
+    for (int64_t p : successive(cmds, {}, [&](int64_t src) { return naming_pilots.count(src) > 0; })) {
       const auto& st = cmds.at(p);
-      for (size_t i = 0; i < st.msgs.size(); ++i) {
-        const int64_t s = st.msgs[i].answers_source;
-        if (s != 0 && states.count(s) && !first_answer.count(s)) first_answer[s] = st.order[i];
-        if (s != 0 && states.count(s)) first_answer[s] = std::min(first_answer[s], st.order[i]);
-      }
+      for (size_t i = 0; i < st.msgs.size(); ++i)
+        if (const int64_t s = st.msgs[i].answers_source; s != 0 && states.count(s)) {
+          auto [it, fresh] = first_answer.emplace(s, st.order[i]);
+          if (!fresh) it->second = std::min(it->second, st.order[i]);
+        }
     }
     std::vector<std::pair<int64_t, int64_t>> by_place;
     for (const auto& [s, at] : first_answer) by_place.push_back({at, s});
     std::sort(by_place.begin(), by_place.end());
     for (const auto& [at, s] : by_place) ships.push_back(s);
   }
-  const bool named = std::any_of(cmds.begin(), cmds.end(), [&](const auto& c) { return names_a_ship(c.first); });
-  if (!named) ships = successive(states);
   if (ships.empty())
     throw std::runtime_error("LCM log " + path + ": none of its " + ch.ship_state +
                              " sources was answered by the commands it holds (they answer ships not recorded)");

@@ -4,6 +4,7 @@
 // the last status" flag, the wall and monotonic clocks, opening LCM and
 // pumping it. Private to src/lcm/.
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -253,53 +254,18 @@ inline bool finite_all(std::initializer_list<double> v) {
 /// process, burying what mattered.
 inline bool worth_a_line(int count) { return count <= 10 || count % 1000 == 0; }
 
-/// Whether a SHIP_STATE could follow the same source's last one (HIL
-/// finding: physics bounds a message). Per source: its ship time is its
-/// tick times its own tick length (the contract t_sim = k dt, the tick
-/// length learned from its first state past tick 0), so a time far ahead of
-/// the run is refused; and its heading moves no more than the faster of the
-/// two yaw rates reported allows, with 2 deg/s and 15 deg of slack (sensor
-/// noise of a few degrees must never stall a lockstep loop, whose repeat of
-/// a refused state would be refused again), so a copied source with a
-/// jumped heading is refused.
-/// A source's first state is taken as it comes (the take-over rule decides
-/// who may speak). At most kMaxSources sources are remembered.
-class ShipStateContinuity {
- public:
-  /// Empty when plausible, else why not (for the log line).
-  std::string check(const ship_state_t& m) {
-    auto it = seen_.find(m.source);
-    if (it != seen_.end()) {
-      Seen& p = it->second;
-      if (m.seq > 0 && p.dt > 0 && std::abs(m.t_sim - m.seq * p.dt) > 1e-6 * (1 + m.t_sim))
-        return "its time " + num(m.t_sim) + " s is not its tick " + std::to_string(m.seq) + " x its tick of " +
-               num(p.dt) + " s";
-      const double span = std::abs(m.t_sim - p.t_sim);
-      const double allowed = (std::max(std::abs(m.yaw_rate), std::abs(p.yaw_rate)) + kSlackRateRadps) * span + kSlackRad;
-      if (std::abs(m.heading - p.heading) > allowed)
-        return "its heading jumped " + num(std::abs(m.heading - p.heading) / kRad) + " deg in " + num(span) +
-               " s (at most " + num(allowed / kRad) + " deg at its yaw rates)";
-    }
-    if (seen_.size() >= kMaxSources && !seen_.count(m.source)) seen_.erase(seen_.begin());
-    Seen& s = seen_[m.source];
-    if (s.dt <= 0 && m.seq > 0 && m.t_sim > 0) s.dt = m.t_sim / m.seq;
-    s.t_sim = m.t_sim, s.heading = m.heading, s.yaw_rate = m.yaw_rate;
-    return {};
-  }
-  static constexpr size_t kMaxSources = 64;
-  static constexpr double kSlackRateRadps = 2.0 * kRad, kSlackRad = 15.0 * kRad;
-
- private:
-  static std::string num(double v) {
-    char b[32];
-    std::snprintf(b, sizeof b, "%.4g", v);
-    return b;
-  }
-  struct Seen {
-    double t_sim = 0, heading = 0, yaw_rate = 0, dt = 0;
-  };
-  std::map<int64_t, Seen> seen_;
-};
+/// Memory per source is bounded: before a new source is remembered in a map
+/// already holding `max`, the source heard longest ago (its value's `heard`,
+/// monotonic) is forgotten. A flood from random sources once grew a process
+/// by 10 MB in 20 s.
+template <class Map>
+void make_room_for(Map& by_source, int64_t source, size_t max) {
+  if (by_source.size() < max || by_source.count(source)) return;
+  auto oldest = by_source.begin();
+  for (auto i = by_source.begin(); i != by_source.end(); ++i)
+    if (i->second.heard < oldest->second.heard) oldest = i;
+  by_source.erase(oldest);
+}
 
 /// Sequence-number rules of an inbox, per publisher source.
 inline constexpr int64_t kMaxSeqJump = 1000000;  ///< a jump beyond this is rejected (a poisoned seq)
@@ -389,14 +355,7 @@ class Inbox {
                      channel_.c_str(), (long long)m.seq, rejects_.order);
       return;
     }
-    if (last_seq_.size() >= kMaxSources && !last_seq_.count(m.source)) {
-      // (a flood from random sources once grew a process by 10 MB in 20 s:
-      // the source heard longest ago is forgotten)
-      auto oldest = last_seq_.begin();
-      for (auto i = last_seq_.begin(); i != last_seq_.end(); ++i)
-        if (i->second.heard < oldest->second.heard) oldest = i;
-      last_seq_.erase(oldest);
-    }
+    make_room_for(last_seq_, m.source, kMaxSources);
     SourceSeq& ss = last_seq_[m.source];
     ss.last = m.seq;
     ss.old_in_a_row = 0;

@@ -7,6 +7,7 @@
 // alarm and (realtime) commands midships or holds.
 #include <memory>
 
+#include "continuity.hpp"
 #include "node_util.hpp"
 #include "nomoto/autopilot_status_t.hpp"
 #include "nomoto/heading_setpoint_t.hpp"
@@ -44,9 +45,7 @@ int run_pilot_node(const PilotNodeOptions& o) {
           return Verdict::kRange;
         const std::string why = continuity.check(m);
         if (!why.empty()) {
-          if (worth_a_line(++implausible))
-            std::fprintf(stderr, "autopilot: rejected %s seq %lld from source %lld: %s; %ld so far\n",
-                         ch.ship_state.c_str(), (long long)m.seq, (long long)m.source, why.c_str(), implausible);
+          say_refused("autopilot", ch.ship_state, m, why, &implausible);
           return Verdict::kRange;
         }
         return Verdict::kOk;

@@ -50,15 +50,6 @@ int run_recorder_node(const RecorderNodeOptions& o) {
   std::map<int64_t, Tick> ticks;
   Stamp stamp;
   int64_t recorded = 0, acked = -1;
-  int64_t ship_source = 0;  // the ship followed (its ticks are acked)
-  auto ack = [&](int64_t k) {
-    recorder_ack_t a{};
-    stamp(a);
-    a.acked_seq = k;
-    a.acked_source = k >= 0 ? ship_source : 0;  // the ship whose tick it is (a hello names none)
-    a.recorded = recorded;
-    lcm.publish(ch.recorder_ack, &a);
-  };
   struct Writer {
     lcm::LogFile* log;
     int64_t* recorded;
@@ -89,6 +80,16 @@ int run_recorder_node(const RecorderNodeOptions& o) {
   });
   SourceAuthority ship_auth(Authority{true, o.common.accept_source, o.common.timeout_s}), cmd_auth(follow),
       rudder_auth(follow), status_auth(follow);
+  auto ack = [&](int64_t k) {
+    recorder_ack_t a{};
+    stamp(a);
+    a.acked_seq = k;
+    a.acked_source = k >= 0 ? ship_auth.source() : 0;  // the ship whose tick it is (a hello names none)
+    a.recorded = recorded;
+    lcm.publish(ch.recorder_ack, &a);
+  };
+  // answers complete a tick only when they name the ship followed
+  auto for_our_ship = [&](int64_t answers_source) { return answers_source == ship_auth.source(); };
   writer.track = [&](const lcm::ReceiveBuffer* rbuf, const std::string& chan) {
     int64_t k = -1;
     bool repeat = false;
@@ -107,24 +108,23 @@ int run_recorder_node(const RecorderNodeOptions& o) {
         ticks.clear();
       }
       ticks[k].state = true;
-      ship_source = m.source;
     } else if (chan == ch.rudder_cmd) {
       rudder_cmd_t m;
-      if (!decode_message(&m, rbuf->data, size) || m.answers_seq < 0 || m.answers_source != ship_source ||
+      if (!decode_message(&m, rbuf->data, size) || m.answers_seq < 0 || !for_our_ship(m.answers_source) ||
           !cmd_auth.admit(m.source, chan, rejects))
         return;
       k = m.answers_seq;
       ticks[k].cmd = true;
     } else if (chan == ch.rudder_state) {
       rudder_state_t m;
-      if (!decode_message(&m, rbuf->data, size) || m.answers_seq < 0 || m.answers_source != ship_source ||
+      if (!decode_message(&m, rbuf->data, size) || m.answers_seq < 0 || !for_our_ship(m.answers_source) ||
           !rudder_auth.admit(m.source, chan, rejects))
         return;
       k = m.answers_seq;
       ticks[k].rudder = true;
     } else if (chan == ch.autopilot_status) {
       autopilot_status_t m;
-      if (!decode_message(&m, rbuf->data, size) || m.answers_seq < 0 || m.answers_source != ship_source ||
+      if (!decode_message(&m, rbuf->data, size) || m.answers_seq < 0 || !for_our_ship(m.answers_source) ||
           !status_auth.admit(m.source, chan, rejects))
         return;
       k = m.answers_seq;

@@ -14,6 +14,8 @@
 #include <thread>
 #include <vector>
 
+#include "continuity.hpp"
+#include "latency.hpp"
 #include "node_util.hpp"
 #include "nomoto/gear/steering_gear.hpp"
 #include "nomoto/model/limits.hpp"
@@ -31,35 +33,6 @@ namespace {
 
 using namespace lcm_node;
 
-/// p50, p99 and max of a sample (not empty).
-struct Percentiles {
-  double p50, p99, max;
-  explicit Percentiles(std::vector<double> s) {
-    std::sort(s.begin(), s.end());
-    auto q = [&](double p) { return s[std::min(s.size() - 1, static_cast<size_t>(p * (s.size() - 1) + 0.5))]; };
-    p50 = q(0.5), p99 = q(0.99), max = s.back();
-  }
-};
-
-struct Latency {
-  std::vector<double> us;
-  void report(const std::string& file, long missed, long late, long ticks) const {
-    if (us.empty()) {
-      std::fprintf(stderr, "ship: no loop latency measured\n");
-      return;
-    }
-    const Percentiles q(us);
-    std::fprintf(stderr,
-                 "ship: loop latency over %zu ticks: p50 %.0f us, p99 %.0f us, max %.0f us; missed ticks %ld, late "
-                 "(> 1 ms) %ld of %ld\n",
-                 us.size(), q.p50, q.p99, q.max, missed, late, ticks);
-    if (!file.empty()) {
-      std::ofstream out(file);
-      for (double v : us) out << v << "\n";
-    }
-  }
-};
-
 class ShipNode {
  public:
   ShipNode(const Ship& ship, const ShipNodeOptions& o)
@@ -70,9 +43,9 @@ class ShipNode {
         sea_(seaway(ship)),
         sensors_(ship.model.sensor_delay_s(ship.params), sea_),
         sim_(ship, o.integrator),
-        last_k_(std::lround(std::floor(o.duration_s / o.common.dt + 1e-9))) {
-    gear_rate_radps_ = effective_gear(ship).rate_degps * kRad;
-  }
+        last_k_(std::lround(std::floor(o.duration_s / o.common.dt + 1e-9))),
+        rudder_check_(effective_gear(ship).rate_degps * kRad, o.common.dt, o.common.timeout_s,
+                      o.common.clock == Clock::kLockstep) {}
 
   int run() {
     if (!opened(lcm_, "ship", o_.common.lcm_url)) return kExitLcm;
@@ -124,54 +97,14 @@ class ShipNode {
   }
 
  private:
-  /// A rudder state a gear could have reported (HIL finding: a rudder that
-  /// moved 35 deg in one 0.1 s tick, the gear's rate 2.32 deg/s, was taken
-  /// and recorded; a foreign state heard first at start-up began the run at
-  /// 35 deg). From the same source's last state the rudder moves no faster
-  /// than the gear's rate (with half again, one tick and kRudderSlackDeg of
-  /// slack), on ship time in lockstep and on the publisher's stamps or the
-  /// arrival in realtime; a source first heard before the run starts at rest
-  /// unless it answered ticks of a running loop (a restarted ship), and one
-  /// first heard during the run starts near the rudder the ship has (a
-  /// restarted gear takes the ship's rudder).
+  /// A rudder state the ship's gear could have reported (RudderContinuity);
+  /// else it is logged (rate-limited) and refused.
   bool continuous(const rudder_state_t& m) {
-    const double rate = gear_rate_radps_;
-    if (!(rate > 0) || !std::isfinite(rate)) return true;
-    const double slack = kRudderSlackDeg * kRad, dt = o_.common.dt, now = mono_s();
-    double from = 0.0, allowed = INFINITY;
-    const char* since = "";
-    auto it = seen_rudder_.find(m.source);
-    if (it != seen_rudder_.end()) {
-      const RudderSeen& p = it->second;
-      const double span = o_.common.clock == Clock::kLockstep
-                              ? std::max(0.0, m.t_sim - p.t_sim)
-                              : std::max({0.0, (m.utime - p.utime) * 1e-6, now - p.heard});
-      from = p.angle, allowed = rate * (1.5 * span + dt) + slack, since = "its last state";
-    } else if (!run_begun_) {
-      if (m.answers_seq < 0) allowed = slack, since = "rest (a gear that answered no tick)";
-    } else {
-      from = rudder_gear_.angle(t_tick_);
-      allowed = rate * (3 * o_.common.timeout_s + dt) + slack, since = "the ship's rudder (a source new in the run)";
-    }
-    if (std::abs(m.angle - from) > allowed) {
-      if (worth_a_line(++rudder_jumps_))
-        std::fprintf(stderr,
-                     "ship: rejected %s seq %lld from source %lld: the rudder at %.2f deg, %.2f deg from %s, at "
-                     "most %.2f deg at the gear's rate %.2f deg/s; %ld so far\n",
-                     o_.common.channels.rudder_state.c_str(), (long long)m.seq, (long long)m.source, m.angle / kRad,
-                     std::abs(m.angle - from) / kRad, since, allowed / kRad, rate / kRad, rudder_jumps_);
-      return false;
-    }
-    if (seen_rudder_.size() >= 64 && !seen_rudder_.count(m.source)) {  // the source heard longest ago is forgotten
-      auto oldest = seen_rudder_.begin();
-      for (auto i = seen_rudder_.begin(); i != seen_rudder_.end(); ++i)
-        if (i->second.heard < oldest->second.heard) oldest = i;
-      seen_rudder_.erase(oldest);
-    }
-    seen_rudder_[m.source] = RudderSeen{m.angle, m.t_sim, m.utime, now};
-    return true;
+    const std::string why = rudder_check_.check(m, run_begun_, rudder_gear_.angle(t_tick_));
+    if (why.empty()) return true;
+    say_refused("ship", o_.common.channels.rudder_state, m, why, &rudder_jumps_);
+    return false;
   }
-  static constexpr double kRudderSlackDeg = 0.25;
 
   void on_ship_state(const lcm::ReceiveBuffer* rbuf, const std::string&) {
     ship_state_t s;
@@ -463,14 +396,7 @@ class ShipNode {
   std::unique_ptr<Inbox<recorder_ack_t>> acks_;
   bool pilot_seen_ = false;
   bool run_begun_ = false;
-  double gear_rate_radps_ = 0.0;  // the ship's gear's rate: no rudder state may move faster
-  struct RudderSeen {
-    double angle, t_sim;
-    int64_t utime;
-    double heard;  // monotonic
-  };
-  std::map<int64_t, RudderSeen> seen_rudder_;  // the last plausible rudder state of each source
-  long rudder_jumps_ = 0;
+  long rudder_jumps_ = 0;  // rudder states refused by rudder_check_
   long other_ship_states_ = 0;     // SHIP_STATE heard from other sources (another ship)
   double last_other_ship_ = -1e9;  // when the last was heard (monotonic)
   int64_t last_other_source_ = 0;
@@ -487,6 +413,7 @@ class ShipNode {
   long last_k_;
   double t_tick_ = 0.0;  // ship time of the current tick, k dt
   ShipState meas_;       // the measurement of the current tick
+  RudderContinuity rudder_check_;  // no rudder state faster than the ship's gear
 };
 
 }  // namespace
