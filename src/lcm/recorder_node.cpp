@@ -68,8 +68,11 @@ int run_recorder_node(const RecorderNodeOptions& o) {
   // Every message is written; only the authoritative source of each loop
   // channel completes a tick (a foreign ship's seq-0 states once reset the
   // recorder, and the ship then waited for an ack long enough to look silent).
-  // A new ship is a new run only where it took over from a silent one.
-  // The answers' silence: in lockstep counted in the followed ship's states
+  // The ship followed is the one the loop's autopilot answers: the first
+  // heard until a command names another (two ships started together once
+  // deadlocked: the autopilot answered one, the recorder followed the other
+  // and acked neither); a switch is a new run (a restarted ship). The
+  // answers' silence: in lockstep counted in the followed ship's states
   // (a third of a timeout each, as the gear and the ship count it), so that a
   // stalled ship makes no autopilot or gear silent; in realtime, seconds.
   Rejects rejects;
@@ -78,18 +81,18 @@ int run_recorder_node(const RecorderNodeOptions& o) {
   const Authority follow(true, 0, o.common.timeout_s, [&]() {
     return ship_lockstep ? ship_state_clock(ship_states, o.common.timeout_s) : mono_s();
   });
-  SourceAuthority ship_auth(Authority{true, o.common.accept_source, o.common.timeout_s}), cmd_auth(follow),
-      rudder_auth(follow), status_auth(follow);
+  SourceAuthority cmd_auth(follow), rudder_auth(follow), status_auth(follow);
+  int64_t followed = o.common.accept_source;  // the ship followed (0: none yet); a named one is never left
   auto ack = [&](int64_t k) {
     recorder_ack_t a{};
     stamp(a);
     a.acked_seq = k;
-    a.acked_source = k >= 0 ? ship_auth.source() : 0;  // the ship whose tick it is (a hello names none)
+    a.acked_source = k >= 0 ? followed : 0;  // the ship whose tick it is (a hello names none)
     a.recorded = recorded;
     lcm.publish(ch.recorder_ack, &a);
   };
   // answers complete a tick only when they name the ship followed
-  auto for_our_ship = [&](int64_t answers_source) { return answers_source == ship_auth.source(); };
+  auto for_our_ship = [&](int64_t answers_source) { return answers_source == followed; };
   writer.track = [&](const lcm::ReceiveBuffer* rbuf, const std::string& chan) {
     int64_t k = -1;
     bool repeat = false;
@@ -97,22 +100,29 @@ int run_recorder_node(const RecorderNodeOptions& o) {
     if (chan == ch.ship_state) {
       ship_state_t m;
       if (!decode_message(&m, rbuf->data, size)) return;
-      const long before = ship_auth.takeovers();
-      if (!ship_auth.admit(m.source, chan, rejects)) return;
+      if (followed == 0) followed = m.source;
+      if (m.source != followed) {
+        ++rejects.foreign;
+        return;
+      }
       k = m.seq;
       repeat = (m.status & ship_state_t::REPEAT) != 0;
       ++ship_states;
       ship_lockstep = (m.status & ship_state_t::LOCKSTEP) != 0;
-      if (ship_auth.takeovers() > before) {  // a new ship after the old fell silent (it restarted): a new run
-        acked = -1;
-        ticks.clear();
-      }
       ticks[k].state = true;
     } else if (chan == ch.rudder_cmd) {
       rudder_cmd_t m;
-      if (!decode_message(&m, rbuf->data, size) || m.answers_seq < 0 || !for_our_ship(m.answers_source) ||
-          !cmd_auth.admit(m.source, chan, rejects))
+      if (!decode_message(&m, rbuf->data, size) || m.answers_seq < 0 || !cmd_auth.admit(m.source, chan, rejects))
         return;
+      if (m.answers_source != followed && m.answers_source != 0 && o.common.accept_source == 0) {
+        // the autopilot answers another ship (it restarted, or was heard first): a new run
+        std::fprintf(stderr, "recorder: the autopilot answers ship %lld: following it (a new run)\n",
+                     (long long)m.answers_source);
+        followed = m.answers_source;
+        acked = -1;
+        ticks.clear();
+      }
+      if (!for_our_ship(m.answers_source)) return;
       k = m.answers_seq;
       ticks[k].cmd = true;
     } else if (chan == ch.rudder_state) {
