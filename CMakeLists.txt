@@ -39,8 +39,10 @@ find_program(LCM_GEN lcm-gen REQUIRED)
 # dynamics (gear, model, pilot, sim, ident) never see files or LCM.
 # docs/architecture.md draws the parts and what each may use.
 #
-#   gear  <-  model  <-  sim  <-  ident  <-  diagnose  <-  io  <-  lcm
-#   gear  <-  pilot  <-  sim
+#   core  <-  gear  <-  model  <-  sim  <-  ident  <-  diagnose  <-  io  <-  lcm
+#             gear  <-  pilot  <-  sim
+# (core: units, formatting, order statistics and interpolation, the one
+# thread pool; every part uses it)
 set(NOMOTO_PART_ROOT ${CMAKE_CURRENT_BINARY_DIR}/parts)
 set(NOMOTO_PARTS)
 function(nomoto_part part)
@@ -64,7 +66,8 @@ function(nomoto_part part)
   set(NOMOTO_PARTS ${NOMOTO_PARTS} nomoto_${part} PARENT_SCOPE)
 endfunction()
 
-nomoto_part(gear SOURCES src/gear/gear_params.cpp src/gear/steering_gear.cpp)
+nomoto_part(core PRIVATE_LIBS Threads::Threads SOURCES src/core/format.cpp src/core/stats.cpp src/core/parallel.cpp)
+nomoto_part(gear USES core SOURCES src/gear/gear_params.cpp src/gear/steering_gear.cpp)
 nomoto_part(model USES gear SOURCES
   src/model/effect.cpp
   src/model/suggest.cpp
@@ -86,12 +89,11 @@ nomoto_part(pilot USES gear SOURCES
   src/pilot/law_registry.cpp src/pilot/law_spec.cpp src/pilot/programme.cpp src/pilot/autopilot.cpp)
 nomoto_part(sim USES model gear pilot PRIVATE_LIBS SUNDIALS::cvodes SOURCES
   src/sim/integrator.cpp src/sim/ship_sim.cpp src/sim/closed_loop.cpp src/sim/sensors.cpp src/sim/keeping.cpp)
-nomoto_part(ident USES model sim PRIVATE_LIBS Threads::Threads SOURCES
+nomoto_part(ident USES model sim SOURCES
   src/ident/stability.cpp src/ident/derivatives.cpp src/ident/fit.cpp src/ident/zigzag.cpp src/ident/frequency.cpp
-  src/ident/limit_cycle.cpp src/ident/least_squares.cpp src/ident/compare.cpp src/ident/recording_check.cpp
-  src/ident/parallel.cpp)
+  src/ident/limit_cycle.cpp src/ident/least_squares.cpp src/ident/compare.cpp src/ident/recording_check.cpp)
 target_link_libraries(nomoto_ident PUBLIC Eigen3::Eigen)  # least_squares.hpp speaks Eigen
-nomoto_part(diagnose USES ident PRIVATE_LIBS Threads::Threads SOURCES src/diagnose/ladder.cpp src/diagnose/residuals.cpp)
+nomoto_part(diagnose USES ident SOURCES src/diagnose/ladder.cpp src/diagnose/residuals.cpp)
 nomoto_part(io USES model ident diagnose PRIVATE_LIBS tomlplusplus::tomlplusplus SOURCES
   src/io/csv.cpp src/io/ship_file.cpp src/io/derivatives_file.cpp src/io/json.cpp src/io/model_file.cpp
   src/io/diagnosis_json.cpp)
@@ -100,7 +102,7 @@ target_link_libraries(nomoto_io PUBLIC nlohmann_json::nlohmann_json)
 # The whole library for users: find_package(nomoto) + nomoto::nomoto.
 add_library(nomoto INTERFACE)
 add_library(nomoto::nomoto ALIAS nomoto)
-target_link_libraries(nomoto INTERFACE nomoto_gear nomoto_model nomoto_pilot nomoto_sim nomoto_ident nomoto_diagnose nomoto_io)
+target_link_libraries(nomoto INTERFACE nomoto_core nomoto_gear nomoto_model nomoto_pilot nomoto_sim nomoto_ident nomoto_diagnose nomoto_io)
 
 # --- LCM message types, generated at build time -----------------------------
 file(GLOB NOMOTO_LCM_TYPES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lcmtypes/*.lcm)

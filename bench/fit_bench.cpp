@@ -7,11 +7,11 @@
 #include <cmath>
 #include <random>
 
+#include "nomoto/core/units.hpp"
 #include "nomoto/ident/fit.hpp"
 #include "nomoto/sim/closed_loop.hpp"
 
 namespace {
-constexpr double kRad = M_PI / 180.0;
 
 std::vector<nomoto::TimeSeries> campaign() {
   const auto ship = nomoto::ship_from_args("nomoto1+rudder_bias+cubic_yaw",
@@ -30,10 +30,10 @@ std::vector<nomoto::TimeSeries> campaign() {
     return ts;
   };
   for (auto [d, p] : {std::pair{10.0, 10.0}, std::pair{20.0, 20.0}, std::pair{5.0, 1.0}}) {
-    nomoto::Hysteresis law(d * kRad, p * kRad);
+    nomoto::Hysteresis law(d * nomoto::kRad, p * nomoto::kRad);
     out.push_back(noisy(nomoto::run_law(ship, law, o).series));
   }
-  nomoto::StepProgramme turn(35 * kRad, 35.0 / 2.32);
+  nomoto::StepProgramme turn(35 * nomoto::kRad, 35.0 / 2.32);
   out.push_back(noisy(nomoto::run_programme(ship, turn, o).series));
   return out;
 }

@@ -8,12 +8,14 @@
 
 #include <cmath>
 
+#include "nomoto/core/units.hpp"
 #include "nomoto/pilot/law_spec.hpp"
 #include "nomoto/sim/closed_loop.hpp"
 #include "rk4_reference.hpp"
 
 namespace {
-constexpr double kRad = M_PI / 180.0, kDeg = 180.0 / M_PI;
+using nomoto::kDeg;
+using nomoto::kRad;
 
 nomoto::Ship ship() {
   return nomoto::ship_from_args("nomoto2+cubic_yaw", {"K=0.09", "T1=45", "T2=6", "T3=10", "cubic_yaw.p=200"});

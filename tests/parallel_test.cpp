@@ -10,7 +10,7 @@
 #include <thread>
 #include <vector>
 
-#include "nomoto/ident/parallel.hpp"
+#include "nomoto/core/parallel.hpp"
 
 TEST(Parallel, EveryIndexRunsOnce) {
   std::vector<std::atomic<int>> hits(1000);

@@ -8,6 +8,7 @@
 #include <complex>
 #include <cstdio>
 
+#include "nomoto/core/units.hpp"
 #include "nomoto/ident/frequency.hpp"
 #include "nomoto/ident/limit_cycle.hpp"
 #include "nomoto/ident/stability.hpp"
@@ -16,7 +17,6 @@
 
 using namespace nomoto;
 using cd = std::complex<double>;
-constexpr double kRad = M_PI / 180.0;
 
 namespace {
 NonlinearLoop static_chain(NonlinearLoop::Law law) {

@@ -1,4 +1,5 @@
 #pragma once
+#include "nomoto/core/units.hpp"
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -19,7 +20,7 @@ inline nlohmann::json oracle(const std::string& id) {
   throw std::runtime_error("no oracle " + id);
 }
 
-constexpr double kDeg = 180.0 / 3.14159265358979323846;
-constexpr double kRad = 3.14159265358979323846 / 180.0;
+using nomoto::kDeg;  // (the one definition, nomoto/core/units.hpp)
+using nomoto::kRad;
 
 }  // namespace nomoto::test

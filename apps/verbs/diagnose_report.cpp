@@ -9,17 +9,17 @@
 #include <stdexcept>
 
 #include "../plot.hpp"
+#include "nomoto/core/format.hpp"
 #include "nomoto/ident/fit.hpp"
 
 namespace nomoto::cli {
 namespace {
 
-std::string fmt(double v, int prec = 4) {
+/// A number in the report: a missing one (NaN) as a dash, an infinite one
+/// (a validation that diverged) as "inf".
+std::string cell(double v, int prec = 4) {
   if (!std::isfinite(v)) return std::isinf(v) ? "inf" : "-";
-  std::ostringstream o;
-  o.precision(prec);
-  o << v;
-  return o.str();
+  return fmt(v, prec);
 }
 
 std::string esc(const std::string& s) {
@@ -54,7 +54,7 @@ bool plot_headings(const Evaluation& e, const std::vector<TimeSeries>& files, co
     const std::string name = "d" + std::to_string(f);
     g.data(name, {files[f].t_s, unwrap_deg(files[f].heading_deg), mh});
     g.line("set title " + Gnuplot::quote(stem(files[f].source) + "  (RMS " +
-                                         fmt(e.fit.files[f].sim_rms_heading_deg, 3) + " deg)"));
+                                         cell(e.fit.files[f].sim_rms_heading_deg, 3) + " deg)"));
     g.line("plot $" + name + " using 1:2 with lines lw 2 title 'measured', $" + name +
            " using 1:3 with lines lw 1 dt 2 title 'model'");
   }
@@ -76,10 +76,10 @@ bool plot_residuals(const Diagnosis& d, const std::string& png) {
     int k = 1;
     for (const auto& u : d.unexplained)
       if (u.kind == "window" && u.file == r.file)
-        g.line("set object " + std::to_string(k++) + " rect from " + fmt(u.t0_s, 8) + ", graph 0 to " +
-               fmt(u.t1_s, 8) + ", graph 1 fc rgb '#ffbbbb' fs solid 0.5 behind");
-    g.line("set title " + Gnuplot::quote(stem(r.file) + "  (RMS " + fmt(r.rms_deg, 3) + " deg, noise " +
-                                         fmt(r.noise_deg, 2) + " deg)"));
+        g.line("set object " + std::to_string(k++) + " rect from " + cell(u.t0_s, 8) + ", graph 0 to " +
+               cell(u.t1_s, 8) + ", graph 1 fc rgb '#ffbbbb' fs solid 0.5 behind");
+    g.line("set title " + Gnuplot::quote(stem(r.file) + "  (RMS " + cell(r.rms_deg, 3) + " deg, noise " +
+                                         cell(r.noise_deg, 2) + " deg)"));
     g.line("plot $" + name + " using 1:2 with lines notitle");
   }
   g.line("unset multiplot");
@@ -94,9 +94,9 @@ bool plot_periodogram(const Diagnosis& d, const std::string& png) {
   g.line("set title " + Gnuplot::quote("periodogram of the final residual (pooled over the files)"));
   for (const auto& u : d.unexplained)
     if (u.kind == "periodic" || u.kind == "manoeuvre_harmonic")
-      g.line("set arrow from " + fmt(u.period_s, 8) + ", graph 0 to " + fmt(u.period_s, 8) +
+      g.line("set arrow from " + cell(u.period_s, 8) + ", graph 0 to " + cell(u.period_s, 8) +
              ", graph 1 nohead lc rgb 'red' dt 2");
-  g.line("plot $p using 1:2 with lines lw 2 title 'amplitude', " + fmt(d.periodogram.median_amplitude_deg, 8) +
+  g.line("plot $p using 1:2 with lines lw 2 title 'amplitude', " + cell(d.periodogram.median_amplitude_deg, 8) +
          " with lines dt 3 title 'median'");
   return g.run();
 }
@@ -125,14 +125,14 @@ bool plot_validation(const Diagnosis& d, const std::string& png) {
 void params_table(std::ostream& h, const Evaluation& e) {
   h << "<table><tr><th>parameter</th><th>value</th><th>standard error</th></tr>\n";
   for (size_t i = 0; i < e.fit.names.size(); ++i) {
-    h << "<tr><td>" << esc(e.fit.names[i]) << "</td><td>" << fmt(e.fit.params[i], 6) << "</td><td>"
-      << (e.fit.fixed[i] ? "fixed" : fmt(e.fit.stderr_[i], 3)) << (e.fit.at_bound[i] ? " (at its bound)" : "")
+    h << "<tr><td>" << esc(e.fit.names[i]) << "</td><td>" << cell(e.fit.params[i], 6) << "</td><td>"
+      << (e.fit.fixed[i] ? "fixed" : cell(e.fit.stderr_[i], 3)) << (e.fit.at_bound[i] ? " (at its bound)" : "")
       << "</td></tr>\n";
     for (size_t k = 0; k < e.fit.per_file.size(); ++k)
       if (e.fit.per_file[k] == e.fit.names[i])
         for (const auto& f : e.fit.files)
           h << "<tr><td>&nbsp;&nbsp;" << esc(e.fit.names[i] + "@" + stem(f.file)) << "</td><td>"
-            << fmt(f.per_file_values[k], 6) << "</td><td>" << fmt(f.per_file_stderr[k], 3) << "</td></tr>\n";
+            << cell(f.per_file_values[k], 6) << "</td><td>" << cell(f.per_file_stderr[k], 3) << "</td></tr>\n";
   }
   h << "</table>\n";
 }
@@ -172,20 +172,20 @@ std::vector<std::string> in_words(const Diagnosis& d, double L, double U) {
     }
   }
   if (const int i = index("sensor_delay.delay_s"); i >= 0 && f.params[i] >= 0.005)
-    out.push_back("the heading and yaw rate are measured " + fmt(f.params[i], 3) +
+    out.push_back("the heading and yaw rate are measured " + cell(f.params[i], 3) +
                   " s late (a compass or gyro filter, or the bus's latency): a sensor to check");
   if (std::isfinite(L) && std::isfinite(U) && L > 0 && U > 0) {
     const double LU = L / U;
     std::string nd;
     for (const char* n : {"nomoto1.K", "nomoto2.K"})
-      if (const int i = index(n); i >= 0) nd += "K' = " + fmt(f.params[i] * LU, 4);
+      if (const int i = index(n); i >= 0) nd += "K' = " + cell(f.params[i] * LU, 4);
     for (const char* n : {"nomoto1.T", "nomoto2.T1", "nomoto2.T2", "nomoto2.T3"})
       if (const int i = index(n); i >= 0) {
         const std::string short_name = std::string(n).substr(std::string(n).find('.') + 1);
-        nd += ", " + short_name + "' = " + fmt(f.params[i] / LU, 4);
+        nd += ", " + short_name + "' = " + cell(f.params[i] / LU, 4);
       }
     if (!nd.empty())
-      out.push_back("nondimensional (L = " + fmt(L, 4) + " m, U = " + fmt(U, 4) + " m/s): " + nd);
+      out.push_back("nondimensional (L = " + cell(L, 4) + " m, U = " + cell(U, 4) + " m/s): " + nd);
   }
   return out;
 }
@@ -197,36 +197,36 @@ std::string summary_text(const Diagnosis& d, double L, double U) {
   if (d.in_sample)
     o << "  one manoeuvre: none can be held out, so nothing is validated; every error below is the fit's own\n"
          "  (in sample), and an effect may fit this one run without being the ship's\n";
-  o << "  base " << d.base.label << ": RMS " << fmt(d.base.rms_heading_deg, 3) << " deg, " << v << " "
-    << fmt(d.base.validation_rms_heading_deg, 3) << " deg\n";
+  o << "  base " << d.base.label << ": RMS " << cell(d.base.rms_heading_deg, 3) << " deg, " << v << " "
+    << cell(d.base.validation_rms_heading_deg, 3) << " deg\n";
   for (size_t s = 0; s < d.steps.size(); ++s) {
     const auto& S = d.steps[s];
     o << "  " << (S.backward ? "backward step from " : "step " + std::to_string(s + 1) + " from ") << S.from << " ("
-      << v << " " << fmt(S.from_validation_rms_deg, 3) << " deg):\n";
+      << v << " " << cell(S.from_validation_rms_deg, 3) << " deg):\n";
     for (const auto& c : S.candidates)
       o << "    " << (c.accepted ? "* " : "  ") << c.label << ": " << v << " "
-        << (c.validation_stopped ? ">= " : "") << fmt(c.validation_rms_heading_deg, 3) << " deg; " << c.verdict << "\n";
+        << (c.validation_stopped ? ">= " : "") << cell(c.validation_rms_heading_deg, 3) << " deg; " << c.verdict << "\n";
   }
   o << "  missing effects: ";
   if (d.missing_effects.empty())
     o << (d.unexplained.empty() ? "none (the base model explains the data)"
                                 : "none accepted (the base model does not explain the data: see unexplained)");
   for (size_t i = 0; i < d.missing_effects.size(); ++i) o << (i ? ", " : "") << d.missing_effects[i];
-  o << "\n  final " << d.final.label << ": RMS " << fmt(d.final.rms_heading_deg, 3) << " deg, " << v << " "
-    << fmt(d.final.validation_rms_heading_deg, 3) << " deg (noise " << fmt(d.noise_deg, 2) << " deg)\n";
+  o << "\n  final " << d.final.label << ": RMS " << cell(d.final.rms_heading_deg, 3) << " deg, " << v << " "
+    << cell(d.final.validation_rms_heading_deg, 3) << " deg (noise " << cell(d.noise_deg, 2) << " deg)\n";
   for (size_t i = 0; i < d.final.fit.names.size(); ++i) {
     const auto& f = d.final.fit;
     size_t k = f.per_file.size();
     for (size_t q = 0; q < f.per_file.size(); ++q)
       if (f.per_file[q] == f.names[i]) k = q;
     if (k == f.per_file.size()) {
-      o << "    " << f.names[i] << " = " << fmt(f.params[i], 6) << " +- " << fmt(f.stderr_[i], 3) << "\n";
+      o << "    " << f.names[i] << " = " << cell(f.params[i], 6) << " +- " << cell(f.stderr_[i], 3) << "\n";
       continue;
     }
     // per file: each file's value, never one mean for all
     o << "    " << f.names[i] << ", per file:";
     for (const auto& ff : f.files)
-      o << " " << stem(ff.file) << " " << fmt(ff.per_file_values[k], 4) << " +- " << fmt(ff.per_file_stderr[k], 2) << ";";
+      o << " " << stem(ff.file) << " " << cell(ff.per_file_values[k], 4) << " +- " << cell(ff.per_file_stderr[k], 2) << ";";
     o << "\n";
   }
   if (const std::string n = describe(norrbin_form(d.final.fit)); !n.empty()) o << "    " << n << "\n";
@@ -236,15 +236,15 @@ std::string summary_text(const Diagnosis& d, double L, double U) {
   for (const auto& r : d.residuals)  // the segments the model cannot reach
     for (const auto& s : r.segments)
       if (s.verdict.rfind("beyond", 0) == 0)
-        o << "  segment " << stem(r.file) << " " << s.kind << " " << fmt(s.t0_s, 4) << "-" << fmt(s.t1_s, 4)
+        o << "  segment " << stem(r.file) << " " << s.kind << " " << cell(s.t0_s, 4) << "-" << cell(s.t1_s, 4)
           << " s: " << s.verdict << "\n";
   if (d.unexplained.empty()) o << "  unexplained: nothing (the residual is at the noise level)\n";
   for (const auto& u : d.unexplained) {
     o << "  unexplained " << u.kind << ": ";
     if (u.kind == "periodic" || u.kind == "manoeuvre_harmonic")
-      o << "period " << fmt(u.period_s, 3) << " s, amplitude " << fmt(u.amplitude_deg, 3) << " deg";
-    else if (u.kind == "window") o << stem(u.file) << " " << fmt(u.t0_s, 4) << "-" << fmt(u.t1_s, 4) << " s, RMS " << fmt(u.rms_deg, 3) << " deg";
-    else o << "RMS " << fmt(u.rms_deg, 3) << " deg";
+      o << "period " << cell(u.period_s, 3) << " s, amplitude " << cell(u.amplitude_deg, 3) << " deg";
+    else if (u.kind == "window") o << stem(u.file) << " " << cell(u.t0_s, 4) << "-" << cell(u.t1_s, 4) << " s, RMS " << cell(u.rms_deg, 3) << " deg";
+    else o << "RMS " << cell(u.rms_deg, 3) << " deg";
     o << " -- " << u.hint << "\n";
   }
   return o.str();
@@ -284,9 +284,9 @@ std::string write_report(const Diagnosis& d, const std::vector<TimeSeries>& file
                                 : "none accepted: the base model does not explain the data (see what is unexplained)");
   for (size_t i = 0; i < d.missing_effects.size(); ++i) h << (i ? ", " : "") << esc(d.missing_effects[i]);
   h << "</b>. Final model <code>" << esc(d.final.label) << "</code>: RMS heading error "
-    << fmt(d.final.rms_heading_deg, 3) << " deg, " << v << " " << fmt(d.final.validation_rms_heading_deg, 3)
-    << " deg (base " << esc(d.base.label) << ": " << fmt(d.base.validation_rms_heading_deg, 3)
-    << " deg); heading noise " << fmt(d.noise_deg, 2) << " deg.</p>\n";
+    << cell(d.final.rms_heading_deg, 3) << " deg, " << v << " " << cell(d.final.validation_rms_heading_deg, 3)
+    << " deg (base " << esc(d.base.label) << ": " << cell(d.base.validation_rms_heading_deg, 3)
+    << " deg); heading noise " << cell(d.noise_deg, 2) << " deg.</p>\n";
   if (val_ok) h << "<img src=\"validation.png\" alt=\"validation error by step\">\n";
   h << "<h2>Final parameters</h2>\n";
   params_table(h, d.final);
@@ -302,14 +302,14 @@ std::string write_report(const Diagnosis& d, const std::vector<TimeSeries>& file
     const auto& S = d.steps[s];
     h << "<h3>" << (S.backward ? std::string("Backward step") : "Step " + std::to_string(s + 1)) << ": from <code>"
       << esc(S.from) << "</code> (" << v << " "
-      << fmt(S.from_validation_rms_deg, 3) << " deg)</h3>\n";
+      << cell(S.from_validation_rms_deg, 3) << " deg)</h3>\n";
     h << "<table><tr><th>candidate</th><th>RMS [deg]</th><th>" << v << " [deg]</th><th>Wald / threshold</th>"
          "<th>added params</th><th>verdict</th></tr>\n";
     for (const auto& c : S.candidates)
       h << "<tr" << (c.accepted ? " class=\"acc\"" : "") << "><td>" << esc(c.label) << "</td><td>"
-        << fmt(c.rms_heading_deg, 3) << "</td><td>" << (c.validation_stopped ? "&ge; " : "")
-        << fmt(c.validation_rms_heading_deg, 3) << "</td><td>"
-        << (std::isfinite(c.wald) ? fmt(c.wald, 3) + " / " + fmt(c.wald_threshold, 3) : std::string("-"))
+        << cell(c.rms_heading_deg, 3) << "</td><td>" << (c.validation_stopped ? "&ge; " : "")
+        << cell(c.validation_rms_heading_deg, 3) << "</td><td>"
+        << (std::isfinite(c.wald) ? cell(c.wald, 3) + " / " + cell(c.wald_threshold, 3) : std::string("-"))
         << "</td><td>" << c.added_parameters << "</td><td>" << esc(c.verdict) << "</td></tr>\n";
     h << "</table>\n";
   }
@@ -333,9 +333,9 @@ std::string write_report(const Diagnosis& d, const std::vector<TimeSeries>& file
     h << "<table><tr><th>kind</th><th>where / what</th><th>size</th><th>hint</th></tr>\n";
     for (const auto& u : d.unexplained) {
       h << "<tr><td>" << esc(u.kind) << "</td><td>";
-      if (u.kind == "periodic" || u.kind == "manoeuvre_harmonic") h << "period " << fmt(u.period_s, 3) << " s</td><td>amplitude " << fmt(u.amplitude_deg, 3) << " deg (power " << fmt(u.power_ratio, 3) << " x median)";
-      else if (u.kind == "window") h << esc(stem(u.file)) << " " << fmt(u.t0_s, 4) << "-" << fmt(u.t1_s, 4) << " s</td><td>RMS " << fmt(u.rms_deg, 3) << " deg";
-      else h << "whole campaign</td><td>RMS " << fmt(u.rms_deg, 3) << " deg (noise " << fmt(u.amplitude_deg, 2) << " deg)";
+      if (u.kind == "periodic" || u.kind == "manoeuvre_harmonic") h << "period " << cell(u.period_s, 3) << " s</td><td>amplitude " << cell(u.amplitude_deg, 3) << " deg (power " << cell(u.power_ratio, 3) << " x median)";
+      else if (u.kind == "window") h << esc(stem(u.file)) << " " << cell(u.t0_s, 4) << "-" << cell(u.t1_s, 4) << " s</td><td>RMS " << cell(u.rms_deg, 3) << " deg";
+      else h << "whole campaign</td><td>RMS " << cell(u.rms_deg, 3) << " deg (noise " << cell(u.amplitude_deg, 2) << " deg)";
       h << "</td><td>" << esc(u.hint) << "</td></tr>\n";
     }
     h << "</table>\n";
@@ -346,16 +346,16 @@ std::string write_report(const Diagnosis& d, const std::vector<TimeSeries>& file
        "<th>correlation</th><th>suggests</th></tr>\n";
   for (const auto& c : d.correlations)
     h << "<tr" << (c.significant ? " class=\"acc\"" : "") << "><td>" << esc(c.regressor) << "</td><td>"
-      << fmt(c.correlation, 3) << "</td><td>" << esc(c.hint) << "</td></tr>\n";
+      << cell(c.correlation, 3) << "</td><td>" << esc(c.hint) << "</td></tr>\n";
   h << "</table>\n<h3>Per file and per manoeuvre segment (final model)</h3>\n<table><tr><th>file</th><th>segment</th>"
        "<th>t [s]</th><th>RMS [deg]</th><th>max [deg]</th><th>speed loss</th><th>verdict</th></tr>\n";
   for (const auto& r : d.residuals) {
-    h << "<tr><td>" << esc(stem(r.file)) << "</td><td>whole run</td><td></td><td>" << fmt(r.rms_deg, 3)
+    h << "<tr><td>" << esc(stem(r.file)) << "</td><td>whole run</td><td></td><td>" << cell(r.rms_deg, 3)
       << "</td><td></td><td></td><td></td></tr>\n";
     for (const auto& s : r.segments)
-      h << "<tr><td></td><td>" << esc(s.kind) << "</td><td>" << fmt(s.t0_s, 4) << "-" << fmt(s.t1_s, 4) << "</td><td>"
-        << fmt(s.rms_heading_deg, 3) << "</td><td>" << fmt(s.max_heading_deg, 3) << "</td><td>"
-        << (std::isfinite(s.speed_loss) ? (std::abs(s.speed_loss) < 5e-4 ? std::string("0 %") : fmt(100 * s.speed_loss, 2) + " %")
+      h << "<tr><td></td><td>" << esc(s.kind) << "</td><td>" << cell(s.t0_s, 4) << "-" << cell(s.t1_s, 4) << "</td><td>"
+        << cell(s.rms_heading_deg, 3) << "</td><td>" << cell(s.max_heading_deg, 3) << "</td><td>"
+        << (std::isfinite(s.speed_loss) ? (std::abs(s.speed_loss) < 5e-4 ? std::string("0 %") : cell(100 * s.speed_loss, 2) + " %")
                                         : std::string())
         << "</td><td>"
         << esc(s.verdict) << "</td></tr>\n";

@@ -7,11 +7,11 @@
 #include <cstdio>
 #include <sstream>
 #include <string>
-#include <thread>
 
 #include "../cli_common.hpp"
 #include "../progress.hpp"
 #include "../verb.hpp"
+#include "nomoto/core/parallel.hpp"
 #include "nomoto/io/json.hpp"
 #include "nomoto/sim/closed_loop.hpp"
 #include "nomoto/sim/keeping.hpp"
@@ -108,29 +108,22 @@ class KeepVerb final : public Verb {
     std::vector<Job> jobs;
     for (size_t e = 0; e < entries.size(); ++e)
       for (int s = 0; s < seeds_; ++s) jobs.push_back({e, ship.sea.seed + static_cast<uint64_t>(s), {}, ""});
-    std::atomic<size_t> next{0}, done{0};
+    std::atomic<size_t> done{0};
     Progress bar("keep", progress_);
-    auto work = [&]() {
-      for (size_t i; (i = next++) < jobs.size();) {
-        Job& j = jobs[i];
-        try {
-          Ship sj = ship;
-          sj.sea.seed = j.seed;
-          auto law = entries[j.entry].law.make();
-          const LoopResult r = run_law(sj, *law, o);
-          j.m = keeping_metrics(r.series.t_s, r.true_heading_deg, r.series.rudder_deg, setpoint_, gear.rate_degps,
-                                skip_);
-        } catch (const std::exception& ex) {
-          j.error = ex.what();
-        }
-        bar.update(++done, jobs.size(),
-                   "runs, last law " + entries[j.entry].name + " seed " + std::to_string(j.seed));
+    parallel_for(jobs.size(), [&](size_t i) {  // (the process's one pool)
+      Job& j = jobs[i];
+      try {
+        Ship sj = ship;
+        sj.sea.seed = j.seed;
+        auto law = entries[j.entry].law.make();
+        const LoopResult r = run_law(sj, *law, o);
+        j.m = keeping_metrics(r.series.t_s, r.true_heading_deg, r.series.rudder_deg, setpoint_, gear.rate_degps,
+                              skip_);
+      } catch (const std::exception& ex) {
+        j.error = ex.what();
       }
-    };
-    std::vector<std::thread> pool;
-    const unsigned nt = std::max(1u, std::min<unsigned>(std::thread::hardware_concurrency(), jobs.size()));
-    for (unsigned t = 0; t < nt; ++t) pool.emplace_back(work);
-    for (auto& t : pool) t.join();
+      bar.update(++done, jobs.size(), "runs, last law " + entries[j.entry].name + " seed " + std::to_string(j.seed));
+    });
     bar.finish();
     for (const auto& j : jobs)
       if (!j.error.empty())

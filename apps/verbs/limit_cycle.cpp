@@ -10,6 +10,7 @@
 
 #include "../cli_common.hpp"
 #include "../verb.hpp"
+#include "nomoto/core/units.hpp"
 #include "nomoto/ident/frequency.hpp"
 #include "nomoto/ident/limit_cycle.hpp"
 #include "nomoto/ident/stability.hpp"
@@ -17,8 +18,6 @@
 
 namespace nomoto::cli {
 namespace {
-
-constexpr double kRad = M_PI / 180.0;
 
 class LimitCycleVerb final : public Verb {
  public:

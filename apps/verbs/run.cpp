@@ -15,6 +15,7 @@
 #include "../progress.hpp"
 #include "../processes.hpp"
 #include "../verb.hpp"
+#include "nomoto/core/units.hpp"
 #include "nomoto/ident/zigzag.hpp"
 #include "nomoto/io/csv.hpp"
 #include "nomoto/lcm/log.hpp"
@@ -23,8 +24,6 @@
 
 namespace nomoto::cli {
 namespace {
-
-constexpr double kRad = M_PI / 180.0;
 
 /// A folder of its own under $TMPDIR (or /tmp), removed with everything in it.
 class TempDir {

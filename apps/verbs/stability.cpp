@@ -12,6 +12,7 @@
 #include "../cli_common.hpp"
 #include "../plot.hpp"
 #include "../verb.hpp"
+#include "nomoto/core/units.hpp"
 #include "nomoto/ident/limit_cycle.hpp"
 #include "nomoto/ident/stability.hpp"
 #include "nomoto/io/json.hpp"
@@ -19,8 +20,6 @@
 
 namespace nomoto::cli {
 namespace {
-
-constexpr double kRad = M_PI / 180.0;
 
 class StabilityVerb final : public Verb {
  public:

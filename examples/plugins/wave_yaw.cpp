@@ -12,11 +12,10 @@
 //   nomoto diagnose runs/*.csv --plugin build/plugins/libwave_yaw.so --out diag
 #include <cmath>
 
+#include "nomoto/core/units.hpp"
 #include "nomoto/model/plugin.hpp"
 
 namespace {
-
-constexpr double kRad = M_PI / 180.0;
 
 class WaveYaw final : public nomoto::Effect {
  public:
@@ -39,7 +38,7 @@ class WaveYaw final : public nomoto::Effect {
   }
   bool has_forcing() const override { return true; }
   void force(nomoto::YawCoefficients& c, double t, const double* p) const override {
-    c.bias_rad += p[0] * kRad * std::sin(2.0 * M_PI * t / p[1] + p[2] * kRad);
+    c.bias_rad += p[0] * nomoto::kRad * std::sin(2.0 * M_PI * t / p[1] + p[2] * nomoto::kRad);
   }
   /// From the line the diagnosis saw in the residual: its period, and the
   /// equivalent rudder that makes a heading swing of that amplitude through

@@ -7,37 +7,17 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "format.hpp"
+#include "nomoto/core/format.hpp"
 #include "nomoto/diagnose/diagnose.hpp"
-#include "nomoto/ident/parallel.hpp"
+#include "nomoto/core/parallel.hpp"
+#include "nomoto/core/stats.hpp"
 #include "nomoto/ident/recording_check.hpp"
 #include "nomoto/model/model.hpp"
 
 namespace nomoto {
 namespace {
 
-using diagnose_detail::fmt;
 
-
-/// Standard normal quantile, by bisection on erfc (the tests need 4 digits).
-double normal_quantile(double p) {
-  double lo = -10, hi = 10;
-  for (int i = 0; i < 100; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    if (0.5 * std::erfc(-mid / std::sqrt(2.0)) < p) lo = mid;
-    else hi = mid;
-  }
-  return 0.5 * (lo + hi);
-}
-
-/// Chi-square quantile with k degrees of freedom (Wilson-Hilferty; within
-/// 1 % of the exact value for k >= 1 at the levels used here).
-double chi2_quantile(double p, double k) {
-  const double z = normal_quantile(p);
-  const double a = 2.0 / (9.0 * k);
-  const double c = 1.0 - a + z * std::sqrt(a);
-  return k * c * c * c;
-}
 
 /// The parent's estimate as start values of the bigger model, by name
 /// (nomoto1.K -> nomoto2.K and nomoto1.T -> nomoto2.T1 when second_order is added).
@@ -55,8 +35,8 @@ std::vector<std::pair<std::string, double>> nested_start(const FitResult& parent
 /// A candidate's validation error in words: "at least X (k of n held-out
 /// files: it cannot pass)" where its held-out fits were stopped.
 std::string validation_in_words(const Evaluation& c, size_t n, const std::string& so = "it cannot pass") {
-  if (!c.validation_stopped) return fmt(c.validation_rms_heading_deg) + " deg";
-  return "at least " + fmt(c.validation_rms_heading_deg) + " deg (from " + std::to_string(c.validation_files_done) + " of " +
+  if (!c.validation_stopped) return fmt(c.validation_rms_heading_deg, 3) + " deg";
+  return "at least " + fmt(c.validation_rms_heading_deg, 3) + " deg (from " + std::to_string(c.validation_files_done) + " of " +
          std::to_string(n) + " held-out files: " + so + ", the rest were not fitted)";
 }
 
@@ -448,8 +428,8 @@ struct Ladder {
       if (!e.fit.fixed[i] && !std::isfinite(e.fit.stderr_[i]))
         invalid("unbounded standard error of " + e.fit.names[i] + ": the data do not determine it");
     if (parent && e.valid && extends && !shared_from && worse(e.fit))
-      invalid("fits worse than the model it extends (" + fmt(e.rms_heading_deg) + " against " +
-              fmt(parent->rms_heading_deg) + " deg): a failed fit, not a result");
+      invalid("fits worse than the model it extends (" + fmt(e.rms_heading_deg, 3) + " against " +
+              fmt(parent->rms_heading_deg, 3) + " deg): a failed fit, not a result");
     if (e.valid) validate(&e, stop_above);
     else e.validation_rms_heading_deg = INFINITY;
 
@@ -515,7 +495,7 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
   Ladder L{files, opt, summarise_data(files)};
   D.rule = "accept the candidate with the lowest leave-one-manoeuvre-out validation error (whole-run simulation "
            "of each held-out file, parameters fixed, initial state estimated) if it is at least " +
-           fmt(100 * opt.margin) + " % below the current model's, the heading error it explains (sqrt of the difference of the squared "
+           fmt(100 * opt.margin, 3) + " % below the current model's, the heading error it explains (sqrt of the difference of the squared "
            "validation errors) is at least the heading noise estimated from the data, and the Wald statistic of its parameters "
            "(against the values at which the effect vanishes; standard errors scaled by the residual's "
            "autocorrelation) exceeds the chi-square quantile at " + fmt(100 * opt.confidence, 4) +
@@ -594,7 +574,7 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
       {
         Evaluation c = L.try_candidate(spec_plus(current.model, jobs[j].first), jobs[j].first, jobs[j].second,
                                        &current, false, pass_below);
-        L.say("diagnose: step " + std::to_string(step + 1) + ": " + c.label + ": RMS " + fmt(c.rms_heading_deg) +
+        L.say("diagnose: step " + std::to_string(step + 1) + ": " + c.label + ": RMS " + fmt(c.rms_heading_deg, 3) +
               " deg, validation " + validation_in_words(c, files.size()) +
               (c.valid ? std::string() : " (" + c.status + ")"));
         S.candidates[j] = std::move(c);
@@ -618,15 +598,15 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
       }
       const bool better = c.validation_rms_heading_deg < cur * (1.0 - opt.margin);
       if (!better) {
-        c.verdict = L.judged() + " error " + validation_in_words(c, files.size()) + " is not " + fmt(100 * opt.margin) +
-                    " % below " + fmt(cur) + " deg";
+        c.verdict = L.judged() + " error " + validation_in_words(c, files.size()) + " is not " + fmt(100 * opt.margin, 3) +
+                    " % below " + fmt(cur, 3) + " deg";
         continue;
       }
       const double explained = std::sqrt(std::max(0.0, cur * cur - c.validation_rms_heading_deg * c.validation_rms_heading_deg));
       if (explained < noise) {
-        c.verdict = "explains a heading error of " + std::string(c.validation_stopped ? "at most " : "") + fmt(explained) +
+        c.verdict = "explains a heading error of " + std::string(c.validation_stopped ? "at most " : "") + fmt(explained, 3) +
                     " deg RMS, less than the heading noise " +
-                    fmt(noise) + " deg: statistically visible, physically negligible";
+                    fmt(noise, 3) + " deg: statistically visible, physically negligible";
         continue;
       }
       if (c.vanishes) {
@@ -635,7 +615,7 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
         continue;
       }
       if (!c.significant) {
-        c.verdict = "not significant: Wald " + fmt(c.wald) + " below the chi-square threshold " + fmt(c.wald_threshold);
+        c.verdict = "not significant: Wald " + fmt(c.wald, 3) + " below the chi-square threshold " + fmt(c.wald_threshold, 3);
         continue;
       }
       pass.push_back(static_cast<int>(i));
@@ -680,18 +660,18 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
               std::sqrt(std::max(0.0, cur * cur - P.validation_rms_heading_deg * P.validation_rms_heading_deg));
           if (!(P.validation_rms_heading_deg < cur * (1.0 - opt.margin)) || ex < noise) {
             P.verdict = "together with " + A.effect + ": " + L.judged() + " error " + validation_in_words(P, files.size()) +
-                        " is not " + fmt(100 * opt.margin) + " % below " + fmt(cur) + " deg";
+                        " is not " + fmt(100 * opt.margin, 3) + " % below " + fmt(cur, 3) + " deg";
           } else if (P.vanishes || withA.vanishes) {
             P.verdict = "together with " + A.effect + ": an effect sits where it vanishes";
           } else if (!P.significant || !withA.significant) {
-            P.verdict = "together with " + A.effect + ": not significant (Wald " + fmt(withA.wald) + " and " +
-                        fmt(P.wald) + ")";
+            P.verdict = "together with " + A.effect + ": not significant (Wald " + fmt(withA.wald, 3) + " and " +
+                        fmt(P.wald, 3) + ")";
           } else {  // passes the whole rule together
             if (paired < 0 || P.validation_rms_heading_deg < pairs[paired].validation_rms_heading_deg)
               paired = static_cast<int>(j);
-            P.verdict = "accepted together with " + A.effect + ": " + L.judged() + " " + fmt(cur) + " -> " +
-                        fmt(P.validation_rms_heading_deg) + " deg, Wald " + fmt(withA.wald) + " (" + A.effect +
-                        ") and " + fmt(P.wald) + " (" + P.effect + ") >= " + fmt(P.wald_threshold);
+            P.verdict = "accepted together with " + A.effect + ": " + L.judged() + " " + fmt(cur, 3) + " -> " +
+                        fmt(P.validation_rms_heading_deg, 3) + " deg, Wald " + fmt(withA.wald, 3) + " (" + A.effect +
+                        ") and " + fmt(P.wald, 3) + " (" + P.effect + ") >= " + fmt(P.wald_threshold, 3);
           }
         }
         // ties, as in a step: within the margin of the best pair, the one adding fewer parameters
@@ -765,9 +745,9 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
         for (const auto& [other, why] : make_effect(S.candidates[i].effect)->look_alikes())
           if (other == S.candidates[chosen].effect) x.reason = why;
       if (!x.reason.empty()) x.reason += "; ";
-      x.reason += L.judged() + " errors " + fmt(S.candidates[chosen].validation_rms_heading_deg) + " and " +
-                  fmt(S.candidates[i].validation_rms_heading_deg) + " deg differ by less than " +
-                  fmt(100 * opt.margin) + " %: the one adding fewer parameters (" +
+      x.reason += L.judged() + " errors " + fmt(S.candidates[chosen].validation_rms_heading_deg, 3) + " and " +
+                  fmt(S.candidates[i].validation_rms_heading_deg, 3) + " deg differ by less than " +
+                  fmt(100 * opt.margin, 3) + " %: the one adding fewer parameters (" +
                   std::to_string(S.candidates[chosen].added_parameters) + " against " +
                   std::to_string(S.candidates[i].added_parameters) + ") is kept";
       D.indistinguishable.push_back(x);
@@ -778,8 +758,8 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
         S.candidates[i].verdict = "passes the rule, but " + S.candidates[chosen].label + (L.files.size() < 2 ? " fits better" : " validates better");
     auto& c = S.candidates[chosen];
     c.accepted = true;
-    c.verdict = "accepted: " + L.judged() + " " + fmt(cur) + " -> " + fmt(c.validation_rms_heading_deg) + " deg" +
-                (std::isfinite(c.wald) ? ", Wald " + fmt(c.wald) + " >= " + fmt(c.wald_threshold) : std::string(", no parameter to test: " + L.judged() + " alone"));
+    c.verdict = "accepted: " + L.judged() + " " + fmt(cur, 3) + " -> " + fmt(c.validation_rms_heading_deg, 3) + " deg" +
+                (std::isfinite(c.wald) ? ", Wald " + fmt(c.wald, 3) + " >= " + fmt(c.wald_threshold, 3) : std::string(", no parameter to test: " + L.judged() + " alone"));
     S.accepted = chosen;
     L.say("diagnose: accepted " + c.label);
     // an effect it holds as a special case leaves the model (and the named ones)
@@ -842,11 +822,11 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
       }
       const double cur = current.validation_rms_heading_deg;
       if (cur < c.validation_rms_heading_deg * (1.0 - opt.margin)) {
-        c.verdict = what + ": " + current.label + " validates 10 % better (" + fmt(cur) + " deg against " +
+        c.verdict = what + ": " + current.label + " validates 10 % better (" + fmt(cur, 3) + " deg against " +
                     validation_in_words(c, files.size(), "it is worse either way") + "): still needed";
         continue;
       }
-      c.verdict = what + ": not 10 % worse than " + current.label + " (" + fmt(cur) + " deg)";
+      c.verdict = what + ": not 10 % worse than " + current.label + " (" + fmt(cur, 3) + " deg)";
       if (keep < 0 || c.validation_rms_heading_deg < B.candidates[keep].validation_rms_heading_deg)
         keep = static_cast<int>(j);
     }
@@ -860,8 +840,8 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
                                 D.missing_effects.end());
       D.indistinguishable.push_back({c.label, current.label,
                                      "the backward step: " + current.label + " does not validate 10 % better than " +
-                                         c.label + " (" + fmt(current.validation_rms_heading_deg) + " against " +
-                                         fmt(c.validation_rms_heading_deg) + " deg): the smaller is kept"});
+                                         c.label + " (" + fmt(current.validation_rms_heading_deg, 3) + " against " +
+                                         fmt(c.validation_rms_heading_deg, 3) + " deg): the smaller is kept"});
       L.say("diagnose: backward step keeps " + c.label);
       current = c;
       analysed = false;

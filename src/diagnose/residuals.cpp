@@ -4,20 +4,16 @@
 #include <complex>
 #include <sstream>
 
-#include "format.hpp"
+#include "nomoto/core/stats.hpp"
+#include "nomoto/core/format.hpp"
+#include "nomoto/core/units.hpp"
 #include "nomoto/diagnose/diagnose.hpp"
 
 namespace nomoto {
 namespace {
 
-using diagnose_detail::fmt;
 
 
-double median(std::vector<double> v) {
-  if (v.empty()) return NAN;
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
 
 /// Least-squares straight line removed (a heading offset and drift are the
 /// initial state's business, not a disturbance's).
@@ -223,10 +219,10 @@ void analyse_residuals(const std::vector<TimeSeries>& files, const FitResult& fi
       F.harmonic = harmonic;
       F.manoeuvre_period_s = own;
       const char* nth[] = {"", "own period", "2nd harmonic", "3rd harmonic", "4th harmonic", "5th harmonic", "6th harmonic"};
-      F.hint = std::string("at the ") + nth[harmonic] + " of the zigzag in " + F.file + " (period " + fmt(own) +
+      F.hint = std::string("at the ") + nth[harmonic] + " of the zigzag in " + F.file + " (period " + fmt(own, 3) +
                " s): the model's response to the helm, not waves; a misfit of the model to the manoeuvre";
     } else {
-      F.hint = "a periodic yaw the rudder does not explain: wave-induced yaw moment (encounter period " + fmt(P) +
+      F.hint = "a periodic yaw the rudder does not explain: wave-induced yaw moment (encounter period " + fmt(P, 3) +
                " s) or roll-yaw coupling; add a periodic forcing (a plugin effect)";
     }
     if (F.significant) D->unexplained.push_back(F);
@@ -305,7 +301,7 @@ void analyse_residuals(const std::vector<TimeSeries>& files, const FitResult& fi
     double u0 = 0;
     if (ts.has_speed()) u0 = ts.speed_mps.front();
     for (size_t i = 0; i < ts.size(); ++i) {
-      const double rad = r[i] * M_PI / 180;
+      const double rad = r[i] * kRad;
       erate.push_back(es[i]);
       r3.push_back(rad * rad * rad);
       rr.push_back(rad * std::abs(rad));

@@ -1,18 +1,10 @@
+#include "nomoto/core/format.hpp"
 #include "nomoto/gear/gear_params.hpp"
 
 #include <cmath>
 #include <sstream>
 
 namespace nomoto {
-namespace {
-std::string fmt(double v) {
-  std::ostringstream o;
-  o.precision(6);
-  o << v;
-  return o.str();
-}
-}  // namespace
-
 std::string GearParams::check() const {
   auto bad = [](const std::string& f, double v, const std::string& unit, const std::string& rule) {
     return "gear." + f + " = " + fmt(v) + " " + unit + ": must be " + rule;

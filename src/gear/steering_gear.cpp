@@ -1,3 +1,4 @@
+#include "nomoto/core/units.hpp"
 #include "nomoto/gear/steering_gear.hpp"
 
 #include <algorithm>
@@ -48,9 +49,9 @@ double GearSegment::rate_at(double t) const {
 
 SteeringGear::SteeringGear(const GearParams& params, double delta0_rad, double t0)
     : params_(params),
-      max_rad_(params.max_deg * M_PI / 180.0),
-      rate_radps_(params.rate_degps * M_PI / 180.0),
-      deadzone_rad_(params.deadzone_deg * M_PI / 180.0) {
+      max_rad_(params.max_deg * kRad),
+      rate_radps_(params.rate_degps * kRad),
+      deadzone_rad_(params.deadzone_deg * kRad) {
   reset(t0, delta0_rad);
 }
 

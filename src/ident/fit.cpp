@@ -1,3 +1,5 @@
+#include "nomoto/core/stats.hpp"
+#include "nomoto/core/units.hpp"
 #include "nomoto/ident/fit.hpp"
 
 #include <Eigen/Dense>
@@ -8,7 +10,7 @@
 #include <numeric>
 #include <sstream>
 #include <stdexcept>
-#include "nomoto/ident/parallel.hpp"
+#include "nomoto/core/parallel.hpp"
 
 #include "nomoto/gear/steering_gear.hpp"
 #include "nomoto/ident/least_squares.hpp"
@@ -20,9 +22,6 @@
 namespace nomoto {
 namespace {
 using ident_detail::SparseRows;
-
-constexpr double kRad = M_PI / 180.0;
-constexpr double kDeg = 180.0 / M_PI;
 
 /// Local polynomial (Savitzky-Golay) value and slope over +-w samples: least
 /// squares in the time offsets from sample i (well conditioned over +-1 s),
@@ -63,10 +62,8 @@ double noise_from_second_differences(const std::vector<double>& x) {
   std::vector<double> d;
   for (size_t i = 1; i + 1 < x.size(); ++i) d.push_back(x[i + 1] - 2 * x[i] + x[i - 1]);
   // robust: median absolute deviation
-  std::vector<double> a(d.size());
-  for (size_t i = 0; i < d.size(); ++i) a[i] = std::abs(d[i]);
-  std::nth_element(a.begin(), a.begin() + a.size() / 2, a.end());
-  return 1.4826 * a[a.size() / 2] / std::sqrt(6.0);
+  for (double& v : d) v = std::abs(v);
+  return 1.4826 * median(std::move(d)) / std::sqrt(6.0);
 }
 
 /// noise_from_second_differences, and where that is 0 because the signal is
@@ -201,8 +198,8 @@ class FitOde final : public OdeSystem {
   }
   int n() const { return n_; }
   std::vector<double>& p() { return p_; }
-  double input(double t) const { return interp(d_.delta, t); }
-  double speed(double t) const { return d_.has_speed ? interp(d_.speed, t) : NAN; }
+  double input(double t) const { return interp(d_.t, d_.delta, t); }
+  double speed(double t) const { return d_.has_speed ? interp(d_.t, d_.speed, t) : NAN; }
   /// The fit estimates K, T, p in Norrbin's coordinates (struct Norrbin).
   void set_norrbin(const Norrbin& n) { norrbin_ = n; }
 
@@ -283,14 +280,6 @@ class FitOde final : public OdeSystem {
     q_.assign(p, p + m_.num_params());
     norrbin_.to_model(q_.data());
     return q_.data();
-  }
-  double interp(const std::vector<double>& v, double t) const {
-    const auto& ts = d_.t;
-    if (t <= ts.front()) return v.front();
-    if (t >= ts.back()) return v.back();
-    const size_t k = std::upper_bound(ts.begin(), ts.end(), t) - ts.begin();
-    const double a = (t - ts[k - 1]) / (ts[k] - ts[k - 1]);
-    return v[k - 1] + a * (v[k] - v[k - 1]);
   }
   /// df/dy (J, n x n row-major), df/dc (C: per state, K, T1, T2, T3, p,
   /// bias_rad) and df/d(rate_degps) of the fitted gear (R), in closed form.
@@ -898,9 +887,8 @@ DataSummary summarise(const std::vector<Prepared>& files, const std::vector<Time
     hsum += d.t.back() - d.t.front();
     hn += d.t.size() - 1;
     if (d.has_speed && d.u0 > 0) {
-      std::vector<double> u = d.speed;  // 2nd percentile: robust to a noisy sample
-      std::nth_element(u.begin(), u.begin() + u.size() / 50, u.end());
-      s.speed_loss = std::max(s.speed_loss, 1.0 - u[u.size() / 50] / d.u0);
+      // 2nd percentile: robust to a noisy sample
+      s.speed_loss = std::max(s.speed_loss, 1.0 - order_statistic(d.speed, d.speed.size() / 50) / d.u0);
     }
   }
   if (hn) s.sample_s = hsum / static_cast<double>(hn);

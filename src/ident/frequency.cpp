@@ -1,3 +1,4 @@
+#include "nomoto/core/units.hpp"
 #include "nomoto/ident/frequency.hpp"
 
 #include <Eigen/Dense>
@@ -11,8 +12,6 @@
 
 namespace nomoto {
 namespace {
-
-constexpr double kRad = M_PI / 180.0;
 using cd = std::complex<double>;
 
 const std::vector<double>& rudder_of(const TimeSeries& ts, const std::string& name) {

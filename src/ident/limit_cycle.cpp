@@ -1,3 +1,4 @@
+#include "nomoto/core/units.hpp"
 #include "nomoto/ident/limit_cycle.hpp"
 
 #include <algorithm>
@@ -41,7 +42,7 @@ SimulatedCycle simulate_limit_cycle(const Ship& ship, double psi_star, double de
       hi = std::max(hi, res.series.heading_deg[i]);
       lo = std::min(lo, res.series.heading_deg[i]);
     }
-  c.amplitude_rad = 0.5 * (hi - lo) * M_PI / 180.0;
+  c.amplitude_rad = 0.5 * (hi - lo) * kRad;
   c.omega = 2 * M_PI / period;
   try {
     const auto z = analyse_zigzag(res.series);

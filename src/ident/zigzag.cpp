@@ -1,3 +1,5 @@
+#include "nomoto/core/stats.hpp"
+#include "nomoto/core/units.hpp"
 #include "nomoto/ident/zigzag.hpp"
 
 #include <Eigen/Dense>
@@ -11,9 +13,6 @@
 
 namespace nomoto {
 namespace {
-
-constexpr double kRad = M_PI / 180.0;
-constexpr double kDeg = 180.0 / M_PI;
 
 /// Slope changes of the zigzag helm per unit delta0: (time, change).
 std::vector<std::pair<double, double>> helm_kinks(double t1, const std::vector<double>& reversals, double s0) {
@@ -72,14 +71,6 @@ std::pair<double, double> line_fit(const std::vector<double>& t, const std::vect
   for (size_t i = 0; i < n; ++i) st += t[i], sx += x[i], stt += t[i] * t[i], stx += t[i] * x[i];
   const double b = (n * stx - st * sx) / (n * stt - st * st);
   return {(sx - b * st) / n, b};
-}
-
-double interp(const std::vector<double>& t, const std::vector<double>& x, double tq) {
-  if (tq <= t.front()) return x.front();
-  if (tq >= t.back()) return x.back();
-  const size_t k = std::upper_bound(t.begin(), t.end(), tq) - t.begin();
-  const double a = (tq - t[k - 1]) / (t[k] - t[k - 1]);
-  return x[k - 1] + a * (x[k] - x[k - 1]);
 }
 
 struct Extracted {
@@ -163,8 +154,7 @@ Extracted extract(const TimeSeries& ts, double* start, double* delta0_rad, doubl
   for (double v : d)
     if (std::abs(v) > 0.8 * dmax) plateau.push_back(std::abs(v));
   if (plateau.empty() || dmax < 0.5) throw std::invalid_argument(name + ": no helm in the rudder record");
-  std::nth_element(plateau.begin(), plateau.begin() + plateau.size() / 2, plateau.end());
-  const double d0 = plateau[plateau.size() / 2];
+  const double d0 = median(plateau);
   *delta0_rad = d0 * kRad;
   // A zigzag holds its rudder at +-delta0 between the reversal ramps. A sine
   // (or any smooth helm) only touches its peak: within 3 % of +-delta0 it

@@ -4,6 +4,8 @@
 // src/lcm/.
 
 #include <algorithm>
+
+#include "nomoto/core/stats.hpp"
 #include <cstdio>
 #include <fstream>
 #include <string>
@@ -14,11 +16,8 @@ namespace nomoto::lcm_node {
 /// p50, p99 and max of a sample (not empty).
 struct Percentiles {
   double p50, p99, max;
-  explicit Percentiles(std::vector<double> s) {
-    std::sort(s.begin(), s.end());
-    auto q = [&](double p) { return s[std::min(s.size() - 1, static_cast<size_t>(p * (s.size() - 1) + 0.5))]; };
-    p50 = q(0.5), p99 = q(0.99), max = s.back();
-  }
+  explicit Percentiles(const std::vector<double>& s)
+      : p50(quantile(s, 0.5)), p99(quantile(s, 0.99)), max(quantile(s, 1.0)) {}
 };
 
 struct Latency {

@@ -1,3 +1,4 @@
+#include "nomoto/core/units.hpp"
 #include "nomoto/lcm/decode.hpp"
 #include "nomoto/lcm/log.hpp"
 
@@ -32,7 +33,6 @@
 
 namespace nomoto {
 namespace {
-constexpr double kDeg = 180.0 / M_PI;
 
 template <class M>
 bool decode(const lcm::LogEvent* ev, M* m) {

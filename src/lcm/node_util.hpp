@@ -16,6 +16,7 @@
 #include <string>
 #include <type_traits>
 
+#include "nomoto/core/units.hpp"
 #include "nomoto/lcm/decode.hpp"
 #include "nomoto/gear/steering_gear.hpp"
 #include "nomoto/lcm/nodes.hpp"
@@ -23,8 +24,6 @@
 #include "nomoto/ship_state_t.hpp"
 
 namespace nomoto::lcm_node {
-
-inline constexpr double kRad = M_PI / 180.0;
 
 /// Monotonic seconds (never the wall clock) for timeouts and pacing.
 double mono_s();

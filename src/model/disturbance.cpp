@@ -1,3 +1,4 @@
+#include "nomoto/core/units.hpp"
 #include "nomoto/model/disturbance.hpp"
 
 #include <cmath>
@@ -6,7 +7,6 @@
 
 namespace nomoto {
 namespace {
-constexpr double kRad = M_PI / 180.0;
 
 /// exp(M) of a real 2x2 matrix (row-major m[4]), by its eigenvalues.
 void expm2(const double m[4], double e[4]) {

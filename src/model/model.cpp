@@ -1,3 +1,4 @@
+#include "nomoto/core/format.hpp"
 #include "nomoto/model/model.hpp"
 
 #include <algorithm>
@@ -20,12 +21,6 @@ std::vector<ParamInfo> base_params(BaseModel b) {
           {"T3", "s", -1e4, 1e4, 5.0, "rudder-rate lead time constant"}};
 }
 
-std::string fmt(double v) {
-  std::ostringstream o;
-  o.precision(6);
-  o << v;
-  return o.str();
-}
 
 }  // namespace
 

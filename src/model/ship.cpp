@@ -1,3 +1,4 @@
+#include "nomoto/core/format.hpp"
 #include "nomoto/model/ship.hpp"
 
 #include <cmath>
@@ -11,12 +12,6 @@ namespace {
 
 const double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-std::string fmt(double v) {
-  std::ostringstream o;
-  o.precision(6);
-  o << v;
-  return o.str();
-}
 
 /// Scale factor from a nondimensional value to SI by the unit of the name:
 /// t' = t U/L, r' = r L/U (Fujino & Motora 1970; Nomoto 1957 sec 1.1).

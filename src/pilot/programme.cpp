@@ -1,3 +1,4 @@
+#include "nomoto/core/units.hpp"
 #include "nomoto/pilot/programme.hpp"
 
 #include <cmath>
@@ -54,7 +55,7 @@ double CosineImpulseProgramme::angle(double t) const {
 double CosineImpulseProgramme::next_breakpoint(double t) const { return next_of(t, {0.0, t1_}); }
 
 void check_programme(const Programme& p, const GearParams& gear) {
-  const double deg = 180.0 / M_PI;
+  const double deg = kDeg;
   std::ostringstream o;
   if (p.peak_angle() * deg > gear.max_deg * (1 + 1e-9)) {
     o << p.name() << " programme: peak rudder " << p.peak_angle() * deg

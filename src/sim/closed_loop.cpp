@@ -1,3 +1,4 @@
+#include "nomoto/core/units.hpp"
 #include "nomoto/sim/closed_loop.hpp"
 
 #include <algorithm>
@@ -12,9 +13,6 @@
 
 namespace nomoto {
 namespace {
-
-constexpr double kDeg = 180.0 / M_PI;
-constexpr double kRad = M_PI / 180.0;
 
 }  // namespace
 

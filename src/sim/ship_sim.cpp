@@ -2,6 +2,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "nomoto/core/units.hpp"
 #include "nomoto/sim/ship_sim.hpp"
 
 namespace nomoto {
@@ -108,8 +109,8 @@ void ShipSimulator::advance_to(double t) {
     update_state();
     if (!std::isfinite(state_.psi) || std::abs(state_.r) > max_yaw_rate_radps) {
       std::ostringstream o;
-      o << "the ship diverged at t = " << tret << " s: yaw rate " << state_.r * 180.0 / M_PI
-        << " deg/s exceeds " << max_yaw_rate_radps * 180.0 / M_PI
+      o << "the ship diverged at t = " << tret << " s: yaw rate " << state_.r * kDeg
+        << " deg/s exceeds " << max_yaw_rate_radps * kDeg
         << " deg/s (a course-unstable ship left uncontrolled?)";
       throw SolverError(o.str(), tret);
     }

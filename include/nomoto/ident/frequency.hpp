@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "nomoto/core/units.hpp"
 #include "nomoto/model/time_series.hpp"
 #include "nomoto/model/responses.hpp"
 
@@ -21,7 +22,7 @@ struct FrequencyPoint {
   std::string source;            ///< sine | impulse | limit_cycle
   std::string file;
   double gain() const { return std::abs(H); }
-  double phase_deg() const { return std::arg(H) * 180.0 / M_PI; }
+  double phase_deg() const { return std::arg(H) * kDeg; }
 };
 
 /// The steady harmonic response of a record with a periodic rudder (sinusoidal

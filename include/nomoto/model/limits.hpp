@@ -1,6 +1,7 @@
 #pragma once
 /// Physical bounds used as guards, named once for every caller.
 
+#include "nomoto/core/units.hpp"
 #include <cmath>
 
 namespace nomoto {
@@ -8,7 +9,7 @@ namespace nomoto {
 /// A simulated ship whose yaw rate exceeds this has diverged (a course-unstable
 /// ship left uncontrolled, or a solver failure): 60 deg/s, far beyond any ship
 /// under helm. Used by the simulator's divergence guard.
-inline constexpr double kDivergedYawRateRadps = 60.0 * M_PI / 180.0;
+inline constexpr double kDivergedYawRateRadps = 60.0 * kRad;
 
 /// No measurement or fitted trajectory of a ship has a yaw rate beyond this
 /// (2 rad/s, about 115 deg/s): a message carrying more is rejected, a fit

@@ -17,6 +17,7 @@
 #include <memory>
 #include <vector>
 
+#include "nomoto/core/units.hpp"
 #include "nomoto/model/time_series.hpp"
 #include "nomoto/model/limits.hpp"
 #include "nomoto/model/ship.hpp"
@@ -36,7 +37,7 @@ struct LoopOptions {
   double setpoint_deg = std::numeric_limits<double>::quiet_NaN();  ///< default: heading0
   Switching switching = Switching::kSampled;
   IntegratorOptions integrator;
-  double max_yaw_rate_degps = kDivergedYawRateRadps * 180.0 / M_PI;  ///< divergence guard
+  double max_yaw_rate_degps = kDivergedYawRateRadps * kDeg;  ///< divergence guard
 };
 
 struct LoopStats {

@@ -1,3 +1,4 @@
+#include "nomoto/core/units.hpp"
 #include "nomoto/model/effect.hpp"
 
 #include <algorithm>
@@ -36,7 +37,7 @@ class CubicYaw final : public Effect {
   }
   std::string untestable(const DataSummary& d) const override {
     // p r^3 against r: below 0.05 deg/s the cubic term cannot be told from the linear one
-    if (d.max_abs_yaw_rate_radps < 0.05 * M_PI / 180.0)
+    if (d.max_abs_yaw_rate_radps < 0.05 * kRad)
       return "the yaw rate never exceeds 0.05 deg/s: the cubic term is not excited";
     return {};
   }

@@ -1,3 +1,4 @@
+#include "nomoto/core/units.hpp"
 #include "nomoto/model/effect.hpp"
 
 #include <cmath>
@@ -23,7 +24,7 @@ class RudderBias final : public Effect {
   }
   void start(const DataSummary& d, double* p) const override { p[0] = d.bias0_deg; }
   void contribute(YawCoefficients& c, const double* p) const override {
-    c.bias_rad += p[0] * M_PI / 180.0;
+    c.bias_rad += p[0] * kRad;
   }
 };
 NOMOTO_REGISTER_EFFECT(RudderBias)

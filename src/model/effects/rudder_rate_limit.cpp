@@ -1,3 +1,4 @@
+#include "nomoto/core/units.hpp"
 #include "nomoto/model/effect.hpp"
 
 #include <cmath>
@@ -33,7 +34,7 @@ class RudderRateLimit final : public Effect {
     return {};
   }
   double rudder_rate_limit_radps(const double* p) const override {
-    return p[0] * M_PI / 180.0;
+    return p[0] * kRad;
   }
 };
 NOMOTO_REGISTER_EFFECT(RudderRateLimit)

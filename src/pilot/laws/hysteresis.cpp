@@ -4,12 +4,12 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "nomoto/core/units.hpp"
 #include "nomoto/pilot/law_registry.hpp"
 #include "nomoto/pilot/laws.hpp"
 
 namespace nomoto {
 namespace {
-constexpr double kRad = M_PI / 180.0;
 }
 
 Hysteresis::Hysteresis(double delta_star, double psi_star, double gamma, double T_D)

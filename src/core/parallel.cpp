@@ -1,4 +1,4 @@
-#include "nomoto/ident/parallel.hpp"
+#include "nomoto/core/parallel.hpp"
 
 #include <algorithm>
 #include <atomic>
