@@ -90,7 +90,8 @@ nomoto_part(pilot USES gear SOURCES
 nomoto_part(sim USES model gear pilot PRIVATE_LIBS SUNDIALS::cvodes SOURCES
   src/sim/integrator.cpp src/sim/ship_sim.cpp src/sim/closed_loop.cpp src/sim/sensors.cpp src/sim/keeping.cpp)
 nomoto_part(ident USES model sim SOURCES
-  src/ident/stability.cpp src/ident/derivatives.cpp src/ident/fit.cpp src/ident/zigzag.cpp src/ident/frequency.cpp
+  src/ident/stability.cpp src/ident/derivatives.cpp src/ident/signal_stats.cpp src/ident/fit_data.cpp
+  src/ident/norrbin.cpp src/ident/fit_problem.cpp src/ident/fit_covariance.cpp src/ident/fit_residuals.cpp src/ident/fit.cpp src/ident/zigzag.cpp src/ident/frequency.cpp
   src/ident/limit_cycle.cpp src/ident/least_squares.cpp src/ident/compare.cpp src/ident/recording_check.cpp)
 target_link_libraries(nomoto_ident PUBLIC Eigen3::Eigen)  # least_squares.hpp speaks Eigen
 nomoto_part(diagnose USES ident SOURCES src/diagnose/ladder.cpp src/diagnose/residuals.cpp)

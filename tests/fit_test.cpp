@@ -84,7 +84,7 @@ TEST(Fit, CubicYaw) {
 TEST(Fit, ACourseUnstableShipWithASpiralLoopFromTheDatasOwnStart) {
   Ship s = ship_from_args("nomoto1+cubic_yaw", {"K=-0.05", "T=-40", "cubic_yaw.p=-82000", "allow_unstable=true"});
   const FitResult r = fit_model(campaign(s, 9), "nomoto1+cubic_yaw");
-  EXPECT_EQ(r.shooting, "single") << r.report();
+  EXPECT_EQ(r.shooting, Shooting::kSingle) << r.report();
   EXPECT_TRUE(r.norrbin);
   expect_recovered(r, s);
   const NorrbinForm n = norrbin_form(r);
@@ -109,7 +109,7 @@ TEST(Fit, ContinuityShootingCrossesToTheUnstableShipFromAStableStart) {
   EXPECT_GT(single.sim_rms_heading_deg, 0.5) << single.report();  // stuck: what continuity is for
   o.shooting = Shooting::kContinuity;
   const FitResult r = fit_model(files, "nomoto1+cubic_yaw", o);
-  EXPECT_EQ(r.shooting, "continuity");
+  EXPECT_EQ(r.shooting, Shooting::kContinuity);
   ASSERT_TRUE(r.converged) << r.report();
   EXPECT_NEAR(r.param("nomoto1.K"), -0.05, 0.001) << r.report();
   EXPECT_NEAR(r.param("nomoto1.T"), -40.0, 1.0) << r.report();

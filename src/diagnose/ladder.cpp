@@ -44,7 +44,7 @@ std::string validation_in_words(const Evaluation& c, size_t n, const std::string
 /// joined by continuity) and whose whole run is finite; costs of other
 /// criteria do not compare.
 bool rankable(const FitResult& x) {
-  return std::isfinite(x.sim_rms_heading_deg) && (x.shooting == "single" || x.shooting == "continuity");
+  return std::isfinite(x.sim_rms_heading_deg) && x.whole_run();
 }
 
 struct Ladder {
@@ -226,7 +226,7 @@ struct Ladder {
       FitOptions to = options_for(e->per_file, start, &e->fit, k);
       to.standard_errors = false;  // only its estimate is used, on the held-out file
       // fitted as the candidate was on all files (no fallback to another criterion)
-      to.shooting = e->fit.shooting == "continuity" ? Shooting::kContinuity : Shooting::kSingle;
+      to.shooting = e->fit.shooting == Shooting::kContinuity ? Shooting::kContinuity : Shooting::kSingle;
       FitResult t = fit_model(train, e->model, to);
       count_fit(*e);
       if (!std::isfinite(t.cost)) {
@@ -420,7 +420,7 @@ struct Ladder {
     };
     if (!e.fit.converged) invalid("failed fit: " + e.fit.termination);
     // (continuity: multiple shooting joined by penalties, judged on the whole run like single shooting)
-    if (e.fit.shooting != "single" && e.fit.shooting != "continuity")
+    if (!e.fit.whole_run())
       invalid("the fit switched to multiple shooting (the whole-run simulation collapses or diverges): "
               "not ranked on its segment-wise error");
     if (!std::isfinite(e.fit.sim_rms_heading_deg)) invalid("the whole-run simulation diverges");

@@ -10,10 +10,13 @@
 namespace nomoto {
 
 Indices ship_indices(const Ship& ship, double* p) {
-  const bool second = ship.model.second_order();
-  Indices ix{ship.param("K"), second ? ship.param("T1") : ship.param("T"), second ? ship.param("T2") : 0.0,
-             second ? ship.param("T3") : 0.0};
-  if (p) *p = ship.model.has_effect("cubic_yaw") ? ship.param("cubic_yaw.p") : 0.0;
+  auto of = [&](ParamRole role) {  // (0 where the model has no such parameter: T2, T3 of nomoto1)
+    const auto i = ship.model.find_role(role);
+    return i ? ship.params[*i] : 0.0;
+  };
+  Indices ix{of(ParamRole::kGain), of(ParamRole::kTimeConstant), of(ParamRole::kSecondTimeConstant),
+             of(ParamRole::kLeadTime)};
+  if (p) *p = of(ParamRole::kCubic);
   return ix;
 }
 

@@ -35,7 +35,7 @@ json to_json(const Evaluation& e) {
             {"fits", e.fits},
             {"fit", {{"converged", e.fit.converged},
                      {"termination", e.fit.termination},
-                     {"shooting", e.fit.shooting},
+                     {"shooting", to_string(e.fit.shooting)},
                      {"iterations", e.fit.iterations},
                      {"stderr_inflation", num_or_null(e.fit.stderr_inflation)}}}};
   j["fit"]["coordinates"] = e.fit.norrbin ? "norrbin" : "nomoto";

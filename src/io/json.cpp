@@ -62,7 +62,7 @@ json to_json(const FitResult& r) {
           {"iterations", r.iterations},
           {"simulations", r.simulations},
           {"termination", r.termination},
-          {"shooting", r.shooting},
+          {"shooting", to_string(r.shooting)},
           {"segment_s", r.segment_s}};
 }
 

@@ -11,14 +11,20 @@ namespace {
 
 std::vector<ParamInfo> base_params(BaseModel b) {
   const double inf = std::numeric_limits<double>::infinity();
+  auto with = [](ParamInfo p, ParamRole r) {
+    p.role = r;
+    return p;
+  };
   if (b == BaseModel::kNomoto1) {
-    return {{"K", "1/s", -inf, inf, 0.05, "turning ability (steady r per unit delta)"},
-            {"T", "s", -inf, inf, 30.0, "time constant: quick response and course stability"}};
+    return {with({"K", "1/s", -inf, inf, 0.05, "turning ability (steady r per unit delta)"}, ParamRole::kGain),
+            with({"T", "s", -inf, inf, 30.0, "time constant: quick response and course stability"},
+                 ParamRole::kTimeConstant)};
   }
-  return {{"K", "1/s", -inf, inf, 0.05, "turning ability"},
-          {"T1", "s", -inf, inf, 30.0, "dominant time constant (negative: course-unstable)"},
-          {"T2", "s", -inf, inf, 3.0, "small time constant"},
-          {"T3", "s", -1e4, 1e4, 5.0, "rudder-rate lead time constant"}};
+  return {with({"K", "1/s", -inf, inf, 0.05, "turning ability"}, ParamRole::kGain),
+          with({"T1", "s", -inf, inf, 30.0, "dominant time constant (negative: course-unstable)"},
+               ParamRole::kTimeConstant),
+          with({"T2", "s", -inf, inf, 3.0, "small time constant"}, ParamRole::kSecondTimeConstant),
+          with({"T3", "s", -1e4, 1e4, 5.0, "rudder-rate lead time constant"}, ParamRole::kLeadTime)};
 }
 
 
@@ -142,6 +148,18 @@ std::optional<size_t> Model::find_param(const std::string& name) const {
     }
   }
   return std::nullopt;
+}
+
+std::optional<size_t> Model::find_role(ParamRole role) const {
+  for (const auto& b : blocks_)
+    for (size_t j = 0; j < b.params.size(); ++j)
+      if (b.params[j].role == role) return b.offset + j;
+  return std::nullopt;
+}
+
+std::string Model::role_name(ParamRole role) const {
+  const auto i = find_role(role);
+  return i ? param_names()[*i] : std::string();
 }
 
 const ParamInfo& Model::param_info(size_t index) const {

@@ -37,6 +37,8 @@ namespace nomoto {
 /// the whole run's optimum as the penalties close). kAuto: single, then
 /// continuity where single collapses, then multiple.
 enum class Shooting { kAuto, kSingle, kMultiple, kContinuity };
+/// "auto", "single", "multiple" or "continuity" (the CLI's and the JSON's word).
+const char* to_string(Shooting s);
 
 struct FitOptions {
   Shooting shooting = Shooting::kAuto;
@@ -137,7 +139,10 @@ struct FitResult {
   int iterations = 0;
   long simulations = 0;
   std::string termination;
-  std::string shooting;              ///< "single" or "multiple (30 s segments)"
+  Shooting shooting = Shooting::kSingle;  ///< as fitted: single, multiple or continuity (never kAuto)
+  /// Ranked on its whole run: single shooting, or continuity (segments
+  /// joined by penalties, judged on the whole run like single shooting).
+  bool whole_run() const { return shooting == Shooting::kSingle || shooting == Shooting::kContinuity; }
   double segment_s = 0.0;
 
   double param(const std::string& full_name) const;

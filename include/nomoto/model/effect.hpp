@@ -17,6 +17,23 @@ namespace nomoto {
 
 /// One named parameter of a base model or an effect, in the unit of its name
 /// (a `_deg` suffix means degrees; otherwise SI).
+/// What a parameter is to the yaw equation, for code that must find one
+/// without knowing the model's layout or its effects' names (the fit's
+/// Norrbin coordinates, its exact-linear path, the diagnosis's starts):
+/// the base model's K, T (T1), T2 and T3, and the effects' parameters the
+/// fit treats specially. kNone for every other (a plugin's, mostly).
+enum class ParamRole {
+  kNone,
+  kGain,              ///< K [1/s]
+  kTimeConstant,      ///< T of nomoto1, T1 of nomoto2 [s]
+  kSecondTimeConstant,  ///< T2 [s]
+  kLeadTime,          ///< T3 [s]
+  kCubic,             ///< p of T r' + r + p r^3 = K delta [s^2]
+  kRudderBias,        ///< an offset of the rudder the ship responds to [deg]
+  kRudderRate,        ///< the rate of a gear the fit simulates [deg/s]
+  kDelay,             ///< a delay of the measurements [s]
+};
+
 struct ParamInfo {
   std::string name;
   std::string unit;
@@ -40,6 +57,8 @@ struct ParamInfo {
   /// circular mean, never the plain mean (60 and 300 deg are 0, not 180);
   /// NaN: not an angle of that kind (a helm of 0.8 deg is not modulo anything).
   double period = std::numeric_limits<double>::quiet_NaN();
+  /// What it is to the yaw equation (ParamRole); kNone: nothing special.
+  ParamRole role = ParamRole::kNone;
 };
 
 /// What a fit knows about the data before it starts: equation-error
@@ -190,7 +209,7 @@ using EffectFactory = std::unique_ptr<Effect> (*)();
 /// The version of this interface a plugin was compiled against
 /// (plugin.hpp); bumped whenever Effect, ParamInfo, DataSummary,
 /// YawCoefficients or Signals change layout.
-constexpr int kEffectAbiVersion = 6;
+constexpr int kEffectAbiVersion = 7;  // 7: ParamInfo::role
 
 /// Registers a factory under its effect's name(); returns true.
 bool register_effect(EffectFactory factory);

@@ -51,6 +51,12 @@ class Model {
   /// Index of "block.param" or of a bare base-model name such as "K"; nullopt if absent.
   std::optional<size_t> find_param(const std::string& name) const;
   const ParamInfo& param_info(size_t index) const;
+  /// Index of the first parameter with `role` (ParamInfo::role); nullopt if
+  /// none has it. The fit and the diagnosis find K, T, p, the bias, the
+  /// gear's rate and the delay this way, never by position or by name.
+  std::optional<size_t> find_role(ParamRole role) const;
+  /// The full name of that parameter ("" if none).
+  std::string role_name(ParamRole role) const;
 
   /// Coefficients of the yaw equation for parameters `p` and signals `s`.
   YawCoefficients coefficients(const std::vector<double>& p, const Signals& s,

@@ -18,6 +18,7 @@ class CubicYaw final : public Effect {
   }
   std::vector<ParamInfo> params() const override {
     ParamInfo p{"p", "s^2", -1e9, 1e9, 0.0, "cubic yaw coefficient, r in rad/s"};
+    p.role = ParamRole::kCubic;
     p.null_value = 0.0;
     return {p};
   }

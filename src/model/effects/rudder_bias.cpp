@@ -17,6 +17,7 @@ class RudderBias final : public Effect {
   }
   std::vector<ParamInfo> params() const override {
     ParamInfo b{"bias_deg", "deg", -35.0, 35.0, 0.0, "rudder offset the ship responds to"};
+    b.role = ParamRole::kRudderBias;
     b.scale = 1.0;
     b.null_value = 0.0;
     b.per_file = true;  // runs in different wind or current: each its own neutral rudder

@@ -18,6 +18,7 @@ class RudderRateLimit final : public Effect {
   }
   std::vector<ParamInfo> params() const override {
     ParamInfo p{"rate_degps", "deg/s", 1e-3, 1e4, 2.32, "maximum rudder rate"};
+    p.role = ParamRole::kRudderRate;
     p.scale = 1.0;  // no null value: a rate limit vanishes only at infinite rate
     return {p};
   }

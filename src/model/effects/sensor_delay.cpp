@@ -11,6 +11,7 @@ class SensorDelay final : public Effect {
   }
   std::vector<ParamInfo> params() const override {
     ParamInfo p{"delay_s", "s", 0.0, 60.0, 0.0, "measurement delay"};
+    p.role = ParamRole::kDelay;
     p.scale = 1.0;
     p.null_value = 0.0;
     return {p};

@@ -1,0 +1,106 @@
+// The fit's reported values and standard errors (fit_covariance.hpp): a
+// per-file parameter's value over the files (an angle's circular mean), the
+// covariance from the Jacobian inflated by the residual's colour, and K, T,
+// p from Norrbin's coordinates by the delta method.
+#include "fit_covariance.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "nomoto/ident/least_squares.hpp"
+
+namespace nomoto::ident_detail {
+
+void per_file_values(const Problem& P, const std::vector<double>& pfv, std::vector<double>* mp_out, FitResult* out) {
+  FitResult& R = *out;
+  std::vector<double>& mp = *mp_out;
+  const size_t npf = P.pf.size();
+  // a per-file parameter is reported as its mean over the files; an angle
+  // modulo a period (a phase) wrapped, each file's and their circular mean
+  for (size_t k = 0; k < npf; ++k) {
+    const double period = P.model.param_info(P.pf[k]).period;
+    if (std::isfinite(period) && period > 0) {
+      double c = 0, sn = 0;
+      for (size_t f = 0; f < P.files.size(); ++f) {
+        const double a = 2 * M_PI * pfv[f * npf + k] / period;
+        c += std::cos(a), sn += std::sin(a);
+        double& v = R.files[f].per_file_values[k];
+        v = std::fmod(v, period);
+        if (v < 0) v += period;
+      }
+      double m = std::atan2(sn, c) * period / (2 * M_PI);
+      if (m < 0) m += period;
+      mp[P.pf[k]] = m;
+      continue;
+    }
+    double s = 0;
+    for (size_t f = 0; f < P.files.size(); ++f) s += pfv[f * npf + k];
+    mp[P.pf[k]] = s / static_cast<double>(P.files.size());
+  }
+}
+
+void standard_errors(const Problem& P, const Eigen::VectorXd& res, const Eigen::MatrixXd& J,
+                     const std::vector<FileFit>& per_file, const std::vector<double>& mp, FitResult* out) {
+  FitResult& R = *out;
+  const FitOptions& opt = P.opt;
+  const size_t npf = P.pf.size();
+  const Eigen::Index N = res.size(), Pn = static_cast<Eigen::Index>(P.ntheta());
+  // The heading residual's colour (whole runs of a model that misses an
+  // effect are far from white) shrinks the information in N samples.
+  const bool errors = opt.standard_errors && (!P.free.empty() || npf > 0);
+  if (errors) {
+    std::vector<double> e;
+    double fac_sum = 0;
+    size_t fac_n = 0;
+    size_t at = 0;
+    for (size_t f = 0; f < P.files.size() && f < per_file.size(); ++f) {
+      const size_t stride = P.files[f].has_r ? 2 : 1;
+      e.clear();
+      for (size_t i = 0; i < per_file[f].samples && at < static_cast<size_t>(res.size()); ++i, at += stride)
+        e.push_back(res(static_cast<Eigen::Index>(at)));
+      at += P.extra[f];  // (continuity rows follow a file's samples)
+      fac_sum += autocorrelation_factor(e) * static_cast<double>(e.size());
+      fac_n += e.size();
+    }
+    R.stderr_inflation = fac_n ? std::sqrt(std::max(1.0, fac_sum / static_cast<double>(fac_n))) : 1.0;
+  }
+  if (errors && Pn > 0 && N > Pn && J.rows() == N) {
+    const double s2 = res.squaredNorm() / static_cast<double>(N - Pn);
+    const Covariance cov = covariance_from_jacobian(J, s2);
+    const double g = R.stderr_inflation;
+    for (size_t j = 0; j < P.free.size(); ++j) R.stderr_[P.free[j]] = g * std::sqrt(std::max(0.0, cov.cov(j, j)));
+    for (size_t k = 0; k < npf; ++k) {
+      double v = 0;  // variance of the mean: (1/n^2) sum_ij C_ij over the files' values
+      for (size_t f = 0; f < P.files.size(); ++f) {
+        const double cf = cov.cov(P.th_pf(f, k), P.th_pf(f, k));
+        R.files[f].per_file_stderr[k] = g * std::sqrt(std::max(0.0, cf));
+        for (size_t h = 0; h < P.files.size(); ++h) v += cov.cov(P.th_pf(f, k), P.th_pf(h, k));
+      }
+      const double n = static_cast<double>(P.files.size());
+      R.stderr_[P.pf[k]] = g * std::sqrt(std::max(0.0, v)) / n;
+    }
+    for (size_t j = 0; j < P.free.size(); ++j)
+      R.fitted_z[P.free[j]] = mp[P.free[j]] / R.stderr_[P.free[j]];
+    if (P.norrbin.on()) {
+      // K, T, p from u, v, w by the delta method (the z's stay Norrbin's:
+      // p/T vanishes exactly where p does, and is what the data determine)
+      const Norrbin& nb = P.norrbin;
+      auto at = [&](int i) { return std::find(P.free.begin(), P.free.end(), static_cast<size_t>(i)) - P.free.begin(); };
+      const Eigen::Index ju = at(nb.iT), jv = at(nb.iK), jw = at(nb.ip);
+      Eigen::Matrix3d C;
+      const Eigen::Index js[3] = {ju, jv, jw};
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) C(a, b) = g * g * cov.cov(js[a], js[b]);
+      const double u = Norrbin::guard(mp[nb.iT]), v = mp[nb.iK], w = mp[nb.ip];
+      Eigen::Matrix3d G;  // rows K, T, p; columns u, v, w
+      G << -v / (u * u), 1.0 / u, 0.0, -1.0 / (u * u), 0.0, 0.0, -w / (u * u), 0.0, 1.0 / u;
+      const Eigen::Matrix3d V = G * C * G.transpose();
+      R.stderr_[nb.iK] = std::sqrt(std::max(0.0, V(0, 0)));
+      R.stderr_[nb.iT] = std::sqrt(std::max(0.0, V(1, 1)));
+      R.stderr_[nb.ip] = std::sqrt(std::max(0.0, V(2, 2)));
+      R.norrbin = true;
+    }
+  }
+}
+
+}  // namespace nomoto::ident_detail
