@@ -13,9 +13,11 @@
 #include "nomoto/core/stats.hpp"
 #include "nomoto/ident/recording_check.hpp"
 #include "nomoto/model/model.hpp"
+#include "rule.hpp"
 
 namespace nomoto {
 namespace {
+using namespace diagnose_detail;
 
 
 
@@ -335,6 +337,7 @@ struct Ladder {
       c.effect = effect_name;
       c.valid = false;
       c.status = std::string("could not be fitted: ") + ex.what();
+      c.status_kind = FitStatus::kNotFitted;
       c.validation_rms_heading_deg = INFINITY;
       return c;
     }
@@ -414,21 +417,22 @@ struct Ladder {
     // may it be ranked?
     e.valid = true;
     e.status = "ok";
-    auto invalid = [&](const std::string& why) {
-      if (e.valid) e.status = why;
+    e.status_kind = FitStatus::kOk;
+    auto invalid = [&](FitStatus kind, const std::string& why) {
+      if (e.valid) e.status = why, e.status_kind = kind;
       e.valid = false;
     };
-    if (!e.fit.converged) invalid("failed fit: " + e.fit.termination);
+    if (!e.fit.converged) invalid(FitStatus::kFailedFit, "failed fit: " + e.fit.termination);
     // (continuity: multiple shooting joined by penalties, judged on the whole run like single shooting)
     if (!e.fit.whole_run())
-      invalid("the fit switched to multiple shooting (the whole-run simulation collapses or diverges): "
+      invalid(FitStatus::kMultipleShooting, "the fit switched to multiple shooting (the whole-run simulation collapses or diverges): "
               "not ranked on its segment-wise error");
-    if (!std::isfinite(e.fit.sim_rms_heading_deg)) invalid("the whole-run simulation diverges");
+    if (!std::isfinite(e.fit.sim_rms_heading_deg)) invalid(FitStatus::kDiverges, "the whole-run simulation diverges");
     for (size_t i = 0; i < e.fit.names.size(); ++i)
       if (!e.fit.fixed[i] && !std::isfinite(e.fit.stderr_[i]))
-        invalid("unbounded standard error of " + e.fit.names[i] + ": the data do not determine it");
+        invalid(FitStatus::kUnboundedError, "unbounded standard error of " + e.fit.names[i] + ": the data do not determine it");
     if (parent && e.valid && extends && !shared_from && worse(e.fit))
-      invalid("fits worse than the model it extends (" + fmt(e.rms_heading_deg, 3) + " against " +
+      invalid(FitStatus::kFitsWorse, "fits worse than the model it extends (" + fmt(e.rms_heading_deg, 3) + " against " +
               fmt(parent->rms_heading_deg, 3) + " deg): a failed fit, not a result");
     if (e.valid) validate(&e, stop_above);
     else e.validation_rms_heading_deg = INFINITY;
@@ -524,6 +528,7 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
     L.say("diagnose: the base model " + opt.base + " is not a sound fit: " + current.status);
   current.accepted = true;
   current.verdict = "base model";
+  current.verdict_class = VerdictClass::kBase;
   D.base = current;
   D.accepted_path.push_back(current);
   std::vector<std::string> in_model;
@@ -566,10 +571,7 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
     }
     // a validation error above this fails the rule (10 % below the current
     // model's, explaining at least the noise): the held-out fits stop there
-    const double pass_below =
-        std::min(current.validation_rms_heading_deg * (1.0 - opt.margin),
-                 std::sqrt(std::max(0.0, current.validation_rms_heading_deg * current.validation_rms_heading_deg -
-                                             D.noise_deg * D.noise_deg)));
+    const double pass_below = pass_below_deg(current.validation_rms_heading_deg, D.noise_deg, opt.margin);
     parallel_for(jobs.size(), [&](size_t j) {
       {
         Evaluation c = L.try_candidate(spec_plus(current.model, jobs[j].first), jobs[j].first, jobs[j].second,
@@ -586,39 +588,38 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
     std::vector<int> pass;
     for (size_t i = 0; i < S.candidates.size(); ++i) {
       auto& c = S.candidates[i];
-      if (!c.valid) {
-        c.verdict = "not ranked: " + c.status;
-        if (c.status.rfind("unbounded standard error", 0) == 0) {
-          bool listed = false;
-          for (const auto& u : D.untestable) listed = listed || u.effect == c.effect;
-          if (!listed)
-            D.untestable.push_back({c.effect, "the campaign does not excite it (" + c.status + ")"});
-        }
-        continue;
+      c.verdict_class = judge(c, cur, noise, opt.margin);
+      switch (c.verdict_class) {
+        case VerdictClass::kNotRanked:
+          c.verdict = "not ranked: " + c.status;
+          if (c.status_kind == FitStatus::kUnboundedError) {
+            bool listed = false;
+            for (const auto& u : D.untestable) listed = listed || u.effect == c.effect;
+            if (!listed) D.untestable.push_back({c.effect, "the campaign does not excite it (" + c.status + ")"});
+          }
+          break;
+        case VerdictClass::kNotBetter:
+          c.verdict = L.judged() + " error " + validation_in_words(c, files.size()) + " is not " +
+                      fmt(100 * opt.margin, 3) + " % below " + fmt(cur, 3) + " deg";
+          break;
+        case VerdictClass::kBelowNoise:
+          c.verdict = "explains a heading error of " + std::string(c.validation_stopped ? "at most " : "") +
+                      fmt(explained_deg(cur, c.validation_rms_heading_deg), 3) +
+                      " deg RMS, less than the heading noise " + fmt(noise, 3) +
+                      " deg: statistically visible, physically negligible";
+          break;
+        case VerdictClass::kVanishes:
+          c.verdict = "its parameters sit where the effect vanishes: the same model as " + current.label +
+                      ", a lower error only from a different local minimum of the fit";
+          break;
+        case VerdictClass::kNotSignificant:
+          c.verdict = "not significant: Wald " + fmt(c.wald, 3) + " below the chi-square threshold " +
+                      fmt(c.wald_threshold, 3);
+          break;
+        default:
+          c.verdict_class = VerdictClass::kNone;  // (set below: accepted, outranked or tied)
+          pass.push_back(static_cast<int>(i));
       }
-      const bool better = c.validation_rms_heading_deg < cur * (1.0 - opt.margin);
-      if (!better) {
-        c.verdict = L.judged() + " error " + validation_in_words(c, files.size()) + " is not " + fmt(100 * opt.margin, 3) +
-                    " % below " + fmt(cur, 3) + " deg";
-        continue;
-      }
-      const double explained = std::sqrt(std::max(0.0, cur * cur - c.validation_rms_heading_deg * c.validation_rms_heading_deg));
-      if (explained < noise) {
-        c.verdict = "explains a heading error of " + std::string(c.validation_stopped ? "at most " : "") + fmt(explained, 3) +
-                    " deg RMS, less than the heading noise " +
-                    fmt(noise, 3) + " deg: statistically visible, physically negligible";
-        continue;
-      }
-      if (c.vanishes) {
-        c.verdict = "its parameters sit where the effect vanishes: the same model as " + current.label +
-                    ", a lower error only from a different local minimum of the fit";
-        continue;
-      }
-      if (!c.significant) {
-        c.verdict = "not significant: Wald " + fmt(c.wald, 3) + " below the chi-square threshold " + fmt(c.wald_threshold, 3);
-        continue;
-      }
-      pass.push_back(static_cast<int>(i));
     }
     if (pass.empty()) {
       // A pair that only together explains the data: the best candidate that
@@ -629,13 +630,10 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
       int lone = -1;
       for (size_t i = 0; i < S.candidates.size(); ++i) {
         const auto& c = S.candidates[i];
-        if (!c.valid || c.significant || c.vanishes || !std::isfinite(c.wald)) continue;
-        const double ex = std::sqrt(std::max(0.0, cur * cur - c.validation_rms_heading_deg * c.validation_rms_heading_deg));
-        if (c.validation_rms_heading_deg < cur * (1.0 - opt.margin) && ex >= noise &&
+        if (fails_only_on_significance(c, cur, noise, opt.margin) &&
             (lone < 0 || c.validation_rms_heading_deg < S.candidates[lone].validation_rms_heading_deg))
           lone = static_cast<int>(i);
       }
-      int paired = -1;
       if (lone >= 0) {
         const Evaluation A = S.candidates[lone];
         std::vector<std::pair<std::string, bool>> partners;
@@ -648,54 +646,52 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
           pairs[j] = L.try_candidate(spec_plus(A.model, partners[j].first), partners[j].first, partners[j].second, &A,
                                      false, pass_below);
         });
+        std::vector<int> together;  // the pairs that pass the whole rule
         for (size_t j = 0; j < pairs.size(); ++j) {
           auto& P = pairs[j];
-          if (!P.valid) {
-            P.verdict = "not ranked: " + P.status;
-            continue;
-          }
           Evaluation withA = P;  // A's parameters in the pair's fit
-          L.judge_significance(withA, Model::parse(P.model), *make_effect(A.effect), A.effect);
-          const double ex =
-              std::sqrt(std::max(0.0, cur * cur - P.validation_rms_heading_deg * P.validation_rms_heading_deg));
-          if (!(P.validation_rms_heading_deg < cur * (1.0 - opt.margin)) || ex < noise) {
-            P.verdict = "together with " + A.effect + ": " + L.judged() + " error " + validation_in_words(P, files.size()) +
-                        " is not " + fmt(100 * opt.margin, 3) + " % below " + fmt(cur, 3) + " deg";
-          } else if (P.vanishes || withA.vanishes) {
-            P.verdict = "together with " + A.effect + ": an effect sits where it vanishes";
-          } else if (!P.significant || !withA.significant) {
-            P.verdict = "together with " + A.effect + ": not significant (Wald " + fmt(withA.wald, 3) + " and " +
-                        fmt(P.wald, 3) + ")";
-          } else {  // passes the whole rule together
-            if (paired < 0 || P.validation_rms_heading_deg < pairs[paired].validation_rms_heading_deg)
-              paired = static_cast<int>(j);
-            P.verdict = "accepted together with " + A.effect + ": " + L.judged() + " " + fmt(cur, 3) + " -> " +
-                        fmt(P.validation_rms_heading_deg, 3) + " deg, Wald " + fmt(withA.wald, 3) + " (" + A.effect +
-                        ") and " + fmt(P.wald, 3) + " (" + P.effect + ") >= " + fmt(P.wald_threshold, 3);
+          if (P.valid) L.judge_significance(withA, Model::parse(P.model), *make_effect(A.effect), A.effect);
+          P.verdict_class = judge_pair(P, withA, cur, noise, opt.margin);
+          switch (P.verdict_class) {
+            case VerdictClass::kNotRanked:
+              P.verdict = "not ranked: " + P.status;
+              break;
+            case VerdictClass::kNotBetter:
+              P.verdict = "together with " + A.effect + ": " + L.judged() + " error " +
+                          validation_in_words(P, files.size()) + " is not " + fmt(100 * opt.margin, 3) +
+                          " % below " + fmt(cur, 3) + " deg";
+              break;
+            case VerdictClass::kVanishes:
+              P.verdict = "together with " + A.effect + ": an effect sits where it vanishes";
+              break;
+            case VerdictClass::kNotSignificant:
+              P.verdict = "together with " + A.effect + ": not significant (Wald " + fmt(withA.wald, 3) + " and " +
+                          fmt(P.wald, 3) + ")";
+              break;
+            default:  // passes the whole rule together
+              together.push_back(static_cast<int>(j));
+              P.verdict = "accepted together with " + A.effect + ": " + L.judged() + " " + fmt(cur, 3) + " -> " +
+                          fmt(P.validation_rms_heading_deg, 3) + " deg, Wald " + fmt(withA.wald, 3) + " (" +
+                          A.effect + ") and " + fmt(P.wald, 3) + " (" + P.effect + ") >= " + fmt(P.wald_threshold, 3);
           }
         }
         // ties, as in a step: within the margin of the best pair, the one adding fewer parameters
-        if (paired >= 0) {
-          int lean = paired;
-          for (size_t j = 0; j < pairs.size(); ++j)
-            if (pairs[j].verdict.rfind("accepted", 0) == 0 &&
-                pairs[j].validation_rms_heading_deg * (1.0 - opt.margin) <= pairs[paired].validation_rms_heading_deg &&
-                pairs[j].added_parameters < pairs[lean].added_parameters)
-              lean = static_cast<int>(j);
-          paired = lean;
-        }
-        for (size_t j = 0; j < pairs.size(); ++j)
-          if (static_cast<int>(j) != paired && pairs[j].verdict.rfind("accepted", 0) == 0)
+        const int paired = choose(pairs, together, opt.margin).chosen;
+        for (int j : together)
+          if (j != paired) {
+            pairs[j].verdict_class = VerdictClass::kOutranked;
             pairs[j].verdict = "passes the rule together with " + A.effect + ", but " + pairs[paired].label +
                                (pairs[j].added_parameters > pairs[paired].added_parameters
                                     ? " is as good with fewer parameters"
                                     : " validates better");
+          }
         if (paired >= 0) {
           S.candidates[lone].verdict += "; alone, but with a partner it is accepted below";
           const size_t at = S.candidates.size();
           for (auto& P : pairs) S.candidates.push_back(std::move(P));
           auto& c = S.candidates[at + paired];
           c.accepted = true;
+          c.verdict_class = VerdictClass::kAccepted;
           c.added_parameters += A.added_parameters;
           S.accepted = static_cast<int>(at + paired);
           L.say("diagnose: accepted " + c.label);
@@ -720,22 +716,9 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
       D.steps.push_back(std::move(S));
       break;
     }
-    int best = pass[0];
-    for (int i : pass)
-      if (S.candidates[i].validation_rms_heading_deg < S.candidates[best].validation_rms_heading_deg) best = i;
-    // ties: the best does not beat them by the margin; parsimony decides
-    std::vector<int> tied;
-    for (int i : pass)
-      if (S.candidates[i].validation_rms_heading_deg * (1.0 - opt.margin) <= S.candidates[best].validation_rms_heading_deg)
-        tied.push_back(i);
-    int chosen = best;
-    for (int i : tied) {
-      const auto& a = S.candidates[i];
-      const auto& b = S.candidates[chosen];
-      if (a.added_parameters < b.added_parameters ||
-          (a.added_parameters == b.added_parameters && a.validation_rms_heading_deg < b.validation_rms_heading_deg))
-        chosen = i;
-    }
+    const Choice choice = choose(S.candidates, pass, opt.margin);
+    const int chosen = choice.chosen;
+    const std::vector<int>& tied = choice.tied;
     for (int i : tied) {
       if (i == chosen || S.candidates[i].effect == S.candidates[chosen].effect) continue;
       Indistinguishable x{S.candidates[chosen].label, S.candidates[i].label, ""};
@@ -751,13 +734,15 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
                   std::to_string(S.candidates[chosen].added_parameters) + " against " +
                   std::to_string(S.candidates[i].added_parameters) + ") is kept";
       D.indistinguishable.push_back(x);
+      S.candidates[i].verdict_class = VerdictClass::kTiedMoreParameters;
       S.candidates[i].verdict = "as good as " + S.candidates[chosen].label + " but adds more parameters";
     }
     for (int i : pass)
-      if (i != chosen && S.candidates[i].verdict.empty())
-        S.candidates[i].verdict = "passes the rule, but " + S.candidates[chosen].label + (L.files.size() < 2 ? " fits better" : " validates better");
+      if (i != chosen && S.candidates[i].verdict_class == VerdictClass::kNone)
+        S.candidates[i].verdict_class = VerdictClass::kOutranked, S.candidates[i].verdict = "passes the rule, but " + S.candidates[chosen].label + (L.files.size() < 2 ? " fits better" : " validates better");
     auto& c = S.candidates[chosen];
     c.accepted = true;
+    c.verdict_class = VerdictClass::kAccepted;
     c.verdict = "accepted: " + L.judged() + " " + fmt(cur, 3) + " -> " + fmt(c.validation_rms_heading_deg, 3) + " deg" +
                 (std::isfinite(c.wald) ? ", Wald " + fmt(c.wald, 3) + " >= " + fmt(c.wald_threshold, 3) : std::string(", no parameter to test: " + L.judged() + " alone"));
     S.accepted = chosen;
@@ -817,15 +802,18 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
       c.effect = smaller[j].second.empty() ? left_out[k - 1] : smaller[j].second;
       c.form = smaller[j].second.empty() ? "left out" : "shared";
       if (!c.valid) {
+        c.verdict_class = VerdictClass::kNotRanked;
         c.verdict = what + ": not ranked: " + c.status;
         continue;
       }
       const double cur = current.validation_rms_heading_deg;
-      if (cur < c.validation_rms_heading_deg * (1.0 - opt.margin)) {
+      if (still_needed(cur, c.validation_rms_heading_deg, opt.margin)) {
+        c.verdict_class = VerdictClass::kStillNeeded;
         c.verdict = what + ": " + current.label + " validates 10 % better (" + fmt(cur, 3) + " deg against " +
                     validation_in_words(c, files.size(), "it is worse either way") + "): still needed";
         continue;
       }
+      c.verdict_class = VerdictClass::kNotWorse;
       c.verdict = what + ": not 10 % worse than " + current.label + " (" + fmt(cur, 3) + " deg)";
       if (keep < 0 || c.validation_rms_heading_deg < B.candidates[keep].validation_rms_heading_deg)
         keep = static_cast<int>(j);
@@ -833,6 +821,7 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
     if (keep >= 0) {
       auto& c = B.candidates[keep];
       c.accepted = true;
+      c.verdict_class = VerdictClass::kAccepted;
       c.verdict += ": the smaller model is kept";
       B.accepted = keep;
       if (c.form == "left out")

@@ -301,7 +301,7 @@ void analyse_residuals(const std::vector<TimeSeries>& files, const FitResult& fi
     double u0 = 0;
     if (ts.has_speed()) u0 = ts.speed_mps.front();
     for (size_t i = 0; i < ts.size(); ++i) {
-      const double rad = r[i] * kRad;
+      const double rad = deg_to_rad(r[i]);
       erate.push_back(es[i]);
       r3.push_back(rad * rad * rad);
       rr.push_back(rad * std::abs(rad));

@@ -49,9 +49,9 @@ double GearSegment::rate_at(double t) const {
 
 SteeringGear::SteeringGear(const GearParams& params, double delta0_rad, double t0)
     : params_(params),
-      max_rad_(params.max_deg * kRad),
-      rate_radps_(params.rate_degps * kRad),
-      deadzone_rad_(params.deadzone_deg * kRad) {
+      max_rad_(deg_to_rad(params.max_deg)),
+      rate_radps_(deg_to_rad(params.rate_degps)),
+      deadzone_rad_(deg_to_rad(params.deadzone_deg)) {
   reset(t0, delta0_rad);
 }
 

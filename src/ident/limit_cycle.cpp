@@ -45,7 +45,7 @@ SimulatedCycle simulate_limit_cycle(const Ship& ship, double psi_star, double de
       hi = std::max(hi, res.series.heading_deg[i]);
       lo = std::min(lo, res.series.heading_deg[i]);
     }
-  c.amplitude_rad = 0.5 * (hi - lo) * kRad;
+  c.amplitude_rad = deg_to_rad(0.5 * (hi - lo));
   c.omega = 2 * M_PI / period;
   try {
     const auto z = analyse_zigzag(res.series);

@@ -49,9 +49,9 @@ NonlinearLoop loop_of_ship(const Ship& ship, double dt, double* p) {
   double cubic = 0.0;
   l.ship = ship_indices(ship, &cubic);
   if (p) *p = cubic;
-  l.max_rad = gear.max_deg * kRad;
-  l.rate_radps = gear.rate_degps * kRad;
-  l.backlash_rad = gear.deadzone_deg * kRad;
+  l.max_rad = deg_to_rad(gear.max_deg);
+  l.rate_radps = deg_to_rad(gear.rate_degps);
+  l.backlash_rad = deg_to_rad(gear.deadzone_deg);
   l.lag_s = gear.lag_s;
   l.dt = dt;
   l.sensor_delay_s = ship.model.sensor_delay_s(ship.params);
@@ -276,9 +276,9 @@ Agreement judge_prediction(const std::vector<PredictedCycle>& cycles, const Simu
   const PredictedCycle* nearest = nullptr;  // the stable cycle nearest the simulated one
   for (const auto& c : cycles) {
     if (!c.stable) continue;
-    const double a = c.amplitude_rad * kDeg;
+    const double a = rad_to_deg(c.amplitude_rad);
     if (!nearest || std::abs(std::log(a / std::max(sim.amplitude_deg, 1e-9))) <
-                        std::abs(std::log(nearest->amplitude_rad * kDeg / std::max(sim.amplitude_deg, 1e-9))))
+                        std::abs(std::log(rad_to_deg(nearest->amplitude_rad) / std::max(sim.amplitude_deg, 1e-9))))
       nearest = &c;
   }
   Agreement g;
@@ -289,7 +289,7 @@ Agreement judge_prediction(const std::vector<PredictedCycle>& cycles, const Simu
                  num(sim.period_s, "%.1f") + " s) but the describing function predicts no limit cycle";
       return g;
     }
-    const double a = nearest->amplitude_rad * kDeg;
+    const double a = rad_to_deg(nearest->amplitude_rad);
     const double ea = a / sim.amplitude_deg - 1.0, ep = nearest->period_s / sim.period_s - 1.0;
     if (std::abs(ea) > 0.25 || std::abs(ep) > 0.20) {
       g.agrees = false;
@@ -303,7 +303,7 @@ Agreement judge_prediction(const std::vector<PredictedCycle>& cycles, const Simu
   if (nearest) {
     g.agrees = false;
     g.reason = "the describing function predicts a limit cycle (" +
-               num(nearest->amplitude_rad * kDeg, "%.3f") + " deg, " + num(nearest->period_s, "%.1f") +
+               num(rad_to_deg(nearest->amplitude_rad), "%.3f") + " deg, " + num(nearest->period_s, "%.1f") +
                " s) but the simulation started near it does not oscillate periodically";
   }
   return g;

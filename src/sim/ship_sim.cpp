@@ -109,8 +109,8 @@ void ShipSimulator::advance_to(double t) {
     update_state();
     if (!std::isfinite(state_.psi) || std::abs(state_.r) > max_yaw_rate_radps) {
       std::ostringstream o;
-      o << "the ship diverged at t = " << tret << " s: yaw rate " << state_.r * kDeg
-        << " deg/s exceeds " << max_yaw_rate_radps * kDeg
+      o << "the ship diverged at t = " << tret << " s: yaw rate " << rad_to_deg(state_.r)
+        << " deg/s exceeds " << rad_to_deg(max_yaw_rate_radps)
         << " deg/s (a course-unstable ship left uncontrolled?)";
       throw SolverError(o.str(), tret);
     }

@@ -69,6 +69,33 @@ struct DiagnoseOptions {
   std::function<void(size_t done, size_t planned, const std::string& model)> on_fit;
 };
 
+/// Why a candidate's fit may not be ranked (Evaluation::status says it in words).
+enum class FitStatus {
+  kOk,
+  kNotFitted,          ///< the fit threw (a model that cannot be built on these data)
+  kFailedFit,          ///< Levenberg-Marquardt did not converge
+  kMultipleShooting,   ///< the fit fell back to multiple shooting: no whole-run error to rank
+  kDiverges,           ///< the whole-run simulation diverges
+  kUnboundedError,     ///< a parameter's standard error is unbounded: the data do not determine it
+  kFitsWorse,          ///< fits worse than the model it extends, which it holds: a failed fit
+};
+
+/// What the rule made of a candidate (Evaluation::verdict says it in words).
+enum class VerdictClass {
+  kNone,
+  kBase,             ///< the base model
+  kAccepted,         ///< accepted (alone, or with a partner: accepted_together)
+  kNotRanked,        ///< its fit may not be ranked (FitStatus)
+  kNotBetter,        ///< not `margin` below the current model's validation error
+  kBelowNoise,       ///< explains less heading error than the noise
+  kVanishes,         ///< its parameters sit where the effect vanishes
+  kNotSignificant,   ///< Wald statistic below the chi-square threshold
+  kOutranked,        ///< passes the rule, but another validates better
+  kTiedMoreParameters,  ///< as good as the chosen one, with more parameters
+  kStillNeeded,      ///< backward step: the final model validates `margin` better than it
+  kNotWorse,         ///< backward step: not `margin` worse than the final model
+};
+
 /// One model judged.
 struct Evaluation {
   std::string model;                  ///< spec
@@ -87,6 +114,7 @@ struct Evaluation {
   size_t validation_files_done = 0;
   bool valid = false;                 ///< may be ranked (see status)
   std::string status;                 ///< "ok" or why it may not win
+  FitStatus status_kind = FitStatus::kNotFitted;
   size_t added_parameters = 0;
   double wald = NAN, wald_threshold = NAN;  ///< NaN: judged on validation alone
   bool significant = false;
@@ -94,6 +122,7 @@ struct Evaluation {
   bool vanishes = false;
   bool accepted = false;
   std::string verdict;                ///< why accepted or not, in words
+  VerdictClass verdict_class = VerdictClass::kNone;
   int fits = 0;                       ///< fits and evaluations it took
 };
 

@@ -22,7 +22,7 @@ struct FrequencyPoint {
   std::string source;            ///< sine | impulse | limit_cycle
   std::string file;
   double gain() const { return std::abs(H); }
-  double phase_deg() const { return std::arg(H) * kDeg; }
+  double phase_deg() const { return rad_to_deg(std::arg(H)); }
 };
 
 /// The steady harmonic response of a record with a periodic rudder (sinusoidal

@@ -48,7 +48,7 @@ struct NonlinearLoop {
   double tau = 0.0;                          ///< dead band low-pass [s]
   double kp = 0.0, ki = 0.0, kd = 0.0;      ///< PID
   // gear
-  double max_rad = 35.0 * kRad, rate_radps = INFINITY, backlash_rad = 0.0, lag_s = 0.0;
+  double max_rad = deg_to_rad(35.0), rate_radps = INFINITY, backlash_rad = 0.0, lag_s = 0.0;
   // the loop
   double dt = 0.1;              ///< control period: a hold of dt/2 delay
   double sensor_delay_s = 0.0;

@@ -37,7 +37,7 @@ struct LoopOptions {
   double setpoint_deg = std::numeric_limits<double>::quiet_NaN();  ///< default: heading0
   Switching switching = Switching::kSampled;
   IntegratorOptions integrator;
-  double max_yaw_rate_degps = kDivergedYawRateRadps * kDeg;  ///< divergence guard
+  double max_yaw_rate_degps = rad_to_deg(kDivergedYawRateRadps);  ///< divergence guard
 };
 
 struct LoopStats {

@@ -38,7 +38,7 @@ class CubicYaw final : public Effect {
   }
   std::string untestable(const DataSummary& d) const override {
     // p r^3 against r: below 0.05 deg/s the cubic term cannot be told from the linear one
-    if (d.max_abs_yaw_rate_radps < 0.05 * kRad)
+    if (d.max_abs_yaw_rate_radps < deg_to_rad(0.05))
       return "the yaw rate never exceeds 0.05 deg/s: the cubic term is not excited";
     return {};
   }

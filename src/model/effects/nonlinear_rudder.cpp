@@ -28,7 +28,7 @@ class NonlinearRudder final : public Effect {
   std::string untestable(const DataSummary& d) const override {
     // below 25 deg sin(delta) is within 3 % of delta and a rudder does not stall:
     // what bends a turn there is the hull's damping (cubic_yaw), not the rudder's lift
-    if (d.max_abs_rudder_rad < 25.0 * kRad)
+    if (d.max_abs_rudder_rad < deg_to_rad(25.0))
       return "the rudder never exceeds 25 deg: its lift is linear there within 3 % and it does not stall";
     return {};
   }

@@ -25,7 +25,7 @@ class RudderBias final : public Effect {
   }
   void start(const DataSummary& d, double* p) const override { p[0] = d.bias0_deg; }
   void contribute(YawCoefficients& c, const double* p) const override {
-    c.bias_rad += p[0] * kRad;
+    c.bias_rad += deg_to_rad(p[0]);
   }
 };
 NOMOTO_REGISTER_EFFECT(RudderBias)

@@ -35,7 +35,7 @@ class RudderRateLimit final : public Effect {
     return {};
   }
   double rudder_rate_limit_radps(const double* p) const override {
-    return p[0] * kRad;
+    return deg_to_rad(p[0]);
   }
 };
 NOMOTO_REGISTER_EFFECT(RudderRateLimit)

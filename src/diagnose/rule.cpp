@@ -1,0 +1,68 @@
+// The acceptance rule (rule.hpp): README "The rule", docs/diagnosis.md.
+#include "rule.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace nomoto::diagnose_detail {
+
+double explained_deg(double current_deg, double candidate_deg) {
+  return std::sqrt(std::max(0.0, current_deg * current_deg - candidate_deg * candidate_deg));
+}
+
+double pass_below_deg(double current_deg, double noise_deg, double margin) {
+  return std::min(current_deg * (1.0 - margin),
+                  std::sqrt(std::max(0.0, current_deg * current_deg - noise_deg * noise_deg)));
+}
+
+bool lowers_enough(double current_deg, double candidate_deg, double noise_deg, double margin) {
+  return candidate_deg < current_deg * (1.0 - margin) && explained_deg(current_deg, candidate_deg) >= noise_deg;
+}
+
+VerdictClass judge(const Evaluation& c, double current_deg, double noise_deg, double margin) {
+  if (!c.valid) return VerdictClass::kNotRanked;
+  if (!(c.validation_rms_heading_deg < current_deg * (1.0 - margin))) return VerdictClass::kNotBetter;
+  if (explained_deg(current_deg, c.validation_rms_heading_deg) < noise_deg) return VerdictClass::kBelowNoise;
+  if (c.vanishes) return VerdictClass::kVanishes;
+  if (!c.significant) return VerdictClass::kNotSignificant;
+  return VerdictClass::kAccepted;
+}
+
+VerdictClass judge_pair(const Evaluation& pair, const Evaluation& first_in_pair, double current_deg,
+                        double noise_deg, double margin) {
+  if (!pair.valid) return VerdictClass::kNotRanked;
+  if (!lowers_enough(current_deg, pair.validation_rms_heading_deg, noise_deg, margin)) return VerdictClass::kNotBetter;
+  if (pair.vanishes || first_in_pair.vanishes) return VerdictClass::kVanishes;
+  if (!pair.significant || !first_in_pair.significant) return VerdictClass::kNotSignificant;
+  return VerdictClass::kAccepted;
+}
+
+bool fails_only_on_significance(const Evaluation& c, double current_deg, double noise_deg, double margin) {
+  return c.valid && !c.significant && !c.vanishes && std::isfinite(c.wald) &&
+         lowers_enough(current_deg, c.validation_rms_heading_deg, noise_deg, margin);
+}
+
+Choice choose(const std::vector<Evaluation>& c, const std::vector<int>& pass, double margin) {
+  Choice out;
+  if (pass.empty()) return out;
+  int best = pass[0];
+  for (int i : pass)
+    if (c[i].validation_rms_heading_deg < c[best].validation_rms_heading_deg) best = i;
+  for (int i : pass)
+    if (c[i].validation_rms_heading_deg * (1.0 - margin) <= c[best].validation_rms_heading_deg) out.tied.push_back(i);
+  out.chosen = best;
+  for (int i : out.tied) {
+    const auto& a = c[i];
+    const auto& b = c[out.chosen];
+    if (a.added_parameters < b.added_parameters ||
+        (a.added_parameters == b.added_parameters && a.validation_rms_heading_deg < b.validation_rms_heading_deg))
+      out.chosen = i;
+  }
+  return out;
+}
+
+bool still_needed(double bigger_deg, double smaller_deg, double margin) {
+  return bigger_deg < smaller_deg * (1.0 - margin);
+}
+
+}  // namespace nomoto::diagnose_detail
