@@ -1,15 +1,8 @@
 // nomoto: the command-line front end. Each verb (apps/verbs/, one file each,
 // registered by name) parses, validates, builds and runs one thing from the
-// library, printing a short report and writing files.
-//
-//   nomoto run      closed loop in process (law or helm programme) or over LCM -> CSV
-//   nomoto indices  Fujino Table 2 hydrodynamic derivatives -> T1', T2', T3', K'
-//   nomoto zigzag   Kempf zigzag analysis, Nomoto eqs. (10)-(15)
-//   nomoto fit      output-error fit of a model spec to recordings
-//   nomoto freq     frequency response points and K, T1, T2, T3
-//   nomoto limit-cycle / kstar   describing function vs simulation, K*, T* (Fujino & Motora)
-//   nomoto setpoint operator's course orders (HEADING_SETPOINT)
-//   nomoto convert  LCM recording -> CSV
+// library, printing a short report and writing files. `nomoto --help` lists
+// the verbs; the README's table of them is checked against it
+// (tests/verbs_test.sh).
 //
 // Exit codes: 0 success (and --help, --version), 2 a usage error or bad input
 // (with a message, and a "did you mean" for a misspelled verb or option), as

@@ -59,6 +59,11 @@ gtest_discover_tests(lcm_log_test PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 nomoto_lcm_test(parity_test)
 
 # The README runs as written (LCM commands inside scripts/netns-run).
+# The README's table of verbs is the set `nomoto --help` lists.
+add_test(NAME cli.verbs_agree_with_readme
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/verbs_test.sh $<TARGET_FILE:nomoto_cli> ${PROJECT_SOURCE_DIR}/README.md)
+set_tests_properties(cli.verbs_agree_with_readme PROPERTIES LABELS unit)
+
 add_test(NAME readme.commands_run_as_written
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/readme_test.sh ${PROJECT_SOURCE_DIR} $<TARGET_FILE_DIR:nomoto_cli>)
 set_tests_properties(readme.commands_run_as_written PROPERTIES LABELS integration TIMEOUT 600)

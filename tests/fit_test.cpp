@@ -41,15 +41,23 @@ std::vector<TimeSeries> campaign(const Ship& ship, unsigned seed, bool commands_
   return out;
 }
 
-void expect_recovered(const FitResult& r, const Ship& truth) {
+/// Recovered: each estimate within 3 of its standard errors of the truth
+/// (the error is honest), and within `rel` of the truth with a standard
+/// error below `rel` of it (so that an inflated standard error cannot
+/// loosen the test: it used to allow 3 se, whatever se was). `rel` is 2 %:
+/// on these campaigns (0.05 deg of heading noise) every parameter comes out
+/// within 0.5 % with errors under 1 %.
+void expect_recovered(const FitResult& r, const Ship& truth, double rel = 0.02) {
   ASSERT_TRUE(r.converged) << r.report();
   const auto names = truth.model.param_names();
   for (size_t i = 0; i < names.size(); ++i) {
-    const double est = r.param(names[i]), se = r.stderr_[i];
+    const double est = r.param(names[i]), se = r.stderr_[i], tol = rel * std::abs(truth.params[i]);
     EXPECT_GT(se, 0.0) << names[i];
     EXPECT_NEAR(est, truth.params[i], 3.0 * se) << names[i] << " = " << est << " +- " << se << " (truth "
                                                  << truth.params[i] << ")\n"
                                                  << r.report();
+    EXPECT_NEAR(est, truth.params[i], tol) << names[i] << " = " << est << " (truth " << truth.params[i] << ")";
+    EXPECT_LT(se, tol) << names[i] << ": standard error " << se << " of " << est;
   }
   EXPECT_LT(r.rms_heading_deg, 0.06) << r.report();  // at the noise level
 }

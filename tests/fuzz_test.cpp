@@ -93,8 +93,16 @@ std::string mutate(std::string s, std::mt19937_64& gen) {
 
 /// Replays the corpus for `target`, then `n` mutations of the seeds; `run`
 /// must return normally or throw a std::exception.
+struct FuzzCounts {
+  long accepted = 0, refused = 0;
+};
+
+/// Runs `run` on the corpus and on n mutations of the seeds: each either
+/// returns (accepted, its checks passed) or throws a std::exception with a
+/// message (refused). The counts let a test check that the reader accepts
+/// what it should: a reader refusing everything passes every check above.
 template <class Run>
-void fuzz(const std::string& target, const std::vector<std::string>& seeds, Run run, long n = count()) {
+FuzzCounts fuzz(const std::string& target, const std::vector<std::string>& seeds, Run run, long n = count()) {
   std::vector<std::string> inputs;
   const fs::path corpus = fs::path(NOMOTO_TEST_DATA_DIR) / "fuzz_corpus" / target;
   if (fs::exists(corpus))
@@ -109,13 +117,27 @@ void fuzz(const std::string& target, const std::vector<std::string>& seeds, Run 
     } catch (const std::exception& ex) {
       ++refused;
       if (std::getenv("NOMOTO_FUZZ_VERBOSE")) std::printf("%s: refused (input of %zu bytes): %s\n", target.c_str(), in.size(), ex.what());
-      ASSERT_GT(std::string(ex.what()).size(), 0u) << target << ": an empty error message";
+      EXPECT_GT(std::string(ex.what()).size(), 0u) << target << ": an empty error message";
     } catch (...) {
-      FAIL() << target << ": input " << i << " threw something that is not a std::exception";
+      ADD_FAILURE() << target << ": input " << i << " threw something that is not a std::exception";
+      return {accepted, refused};
     }
   }
   std::printf("%s: %ld inputs, %ld accepted, %ld refused with a message\n", target.c_str(), accepted + refused,
               accepted, refused);
+  return {accepted, refused};
+}
+
+/// Every seed as given is accepted (and passes `run`'s checks).
+template <class Run>
+void expect_seeds_accepted(const std::vector<std::string>& seeds, Run run) {
+  for (size_t i = 0; i < seeds.size(); ++i) {
+    try {
+      run(seeds[i]);
+    } catch (const std::exception& ex) {
+      ADD_FAILURE() << "seed " << i << " refused: " << ex.what();
+    }
+  }
 }
 
 std::string csv_seed() {
@@ -137,7 +159,7 @@ std::string encoded(M m) {
 }  // namespace
 
 TEST(Fuzz, CsvReader) {
-  fuzz("csv", {csv_seed()}, [](const std::string& text) {
+  auto run = [](const std::string& text) {
     const TimeSeries ts = parse_csv(text, "fuzz.csv");
     // accepted: every column the same length, time strictly increasing and finite
     const size_t n = ts.size();
@@ -148,18 +170,25 @@ TEST(Fuzz, CsvReader) {
       ASSERT_TRUE(std::isfinite(ts.t_s[i]));
       if (i) ASSERT_GT(ts.t_s[i], ts.t_s[i - 1]);
     }
-  });
+  };
+  expect_seeds_accepted({csv_seed()}, run);
+  const FuzzCounts c = fuzz("csv", {csv_seed()}, run);
+  EXPECT_GT(c.accepted, 0) << "a reader that refuses every mutation of a valid file";
 }
 
 TEST(Fuzz, ShipFileLoader) {
   std::vector<std::string> seeds;
   for (const auto& f : {"nomoto_freighter.toml", "fujino_unstable_nonlinear.toml", "nomoto_ship_a.toml"})
     seeds.push_back(slurp(nomoto::test::ship_path(f)));
-  fuzz("ship_file", seeds, [](const std::string& text) {
+  auto run = [](const std::string& text) {
     const Ship s = parse_ship(text, "fuzz.toml");
     ASSERT_EQ(s.params.size(), s.model.num_params());
     for (double v : s.params) ASSERT_TRUE(std::isfinite(v));
-  });
+  };
+  // the ship files themselves load (a loader refusing everything used to pass)
+  expect_seeds_accepted(seeds, run);
+  const FuzzCounts c = fuzz("ship_file", seeds, run);
+  EXPECT_GT(c.accepted, 0) << "a loader that refuses every mutation of a valid ship file";
 }
 
 TEST(Fuzz, MessageDecoders) {

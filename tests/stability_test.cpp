@@ -19,43 +19,46 @@ using namespace nomoto;
 using cd = std::complex<double>;
 
 namespace {
-NonlinearLoop static_chain(NonlinearLoop::Law law) {
+/// The chain of `law` alone: a gear of unlimited travel and rate.
+NonlinearLoop static_chain(const Law& law) {
   NonlinearLoop l;
-  l.law = law;
   l.max_rad = 1e9;
   l.rate_radps = INFINITY;
-  return l;
+  return with_law(l, law);
 }
 double f_sat(double x) {  // (2/pi)(asin x + x sqrt(1 - x^2)), the saturation's DF for x = limit / A <= 1
   return x >= 1 ? 1.0 : (2 / M_PI) * (std::asin(x) + x * std::sqrt(1 - x * x));
 }
 }  // namespace
 
-TEST(DescribingFunction, EachElementMatchesItsClosedForm) {
+// The laws' own elements (Law::element), not a copy of them: each against
+// its closed form.
+TEST(DescribingFunction, EachLawsElementMatchesItsClosedForm) {
   // tolerance 1e-3 relative: 1,024 samples a period of a discontinuous output
   const double w = 0.3;
   {  // relay with hysteresis (Gelb & Vander Velde): 4M/(pi A) (sqrt(1 - (h/A)^2) - j h/A)
-    auto l = static_chain(NonlinearLoop::Law::kRelay);
-    l.delta_star = 10 * kRad, l.psi_star = 2 * kRad;
+    const double delta_star = 10 * kRad, psi_star = 2 * kRad;
+    auto l = static_chain(Hysteresis(delta_star, psi_star, 0.5, 20.0));  // (its filter is its linear part)
+    EXPECT_EQ(chain_threshold(l), psi_star);
     for (double A : {2.5 * kRad, 5 * kRad, 20 * kRad}) {
-      const double r = l.psi_star / A;
-      const cd want = 4 * l.delta_star / (M_PI * A) * cd(std::sqrt(1 - r * r), -r);
+      const double r = psi_star / A;
+      const cd want = 4 * delta_star / (M_PI * A) * cd(std::sqrt(1 - r * r), -r);
       const cd got = chain_describing_function(l, A, w);
       EXPECT_NEAR(std::abs(got - want) / std::abs(want), 0.0, 2e-3) << A;
     }
   }
   {  // dead zone of half-width b, gain k: k (1 - f(b/A))
-    auto l = static_chain(NonlinearLoop::Law::kDeadband);
-    l.band = 1 * kRad, l.gain = 2;
+    const double band = 1 * kRad;
+    auto l = static_chain(Deadband(2.0, band, 20.0));  // (its low-pass is its linear part)
     for (double A : {1.2 * kRad, 3 * kRad, 10 * kRad}) {
-      const double want = 2 * (1 - f_sat(l.band / A));
+      const double want = 2 * (1 - f_sat(band / A));
       const cd got = chain_describing_function(l, A, w);
       EXPECT_NEAR(got.real(), want, 2e-3 * want + 1e-4) << A;
       EXPECT_NEAR(got.imag(), 0.0, 1e-3);
     }
   }
   {  // saturation at the gear's travel (PID element): f(max/A)
-    auto l = static_chain(NonlinearLoop::Law::kPid);
+    auto l = static_chain(Pid(1.5, 0.01, 30));  // (all of it is its linear part)
     l.max_rad = 35 * kRad;
     for (double A : {20 * kRad, 50 * kRad, 200 * kRad}) {
       const cd got = chain_describing_function(l, A, w);
@@ -65,7 +68,7 @@ TEST(DescribingFunction, EachElementMatchesItsClosedForm) {
   }
   {  // backlash of half-width b (unit slope): Re = 1/2 + (1/pi)(asin(1 - 2b/A) + (1 - 2b/A) sqrt(1 - (1 - 2b/A)^2)),
      // Im = -(4 b / (pi A)) (1 - b/A)
-    auto l = static_chain(NonlinearLoop::Law::kPid);
+    auto l = static_chain(Pid(1.5, 0.01, 30));
     l.backlash_rad = 1 * kRad;
     for (double A : {1.5 * kRad, 3 * kRad, 10 * kRad}) {
       const double u = 1 - 2 * l.backlash_rad / A;
@@ -81,11 +84,12 @@ TEST(DescribingFunction, ARateLimitedGearMakesItDependOnFrequency) {
   // a relay through a gear of rate R: the rudder a trapezoid whose ramps take
   // tau = 2 delta* / R; its fundamental is the relay's times sinc(w tau / 2),
   // delayed by tau / 2 (while the rudder reaches delta* within a half period)
-  auto l = static_chain(NonlinearLoop::Law::kRelay);
-  l.delta_star = 10 * kRad, l.psi_star = 2 * kRad, l.max_rad = 35 * kRad, l.rate_radps = 2.32 * kRad;
-  const double tau = 2 * l.delta_star / l.rate_radps;  // 8.6 s
-  const double A = 5 * kRad, r = l.psi_star / A;
-  const cd relay = 4 * l.delta_star / (M_PI * A) * cd(std::sqrt(1 - r * r), -r);
+  const double delta_star = 10 * kRad, psi_star = 2 * kRad;
+  auto l = static_chain(Hysteresis(delta_star, psi_star));
+  l.max_rad = 35 * kRad, l.rate_radps = 2.32 * kRad;
+  const double tau = 2 * delta_star / l.rate_radps;  // 8.6 s
+  const double A = 5 * kRad, r = psi_star / A;
+  const cd relay = 4 * delta_star / (M_PI * A) * cd(std::sqrt(1 - r * r), -r);
   for (double w : {0.05, 0.1, 0.2}) {
     const double x = w * tau / 2;
     const cd want = relay * (std::sin(x) / x) * std::exp(cd(0, -x));
@@ -96,11 +100,47 @@ TEST(DescribingFunction, ARateLimitedGearMakesItDependOnFrequency) {
 }
 
 namespace {
-NonlinearLoop loop_of(const Ship& ship, NonlinearLoop::Law law) {
-  NonlinearLoop l = loop_of_ship(ship, 0.1);
-  l.law = law;
-  return l;
+/// A law of the user's, not the library's: an ideal relay (no hysteresis)
+/// that splits into no linear part and itself as the element.
+class IdealRelay final : public Law {
+ public:
+  explicit IdealRelay(double d) : d_(d) {}
+  std::string name() const override { return "ideal_relay"; }
+  double update(const LawInput& in) override { return in.error > 0 ? -d_ : d_; }
+  void reset() override {}
+  std::unique_ptr<Law> clone() const override { return std::make_unique<IdealRelay>(*this); }
+  std::unique_ptr<Law> element() const override { return clone(); }
+ private:
+  double d_;
+};
+/// And one that does not split at all.
+class Opaque final : public Law {
+ public:
+  std::string name() const override { return "opaque"; }
+  double update(const LawInput& in) override { return -in.error; }
+  void reset() override {}
+  std::unique_ptr<Law> clone() const override { return std::make_unique<Opaque>(*this); }
+};
+}  // namespace
+
+TEST(DescribingFunction, ALawOfTheUsersIsAnalysedThroughItsOwnElement) {
+  // the ideal relay's closed form 4 M / (pi A), from the law's own update()
+  auto l = static_chain(IdealRelay(10 * kRad));
+  for (double A : {1 * kRad, 5 * kRad}) {
+    const cd got = chain_describing_function(l, A, 0.3);
+    EXPECT_NEAR(got.real(), 4 * 10 * kRad / (M_PI * A), 2e-3 * 4 * 10 * kRad / (M_PI * A)) << A;
+    EXPECT_NEAR(got.imag(), 0.0, 1e-3);
+  }
+  try {
+    static_chain(Opaque());
+    FAIL() << "a law with no element was analysed";
+  } catch (const std::invalid_argument& ex) {
+    EXPECT_NE(std::string(ex.what()).find("opaque"), std::string::npos) << ex.what();
+  }
 }
+
+namespace {
+NonlinearLoop loop_of(const Ship& ship, const Law& law) { return with_law(loop_of_ship(ship, 0.1), law); }
 void print(const char* what, const std::vector<PredictedCycle>& cs, const SimulatedOscillation& s) {
   for (const auto& c : cs)
     std::printf("%s: predicted %.3f deg, %.1f s, %s\n", what, c.amplitude_rad / kRad, c.period_s,
@@ -114,8 +154,7 @@ TEST(Stability, KempfsZigzagIsTheRelaysStableCycle) {
   // stable cycle. Predicted 18.90 deg, 184.1 s; the simulation (sampled law,
   // dt 0.1 s) 19.26 deg, 185.8 s. Tolerance 5 % on both.
   const Ship ship = load_ship(test::ship_path("nomoto_freighter.toml"));
-  NonlinearLoop l = loop_of(ship, NonlinearLoop::Law::kRelay);
-  l.delta_star = 10 * kRad, l.psi_star = 10 * kRad;
+  NonlinearLoop l = loop_of(ship, Hysteresis(10 * kRad, 10 * kRad));
   const auto cs = predict_cycles(l);
   ASSERT_EQ(cs.size(), 1u);
   EXPECT_TRUE(cs[0].stable);
@@ -132,8 +171,7 @@ TEST(Stability, ADeadBandHoldsACourseUnstableShipInASmallLimitCycle) {
   // 524 s (simulated 1.98 deg, 563 s), and beyond 105 deg a threshold past
   // which the loop cannot hold it. Tolerance 10 % on both.
   const Ship ship = load_ship(test::ship_path("fujino_table2_unstable.toml"));
-  NonlinearLoop l = loop_of(ship, NonlinearLoop::Law::kDeadband);
-  l.band = 1 * kRad, l.gain = 1;
+  NonlinearLoop l = loop_of(ship, Deadband(1.0, 1 * kRad, 0.0));
   const auto cs = predict_cycles(l);
   ASSERT_EQ(cs.size(), 2u);
   EXPECT_TRUE(cs[0].stable);
@@ -152,8 +190,7 @@ TEST(Stability, AnUnstableCycleIsAThresholdTheSimulationConfirms) {
   // the loop settles; started outside it, it grows to the large cycle
   // (simulated 92.7 deg, 229 s: within 10 %).
   const Ship ship = load_ship(test::ship_path("nomoto_freighter.toml"));
-  NonlinearLoop l = loop_of(ship, NonlinearLoop::Law::kDeadband);
-  l.band = 1 * kRad, l.gain = 3, l.tau = 20;
+  NonlinearLoop l = loop_of(ship, Deadband(3.0, 1 * kRad, 20.0));
   const auto cs = predict_cycles(l);
   ASSERT_EQ(cs.size(), 2u);
   EXPECT_FALSE(cs[0].stable);
@@ -180,8 +217,7 @@ TEST(Stability, BacklashMakesAPidHunt) {
   // describing function's assumption. Reported, asserted only loosely (50 %).
   Ship ship = load_ship(test::ship_path("nomoto_freighter.toml"));
   ship.gear.deadzone_deg = 1.0;
-  NonlinearLoop l = loop_of(ship, NonlinearLoop::Law::kPid);
-  l.kp = 1.5, l.ki = 0.01, l.kd = 30;
+  NonlinearLoop l = loop_of(ship, Pid(1.5, 0.01, 30));
   const auto cs = predict_cycles(l);
   ASSERT_EQ(cs.size(), 1u);
   EXPECT_TRUE(cs[0].stable);
@@ -196,8 +232,7 @@ TEST(Stability, ALinearPidLoopPredictsNothing) {
   // without backlash the freighter's PID loop only saturates at large
   // amplitude, and no crossing exists: no cycle; the simulation settles.
   const Ship ship = load_ship(test::ship_path("nomoto_freighter.toml"));
-  NonlinearLoop l = loop_of(ship, NonlinearLoop::Law::kPid);
-  l.kp = 1.5, l.ki = 0.002, l.kd = 30;
+  NonlinearLoop l = loop_of(ship, Pid(1.5, 0.002, 30));
   EXPECT_TRUE(predict_cycles(l).empty());
   Pid law(1.5, 0.002, 30);
   const auto sim = simulate_oscillation(ship, law, 0.1, 10.0, 3000);
@@ -221,8 +256,7 @@ TEST(Stability, FujinosTable2ShipsInTheModifiedZigzagHaveTheCycleLimitCycleAndTh
   for (const Case& c : {Case{"fujino_table2_stable.toml", 5, 1}, Case{"fujino_table2_stable.toml", 10, 2},
                         Case{"fujino_table2_unstable.toml", 5, 0.5}}) {
     const Ship ship = load_ship(test::ship_path(c.ship));
-    NonlinearLoop l = loop_of(ship, NonlinearLoop::Law::kRelay);
-    l.delta_star = c.delta * kRad, l.psi_star = c.psi * kRad;
+    NonlinearLoop l = loop_of(ship, Hysteresis(c.delta * kRad, c.psi * kRad));
     const auto cs = predict_cycles(l);
     const PredictedCycle* stable = nullptr;
     for (const auto& x : cs)
@@ -249,8 +283,7 @@ TEST(Stability, APredictionTheSimulationContradictsIsFlagged) {
   // no cycle predicted, yet started near the course the loop settles into a
   // 6 deg cycle. The verdict says they disagree, and why.
   const Ship ship = load_ship(test::ship_path("fujino_table2_unstable.toml"));
-  NonlinearLoop l = loop_of(ship, NonlinearLoop::Law::kRelay);
-  l.delta_star = 5 * kRad, l.psi_star = 1 * kRad;
+  NonlinearLoop l = loop_of(ship, Hysteresis(5 * kRad, 1 * kRad));
   const auto cs = predict_cycles(l);
   Hysteresis law(5 * kRad, 1 * kRad);
   const auto sim = simulate_oscillation(ship, law, 0.1, 1.5, 3000);

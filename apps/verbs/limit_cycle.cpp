@@ -68,10 +68,9 @@ class LimitCycleVerb final : public Verb {
     // The same loop by the harmonic balance of `nomoto stability`: the whole
     // chain (relay, the gear's travel and rate) rather than Fujino's ideal
     // relay; both are judged against the simulation.
-    NonlinearLoop l = loop_of_ship(ship, 1e-3);  // (the simulation switches at the exact crossing: no hold)
-    l.law = NonlinearLoop::Law::kRelay;
-    l.psi_star = ps;
-    l.delta_star = std::min(ds, l.max_rad);
+    // (the simulation switches at the exact crossing: no hold; the chain
+    // clamps the relay to the gear's travel)
+    const NonlinearLoop l = with_law(loop_of_ship(ship, 1e-3), Hysteresis(ds, ps));
     const auto loop_cycles = predict_cycles(l);
     std::fprintf(out, "harmonic balance of the whole loop (relay and gear, as nomoto stability): %zu cycle%s\n",
                  loop_cycles.size(), loop_cycles.size() == 1 ? "" : "s");

@@ -46,24 +46,13 @@ class StabilityVerb final : public Verb {
     auto law = spec.make();
     const GearParams gear = effective_gear(ship);
     double p = 0.0;
-    NonlinearLoop l = loop_of_ship(ship, dt_, &p);
-    if (spec.law == "hysteresis") {
-      l.law = NonlinearLoop::Law::kRelay;
-      l.delta_star = std::min(spec.get("delta"), gear.max_deg) * kRad;
-      const double psi = spec.get("psi");
-      l.psi_star = (std::isfinite(psi) ? psi : spec.get("delta")) * kRad;
-      l.gamma = spec.get("gamma");
-      l.T_D = spec.get("td");
-    } else if (spec.law == "deadband") {
-      l.law = NonlinearLoop::Law::kDeadband;
-      l.band = spec.get("band") * kRad;
-      l.gain = spec.get("gain");
-      l.tau = spec.get("lowpass");
-    } else if (spec.law == "pid") {
-      l.law = NonlinearLoop::Law::kPid;
-      l.kp = spec.get("kp"), l.ki = spec.get("ki"), l.kd = spec.get("kd");
-    } else {
-      throw CLI::ValidationError("--law", "stability knows hysteresis, deadband and pid, not " + spec.law);
+    // every registered law that splits into a linear part and an element
+    // (Law::element; a relay beyond the gear's travel is clamped in the chain)
+    NonlinearLoop l;
+    try {
+      l = with_law(loop_of_ship(ship, dt_, &p), *law);
+    } catch (const std::invalid_argument& ex) {
+      throw CLI::ValidationError("--law", ex.what());
     }
     const auto cycles = predict_cycles(l);
     FILE* out = json_ == "-" ? stderr : stdout;

@@ -11,6 +11,14 @@ double smooth_rate_limited_rate(double cmd, double delta, double rate, double ta
   return rate * std::tanh((cmd - delta) / (rate * tau));
 }
 
+double gear_step(double y, double cmd, double backlash, double rate, double h) {
+  double target = y;  // backlash: no motion while |cmd - y| <= it
+  if (cmd - y > backlash) target = cmd - backlash;
+  else if (cmd - y < -backlash) target = cmd + backlash;
+  const double lim = std::isfinite(rate) ? rate * h : INFINITY;
+  return y + std::clamp(target - y, -lim, lim);
+}
+
 GearSegment GearSegment::make(double t0, double delta0, double target, double rate, double lag) {
   GearSegment s;
   s.t0 = t0;

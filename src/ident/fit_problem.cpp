@@ -9,6 +9,7 @@
 #include <string>
 
 #include "nomoto/core/units.hpp"
+#include "nomoto/gear/steering_gear.hpp"
 
 namespace nomoto::ident_detail {
 
@@ -97,11 +98,7 @@ FitStart set_up(Problem& P, const std::vector<TimeSeries>& series, const std::ve
     for (auto& d : seen) {
       double delta = 0.0;
       for (size_t i = 0; i < d.delta.size(); ++i) {
-        const double cmd = d.delta[i];
-        if (i > 0) {
-          const double step = rate0[0] * kRad * (d.t[i] - d.t[i - 1]);
-          delta += std::clamp(cmd - delta, -step, step);
-        }
+        if (i > 0) delta = gear_step(delta, d.delta[i], 0.0, rate0[0] * kRad, d.t[i] - d.t[i - 1]);
         d.delta[i] = delta;
       }
     }

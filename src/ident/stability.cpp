@@ -7,37 +7,24 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
+
+#include "nomoto/gear/steering_gear.hpp"
 
 namespace nomoto {
 namespace {
 using cd = std::complex<double>;
 const cd j1(0.0, 1.0);
 
-/// The chain's output over periods of x = A sin(omega t), sampled `n` per period.
+/// The chain's output over periods of x = A sin(omega t): the law's own
+/// element (fed the error -x) and the gear's discrete step (gear_step).
 struct Chain {
   const NonlinearLoop& L;
-  int relay = -1;   // relay state: -1 as if x came from below
+  std::unique_ptr<Law> element = L.law->element();
   double y = 0.0;   // rudder
-  double element(double x) {
-    switch (L.law) {
-      case NonlinearLoop::Law::kRelay:
-        if (relay < 0 && x >= L.psi_star) relay = +1;
-        else if (relay > 0 && x <= -L.psi_star) relay = -1;
-        return relay * L.delta_star;
-      case NonlinearLoop::Law::kDeadband:
-        return std::abs(x) <= L.band ? 0.0 : L.gain * (x - std::copysign(L.band, x));
-      case NonlinearLoop::Law::kPid:
-        return x;
-    }
-    return 0.0;
-  }
   double step(double x, double h) {
-    const double c = std::clamp(element(x), -L.max_rad, L.max_rad);
-    double target = y;  // backlash: no motion while |c - y| <= it
-    if (c - y > L.backlash_rad) target = c - L.backlash_rad;
-    else if (c - y < -L.backlash_rad) target = c + L.backlash_rad;
-    const double lim = std::isfinite(L.rate_radps) ? L.rate_radps * h : INFINITY;
-    y += std::clamp(target - y, -lim, lim);
+    const double c = std::clamp(element->update(LawInput{-x, 0.0, false, h}), -L.max_rad, L.max_rad);
+    y = gear_step(y, c, L.backlash_rad, L.rate_radps, h);
     return y;
   }
 };
@@ -58,29 +45,20 @@ NonlinearLoop loop_of_ship(const Ship& ship, double dt, double* p) {
   return l;
 }
 
-double chain_threshold(const NonlinearLoop& L) {
-  switch (L.law) {
-    case NonlinearLoop::Law::kRelay: return L.psi_star;
-    case NonlinearLoop::Law::kDeadband: return L.band;
-    case NonlinearLoop::Law::kPid: return 0.0;
-  }
-  return 0.0;
+double chain_threshold(const NonlinearLoop& L) { return L.law->element_threshold(); }
+
+NonlinearLoop with_law(NonlinearLoop loop, const Law& law) {
+  if (!law.element())
+    throw std::invalid_argument("law " + law.name() +
+                                " does not split into a linear part and a static element (Law::element): "
+                                "no describing function");
+  loop.law = law.clone();
+  return loop;
 }
 
 FrequencyRange frequency_range(const NonlinearLoop& L) { return {1e-3, std::min(20.0, 0.9 * M_PI / L.dt)}; }
 
-std::complex<double> law_linear_part(const NonlinearLoop& L, double w) {
-  const cd s = j1 * w;
-  switch (L.law) {
-    case NonlinearLoop::Law::kRelay:
-      return L.T_D > 0 ? L.gamma * (1.0 + L.T_D * s) / (1.0 + L.gamma * L.T_D * s) : cd(1.0);
-    case NonlinearLoop::Law::kDeadband:
-      return 1.0 / (1.0 + L.tau * s);
-    case NonlinearLoop::Law::kPid:
-      return L.kp + L.ki / s + L.kd * s;
-  }
-  return 1.0;
-}
+std::complex<double> law_linear_part(const NonlinearLoop& L, double w) { return L.law->linear_part(w); }
 
 std::complex<double> loop_linear_part(const NonlinearLoop& L, double w) {
   const cd s = j1 * w;

@@ -92,24 +92,27 @@ LoopResult run_law(const Ship& ship, Law& law, const LoopOptions& o) {
   const auto sea = seaway(ship);
 
   if (o.switching == Switching::kContinuous) {
-    auto* relay_law = dynamic_cast<Hysteresis*>(&law);
-    if (!relay_law) throw std::invalid_argument("continuous switching applies to the hysteresis law only");
-    relay_law->reset();
+    // the law's own switching surface (Law::relay_surface), switched at the
+    // exact crossing by CVODE's root finding instead of at the ticks
+    const auto surface = law.relay_surface();
+    if (!surface)
+      throw std::invalid_argument("continuous switching applies to a relay law (hysteresis), not " + law.name());
+    law.reset();
     if (delay > 0.0)
       throw std::invalid_argument("continuous switching cannot see a sensor_delay; use sampled switching");
     ContinuousRelay relay;
     relay.psi_ref = psi0 + wrap_pi(setpoint - psi0);
-    relay.psi_star = relay_law->psi_star();
+    relay.psi_star = surface->psi_star;
     relay.sign = +1;
-    relay.filter = relay_law->has_filter();
-    relay.gamma = relay_law->gamma();
-    relay.T_D = relay_law->T_D();
+    relay.filter = surface->filter;
+    relay.gamma = surface->gamma;
+    relay.T_D = surface->T_D;
     if (ship.sea.noisy())
       throw std::invalid_argument("continuous switching sees the true heading: sensor noise needs sampled switching");
     ShipSimulator sim(ship, o.integrator, &relay);
     sim.set_disturbance(sea);
     sim.max_yaw_rate_radps = o.max_yaw_rate_degps * kRad;
-    const double dstar = relay_law->delta_star();
+    const double dstar = surface->delta_star;
     sim.on_switch([&](double ts) {
       gear.command(ts, sim.relay()->sign * dstar);
       sim.set_rudder(std::make_shared<SegmentSource>(gear.segment()));
@@ -120,7 +123,6 @@ LoopResult run_law(const Ship& ship, Law& law, const LoopOptions& o) {
     for (long k = 0; k < n; ++k) {
       const double t = k * o.dt;
       if (k > 0) sim.advance_to(t);
-      relay_law->set_sign(sim.relay()->sign);
       push_row(res.series, ship, t, sim.relay()->sign * dstar, gear.angle(t), sim.state(), sea.get());
       res.true_heading_deg.push_back(sim.state().psi * kDeg);
     }

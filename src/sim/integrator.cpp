@@ -177,21 +177,6 @@ Integrator::Result Integrator::advance(double tout, double* y, double* t) {
   return Result::kReached;
 }
 
-std::vector<int> Integrator::root_info() const {
-  const int nr = system_.num_roots();
-  std::vector<int> info(nr, 0);
-  if (nr > 0) check(CVodeGetRootInfo(h_->mem.get(), info.data()), "CVodeGetRootInfo", t_);
-  return info;
-}
-
-void Integrator::interpolate(double t, double* y) const {
-  N_Vector out = N_VClone(h_->y.get());
-  const int flag = CVodeGetDky(h_->mem.get(), t, 0, out);
-  if (flag >= 0) std::memcpy(y, N_VGetArrayPointer(out), sizeof(double) * n_);
-  N_VDestroy(out);
-  check(flag, "CVodeGetDky", t);
-}
-
 void Integrator::enable_sensitivities(int ns, double* p, const std::vector<double>& pbar,
                                       const std::vector<int>& plist) {
   if (ns <= 0) return;

@@ -74,6 +74,14 @@ struct RudderReport {
 inline constexpr double kSmoothGearTau = 0.1;  ///< [s]
 double smooth_rate_limited_rate(double cmd, double delta, double rate, double tau = kSmoothGearTau);
 
+/// One discrete step of h seconds of a gear at rudder y towards command cmd
+/// (within its travel): no motion while |cmd - y| <= backlash, else towards
+/// cmd -+ backlash, by at most rate h (rate INFINITY: at once). The stepped
+/// gear of the describing function's chain and of the fit's start for a
+/// rate limit; SteeringGear moves in closed form between commands. Angles in
+/// rad, rate in rad/s.
+double gear_step(double y, double cmd, double backlash, double rate, double h);
+
 class SteeringGear {
  public:
   explicit SteeringGear(const GearParams& params, double delta0_rad = 0.0, double t0 = 0.0);

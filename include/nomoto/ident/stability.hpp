@@ -8,10 +8,12 @@
 ///   x --> law element --> clamp to the gear's travel --> backlash --> rate limit --> delta
 ///   delta --> gear lag, control-tick hold, sensor delay --> ship G(s) = psi/delta --> psi --> -H(s) --> x
 ///
-/// with the law's linear part H(s): the phase-lead filter G_D(s) of a relay
-/// (Fujino eq. 9), the low-pass 1/(1 + tau s) of a dead band, kp + ki/s + kd s
-/// of a PID (whose law element is the identity). The law elements: a relay
-/// with hysteresis (+-delta*, psi*), a dead band (gain, band); the gear's
+/// with the law's linear part H(s) and its element from the law itself
+/// (Law::linear_part, Law::element: every law that splits so, a plugin's
+/// too): the phase-lead filter G_D(s) of a relay (Fujino eq. 9), the
+/// low-pass 1/(1 + tau s) of a dead band, kp + ki/s + kd s of a PID (whose
+/// element is the identity); a relay with hysteresis (+-delta*, psi*), a
+/// dead band (gain, band). The gear's
 /// saturation, backlash (SteeringGear's dead zone: no motion while
 /// |cmd - delta| <= it) and rate limit make the chain's describing function
 /// N(A, omega) depend on the frequency as well as on the amplitude A of x
@@ -27,6 +29,7 @@
 
 #include <cmath>
 #include <complex>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -38,15 +41,9 @@
 namespace nomoto {
 
 struct NonlinearLoop {
-  enum class Law { kRelay, kDeadband, kPid };
-  Law law = Law::kRelay;
-  // law element
-  double delta_star = 0.0, psi_star = 0.0;  ///< relay [rad]
-  double gain = 1.0, band = 0.0;            ///< dead band [rad/rad], [rad]
-  // law linear part H(s)
-  double gamma = 1.0, T_D = 0.0;            ///< relay phase lead (T_D = 0: none)
-  double tau = 0.0;                          ///< dead band low-pass [s]
-  double kp = 0.0, ki = 0.0, kd = 0.0;      ///< PID
+  /// The law: its element() is the chain's nonlinearity, its linear_part()
+  /// H(s), its element_threshold() the smallest input that helms.
+  std::shared_ptr<const Law> law;
   // gear
   double max_rad = deg_to_rad(35.0), rate_radps = INFINITY, backlash_rad = 0.0, lag_s = 0.0;
   // the loop
@@ -55,9 +52,13 @@ struct NonlinearLoop {
   Indices ship;                 ///< K, T1, T2 (0 for nomoto1), T3
 };
 
+/// `loop` with `law` (std::invalid_argument naming it where the law does
+/// not split into a linear part and an element: Law::element is null).
+NonlinearLoop with_law(NonlinearLoop loop, const Law& law);
+
 /// The loop of `ship` with its gear (effective_gear: travel, rate, backlash,
-/// lag), its sensor delay and the control period `dt`; the law's fields are
-/// the caller's. `p`: the ship's cubic coefficient, which the linear part
+/// lag), its sensor delay and the control period `dt`; the law is the
+/// caller's (with_law). `p`: the ship's cubic coefficient, which the linear part
 /// leaves out (0 if none). One home for `stability` and `limit-cycle`.
 NonlinearLoop loop_of_ship(const Ship& ship, double dt, double* p = nullptr);
 

@@ -7,8 +7,10 @@
 /// Angles in rad, rates in rad/s, times in s; positive rudder turns the
 /// heading positive, so every law steers against a positive error.
 
+#include <complex>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <string>
 
 namespace nomoto {
@@ -20,6 +22,16 @@ struct LawInput {
   double dt = 0.0;            ///< since the previous call [s] (0 at the first)
 };
 
+/// A relay's switching surface, for a simulator that switches it at the
+/// exact crossing (CVODE's root finding; sim's Switching::kContinuous): the
+/// rudder is sign * delta*, switched where the (filtered) heading error
+/// reaches -sign * psi*... as Hysteresis::update does at its ticks.
+struct RelaySurface {
+  double delta_star = 0.0, psi_star = 0.0;  ///< [rad]
+  bool filter = false;                      ///< the phase-lead filter of Fujino & Motora eq. 9
+  double gamma = 1.0, T_D = 0.0;
+};
+
 class Law {
  public:
   virtual ~Law() = default;
@@ -28,6 +40,20 @@ class Law {
   virtual double update(const LawInput& in) = 0;
   virtual void reset() = 0;
   virtual std::unique_ptr<Law> clone() const = 0;
+
+  // ---- what the loop's analysis needs of a law (ident/stability.hpp) ----
+  // A law that is a linear part H(s) ahead of a static nonlinear element,
+  // x = -H(s) e and delta = element(x), says so here; every other law is
+  // refused by the describing-function analysis with its name.
+  /// A fresh law that is the element alone: its update() with error = -x
+  /// gives the element's output for input x (nullptr: no such split).
+  virtual std::unique_ptr<Law> element() const { return nullptr; }
+  /// H(j omega) of the split.
+  virtual std::complex<double> linear_part(double /*omega*/) const { return 1.0; }
+  /// The element's input amplitude below which it gives no helm [rad].
+  virtual double element_threshold() const { return 0.0; }
+  /// A relay a simulator may switch at the exact crossing; nullopt: none.
+  virtual std::optional<RelaySurface> relay_surface() const { return std::nullopt; }
 };
 
 /// Relay with hysteresis (Kempf 1932; Fujino & Motora 1970 sec 1): the rudder
@@ -53,8 +79,15 @@ class Hysteresis final : public Law {
   double gamma() const { return gamma_; }
   double T_D() const { return T_D_; }
   int sign() const { return sign_; }
-  void set_sign(int s) { sign_ = s >= 0 ? 1 : -1; }
   double filtered_error() const { return e_f_; }
+
+  /// The relay alone (no filter); H the phase lead; below psi* no switching.
+  std::unique_ptr<Law> element() const override { return std::make_unique<Hysteresis>(delta_star_, psi_star_); }
+  std::complex<double> linear_part(double omega) const override;
+  double element_threshold() const override { return psi_star_; }
+  std::optional<RelaySurface> relay_surface() const override {
+    return RelaySurface{delta_star_, psi_star_, has_filter(), gamma_, T_D_};
+  }
 
  private:
   double delta_star_, psi_star_, gamma_, T_D_;
@@ -73,6 +106,10 @@ class Deadband final : public Law {
   double update(const LawInput& in) override;
   void reset() override;
   std::unique_ptr<Law> clone() const override { return std::make_unique<Deadband>(*this); }
+  /// The band alone (no low-pass); H the low-pass 1 / (1 + tau s).
+  std::unique_ptr<Law> element() const override { return std::make_unique<Deadband>(gain_, band_); }
+  std::complex<double> linear_part(double omega) const override { return 1.0 / std::complex<double>(1.0, tau_ * omega); }
+  double element_threshold() const override { return band_; }
 
  private:
   double gain_, band_, tau_;
@@ -92,6 +129,13 @@ class Pid final : public Law {
   void reset() override { integral_ = 0.0; }
   std::unique_ptr<Law> clone() const override { return std::make_unique<Pid>(*this); }
   double integral() const { return integral_; }
+  /// All linear: the element passes x on (a unit proportional law), H is
+  /// kp + ki / s + kd s (the yaw rate is the heading's derivative).
+  std::unique_ptr<Law> element() const override { return std::make_unique<Pid>(1.0, 0.0, 0.0); }
+  std::complex<double> linear_part(double omega) const override {
+    const std::complex<double> s(0.0, omega);
+    return kp_ + ki_ / s + kd_ * s;
+  }
 
  private:
   double kp_, ki_, kd_;

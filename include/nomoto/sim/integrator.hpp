@@ -76,8 +76,6 @@ class Integrator {
   /// Integrates towards tout (CV_NORMAL: steps past it and interpolates);
   /// writes y at the returned time into y and that time into t.
   Result advance(double tout, double* y, double* t);
-  /// Which roots were found at the last kRoot (+1 rising, -1 falling, 0 none).
-  std::vector<int> root_info() const;
 
   /// Forward sensitivities (CVODES, staggered corrector; the system's
   /// sensitivity_rhs() where it has one, else CVODES' difference-quotient
@@ -97,8 +95,6 @@ class Integrator {
   long num_rhs_evals() const;
   long num_reinits() const { return reinits_; }
   double last_time() const { return t_; }
-  /// Interpolated y at t within the last step (CVodeGetDky with k = 0).
-  void interpolate(double t, double* y) const;
 
  private:
   void check(int flag, const char* call, double t) const;

@@ -9,8 +9,6 @@
 #include "nomoto/pilot/laws.hpp"
 
 namespace nomoto {
-namespace {
-}
 
 Hysteresis::Hysteresis(double delta_star, double psi_star, double gamma, double T_D)
     : delta_star_(delta_star), psi_star_(psi_star), gamma_(gamma), T_D_(T_D) {
@@ -43,6 +41,11 @@ double Hysteresis::update(const LawInput& in) {
   if (sign_ > 0 && e_f >= psi_star_) sign_ = -1;
   else if (sign_ < 0 && e_f <= -psi_star_) sign_ = +1;
   return sign_ * delta_star_;
+}
+
+std::complex<double> Hysteresis::linear_part(double omega) const {
+  const std::complex<double> s(0.0, omega);
+  return T_D_ > 0 ? gamma_ * (1.0 + T_D_ * s) / (1.0 + gamma_ * T_D_ * s) : std::complex<double>(1.0);
 }
 
 NOMOTO_REGISTER_LAW(hysteresis, {
