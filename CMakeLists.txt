@@ -39,10 +39,13 @@ find_program(LCM_GEN lcm-gen REQUIRED)
 # dynamics (gear, model, pilot, sim, ident) never see files or LCM.
 # docs/architecture.md draws the parts and what each may use.
 #
-#   core  <-  gear  <-  model  <-  sim  <-  ident  <-  diagnose  <-  io  <-  lcm
-#             gear  <-  pilot  <-  sim
+#   core <- gear <- model <- sim <- ident <- diagnose <- report
+#           gear <- pilot <- sim      ident <- analysis <- report
+#                   model <- io <- lcm (with sim, pilot)
 # (core: units, formatting, order statistics and interpolation, the one
-# thread pool; every part uses it)
+# thread pool; io: the readers of recordings and ship files; report: every
+# result's JSON; analysis: the loop's describing-function stability. The
+# processes link lcm: neither the fit nor the diagnosis.)
 set(NOMOTO_PART_ROOT ${CMAKE_CURRENT_BINARY_DIR}/parts)
 set(NOMOTO_PARTS)
 function(nomoto_part part)
@@ -83,27 +86,30 @@ nomoto_part(model USES gear SOURCES
   src/model/model.cpp
   src/model/ship.cpp
   src/model/responses.cpp
-  src/model/disturbance.cpp)
+  src/model/disturbance.cpp
+  src/model/derivatives.cpp)
 nomoto_part(pilot USES gear SOURCES
   src/pilot/laws.cpp src/pilot/laws/hysteresis.cpp src/pilot/laws/deadband.cpp src/pilot/laws/pid.cpp
   src/pilot/law_registry.cpp src/pilot/law_spec.cpp src/pilot/programme.cpp src/pilot/autopilot.cpp)
 nomoto_part(sim USES model gear pilot PRIVATE_LIBS SUNDIALS::cvodes SOURCES
   src/sim/integrator.cpp src/sim/ship_sim.cpp src/sim/closed_loop.cpp src/sim/sensors.cpp src/sim/keeping.cpp)
 nomoto_part(ident USES model sim SOURCES
-  src/ident/stability.cpp src/ident/derivatives.cpp src/ident/signal_stats.cpp src/ident/fit_data.cpp
+  src/ident/signal_stats.cpp src/ident/fit_data.cpp
   src/ident/norrbin.cpp src/ident/fit_problem.cpp src/ident/fit_covariance.cpp src/ident/fit_residuals.cpp src/ident/fit.cpp src/ident/zigzag.cpp src/ident/frequency.cpp
   src/ident/limit_cycle.cpp src/ident/least_squares.cpp src/ident/compare.cpp src/ident/recording_check.cpp)
 target_link_libraries(nomoto_ident PUBLIC Eigen3::Eigen)  # least_squares.hpp speaks Eigen
 nomoto_part(diagnose USES ident SOURCES src/diagnose/ladder.cpp src/diagnose/campaign.cpp src/diagnose/candidates.cpp src/diagnose/rule.cpp src/diagnose/verdicts.cpp src/diagnose/residuals.cpp)
-nomoto_part(io USES model ident diagnose PRIVATE_LIBS tomlplusplus::tomlplusplus SOURCES
-  src/io/csv.cpp src/io/ship_file.cpp src/io/derivatives_file.cpp src/io/json.cpp src/io/model_file.cpp
-  src/io/diagnosis_json.cpp)
-target_link_libraries(nomoto_io PUBLIC nlohmann_json::nlohmann_json)
+nomoto_part(analysis USES ident sim SOURCES src/analysis/stability.cpp)
+nomoto_part(io USES model PRIVATE_LIBS tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json SOURCES
+  src/io/csv.cpp src/io/ship_file.cpp src/io/derivatives_file.cpp src/io/model_file.cpp)
+nomoto_part(report USES ident diagnose analysis sim SOURCES src/report/json.cpp src/report/diagnosis_json.cpp)
+target_link_libraries(nomoto_report PUBLIC nlohmann_json::nlohmann_json)
 
 # The whole library for users: find_package(nomoto) + nomoto::nomoto.
 add_library(nomoto INTERFACE)
 add_library(nomoto::nomoto ALIAS nomoto)
-target_link_libraries(nomoto INTERFACE nomoto_core nomoto_gear nomoto_model nomoto_pilot nomoto_sim nomoto_ident nomoto_diagnose nomoto_io)
+target_link_libraries(nomoto INTERFACE nomoto_core nomoto_gear nomoto_model nomoto_pilot nomoto_sim nomoto_ident
+                                         nomoto_diagnose nomoto_analysis nomoto_io nomoto_report)
 
 # --- LCM message types, generated at build time -----------------------------
 file(GLOB NOMOTO_LCM_TYPES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lcmtypes/*.lcm)
@@ -155,13 +161,13 @@ target_compile_definitions(nomoto_cli_common PRIVATE NOMOTO_BUILD_TREE="${CMAKE_
   NOMOTO_SOURCE_SHIPS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/ships")
 # the verbs register themselves: they are the executable's own objects (never
 # in a static library, whose unreferenced objects the linker would drop)
-add_executable(nomoto_cli apps/nomoto_main.cpp
+add_executable(nomoto_cli apps/nomoto_main.cpp apps/recordings.cpp
   apps/verbs/run.cpp apps/verbs/indices.cpp apps/verbs/zigzag.cpp apps/verbs/fit.cpp apps/verbs/freq.cpp
   apps/verbs/limit_cycle.cpp apps/verbs/lcm_tools.cpp apps/verbs/compare.cpp
   apps/verbs/diagnose.cpp apps/verbs/diagnose_report.cpp apps/verbs/keep.cpp apps/verbs/stability.cpp)
 set_target_properties(nomoto_cli PROPERTIES OUTPUT_NAME nomoto)
 target_compile_definitions(nomoto_cli PRIVATE NOMOTO_VERSION="${PROJECT_VERSION}")
-target_link_libraries(nomoto_cli PRIVATE nomoto_cli_common nlohmann_json::nlohmann_json)
+target_link_libraries(nomoto_cli PRIVATE nomoto_cli_common nomoto_report nlohmann_json::nlohmann_json)
 foreach(app ship gear pilot record)
   add_executable(nomoto-${app} apps/nomoto_${app}.cpp)
   target_link_libraries(nomoto-${app} PRIVATE nomoto_cli_common)

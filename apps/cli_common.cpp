@@ -8,7 +8,6 @@
 #include <sstream>
 #include <system_error>
 
-#include "nomoto/ident/recording_check.hpp"
 #include "nomoto/lcm/log.hpp"
 #include "processes.hpp"
 
@@ -123,35 +122,6 @@ CLI::Validator output_prefix() {
         return writable_folder(prefix.empty() || prefix.back() == '/' ? p : p.parent_path(), prefix);
       },
       "PREFIX (writable folder)", "output_prefix");
-}
-
-}  // namespace nomoto::cli
-
-namespace nomoto::cli {
-
-TimeSeries read_recording(const std::string& path) {
-  TimeSeries ts = read_series(path);
-  if (ts.source.empty()) ts.source = path;
-  check_recording_units(ts);
-  return ts;
-}
-
-std::vector<TimeSeries> read_recordings(const std::vector<std::string>& paths) {
-  std::vector<std::string> contents;
-  for (size_t i = 0; i < paths.size(); ++i) {
-    std::ifstream in(paths[i], std::ios::binary);
-    std::ostringstream ss;
-    if (in) ss << in.rdbuf();
-    contents.push_back(ss.str());
-    if (!in) continue;  // read_series says why
-    for (size_t j = 0; j < i; ++j)
-      if (!contents[i].empty() && contents[i] == contents[j])
-        throw std::invalid_argument(paths[j] + " and " + paths[i] + " have the same content: the same manoeuvre twice " +
-                                    "(a file held out would be validated against itself); give each once");
-  }
-  std::vector<TimeSeries> out;
-  for (const auto& p : paths) out.push_back(read_recording(p));
-  return out;
 }
 
 }  // namespace nomoto::cli

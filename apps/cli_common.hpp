@@ -49,14 +49,6 @@ CLI::Validator output_dir();
 /// A path prefix (PREFIX<name>.png): its folder must exist and be writable.
 CLI::Validator output_prefix();
 
-/// A recording (CSV or LCM log) as every analysis verb reads it: through
-/// read_series, then check_recording_units (a heading in radians, a yaw rate
-/// in rad/s or of the wrong sign is refused, naming the file and column).
-TimeSeries read_recording(const std::string& path);
-/// Several recordings; the same content given twice (the same manoeuvre
-/// twice: a held-out file validated against itself) is refused, naming both.
-std::vector<TimeSeries> read_recordings(const std::vector<std::string>& paths);
-
 /// A ship from a file and/or NAME=VALUE overrides (README, "Ship files").
 struct ShipArgs {
   std::string ship_file, model, sea, wind, sensor_noise;

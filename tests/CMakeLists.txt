@@ -64,6 +64,11 @@ add_test(NAME cli.verbs_agree_with_readme
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/verbs_test.sh $<TARGET_FILE:nomoto_cli> ${PROJECT_SOURCE_DIR}/README.md)
 set_tests_properties(cli.verbs_agree_with_readme PROPERTIES LABELS unit)
 
+# The loop's processes link neither the fit nor the diagnosis.
+add_test(NAME build.processes_link_neither_fit_nor_diagnosis
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layering_test.sh $<TARGET_FILE_DIR:nomoto_cli>)
+set_tests_properties(build.processes_link_neither_fit_nor_diagnosis PROPERTIES LABELS unit)
+
 add_test(NAME readme.commands_run_as_written
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/readme_test.sh ${PROJECT_SOURCE_DIR} $<TARGET_FILE_DIR:nomoto_cli>)
 set_tests_properties(readme.commands_run_as_written PROPERTIES LABELS integration TIMEOUT 600)

@@ -9,7 +9,7 @@
 #include <unistd.h>
 
 #include "nomoto/ident/compare.hpp"
-#include "nomoto/io/json.hpp"
+#include "nomoto/report/json.hpp"
 #include "nomoto/io/model_file.hpp"
 #include "nomoto/sim/closed_loop.hpp"
 #include "test_util.hpp"

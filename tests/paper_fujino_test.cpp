@@ -5,7 +5,7 @@
 #include <fstream>
 
 #include "nomoto/io/derivatives_file.hpp"
-#include "nomoto/ident/derivatives.hpp"
+#include "nomoto/model/derivatives.hpp"
 #include "test_util.hpp"
 
 using nomoto::test::oracle;

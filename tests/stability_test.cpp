@@ -11,7 +11,7 @@
 #include "nomoto/core/units.hpp"
 #include "nomoto/ident/frequency.hpp"
 #include "nomoto/ident/limit_cycle.hpp"
-#include "nomoto/ident/stability.hpp"
+#include "nomoto/analysis/stability.hpp"
 #include "nomoto/io/ship_file.hpp"
 #include "test_util.hpp"
 

@@ -11,10 +11,11 @@
 
 #include "../plot.hpp"
 #include "../cli_common.hpp"
+#include "../recordings.hpp"
 #include "../verb.hpp"
 #include "compare_report.hpp"
 #include "nomoto/ident/compare.hpp"
-#include "nomoto/io/json.hpp"
+#include "nomoto/report/json.hpp"
 #include "nomoto/io/model_file.hpp"
 #include "nomoto/lcm/log.hpp"
 

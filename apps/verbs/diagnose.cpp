@@ -7,12 +7,13 @@
 #include <sstream>
 
 #include "../cli_common.hpp"
+#include "../recordings.hpp"
 #include "../progress.hpp"
 #include "../verb.hpp"
 #include "diagnose_report.hpp"
 #include "nomoto/diagnose/diagnose.hpp"
-#include "nomoto/io/diagnosis_json.hpp"
-#include "nomoto/io/json.hpp"
+#include "nomoto/report/diagnosis_json.hpp"
+#include "nomoto/report/json.hpp"
 #include "nomoto/lcm/log.hpp"
 
 namespace nomoto::cli {

@@ -6,12 +6,13 @@
 #include <stdexcept>
 
 #include "../cli_common.hpp"
+#include "../recordings.hpp"
 #include "../progress.hpp"
 #include "../verb.hpp"
 #include "compare_report.hpp"
 #include "nomoto/ident/compare.hpp"
 #include "nomoto/ident/fit.hpp"
-#include "nomoto/io/json.hpp"
+#include "nomoto/report/json.hpp"
 #include "nomoto/lcm/log.hpp"
 
 namespace nomoto::cli {

@@ -10,9 +10,10 @@
 
 #include "../plot.hpp"
 #include "../cli_common.hpp"
+#include "../recordings.hpp"
 #include "../verb.hpp"
 #include "nomoto/ident/frequency.hpp"
-#include "nomoto/io/json.hpp"
+#include "nomoto/report/json.hpp"
 #include "nomoto/lcm/log.hpp"
 
 namespace nomoto::cli {

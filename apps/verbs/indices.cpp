@@ -7,7 +7,7 @@
 #include "../cli_common.hpp"
 #include "../verb.hpp"
 #include "nomoto/io/derivatives_file.hpp"
-#include "nomoto/io/json.hpp"
+#include "nomoto/report/json.hpp"
 
 namespace nomoto::cli {
 namespace {

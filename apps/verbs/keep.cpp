@@ -12,7 +12,7 @@
 #include "../progress.hpp"
 #include "../verb.hpp"
 #include "nomoto/core/parallel.hpp"
-#include "nomoto/io/json.hpp"
+#include "nomoto/report/json.hpp"
 #include "nomoto/sim/closed_loop.hpp"
 #include "nomoto/sim/keeping.hpp"
 
@@ -136,24 +136,17 @@ class KeepVerb final : public Verb {
     std::fprintf(out, "%-14s %12s %12s %11s %14s %13s %10s\n", "law", "RMS heading", "max heading", "RMS rudder",
                  "reversals/min", "travel deg/h", "at rate");
     nlohmann::json runs = nlohmann::json::array(), summary = nlohmann::json::object();
-    auto keys = [](const KeepMetrics& m, nlohmann::json j) {
-      j["rms_heading_deg"] = m.rms_heading_deg;
-      j["max_heading_deg"] = m.max_heading_deg;
-      j["rms_rudder_deg"] = m.rms_rudder_deg;
-      j["reversals_per_min"] = m.reversals_per_min;
-      j["rudder_travel_deg_per_h"] = m.rudder_travel_deg_per_h;
-      j["rate_limited_frac"] = m.rate_limited_frac;
-      return j;
-    };
     for (size_t e = 0; e < entries.size(); ++e) {
       std::vector<KeepMetrics> ms;
       for (const auto& j : jobs)
         if (j.entry == e) {
           ms.push_back(j.m);
-          runs.push_back(keys(j.m, {{"law", entries[e].name}, {"seed", j.seed}}));
+          nlohmann::json run = {{"law", entries[e].name}, {"seed", j.seed}};
+          run.update(to_json(j.m));
+          runs.push_back(run);
         }
       const KeepMetrics m = mean_metrics(ms);
-      summary[entries[e].name] = keys(m, nlohmann::json::object());
+      summary[entries[e].name] = to_json(m);
       std::fprintf(out, "%-14s %8.3f deg %8.3f deg %7.3f deg %14.2f %13.0f %9.1f %%\n", entries[e].name.c_str(),
                    m.rms_heading_deg, m.max_heading_deg, m.rms_rudder_deg, m.reversals_per_min,
                    m.rudder_travel_deg_per_h, 100 * m.rate_limited_frac);

@@ -13,8 +13,8 @@
 #include "nomoto/core/units.hpp"
 #include "nomoto/ident/frequency.hpp"
 #include "nomoto/ident/limit_cycle.hpp"
-#include "nomoto/ident/stability.hpp"
-#include "nomoto/io/json.hpp"
+#include "nomoto/analysis/stability.hpp"
+#include "nomoto/report/json.hpp"
 
 namespace nomoto::cli {
 namespace {

@@ -14,8 +14,8 @@
 #include "../verb.hpp"
 #include "nomoto/core/units.hpp"
 #include "nomoto/ident/limit_cycle.hpp"
-#include "nomoto/ident/stability.hpp"
-#include "nomoto/io/json.hpp"
+#include "nomoto/analysis/stability.hpp"
+#include "nomoto/report/json.hpp"
 #include "nomoto/sim/closed_loop.hpp"
 
 namespace nomoto::cli {
@@ -68,11 +68,7 @@ class StabilityVerb final : public Verb {
     for (const auto& c : cycles) {
       std::fprintf(out, "  heading amplitude %.3f deg, omega %.4f rad/s, period %.1f s, %s\n", c.amplitude_rad / kRad,
                    c.omega, c.period_s, c.stable ? "stable (a limit cycle)" : "unstable (a threshold)");
-      jc.push_back({{"amplitude_deg", c.amplitude_rad / kRad},
-                    {"omega_radps", c.omega},
-                    {"period_s", c.period_s},
-                    {"stable", c.stable},
-                    {"input_amplitude_deg", c.x_amplitude / kRad}});
+      jc.push_back(to_json(c));
     }
     if (cycles.empty()) std::fprintf(out, "  none predicted: the loop settles (or diverges)\n");
     std::fflush(out);
@@ -112,11 +108,10 @@ class StabilityVerb final : public Verb {
       nlohmann::json j;
       j["law"] = spec.describe();
       j["cycles"] = jc;
-      j["simulated"] = {{"amplitude_deg", sim.amplitude_deg},
-                        {"period_s", std::isfinite(sim.period_s) ? nlohmann::json(sim.period_s) : nlohmann::json()}};
+      j["simulated"] = to_json(sim);
       j["simulation"] = {{"offset_deg", sim_offset}, {"duration_s", duration}};
       j["notes"] = notes;
-      j["agreement"] = {{"agrees", agree.agrees}, {"reason", agree.reason}};
+      j["agreement"] = to_json(agree);
       write_json(j, json_);
     }
     return 0;

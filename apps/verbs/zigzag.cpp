@@ -7,9 +7,10 @@
 #include <stdexcept>
 
 #include "../cli_common.hpp"
+#include "../recordings.hpp"
 #include "../verb.hpp"
 #include "nomoto/ident/zigzag.hpp"
-#include "nomoto/io/json.hpp"
+#include "nomoto/report/json.hpp"
 #include "nomoto/lcm/log.hpp"
 
 namespace nomoto::cli {

@@ -3,7 +3,7 @@
 
 #include <string>
 
-#include "nomoto/ident/derivatives.hpp"
+#include "nomoto/model/derivatives.hpp"
 
 namespace nomoto {
 

@@ -1,9 +1,9 @@
-#include "nomoto/io/diagnosis_json.hpp"
+#include "nomoto/report/diagnosis_json.hpp"
 
 #include <cmath>
 #include <functional>
 
-#include "nomoto/io/json.hpp"
+#include "nomoto/report/json.hpp"
 
 namespace nomoto {
 

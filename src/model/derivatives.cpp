@@ -1,4 +1,4 @@
-#include "nomoto/ident/derivatives.hpp"
+#include "nomoto/model/derivatives.hpp"
 
 #include <cmath>
 #include <map>

@@ -1,5 +1,5 @@
 #include "nomoto/core/units.hpp"
-#include "nomoto/ident/stability.hpp"
+#include "nomoto/analysis/stability.hpp"
 
 #include "nomoto/ident/limit_cycle.hpp"
 #include "nomoto/sim/closed_loop.hpp"

@@ -1,4 +1,6 @@
-#include "nomoto/io/json.hpp"
+#include "nomoto/report/json.hpp"
+
+#include "nomoto/core/units.hpp"
 
 #include <cerrno>
 #include <cmath>
@@ -174,5 +176,28 @@ void write_json(const json& j, const std::string& out) {
   f << j.dump(2) << "\n";
   if (!f) throw std::runtime_error("cannot write " + out);
 }
+
+nlohmann::json to_json(const KeepMetrics& m) {
+  return {{"rms_heading_deg", m.rms_heading_deg},
+          {"max_heading_deg", m.max_heading_deg},
+          {"rms_rudder_deg", m.rms_rudder_deg},
+          {"reversals_per_min", m.reversals_per_min},
+          {"rudder_travel_deg_per_h", m.rudder_travel_deg_per_h},
+          {"rate_limited_frac", m.rate_limited_frac}};
+}
+
+nlohmann::json to_json(const PredictedCycle& c) {
+  return {{"amplitude_deg", c.amplitude_rad / kRad},
+          {"omega_radps", c.omega},
+          {"period_s", c.period_s},
+          {"stable", c.stable},
+          {"input_amplitude_deg", c.x_amplitude / kRad}};
+}
+
+nlohmann::json to_json(const SimulatedOscillation& s) {
+  return {{"amplitude_deg", s.amplitude_deg}, {"period_s", num_or_null(s.period_s)}};
+}
+
+nlohmann::json to_json(const Agreement& a) { return {{"agrees", a.agrees}, {"reason", a.reason}}; }
 
 }  // namespace nomoto

@@ -7,11 +7,13 @@
 #include <vector>
 
 #include "nomoto/ident/compare.hpp"
-#include "nomoto/ident/derivatives.hpp"
+#include "nomoto/model/derivatives.hpp"
 #include "nomoto/ident/fit.hpp"
 #include "nomoto/ident/frequency.hpp"
 #include "nomoto/ident/limit_cycle.hpp"
 #include "nomoto/ident/zigzag.hpp"
+#include "nomoto/analysis/stability.hpp"
+#include "nomoto/sim/keeping.hpp"
 
 namespace nomoto {
 
@@ -36,6 +38,13 @@ nlohmann::json to_json(const SimulatedCycle& c, double L_over_U);
 nlohmann::json to_json(const KStarPoint& k);
 /// The comparison without its time series: per file and per segment errors.
 nlohmann::json to_json(const Comparison& c);
+/// Course keeping (keep): the metrics of one run or of their mean.
+nlohmann::json to_json(const KeepMetrics& m);
+/// The loop's stability (stability): a predicted cycle, the simulated
+/// oscillation (period null where none), the agreement between them.
+nlohmann::json to_json(const PredictedCycle& c);
+nlohmann::json to_json(const SimulatedOscillation& s);
+nlohmann::json to_json(const Agreement& a);
 
 /// Writes `j` to `out`: a file, or stdout for "-" (then nothing else goes to
 /// stdout). Throws std::runtime_error naming the file if it cannot be written.
