@@ -250,6 +250,80 @@ std::string summary_text(const Diagnosis& d, double L, double U) {
   return o.str();
 }
 
+namespace {
+
+/// The ladder's steps as tables, and what the data cannot test or tell apart.
+void ladder_html(std::ostream& h, const Diagnosis& d, const char* v) {
+  h << "<h2>The ladder</h2>\n<p>Rule: " << esc(d.rule) << ".</p>\n";
+  for (size_t s = 0; s < d.steps.size(); ++s) {
+    const auto& S = d.steps[s];
+    h << "<h3>" << (S.backward ? std::string("Backward step") : "Step " + std::to_string(s + 1)) << ": from <code>"
+      << esc(S.from) << "</code> (" << v << " "
+      << cell(S.from_validation_rms_deg, 3) << " deg)</h3>\n";
+    h << "<table><tr><th>candidate</th><th>RMS [deg]</th><th>" << v << " [deg]</th><th>Wald / threshold</th>"
+         "<th>added params</th><th>verdict</th></tr>\n";
+    for (const auto& c : S.candidates)
+      h << "<tr" << (c.accepted ? " class=\"acc\"" : "") << "><td>" << esc(c.label) << "</td><td>"
+        << cell(c.rms_heading_deg, 3) << "</td><td>" << (c.validation_stopped ? "&ge; " : "")
+        << cell(c.validation_rms_heading_deg, 3) << "</td><td>"
+        << (std::isfinite(c.wald) ? cell(c.wald, 3) + " / " + cell(c.wald_threshold, 3) : std::string("-"))
+        << "</td><td>" << c.added_parameters << "</td><td>" << esc(c.verdict) << "</td></tr>\n";
+    h << "</table>\n";
+  }
+  if (!d.untestable.empty()) {
+    h << "<h2>Effects these data cannot test</h2>\n<ul>\n";
+    for (const auto& u : d.untestable) h << "<li><code>" << esc(u.effect) << "</code>: " << esc(u.reason) << "</li>\n";
+    h << "</ul>\n";
+  }
+  if (!d.indistinguishable.empty()) {
+    h << "<h2>Effects these data cannot tell apart</h2>\n<ul>\n";
+    for (const auto& x : d.indistinguishable)
+      h << "<li><code>" << esc(x.a) << "</code> and <code>" << esc(x.b) << "</code>: " << esc(x.reason) << "</li>\n";
+    h << "</ul>\n";
+  }
+}
+
+/// Where the final model still fails: the unexplained findings, the
+/// residual's plots, its correlations, each file's segments (the last
+/// table is left open for the caller to close).
+void failures_html(std::ostream& h, const Diagnosis& d, bool res_ok, bool per_ok) {
+  h << "<h2>Where the final model still fails</h2>\n";
+  if (d.unexplained.empty()) h << "<p>Nothing: the residual is at the noise level.</p>\n";
+  else {
+    h << "<table><tr><th>kind</th><th>where / what</th><th>size</th><th>hint</th></tr>\n";
+    for (const auto& u : d.unexplained) {
+      h << "<tr><td>" << esc(u.kind) << "</td><td>";
+      if (u.kind == "periodic" || u.kind == "manoeuvre_harmonic") h << "period " << cell(u.period_s, 3) << " s</td><td>amplitude " << cell(u.amplitude_deg, 3) << " deg (power " << cell(u.power_ratio, 3) << " x median)";
+      else if (u.kind == "window") h << esc(stem(u.file)) << " " << cell(u.t0_s, 4) << "-" << cell(u.t1_s, 4) << " s</td><td>RMS " << cell(u.rms_deg, 3) << " deg";
+      else h << "whole campaign</td><td>RMS " << cell(u.rms_deg, 3) << " deg (noise " << cell(u.amplitude_deg, 2) << " deg)";
+      h << "</td><td>" << esc(u.hint) << "</td></tr>\n";
+    }
+    h << "</table>\n";
+  }
+  if (res_ok) h << "<img src=\"residuals.png\" alt=\"residuals\">\n";
+  if (per_ok) h << "<img src=\"periodogram.png\" alt=\"periodogram\">\n";
+  h << "<h3>Correlation of the residual's rate with candidate regressors</h3>\n<table><tr><th>regressor</th>"
+       "<th>correlation</th><th>suggests</th></tr>\n";
+  for (const auto& c : d.correlations)
+    h << "<tr" << (c.significant ? " class=\"acc\"" : "") << "><td>" << esc(c.regressor) << "</td><td>"
+      << cell(c.correlation, 3) << "</td><td>" << esc(c.hint) << "</td></tr>\n";
+  h << "</table>\n<h3>Per file and per manoeuvre segment (final model)</h3>\n<table><tr><th>file</th><th>segment</th>"
+       "<th>t [s]</th><th>RMS [deg]</th><th>max [deg]</th><th>speed loss</th><th>verdict</th></tr>\n";
+  for (const auto& r : d.residuals) {
+    h << "<tr><td>" << esc(stem(r.file)) << "</td><td>whole run</td><td></td><td>" << cell(r.rms_deg, 3)
+      << "</td><td></td><td></td><td></td></tr>\n";
+    for (const auto& s : r.segments)
+      h << "<tr><td></td><td>" << esc(s.kind) << "</td><td>" << cell(s.t0_s, 4) << "-" << cell(s.t1_s, 4) << "</td><td>"
+        << cell(s.rms_heading_deg, 3) << "</td><td>" << cell(s.max_heading_deg, 3) << "</td><td>"
+        << (std::isfinite(s.speed_loss) ? (std::abs(s.speed_loss) < 5e-4 ? std::string("0 %") : cell(100 * s.speed_loss, 2) + " %")
+                                        : std::string())
+        << "</td><td>"
+        << esc(s.verdict) << "</td></tr>\n";
+  }
+}
+
+}  // namespace
+
 std::string write_report(const Diagnosis& d, const std::vector<TimeSeries>& files, const std::string& dir,
                          double L, double U) {
   namespace fs = std::filesystem;
@@ -297,69 +371,11 @@ std::string write_report(const Diagnosis& d, const std::vector<TimeSeries>& file
     h << "</ul>\n";
   }
   h << "<p>" << esc(d.stderr_method) << ".</p>\n";
-  h << "<h2>The ladder</h2>\n<p>Rule: " << esc(d.rule) << ".</p>\n";
-  for (size_t s = 0; s < d.steps.size(); ++s) {
-    const auto& S = d.steps[s];
-    h << "<h3>" << (S.backward ? std::string("Backward step") : "Step " + std::to_string(s + 1)) << ": from <code>"
-      << esc(S.from) << "</code> (" << v << " "
-      << cell(S.from_validation_rms_deg, 3) << " deg)</h3>\n";
-    h << "<table><tr><th>candidate</th><th>RMS [deg]</th><th>" << v << " [deg]</th><th>Wald / threshold</th>"
-         "<th>added params</th><th>verdict</th></tr>\n";
-    for (const auto& c : S.candidates)
-      h << "<tr" << (c.accepted ? " class=\"acc\"" : "") << "><td>" << esc(c.label) << "</td><td>"
-        << cell(c.rms_heading_deg, 3) << "</td><td>" << (c.validation_stopped ? "&ge; " : "")
-        << cell(c.validation_rms_heading_deg, 3) << "</td><td>"
-        << (std::isfinite(c.wald) ? cell(c.wald, 3) + " / " + cell(c.wald_threshold, 3) : std::string("-"))
-        << "</td><td>" << c.added_parameters << "</td><td>" << esc(c.verdict) << "</td></tr>\n";
-    h << "</table>\n";
-  }
-  if (!d.untestable.empty()) {
-    h << "<h2>Effects these data cannot test</h2>\n<ul>\n";
-    for (const auto& u : d.untestable) h << "<li><code>" << esc(u.effect) << "</code>: " << esc(u.reason) << "</li>\n";
-    h << "</ul>\n";
-  }
-  if (!d.indistinguishable.empty()) {
-    h << "<h2>Effects these data cannot tell apart</h2>\n<ul>\n";
-    for (const auto& x : d.indistinguishable)
-      h << "<li><code>" << esc(x.a) << "</code> and <code>" << esc(x.b) << "</code>: " << esc(x.reason) << "</li>\n";
-    h << "</ul>\n";
-  }
+  ladder_html(h, d, v);
   h << "<h2>Measured and simulated heading, step by step</h2>\n";
   for (size_t k = 0; k < heading_pngs.size(); ++k)
     h << "<img src=\"" << heading_pngs[k] << "\" alt=\"heading at step " << k << "\">\n";
-  h << "<h2>Where the final model still fails</h2>\n";
-  if (d.unexplained.empty()) h << "<p>Nothing: the residual is at the noise level.</p>\n";
-  else {
-    h << "<table><tr><th>kind</th><th>where / what</th><th>size</th><th>hint</th></tr>\n";
-    for (const auto& u : d.unexplained) {
-      h << "<tr><td>" << esc(u.kind) << "</td><td>";
-      if (u.kind == "periodic" || u.kind == "manoeuvre_harmonic") h << "period " << cell(u.period_s, 3) << " s</td><td>amplitude " << cell(u.amplitude_deg, 3) << " deg (power " << cell(u.power_ratio, 3) << " x median)";
-      else if (u.kind == "window") h << esc(stem(u.file)) << " " << cell(u.t0_s, 4) << "-" << cell(u.t1_s, 4) << " s</td><td>RMS " << cell(u.rms_deg, 3) << " deg";
-      else h << "whole campaign</td><td>RMS " << cell(u.rms_deg, 3) << " deg (noise " << cell(u.amplitude_deg, 2) << " deg)";
-      h << "</td><td>" << esc(u.hint) << "</td></tr>\n";
-    }
-    h << "</table>\n";
-  }
-  if (res_ok) h << "<img src=\"residuals.png\" alt=\"residuals\">\n";
-  if (per_ok) h << "<img src=\"periodogram.png\" alt=\"periodogram\">\n";
-  h << "<h3>Correlation of the residual's rate with candidate regressors</h3>\n<table><tr><th>regressor</th>"
-       "<th>correlation</th><th>suggests</th></tr>\n";
-  for (const auto& c : d.correlations)
-    h << "<tr" << (c.significant ? " class=\"acc\"" : "") << "><td>" << esc(c.regressor) << "</td><td>"
-      << cell(c.correlation, 3) << "</td><td>" << esc(c.hint) << "</td></tr>\n";
-  h << "</table>\n<h3>Per file and per manoeuvre segment (final model)</h3>\n<table><tr><th>file</th><th>segment</th>"
-       "<th>t [s]</th><th>RMS [deg]</th><th>max [deg]</th><th>speed loss</th><th>verdict</th></tr>\n";
-  for (const auto& r : d.residuals) {
-    h << "<tr><td>" << esc(stem(r.file)) << "</td><td>whole run</td><td></td><td>" << cell(r.rms_deg, 3)
-      << "</td><td></td><td></td><td></td></tr>\n";
-    for (const auto& s : r.segments)
-      h << "<tr><td></td><td>" << esc(s.kind) << "</td><td>" << cell(s.t0_s, 4) << "-" << cell(s.t1_s, 4) << "</td><td>"
-        << cell(s.rms_heading_deg, 3) << "</td><td>" << cell(s.max_heading_deg, 3) << "</td><td>"
-        << (std::isfinite(s.speed_loss) ? (std::abs(s.speed_loss) < 5e-4 ? std::string("0 %") : cell(100 * s.speed_loss, 2) + " %")
-                                        : std::string())
-        << "</td><td>"
-        << esc(s.verdict) << "</td></tr>\n";
-  }
+  failures_html(h, d, res_ok, per_ok);
   h << "</table>\n<p>Machine-readable: <a href=\"diagnosis.json\">diagnosis.json</a>.</p>\n";
   // a plot that did not load says so on the page (and marks itself for tests)
   h << "<script>window.addEventListener('load', function () {\n"

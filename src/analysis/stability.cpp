@@ -84,14 +84,20 @@ std::complex<double> chain_describing_function(const NonlinearLoop& L, double A,
   return cd(2 * a / n, 2 * b / n) / A;
 }
 
-std::vector<PredictedCycle> predict_cycles(const NonlinearLoop& L) {
-  // F(A, w) = 1 + N L; cycles where the curve of N(A, w) L(jw) crosses -1.
-  auto NL = [&](double A, double w) { return chain_describing_function(L, A, w) * loop_linear_part(L, w); };
-  const double a_lo = std::max(chain_threshold(L) * 1.0005, 1e-5), a_hi = std::max(100.0 * L.max_rad, 1000.0 * a_lo);
-  const auto [w_lo, w_hi] = frequency_range(L);
-  // the cycle at (A0, w0), with its stability by Loeb: with F = 1 + N L =
-  // U + jV, stable iff dU/dA dV/dw - dU/dw dV/dA > 0
-  auto cycle_at = [&](double A0, double w0) {
+namespace {
+
+/// The harmonic balance F(A, w) = 1 + N(A, w) L(jw) of a loop, over the
+/// amplitudes and frequencies the search covers.
+struct Balance {
+  const NonlinearLoop& L;
+  double a_lo = std::max(chain_threshold(L) * 1.0005, 1e-5);
+  double a_hi = std::max(100.0 * L.max_rad, 1000.0 * a_lo);
+  double w_lo = frequency_range(L).lo, w_hi = frequency_range(L).hi;
+  cd NL(double A, double w) const { return chain_describing_function(L, A, w) * loop_linear_part(L, w); }
+
+  /// The cycle at (A0, w0), with its stability by Loeb: with F = 1 + N L =
+  /// U + jV, stable iff dU/dA dV/dw - dU/dw dV/dA > 0.
+  PredictedCycle cycle_at(double A0, double w0) const {
     const double dA = A0 * 1e-3, dw = w0 * 1e-3;
     const cd FA = (NL(A0 + dA, w0) - NL(A0 - dA, w0)) / (2 * dA);
     const cd Fw = (NL(A0, w0 + dw) - NL(A0, w0 - dw)) / (2 * dw);
@@ -102,115 +108,136 @@ std::vector<PredictedCycle> predict_cycles(const NonlinearLoop& L) {
     c.amplitude_rad = A0 / std::abs(law_linear_part(L, w0));
     c.stable = FA.real() * Fw.imag() - Fw.real() * FA.imag() > 0;
     return c;
-  };
-  const int na = 70, nw = 140;
-  std::vector<double> As(na), ws(nw);
-  for (int i = 0; i < na; ++i) As[i] = a_lo * std::pow(a_hi / a_lo, i / (na - 1.0));
-  for (int i = 0; i < nw; ++i) ws[i] = w_lo * std::pow(w_hi / w_lo, i / (nw - 1.0));
-  // phase crossings: Im(N L) = 0 with Re(N L) < 0, refined in w
-  auto crossings = [&](double A) {
-    std::vector<double> out;
-    cd prev = NL(A, ws[0]);
-    for (int i = 1; i < nw; ++i) {
-      const cd cur = NL(A, ws[i]);
-      if ((prev.imag() <= 0) != (cur.imag() <= 0) && (prev.real() < 0 || cur.real() < 0)) {
-        double lo = ws[i - 1], hi = ws[i];
-        double flo = prev.imag();
-        for (int it = 0; it < 50; ++it) {
+  }
+
+  /// Along each branch of phase crossings in w (Im N L = 0 with Re N L < 0),
+  /// the amplitudes where |N L| = 1.
+  std::vector<PredictedCycle> by_amplitude() const {
+    std::vector<PredictedCycle> cycles;
+    const int na = 70, nw = 140;
+    std::vector<double> As(na), ws(nw);
+    for (int i = 0; i < na; ++i) As[i] = a_lo * std::pow(a_hi / a_lo, i / (na - 1.0));
+    for (int i = 0; i < nw; ++i) ws[i] = w_lo * std::pow(w_hi / w_lo, i / (nw - 1.0));
+    // phase crossings: Im(N L) = 0 with Re(N L) < 0, refined in w
+    auto crossings = [&](double A) {
+      std::vector<double> out;
+      cd prev = NL(A, ws[0]);
+      for (int i = 1; i < nw; ++i) {
+        const cd cur = NL(A, ws[i]);
+        if ((prev.imag() <= 0) != (cur.imag() <= 0) && (prev.real() < 0 || cur.real() < 0)) {
+          double lo = ws[i - 1], hi = ws[i];
+          double flo = prev.imag();
+          for (int it = 0; it < 50; ++it) {
+            const double mid = std::sqrt(lo * hi);
+            const double fm = NL(A, mid).imag();
+            if ((fm <= 0) == (flo <= 0)) lo = mid, flo = fm;
+            else hi = mid;
+          }
+          const double wc = std::sqrt(lo * hi);
+          if (NL(A, wc).real() < 0) out.push_back(wc);
+        }
+        prev = cur;
+      }
+      return out;
+    };
+    std::vector<double> prev_w = crossings(As[0]);
+    for (int i = 1; i < na; ++i) {
+      const std::vector<double> cur_w = crossings(As[i]);
+      if (cur_w.size() == prev_w.size()) {
+        for (size_t b = 0; b < cur_w.size(); ++b) {
+          // along branch b: g(A) = |N L| - 1 at its crossing
+          auto g = [&](double A, double w_guess) {
+            auto cs = crossings(A);
+            double best = w_guess;
+            double bd = INFINITY;
+            for (double w : cs)
+              if (std::abs(std::log(w / w_guess)) < bd) bd = std::abs(std::log(w / w_guess)), best = w;
+            return std::make_pair(-NL(A, best).real() - 1.0, best);
+          };
+          const double g0 = -NL(As[i - 1], prev_w[b]).real() - 1.0, g1 = -NL(As[i], cur_w[b]).real() - 1.0;
+          if ((g0 < 0) == (g1 < 0)) continue;
+          double lo = As[i - 1], hi = As[i], glo = g0, wl = prev_w[b];
+          for (int it = 0; it < 40; ++it) {
+            const double mid = std::sqrt(lo * hi);
+            const auto [gm, wm] = g(mid, wl);
+            if ((gm < 0) == (glo < 0)) lo = mid, glo = gm, wl = wm;
+            else hi = mid;
+          }
+          const double A0 = std::sqrt(lo * hi);
+          cycles.push_back(cycle_at(A0, g(A0, wl).second));
+        }
+      }
+      prev_w = cur_w;
+    }
+    return cycles;
+  }
+
+  /// The same balance parametrised the other way (docs above), adding the
+  /// cycles `cycles` does not hold yet.
+  void by_frequency(std::vector<PredictedCycle>* out) const {
+    std::vector<PredictedCycle>& cycles = *out;
+    // The same harmonic balance parametrised the other way: for each frequency
+    // the amplitude where |N L| = 1, then the frequencies where the phase of
+    // N L passes -180 deg. Where the loop's phase is flat near -180 + the
+    // relay's lag (a ship with T3 > T2 steered by a modified zigzag: L's phase
+    // within 3 deg of -157 over a decade), the crossings in w at a fixed A come
+    // in close pairs that a grid steps over; in this form they are single
+    // sign changes of a smooth function of w.
+    auto amplitude_at_unit_gain = [&](double w) -> double {
+      double lo = a_lo, hi = a_hi;
+      const double glo = std::abs(NL(lo, w)) - 1.0, ghi = std::abs(NL(hi, w)) - 1.0;
+      if ((glo < 0) == (ghi < 0)) return NAN;  // not bracketed: no amplitude with unit gain here
+      for (int it = 0; it < 40; ++it) {
+        const double mid = std::sqrt(lo * hi);
+        const double gm = std::abs(NL(mid, w)) - 1.0;
+        if ((gm < 0) == (glo < 0)) lo = mid;
+        else hi = mid;
+      }
+      return std::sqrt(lo * hi);
+    };
+    const int nw2 = 240;
+    double w_prev = NAN, A_prev = NAN;
+    cd v_prev;
+    for (int i = 0; i < nw2; ++i) {
+      const double w = w_lo * std::pow(w_hi / w_lo, i / (nw2 - 1.0));
+      const double A = amplitude_at_unit_gain(w);
+      const cd v = std::isfinite(A) ? NL(A, w) : cd(NAN, NAN);
+      if (std::isfinite(A) && std::isfinite(A_prev) && (v_prev.imag() <= 0) != (v.imag() <= 0) &&
+          v.real() < 0 && v_prev.real() < 0) {
+        double lo = w_prev, hi = w, flo = v_prev.imag();
+        for (int it = 0; it < 40; ++it) {
           const double mid = std::sqrt(lo * hi);
-          const double fm = NL(A, mid).imag();
+          const double Am = amplitude_at_unit_gain(mid);
+          if (!std::isfinite(Am)) break;
+          const double fm = NL(Am, mid).imag();
           if ((fm <= 0) == (flo <= 0)) lo = mid, flo = fm;
           else hi = mid;
         }
-        const double wc = std::sqrt(lo * hi);
-        if (NL(A, wc).real() < 0) out.push_back(wc);
-      }
-      prev = cur;
-    }
-    return out;
-  };
-  std::vector<PredictedCycle> cycles;
-  std::vector<double> prev_w = crossings(As[0]);
-  for (int i = 1; i < na; ++i) {
-    const std::vector<double> cur_w = crossings(As[i]);
-    if (cur_w.size() == prev_w.size()) {
-      for (size_t b = 0; b < cur_w.size(); ++b) {
-        // along branch b: g(A) = |N L| - 1 at its crossing
-        auto g = [&](double A, double w_guess) {
-          auto cs = crossings(A);
-          double best = w_guess;
-          double bd = INFINITY;
-          for (double w : cs)
-            if (std::abs(std::log(w / w_guess)) < bd) bd = std::abs(std::log(w / w_guess)), best = w;
-          return std::make_pair(-NL(A, best).real() - 1.0, best);
-        };
-        const double g0 = -NL(As[i - 1], prev_w[b]).real() - 1.0, g1 = -NL(As[i], cur_w[b]).real() - 1.0;
-        if ((g0 < 0) == (g1 < 0)) continue;
-        double lo = As[i - 1], hi = As[i], glo = g0, wl = prev_w[b];
-        for (int it = 0; it < 40; ++it) {
-          const double mid = std::sqrt(lo * hi);
-          const auto [gm, wm] = g(mid, wl);
-          if ((gm < 0) == (glo < 0)) lo = mid, glo = gm, wl = wm;
-          else hi = mid;
+        const double w0 = std::sqrt(lo * hi), A0 = amplitude_at_unit_gain(w0);
+        if (std::isfinite(A0)) {
+          const PredictedCycle found = cycle_at(A0, w0);
+          // the same cycle found by the other search: where the phase is this
+          // flat the two land a few per cent apart (the harmonic balance's own
+          // accuracy is coarser than that)
+          bool known = false;
+          for (const auto& c : cycles)
+            known = known || (c.stable == found.stable && std::abs(std::log(c.x_amplitude / A0)) < 0.05 &&
+                              std::abs(std::log(c.omega / w0)) < 0.10);
+          if (!known) cycles.push_back(found);
         }
-        const double A0 = std::sqrt(lo * hi);
-        cycles.push_back(cycle_at(A0, g(A0, wl).second));
       }
+      w_prev = w, A_prev = A, v_prev = v;
     }
-    prev_w = cur_w;
   }
-  // The same harmonic balance parametrised the other way: for each frequency
-  // the amplitude where |N L| = 1, then the frequencies where the phase of
-  // N L passes -180 deg. Where the loop's phase is flat near -180 + the
-  // relay's lag (a ship with T3 > T2 steered by a modified zigzag: L's phase
-  // within 3 deg of -157 over a decade), the crossings in w at a fixed A come
-  // in close pairs that a grid steps over; in this form they are single
-  // sign changes of a smooth function of w.
-  auto amplitude_at_unit_gain = [&](double w) -> double {
-    double lo = a_lo, hi = a_hi;
-    const double glo = std::abs(NL(lo, w)) - 1.0, ghi = std::abs(NL(hi, w)) - 1.0;
-    if ((glo < 0) == (ghi < 0)) return NAN;  // not bracketed: no amplitude with unit gain here
-    for (int it = 0; it < 40; ++it) {
-      const double mid = std::sqrt(lo * hi);
-      const double gm = std::abs(NL(mid, w)) - 1.0;
-      if ((gm < 0) == (glo < 0)) lo = mid;
-      else hi = mid;
-    }
-    return std::sqrt(lo * hi);
-  };
-  const int nw2 = 240;
-  double w_prev = NAN, A_prev = NAN;
-  cd v_prev;
-  for (int i = 0; i < nw2; ++i) {
-    const double w = w_lo * std::pow(w_hi / w_lo, i / (nw2 - 1.0));
-    const double A = amplitude_at_unit_gain(w);
-    const cd v = std::isfinite(A) ? NL(A, w) : cd(NAN, NAN);
-    if (std::isfinite(A) && std::isfinite(A_prev) && (v_prev.imag() <= 0) != (v.imag() <= 0) &&
-        v.real() < 0 && v_prev.real() < 0) {
-      double lo = w_prev, hi = w, flo = v_prev.imag();
-      for (int it = 0; it < 40; ++it) {
-        const double mid = std::sqrt(lo * hi);
-        const double Am = amplitude_at_unit_gain(mid);
-        if (!std::isfinite(Am)) break;
-        const double fm = NL(Am, mid).imag();
-        if ((fm <= 0) == (flo <= 0)) lo = mid, flo = fm;
-        else hi = mid;
-      }
-      const double w0 = std::sqrt(lo * hi), A0 = amplitude_at_unit_gain(w0);
-      if (std::isfinite(A0)) {
-        const PredictedCycle found = cycle_at(A0, w0);
-        // the same cycle found by the other search: where the phase is this
-        // flat the two land a few per cent apart (the harmonic balance's own
-        // accuracy is coarser than that)
-        bool known = false;
-        for (const auto& c : cycles)
-          known = known || (c.stable == found.stable && std::abs(std::log(c.x_amplitude / A0)) < 0.05 &&
-                            std::abs(std::log(c.omega / w0)) < 0.10);
-        if (!known) cycles.push_back(found);
-      }
-    }
-    w_prev = w, A_prev = A, v_prev = v;
-  }
+};
+
+}  // namespace
+
+std::vector<PredictedCycle> predict_cycles(const NonlinearLoop& L) {
+  // F(A, w) = 1 + N L; cycles where the curve of N(A, w) L(jw) crosses -1.
+  const Balance balance{L};
+  std::vector<PredictedCycle> cycles = balance.by_amplitude();
+  balance.by_frequency(&cycles);
   std::sort(cycles.begin(), cycles.end(),
             [](const PredictedCycle& a, const PredictedCycle& b) { return a.amplitude_rad < b.amplitude_rad; });
   return cycles;

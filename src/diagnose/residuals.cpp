@@ -88,16 +88,18 @@ double amplitude_at(const std::vector<double>& t, const std::vector<double>& e, 
   return std::hypot(a, b);
 }
 
-}  // namespace
-
-void analyse_residuals(const std::vector<TimeSeries>& files, const FitResult& fit, Diagnosis* D) {
-  D->residuals.clear();
-  D->unexplained.clear();
-  D->correlations.clear();
+/// Each file's residual, its RMS and noise, and its manoeuvre segments'
+/// errors; the pooled RMS and the median noise. `count`: samples in all,
+/// `shortest`: the shortest record [s], `dt_max`: the longest sampling interval.
+void file_residuals(const std::vector<TimeSeries>& files, const FitResult& fit, Diagnosis* D, size_t* count_out,
+                    double* shortest_out, double* dt_max_out) {
   double ss = 0;
-  size_t count = 0;
+  size_t& count = *count_out;
+  count = 0;
   std::vector<double> noises;
-  double shortest = INFINITY, dt_max = 0;
+  double& shortest = *shortest_out;
+  double& dt_max = *dt_max_out;
+  shortest = INFINITY, dt_max = 0;
   for (size_t f = 0; f < files.size() && f < fit.files.size(); ++f) {
     const auto& ts = files[f];
     const auto& mh = fit.files[f].model_heading_deg;
@@ -137,6 +139,12 @@ void analyse_residuals(const std::vector<TimeSeries>& files, const FitResult& fi
   D->residual_rms_deg = std::sqrt(ss / std::max<size_t>(count, 1));
   D->noise_deg = median(noises);
 
+}
+
+/// The periodogram of the detrended residuals pooled over the files, and its
+/// strongest line where it is one: `periodic`, or `manoeuvre_harmonic` at a
+/// zigzag's own period or harmonic.
+void find_line(Diagnosis* D, size_t count, double shortest, double dt_max) {
   // --- periodogram of the detrended residuals, pooled over the files ------
   // periods from 4 samples to a third of the shortest file, log-spaced
   const double pmin = std::max(4 * dt_max, 2.0), pmax = shortest / 3.0;
@@ -228,6 +236,11 @@ void analyse_residuals(const std::vector<TimeSeries>& files, const FitResult& fi
     if (F.significant) D->unexplained.push_back(F);
   }
 
+}
+
+/// The windows where the error concentrates, each with a hint from what
+/// happens there.
+void find_windows(const std::vector<TimeSeries>& files, Diagnosis* D) {
   // --- windows where the error concentrates ---------------------------------
   for (size_t f = 0; f < D->residuals.size(); ++f) {
     const auto& R = D->residuals[f];
@@ -285,6 +298,10 @@ void analyse_residuals(const std::vector<TimeSeries>& files, const FitResult& fi
     }
   }
 
+}
+
+/// The residual's rate against r^3, r|r|, delta', the speed change and a constant.
+void correlate(const std::vector<TimeSeries>& files, Diagnosis* D) {
   // --- correlation of the residual's rate with candidate regressors --------
   std::vector<double> erate, r3, rr, ddot, du, one;
   for (size_t f = 0; f < D->residuals.size(); ++f) {
@@ -332,6 +349,20 @@ void analyse_residuals(const std::vector<TimeSeries>& files, const FitResult& fi
     add("constant", rms > 0 ? m / rms : 0.0,
         "a steady yaw moment: a rudder bias, wind or current (rudder_bias, per file where runs differ)");
   }
+}
+
+}  // namespace
+
+void analyse_residuals(const std::vector<TimeSeries>& files, const FitResult& fit, Diagnosis* D) {
+  D->residuals.clear();
+  D->unexplained.clear();
+  D->correlations.clear();
+  size_t count = 0;
+  double shortest = INFINITY, dt_max = 0;
+  file_residuals(files, fit, D, &count, &shortest, &dt_max);
+  find_line(D, count, shortest, dt_max);
+  find_windows(files, D);
+  correlate(files, D);
   // the residual against the noise
   Finding N;
   N.kind = "residual";

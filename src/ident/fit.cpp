@@ -87,6 +87,86 @@ void whole_run_and_prediction(Problem& P, const std::vector<double>& mp, const s
   R.pred_rms_heading_deg = std::sqrt(ss_pred / cnt);
 }
 
+/// A point the fit may try: every yaw time constant at least the sampling
+/// interval (a shorter one is beyond what the data resolve), a gain that is
+/// not 0, and a second order with 0 < T2 <= |T1|.
+bool resolvable(const Model& model, double sample_s, const std::vector<double>& m) {
+  for (size_t i = 0; i < model.num_params(); ++i) {
+    const ParamInfo& info = model.param_info(i);
+    if (time_constant(info) && std::abs(m[i]) < std::max(0.05, sample_s)) return false;
+    if (info.role == ParamRole::kGain && m[i] == 0.0) return false;
+  }
+  if (model.second_order()) {
+    const double T1 = m[*model.find_role(ParamRole::kTimeConstant)];
+    const double T2 = m[*model.find_role(ParamRole::kSecondTimeConstant)];
+    if (T2 <= 0.0 || std::abs(T2) > std::abs(T1)) return false;
+  }
+  return true;
+}
+
+/// The Levenberg-Marquardt's stopping rules (and the fit's progress lines).
+LeastSquaresOptions lm_options(const FitOptions& opt, const std::string& spec) {
+  LeastSquaresOptions lo;
+  lo.max_iterations = opt.max_iterations;
+  // Converged when the model predicts less decrease than the simulation's own
+  // noise can resolve (chi-square units): at the first trial, or once a trial
+  // has failed there; or when an accepted step gains less than that.
+  lo.predicted_abs = 0.01;
+  lo.predicted_rel = 1e-6;
+  lo.predicted_retry_abs = 0.5;
+  lo.predicted_retry_rel = 1e-5;
+  lo.decrease_abs = 0.1;
+  lo.decrease_rel = 1e-5;
+  if (opt.progress) {
+    lo.on_accept = [&opt, spec](int it, double cost, double lambda) {
+      char b[256];
+      std::snprintf(b, sizeof b, "%s: iteration %d cost %.6g lambda %.2g", spec.c_str(), it, cost, lambda);
+      opt.progress(it, b);
+    };
+    lo.on_reject = [&opt, spec](int it, int trial, double lambda, double predicted) {
+      char b[256];
+      std::snprintf(b, sizeof b, "%s: iteration %d trial %d rejected (lambda %.2g, predicted decrease %.3g)",
+                    spec.c_str(), it, trial, lambda, predicted);
+      opt.progress(it, b);
+    };
+  }
+  return lo;
+}
+
+/// The estimate of a finished Levenberg-Marquardt into R: convergence, the
+/// parameters (a per-file one's value over the files into mp), the files,
+/// the standard errors, which parameters sit on a bound.
+void estimate_into(const Problem& P, const LeastSquaresResult& L, const std::vector<double>& pfv,
+                   const std::vector<FileFit>& per_file, std::vector<double>* mp_out, FitResult* out) {
+  FitResult& R = *out;
+  std::vector<double>& mp = *mp_out;
+  const size_t np = P.model.num_params(), npf = P.pf.size();
+  const auto names = P.model.param_names();
+  const Eigen::VectorXd& res = L.r;
+  const Eigen::MatrixXd& J = L.J;
+  R.converged = L.converged;
+  R.termination = L.termination;
+  R.iterations = L.iterations;
+  R.params = mp;
+  R.cost = L.cost;
+  R.fixed = P.is_fixed;
+  R.stderr_.assign(np, 0.0);
+  R.fitted_z.assign(np, NAN);
+  R.at_bound.assign(np, false);
+  for (size_t i : P.pf) R.per_file.push_back(names[i]);
+  R.files = per_file;
+  for (size_t f = 0; f < R.files.size(); ++f) {
+    R.files[f].per_file_values.assign(pfv.begin() + f * npf, pfv.begin() + (f + 1) * npf);
+    R.files[f].per_file_stderr.assign(npf, 0.0);
+  }
+  per_file_values(P, pfv, &mp, &R);
+  R.params = mp;
+  P.norrbin.to_model(R.params.data());
+  standard_errors(P, res, J, per_file, mp, &R);
+  for (size_t i = 0; i < np; ++i)
+    R.at_bound[i] = !P.is_fixed[i] && (mp[i] <= P.lower[i] + 1e-12 || mp[i] >= P.upper[i] - 1e-12);
+}
+
 FitResult solve(const std::vector<TimeSeries>& series, const std::string& spec, const FitOptions& opt,
                 const std::vector<double>* fixed_params, bool multiple, bool continuity = false) {
   if (!(opt.segment_s > 0.0 && std::isfinite(opt.segment_s)))
@@ -103,44 +183,8 @@ FitResult solve(const std::vector<TimeSeries>& series, const std::string& spec, 
   const auto names = model.param_names();
   const size_t np = model.num_params();
   const size_t npf = P.pf.size();
-  auto pack = [&]() {
-    Eigen::VectorXd th(P.ntheta());
-    for (size_t j = 0; j < P.free.size(); ++j) th(j) = mp[P.free[j]];
-    for (size_t f = 0; f < P.files.size(); ++f) {
-      for (size_t si = 0; si < P.nseg[f]; ++si)
-        for (size_t j = 0; j < P.n_ic; ++j) th(P.th_ic(f, j, si)) = ics[P.ic_at(f, j, si)];
-      for (size_t k = 0; k < npf; ++k) th(P.th_pf(f, k)) = pfv[f * npf + k];
-    }
-    return th;
-  };
   auto unpack = [&](const Eigen::VectorXd& th, std::vector<double>* m, std::vector<double>* ic,
-                    std::vector<double>* pv) {
-    *m = mp;
-    *ic = ics;
-    *pv = pfv;
-    for (size_t j = 0; j < P.free.size(); ++j)
-      (*m)[P.free[j]] = std::clamp(th(j), P.lower[P.free[j]], P.upper[P.free[j]]);
-    for (size_t f = 0; f < P.files.size(); ++f) {
-      for (size_t si = 0; si < P.nseg[f]; ++si)
-        for (size_t j = 0; j < P.n_ic; ++j) (*ic)[P.ic_at(f, j, si)] = th(P.th_ic(f, j, si));
-      for (size_t k = 0; k < npf; ++k)
-        (*pv)[f * npf + k] = std::clamp(th(P.th_pf(f, k)), P.lower[P.pf[k]], P.upper[P.pf[k]]);
-    }
-  };
-  auto valid = [&](const std::vector<double>& m) {
-    for (size_t i = 0; i < np; ++i) {
-      // a yaw time constant shorter than the sampling interval is beyond what the data resolve
-      const ParamInfo& info = model.param_info(i);
-      if (time_constant(info) && std::abs(m[i]) < std::max(0.05, summary.sample_s)) return false;
-      if (info.role == ParamRole::kGain && m[i] == 0.0) return false;
-    }
-    if (model.second_order()) {
-      const double T1 = m[*model.find_role(ParamRole::kTimeConstant)];
-      const double T2 = m[*model.find_role(ParamRole::kSecondTimeConstant)];
-      if (T2 <= 0.0 || std::abs(T2) > std::abs(T1)) return false;
-    }
-    return true;
-  };
+                    std::vector<double>* pv) { P.unpack(th, mp, ics, pfv, m, ic, pv); };
 
   FitResult R;
   R.model = spec;
@@ -168,21 +212,11 @@ FitResult solve(const std::vector<TimeSeries>& series, const std::string& spec, 
     unpack(th, &m, &ic, &pv);
     std::vector<double> mm = m;
     P.norrbin.to_model(mm.data());
-    if (!at_start && !valid(mm)) return false;
+    if (!at_start && !resolvable(model, summary.sample_s, mm)) return false;
     at_start = false;
     return evaluate(P, m, ic, pv, r, J, J ? &per_file : nullptr, multiple);
   };
-  LeastSquaresOptions lo;
-  lo.max_iterations = opt.max_iterations;
-  // Converged when the model predicts less decrease than the simulation's own
-  // noise can resolve (chi-square units): at the first trial, or once a trial
-  // has failed there; or when an accepted step gains less than that.
-  lo.predicted_abs = 0.01;
-  lo.predicted_rel = 1e-6;
-  lo.predicted_retry_abs = 0.5;
-  lo.predicted_retry_rel = 1e-5;
-  lo.decrease_abs = 0.1;
-  lo.decrease_rel = 1e-5;
+  LeastSquaresOptions lo = lm_options(opt, spec);
   // The simulation's own resolution: the cost at the solver's tolerance
   // against a tenth of it. A whole-run simulation's global error can inflate
   // the cost by a percent (4 x 5,000 samples at rtol 1e-5: 193 of 20,727),
@@ -197,20 +231,7 @@ FitResult solve(const std::vector<TimeSeries>& series, const std::string& spec, 
     P.opt.solver_rtol = keep;
     return ok && std::isfinite(r.squaredNorm()) ? std::abs(cost - 0.5 * r.squaredNorm()) : 0.0;
   };
-  if (opt.progress) {
-    lo.on_accept = [&](int it, double cost, double lambda) {
-      char b[256];
-      std::snprintf(b, sizeof b, "%s: iteration %d cost %.6g lambda %.2g", spec.c_str(), it, cost, lambda);
-      opt.progress(it, b);
-    };
-    lo.on_reject = [&](int it, int trial, double lambda, double predicted) {
-      char b[256];
-      std::snprintf(b, sizeof b, "%s: iteration %d trial %d rejected (lambda %.2g, predicted decrease %.3g)",
-                    spec.c_str(), it, trial, lambda, predicted);
-      opt.progress(it, b);
-    };
-  }
-  const LeastSquaresResult L = levenberg_marquardt(lsq, pack(), lo);
+  const LeastSquaresResult L = levenberg_marquardt(lsq, P.pack(mp, ics, pfv), lo);
   if (!L.started) {
     R.termination = "the simulation diverged at the start values";
     R.converged = false;
@@ -228,29 +249,7 @@ FitResult solve(const std::vector<TimeSeries>& series, const std::string& spec, 
     Eigen::VectorXd r0;
     if (!evaluate(P, mp, ics, pfv, &r0, nullptr, &per_file, multiple)) per_file.clear();
   }
-  const Eigen::VectorXd& res = L.r;
-  const Eigen::MatrixXd& J = L.J;
-  R.converged = L.converged;
-  R.termination = L.termination;
-  R.iterations = L.iterations;
-  R.params = mp;
-  R.cost = L.cost;
-  R.fixed = P.is_fixed;
-  R.stderr_.assign(np, 0.0);
-  R.fitted_z.assign(np, NAN);
-  R.at_bound.assign(np, false);
-  for (size_t i : P.pf) R.per_file.push_back(names[i]);
-  R.files = per_file;
-  for (size_t f = 0; f < R.files.size(); ++f) {
-    R.files[f].per_file_values.assign(pfv.begin() + f * npf, pfv.begin() + (f + 1) * npf);
-    R.files[f].per_file_stderr.assign(npf, 0.0);
-  }
-  per_file_values(P, pfv, &mp, &R);
-  R.params = mp;
-  P.norrbin.to_model(R.params.data());
-  standard_errors(P, res, J, per_file, mp, &R);
-  for (size_t i = 0; i < np; ++i)
-    R.at_bound[i] = !P.is_fixed[i] && (mp[i] <= P.lower[i] + 1e-12 || mp[i] >= P.upper[i] - 1e-12);
+  estimate_into(P, L, pfv, per_file, &mp, &R);
   whole_run_and_prediction(P, mp, ics, pfv, multiple, per_file, &R);
   R.simulations = P.simulations;
   return R;

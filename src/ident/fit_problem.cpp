@@ -27,6 +27,34 @@ std::vector<std::pair<size_t, size_t>> shooting_segments(const Prepared& d, bool
   return segs;
 }
 
+Eigen::VectorXd Problem::pack(const std::vector<double>& mp, const std::vector<double>& ics,
+                              const std::vector<double>& pfv) const {
+  const size_t npf = pf.size();
+  Eigen::VectorXd th(ntheta());
+  for (size_t j = 0; j < free.size(); ++j) th(j) = mp[free[j]];
+  for (size_t f = 0; f < files.size(); ++f) {
+    for (size_t si = 0; si < nseg[f]; ++si)
+      for (size_t j = 0; j < n_ic; ++j) th(th_ic(f, j, si)) = ics[ic_at(f, j, si)];
+    for (size_t k = 0; k < npf; ++k) th(th_pf(f, k)) = pfv[f * npf + k];
+  }
+  return th;
+}
+
+void Problem::unpack(const Eigen::VectorXd& th, const std::vector<double>& mp0, const std::vector<double>& ics0,
+                     const std::vector<double>& pfv0, std::vector<double>* m, std::vector<double>* ic,
+                     std::vector<double>* pv) const {
+  const size_t npf = pf.size();
+  *m = mp0;
+  *ic = ics0;
+  *pv = pfv0;
+  for (size_t j = 0; j < free.size(); ++j) (*m)[free[j]] = std::clamp(th(j), lower[free[j]], upper[free[j]]);
+  for (size_t f = 0; f < files.size(); ++f) {
+    for (size_t si = 0; si < nseg[f]; ++si)
+      for (size_t j = 0; j < n_ic; ++j) (*ic)[ic_at(f, j, si)] = th(th_ic(f, j, si));
+    for (size_t k = 0; k < npf; ++k) (*pv)[f * npf + k] = std::clamp(th(th_pf(f, k)), lower[pf[k]], upper[pf[k]]);
+  }
+}
+
 std::vector<std::pair<size_t, size_t>> Problem::segments_of(size_t f) const {
   return shooting_segments(files[f], cont, opt.segment_s);
 }
@@ -43,23 +71,10 @@ bool linear_in_state(const Effect& e) {
   return ps.size() == 1 && (ps[0].role == ParamRole::kRudderBias || ps[0].role == ParamRole::kDelay);
 }
 
-}  // namespace
-
-FitStart set_up(Problem& P, const std::vector<TimeSeries>& series, const std::vector<double>* fixed_params,
-                bool multiple, bool continuity) {
+/// The exact discretisation replaces CVODES where the model is linear in its state.
+void choose_linear_path(Problem& P) {
   const Model& model = P.model;
   const FitOptions& opt = P.opt;
-  const std::string& spec = model.spec();
-  const size_t np = model.num_params();
-  FitStart S;
-  std::vector<double>& mp = S.mp;
-  std::vector<double>& ics = S.ics;
-  std::vector<double>& pfv = S.pfv;
-  DataSummary& summary = S.summary;
-  for (const auto& ts : series) P.files.push_back(prepare(ts, model, opt));
-  P.n_ic = model.second_order() ? 3 : 2;
-  P.ic = opt.estimate_initial_state && !multiple;
-  P.cont = continuity && !multiple;
   // Linear in the state (a second order, a rudder bias and a delay on top
   // of the base): the exact discretisation replaces CVODES (linear_fit.hpp).
   {
@@ -80,6 +95,18 @@ FitStart set_up(Problem& P, const std::vector<TimeSeries>& series, const std::ve
     }
   }
 
+}
+
+/// Start values, scales and bounds: the base model's from the equation-error
+/// regression, each effect's from its own start() and fit_scales(), then the
+/// options' starts.
+void starts_and_scales(Problem& P, const std::vector<TimeSeries>& series, FitStart* S) {
+  const Model& model = P.model;
+  const FitOptions& opt = P.opt;
+  const std::string& spec = model.spec();
+  const size_t np = model.num_params();
+  std::vector<double>& mp = S->mp;
+  DataSummary& summary = S->summary;
   // start values and scales: the base model's from the equation-error
   // regression, each effect's from its own start() and fit_scales()
   mp.assign(np, 0.0);
@@ -134,6 +161,16 @@ FitStart set_up(Problem& P, const std::vector<TimeSeries>& series, const std::ve
     if (!idx) throw std::invalid_argument("start value for unknown parameter " + name + " of model " + spec);
     mp[*idx] = v;
   }
+}
+
+/// Which parameters are held, per file or shared and free; the per-file values.
+void estimated_set(Problem& P, const std::vector<double>* fixed_params, FitStart* S) {
+  const Model& model = P.model;
+  const FitOptions& opt = P.opt;
+  const std::string& spec = model.spec();
+  const size_t np = model.num_params();
+  std::vector<double>& mp = S->mp;
+  std::vector<double>& pfv = S->pfv;
   P.is_fixed.assign(np, false);
   if (fixed_params) {
     mp = *fixed_params;
@@ -164,6 +201,12 @@ FitStart set_up(Problem& P, const std::vector<TimeSeries>& series, const std::ve
       if (std::isfinite(values[f])) pfv[f * P.pf.size() + (at - P.pf.begin())] = values[f];
   }
 
+}
+
+/// Norrbin's coordinates where the model has a cubic (unless one of K, T, p is held or per file).
+void norrbin_coordinates(Problem& P, FitStart* S) {
+  const Model& model = P.model;
+  std::vector<double>& mp = S->mp;
   // A model with a cubic is estimated in Norrbin's coordinates (struct
   // Norrbin) unless one of K, T, p is held or per file.
   if (const auto cubic = model.find_role(ParamRole::kCubic); cubic && !P.linear) {
@@ -185,6 +228,13 @@ FitStart set_up(Problem& P, const std::vector<TimeSeries>& series, const std::ve
     }
   }
 
+}
+
+/// The initial states (of each segment with continuity): heading offset 0,
+/// the measured yaw rate and its derivative, or the options' start states.
+void initial_states(Problem& P, FitStart* S) {
+  const FitOptions& opt = P.opt;
+  std::vector<double>& ics = S->ics;
   // initial states (of each segment with continuity): heading offset 0,
   // measured yaw rate and its derivative
   P.layout();
@@ -206,6 +256,24 @@ FitStart set_up(Problem& P, const std::vector<TimeSeries>& series, const std::ve
     }
   }
 
+}
+
+}  // namespace
+
+FitStart set_up(Problem& P, const std::vector<TimeSeries>& series, const std::vector<double>* fixed_params,
+                bool multiple, bool continuity) {
+  const Model& model = P.model;
+  const FitOptions& opt = P.opt;
+  FitStart S;
+  for (const auto& ts : series) P.files.push_back(prepare(ts, model, opt));
+  P.n_ic = model.second_order() ? 3 : 2;
+  P.ic = opt.estimate_initial_state && !multiple;
+  P.cont = continuity && !multiple;
+  choose_linear_path(P);
+  starts_and_scales(P, series, &S);
+  estimated_set(P, fixed_params, &S);
+  norrbin_coordinates(P, &S);
+  initial_states(P, &S);
   return S;
 }
 

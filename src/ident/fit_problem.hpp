@@ -2,6 +2,7 @@
 // The fit's problem, private to src/ident/: the files, which parameters are
 // estimated (shared, per file, held), their bounds and scales, and the
 // layout of the estimated vector theta with the initial states.
+#include <Eigen/Dense>
 #include <cstddef>
 #include <utility>
 #include <vector>
@@ -65,6 +66,14 @@ struct Problem {
   /// Index in `ics` of initial-state value j of segment seg of file f.
   size_t ic_at(size_t f, size_t j, size_t seg = 0) const { return (ic_off[f] + seg) * n_ic + j; }
   size_t num_ics() const { return files.empty() ? 0 : (ic_off.back() + nblk.back()) * n_ic; }
+  /// theta from the model parameters mp, the initial states and the per-file values.
+  Eigen::VectorXd pack(const std::vector<double>& mp, const std::vector<double>& ics,
+                       const std::vector<double>& pfv) const;
+  /// theta back into them, each bounded value clamped to its bounds; what
+  /// theta does not hold comes from mp0, ics0, pfv0.
+  void unpack(const Eigen::VectorXd& th, const std::vector<double>& mp0, const std::vector<double>& ics0,
+              const std::vector<double>& pfv0, std::vector<double>* m, std::vector<double>* ic,
+              std::vector<double>* pv) const;
   /// The model parameters of file f: the shared ones with its per-file values.
   std::vector<double> file_params(const std::vector<double>& mp, const std::vector<double>& pfv, size_t f) const {
     std::vector<double> m = mp;

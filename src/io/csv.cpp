@@ -62,6 +62,37 @@ void write_csv(const TimeSeries& ts, const std::string& path) {
   if (!out) throw std::runtime_error("error writing CSV file " + path);
 }
 
+namespace {
+
+/// The header's column names, trimmed.
+std::vector<std::string> header_names(const std::string& line) {
+  std::vector<std::string> names;
+  std::stringstream hs(line);
+  std::string n;
+  while (std::getline(hs, n, ',')) {
+    while (!n.empty() && std::isspace(static_cast<unsigned char>(n.front()))) n.erase(0, 1);
+    while (!n.empty() && std::isspace(static_cast<unsigned char>(n.back()))) n.pop_back();
+    names.push_back(n);
+  }
+  return names;
+}
+
+/// The cells between commas (a trailing comma ends with an empty cell; "a,b,"
+/// under a header of two columns is "a,b").
+std::vector<std::string> row_cells(const std::string& line, size_t columns) {
+  std::vector<std::string> cells;
+  for (size_t from = 0;;) {
+    const size_t comma = line.find(',', from);
+    cells.push_back(line.substr(from, comma == std::string::npos ? std::string::npos : comma - from));
+    if (comma == std::string::npos) break;
+    from = comma + 1;
+  }
+  if (cells.size() == columns + 1 && cells.back().empty()) cells.pop_back();
+  return cells;
+}
+
+}  // namespace
+
 TimeSeries parse_csv(const std::string& text, const std::string& source) {
   std::istringstream in(text);
   std::string line;
@@ -73,16 +104,7 @@ TimeSeries parse_csv(const std::string& text, const std::string& source) {
     if (!line.empty() && line[0] != '#') break;
   }
   if (line.empty() || line[0] == '#') throw std::runtime_error(source + ": empty CSV (no header row)");
-  std::vector<std::string> names;
-  {
-    std::stringstream hs(line);
-    std::string n;
-    while (std::getline(hs, n, ',')) {
-      while (!n.empty() && std::isspace(static_cast<unsigned char>(n.front()))) n.erase(0, 1);
-      while (!n.empty() && std::isspace(static_cast<unsigned char>(n.back()))) n.pop_back();
-      names.push_back(n);
-    }
-  }
+  const std::vector<std::string> names = header_names(line);
   TimeSeries ts;
   ts.source = source;
   std::map<std::string, std::vector<double>*> known = {
@@ -113,15 +135,7 @@ TimeSeries parse_csv(const std::string& text, const std::string& source) {
     ++lineno;
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.empty() || line[0] == '#') continue;
-    // the cells between commas (a trailing comma ends with an empty cell)
-    std::vector<std::string> cells;
-    for (size_t from = 0;;) {
-      const size_t comma = line.find(',', from);
-      cells.push_back(line.substr(from, comma == std::string::npos ? std::string::npos : comma - from));
-      if (comma == std::string::npos) break;
-      from = comma + 1;
-    }
-    if (cells.size() == names.size() + 1 && cells.back().empty()) cells.pop_back();  // "a,b," as "a,b"
+    const std::vector<std::string> cells = row_cells(line, names.size());
     size_t c = 0;
     std::vector<double> row(names.size(), NAN);
     for (const std::string& cell : cells) {
