@@ -67,6 +67,12 @@ add_test(NAME cli.verbs_agree_with_readme
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/verbs_test.sh $<TARGET_FILE:nomoto_cli> ${PROJECT_SOURCE_DIR}/README.md)
 set_tests_properties(cli.verbs_agree_with_readme PROPERTIES LABELS unit)
 
+# The structure's limits (docs/architecture.md): no file over 450 lines in
+# src/ or apps/, at most three functions over 100 lines, each saying why.
+add_test(NAME build.structure_within_its_limits
+         COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/code-stats --check 3 ${PROJECT_SOURCE_DIR})
+set_tests_properties(build.structure_within_its_limits PROPERTIES LABELS unit)
+
 # The loop's processes link neither the fit nor the diagnosis.
 add_test(NAME build.processes_link_neither_fit_nor_diagnosis
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layering_test.sh $<TARGET_FILE_DIR:nomoto_cli>)

@@ -91,6 +91,9 @@ Eigen::MatrixXd r_factor(const Eigen::MatrixXd& J, std::vector<Eigen::Index>* pe
 
 }  // namespace
 
+// (long: the iteration is one loop over a step, its trials and the stopping
+// rules, which share the current point, the damping and the counters: read
+// in one piece, as Ceres' trust-region minimiser and MINPACK's lmder are.)
 LeastSquaresResult levenberg_marquardt(const LeastSquaresProblem& P, const Eigen::VectorXd& x0,
                                        const LeastSquaresOptions& o) {
   LeastSquaresResult R;

@@ -59,40 +59,6 @@ lcm::LogFile open_log(const std::string& path) {
 }
 }  // namespace
 
-bool is_lcm_log(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  unsigned char magic[4] = {0, 0, 0, 0};
-  in.read(reinterpret_cast<char*>(magic), 4);
-  // LCM log events start with the sync word 0xEDA1DA01 (big-endian)
-  return in.gcount() == 4 && magic[0] == 0xED && magic[1] == 0xA1 && magic[2] == 0xDA && magic[3] == 0x01;
-}
-
-std::string LogReadReport::summary() const {
-  std::string o = runs > 1 ? std::to_string(kept) + " ticks in " + std::to_string(runs) + " runs of the ship"
-                           : std::to_string(kept) + " ticks of ship source " + std::to_string(ship_source);
-  std::string lost;  // what the file itself lost: said first, never "nothing dropped"
-  if (events_missing)
-    lost += "; " + std::to_string(events_missing) +
-            " log events missing (their event numbers jump: damaged bytes the reader skipped)";
-  if (read_to_byte < file_bytes)
-    lost += "; the reader stopped at byte " + std::to_string(read_to_byte) + " of " + std::to_string(file_bytes) +
-            " (a cut or damaged file: the rest is not read)";
-  if (end_missing) lost += "; the last run has no END tick (the recording stops before the ship's end)";
-  o += lost;
-  if (foreign + invalid + repeats + out_of_order + disturbance_missing + commands_missing == 0)
-    return o + (lost.empty() ? "; nothing dropped" : "; nothing else dropped");
-  o += "; dropped:";
-  if (foreign) o += " " + std::to_string(foreign) + " from other sources";
-  if (invalid) o += " " + std::to_string(invalid) + " invalid";
-  if (repeats) o += " " + std::to_string(repeats) + " repeats";
-  if (out_of_order) o += " " + std::to_string(out_of_order) + " out of order in time";
-  if (commands_missing)
-    o += "; " + std::to_string(commands_missing) + " ticks without the command answering them (rudder_cmd_deg left empty)";
-  if (disturbance_missing)
-    o += "; DISTURBANCE missing for " + std::to_string(disturbance_missing) + " ticks: its columns left out";
-  return o;
-}
-
 namespace {
 /// Messages of one publisher source, with the log times of the first and last.
 template <class M>
@@ -158,17 +124,25 @@ std::vector<int64_t> successive(const std::map<int64_t, Stream<M>>& by_source,
   }
   return chosen;
 }
-}  // namespace
-
-std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& ch, LogReadReport* report) {
-  lcm::LogFile log = open_log(path);
-  if (!log.good()) throw std::runtime_error("cannot open LCM log " + path);
-  LogReadReport rep;
-  std::map<int64_t, Stream<ship_state_t>> states;  // by source, in log order
+/// What a log holds, by source and in log order: the valid ship states,
+/// the commands that answer a tick, the seaways (by ship, by tick).
+struct LogStreams {
+  std::map<int64_t, Stream<ship_state_t>> states;
   std::map<int64_t, Stream<rudder_cmd_t>> cmds;
-  std::map<int64_t, std::map<int64_t, disturbance_t>> seas;  // by ship source, by tick
-  std::map<int64_t, long> sea_messages;                       // DISTURBANCE messages by source
-  std::set<int64_t> naming_pilots;  // RUDDER_CMD sources whose commands name the ship they answer
+  std::map<int64_t, std::map<int64_t, disturbance_t>> seas;
+  std::map<int64_t, long> sea_messages;  ///< DISTURBANCE messages by source
+  std::set<int64_t> naming_pilots;       ///< RUDDER_CMD sources whose commands name the ship they answer
+};
+
+/// Every event of the log: the valid messages into streams, the rest
+/// counted in rep (invalid, events missing, where the reading ended).
+LogStreams read_streams(lcm::LogFile& log, const std::string& path, const Channels& ch, LogReadReport& rep) {
+  LogStreams S;
+  auto& states = S.states;
+  auto& cmds = S.cmds;
+  auto& seas = S.seas;
+  auto& sea_messages = S.sea_messages;
+  auto& naming_pilots = S.naming_pilots;
   auto valid_state = [](const ship_state_t& m) {
     return std::isfinite(m.t_sim) && std::isfinite(m.heading) && std::isfinite(m.yaw_rate) &&
            std::isfinite(m.speed) && std::isfinite(m.rudder) && m.t_sim >= 0 && m.speed >= 0 &&
@@ -195,7 +169,7 @@ std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& ch, L
     }
     last_event = std::max(last_event, ev->eventnum);
     if (ev->channel == ch.ship_state) {
-      ship_state_t m;
+      ship_state_t m{};
       // (and what the autopilot refuses: a copied source whose heading
       // jumps, or whose time is not its tick times its tick length, logged
       // ahead of the real tick, was once kept as that tick)
@@ -205,7 +179,7 @@ std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& ch, L
       }
       states[m.source].add(m, at, place);
     } else if (ev->channel == ch.rudder_cmd) {
-      rudder_cmd_t m;
+      rudder_cmd_t m{};
       if (!decode_command(ev, &m) || !std::isfinite(m.angle) || !std::isfinite(m.t_sim)) {
         ++rep.invalid;
         continue;
@@ -214,7 +188,7 @@ std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& ch, L
       cmds[m.source].add(m, at, place);
       if (m.answers_source != 0) naming_pilots.insert(m.source);
     } else if (ev->channel == ch.disturbance) {
-      disturbance_t m;
+      disturbance_t m{};
       if (!decode(ev, &m) || !std::isfinite(m.total) || !std::isfinite(m.wave) || !std::isfinite(m.wind)) {
         ++rep.invalid;
         continue;
@@ -228,8 +202,14 @@ std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& ch, L
     const auto size = std::filesystem::file_size(path, ec);
     rep.file_bytes = ec ? rep.read_to_byte : static_cast<long long>(size);
   }
-  if (states.empty())
-    throw std::runtime_error("LCM log " + path + " holds no valid " + ch.ship_state + " messages");
+  return S;
+}
+
+/// The ships of the loop, in the order the loop first answered them.
+std::vector<int64_t> loop_ships(const LogStreams& S) {
+  const auto& states = S.states;
+  const auto& cmds = S.cmds;
+  const auto& naming_pilots = S.naming_pilots;
   // The ships of the loop are the ones the loop answered: commands name the
   // ship they answer, so the runs are the ships the loop's autopilots (the
   // take-over rule on RUDDER_CMD) answered, in the order they were first
@@ -255,16 +235,17 @@ std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& ch, L
     std::sort(by_place.begin(), by_place.end());
     for (const auto& [at, s] : by_place) ships.push_back(s);
   }
-  if (ships.empty())
-    throw std::runtime_error("LCM log " + path + ": none of its " + ch.ship_state +
-                             " sources was answered by the commands it holds (they answer ships not recorded)");
-  for (const auto& [src, st] : states)
-    if (std::find(ships.begin(), ships.end(), src) == ships.end()) rep.foreign += static_cast<long>(st.msgs.size());
-  std::vector<LogRun> runs;
-  long cmds_used = 0, cmds_total = 0;
-  for (const auto& [src, st] : cmds) cmds_total += static_cast<long>(st.msgs.size());
-  for (size_t r = 0; r < ships.size(); ++r) {
-    const auto& st = states[ships[r]];
+  return ships;
+}
+
+/// Run r of the log: ship ships[r]'s ticks with the commands answering them
+/// (from the autopilots the take-over rule follows) and its seaway.
+/// cmds_used: the commands it took.
+LogRun make_run(const std::string& path, const LogStreams& S, const std::vector<int64_t>& ships, size_t r,
+                LogReadReport& rep, long* cmds_used) {
+  const auto& cmds = S.cmds;
+  const auto& seas = S.seas;
+  const auto& st = S.states.at(ships[r]);
     LogRun run;
     run.ship_source = ships[r];
     run.log_start_s = st.first() * 1e-6;
@@ -272,7 +253,7 @@ std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& ch, L
     // the run's commands: those naming its ship as the one they answer (two
     // ships at once never share one); in a recording made before commands
     // named it, those logged from its first state to the next run's
-    const int64_t from = st.order.front(), to = r + 1 < ships.size() ? states[ships[r + 1]].order.front() : INT64_MAX;
+    const int64_t from = st.order.front(), to = r + 1 < ships.size() ? S.states.at(ships[r + 1]).order.front() : INT64_MAX;
     std::map<int64_t, Stream<rudder_cmd_t>> window;
     for (const auto& [csrc, cst] : cmds)
       for (size_t i = 0; i < cst.msgs.size(); ++i) {
@@ -294,8 +275,8 @@ std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& ch, L
     if (!window.empty()) {
       for (int64_t p : successive(window, ship_clock)) {
         run.pilot_sources.push_back(p);
-        for (const auto& c : window[p].msgs) cmd[c.answers_seq] = c.angle;
-        cmds_used += static_cast<long>(window[p].msgs.size());
+        for (const auto& c : window.at(p).msgs) cmd[c.answers_seq] = c.angle;
+        *cmds_used += static_cast<long>(window.at(p).msgs.size());
       }
     }
     std::map<int64_t, ship_state_t> ticks;
@@ -341,13 +322,33 @@ std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& ch, L
         rep.disturbance_missing += missing;
       }
     }
-    rep.kept += static_cast<long>(ts.size());
-    runs.push_back(std::move(run));
-  }
+    rep.kept += static_cast<long>(run.series.size());
+  return run;
+}
+
+}  // namespace
+
+std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& ch, LogReadReport* report) {
+  lcm::LogFile log = open_log(path);
+  if (!log.good()) throw std::runtime_error("cannot open LCM log " + path);
+  LogReadReport rep;
+  const LogStreams S = read_streams(log, path, ch, rep);
+  if (S.states.empty())
+    throw std::runtime_error("LCM log " + path + " holds no valid " + ch.ship_state + " messages");
+  const std::vector<int64_t> ships = loop_ships(S);
+  if (ships.empty())
+    throw std::runtime_error("LCM log " + path + ": none of its " + ch.ship_state +
+                             " sources was answered by the commands it holds (they answer ships not recorded)");
+  for (const auto& [src, st] : S.states)
+    if (std::find(ships.begin(), ships.end(), src) == ships.end()) rep.foreign += static_cast<long>(st.msgs.size());
+  std::vector<LogRun> runs;
+  long cmds_used = 0, cmds_total = 0;
+  for (const auto& [src, st] : S.cmds) cmds_total += static_cast<long>(st.msgs.size());
+  for (size_t r = 0; r < ships.size(); ++r) runs.push_back(make_run(path, S, ships, r, rep, &cmds_used));
   rep.foreign += cmds_total - cmds_used;
   // a seaway published by a source that is no ship of the loop (a foreign
   // DISTURBANCE was ignored, and not counted)
-  for (const auto& [src, n] : sea_messages)
+  for (const auto& [src, n] : S.sea_messages)
     if (std::find(ships.begin(), ships.end(), src) == ships.end()) rep.foreign += n;
   rep.runs = static_cast<long>(runs.size());
   rep.end_missing = !runs.back().ended;

@@ -20,21 +20,137 @@
 namespace nomoto {
 using namespace lcm_node;
 
-int run_recorder_node(const RecorderNodeOptions& o) {
-  // A recording is never overwritten: the file is created exclusively
-  // (O_EXCL), before anything else, or the recorder refuses.
-  {
-    const int fd = ::open(o.path.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0644);
-    if (fd < 0) {
-      if (errno == EEXIST)
-        std::fprintf(stderr, "recorder: %s exists: a recording is never overwritten (remove it or name another)\n",
-                     o.path.c_str());
-      else
-        std::fprintf(stderr, "recorder: cannot create %s: %s\n", o.path.c_str(), std::strerror(errno));
-      return kExitBadInput;
-    }
-    ::close(fd);
+namespace {
+
+/// A recording is never overwritten: the file is created exclusively
+/// (O_EXCL), before anything else, or the recorder refuses. False: refused
+/// (said on stderr).
+bool create_exclusively(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0644);
+  if (fd < 0) {
+    if (errno == EEXIST)
+      std::fprintf(stderr, "recorder: %s exists: a recording is never overwritten (remove it or name another)\n",
+                   path.c_str());
+    else
+      std::fprintf(stderr, "recorder: cannot create %s: %s\n", path.c_str(), std::strerror(errno));
+    return false;
   }
+  ::close(fd);
+  return true;
+}
+
+/// Which ticks of the ship followed are complete. Every message is written;
+/// only the authoritative source of each loop channel completes a tick (a
+/// foreign ship's seq-0 states once reset the recorder, and the ship then
+/// waited for an ack long enough to look silent). The ship followed is the
+/// one the loop's autopilot answers: the first heard until a command names
+/// another (two ships started together once deadlocked: the autopilot
+/// answered one, the recorder followed the other and acked neither); a
+/// switch is a new run (a restarted ship). The answers' silence: in lockstep
+/// counted in the followed ship's states (a third of a timeout each, as the
+/// gear and the ship count it), so that a stalled ship makes no autopilot or
+/// gear silent; in realtime, seconds.
+class TickTracker {
+ public:
+  explicit TickTracker(const RecorderNodeOptions& o)
+      : o_(o), ch_(o.common.channels),
+        follow_(true, 0, o.common.timeout_s,
+                [this]() { return ship_lockstep_ ? ship_state_clock(ship_states_, o_.common.timeout_s) : mono_s(); }),
+        cmd_auth_(follow_), rudder_auth_(follow_), status_auth_(follow_), followed_(o.common.accept_source) {}
+
+  /// The tick this message completes, to be acknowledged now (-1: none).
+  int64_t track(const lcm::ReceiveBuffer* rbuf, const std::string& chan) {
+    const int64_t k = tick_of(rbuf, chan);
+    if (k == kNone) return -1;
+    auto it = ticks_.find(k);
+    if (it == ticks_.end() || !it->second.complete() || !(k > acked_ || repeat_)) return -1;
+    acked_ = std::max(acked_, k);
+    ticks_.erase(ticks_.begin(), ticks_.upper_bound(k - 2));
+    return k;
+  }
+  /// The ship whose ticks are acknowledged (0: none yet).
+  int64_t followed() const { return followed_; }
+  int foreign() const { return rejects_.foreign; }
+
+ private:
+  struct Tick {
+    bool state = false, cmd = false, rudder = false, status = false;
+    bool complete() const { return state && cmd && rudder && status; }
+  };
+  static constexpr int64_t kNone = INT64_MIN;
+
+  /// The tick the message is part of (kNone: none of the followed ship's).
+  int64_t tick_of(const lcm::ReceiveBuffer* rbuf, const std::string& chan) {
+    const int size = static_cast<int>(rbuf->data_size);
+    repeat_ = false;
+    // answers complete a tick only when they name the ship followed
+    auto ours = [&](int64_t answers_source) { return answers_source == followed_; };
+    if (chan == ch_.ship_state) {
+      ship_state_t m;
+      if (!decode_message(&m, rbuf->data, size)) return kNone;
+      if (followed_ == 0) followed_ = m.source;
+      if (m.source != followed_) {
+        ++rejects_.foreign;
+        return kNone;
+      }
+      repeat_ = (m.status & ship_state_t::REPEAT) != 0;
+      ++ship_states_;
+      ship_lockstep_ = (m.status & ship_state_t::LOCKSTEP) != 0;
+      ticks_[m.seq].state = true;
+      return m.seq;
+    }
+    if (chan == ch_.rudder_cmd) {
+      rudder_cmd_t m;
+      if (!decode_message(&m, rbuf->data, size) || m.answers_seq < 0 || !cmd_auth_.admit(m.source, chan, rejects_))
+        return kNone;
+      if (m.answers_source != followed_ && m.answers_source != 0 && o_.common.accept_source == 0) {
+        // the autopilot answers another ship (it restarted, or was heard first): a new run
+        std::fprintf(stderr, "recorder: the autopilot answers ship %lld: following it (a new run)\n",
+                     (long long)m.answers_source);
+        followed_ = m.answers_source;
+        acked_ = -1;
+        ticks_.clear();
+      }
+      if (!ours(m.answers_source)) return kNone;
+      ticks_[m.answers_seq].cmd = true;
+      return m.answers_seq;
+    }
+    if (chan == ch_.rudder_state) {
+      rudder_state_t m;
+      if (!decode_message(&m, rbuf->data, size) || m.answers_seq < 0 || !ours(m.answers_source) ||
+          !rudder_auth_.admit(m.source, chan, rejects_))
+        return kNone;
+      ticks_[m.answers_seq].rudder = true;
+      return m.answers_seq;
+    }
+    if (chan == ch_.autopilot_status) {
+      autopilot_status_t m;
+      if (!decode_message(&m, rbuf->data, size) || m.answers_seq < 0 || !ours(m.answers_source) ||
+          !status_auth_.admit(m.source, chan, rejects_))
+        return kNone;
+      ticks_[m.answers_seq].status = true;
+      return m.answers_seq;
+    }
+    return kNone;
+  }
+
+  const RecorderNodeOptions& o_;
+  const Channels& ch_;
+  Rejects rejects_;
+  long ship_states_ = 0;
+  bool ship_lockstep_ = false;
+  const Authority follow_;
+  SourceAuthority cmd_auth_, rudder_auth_, status_auth_;
+  int64_t followed_;  // the ship followed (0: none yet); a named one is never left
+  std::map<int64_t, Tick> ticks_;
+  int64_t acked_ = -1;
+  bool repeat_ = false;
+};
+
+}  // namespace
+
+int run_recorder_node(const RecorderNodeOptions& o) {
+  if (!create_exclusively(o.path)) return kExitBadInput;
   lcm::LCM lcm(o.common.lcm_url);
   if (!opened(lcm, "recorder", o.common.lcm_url)) return kExitLcm;
   lcm::LogFile log(o.path, "w");  // the empty file just created
@@ -43,13 +159,17 @@ int run_recorder_node(const RecorderNodeOptions& o) {
     return kExitBadInput;
   }
   const auto& ch = o.common.channels;
-  struct Tick {
-    bool state = false, cmd = false, rudder = false, status = false;
-    bool complete() const { return state && cmd && rudder && status; }
-  };
-  std::map<int64_t, Tick> ticks;
   Stamp stamp;
-  int64_t recorded = 0, acked = -1;
+  int64_t recorded = 0;
+  TickTracker tracker(o);
+  auto ack = [&](int64_t k) {
+    recorder_ack_t a{};
+    stamp(a);
+    a.acked_seq = k;
+    a.acked_source = k >= 0 ? tracker.followed() : 0;  // the ship whose tick it is (a hello names none)
+    a.recorded = recorded;
+    lcm.publish(ch.recorder_ack, &a);
+  };
   struct Writer {
     lcm::LogFile* log;
     int64_t* recorded;
@@ -64,92 +184,12 @@ int run_recorder_node(const RecorderNodeOptions& o) {
       if (log->writeEvent(&ev) == 0) ++*recorded;
       track(rbuf, chan);
     }
-  } writer{&log, &recorded, nullptr};
-  // Every message is written; only the authoritative source of each loop
-  // channel completes a tick (a foreign ship's seq-0 states once reset the
-  // recorder, and the ship then waited for an ack long enough to look silent).
-  // The ship followed is the one the loop's autopilot answers: the first
-  // heard until a command names another (two ships started together once
-  // deadlocked: the autopilot answered one, the recorder followed the other
-  // and acked neither); a switch is a new run (a restarted ship). The
-  // answers' silence: in lockstep counted in the followed ship's states
-  // (a third of a timeout each, as the gear and the ship count it), so that a
-  // stalled ship makes no autopilot or gear silent; in realtime, seconds.
-  Rejects rejects;
-  long ship_states = 0;
-  bool ship_lockstep = false;
-  const Authority follow(true, 0, o.common.timeout_s, [&]() {
-    return ship_lockstep ? ship_state_clock(ship_states, o.common.timeout_s) : mono_s();
-  });
-  SourceAuthority cmd_auth(follow), rudder_auth(follow), status_auth(follow);
-  int64_t followed = o.common.accept_source;  // the ship followed (0: none yet); a named one is never left
-  auto ack = [&](int64_t k) {
-    recorder_ack_t a{};
-    stamp(a);
-    a.acked_seq = k;
-    a.acked_source = k >= 0 ? followed : 0;  // the ship whose tick it is (a hello names none)
-    a.recorded = recorded;
-    lcm.publish(ch.recorder_ack, &a);
-  };
-  // answers complete a tick only when they name the ship followed
-  auto for_our_ship = [&](int64_t answers_source) { return answers_source == followed; };
-  writer.track = [&](const lcm::ReceiveBuffer* rbuf, const std::string& chan) {
-    int64_t k = -1;
-    bool repeat = false;
-    const int size = static_cast<int>(rbuf->data_size);
-    if (chan == ch.ship_state) {
-      ship_state_t m;
-      if (!decode_message(&m, rbuf->data, size)) return;
-      if (followed == 0) followed = m.source;
-      if (m.source != followed) {
-        ++rejects.foreign;
-        return;
-      }
-      k = m.seq;
-      repeat = (m.status & ship_state_t::REPEAT) != 0;
-      ++ship_states;
-      ship_lockstep = (m.status & ship_state_t::LOCKSTEP) != 0;
-      ticks[k].state = true;
-    } else if (chan == ch.rudder_cmd) {
-      rudder_cmd_t m;
-      if (!decode_message(&m, rbuf->data, size) || m.answers_seq < 0 || !cmd_auth.admit(m.source, chan, rejects))
-        return;
-      if (m.answers_source != followed && m.answers_source != 0 && o.common.accept_source == 0) {
-        // the autopilot answers another ship (it restarted, or was heard first): a new run
-        std::fprintf(stderr, "recorder: the autopilot answers ship %lld: following it (a new run)\n",
-                     (long long)m.answers_source);
-        followed = m.answers_source;
-        acked = -1;
-        ticks.clear();
-      }
-      if (!for_our_ship(m.answers_source)) return;
-      k = m.answers_seq;
-      ticks[k].cmd = true;
-    } else if (chan == ch.rudder_state) {
-      rudder_state_t m;
-      if (!decode_message(&m, rbuf->data, size) || m.answers_seq < 0 || !for_our_ship(m.answers_source) ||
-          !rudder_auth.admit(m.source, chan, rejects))
-        return;
-      k = m.answers_seq;
-      ticks[k].rudder = true;
-    } else if (chan == ch.autopilot_status) {
-      autopilot_status_t m;
-      if (!decode_message(&m, rbuf->data, size) || m.answers_seq < 0 || !for_our_ship(m.answers_source) ||
-          !status_auth.admit(m.source, chan, rejects))
-        return;
-      k = m.answers_seq;
-      ticks[k].status = true;
-    } else {
-      return;
-    }
-    auto it = ticks.find(k);
-    if (it != ticks.end() && it->second.complete() && (k > acked || repeat)) {
-      std::fflush(log.getFilePtr());
-      ack(k);
-      acked = std::max(acked, k);
-      ticks.erase(ticks.begin(), ticks.upper_bound(k - 2));
-    }
-  };
+  } writer{&log, &recorded, [&](const lcm::ReceiveBuffer* rbuf, const std::string& chan) {
+             const int64_t k = tracker.track(rbuf, chan);
+             if (k < 0) return;
+             std::fflush(log.getFilePtr());  // (the tick is on disk before it is acknowledged)
+             ack(k);
+           }};
   auto* sub = lcm.subscribe(".*", &Writer::handle, &writer);
   sub->setQueueCapacity(100000);
   std::fprintf(stderr, "recorder: writing every channel to %s\n", o.path.c_str());
@@ -168,7 +208,7 @@ int run_recorder_node(const RecorderNodeOptions& o) {
   drain(lcm);
   std::fflush(log.getFilePtr());
   std::fprintf(stderr, "recorder: %lld messages written to %s (%d from foreign sources written but not followed)\n",
-               static_cast<long long>(recorded), o.path.c_str(), rejects.foreign);
+               static_cast<long long>(recorded), o.path.c_str(), tracker.foreign());
   return kExitOk;
 }
 
