@@ -65,13 +65,13 @@ TEST(Compare, SegmentsFollowTheRudder) {
   const auto zz = run_law(s, law, o);
   const auto segs = manoeuvre_segments(zz.series);
   EXPECT_EQ(segs.size(), zz.stats.switch_times_s.size() + 1);  // one half-cycle per reversal, plus the first
-  for (const auto& e : segs) EXPECT_EQ(e.kind, "half-cycle");
+  for (const auto& e : segs) EXPECT_EQ(e.kind, SegmentKind::kHalfCycle);
   StepProgramme turn(35 * kRad, 35 / 2.32);
   const auto tc = run_programme(s, turn, o).series;
   const auto ts = manoeuvre_segments(tc);
   ASSERT_EQ(ts.size(), 2u);
-  EXPECT_EQ(ts[0].kind, "transient");
-  EXPECT_EQ(ts[1].kind, "steady");
+  EXPECT_EQ(ts[0].kind, SegmentKind::kTransient);
+  EXPECT_EQ(ts[1].kind, SegmentKind::kSteady);
   // the yaw rate of the ramp-step response (Nomoto sec 1.3) is within 10 % of
   // its final value from t = T ln(10 (T/t1)(e^{t1/T} - 1)) on: 65.5 s here
   const double T = 25.0, t1 = 35 / 2.32;
@@ -135,10 +135,10 @@ TEST(Compare, ATurnFromANeutralRudderOffZeroIsBeforeHelmTransientSteadyAndReleas
   }
   const auto segs = manoeuvre_segments(ts);
   ASSERT_EQ(segs.size(), 4u);
-  EXPECT_EQ(segs[0].kind, "before helm");
-  EXPECT_EQ(segs[1].kind, "transient");
-  EXPECT_EQ(segs[2].kind, "steady");
-  EXPECT_EQ(segs[3].kind, "rudder released");
+  EXPECT_EQ(segs[0].kind, SegmentKind::kBeforeHelm);
+  EXPECT_EQ(segs[1].kind, SegmentKind::kTransient);
+  EXPECT_EQ(segs[2].kind, SegmentKind::kSteady);
+  EXPECT_EQ(segs[3].kind, SegmentKind::kRudderReleased);
   EXPECT_NEAR(segs[1].t0_s, 10.5, 0.6);  // the rudder 1 % of its travel from 1.2 deg
   EXPECT_GT(segs[3].t0_s, 600.0);
   EXPECT_LT(segs[3].t0_s, 620.0);  // back within a tenth of its travel of where it stood

@@ -74,7 +74,7 @@ std::string summary(const Diagnosis& d) {
   for (const auto& st : d.steps)
     for (const auto& c : st.candidates)
       s += "\n  " + c.label + ": val " + std::to_string(c.validation_rms_heading_deg) + " " + c.verdict;
-  for (const auto& u : d.unexplained) s += "\n  unexplained " + u.kind + " " + u.hint;
+  for (const auto& u : d.unexplained) s += std::string("\n  unexplained ") + to_string(u.kind) + " " + u.hint;
   return s;
 }
 
@@ -210,7 +210,7 @@ void expect_delay_on_second_order(const Ship& s, unsigned seed, double delay) {
   EXPECT_NEAR(param(d.final, "sensor_delay.delay_s"), delay, 0.2) << summary(d);
   EXPECT_GT(param(d.final, "nomoto2.T3"), 0.0) << summary(d);
   EXPECT_GE(fall(d), 0.7) << summary(d);
-  for (const auto& u : d.unexplained) EXPECT_NE(u.kind, "periodic") << summary(d);
+  for (const auto& u : d.unexplained) EXPECT_NE(u.kind, FindingKind::kPeriodic) << summary(d);
 }
 
 TEST(Hidden, AHeadingDelayOnASecondOrderShipIsNamedNotBlamedOnWaves) {
@@ -239,8 +239,8 @@ TEST(Hidden, ALineAtAZigzagsHarmonicIsTheManoeuvreNotAWave) {
   const Diagnosis d = diagnose(zigzags(s, 21, {{10, 10}, {20, 20}, {15, 5}}), o);
   int harmonics = 0;
   for (const auto& u : d.unexplained) {
-    EXPECT_NE(u.kind, "periodic") << summary(d);
-    if (u.kind != "manoeuvre_harmonic") continue;
+    EXPECT_NE(u.kind, FindingKind::kPeriodic) << summary(d);
+    if (u.kind != FindingKind::kManoeuvreHarmonic) continue;
     ++harmonics;
     EXPECT_GE(u.harmonic, 1);
     EXPECT_NEAR(u.period_s * u.harmonic / u.manoeuvre_period_s, 1.0, 0.02) << summary(d);
@@ -438,7 +438,7 @@ TEST(Hidden, APeriodicDisturbanceOutsideTheCatalogIsUnexplainedThenThePluginExpl
   EXPECT_TRUE(d.missing_effects.empty()) << summary(d);
   const Finding* line = nullptr;
   for (const auto& u : d.unexplained)
-    if (u.kind == "periodic") line = &u;
+    if (u.kind == FindingKind::kPeriodic) line = &u;
   ASSERT_NE(line, nullptr) << summary(d);
   EXPECT_NEAR(line->period_s, 15.0, 1.5);
 
@@ -450,7 +450,7 @@ TEST(Hidden, APeriodicDisturbanceOutsideTheCatalogIsUnexplainedThenThePluginExpl
   EXPECT_NEAR(param(w.final, "wave_yaw.period_s"), 15.0, 0.1);
   EXPECT_NEAR(std::abs(param(w.final, "wave_yaw.amplitude_deg")), 20.0, 2.0);
   EXPECT_LT(w.final.validation_rms_heading_deg, 0.7 * w.base.validation_rms_heading_deg) << summary(w);
-  for (const auto& u : w.unexplained) EXPECT_NE(u.kind, "periodic") << summary(w);
+  for (const auto& u : w.unexplained) EXPECT_NE(u.kind, FindingKind::kPeriodic) << summary(w);
   // the phase is an angle (ParamInfo::period 360): each file's wrapped to
   // [0, 360), near its own (modulo the half turn a negative amplitude makes),
   // and the value over the files their circular mean, in [0, 360) too (one

@@ -6,6 +6,7 @@
 #include "nomoto/ident/least_squares.hpp"
 
 using nomoto::LeastSquaresProblem;
+using nomoto::Termination;
 
 namespace {
 /// y = a exp(-b t) sampled at t = 0..19, with a known answer.
@@ -102,7 +103,7 @@ TEST(LeastSquares, AStepWithinTheSimulationsResolutionEndsTheFitInsteadOfRetryin
   EXPECT_LT(told, plain);
   EXPECT_EQ(asked, 1);
   EXPECT_TRUE(b.converged);
-  EXPECT_EQ(b.termination, "predicted decrease within the simulation's resolution");
+  EXPECT_EQ(b.stopped, Termination::kPredictedWithinSimulation) << b.termination;
   EXPECT_NEAR(b.x(0), a.x(0), 0.05);  // the same optimum, to what the simulation resolves
   EXPECT_NEAR(b.x(1), a.x(1), 0.02);
 }

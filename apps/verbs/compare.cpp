@@ -31,7 +31,7 @@ void print_comparison(FILE* out, const Comparison& c) {
     bool slowed = false;
     for (const auto& s : f.segments) slowed = slowed || (std::isfinite(s.speed_loss) && s.speed_loss >= 0.005);
     for (const auto& s : f.segments) {
-      std::fprintf(out, "      %-15s %7.1f-%7.1f s %10.4f %10.4f", s.kind.c_str(), s.t0_s, s.t1_s,
+      std::fprintf(out, "      %-15s %7.1f-%7.1f s %10.4f %10.4f", to_string(s.kind), s.t0_s, s.t1_s,
                    s.rms_heading_deg, s.max_heading_deg);
       if (slowed && std::isfinite(s.speed_loss)) std::fprintf(out, "   speed loss %.0f %%", 100 * s.speed_loss);
       std::fputc('\n', out);

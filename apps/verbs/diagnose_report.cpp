@@ -75,7 +75,7 @@ bool plot_residuals(const Diagnosis& d, const std::string& png) {
     g.line("unset object");
     int k = 1;
     for (const auto& u : d.unexplained)
-      if (u.kind == "window" && u.file == r.file)
+      if (u.kind == FindingKind::kWindow && u.file == r.file)
         g.line("set object " + std::to_string(k++) + " rect from " + cell(u.t0_s, 8) + ", graph 0 to " +
                cell(u.t1_s, 8) + ", graph 1 fc rgb '#ffbbbb' fs solid 0.5 behind");
     g.line("set title " + Gnuplot::quote(stem(r.file) + "  (RMS " + cell(r.rms_deg, 3) + " deg, noise " +
@@ -93,7 +93,7 @@ bool plot_periodogram(const Diagnosis& d, const std::string& png) {
   g.line("set grid\nset logscale x\nset xlabel 'period [s]'\nset ylabel 'amplitude [deg]'");
   g.line("set title " + Gnuplot::quote("periodogram of the final residual (pooled over the files)"));
   for (const auto& u : d.unexplained)
-    if (u.kind == "periodic" || u.kind == "manoeuvre_harmonic")
+    if (u.kind == FindingKind::kPeriodic || u.kind == FindingKind::kManoeuvreHarmonic)
       g.line("set arrow from " + cell(u.period_s, 8) + ", graph 0 to " + cell(u.period_s, 8) +
              ", graph 1 nohead lc rgb 'red' dt 2");
   g.line("plot $p using 1:2 with lines lw 2 title 'amplitude', " + cell(d.periodogram.median_amplitude_deg, 8) +
@@ -235,15 +235,15 @@ std::string summary_text(const Diagnosis& d, double L, double U) {
   for (const auto& x : d.indistinguishable) o << "  indistinguishable: " << x.a << " and " << x.b << ": " << x.reason << "\n";
   for (const auto& r : d.residuals)  // the segments the model cannot reach
     for (const auto& s : r.segments)
-      if (s.verdict.rfind("beyond", 0) == 0)
-        o << "  segment " << stem(r.file) << " " << s.kind << " " << cell(s.t0_s, 4) << "-" << cell(s.t1_s, 4)
+      if (s.verdict_class == SegmentVerdict::kBeyondNomoto)
+        o << "  segment " << stem(r.file) << " " << to_string(s.kind) << " " << cell(s.t0_s, 4) << "-" << cell(s.t1_s, 4)
           << " s: " << s.verdict << "\n";
   if (d.unexplained.empty()) o << "  unexplained: nothing (the residual is at the noise level)\n";
   for (const auto& u : d.unexplained) {
-    o << "  unexplained " << u.kind << ": ";
-    if (u.kind == "periodic" || u.kind == "manoeuvre_harmonic")
+    o << "  unexplained " << to_string(u.kind) << ": ";
+    if (u.kind == FindingKind::kPeriodic || u.kind == FindingKind::kManoeuvreHarmonic)
       o << "period " << cell(u.period_s, 3) << " s, amplitude " << cell(u.amplitude_deg, 3) << " deg";
-    else if (u.kind == "window") o << stem(u.file) << " " << cell(u.t0_s, 4) << "-" << cell(u.t1_s, 4) << " s, RMS " << cell(u.rms_deg, 3) << " deg";
+    else if (u.kind == FindingKind::kWindow) o << stem(u.file) << " " << cell(u.t0_s, 4) << "-" << cell(u.t1_s, 4) << " s, RMS " << cell(u.rms_deg, 3) << " deg";
     else o << "RMS " << cell(u.rms_deg, 3) << " deg";
     o << " -- " << u.hint << "\n";
   }
@@ -292,9 +292,9 @@ void failures_html(std::ostream& h, const Diagnosis& d, bool res_ok, bool per_ok
   else {
     h << "<table><tr><th>kind</th><th>where / what</th><th>size</th><th>hint</th></tr>\n";
     for (const auto& u : d.unexplained) {
-      h << "<tr><td>" << esc(u.kind) << "</td><td>";
-      if (u.kind == "periodic" || u.kind == "manoeuvre_harmonic") h << "period " << cell(u.period_s, 3) << " s</td><td>amplitude " << cell(u.amplitude_deg, 3) << " deg (power " << cell(u.power_ratio, 3) << " x median)";
-      else if (u.kind == "window") h << esc(stem(u.file)) << " " << cell(u.t0_s, 4) << "-" << cell(u.t1_s, 4) << " s</td><td>RMS " << cell(u.rms_deg, 3) << " deg";
+      h << "<tr><td>" << esc(to_string(u.kind)) << "</td><td>";
+      if (u.kind == FindingKind::kPeriodic || u.kind == FindingKind::kManoeuvreHarmonic) h << "period " << cell(u.period_s, 3) << " s</td><td>amplitude " << cell(u.amplitude_deg, 3) << " deg (power " << cell(u.power_ratio, 3) << " x median)";
+      else if (u.kind == FindingKind::kWindow) h << esc(stem(u.file)) << " " << cell(u.t0_s, 4) << "-" << cell(u.t1_s, 4) << " s</td><td>RMS " << cell(u.rms_deg, 3) << " deg";
       else h << "whole campaign</td><td>RMS " << cell(u.rms_deg, 3) << " deg (noise " << cell(u.amplitude_deg, 2) << " deg)";
       h << "</td><td>" << esc(u.hint) << "</td></tr>\n";
     }
@@ -313,7 +313,7 @@ void failures_html(std::ostream& h, const Diagnosis& d, bool res_ok, bool per_ok
     h << "<tr><td>" << esc(stem(r.file)) << "</td><td>whole run</td><td></td><td>" << cell(r.rms_deg, 3)
       << "</td><td></td><td></td><td></td></tr>\n";
     for (const auto& s : r.segments)
-      h << "<tr><td></td><td>" << esc(s.kind) << "</td><td>" << cell(s.t0_s, 4) << "-" << cell(s.t1_s, 4) << "</td><td>"
+      h << "<tr><td></td><td>" << esc(to_string(s.kind)) << "</td><td>" << cell(s.t0_s, 4) << "-" << cell(s.t1_s, 4) << "</td><td>"
         << cell(s.rms_heading_deg, 3) << "</td><td>" << cell(s.max_heading_deg, 3) << "</td><td>"
         << (std::isfinite(s.speed_loss) ? (std::abs(s.speed_loss) < 5e-4 ? std::string("0 %") : cell(100 * s.speed_loss, 2) + " %")
                                         : std::string())

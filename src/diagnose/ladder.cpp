@@ -39,7 +39,7 @@ struct Search {
   L.summary.residual_period_s = NAN;
   L.summary.residual_amplitude_deg = NAN;
   for (const auto& u : D.unexplained)
-    if (u.kind == "periodic") L.summary.residual_period_s = u.period_s, L.summary.residual_amplitude_deg = u.amplitude_deg;
+    if (u.kind == FindingKind::kPeriodic) L.summary.residual_period_s = u.period_s, L.summary.residual_amplitude_deg = u.amplitude_deg;
   }
 
   /// A step's candidates: each testable effect not in the model (nor held as

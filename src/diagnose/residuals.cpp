@@ -184,7 +184,7 @@ void find_line(Diagnosis* D, size_t count, double shortest, double dt_max) {
       }
     }
     Finding F;
-    F.kind = "periodic";
+    F.kind = FindingKind::kPeriodic;
     F.period_s = P;
     F.amplitude_deg = A;
     F.power_ratio = G.median_amplitude_deg > 0 ? (A / G.median_amplitude_deg) * (A / G.median_amplitude_deg) : 0;
@@ -213,7 +213,7 @@ void find_line(Diagnosis* D, size_t count, double shortest, double dt_max) {
     // (the median half-cycle: the first is shorter, from midships, and the last is cut by the record's end)
     std::vector<double> halves;
     for (const auto& s : D->residuals[carrier].segments)
-      if (s.kind == "half-cycle") halves.push_back(s.t1_s - s.t0_s);
+      if (s.kind == SegmentKind::kHalfCycle) halves.push_back(s.t1_s - s.t0_s);
     const double own = halves.size() >= 3 ? 2 * median(halves) : NAN;
     int harmonic = 0;
     for (int k = 1; k <= 6 && std::isfinite(own); ++k)
@@ -222,7 +222,7 @@ void find_line(Diagnosis* D, size_t count, double shortest, double dt_max) {
         break;
       }
     if (harmonic > 0) {
-      F.kind = "manoeuvre_harmonic";
+      F.kind = FindingKind::kManoeuvreHarmonic;
       F.file = D->residuals[carrier].file;
       F.harmonic = harmonic;
       F.manoeuvre_period_s = own;
@@ -261,7 +261,7 @@ void find_windows(const std::vector<TimeSeries>& files, Diagnosis* D) {
     }
     for (const auto& [a, b] : flagged) {
       Finding F;
-      F.kind = "window";
+      F.kind = FindingKind::kWindow;
       F.file = R.file;
       F.t0_s = a;
       F.t1_s = b;
@@ -279,9 +279,10 @@ void find_windows(const std::vector<TimeSeries>& files, Diagnosis* D) {
         }
       }
       F.rms_deg = n ? std::sqrt(q / n) : NAN;
-      std::string kind;
+      const SegmentError* in = nullptr;  // the segment it sits in
       for (const auto& s : R.segments)
-        if (s.t0_s <= 0.5 * (a + b) && 0.5 * (a + b) <= s.t1_s) kind = s.kind;
+        if (s.t0_s <= 0.5 * (a + b) && 0.5 * (a + b) <= s.t1_s) in = &s;
+      const std::string kind = in ? to_string(in->kind) : "";
       F.segment = kind;
       if (ts.has_speed() && std::isfinite(u0) && u0 > 0) F.speed_loss = 1.0 - u_min / u0;
       if (ts.has_speed() && std::isfinite(u0) && u_min < 0.9 * u0)
@@ -289,7 +290,7 @@ void find_windows(const std::vector<TimeSeries>& files, Diagnosis* D) {
                  "(speed_dependence; with the rudder in the propeller race, propeller_race), or a turn beyond a Nomoto model";
       else if (n && ts.has_yaw_rate() && rabs / n > 1.5 * rabs_all / ts.size())
         F.hint = "large yaw rates here: a nonlinear yaw damping (cubic or r|r|) the model lacks";
-      else if (kind == "transient")
+      else if (in && in->kind == SegmentKind::kTransient)
         F.hint = "the turn's transient: rudder dynamics, a rate limit or second-order yaw";
       else
         F.hint = "the error concentrates in this " + (kind.empty() ? std::string("stretch") : kind) +
@@ -329,7 +330,7 @@ void correlate(const std::vector<TimeSeries>& files, Diagnosis* D) {
   }
   auto add = [&](const std::string& name, double rho, const std::string& hint) {
     Finding F;
-    F.kind = "correlation";
+    F.kind = FindingKind::kCorrelation;
     F.regressor = name;
     F.correlation = rho;
     F.significant = std::isfinite(rho) && std::abs(rho) >= 0.3;
@@ -365,7 +366,7 @@ void analyse_residuals(const std::vector<TimeSeries>& files, const FitResult& fi
   correlate(files, D);
   // the residual against the noise
   Finding N;
-  N.kind = "residual";
+  N.kind = FindingKind::kResidual;
   N.rms_deg = D->residual_rms_deg;
   N.amplitude_deg = D->noise_deg;
   N.significant = D->residual_rms_deg > 3.0 * D->noise_deg;
@@ -374,6 +375,17 @@ void analyse_residuals(const std::vector<TimeSeries>& files, const FitResult& fi
                          : "the residual is at the noise level (" + fmt(D->residual_rms_deg / D->noise_deg, 2) +
                                " times it): nothing is left to explain";
   if (N.significant) D->unexplained.push_back(N);
+}
+
+const char* to_string(FindingKind k) {
+  switch (k) {
+    case FindingKind::kPeriodic: return "periodic";
+    case FindingKind::kManoeuvreHarmonic: return "manoeuvre_harmonic";
+    case FindingKind::kWindow: return "window";
+    case FindingKind::kCorrelation: return "correlation";
+    case FindingKind::kResidual: return "residual";
+  }
+  return "?";
 }
 
 }  // namespace nomoto

@@ -29,7 +29,7 @@ void write_verdicts(const std::vector<std::string>& testable, const std::string&
   for (const auto& s : D.steps)
     for (const auto& c : s.candidates) speed_tried = speed_tried || (!c.effect.empty() && make_effect(c.effect)->needs_speed());
   for (auto& u : D.unexplained)
-    if (u.kind == "window" && speed_tried && u.speed_loss >= 0.25)
+    if (u.kind == FindingKind::kWindow && speed_tried && u.speed_loss >= 0.25)
       u.hint = "speed falls " + fmt(100 * u.speed_loss, 2) + " % here" +
                (u.segment.empty() ? std::string() : " (" + u.segment + ")") +
                " and the speed-scaled indices (" + speed_effects + ", " +
@@ -47,15 +47,19 @@ void write_verdicts(const std::vector<std::string>& testable, const std::string&
       if (!std::isfinite(seg.rms_heading_deg)) continue;
       const std::string rms = fmt(seg.rms_heading_deg, 3) + " deg";
       if (seg.rms_heading_deg <= 3.0 * noise) {
+        seg.verdict_class = SegmentVerdict::kExplained;
         seg.verdict = "explained: " + rms + ", at the noise (" + fmt(noise, 2) + " deg)";
       } else if (std::isfinite(seg.speed_loss) && seg.speed_loss >= 0.5 && speed_tried) {
+        seg.verdict_class = SegmentVerdict::kBeyondNomoto;
         seg.verdict = "beyond a Nomoto model: " + rms + " with the speed down " + fmt(100 * seg.speed_loss, 2) +
                       " %; speed-scaled indices (" + speed_effects + (speed_in_model ? ", in the model" : ", tried") +
                       ") do not hold the drift angle and the flow of so slow a turn";
-      } else if (seg.kind == "rudder released") {
+      } else if (seg.kind == SegmentKind::kRudderReleased) {
+        seg.verdict_class = SegmentVerdict::kNotExplained;
         seg.verdict = "not explained: " + rms + " after the rudder was brought back: the ship's own stability "
                       "(course-unstable: it keeps turning, a spiral loop) differs from the model's";
       } else {
+        seg.verdict_class = SegmentVerdict::kNotExplained;
         seg.verdict = "not explained: " + rms + ", " + fmt(seg.rms_heading_deg / noise, 2) + " times the noise";
       }
     }
@@ -63,11 +67,11 @@ void write_verdicts(const std::vector<std::string>& testable, const std::string&
   // Segments beyond a Nomoto model pull the shared indices away from the others.
   bool any_beyond = false;
   for (const auto& R : D.residuals)
-    for (const auto& seg : R.segments) any_beyond = any_beyond || seg.verdict.rfind("beyond", 0) == 0;
+    for (const auto& seg : R.segments) any_beyond = any_beyond || seg.verdict_class == SegmentVerdict::kBeyondNomoto;
   if (any_beyond)
     for (auto& R : D.residuals)
       for (auto& seg : R.segments)
-        if (seg.verdict.rfind("not explained", 0) == 0)
+        if (seg.verdict_class == SegmentVerdict::kNotExplained)
           seg.verdict += "; the segments beyond a Nomoto model pull the shared indices away from this one: "
                          "diagnose the files without them apart";
 }

@@ -17,7 +17,7 @@ std::vector<SegmentError> manoeuvre_segments(const TimeSeries& ts) {
   for (double v : d) range = std::max(range, std::abs(v - d0));
   if (range <= 0) {
     SegmentError all;
-    all.kind = "no helm";
+    all.kind = SegmentKind::kNoHelm;
     all.t0_s = ts.t_s.front();
     all.t1_s = ts.t_s.back();
     return {all};
@@ -75,10 +75,10 @@ std::vector<SegmentError> manoeuvre_segments(const TimeSeries& ts) {
     e.t0_s = cuts[s];
     e.t1_s = std::min(cuts[s + 1], ts.t_s.back());
     const bool last = s + 2 == cuts.size();
-    if (before && s == 0) e.kind = "before helm";
-    else if (released && last) e.kind = "rudder released";
-    else if (reversals > 0) e.kind = "half-cycle";
-    else e.kind = s + (released ? 3 : 2) == cuts.size() ? "steady" : "transient";
+    if (before && s == 0) e.kind = SegmentKind::kBeforeHelm;
+    else if (released && last) e.kind = SegmentKind::kRudderReleased;
+    else if (reversals > 0) e.kind = SegmentKind::kHalfCycle;
+    else e.kind = s + (released ? 3 : 2) == cuts.size() ? SegmentKind::kSteady : SegmentKind::kTransient;
     if (ts.has_speed()) {
       double u_min = INFINITY;
       for (size_t i = 0; i < ts.size(); ++i)
@@ -156,6 +156,18 @@ Comparison compare_model(const std::vector<TimeSeries>& files, const std::string
   c.rms_heading_deg = std::sqrt(ss / n);
   c.ok = true;
   return c;
+}
+
+const char* to_string(SegmentKind k) {
+  switch (k) {
+    case SegmentKind::kNoHelm: return "no helm";
+    case SegmentKind::kBeforeHelm: return "before helm";
+    case SegmentKind::kHalfCycle: return "half-cycle";
+    case SegmentKind::kTransient: return "transient";
+    case SegmentKind::kSteady: return "steady";
+    case SegmentKind::kRudderReleased: return "rudder released";
+  }
+  return "?";
 }
 
 }  // namespace nomoto

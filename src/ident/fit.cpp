@@ -146,6 +146,7 @@ void estimate_into(const Problem& P, const LeastSquaresResult& L, const std::vec
   const Eigen::MatrixXd& J = L.J;
   R.converged = L.converged;
   R.termination = L.termination;
+  R.stopped = L.stopped;
   R.iterations = L.iterations;
   R.params = mp;
   R.cost = L.cost;

@@ -91,6 +91,20 @@ Eigen::MatrixXd r_factor(const Eigen::MatrixXd& J, std::vector<Eigen::Index>* pe
 
 }  // namespace
 
+const char* to_string(Termination t) {
+  switch (t) {
+    case Termination::kUnevaluable: return "the residuals cannot be evaluated at the start values";
+    case Termination::kMaxIterations: return "max iterations";
+    case Termination::kNoFreeParameters: return "no free parameters";
+    case Termination::kGradient: return "gradient below tolerance";
+    case Termination::kPredictedBelowResolution: return "predicted decrease below the residual's resolution";
+    case Termination::kPredictedWithinSimulation: return "predicted decrease within the simulation's resolution";
+    case Termination::kDecreaseBelowResolution: return "cost decrease below the residual's resolution";
+    case Termination::kLocalMinimum: return "no further decrease (local minimum)";
+  }
+  return "?";
+}
+
 // (long: the iteration is one loop over a step, its trials and the stopping
 // rules, which share the current point, the damping and the counters: read
 // in one piece, as Ceres' trust-region minimiser and MINPACK's lmder are.)
@@ -147,15 +161,15 @@ LeastSquaresResult levenberg_marquardt(const LeastSquaresProblem& P, const Eigen
   };
   R.x = clamp(x0);
   if (!P.evaluate(R.x, &R.r, n > 0 ? &R.J : nullptr)) {
-    R.termination = "the residuals cannot be evaluated at the start values";
+    R.stopped = Termination::kUnevaluable, R.termination = to_string(R.stopped);
     return R;
   }
   R.started = true;
   R.cost = 0.5 * R.r.squaredNorm();
-  R.termination = "max iterations";
+  R.stopped = Termination::kMaxIterations, R.termination = to_string(R.stopped);
   if (n == 0) {
     R.converged = true;
-    R.termination = "no free parameters";
+    R.stopped = Termination::kNoFreeParameters, R.termination = to_string(R.stopped);
     return R;
   }
   double lambda = o.lambda0;
@@ -166,7 +180,7 @@ LeastSquaresResult levenberg_marquardt(const LeastSquaresProblem& P, const Eigen
     const Eigen::VectorXd g = R.J.transpose() * R.r;
     if (g.lpNorm<Eigen::Infinity>() < o.gradient_tol * std::max(1.0, R.cost)) {
       R.converged = true;
-      R.termination = "gradient below tolerance";
+      R.stopped = Termination::kGradient, R.termination = to_string(R.stopped);
       break;
     }
     bool accepted = false, stop = false;
@@ -179,13 +193,13 @@ LeastSquaresResult levenberg_marquardt(const LeastSquaresProblem& P, const Eigen
                                       : std::max(o.predicted_retry_abs, o.predicted_retry_rel * R.cost);
       if (floor > 0 && predicted < floor) {
         R.converged = true;
-        R.termination = "predicted decrease below the residual's resolution";
+        R.stopped = Termination::kPredictedBelowResolution, R.termination = to_string(R.stopped);
         stop = true;
         break;
       }
       if (solver_floor > 0 && R.cost >= 0.5 * floor_cost && predicted < 2.0 * solver_floor) {
         R.converged = true;
-        R.termination = "predicted decrease within the simulation's resolution";
+        R.stopped = Termination::kPredictedWithinSimulation, R.termination = to_string(R.stopped);
         stop = true;
         break;
       }
@@ -206,7 +220,7 @@ LeastSquaresResult levenberg_marquardt(const LeastSquaresProblem& P, const Eigen
           if (o.on_accept) o.on_accept(it + 1, R.cost, lambda);
           if (decrease < std::max(o.decrease_abs, o.decrease_rel * R.cost) || moved < o.step_rel) {
             R.converged = true;
-            R.termination = "cost decrease below the residual's resolution";
+            R.stopped = Termination::kDecreaseBelowResolution, R.termination = to_string(R.stopped);
             stop = true;
           }
           break;
@@ -231,7 +245,7 @@ LeastSquaresResult levenberg_marquardt(const LeastSquaresProblem& P, const Eigen
     }
     if (!accepted) {
       R.converged = true;
-      R.termination = "no further decrease (local minimum)";
+      R.stopped = Termination::kLocalMinimum, R.termination = to_string(R.stopped);
       break;
     }
   }

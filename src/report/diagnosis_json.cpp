@@ -64,28 +64,28 @@ json to_json(const Evaluation& e) {
 }
 
 json to_json(const Finding& f) {
-  json j = {{"kind", f.kind}, {"hint", f.hint}};
-  if (f.kind == "periodic" || f.kind == "manoeuvre_harmonic") {
+  json j = {{"kind", to_string(f.kind)}, {"hint", f.hint}};
+  if (f.kind == FindingKind::kPeriodic || f.kind == FindingKind::kManoeuvreHarmonic) {
     j["period_s"] = num_or_null(f.period_s);
     j["amplitude_deg"] = num_or_null(f.amplitude_deg);
     j["power_ratio"] = num_or_null(f.power_ratio);
-    if (f.kind == "manoeuvre_harmonic") {
+    if (f.kind == FindingKind::kManoeuvreHarmonic) {
       j["file"] = f.file;
       j["harmonic"] = f.harmonic;
       j["manoeuvre_period_s"] = num_or_null(f.manoeuvre_period_s);
     }
-  } else if (f.kind == "window") {
+  } else if (f.kind == FindingKind::kWindow) {
     j["file"] = f.file;
     j["t0_s"] = num_or_null(f.t0_s);
     j["t1_s"] = num_or_null(f.t1_s);
     j["speed_loss"] = num_or_null(f.speed_loss);
     j["segment"] = f.segment;
     j["rms_deg"] = num_or_null(f.rms_deg);
-  } else if (f.kind == "correlation") {
+  } else if (f.kind == FindingKind::kCorrelation) {
     j["regressor"] = f.regressor;
     j["correlation"] = num_or_null(f.correlation);
     j["significant"] = f.significant;
-  } else if (f.kind == "residual") {
+  } else if (f.kind == FindingKind::kResidual) {
     j["rms_deg"] = num_or_null(f.rms_deg);
     j["noise_deg"] = num_or_null(f.amplitude_deg);
   }
@@ -113,7 +113,7 @@ json to_json(const Diagnosis& d) {
   for (const auto& r : d.residuals) {
     json segs = json::array();
     for (const auto& s : r.segments)
-      segs.push_back({{"kind", s.kind},
+      segs.push_back({{"kind", to_string(s.kind)},
                       {"t0_s", num_or_null(s.t0_s)},
                       {"t1_s", num_or_null(s.t1_s)},
                       {"rms_heading_deg", num_or_null(s.rms_heading_deg)},

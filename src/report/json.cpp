@@ -144,7 +144,7 @@ json to_json(const Comparison& c) {
   for (const auto& f : c.files) {
     json segs = json::array();
     for (const auto& s : f.segments)
-      segs.push_back({{"kind", s.kind},
+      segs.push_back({{"kind", to_string(s.kind)},
                       {"t0_s", num_or_null(s.t0_s)},
                       {"t1_s", num_or_null(s.t1_s)},
                       {"samples", s.samples},

@@ -146,12 +146,17 @@ struct Indistinguishable {
   std::string reason;
 };
 
+/// What a finding is: kPeriodic (a line the manoeuvres do not explain),
+/// kManoeuvreHarmonic (a line at a zigzag's own period or a harmonic of it:
+/// the model's misfit to the helm), kWindow, kCorrelation, kResidual (RMS
+/// against noise). to_string: the JSON's word ("periodic",
+/// "manoeuvre_harmonic", "window", "correlation", "residual").
+enum class FindingKind { kPeriodic, kManoeuvreHarmonic, kWindow, kCorrelation, kResidual };
+const char* to_string(FindingKind k);
+
 /// Something the final model does not explain.
 struct Finding {
-  /// "periodic" (a line the manoeuvres do not explain), "manoeuvre_harmonic"
-  /// (a line at a zigzag's own period or a harmonic of it: the model's
-  /// misfit to the helm), "window", "correlation", "residual" (RMS against noise)
-  std::string kind;
+  FindingKind kind = FindingKind::kResidual;
   std::string file;     ///< window
   double t0_s = NAN, t1_s = NAN, rms_deg = NAN;          ///< window
   double speed_loss = NAN;  ///< window: the largest 1 - U/U0 in it (NaN: no speed)

@@ -23,8 +23,16 @@
 
 namespace nomoto {
 
+/// The kind of a manoeuvre segment (to_string: the JSON's and the report's word).
+enum class SegmentKind { kNoHelm, kBeforeHelm, kHalfCycle, kTransient, kSteady, kRudderReleased };
+/// "no helm", "before helm", "half-cycle", "transient", "steady", "rudder released".
+const char* to_string(SegmentKind k);
+
+/// What the diagnosis says of a segment of the final model (verdict in words).
+enum class SegmentVerdict { kNone, kExplained, kBeyondNomoto, kNotExplained };
+
 struct SegmentError {
-  std::string kind;  ///< "before helm", "half-cycle", "transient", "steady", "rudder released"
+  SegmentKind kind = SegmentKind::kNoHelm;
   double t0_s = NAN, t1_s = NAN;
   double rms_heading_deg = NAN, max_heading_deg = NAN;
   size_t samples = 0;
@@ -32,6 +40,7 @@ struct SegmentError {
   double speed_loss = NAN;
   /// The diagnosis's verdict on the final model here (empty elsewhere).
   std::string verdict;
+  SegmentVerdict verdict_class = SegmentVerdict::kNone;
 };
 
 struct FileComparison {

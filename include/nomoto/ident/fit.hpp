@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "nomoto/model/time_series.hpp"
+#include "nomoto/ident/termination.hpp"
 #include "nomoto/model/model.hpp"
 
 namespace nomoto {
@@ -138,7 +139,8 @@ struct FitResult {
   bool converged = false;
   int iterations = 0;
   long simulations = 0;
-  std::string termination;
+  std::string termination;            ///< in words (a fallback adds why it fell back)
+  Termination stopped = Termination::kUnevaluable;  ///< why its Levenberg-Marquardt stopped
   Shooting shooting = Shooting::kSingle;  ///< as fitted: single, multiple or continuity (never kAuto)
   /// Ranked on its whole run: single shooting, or continuity (segments
   /// joined by penalties, judged on the whole run like single shooting).

@@ -9,6 +9,8 @@
 ///   step:     (J^T J + lambda diag(J^T J)) dx = -J^T r,  x+ = clamp(x + dx)
 
 #include <Eigen/Dense>
+
+#include "nomoto/ident/termination.hpp"
 #include <cmath>
 #include <functional>
 #include <string>
@@ -46,6 +48,7 @@ struct LeastSquaresOptions {
   std::function<void(int iteration, int trial, double lambda, double predicted)> on_reject;
 };
 
+
 struct LeastSquaresResult {
   bool started = false;      ///< the start values could be evaluated
   Eigen::VectorXd x, r;      ///< estimate and its residuals
@@ -55,7 +58,8 @@ struct LeastSquaresResult {
   int rejected_trials = 0;
   double resolution = NAN;   ///< the cost's numerical resolution, where it was asked
   bool converged = false;
-  std::string termination;
+  Termination stopped = Termination::kUnevaluable;
+  std::string termination;  ///< to_string(stopped)
 };
 
 LeastSquaresResult levenberg_marquardt(const LeastSquaresProblem& problem, const Eigen::VectorXd& x0,
