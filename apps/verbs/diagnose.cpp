@@ -61,21 +61,8 @@ class DiagnoseVerb final : public Verb {
     const Diagnosis d = diagnose(series, o);
     bar.finish();
     nlohmann::json j = to_json(d);
-    if (std::isfinite(length_) && std::isfinite(speed_) && length_ > 0 && speed_ > 0) {
-      // K' = K L/U and each time constant T' = T U/L, by name (nomoto1: K, T; nomoto2: K, T1, T2, T3)
-      const auto& f = d.final.fit;
-      const double L_U = length_ / speed_;
-      nlohmann::json nd = {{"length_m", length_}, {"speed_mps", speed_}};
-      for (size_t i = 0; i < f.names.size(); ++i) {
-        const std::string n = f.names[i];
-        if (n == "nomoto1.K" || n == "nomoto2.K") nd["K_nd"] = f.params[i] * L_U;
-        if (n == "nomoto1.T") nd["T_nd"] = f.params[i] / L_U;
-        if (n == "nomoto2.T1") nd["T1_nd"] = f.params[i] / L_U, nd["T_nd"] = f.params[i] / L_U;
-        if (n == "nomoto2.T2") nd["T2_nd"] = f.params[i] / L_U;
-        if (n == "nomoto2.T3") nd["T3_nd"] = f.params[i] / L_U;
-      }
-      j["final"]["nondimensional"] = nd;
-    }
+    if (std::isfinite(length_) && std::isfinite(speed_) && length_ > 0 && speed_ > 0)
+      j["final"]["nondimensional"] = nondimensional_json(d.final.fit, length_, speed_);
     FILE* out = json_ == "-" ? stderr : stdout;
     std::fputs(summary_text(d, length_, speed_).c_str(), out);
     std::string jp;  // DIR/diagnosis.json

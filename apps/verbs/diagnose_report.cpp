@@ -151,13 +151,14 @@ std::string side(double deg) {
 std::vector<std::string> in_words(const Diagnosis& d, double L, double U) {
   std::vector<std::string> out;
   const FitResult& f = d.final.fit;
-  const auto index = [&](const std::string& n) {
-    for (size_t i = 0; i < f.names.size(); ++i)
-      if (f.names[i] == n) return static_cast<int>(i);
-    return -1;
+  if (f.model.empty()) return out;
+  const Model model = Model::parse(f.model);
+  const auto index = [&](ParamRole role) {  // (by what a parameter is, never by its name)
+    const auto i = model.find_role(role);
+    return i && *i < f.params.size() ? static_cast<int>(*i) : -1;
   };
-  // the residual helm (rudder_bias): shared or per file
-  if (const int i = index("rudder_bias.bias_deg"); i >= 0) {
+  // the residual helm: shared or per file
+  if (const int i = index(ParamRole::kRudderBias); i >= 0) {
     int per = -1;
     for (size_t k = 0; k < f.per_file.size(); ++k)
       if (f.per_file[k] == f.names[i]) per = static_cast<int>(k);
@@ -171,19 +172,15 @@ std::vector<std::string> in_words(const Diagnosis& d, double L, double U) {
       for (const auto& ff : f.files) out.push_back("  " + stem(ff.file) + ": " + side(ff.per_file_values[per]));
     }
   }
-  if (const int i = index("sensor_delay.delay_s"); i >= 0 && f.params[i] >= 0.005)
+  if (const int i = index(ParamRole::kDelay); i >= 0 && f.params[i] >= 0.005)
     out.push_back("the heading and yaw rate are measured " + cell(f.params[i], 3) +
                   " s late (a compass or gyro filter, or the bus's latency): a sensor to check");
   if (std::isfinite(L) && std::isfinite(U) && L > 0 && U > 0) {
     const double LU = L / U;
     std::string nd;
-    for (const char* n : {"nomoto1.K", "nomoto2.K"})
-      if (const int i = index(n); i >= 0) nd += "K' = " + cell(f.params[i] * LU, 4);
-    for (const char* n : {"nomoto1.T", "nomoto2.T1", "nomoto2.T2", "nomoto2.T3"})
-      if (const int i = index(n); i >= 0) {
-        const std::string short_name = std::string(n).substr(std::string(n).find('.') + 1);
-        nd += ", " + short_name + "' = " + cell(f.params[i] / LU, 4);
-      }
+    if (const int i = index(ParamRole::kGain); i >= 0) nd += "K' = " + cell(f.params[i] * LU, 4);
+    for (ParamRole r : {ParamRole::kTimeConstant, ParamRole::kSecondTimeConstant, ParamRole::kLeadTime})
+      if (const int i = index(r); i >= 0) nd += ", " + model.param_info(i).name + "' = " + cell(f.params[i] / LU, 4);
     if (!nd.empty())
       out.push_back("nondimensional (L = " + cell(L, 4) + " m, U = " + cell(U, 4) + " m/s): " + nd);
   }

@@ -200,4 +200,22 @@ nlohmann::json to_json(const SimulatedOscillation& s) {
 
 nlohmann::json to_json(const Agreement& a) { return {{"agrees", a.agrees}, {"reason", a.reason}}; }
 
+nlohmann::json nondimensional_json(const FitResult& f, double length_m, double speed_mps) {
+  const double L_U = length_m / speed_mps;
+  nlohmann::json nd = {{"length_m", length_m}, {"speed_mps", speed_mps}};
+  const Model model = Model::parse(f.model);
+  auto at = [&](ParamRole role) -> const double* {
+    const auto i = model.find_role(role);
+    return i && *i < f.params.size() ? &f.params[*i] : nullptr;
+  };
+  if (const double* K = at(ParamRole::kGain)) nd["K_nd"] = *K * L_U;
+  if (const double* T = at(ParamRole::kTimeConstant)) {
+    nd["T_nd"] = *T / L_U;
+    if (model.second_order()) nd["T1_nd"] = *T / L_U;
+  }
+  if (const double* T2 = at(ParamRole::kSecondTimeConstant)) nd["T2_nd"] = *T2 / L_U;
+  if (const double* T3 = at(ParamRole::kLeadTime)) nd["T3_nd"] = *T3 / L_U;
+  return nd;
+}
+
 }  // namespace nomoto

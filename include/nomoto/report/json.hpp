@@ -38,6 +38,9 @@ nlohmann::json to_json(const SimulatedCycle& c, double L_over_U);
 nlohmann::json to_json(const KStarPoint& k);
 /// The comparison without its time series: per file and per segment errors.
 nlohmann::json to_json(const Comparison& c);
+/// K' = K L/U and each time constant T' = T U/L of a fit (found by role:
+/// K_nd, T_nd (T of nomoto1, T1 of nomoto2), T1_nd, T2_nd, T3_nd), with L, U.
+nlohmann::json nondimensional_json(const FitResult& f, double length_m, double speed_mps);
 /// Course keeping (keep): the metrics of one run or of their mean.
 nlohmann::json to_json(const KeepMetrics& m);
 /// The loop's stability (stability): a predicted cycle, the simulated
