@@ -1,5 +1,5 @@
 // The describing-function stability of nonlinear autopilot loops
-// (ident/stability.hpp): each element's describing function against its
+// (analysis/stability.hpp): each element's describing function against its
 // closed form, and the predicted self-excited oscillations against the
 // time-domain simulation of the same loop.
 #include <gtest/gtest.h>

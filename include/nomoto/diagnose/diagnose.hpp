@@ -34,7 +34,7 @@
 /// where the error concentrates, correlation of the residual's rate with
 /// candidate regressors, and the residual against the noise level.
 ///
-/// The code is free of I/O: io/diagnosis_json.hpp writes the JSON and
+/// The code is free of I/O: report/diagnosis_json.hpp writes the JSON and
 /// apps/ the report.
 
 #include <functional>

@@ -41,7 +41,7 @@ class Law {
   virtual void reset() = 0;
   virtual std::unique_ptr<Law> clone() const = 0;
 
-  // ---- what the loop's analysis needs of a law (ident/stability.hpp) ----
+  // ---- what the loop's analysis needs of a law (analysis/stability.hpp) ----
   // A law that is a linear part H(s) ahead of a static nonlinear element,
   // x = -H(s) e and delta = element(x), says so here; every other law is
   // refused by the describing-function analysis with its name.
