@@ -102,7 +102,7 @@ nomoto_part(diagnose USES ident SOURCES src/diagnose/ladder.cpp src/diagnose/cam
 nomoto_part(analysis USES ident sim SOURCES src/analysis/stability.cpp)
 nomoto_part(io USES model PRIVATE_LIBS tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json SOURCES
   src/io/csv.cpp src/io/ship_file.cpp src/io/derivatives_file.cpp src/io/model_file.cpp)
-nomoto_part(report USES ident diagnose analysis sim SOURCES src/report/json.cpp src/report/diagnosis_json.cpp)
+nomoto_part(report USES ident diagnose analysis sim io SOURCES src/report/json.cpp src/report/diagnosis_json.cpp)
 target_link_libraries(nomoto_report PUBLIC nlohmann_json::nlohmann_json)
 
 # The whole library for users: find_package(nomoto) + nomoto::nomoto.

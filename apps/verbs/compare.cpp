@@ -83,7 +83,7 @@ class CompareVerb final : public Verb {
     FILE* out = json_ == "-" ? stderr : stdout;
     print_comparison(out, c);
     nlohmann::json j = to_json(c);
-    j["source"] = {{"file", model_}, {"kind", m.kind}};
+    j["source"] = to_json(m, model_);
     write_json(j, json_);
     if (plot_) plot_comparison(c, prefix_, out);
     return 0;

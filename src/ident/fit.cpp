@@ -168,15 +168,17 @@ void estimate_into(const Problem& P, const LeastSquaresResult& L, const std::vec
     R.at_bound[i] = !P.is_fixed[i] && (mp[i] <= P.lower[i] + 1e-12 || mp[i] >= P.upper[i] - 1e-12);
 }
 
+/// One fit with the criterion `how` (kSingle, kMultiple or kContinuity; never kAuto).
 FitResult solve(const std::vector<TimeSeries>& series, const std::string& spec, const FitOptions& opt,
-                const std::vector<double>* fixed_params, bool multiple, bool continuity = false) {
+                const std::vector<double>* fixed_params, Shooting how) {
+  const bool multiple = how == Shooting::kMultiple;
   if (!(opt.segment_s > 0.0 && std::isfinite(opt.segment_s)))
     throw std::invalid_argument("multiple shooting segment length must be > 0 s (got " +
                                 std::to_string(opt.segment_s) + ")");
   if (opt.max_iterations < 0) throw std::invalid_argument("max iterations must be >= 0");
   Model model = Model::parse(spec);
   Problem P(model, opt);
-  FitStart S = set_up(P, series, fixed_params, multiple, continuity);
+  FitStart S = set_up(P, series, fixed_params, how);
   std::vector<double>& mp = S.mp;
   std::vector<double>& ics = S.ics;
   std::vector<double>& pfv = S.pfv;
@@ -190,7 +192,7 @@ FitResult solve(const std::vector<TimeSeries>& series, const std::string& spec, 
   FitResult R;
   R.model = spec;
   R.names = names;
-  R.shooting = P.cont ? Shooting::kContinuity : multiple ? Shooting::kMultiple : Shooting::kSingle;
+  R.shooting = how;
   R.segment_s = multiple || P.cont ? opt.segment_s : 0.0;
   // The one bounded Levenberg-Marquardt (least_squares.hpp) over the free
   // parameters and, with single shooting, each file's initial state.
@@ -321,28 +323,30 @@ std::string FitResult::report() const {
 
 FitResult fit_model(const std::vector<TimeSeries>& files, const std::string& spec, const FitOptions& o) {
   if (files.empty()) throw std::invalid_argument("fit needs at least one file");
-  if (o.shooting == Shooting::kMultiple) return solve(files, spec, o, nullptr, true);
-  if (o.shooting == Shooting::kContinuity) return solve(files, spec, o, nullptr, false, true);
-  FitResult single = solve(files, spec, o, nullptr, false);
+  if (o.shooting == Shooting::kMultiple || o.shooting == Shooting::kContinuity)
+    return solve(files, spec, o, nullptr, o.shooting);
+  FitResult single = solve(files, spec, o, nullptr, Shooting::kSingle);
   if (o.shooting == Shooting::kSingle || !collapsed(single)) return single;
   // multiple shooting joined by continuity penalties: finite where a whole
   // run drifts away, and at its optimum the whole run's own (nearly)
   const std::string why = " (single shooting " +
                           (single.converged ? std::string("converged to an unstable or collapsed model")
                                             : "failed: " + single.termination);
-  FitResult cont = solve(files, spec, o, nullptr, false, true);
+  FitResult cont = solve(files, spec, o, nullptr, Shooting::kContinuity);
   if (!collapsed(cont)) {
     cont.termination += why + ", so multiple shooting with continuity)";
     return cont;
   }
-  FitResult multi = solve(files, spec, o, nullptr, true);
+  FitResult multi = solve(files, spec, o, nullptr, Shooting::kMultiple);
   multi.termination += why + ", so multiple shooting)";
   return multi;
 }
 
 FitResult evaluate_model(const std::vector<TimeSeries>& files, const std::string& spec,
                          const std::vector<double>& params, const FitOptions& o) {
-  FitResult best = solve(files, spec, o, &params, o.shooting == Shooting::kMultiple, o.shooting == Shooting::kContinuity);
+  // (the criterion given; auto evaluates a whole run: single shooting)
+  const Shooting how = o.shooting == Shooting::kAuto ? Shooting::kSingle : o.shooting;
+  FitResult best = solve(files, spec, o, &params, how);
   if (o.per_file.empty()) return best;
   // A per-file parameter of a new file (a wave's phase) may have local
   // minima: start it also from its effect's further starts and the values
@@ -369,7 +373,7 @@ FitResult evaluate_model(const std::vector<TimeSeries>& files, const std::string
     alts.push_back(p);
   }
   for (const auto& p : alts) {
-    FitResult r = solve(files, spec, o, &p, o.shooting == Shooting::kMultiple, o.shooting == Shooting::kContinuity);
+    FitResult r = solve(files, spec, o, &p, how);
     if (std::isfinite(r.cost) && (!std::isfinite(best.cost) || r.cost < best.cost)) best = std::move(r);
   }
   return best;

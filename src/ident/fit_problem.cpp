@@ -261,14 +261,15 @@ void initial_states(Problem& P, FitStart* S) {
 }  // namespace
 
 FitStart set_up(Problem& P, const std::vector<TimeSeries>& series, const std::vector<double>* fixed_params,
-                bool multiple, bool continuity) {
+                Shooting how) {
+  const bool multiple = how == Shooting::kMultiple;
   const Model& model = P.model;
   const FitOptions& opt = P.opt;
   FitStart S;
   for (const auto& ts : series) P.files.push_back(prepare(ts, model, opt));
   P.n_ic = model.second_order() ? 3 : 2;
   P.ic = opt.estimate_initial_state && !multiple;
-  P.cont = continuity && !multiple;
+  P.cont = how == Shooting::kContinuity;
   choose_linear_path(P);
   starts_and_scales(P, series, &S);
   estimated_set(P, fixed_params, &S);

@@ -95,10 +95,10 @@ struct FitStart {
 };
 
 /// Sets up P (its files prepared from `series`) for a fit with P.opt:
-/// single shooting (or `continuity`, or `multiple` shooting), every
+/// the criterion `how` (single, multiple or continuity; never auto), every
 /// parameter held at `fixed_params` when given. Throws
 /// std::invalid_argument naming an unknown or misused parameter.
 FitStart set_up(Problem& P, const std::vector<TimeSeries>& series, const std::vector<double>* fixed_params,
-                bool multiple, bool continuity);
+                Shooting how);
 
 }  // namespace nomoto::ident_detail

@@ -218,4 +218,6 @@ nlohmann::json nondimensional_json(const FitResult& f, double length_m, double s
   return nd;
 }
 
+nlohmann::json to_json(const FittedModel& m, const std::string& path) { return {{"file", path}, {"kind", m.kind}}; }
+
 }  // namespace nomoto

@@ -13,6 +13,7 @@
 #include "nomoto/ident/limit_cycle.hpp"
 #include "nomoto/ident/zigzag.hpp"
 #include "nomoto/analysis/stability.hpp"
+#include "nomoto/io/model_file.hpp"
 #include "nomoto/sim/keeping.hpp"
 
 namespace nomoto {
@@ -41,6 +42,8 @@ nlohmann::json to_json(const Comparison& c);
 /// K' = K L/U and each time constant T' = T U/L of a fit (found by role:
 /// K_nd, T_nd (T of nomoto1, T1 of nomoto2), T1_nd, T2_nd, T3_nd), with L, U.
 nlohmann::json nondimensional_json(const FitResult& f, double length_m, double speed_mps);
+/// Where a compared model came from: its file and kind (fit, diagnosis, ship).
+nlohmann::json to_json(const FittedModel& m, const std::string& path);
 /// Course keeping (keep): the metrics of one run or of their mean.
 nlohmann::json to_json(const KeepMetrics& m);
 /// The loop's stability (stability): a predicted cycle, the simulated
