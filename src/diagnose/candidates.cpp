@@ -231,6 +231,7 @@ void Ladder::validate(Evaluation* e, double stop_above) const {
       return;
     }
     FitOptions vo = options_for(e->per_file, {});
+    vo.standard_errors = false;  // (only its error on the held-out file is used)
     for (size_t q = 0; q < t.per_file.size(); ++q)
       for (const auto& tf : t.files) vo.per_file_starts.push_back({t.per_file[q], tf.per_file_values[q]});
     FitResult v = evaluate_model({files[k]}, e->model, t.params, vo);
