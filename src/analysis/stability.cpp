@@ -92,7 +92,8 @@ struct Balance {
   const NonlinearLoop& L;
   double a_lo = std::max(chain_threshold(L) * 1.0005, 1e-5);
   double a_hi = std::max(100.0 * L.max_rad, 1000.0 * a_lo);
-  double w_lo = frequency_range(L).lo, w_hi = frequency_range(L).hi;
+  FrequencyRange range = frequency_range(L);
+  double w_lo = range.lo, w_hi = range.hi;
   cd NL(double A, double w) const { return chain_describing_function(L, A, w) * loop_linear_part(L, w); }
 
   /// The cycle at (A0, w0), with its stability by Loeb: with F = 1 + N L =

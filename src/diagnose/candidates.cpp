@@ -146,9 +146,11 @@ FitResult Ladder::fit_from_starts(Evaluation* e, const std::vector<std::pair<std
   // second order had not absorbed it, at the delays the Pade relation
   // gives, with T2 = T3 (the second order's zero cancelling its pole).
   if (parent && model.second_order() && has_delay(*effect)) {
-    const double T1p = value_of(*parent, ParamRole::kTimeConstant),
-                 T2p = value_of(*parent, ParamRole::kSecondTimeConstant), T3p = value_of(*parent, ParamRole::kLeadTime);
-    const bool t2_on_bound = at_bound_of(*parent, ParamRole::kSecondTimeConstant);
+    const Model pm = Model::parse(parent->model);
+    const double T1p = value_of(*parent, pm, ParamRole::kTimeConstant),
+                 T2p = value_of(*parent, pm, ParamRole::kSecondTimeConstant),
+                 T3p = value_of(*parent, pm, ParamRole::kLeadTime);
+    const bool t2_on_bound = at_bound_of(*parent, pm, ParamRole::kSecondTimeConstant);
     if (std::isfinite(T2p) && std::isfinite(T3p) && (T3p < 0 || t2_on_bound)) {
       const double lag = std::max(T2p - T3p, 2 * summary.sample_s);
       const double cancel = std::max(std::abs(T2p), 0.05 * std::abs(T1p));
@@ -179,14 +181,13 @@ bool Ladder::has_delay(const Effect& e) {
   return e.sensor_delay_s(&one) > 0;
 }
 
-/// The value of f's parameter with `role` (NaN: its model has none).
-double Ladder::value_of(const FitResult& f, ParamRole role) {
-  const auto i = Model::parse(f.model).find_role(role);
+double Ladder::value_of(const FitResult& f, const Model& m, ParamRole role) {
+  const auto i = m.find_role(role);
   return i && *i < f.params.size() ? f.params[*i] : NAN;
 }
 
-bool Ladder::at_bound_of(const FitResult& f, ParamRole role) {
-  const auto i = Model::parse(f.model).find_role(role);
+bool Ladder::at_bound_of(const FitResult& f, const Model& m, ParamRole role) {
+  const auto i = m.find_role(role);
   return i && *i < f.at_bound.size() && f.at_bound[*i];
 }
 

@@ -33,13 +33,13 @@ struct Search {
 
   /// The residual of `current` analysed; its strongest line starts a periodic effect.
   void analyse_current() {
-  // what the current model leaves (its line starts a periodic effect)
-  analyse_residuals(files, current.fit, &D);
-  analysed = true;
-  L.summary.residual_period_s = NAN;
-  L.summary.residual_amplitude_deg = NAN;
-  for (const auto& u : D.unexplained)
-    if (u.kind == FindingKind::kPeriodic) L.summary.residual_period_s = u.period_s, L.summary.residual_amplitude_deg = u.amplitude_deg;
+    analyse_residuals(files, current.fit, &D);
+    analysed = true;
+    L.summary.residual_period_s = NAN;
+    L.summary.residual_amplitude_deg = NAN;
+    for (const auto& u : D.unexplained)
+      if (u.kind == FindingKind::kPeriodic)
+        L.summary.residual_period_s = u.period_s, L.summary.residual_amplitude_deg = u.amplitude_deg;
   }
 
   /// A step's candidates: each testable effect not in the model (nor held as
@@ -61,8 +61,7 @@ struct Search {
   }
 
   /// The plan: each candidate as many fits as the last step's took on average.
-  void plan(size_t candidates) {
-    const size_t n = candidates;
+  void plan(size_t n) {
     double per = static_cast<double>(D.base.fits);
     if (!D.steps.empty() && !D.steps.back().candidates.empty()) {
       double sum = 0;
@@ -77,41 +76,41 @@ struct Search {
     const double cur = current.validation_rms_heading_deg;
     const double noise = D.noise_deg;
     std::vector<int> pass;
-  for (size_t i = 0; i < S.candidates.size(); ++i) {
-    auto& c = S.candidates[i];
-    c.verdict_class = judge(c, cur, noise, opt.margin);
-    switch (c.verdict_class) {
-      case VerdictClass::kNotRanked:
-        c.verdict = "not ranked: " + c.status;
-        if (c.status_kind == FitStatus::kUnboundedError) {
-          bool listed = false;
-          for (const auto& u : D.untestable) listed = listed || u.effect == c.effect;
-          if (!listed) D.untestable.push_back({c.effect, "the campaign does not excite it (" + c.status + ")"});
-        }
-        break;
-      case VerdictClass::kNotBetter:
-        c.verdict = L.judged() + " error " + validation_in_words(c, files.size()) + " is not " +
-                    fmt(100 * opt.margin, 3) + " % below " + fmt(cur, 3) + " deg";
-        break;
-      case VerdictClass::kBelowNoise:
-        c.verdict = "explains a heading error of " + std::string(c.validation_stopped ? "at most " : "") +
-                    fmt(explained_deg(cur, c.validation_rms_heading_deg), 3) +
-                    " deg RMS, less than the heading noise " + fmt(noise, 3) +
-                    " deg: statistically visible, physically negligible";
-        break;
-      case VerdictClass::kVanishes:
-        c.verdict = "its parameters sit where the effect vanishes: the same model as " + current.label +
-                    ", a lower error only from a different local minimum of the fit";
-        break;
-      case VerdictClass::kNotSignificant:
-        c.verdict = "not significant: Wald " + fmt(c.wald, 3) + " below the chi-square threshold " +
-                    fmt(c.wald_threshold, 3);
-        break;
-      default:
-        c.verdict_class = VerdictClass::kNone;  // (set below: accepted, outranked or tied)
-        pass.push_back(static_cast<int>(i));
+    for (size_t i = 0; i < S.candidates.size(); ++i) {
+      auto& c = S.candidates[i];
+      c.verdict_class = judge(c, cur, noise, opt.margin);
+      switch (c.verdict_class) {
+        case VerdictClass::kNotRanked:
+          c.verdict = "not ranked: " + c.status;
+          if (c.status_kind == FitStatus::kUnboundedError) {
+            bool listed = false;
+            for (const auto& u : D.untestable) listed = listed || u.effect == c.effect;
+            if (!listed) D.untestable.push_back({c.effect, "the campaign does not excite it (" + c.status + ")"});
+          }
+          break;
+        case VerdictClass::kNotBetter:
+          c.verdict = L.judged() + " error " + validation_in_words(c, files.size()) + " is not " +
+                      fmt(100 * opt.margin, 3) + " % below " + fmt(cur, 3) + " deg";
+          break;
+        case VerdictClass::kBelowNoise:
+          c.verdict = "explains a heading error of " + std::string(c.validation_stopped ? "at most " : "") +
+                      fmt(explained_deg(cur, c.validation_rms_heading_deg), 3) +
+                      " deg RMS, less than the heading noise " + fmt(noise, 3) +
+                      " deg: statistically visible, physically negligible";
+          break;
+        case VerdictClass::kVanishes:
+          c.verdict = "its parameters sit where the effect vanishes: the same model as " + current.label +
+                      ", a lower error only from a different local minimum of the fit";
+          break;
+        case VerdictClass::kNotSignificant:
+          c.verdict = "not significant: Wald " + fmt(c.wald, 3) + " below the chi-square threshold " +
+                      fmt(c.wald_threshold, 3);
+          break;
+        default:
+          c.verdict_class = VerdictClass::kNone;  // (set below: accepted, outranked or tied)
+          pass.push_back(static_cast<int>(i));
+      }
     }
-  }
     return pass;
   }
 
@@ -270,16 +269,14 @@ struct Search {
     // a validation error above this fails the rule (10 % below the current
     // model's, explaining at least the noise): the held-out fits stop there
     const double pass_below = pass_below_deg(current.validation_rms_heading_deg, D.noise_deg, opt.margin);
-  parallel_for(jobs.size(), [&](size_t j) {
-    {
+    parallel_for(jobs.size(), [&](size_t j) {
       Evaluation c = L.try_candidate(spec_plus(current.model, jobs[j].first), jobs[j].first, jobs[j].second,
                                      &current, false, pass_below);
       L.say("diagnose: step " + std::to_string(step + 1) + ": " + c.label + ": RMS " + fmt(c.rms_heading_deg, 3) +
             " deg, validation " + validation_in_words(c, files.size()) +
             (c.valid ? std::string() : " (" + c.status + ")"));
       S.candidates[j] = std::move(c);
-    }
-  });
+    });
     const std::vector<int> pass = judge_step(S);
     if (pass.empty()) {
       const bool paired = pair_step(S, jobs, pass_below);
@@ -291,12 +288,12 @@ struct Search {
     return true;
   }
 
-  // The backward step: is every choice still needed now that the later
-  // effects are in? Each per-file effect made one value for every file, and
-  // each accepted effect left out, is judged against the final model by the
-  // same margin: where the bigger model does not validate 10 % better, the
-  // smaller is kept (the smallest model the data support). One pass; the
-  // best smaller model wins.
+  /// The backward step: is every choice still needed now that the later
+  /// effects are in? Each per-file effect made one value for every file, and
+  /// each accepted effect left out, is judged against the final model by the
+  /// same margin: where the bigger model does not validate 10 % better, the
+  /// smaller is kept (the smallest model the data support). One pass; the
+  /// best smaller model wins.
   void backward() {
     if (D.missing_effects.empty()) return;
     LadderStep B;

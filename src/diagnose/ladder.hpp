@@ -52,9 +52,10 @@ struct Ladder {
 
   /// The effect delays the measurements (its sensor_delay_s hook is not 0).
   static bool has_delay(const Effect& e);
-  /// The value of f's parameter with `role` (NaN: its model has none).
-  static double value_of(const FitResult& f, ParamRole role);
-  static bool at_bound_of(const FitResult& f, ParamRole role);
+  /// The value of f's parameter with `role` in f's model m (NaN: m has none);
+  /// whether it sits on its bound.
+  static double value_of(const FitResult& f, const Model& m, ParamRole role);
+  static bool at_bound_of(const FitResult& f, const Model& m, ParamRole role);
 
   /// Leave-one-manoeuvre-out: fit to the other files (from the all-files
   /// estimate), simulate the held-out file with those parameters fixed.

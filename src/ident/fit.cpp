@@ -272,7 +272,7 @@ bool collapsed(const FitResult& r) {
   // Norrbin's coordinates a nearly marginal ship, u = 1/T near 0, is a result)
   if ((std::abs(T) > 500.0 && !r.norrbin) || std::abs(K) < 1e-4 || !std::isfinite(r.sim_rms_heading_deg)) return true;
   if (T >= 0.0) return false;
-  const YawCoefficients c = Model::parse(r.model).coefficients(r.params.data(), Signals{}, ModelContext{});
+  const YawCoefficients c = model.coefficients(r.params.data(), Signals{}, ModelContext{});
   return !(c.p < 0.0);
 }
 

@@ -74,27 +74,21 @@ bool linear_in_state(const Effect& e) {
 /// The exact discretisation replaces CVODES where the model is linear in its state.
 void choose_linear_path(Problem& P) {
   const Model& model = P.model;
-  const FitOptions& opt = P.opt;
-  // Linear in the state (a second order, a rudder bias and a delay on top
-  // of the base): the exact discretisation replaces CVODES (linear_fit.hpp).
-  {
-    bool linear = opt.exact_linear && !P.cont;
-    for (const auto& e : model.effects()) linear = linear && linear_in_state(*e);
-    if (linear) {
-      auto at = [&](ParamRole role) {
-        const auto i = model.find_role(role);
-        return i ? static_cast<int>(*i) : -1;
-      };
-      P.linear = true;
-      P.iK = at(ParamRole::kGain);
-      P.iT1 = at(ParamRole::kTimeConstant);
-      P.iT2 = at(ParamRole::kSecondTimeConstant);
-      P.iT3 = at(ParamRole::kLeadTime);
-      P.ibias = at(ParamRole::kRudderBias);
-      P.idelay = at(ParamRole::kDelay);
-    }
-  }
-
+  // linear in the state: a second order, a rudder bias and a delay on top of the base
+  bool linear = P.opt.exact_linear && !P.cont;
+  for (const auto& e : model.effects()) linear = linear && linear_in_state(*e);
+  if (!linear) return;
+  auto at = [&](ParamRole role) {
+    const auto i = model.find_role(role);
+    return i ? static_cast<int>(*i) : -1;
+  };
+  P.linear = true;
+  P.iK = at(ParamRole::kGain);
+  P.iT1 = at(ParamRole::kTimeConstant);
+  P.iT2 = at(ParamRole::kSecondTimeConstant);
+  P.iT3 = at(ParamRole::kLeadTime);
+  P.ibias = at(ParamRole::kRudderBias);
+  P.idelay = at(ParamRole::kDelay);
 }
 
 /// Start values, scales and bounds: the base model's from the equation-error
@@ -107,25 +101,23 @@ void starts_and_scales(Problem& P, const std::vector<TimeSeries>& series, FitSta
   const size_t np = model.num_params();
   std::vector<double>& mp = S->mp;
   DataSummary& summary = S->summary;
-  // start values and scales: the base model's from the equation-error
-  // regression, each effect's from its own start() and fit_scales()
   mp.assign(np, 0.0);
   summary = summarise(P.files, series);
   if (const auto rate = model.find_role(ParamRole::kRudderRate)) {
     // The regression start needs the rudder the ship saw, not the command:
     // pass each command through a gear at the effect's start rate, from rest.
-    double rate0[1] = {2.0};
+    double rate0 = 2.0;
     for (const auto& b : model.blocks())
       if (b.effect && *rate >= b.offset && *rate < b.offset + b.params.size()) {
         std::vector<double> s(b.params.size(), 0.0);
         b.effect->start(summary, s.data());
-        rate0[0] = s[*rate - b.offset];
+        rate0 = s[*rate - b.offset];
       }
     std::vector<Prepared> seen = P.files;
     for (auto& d : seen) {
       double delta = 0.0;
       for (size_t i = 0; i < d.delta.size(); ++i) {
-        if (i > 0) delta = gear_step(delta, d.delta[i], 0.0, rate0[0] * kRad, d.t[i] - d.t[i - 1]);
+        if (i > 0) delta = gear_step(delta, d.delta[i], 0.0, rate0 * kRad, d.t[i] - d.t[i - 1]);
         d.delta[i] = delta;
       }
     }
@@ -149,10 +141,10 @@ void starts_and_scales(Problem& P, const std::vector<TimeSeries>& series, FitSta
       continue;
     }
     for (size_t j = 0; j < b.params.size(); ++j) {
-      const std::string& nm = b.params[j].name;
+      const ParamRole role = b.params[j].role;
       const size_t i = b.offset + j;
-      if (nm == "K") mp[i] = K0, P.scale[i] = std::abs(K0);
-      else if (nm == "T" || nm == "T1") mp[i] = T0, P.scale[i] = std::abs(T0);
+      if (role == ParamRole::kGain) mp[i] = K0, P.scale[i] = std::abs(K0);
+      else if (role == ParamRole::kTimeConstant) mp[i] = T0, P.scale[i] = std::abs(T0);
       else mp[i] = 0.1 * std::abs(T0), P.scale[i] = 1.0;  // T2, T3
     }
   }
@@ -200,15 +192,12 @@ void estimated_set(Problem& P, const std::vector<double>* fixed_params, FitStart
     for (size_t f = 0; f < P.files.size(); ++f)
       if (std::isfinite(values[f])) pfv[f * P.pf.size() + (at - P.pf.begin())] = values[f];
   }
-
 }
 
 /// Norrbin's coordinates where the model has a cubic (unless one of K, T, p is held or per file).
 void norrbin_coordinates(Problem& P, FitStart* S) {
   const Model& model = P.model;
   std::vector<double>& mp = S->mp;
-  // A model with a cubic is estimated in Norrbin's coordinates (struct
-  // Norrbin) unless one of K, T, p is held or per file.
   if (const auto cubic = model.find_role(ParamRole::kCubic); cubic && !P.linear) {
     Norrbin n;
     n.iK = static_cast<int>(*model.find_role(ParamRole::kGain));
@@ -227,7 +216,6 @@ void norrbin_coordinates(Problem& P, FitStart* S) {
       P.norrbin = n;
     }
   }
-
 }
 
 /// The initial states (of each segment with continuity): heading offset 0,
@@ -235,8 +223,6 @@ void norrbin_coordinates(Problem& P, FitStart* S) {
 void initial_states(Problem& P, FitStart* S) {
   const FitOptions& opt = P.opt;
   std::vector<double>& ics = S->ics;
-  // initial states (of each segment with continuity): heading offset 0,
-  // measured yaw rate and its derivative
   P.layout();
   ics.assign(P.num_ics(), 0.0);
   for (size_t f = 0; f < P.files.size(); ++f) {
@@ -255,7 +241,6 @@ void initial_states(Problem& P, FitStart* S) {
       if (P.n_ic > 2 && std::isfinite(s[2])) ics[P.ic_at(f, 2)] = s[2] * kRad;
     }
   }
-
 }
 
 }  // namespace

@@ -112,14 +112,11 @@ json to_json(const Diagnosis& d) {
   json files = json::array();
   for (const auto& r : d.residuals) {
     json segs = json::array();
-    for (const auto& s : r.segments)
-      segs.push_back({{"kind", to_string(s.kind)},
-                      {"t0_s", num_or_null(s.t0_s)},
-                      {"t1_s", num_or_null(s.t1_s)},
-                      {"rms_heading_deg", num_or_null(s.rms_heading_deg)},
-                      {"max_heading_deg", num_or_null(s.max_heading_deg)},
-                      {"speed_loss", num_or_null(s.speed_loss)},
-                      {"verdict", s.verdict}});
+    for (const auto& s : r.segments) {
+      json j = to_json(s);
+      j["verdict"] = s.verdict;
+      segs.push_back(j);
+    }
     files.push_back({{"file", r.file},
                      {"rms_heading_deg", num_or_null(r.rms_deg)},
                      {"noise_deg", num_or_null(r.noise_deg)},

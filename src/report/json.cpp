@@ -139,18 +139,24 @@ json to_json(const KStarPoint& k) {
   return {{"ratio", k.ratio}, {"K_star", num_or_null(k.K_star)}, {"T_star", num_or_null(k.T_star)}};
 }
 
+json to_json(const SegmentError& s) {
+  return {{"kind", to_string(s.kind)},
+          {"t0_s", num_or_null(s.t0_s)},
+          {"t1_s", num_or_null(s.t1_s)},
+          {"rms_heading_deg", num_or_null(s.rms_heading_deg)},
+          {"max_heading_deg", num_or_null(s.max_heading_deg)},
+          {"speed_loss", num_or_null(s.speed_loss)}};
+}
+
 json to_json(const Comparison& c) {
   json files = json::array();
   for (const auto& f : c.files) {
     json segs = json::array();
-    for (const auto& s : f.segments)
-      segs.push_back({{"kind", to_string(s.kind)},
-                      {"t0_s", num_or_null(s.t0_s)},
-                      {"t1_s", num_or_null(s.t1_s)},
-                      {"samples", s.samples},
-                      {"rms_heading_deg", num_or_null(s.rms_heading_deg)},
-                      {"max_heading_deg", num_or_null(s.max_heading_deg)},
-                      {"speed_loss", num_or_null(s.speed_loss)}});
+    for (const auto& s : f.segments) {
+      json j = to_json(s);
+      j["samples"] = s.samples;
+      segs.push_back(j);
+    }
     files.push_back({{"file", f.file},
                      {"samples", f.samples},
                      {"rms_heading_deg", num_or_null(f.rms_heading_deg)},

@@ -101,18 +101,15 @@ LoopResult run_law(const Ship& ship, Law& law, const LoopOptions& o) {
     if (delay > 0.0)
       throw std::invalid_argument("continuous switching cannot see a sensor_delay; use sampled switching");
     ContinuousRelay relay;
+    relay.surface = *surface;
     relay.psi_ref = psi0 + wrap_pi(setpoint - psi0);
-    relay.psi_star = surface->psi_star;
     relay.sign = +1;
-    relay.filter = surface->filter;
-    relay.gamma = surface->gamma;
-    relay.T_D = surface->T_D;
     if (ship.sea.noisy())
       throw std::invalid_argument("continuous switching sees the true heading: sensor noise needs sampled switching");
     ShipSimulator sim(ship, o.integrator, &relay);
     sim.set_disturbance(sea);
     sim.max_yaw_rate_radps = o.max_yaw_rate_degps * kRad;
-    const double dstar = surface->delta_star;
+    const double dstar = relay.surface.delta_star;
     sim.on_switch([&](double ts) {
       gear.command(ts, sim.relay()->sign * dstar);
       sim.set_rudder(std::make_shared<SegmentSource>(gear.segment()));

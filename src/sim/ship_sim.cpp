@@ -20,7 +20,7 @@ ShipSimulator::ShipSimulator(const Ship& ship, const IntegratorOptions& options,
       relay_state_(relay ? *relay : ContinuousRelay{}) {
   const_coeffs_ = !ship_.model.needs_speed() && !ship_.model.has_forcing();
   c0_ = ship_.model.coefficients(ship_.params, Signals{ship_.speed_mps}, ship_.context());
-  const int n = nship_ + ((relay_ && relay_state_.filter) ? 1 : 0);
+  const int n = nship_ + ((relay_ && relay_state_.surface.filter) ? 1 : 0);
   y_.assign(n, 0.0);
   integrator_ = std::make_unique<Integrator>(*this, n, options);
 }
@@ -34,9 +34,9 @@ YawCoefficients ShipSimulator::coeffs(double t) const {
 
 int ShipSimulator::rhs(double t, const double* y, double* ydot) {
   ship_.model.yaw_rhs(coeffs(t), ship_.params.data(), delta(t), y, ydot);
-  if (relay_ && relay_state_.filter) {
+  if (relay_ && relay_state_.surface.filter) {
     const double e = y[0] - relay_state_.psi_ref;
-    ydot[nship_] = (e - y[nship_]) / (relay_state_.gamma * relay_state_.T_D);
+    ydot[nship_] = (e - y[nship_]) / (relay_state_.surface.gamma * relay_state_.surface.T_D);
   }
   for (size_t i = 0; i < y_.size(); ++i)
     if (!std::isfinite(ydot[i])) return 1;  // recoverable: CVODE retries with a smaller step
@@ -45,8 +45,8 @@ int ShipSimulator::rhs(double t, const double* y, double* ydot) {
 
 void ShipSimulator::roots(double /*t*/, const double* y, double* g) {
   double e = y[0] - relay_state_.psi_ref;
-  if (relay_state_.filter) e += (relay_state_.gamma - 1.0) * y[nship_];
-  g[0] = relay_state_.sign > 0 ? e - relay_state_.psi_star : e + relay_state_.psi_star;
+  if (relay_state_.surface.filter) e += (relay_state_.surface.gamma - 1.0) * y[nship_];
+  g[0] = relay_state_.sign > 0 ? e - relay_state_.surface.psi_star : e + relay_state_.surface.psi_star;
 }
 
 void ShipSimulator::start(double t, double psi0, double r0, double rdot0,
@@ -57,7 +57,7 @@ void ShipSimulator::start(double t, double psi0, double r0, double rdot0,
   if (nship_ == 3) {
     y_[2] = ship_.model.z_of(coeffs(t), ship_.params.data(), delta(t), rdot0);
   }
-  if (relay_ && relay_state_.filter) y_[nship_] = psi0 - relay_state_.psi_ref;  // filter at rest
+  if (relay_ && relay_state_.surface.filter) y_[nship_] = psi0 - relay_state_.psi_ref;  // filter at rest
   state_.t = t;
   reinit_here();
   update_state();

@@ -37,6 +37,9 @@ nlohmann::json to_json(const NondimIndices& ix);
 nlohmann::json to_json(const DfRoot& r, double L_over_U);
 nlohmann::json to_json(const SimulatedCycle& c, double L_over_U);
 nlohmann::json to_json(const KStarPoint& k);
+/// A manoeuvre segment's errors (its kind, times, RMS and largest heading
+/// error, speed loss); the comparison adds its samples, the diagnosis its verdict.
+nlohmann::json to_json(const SegmentError& s);
 /// The comparison without its time series: per file and per segment errors.
 nlohmann::json to_json(const Comparison& c);
 /// K' = K L/U and each time constant T' = T U/L of a fit (found by role:

@@ -27,19 +27,19 @@
 #include "nomoto/model/disturbance.hpp"
 #include "nomoto/model/limits.hpp"
 #include "nomoto/model/ship.hpp"
+#include "nomoto/pilot/laws.hpp"
 #include "nomoto/sim/integrator.hpp"
 
 namespace nomoto {
 
 /// A relay switched in continuous time by root-finding on the (filtered)
 /// heading error e = psi - psi_ref: with the rudder at +delta* it switches when
-/// e_f rises to +psi*, at -delta* when e_f falls to -psi*.
+/// e_f rises to +psi*, at -delta* when e_f falls to -psi*. Its surface is
+/// the law's own (Law::relay_surface).
 struct ContinuousRelay {
+  RelaySurface surface;
   double psi_ref = 0.0;   ///< [rad]
-  double psi_star = 0.0;  ///< [rad]
   int sign = +1;          ///< +1: rudder at +delta*
-  bool filter = false;
-  double gamma = 1.0, T_D = 0.0;
 };
 
 struct ShipState {
