@@ -389,6 +389,7 @@ TEST(Fit, AnalyticSensitivitiesEqualCvodesDifferenceQuotients) {
     o.solver_rtol = 1e-8;
     o.start = c.truth;
     if (!c.speed && c.spec.find("rudder_bias") != std::string::npos) o.per_file = {"rudder_bias.bias_deg"};
+    o.sensitivity_error_control = true;  // (both ways to the tolerance, not to the state's steps)
     o.analytic_sensitivities = true;
     const FitResult a = fit_model(files, c.spec, o);
     o.analytic_sensitivities = false;

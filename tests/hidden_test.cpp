@@ -194,6 +194,33 @@ TEST(Hidden, SensorDelay) {
   expect_found(d, "sensor_delay", "sensor_delay.delay_s", 2.0, 0.2);
 }
 
+TEST(Hidden, ALookAlikePairIsExploredOnBothPathsAndReportedNotNamedAsCertain) {
+  // A 1 s compass delay on a first-order ship: nomoto2 with T3 = -T2 (the
+  // delay's Pade form) fits as well, so the first step cannot tell the two
+  // apart. Both paths are run to their ends; they end within the margin,
+  // and the diagnosis says so (naming both final models) and keeps the one
+  // with fewer parameters, the delay. The ladder used to follow the
+  // smaller candidate alone and never look at the other path.
+  const Ship s = ship_from_args("nomoto1+sensor_delay", {"K=0.05", "T=20", "sensor_delay.delay_s=1"});
+  const Diagnosis d = diagnose(zigzags(s, 23, kCampaign), builtin());
+  expect_found(d, "sensor_delay", "sensor_delay.delay_s", 1.0, 0.2);
+  ASSERT_EQ(d.branches.size(), 1u) << summary(d);
+  const Branch& b = d.branches[0];
+  EXPECT_EQ(b.step, 1);
+  EXPECT_EQ(b.took, "nomoto1+second_order");
+  EXPECT_EQ(b.instead_of, "nomoto1+sensor_delay");
+  EXPECT_FALSE(b.chosen) << b.why;
+  EXPECT_GT(b.fits, 0);
+  EXPECT_EQ(b.free_parameters, 4);  // K, T1, T2, T3 against K, T, tau
+  EXPECT_NEAR(b.final_validation_rms_deg, d.final.validation_rms_heading_deg, 0.1 * d.final.validation_rms_heading_deg);
+  bool reported = false;
+  for (const auto& x : d.indistinguishable)
+    reported = reported || (x.a == d.final.label && x.b == b.final_label);
+  EXPECT_TRUE(reported) << summary(d);
+  // the branch ends where it went: at the second order
+  EXPECT_NE(b.final_label.find("second_order"), std::string::npos);
+}
+
 /// A heading sensor's delay on a second-order ship: the ladder's first step
 /// takes the second order, which absorbs the delay with a zero in the right
 /// half plane (T3 < 0, a delay's Pade signature); the delay is then tried from

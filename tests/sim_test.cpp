@@ -241,3 +241,68 @@ TEST(ShipSim, AKinkWithinRoundoffOfTheCurrentTimeIsNoCvodeError) {
   ASSERT_NO_THROW(r = run_law(s, *law, o));
   EXPECT_EQ(r.series.size(), 64001u);
 }
+
+namespace {
+/// psi' = r, r' = (K u(t) - r) / T with u a sine: parameters p = {K, T}
+/// (CVODES perturbs them for the sensitivities' difference quotients).
+struct Yaw final : OdeSystem {
+  double p[2] = {0.05, 20.0};
+  int rhs(double t, const double* y, double* ydot) override {
+    ydot[0] = y[1];
+    ydot[1] = (p[0] * std::sin(0.3 * t) - y[1]) / p[1];
+    return 0;
+  }
+};
+
+struct Outputs {
+  std::vector<double> y, s;  ///< per output: psi, r; then the 2 x 2 sensitivities
+};
+
+Outputs outputs(bool on_step, long max_steps = 50000) {
+  Yaw ode;
+  IntegratorOptions io;
+  io.method = IntegratorOptions::Method::kBdf;
+  io.rtol = 1e-6;
+  io.atol = 1e-10;
+  io.max_steps = max_steps;
+  io.sensitivity_error_control = false;
+  Integrator integ(ode, 2, io);
+  integ.enable_sensitivities(2, ode.p, {0.05, 20.0}, {0, 1});
+  const double y0[2] = {0.0, 0.0};
+  integ.reinit(0.0, y0);
+  integ.set_initial_sensitivities({0, 0, 0, 0});
+  integ.set_stop_time(1e6);
+  Outputs out;
+  std::vector<double> y(2), s;
+  for (int i = 1; i <= 3000; ++i) {  // 0.1 s samples: many to each of the solver's steps
+    double t = 0;
+    if (on_step) integ.advance_on_step(0.1 * i, y.data(), &t), integ.sensitivities_on_step(&s);
+    else integ.advance(0.1 * i, y.data(), &t), integ.sensitivities(&s);
+    out.y.insert(out.y.end(), y.begin(), y.end());
+    out.s.insert(out.s.end(), s.begin(), s.end());
+  }
+  return out;
+}
+}  // namespace
+
+TEST(Integrator, OutputsOnTheStepAgreeWithTheSolversOwnInterpolant) {
+  // The fit's outputs (a recording's samples, many to a step) come from the
+  // cubic Hermite interpolant on each step; CVODES's own interpolant is of
+  // the method's order. Both approximate the same solution within the
+  // tolerance: the heading to 1e-7 rad of its 0.1 rad swing, the
+  // sensitivities to 1e-5 of their scale.
+  const Outputs a = outputs(false), b = outputs(true);
+  double dy = 0, ymax = 0, ds = 0, smax = 0;
+  for (size_t i = 0; i < a.y.size(); ++i) dy = std::max(dy, std::abs(a.y[i] - b.y[i])), ymax = std::max(ymax, std::abs(a.y[i]));
+  for (size_t i = 0; i < a.s.size(); ++i) ds = std::max(ds, std::abs(a.s[i] - b.s[i])), smax = std::max(smax, std::abs(a.s[i]));
+  EXPECT_GT(ymax, 0.05);
+  EXPECT_LT(dy, 1e-6 * ymax) << dy;
+  EXPECT_LT(ds, 1e-5 * smax) << ds << " of " << smax;
+}
+
+TEST(Integrator, OutputsOnTheStepStopAtTheStepLimitLikeCvNormal) {
+  // CV_ONE_STEP has no per-call limit of its own: the loop keeps CV_NORMAL's
+  // (CV_TOO_MUCH_WORK), so a simulation that creeps fails instead of hanging.
+  EXPECT_THROW(outputs(true, 3), SolverError);
+  EXPECT_THROW(outputs(false, 3), SolverError);
+}

@@ -33,6 +33,10 @@ class DiagnoseVerb final : public Verb {
     c->add_option("--speed", speed_, "approach speed U [m/s]: the report gives K' and T' too");
     c->add_option("--json", json_, "also write diagnosis.json here ('-': stdout only JSON)")->check(output_file());
     add_progress_flag(c, progress_);
+    c->add_option("--branches", branches_,
+                  "look-alike ties explored as paths of their own, each run to its end (0: the greedy ladder alone)")
+        ->check(CLI::Range(0, 8))
+        ->capture_default_str();
     c->add_flag("--in-sample", in_sample_,
                 "allow one recording: judged on the fit's own error (nothing held out; the JSON's validation "
                 "errors are null)");
@@ -53,6 +57,7 @@ class DiagnoseVerb final : public Verb {
     DiagnoseOptions o;
     o.base = base_;
     o.effects = effects_;
+    o.max_branches = branches_;
     Progress bar("diagnose", progress_);
     if (bar.mode() == Progress::Mode::kLines) o.progress = [&](const std::string& s) { bar.note(s); };
     o.on_fit = [&](size_t done, size_t planned, const std::string& model) {
@@ -83,6 +88,7 @@ class DiagnoseVerb final : public Verb {
   PluginArgs plugins_;
   double length_ = NAN, speed_ = NAN;
   bool progress_ = false, in_sample_ = false;
+  int branches_ = DiagnoseOptions{}.max_branches;
 };
 
 }  // namespace

@@ -230,6 +230,10 @@ std::string summary_text(const Diagnosis& d, double L, double U) {
   for (const auto& w : in_words(d, L, U)) o << "    " << w << "\n";
   for (const auto& u : d.untestable) o << "  untestable: " << u.effect << ": " << u.reason << "\n";
   for (const auto& x : d.indistinguishable) o << "  indistinguishable: " << x.a << " and " << x.b << ": " << x.reason << "\n";
+  for (const auto& b : d.branches)
+    o << "  branch at step " << b.step << ": " << b.took << " instead of " << b.instead_of << " -> " << b.final_label
+      << ", " << v << " " << cell(b.final_validation_rms_deg, 3) << " deg" << (b.chosen ? " (reported)" : "") << ": "
+      << b.why << "\n";
   for (const auto& r : d.residuals)  // the segments the model cannot reach
     for (const auto& s : r.segments)
       if (s.verdict_class == SegmentVerdict::kBeyondNomoto)
@@ -271,6 +275,18 @@ void ladder_html(std::ostream& h, const Diagnosis& d, const char* v) {
     h << "<h2>Effects these data cannot test</h2>\n<ul>\n";
     for (const auto& u : d.untestable) h << "<li><code>" << esc(u.effect) << "</code>: " << esc(u.reason) << "</li>\n";
     h << "</ul>\n";
+  }
+  if (!d.branches.empty()) {
+    h << "<h2>Paths explored beside this one</h2>\n<p>Where a step's best candidates were look-alikes "
+         "(within the margin of each other), each was taken on a path of its own and the ladder run to its end; "
+         "the whole paths' " << v << " errors decide.</p>\n<table><tr><th>step</th><th>took</th><th>instead of</th>"
+         "<th>final model</th><th>" << v << " [deg]</th><th>free params</th><th>fits</th><th>why</th></tr>\n";
+    for (const auto& b : d.branches)
+      h << "<tr" << (b.chosen ? " class=\"acc\"" : "") << "><td>" << b.step << "</td><td>" << esc(b.took)
+        << "</td><td>" << esc(b.instead_of) << "</td><td>" << esc(b.final_label) << "</td><td>"
+        << cell(b.final_validation_rms_deg, 3) << "</td><td>" << b.free_parameters << "</td><td>" << b.fits
+        << "</td><td>" << esc((b.chosen ? "reported: " : "not reported: ") + b.why) << "</td></tr>\n";
+    h << "</table>\n";
   }
   if (!d.indistinguishable.empty()) {
     h << "<h2>Effects these data cannot tell apart</h2>\n<ul>\n";

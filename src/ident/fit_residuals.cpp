@@ -229,6 +229,9 @@ bool simulate_file(Problem& P, size_t f, const std::vector<double>& mp, const st
   io.rtol = P.opt.solver_rtol;
   io.atol = std::min(1e-4, P.opt.solver_rtol * 10.0) * std::min(d.sig_psi, d.has_r ? d.sig_r * 10.0 : d.sig_psi);
   io.max_steps = 50000;
+  // the steps the state needs (the residuals are the state's; the
+  // sensitivities only steer the fit's steps)
+  io.sensitivity_error_control = P.opt.sensitivity_error_control;
   Integrator integ(ode, n, io);
   if (jac && ns > 0) integ.enable_sensitivities(ns, ode.p().data(), pbar, plist);
 
@@ -312,12 +315,12 @@ bool simulate_file(Problem& P, size_t f, const std::vector<double>& mp, const st
         const double tout = d.t[i] - tau;
         double tret = s0;
         if (tout > s0) {
-          integ.advance(tout, y.data(), &tret);
+          integ.advance_on_step(tout, y.data(), &tret);
         } else {
           y = y0;
         }
         if (!std::isfinite(y[0]) || std::abs(y[1]) > kImplausibleYawRateRadps) return false;
-        ode.rhs(tout, y.data(), ydot.data());
+        if (jac && jdelay >= 0) ode.rhs(tout, y.data(), ydot.data());  // (the delay's column only)
         const double e_psi = (y[0] - d.psi[i]) / d.sig_psi;
         ff.model_heading_deg.push_back(y[0] * kDeg);
         rv.push_back(e_psi);
@@ -330,7 +333,7 @@ bool simulate_file(Problem& P, size_t f, const std::vector<double>& mp, const st
         ++count;
         if (jac) {
           if (ns > 0) {
-            if (tout > s0) integ.sensitivities(&sens);
+            if (tout > s0) integ.sensitivities_on_step(&sens);
             else sens = yS0;
           }
           // the heading's row, then (with use_r) the yaw rate's

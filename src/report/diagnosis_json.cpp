@@ -105,6 +105,18 @@ json to_json(const Diagnosis& d) {
   for (const auto& u : d.untestable) untestable.push_back({{"effect", u.effect}, {"reason", u.reason}});
   json indist = json::array();
   for (const auto& x : d.indistinguishable) indist.push_back({{"chosen", x.a}, {"other", x.b}, {"reason", x.reason}});
+  json branches = json::array();
+  for (const auto& b : d.branches)
+    branches.push_back({{"step", b.step},
+                        {"took", b.took},
+                        {"instead_of", b.instead_of},
+                        {"final", b.final_label},
+                        {"final_validation_rms_heading_deg", num_or_null(b.final_validation_rms_deg)},
+                        {"free_parameters", b.free_parameters},
+                        {"missing_effects", b.missing_effects},
+                        {"fits", b.fits},
+                        {"chosen", b.chosen},
+                        {"why", b.why}});
   json unexplained = json::array();
   for (const auto& f : d.unexplained) unexplained.push_back(to_json(f));
   json corr = json::array();
@@ -135,6 +147,7 @@ json to_json(const Diagnosis& d) {
           {"path", path},
           {"untestable", untestable},
           {"indistinguishable", indist},
+          {"branches", branches},
           {"unexplained", unexplained},
           {"correlations", corr},
           {"files", files},

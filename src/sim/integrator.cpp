@@ -62,6 +62,11 @@ Integrator::Integrator(OdeSystem& system, int n, const IntegratorOptions& option
   h_->ctx.reset(ctx);
   h_->y.reset(N_VNew_Serial(n, ctx));
   if (!h_->y) throw SolverError("N_VNew_Serial failed", 0.0);
+  // fused vector operations (one loop for a linear combination, not one
+  // N_VLinearSum per term): the state is 2-4 long, so CVODES's interpolation
+  // at each output (CVodeGetDky, CVodeGetSensDky) is call overhead without
+  // them. Every vector CVODES clones from this one inherits them.
+  check(N_VEnableFusedOps_Serial(h_->y.get(), SUNTRUE), "N_VEnableFusedOps_Serial", 0.0);
   N_VConst(0.0, h_->y.get());
   const int lmm = options_.method == IntegratorOptions::Method::kAdams ? CV_ADAMS : CV_BDF;
   h_->mem.reset(CVodeCreate(lmm, ctx));
@@ -154,6 +159,7 @@ void Integrator::reinit(double t0, const double* y0) {
   std::memcpy(N_VGetArrayPointer(h_->y.get()), y0, sizeof(double) * n_);
   check(CVodeReInit(h_->mem.get(), t0, h_->y.get()), "CVodeReInit", t0);
   t_ = t0;
+  step_a_ = step_b_ = sens_a_ = sens_b_ = NAN;
   ++reinits_;
   initialised_ = true;
 }
@@ -167,6 +173,7 @@ Integrator::Result Integrator::advance(double tout, double* y, double* t) {
   if (!initialised_) throw SolverError("Integrator::advance before reinit", tout);
   double tret = t_;
   h_->last_error.clear();
+  step_a_ = step_b_ = NAN;  // (advance_on_step's step is not the last one any more)
   const int flag = CVode(h_->mem.get(), tout, h_->y.get(), &tret, CV_NORMAL);
   check(flag, "CVode", tret);
   t_ = tret;
@@ -194,7 +201,7 @@ void Integrator::enable_sensitivities(int ns, double* p, const std::vector<doubl
     check(CVodeSensInit1(h_->mem.get(), ns, CV_STAGGERED, nullptr, yS), "CVodeSensInit1", t_);
   }
   check(CVodeSensEEtolerances(h_->mem.get()), "CVodeSensEEtolerances", t_);
-  check(CVodeSetSensErrCon(h_->mem.get(), SUNTRUE), "CVodeSetSensErrCon", t_);
+  check(CVodeSetSensErrCon(h_->mem.get(), options_.sensitivity_error_control ? SUNTRUE : SUNFALSE), "CVodeSetSensErrCon", t_);
   check(CVodeSetSensParams(h_->mem.get(), p, const_cast<double*>(pbar.data()), const_cast<int*>(plist.data())),
         "CVodeSetSensParams", t_);
 }
@@ -203,6 +210,7 @@ void Integrator::set_initial_sensitivities(const std::vector<double>& yS0) {
   N_Vector* yS = h_->yS.get();
   for (int i = 0; i < ns_; ++i) std::memcpy(N_VGetArrayPointer(yS[i]), &yS0[i * n_], sizeof(double) * n_);
   check(CVodeSensReInit(h_->mem.get(), CV_STAGGERED, yS), "CVodeSensReInit", t_);
+  step_a_ = step_b_ = sens_a_ = sens_b_ = NAN;
 }
 
 void Integrator::sensitivities(std::vector<double>* out) const {
@@ -211,6 +219,93 @@ void Integrator::sensitivities(std::vector<double>* out) const {
   check(CVodeGetSens(h_->mem.get(), &tret, yS), "CVodeGetSens", t_);
   out->resize(static_cast<size_t>(ns_) * n_);
   for (int i = 0; i < ns_; ++i) std::memcpy(&(*out)[i * n_], N_VGetArrayPointer(yS[i]), sizeof(double) * n_);
+}
+
+namespace {
+
+/// The cubic Hermite interpolant at s in [0, 1] of a step of length h.
+inline void hermite(double s, double h, const std::vector<double>& a, const std::vector<double>& da,
+                    const std::vector<double>& b, const std::vector<double>& db, double* out) {
+  const double s2 = s * s, s3 = s2 * s;
+  const double h00 = 2 * s3 - 3 * s2 + 1, h10 = (s3 - 2 * s2 + s) * h, h01 = -2 * s3 + 3 * s2, h11 = (s3 - s2) * h;
+  for (size_t j = 0; j < a.size(); ++j) out[j] = h00 * a[j] + h10 * da[j] + h01 * b[j] + h11 * db[j];
+}
+
+}  // namespace
+
+/// The state's values and slopes at both ends of the solver's last step.
+void Integrator::take_step_ends() {
+  void* mem = h_->mem.get();
+  double tn = 0, hu = 0;
+  check(CVodeGetCurrentTime(mem, &tn), "CVodeGetCurrentTime", t_);
+  check(CVodeGetLastStep(mem, &hu), "CVodeGetLastStep", t_);
+  step_a_ = tn - hu;
+  step_b_ = tn;
+  N_Vector v = h_->y.get();  // (CVode has returned: y is scratch until the next call)
+  auto take = [&](double t, int k, std::vector<double>* out) {
+    check(CVodeGetDky(mem, t, k, v), "CVodeGetDky", t);
+    out->assign(N_VGetArrayPointer(v), N_VGetArrayPointer(v) + n_);
+  };
+  take(step_a_, 0, &ya_);
+  take(step_a_, 1, &dya_);
+  take(step_b_, 1, &dyb_);
+  take(step_b_, 0, &yb_);  // (last: y holds the step's end again)
+}
+
+Integrator::Result Integrator::advance_on_step(double tout, double* y, double* t) {
+  if (!initialised_) throw SolverError("Integrator::advance_on_step before reinit", tout);
+  if (system_.num_roots() > 0) return advance(tout, y, t);
+  h_->last_error.clear();
+  Result result = Result::kReached;
+  if (tout < step_a_) throw SolverError("Integrator::advance_on_step: tout before the last step", tout);
+  if (!(tout <= step_b_)) {
+    double tret = t_;
+    int flag = CV_SUCCESS;
+    long steps = 0;  // (CV_NORMAL's own limit per call, CV_TOO_MUCH_WORK)
+    do {
+      flag = CVode(h_->mem.get(), tout, h_->y.get(), &tret, CV_ONE_STEP);
+      check(flag, "CVode", tret);
+      if (++steps > options_.max_steps)
+        throw SolverError("CVode failed at t = " + std::to_string(tret) + " s: " + std::to_string(options_.max_steps) +
+                              " steps towards t = " + std::to_string(tout) + " s (too much work)",
+                          tret);
+    } while (tret < tout && flag != CV_TSTOP_RETURN);
+    take_step_ends();
+    if (flag == CV_TSTOP_RETURN && tret < tout) tout = tret, result = Result::kStopTime;
+  }
+  t_ = tout;
+  hermite((tout - step_a_) / (step_b_ - step_a_), step_b_ - step_a_, ya_, dya_, yb_, dyb_, y);
+  *t = tout;
+  return result;
+}
+
+void Integrator::sensitivities_on_step(std::vector<double>* out) {
+  const size_t m = static_cast<size_t>(ns_) * n_;
+  out->resize(m);
+  void* mem = h_->mem.get();
+  double tn = 0, hu = 0;  // the solver's last step, whichever call took it
+  check(CVodeGetCurrentTime(mem, &tn), "CVodeGetCurrentTime", t_);
+  check(CVodeGetLastStep(mem, &hu), "CVodeGetLastStep", t_);
+  if (!(hu > 0) || !(t_ >= tn - hu && t_ <= tn)) {  // (no step yet)
+    sensitivities(out);
+    return;
+  }
+  if (sens_a_ != tn - hu || sens_b_ != tn) {
+    sens_a_ = tn - hu;
+    sens_b_ = tn;
+    void* mem = h_->mem.get();
+    N_Vector* yS = h_->yS.get();
+    auto take = [&](double t, int k, std::vector<double>* v) {
+      check(CVodeGetSensDky(mem, t, k, yS), "CVodeGetSensDky", t);
+      v->resize(m);
+      for (int i = 0; i < ns_; ++i) std::memcpy(&(*v)[i * n_], N_VGetArrayPointer(yS[i]), sizeof(double) * n_);
+    };
+    take(sens_a_, 0, &sa_);
+    take(sens_a_, 1, &dsa_);
+    take(sens_b_, 0, &sb_);
+    take(sens_b_, 1, &dsb_);
+  }
+  hermite((t_ - sens_a_) / (sens_b_ - sens_a_), sens_b_ - sens_a_, sa_, dsa_, sb_, dsb_, out->data());
 }
 
 long Integrator::num_steps() const {

@@ -56,6 +56,9 @@ struct DiagnoseOptions {
   double margin = 0.10;             ///< relative validation improvement to accept
   double confidence = 0.999;        ///< of the significance test
   int max_steps = 8;                ///< of the ladder
+  /// Look-alike ties (two effects a step cannot tell apart) explored as
+  /// paths of their own, each run to its end (0: the greedy ladder alone).
+  int max_branches = 2;
   FitOptions fit;                   ///< for every fit (starts and per_file are set per candidate)
   /// Stop a candidate's held-out fits once it cannot pass the rule (its
   /// validation error is then reported as a lower bound); false: all of them.
@@ -146,6 +149,21 @@ struct Indistinguishable {
   std::string reason;
 };
 
+/// A path through the ladder explored beside the reported one: at `step`
+/// (1-based) the look-alike `took` accepted instead of `instead_of`, and
+/// the ladder run on from there to its end (its steps and backward step).
+struct Branch {
+  int step = 0;
+  std::string took, instead_of;      ///< the candidates' labels
+  std::string final_label;           ///< where that path ended
+  double final_validation_rms_deg = NAN;
+  int free_parameters = 0;           ///< of its final model
+  std::vector<std::string> missing_effects;
+  int fits = 0;                      ///< its own, after the point it branched at
+  bool chosen = false;               ///< it is the reported path (it validates better)
+  std::string why;                   ///< why it was, or was not, chosen
+};
+
 /// What a finding is: kPeriodic (a line the manoeuvres do not explain),
 /// kManoeuvreHarmonic (a line at a zigzag's own period or a harmonic of it:
 /// the model's misfit to the helm), kWindow, kCorrelation, kResidual (RMS
@@ -191,6 +209,9 @@ struct Diagnosis {
   std::vector<Evaluation> accepted_path;     ///< base, then each accepted model
   std::vector<Untestable> untestable;
   std::vector<Indistinguishable> indistinguishable;
+  /// The paths explored beside this one (DiagnoseOptions::max_branches);
+  /// where one of them won, `steps` are its own and the greedy path is here.
+  std::vector<Branch> branches;
   /// Significant periodic lines, windows where the error concentrates, and
   /// a residual above three times the noise; empty when nothing is left.
   std::vector<Finding> unexplained;

@@ -91,6 +91,12 @@ struct FitOptions {
   /// difference quotients of the whole right-hand side. Off, or for a model
   /// with a plugin's yaw term: CVODES' difference quotients.
   bool analytic_sensitivities = true;
+  /// The sensitivities in the integrator's local error test (off: the steps
+  /// the state needs, twice fewer on a long turn; the Jacobian is then as
+  /// exact as the state's steps make it, which steers the fit's steps and
+  /// moves a standard error by about 1e-4 of itself). On where two ways of
+  /// computing them are compared.
+  bool sensitivity_error_control = false;
   /// CVODES relative tolerance of the fit's simulations (absolute: 1e-4 of
   /// the noise); the simulation need not be more exact than the data.
   double solver_rtol = 1e-5;

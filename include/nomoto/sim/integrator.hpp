@@ -8,6 +8,7 @@
 /// throws into C. The calls that differ between SUNDIALS 6 and 7 live in
 /// src/sim/sundials_compat.hpp only.
 
+#include <cmath>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -33,6 +34,12 @@ struct IntegratorOptions {
   double rtol = 1e-8;
   double atol = 1e-10;
   long max_steps = 200000;  ///< CVodeSetMaxNumSteps per call
+  /// Whether the sensitivities enter the local error test (CVodeSetSensErrCon).
+  /// Off (CVODES's default), the steps are those the state needs; on, a
+  /// sensitivity that wants smaller steps gets them (twice as many steps on
+  /// a 2,000 s turning circle, for a Jacobian whose accuracy only steers the
+  /// fit's steps: its residuals are the state's).
+  bool sensitivity_error_control = true;
 };
 
 /// An ODE y' = f(t, y) with optional root functions g(t, y).
@@ -76,6 +83,15 @@ class Integrator {
   /// Integrates towards tout (CV_NORMAL: steps past it and interpolates);
   /// writes y at the returned time into y and that time into t.
   Result advance(double tout, double* y, double* t);
+  /// The same for outputs many to a step (a recording's samples): the solver
+  /// steps (CV_ONE_STEP) until a step ends at or past tout, and y there is
+  /// the cubic Hermite interpolant on that step (its ends' values and slopes
+  /// from CVODES's own interpolant, taken once per step): exact where the
+  /// method's order is 3 or less, within h^4/384 of the fourth derivative
+  /// above (far below the local error the tolerances allow at the steps a
+  /// smooth solution takes). tout must not be before the last one;
+  /// advance() where the system has root functions.
+  Result advance_on_step(double tout, double* y, double* t);
 
   /// Forward sensitivities (CVODES, staggered corrector; the system's
   /// sensitivity_rhs() where it has one, else CVODES' difference-quotient
@@ -88,6 +104,13 @@ class Integrator {
   void set_initial_sensitivities(const std::vector<double>& yS0);
   /// Sensitivities at the last returned time, ns x n row-major.
   void sensitivities(std::vector<double>* out) const;
+  /// The same, from the cubic Hermite interpolant on the solver's last
+  /// internal step (its ends' values and slopes from CVODES's own
+  /// interpolant, taken once per step): exact where the method's order is 3
+  /// or less, and within h^4/384 of the slope's third derivative above;
+  /// for outputs many to a step (a recording's samples), one pass over the
+  /// sensitivities per step instead of one per output.
+  void sensitivities_on_step(std::vector<double>* out);
   int num_sensitivities() const { return ns_; }
 
   int size() const { return n_; }
@@ -118,6 +141,14 @@ class Integrator {
   std::vector<double*> sens_out_;
   std::vector<double> jac_;
   bool initialised_ = false;
+  /// The Hermite data of the solver's last step [a, b]: the state's values
+  /// and slopes at its ends (advance_on_step), the sensitivities' (ns x n
+  /// each, sensitivities_on_step).
+  double step_a_ = NAN, step_b_ = NAN;
+  std::vector<double> ya_, dya_, yb_, dyb_;
+  double sens_a_ = NAN, sens_b_ = NAN;
+  std::vector<double> sa_, dsa_, sb_, dsb_;
+  void take_step_ends();
 };
 
 }  // namespace nomoto
