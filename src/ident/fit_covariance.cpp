@@ -39,6 +39,32 @@ void per_file_values(const Problem& P, const std::vector<double>& pfv, std::vect
   }
 }
 
+/// FitResult::covariance from the theta covariance C (free parameters
+/// first, in P.free's order): scaled by g^2, Norrbin's u, v, w carried to
+/// T, K, p by the delta method (the Jacobian G of (K, T, p) in (u, v, w),
+/// identity for every other parameter).
+static void covariance_into(const Problem& P, const Eigen::MatrixXd& C, double g, const std::vector<double>& mp,
+                     FitResult* out) {
+  FitResult& R = *out;
+  const size_t np = R.stderr_.size(), nf = P.free.size();
+  Eigen::MatrixXd G = Eigen::MatrixXd::Identity(static_cast<Eigen::Index>(nf), static_cast<Eigen::Index>(nf));
+  if (P.norrbin.on()) {
+    const Norrbin& nb = P.norrbin;
+    auto at = [&](int i) { return std::find(P.free.begin(), P.free.end(), static_cast<size_t>(i)) - P.free.begin(); };
+    const Eigen::Index ju = at(nb.iT), jv = at(nb.iK), jw = at(nb.ip);
+    const double u = Norrbin::guard(mp[nb.iT]), v = mp[nb.iK], w = mp[nb.ip];  // (mp: Norrbin's)
+    G(jv, ju) = -v / (u * u), G(jv, jv) = 1.0 / u, G(jv, jw) = 0.0;  // K = v / u
+    G(ju, ju) = -1.0 / (u * u), G(ju, jv) = 0.0, G(ju, jw) = 0.0;    // T = 1 / u
+    G(jw, ju) = -w / (u * u), G(jw, jv) = 0.0, G(jw, jw) = 1.0 / u;  // p = w / u
+  }
+  const auto n = static_cast<Eigen::Index>(nf);
+  const Eigen::MatrixXd V = g * g * G * C.topLeftCorner(n, n) * G.transpose();
+  R.covariance.assign(np * np, 0.0);
+  for (size_t a = 0; a < nf; ++a)
+    for (size_t b = 0; b < nf; ++b) R.covariance[P.free[a] * np + P.free[b]] = V(a, b);
+  for (size_t k = 0; k < P.pf.size(); ++k) R.covariance[P.pf[k] * np + P.pf[k]] = R.stderr_[P.pf[k]] * R.stderr_[P.pf[k]];
+}
+
 void standard_errors(const Problem& P, const Eigen::VectorXd& res, const Eigen::MatrixXd& J,
                      const std::vector<FileFit>& per_file, const std::vector<double>& mp, FitResult* out) {
   FitResult& R = *out;
@@ -100,6 +126,7 @@ void standard_errors(const Problem& P, const Eigen::VectorXd& res, const Eigen::
       R.stderr_[nb.ip] = std::sqrt(std::max(0.0, V(2, 2)));
       R.norrbin = true;
     }
+    covariance_into(P, cov.cov, g, mp, &R);
   }
 }
 

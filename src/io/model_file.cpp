@@ -63,6 +63,27 @@ FittedModel load_fitted_model(const std::string& path) {
         throw std::runtime_error(path + ": per_file_params entry " + n.dump() + " is not a parameter of " + m.spec);
       m.per_file.push_back(n.get<std::string>());
     }
+  if (src->contains("covariance") && !(*src)["covariance"].is_null()) {
+    const auto& c = (*src)["covariance"];
+    const auto names = model.param_names();
+    const size_t n = names.size();
+    auto bad = [&](const std::string& why) {
+      return std::runtime_error(path + ": covariance: " + why + " (model " + m.spec + ")");
+    };
+    if (!c.is_object() || !c.contains("names") || !c.contains("matrix")) throw bad("needs \"names\" and \"matrix\"");
+    if (c["names"] != nlohmann::json(names)) throw bad("names are not the model's parameters in its order");
+    if (!c["matrix"].is_array() || c["matrix"].size() != n) throw bad("matrix is not " + std::to_string(n) + " rows");
+    m.covariance.assign(n * n, 0.0);
+    for (size_t a = 0; a < n; ++a) {
+      const auto& row = c["matrix"][a];
+      if (!row.is_array() || row.size() != n) throw bad("row " + std::to_string(a + 1) + " is not " + std::to_string(n) + " numbers");
+      for (size_t b = 0; b < n; ++b) {
+        if (!row[b].is_number() || !std::isfinite(row[b].get<double>()))
+          throw bad("row " + std::to_string(a + 1) + ", column " + std::to_string(b + 1) + " is not a finite number");
+        m.covariance[a * n + b] = row[b];
+      }
+    }
+  }
   return m;
 }
 

@@ -156,6 +156,7 @@ json to_json(const Diagnosis& d) {
           {"stderr_method", d.stderr_method},
           {"rule", d.rule},
           {"fits", d.fits}};
+  out["final"]["covariance"] = covariance_json(d.final.fit);  // (the final model's alone: imo draws from it)
   if (d.in_sample) {
     // one file: nothing was held out, so there is no validation error; the
     // in-sample error the ladder judged on is rms_heading_deg

@@ -48,10 +48,23 @@ json fit_params_json(const FitResult& r, bool errors) {
   return j;
 }
 
+json covariance_json(const FitResult& r) {
+  const size_t n = r.names.size();
+  if (r.covariance.size() != n * n || n == 0) return json();
+  json m = json::array();
+  for (size_t a = 0; a < n; ++a) {
+    json row = json::array();
+    for (size_t b = 0; b < n; ++b) row.push_back(num_or_null(r.covariance[a * n + b]));
+    m.push_back(row);
+  }
+  return {{"names", r.names}, {"matrix", m}};
+}
+
 json to_json(const FitResult& r) {
   json pf = json::array();
   for (const auto& f : r.files) pf.push_back(to_json(f));
   return {{"model", r.model},
+          {"covariance", covariance_json(r)},
           {"params", fit_params_json(r, false)},
           {"stderr", fit_params_json(r, true)},
           {"per_file_params", r.per_file},

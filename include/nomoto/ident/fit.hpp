@@ -123,6 +123,12 @@ struct FitResult {
   std::vector<std::string> names;    ///< full parameter names
   std::vector<double> params;        ///< estimates (units of the names)
   std::vector<double> stderr_;       ///< standard errors (0 for fixed)
+  /// The estimates' covariance, names x names row-major, in the units of the
+  /// names (Norrbin's coordinates carried back by the delta method), scaled
+  /// like stderr_ (so its diagonal is stderr_ squared); fixed parameters'
+  /// rows and columns 0; a per-file parameter's mean with its variance
+  /// alone. Empty where no standard errors were computed.
+  std::vector<double> covariance;
   /// Each free parameter's estimate over its standard error in the
   /// coordinates the fit estimated it in (NaN: held or per file). With a
   /// cubic these are Norrbin's (norrbin = true): 1/T, K/T and p/T for T, K

@@ -15,6 +15,10 @@ struct FittedModel {
   /// Parameters the model estimated per file (full names; `per_file_params`
   /// of the JSON): on new data they are estimated again for each file.
   std::vector<std::string> per_file;
+  /// The estimates' covariance (params x params, row-major, the JSON's
+  /// `covariance.matrix` in `covariance.names` order, which must be the
+  /// spec's); empty where the file has none (a ship file, an older JSON).
+  std::vector<double> covariance;
 };
 
 /// Throws std::runtime_error naming the file and the missing or bad field.

@@ -23,6 +23,8 @@ nlohmann::json num_or_null(double v);
 /// {"nomoto1": {"K": ..}, "rudder_bias": {"bias_deg": ..}} from full names ("rudder_bias.bias_deg") and values.
 nlohmann::json params_by_block(const std::vector<std::string>& names, const std::vector<double>& values);
 
+/// The estimates' covariance: {"names": [...], "matrix": [[...], ...]}, null where there is none.
+nlohmann::json covariance_json(const FitResult& r);
 nlohmann::json to_json(const FitResult& r);
 /// params_by_block of a fit, where a per-file parameter holds its mean and
 /// beside it its value in each file as "NAME@FILE" (FILE: the file's name).
