@@ -14,6 +14,7 @@
 #include "nomoto/pilot/laws.hpp"
 #include "nomoto/sim/closed_loop.hpp"
 #include "nomoto/sim/sensors.hpp"
+#include "rk4_reference.hpp"
 #include "test_util.hpp"
 
 using namespace nomoto;
@@ -45,16 +46,8 @@ Rk4Turn rk4_turn(double K, double T, double U, double delta0_deg, double rate_de
   };
   Rk4Turn out;
   while (t < 3000 && !std::isfinite(out.transfer)) {
-    double s[4] = {psi, r, x, y}, k1[4], k2[4], k3[4], k4[4], tmp[4];
-    f(t, s, k1);
-    for (int i = 0; i < 4; ++i) tmp[i] = s[i] + 0.5 * h * k1[i];
-    f(t + 0.5 * h, tmp, k2);
-    for (int i = 0; i < 4; ++i) tmp[i] = s[i] + 0.5 * h * k2[i];
-    f(t + 0.5 * h, tmp, k3);
-    for (int i = 0; i < 4; ++i) tmp[i] = s[i] + h * k3[i];
-    f(t + h, tmp, k4);
-    double n[4];
-    for (int i = 0; i < 4; ++i) n[i] = s[i] + h / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+    double n[4] = {psi, r, x, y};
+    nomoto::test::rk4_step<4>(f, t, h, n, t + h);
     const double a = psi / kRad, b = n[0] / kRad;
     if (!std::isfinite(out.run10) && a < 10 && b >= 10) out.run10 = U * (t + h * (10 - a) / (b - a));
     if (!std::isfinite(out.advance) && a < 90 && b >= 90) out.advance = x + (n[2] - x) * (90 - a) / (b - a);

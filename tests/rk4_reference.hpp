@@ -14,6 +14,21 @@
 
 namespace nomoto::test {
 
+/// One classical RK4 step of y' = f(t, y) with N states, from t over h;
+/// k4 is evaluated at t4 (t + h, or just before it where the input kinks there).
+template <int N, class F>
+void rk4_step(const F& f, double t, double h, double* y, double t4) {
+  double k1[N], k2[N], k3[N], k4[N], tmp[N];
+  f(t, y, k1);
+  for (int i = 0; i < N; ++i) tmp[i] = y[i] + 0.5 * h * k1[i];
+  f(t + 0.5 * h, tmp, k2);
+  for (int i = 0; i < N; ++i) tmp[i] = y[i] + 0.5 * h * k2[i];
+  f(t + 0.5 * h, tmp, k3);
+  for (int i = 0; i < N; ++i) tmp[i] = y[i] + h * k3[i];
+  f(t4, tmp, k4);
+  for (int i = 0; i < N; ++i) y[i] += h / 6.0 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+}
+
 struct Rk4Ship {
   double K, T1, T2, T3, p, bias_rad;
   bool second_order;
@@ -59,17 +74,8 @@ inline std::vector<double> rk4_zigzag_heading(const Rk4Ship& s, const GearParams
       while (ta < tend) {
         const double kink = gear.segment().next_breakpoint(ta);
         const double tb = (kink > ta && kink < tend) ? kink : tend;
-        const double hh = tb - ta;
-        double k1[3], k2[3], k3[3], k4[3], tmp[3];
-        f(ta, y, k1);
-        for (int i = 0; i < 3; ++i) tmp[i] = y[i] + 0.5 * hh * k1[i];
-        f(ta + 0.5 * hh, tmp, k2);
-        for (int i = 0; i < 3; ++i) tmp[i] = y[i] + 0.5 * hh * k2[i];
-        f(ta + 0.5 * hh, tmp, k3);
-        for (int i = 0; i < 3; ++i) tmp[i] = y[i] + hh * k3[i];
-        // the rudder rate just before the kink, not after it
-        f(std::nextafter(tb, ta), tmp, k4);
-        for (int i = 0; i < 3; ++i) y[i] += hh / 6.0 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+        // (k4 with the rudder rate just before the kink, not after it)
+        rk4_step<3>(f, ta, tb - ta, y, std::nextafter(tb, ta));
         ta = tb;
       }
     }
