@@ -162,3 +162,31 @@ TEST(Imo, TheIntervalOfTheFirstOvershootHoldsTheTruthInNineteenOfTwentyCampaigns
   EXPECT_GE(coverage, 0.90) << held << " of " << counted;
   EXPECT_LE(coverage, 0.99) << held << " of " << counted;
 }
+
+TEST(Imo, TheOvershootsPredictedWithTheZigzagHeldOutAreTheMeasuredOnes) {
+  // A campaign of the Fig. 2 freighter with instrument noise: the model
+  // fitted to the 20/20 and 15/5 zigzags predicts the 10/10 zigzag's
+  // overshoots that `nomoto zigzag` measures in the recording it never saw.
+  const Ship truth = ship_from_args("nomoto2", {"K=0.09", "T1=45", "T2=6", "T3=10"});
+  std::mt19937 gen(31);
+  auto zigzag_run = [&](double d, double p) {
+    Hysteresis law(d * kRad, p * kRad);
+    LoopOptions lo;
+    lo.duration_s = 600;
+    TimeSeries ts = run_law(truth, law, lo).series;
+    add_instrument_noise(ts, {0.05, 0.02, false}, gen);
+    ts.source = "zz" + std::to_string(static_cast<int>(d)) + "_" + std::to_string(static_cast<int>(p)) + ".csv";
+    return ts;
+  };
+  const TimeSeries held_out = zigzag_run(10, 10);
+  const FitResult f = fit_model({zigzag_run(20, 20), zigzag_run(15, 5)}, "nomoto2");
+  Ship s = truth;
+  s.params = f.params;
+  ImoOptions o;
+  o.length_m = 138, o.speed_mps = 8.23, o.draws = 0;
+  const ImoResult r = imo_criteria(s, o);
+  const ZigzagResult measured = analyse_zigzag(held_out);
+  ASSERT_GE(measured.overshoots_deg.size(), 2u);
+  EXPECT_NEAR(criterion(r, "zigzag_10_10_first_overshoot_deg").value, measured.overshoots_deg[0], 0.3);
+  EXPECT_NEAR(criterion(r, "zigzag_10_10_second_overshoot_deg").value, measured.overshoots_deg[1], 0.3);
+}
