@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "nomoto/core/format.hpp"
 #include "nomoto/io/ship_file.hpp"
 #include "nomoto/lcm/nodes.hpp"
 #include "nomoto/model/ship.hpp"
@@ -28,6 +29,13 @@ inline std::string flag_number(double v) {
 /// The installed ship files: PREFIX/share/nomoto/ships of the prefix this
 /// executable was installed in (PREFIX/bin/nomoto).
 std::string installed_ships_dir();
+
+/// A number in a table: a missing one (NaN) as a dash, an infinite one (a
+/// validation that diverged) as "inf".
+inline std::string cell(double v, int prec = 4) {
+  if (!std::isfinite(v)) return std::isinf(v) ? "inf" : "-";
+  return fmt(v, prec);
+}
 
 /// Where a bare ship file name is looked up after the working directory:
 /// installed_ships_dir(), and for a binary in its build tree the clone's ships/.

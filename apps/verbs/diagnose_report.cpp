@@ -8,6 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "../cli_common.hpp"
 #include "../plot.hpp"
 #include "nomoto/core/format.hpp"
 #include "nomoto/ident/fit.hpp"
@@ -15,12 +16,6 @@
 namespace nomoto::cli {
 namespace {
 
-/// A number in the report: a missing one (NaN) as a dash, an infinite one
-/// (a validation that diverged) as "inf".
-std::string cell(double v, int prec = 4) {
-  if (!std::isfinite(v)) return std::isinf(v) ? "inf" : "-";
-  return fmt(v, prec);
-}
 
 std::string esc(const std::string& s) {
   std::string o;

@@ -19,8 +19,6 @@
 namespace nomoto::cli {
 namespace {
 
-std::string num(double v, int prec = 3) { return std::isfinite(v) ? fmt(v, prec) : std::string("-"); }
-
 class ImoVerb final : public Verb {
  public:
   CLI::App* add(CLI::App& app) override {
@@ -69,18 +67,18 @@ class ImoVerb final : public Verb {
 
     FILE* out = json_ == "-" ? stderr : stdout;
     std::fprintf(out, "IMO MSC.137(76) criteria of %s (%s), L %s m, V %s m/s, L/V %s s:\n", m.spec.c_str(),
-                 model_.c_str(), num(o.length_m, 4).c_str(), num(o.speed_mps, 4).c_str(), num(r.L_over_V_s, 3).c_str());
+                 model_.c_str(), cell(o.length_m, 4).c_str(), cell(o.speed_mps, 4).c_str(), cell(r.L_over_V_s, 3).c_str());
     const bool intervals = r.draws > 0;
     std::fprintf(out, "  %-72s %9s %8s  %-4s%s\n", "criterion", "value", "limit", "", intervals ? "  95 % interval    P(pass)" : "");
     for (const auto& c : r.criteria) {
       if (!c.assessable) {
-        std::fprintf(out, "  %-72s %9s %8s  %-4s  %s\n", c.name.c_str(), "-", (num(c.limit, 3) + " " + c.unit).c_str(),
+        std::fprintf(out, "  %-72s %9s %8s  %-4s  %s\n", c.name.c_str(), "-", (cell(c.limit, 3) + " " + c.unit).c_str(),
                      "n/a", c.reason.c_str());
         continue;
       }
-      std::fprintf(out, "  %-72s %9s %8s  %-4s", c.name.c_str(), (num(c.value, 4) + " " + c.unit).c_str(),
-                   (num(c.limit, 3) + " " + c.unit).c_str(), c.pass ? "pass" : "fail");
-      if (intervals) std::fprintf(out, "  %7s - %-7s  %5.1f %%", num(c.ci_lo, 4).c_str(), num(c.ci_hi, 4).c_str(), 100 * c.p_pass);
+      std::fprintf(out, "  %-72s %9s %8s  %-4s", c.name.c_str(), (cell(c.value, 4) + " " + c.unit).c_str(),
+                   (cell(c.limit, 3) + " " + c.unit).c_str(), c.pass ? "pass" : "fail");
+      if (intervals) std::fprintf(out, "  %7s - %-7s  %5.1f %%", cell(c.ci_lo, 4).c_str(), cell(c.ci_hi, 4).c_str(), 100 * c.p_pass);
       std::fputc('\n', out);
     }
     for (const auto& c : r.criteria)

@@ -44,8 +44,9 @@ struct Values {
 };
 
 /// A first run's length: 15 L/V and 300 s at least (a zigzag's first two
-/// overshoots, a quarter of the turning circle); doubled up to 16 times
-/// where the manoeuvre has not done what is measured.
+/// overshoots, a quarter of the turning circle); doubled, up to kLonger
+/// times (16 times as long), where the manoeuvre has not done what is
+/// measured.
 double first_duration(const Ship& s) { return std::max(300.0, 15.0 * s.length_m / s.speed_mps); }
 constexpr int kLonger = 4;
 
@@ -91,8 +92,8 @@ void zigzag(const Ship& s, double delta_deg, int first, int second, Values* out)
 }
 
 /// The track of a rudder step to starboard at the approach speed: the
-/// distance run when the heading has changed `turned_deg`, and the
-/// advance and transfer at 90 and 180 deg.
+/// distance run when the heading has changed 10 deg, and (`circle`) the
+/// advance at 90 deg and the transfer at 180 deg.
 struct Track {
   double run_at_10 = NAN, advance = NAN, transfer_180 = NAN;
 };
@@ -117,10 +118,9 @@ Track turn(const Ship& s, double rudder_deg, bool circle) {
   double x = 0, y = 0;
   for (size_t i = 0; i + 1 < ts.t_s.size(); ++i) {
     const double dt = ts.t_s[i + 1] - ts.t_s[i];
-    const double a = (ts.heading_deg[i] - psi0) * kRad, b = (ts.heading_deg[i + 1] - psi0) * kRad;
-    const double d0 = ts.heading_deg[i] - psi0, d1 = ts.heading_deg[i + 1] - psi0;
-    const double x1 = x + 0.5 * dt * U * (std::cos(a) + std::cos(b));
-    const double y1 = y + 0.5 * dt * U * (std::sin(a) + std::sin(b));
+    const double d0 = ts.heading_deg[i] - psi0, d1 = ts.heading_deg[i + 1] - psi0;  // turned [deg]
+    const double x1 = x + 0.5 * dt * U * (std::cos(d0 * kRad) + std::cos(d1 * kRad));
+    const double y1 = y + 0.5 * dt * U * (std::sin(d0 * kRad) + std::sin(d1 * kRad));
     auto at = [&](double deg) { return (deg - d0) / (d1 - d0); };  // where between the samples
     if (!std::isfinite(tr.run_at_10) && d0 < 10 && d1 >= 10) tr.run_at_10 = U * (ts.t_s[i] + at(10) * dt);
     if (circle && !std::isfinite(tr.advance) && d0 < 90 && d1 >= 90) tr.advance = x + at(90) * (x1 - x);
@@ -251,10 +251,8 @@ ImoResult imo_criteria(const Ship& ship, const ImoOptions& options) {
     c.limit = defs[k].limit;
     c.value = est.v[k];
     c.assessable = std::isfinite(c.value);
-    c.reason = est.why[k];
-    if (k == kAdvance || k == kTactical)
-      c.reason = "an estimate: " + R.speed_note;
     if (!c.assessable) c.reason = est.why[k].empty() ? "not assessable" : est.why[k];
+    else if (k == kAdvance || k == kTactical) c.reason = "an estimate: " + R.speed_note;
     c.pass = c.assessable && c.value <= c.limit;
     if (c.assessable && !drawn.empty()) {
       std::vector<double> v;

@@ -41,11 +41,24 @@ double chi2_quantile(double p, double k) {
 }
 
 double interp(const std::vector<double>& t, const std::vector<double>& x, double tq) {
+  size_t cursor = 0;
+  return interp(t, x, tq, &cursor);
+}
+
+double interp(const std::vector<double>& t, const std::vector<double>& x, double tq, size_t* cursor) {
   if (tq <= t.front()) return x.front();
   if (tq >= t.back()) return x.back();
-  const size_t k = static_cast<size_t>(std::upper_bound(t.begin(), t.end(), tq) - t.begin());
-  const double a = (tq - t[k - 1]) / (t[k] - t[k - 1]);
-  return x[k - 1] + a * (x[k] - x[k - 1]);
+  size_t k = std::min(*cursor, t.size() - 2);  // the interval [t[k], t[k+1])
+  if (tq < t[k]) {
+    if (k > 0 && tq >= t[k - 1]) --k;
+    else k = static_cast<size_t>(std::upper_bound(t.begin(), t.begin() + k, tq) - t.begin()) - 1;
+  } else if (tq >= t[k + 1]) {
+    if (k + 2 < t.size() && tq < t[k + 2]) ++k;
+    else k = static_cast<size_t>(std::upper_bound(t.begin() + k + 1, t.end(), tq) - t.begin()) - 1;
+  }
+  *cursor = k;
+  const double a = (tq - t[k]) / (t[k + 1] - t[k]);
+  return x[k] + a * (x[k + 1] - x[k]);
 }
 
 }  // namespace nomoto

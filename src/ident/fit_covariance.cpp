@@ -53,9 +53,9 @@ static void covariance_into(const Problem& P, const Eigen::MatrixXd& C, double g
     auto at = [&](int i) { return std::find(P.free.begin(), P.free.end(), static_cast<size_t>(i)) - P.free.begin(); };
     const Eigen::Index ju = at(nb.iT), jv = at(nb.iK), jw = at(nb.ip);
     const double u = Norrbin::guard(mp[nb.iT]), v = mp[nb.iK], w = mp[nb.ip];  // (mp: Norrbin's)
-    G(jv, ju) = -v / (u * u), G(jv, jv) = 1.0 / u, G(jv, jw) = 0.0;  // K = v / u
-    G(ju, ju) = -1.0 / (u * u), G(ju, jv) = 0.0, G(ju, jw) = 0.0;    // T = 1 / u
-    G(jw, ju) = -w / (u * u), G(jw, jv) = 0.0, G(jw, jw) = 1.0 / u;  // p = w / u
+    G(jv, ju) = -v / (u * u), G(jv, jv) = 1.0 / u;  // K = v / u
+    G(ju, ju) = -1.0 / (u * u);                      // T = 1 / u
+    G(jw, ju) = -w / (u * u), G(jw, jw) = 1.0 / u;  // p = w / u
   }
   const auto n = static_cast<Eigen::Index>(nf);
   const Eigen::MatrixXd V = g * g * G * C.topLeftCorner(n, n) * G.transpose();
@@ -107,26 +107,16 @@ void standard_errors(const Problem& P, const Eigen::VectorXd& res, const Eigen::
     }
     for (size_t j = 0; j < P.free.size(); ++j)
       R.fitted_z[P.free[j]] = mp[P.free[j]] / R.stderr_[P.free[j]];
+    covariance_into(P, cov.cov, g, mp, &R);
     if (P.norrbin.on()) {
-      // K, T, p from u, v, w by the delta method (the z's stay Norrbin's:
-      // p/T vanishes exactly where p does, and is what the data determine)
-      const Norrbin& nb = P.norrbin;
-      auto at = [&](int i) { return std::find(P.free.begin(), P.free.end(), static_cast<size_t>(i)) - P.free.begin(); };
-      const Eigen::Index ju = at(nb.iT), jv = at(nb.iK), jw = at(nb.ip);
-      Eigen::Matrix3d C;
-      const Eigen::Index js[3] = {ju, jv, jw};
-      for (int a = 0; a < 3; ++a)
-        for (int b = 0; b < 3; ++b) C(a, b) = g * g * cov.cov(js[a], js[b]);
-      const double u = Norrbin::guard(mp[nb.iT]), v = mp[nb.iK], w = mp[nb.ip];
-      Eigen::Matrix3d G;  // rows K, T, p; columns u, v, w
-      G << -v / (u * u), 1.0 / u, 0.0, -1.0 / (u * u), 0.0, 0.0, -w / (u * u), 0.0, 1.0 / u;
-      const Eigen::Matrix3d V = G * C * G.transpose();
-      R.stderr_[nb.iK] = std::sqrt(std::max(0.0, V(0, 0)));
-      R.stderr_[nb.iT] = std::sqrt(std::max(0.0, V(1, 1)));
-      R.stderr_[nb.ip] = std::sqrt(std::max(0.0, V(2, 2)));
+      // K, T, p from u, v, w by the delta method, in the covariance (the
+      // z's stay Norrbin's: p/T vanishes exactly where p does, and is what
+      // the data determine)
+      const size_t np = R.stderr_.size();
+      for (const int i : {P.norrbin.iK, P.norrbin.iT, P.norrbin.ip})
+        R.stderr_[i] = std::sqrt(std::max(0.0, R.covariance[static_cast<size_t>(i) * np + static_cast<size_t>(i)]));
       R.norrbin = true;
     }
-    covariance_into(P, cov.cov, g, mp, &R);
   }
 }
 

@@ -29,8 +29,8 @@ class FitOde final : public OdeSystem {
   }
   int n() const { return n_; }
   std::vector<double>& p() { return p_; }
-  double input(double t) const { return at(d_.delta, t); }
-  double speed(double t) const { return d_.has_speed ? at(d_.speed, t) : NAN; }
+  double input(double t) const { return interp(d_.t, d_.delta, t, &cursor_); }
+  double speed(double t) const { return d_.has_speed ? interp(d_.t, d_.speed, t, &cursor_) : NAN; }
   /// The fit estimates K, T, p in Norrbin's coordinates (struct Norrbin).
   void set_norrbin(const Norrbin& n) { norrbin_ = n; }
 
@@ -105,25 +105,7 @@ class FitOde final : public OdeSystem {
   }
 
  private:
-  /// x at tq, linear between the samples (interp): the integrator asks at
-  /// times close to its last ones, so the interval is looked for from the
-  /// last one found (a few comparisons, not a search of the whole record).
-  double at(const std::vector<double>& x, double tq) const {
-    const auto& t = d_.t;
-    if (tq <= t.front()) return x.front();
-    if (tq >= t.back()) return x.back();
-    size_t k = std::min(cursor_, t.size() - 2);  // the interval [t[k], t[k+1])
-    if (tq < t[k]) {
-      if (k > 0 && tq >= t[k - 1]) --k;
-      else k = static_cast<size_t>(std::upper_bound(t.begin(), t.begin() + k, tq) - t.begin()) - 1;
-    } else if (tq >= t[k + 1]) {
-      if (k + 2 < t.size() && tq < t[k + 2]) ++k;
-      else k = static_cast<size_t>(std::upper_bound(t.begin() + k + 1, t.end(), tq) - t.begin()) - 1;
-    }
-    cursor_ = k;
-    const double a = (tq - t[k]) / (t[k + 1] - t[k]);
-    return x[k] + a * (x[k + 1] - x[k]);
-  }
+  /// the recorded input's interval found last (the integrator asks near its last times)
   mutable size_t cursor_ = 0;
   /// The model's own parameters from the fit's (the same unless Norrbin's coordinates are used).
   const double* model_params(const double* p) const {

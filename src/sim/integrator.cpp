@@ -214,9 +214,13 @@ void Integrator::set_initial_sensitivities(const std::vector<double>& yS0) {
 }
 
 void Integrator::sensitivities(std::vector<double>* out) const {
-  N_Vector* yS = h_->yS.get();
   double tret = 0;
-  check(CVodeGetSens(h_->mem.get(), &tret, yS), "CVodeGetSens", t_);
+  check(CVodeGetSens(h_->mem.get(), &tret, h_->yS.get()), "CVodeGetSens", t_);
+  copy_sensitivities(out);
+}
+
+void Integrator::copy_sensitivities(std::vector<double>* out) const {
+  N_Vector* yS = h_->yS.get();
   out->resize(static_cast<size_t>(ns_) * n_);
   for (int i = 0; i < ns_; ++i) std::memcpy(&(*out)[i * n_], N_VGetArrayPointer(yS[i]), sizeof(double) * n_);
 }
@@ -293,12 +297,9 @@ void Integrator::sensitivities_on_step(std::vector<double>* out) {
   if (sens_a_ != tn - hu || sens_b_ != tn) {
     sens_a_ = tn - hu;
     sens_b_ = tn;
-    void* mem = h_->mem.get();
-    N_Vector* yS = h_->yS.get();
     auto take = [&](double t, int k, std::vector<double>* v) {
-      check(CVodeGetSensDky(mem, t, k, yS), "CVodeGetSensDky", t);
-      v->resize(m);
-      for (int i = 0; i < ns_; ++i) std::memcpy(&(*v)[i * n_], N_VGetArrayPointer(yS[i]), sizeof(double) * n_);
+      check(CVodeGetSensDky(mem, t, k, h_->yS.get()), "CVodeGetSensDky", t);
+      copy_sensitivities(v);
     };
     take(sens_a_, 0, &sa_);
     take(sens_a_, 1, &dsa_);

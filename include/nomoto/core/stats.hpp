@@ -27,5 +27,9 @@ double chi2_quantile(double p, double k);
 
 /// Linear interpolation of x(t) at tq, t ascending; held at the ends.
 double interp(const std::vector<double>& t, const std::vector<double>& x, double tq);
+/// The same, the interval looked for from `*cursor`, the one found last (a
+/// few comparisons where the queries move little, as an integrator's do,
+/// instead of a search of the whole record), which it updates.
+double interp(const std::vector<double>& t, const std::vector<double>& x, double tq, size_t* cursor);
 
 }  // namespace nomoto

@@ -149,6 +149,8 @@ class Integrator {
   double sens_a_ = NAN, sens_b_ = NAN;
   std::vector<double> sa_, dsa_, sb_, dsb_;
   void take_step_ends();
+  /// The sensitivity vectors CVODES last wrote (yS), ns x n row-major.
+  void copy_sensitivities(std::vector<double>* out) const;
 };
 
 }  // namespace nomoto
