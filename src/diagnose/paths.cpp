@@ -195,7 +195,7 @@ Diagnosis choose_path(Diagnosis greedy, std::vector<PathEnd> ends, size_t files,
       x.why = "the two paths end within " + fmt(100 * margin, 3) + " % of each other (" + words + "); " +
               (wins ? "this one has fewer free parameters (" + std::to_string(x.free_parameters) + " against " +
                           std::to_string(pm) + ")"
-                    : x.free_parameters == pm ? "as many free parameters: the greedy path's is kept"
+                    : x.free_parameters == pm ? "as many free parameters: the reported one is kept"
                                               : "the reported one has fewer free parameters (" +
                                                     std::to_string(pm) + " against " +
                                                     std::to_string(x.free_parameters) + ")");
