@@ -219,6 +219,7 @@ struct NodeArgs {
     app->add_option("--ch-autopilot-status", common.channels.autopilot_status, "channel")->capture_default_str();
     app->add_option("--ch-heading-setpoint", common.channels.heading_setpoint, "channel")->capture_default_str();
     app->add_option("--ch-recorder-ack", common.channels.recorder_ack, "channel")->capture_default_str();
+    app->add_option("--ch-nmea-ack", common.channels.nmea_ack, "channel")->capture_default_str();
     app->add_option("--ch-disturbance", common.channels.disturbance, "channel")->capture_default_str();
     app->set_config("--config", "", "TOML file with any of these options (name = value)");
   }

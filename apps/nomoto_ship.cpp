@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   app.add_option("--max-wait", o.max_wait_s, "lockstep: give up when a tick stays unanswered this long [s] (exit 5)")
       ->capture_default_str();
   app.add_flag("--wait-recorder", o.wait_recorder, "lockstep: also wait for nomoto-record's RECORDER_ACK of each tick");
+  app.add_flag("--wait-nmea", o.wait_nmea, "lockstep: also wait for nomoto-nmea's NMEA_ACK of each tick (its sentences written)");
   app.add_option("--latency-file", o.latency_file, "realtime: write each loop latency [us] here");
   if (const int rc = nomoto::cli::parse_or_exit(app, argc, argv); rc >= 0) return rc;
   try {

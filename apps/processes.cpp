@@ -147,7 +147,8 @@ int run_processes(const ProcessRun& r) {
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(200));  // last answers reach the recorder
   // the bridge ends by itself after the ship's last state; else it is stopped
-  if (nmea && !children.ended_within(nmea, 2.0)) children.stop_now(nmea);
+  // (a bridge on a line drains it first, for as long as its reader makes progress)
+  if (nmea && !children.ended_within(nmea, r.nmea_line ? 120.0 : 2.0)) children.stop_now(nmea);
   if (pilot) children.stop_now(pilot);
   children.stop_now(gear);
   if (logger) {

@@ -12,6 +12,7 @@ struct ProcessRun {
   std::vector<std::string> ship_argv, gear_argv, pilot_argv;  // flags for each process
   std::vector<std::string> nmea_argv;  // nomoto-nmea's flags; empty: no bridge
   bool nmea_commands = false;          // the bridge commands the rudder (--command-udp): no nomoto-pilot
+  bool nmea_line = false;              // the bridge writes a serial line or pty (--serial, --pty): it drains it before it ends
   std::string lcm_url;
   std::string record;        // recording file ("" = none)
   bool record_is_temporary = false;  // made for --csv alone: not reported as a recording

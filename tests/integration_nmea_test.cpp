@@ -202,6 +202,60 @@ TEST(NmeaBridge, ALockstepRunsSentencesOverUdpAreItsRecording) {
   }
 }
 
+TEST(NmeaBridge, ALockstepRunWaitsForASlowSerialLineAndLosesNoSentence) {
+  // A pty (--pty) read slower than lockstep runs: some 200 kB of sentences
+  // at 64 kB/s. The bridge writes each tick's sentences before it
+  // acknowledges the tick (NMEA_ACK), and the ship waits for that ack
+  // (--wait-nmea, which nomoto run gives it with --nmea): every sentence
+  // arrives. Before the handshake, the ship ran ahead, ended, and the bridge
+  // was stopped with sentences unwritten (1 to 22 of 1,201 HDTs lost).
+  const std::string csv = scratch("pty.csv"), out = scratch("pty.out");
+  const std::string rates = "zda=10,hdt=10,ths=10,rot=10,rsa=10,vhw=10,rmc=1,gga=1,vtg=1";
+  Proc run("sh", {"-c", "exec " + kBin + "/nomoto run --processes --clock lockstep --ship " +
+                            test::ship_path("nomoto_freighter.toml") +
+                            " --law hysteresis --delta 10 --psi 10 --duration 120 --csv " + csv +
+                            " --nmea '--pty --baud 38400 --start 59.9,10.7 --rates " + rates + "' > " + out},
+           scratch("pty.err"));
+  // the bridge prints the pty's path on its stdout
+  std::string path;
+  for (int i = 0; i < 3000 && path.empty() && run.alive(); ++i) {
+    std::ifstream f(out);
+    for (std::string l; std::getline(f, l);)
+      if (l.rfind("pty /dev/", 0) == 0) path = l.substr(4);
+    if (path.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_FALSE(path.empty()) << std::ifstream(scratch("pty.err")).rdbuf();
+  const int fd = open(path.c_str(), O_RDONLY | O_NOCTTY | O_NONBLOCK);
+  ASSERT_GE(fd, 0) << path;
+  Collector line;
+  std::atomic<long> bytes{0};
+  line.th = std::thread([&] {  // 640 bytes every 10 ms: slower than the loop
+    char buf[640];
+    while (!line.stop) {
+      const ssize_t n = read(fd, buf, sizeof buf);
+      if (n > 0) line.take(buf, static_cast<size_t>(n)), bytes += n;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  });
+  ASSERT_EQ(run.wait_for(300), 0) << std::ifstream(scratch("pty.err")).rdbuf();
+  const TimeSeries ts = read_csv(csv);
+  ASSERT_EQ(ts.size(), 1201u);
+  // what the line still holds (the bridge has ended): read until it is quiet
+  for (long last = -1; last != bytes;) {
+    last = bytes;
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  }
+  line.stop = true;
+  line.th.join();
+  close(fd);
+  std::stringstream err;
+  err << std::ifstream(scratch("pty.err")).rdbuf();
+  EXPECT_NE(err.str().find(" 0 sentences the line could not take"), std::string::npos) << err.str();
+  const long hdt = check_against(line.lines, ts, 59.9, 10.7);
+  EXPECT_EQ(hdt, 1201) << err.str();  // every tick's, in order, none lost
+  std::printf("pty: %zu sentences, %ld bytes, %ld HDT\n", line.lines.size(), bytes.load(), hdt);
+}
+
 TEST(NmeaBridge, ASerialLinesByteBudgetIsChecked) {
   // HDT at 50 Hz is some 1,300 bytes/s: more than a 4800 baud line's 480
   Proc p("sh", {"-c", "exec " + kBin + "/nomoto-nmea --dt 0.02 --pty --baud 4800 --rates hdt=50 2>&1 > /dev/null | head -c 2000 > " + scratch("budget.err")});

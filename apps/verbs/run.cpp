@@ -163,8 +163,13 @@ class RunVerb final : public Verb {
                                            "--lag-s", num(gear.lag_s), "--deadzone-deg", num(gear.deadzone_deg)});
     if (!nmea_.empty()) {
       std::istringstream in(nmea_);
-      for (std::string tok; in >> tok;) r.nmea_argv.push_back(tok), r.nmea_commands |= tok == "--command-udp";
+      for (std::string tok; in >> tok;) {
+        r.nmea_argv.push_back(tok);
+        r.nmea_commands |= tok == "--command-udp";
+        r.nmea_line |= tok == "--pty" || tok == "--serial";
+      }
       r.nmea_argv.insert(r.nmea_argv.end(), common.begin(), common.end());
+      if (clock_ == "lockstep") r.ship_argv.push_back("--wait-nmea");  // every tick's sentences written, however slow the line
     }
     r.pilot_argv = common;
     const auto law_flags = LawArgs::argv(law);

@@ -28,6 +28,7 @@ std::string CommandCounts::describe() const {
 
 NmeaCommandInput::NmeaCommandInput(int port, const std::string& accept_talker, double max_rudder_deg)
     : talker_(accept_talker), talker_named_(!accept_talker.empty()), max_rad_(max_rudder_deg * kRad) {
+  if (port < 0) return;
   fd_ = socket(AF_INET, SOCK_DGRAM, 0);
   sockaddr_in a{};
   a.sin_family = AF_INET;
@@ -43,6 +44,7 @@ NmeaCommandInput::~NmeaCommandInput() {
 }
 
 void NmeaCommandInput::poll(double now) {
+  if (fd_ < 0) return;
   char buf[2048];
   for (;;) {
     const ssize_t n = recv(fd_, buf, sizeof buf, 0);
@@ -95,9 +97,20 @@ void NmeaCommandInput::line(const std::string& text, double now) {
     rudder_rad_ = v * kRad;
     rudder_at_ = now;
   } else {
-    if (!number(9, &v)) return refuse(&counts_.empty_field, "HTC '" + text + "': no heading to steer (field 10)");
+    // fields: 1 override, 2-3 rudder, 4 steering mode, 5 turn mode, 6-9 limits, 10 heading to steer,
+    // 11 off-track limit, 12 commanded track, 13 heading reference
+    const std::string mode = s.fields.size() > 3 ? s.fields[3] : "";
+    if (mode != "H" && mode != "S" && mode != "T")
+      return refuse(&counts_.out_of_range, "HTC steering mode '" + mode +
+                                               "': the bridge takes heading (H, S) and track (T) control; rudder orders come as ROR");
+    const size_t k = mode == "T" ? 11 : 9;
+    const char* what = mode == "T" ? "no commanded track (field 12)" : "no heading to steer (field 10)";
+    if (!number(k, &v)) return refuse(&counts_.empty_field, "HTC '" + text + "': " + what);
     if (!(v >= 0 && v <= 360)) return refuse(&counts_.out_of_range, "HTC heading " + std::to_string(v) + " deg: not in [0, 360]");
+    if (s.fields.size() > 12 && !s.fields[12].empty() && s.fields[12] != "T")
+      return refuse(&counts_.out_of_range, "HTC heading reference '" + s.fields[12] + "': only true (T); the bridge knows no variation");
     heading_ = v;
+    mode_ = mode[0];
   }
   ++counts_.accepted;
 }

@@ -6,8 +6,12 @@
 //  - the talker: the one named (--accept-talker) or the first heard; another
 //    is foreign, refused;
 //  - the fields: ROR's starboard (or single) order present, status A, within
-//    the gear's travel; HTC's heading to steer (field 10) present and in
-//    [0, 360];
+//    the gear's travel; HTC's steering mode H or S (heading control: the
+//    heading to steer, field 10) or T (track control: the commanded track,
+//    field 12, which a Nomoto ship, without drift, steers as a heading),
+//    that field present and in [0, 360], its reference true (field 13 T or
+//    empty: the bridge knows no variation); modes M and R (manual, rudder
+//    control) are refused: rudder orders come as ROR;
 // and counted by reason when refused (never used). An order older than the
 // timeout is stale: the bridge commands midships and flags it.
 #include <netinet/in.h>
@@ -25,7 +29,8 @@ struct CommandCounts {
 
 class NmeaCommandInput {
  public:
-  /// Binds UDP `port` on every interface; `max_rudder_deg` bounds ROR.
+  /// Binds UDP `port` on every interface (port < 0: no socket, lines given
+  /// to line() only); `max_rudder_deg` bounds ROR.
   NmeaCommandInput(int port, const std::string& accept_talker, double max_rudder_deg);
   ~NmeaCommandInput();
   int fd() const { return fd_; }
@@ -36,17 +41,21 @@ class NmeaCommandInput {
   double rudder_at() const { return rudder_at_; }
   /// A heading to steer [deg] taken since the last call (NaN: none).
   double take_heading();
+  /// The steering mode of the last HTC taken (H, S or T; 0: none yet).
+  char mode() const { return mode_; }
+  /// Checks and takes one sentence's text (as poll() does each line).
+  void line(const std::string& text, double now);
   const CommandCounts& counts() const { return counts_; }
   const std::string& talker() const { return talker_; }
 
  private:
-  void line(const std::string& text, double now);
   void refuse(long* counter, const std::string& why);
   int fd_ = -1;
   std::string talker_;
   bool talker_named_ = false;
   double max_rad_;
   double rudder_rad_ = NAN, rudder_at_ = NAN, heading_ = NAN;
+  char mode_ = 0;
   CommandCounts counts_;
 };
 

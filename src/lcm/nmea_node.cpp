@@ -1,6 +1,6 @@
 // The NMEA 0183 bridge's loop (nodes.hpp, run_nmea_node):
 //
-//   SHIP_STATE --> sentences at their rates (ship time) --> UDP datagrams, TCP clients, a serial line or a pty
+//   SHIP_STATE --> sentences at their rates (ship time) --> the wire (nmea_wire.hpp): UDP, TCP, a serial line or a pty
 //
 // Each new tick of the authoritative ship (a repeat of a waiting lockstep
 // ship is not a new tick) is due sentences by ship time: a sentence of rate f
@@ -9,28 +9,22 @@
 // reckoned from the start position by the speed and the heading (a Nomoto
 // ship has no drift: course over ground = heading), on the sphere's local
 // tangent plane (R = 6,371 km).
-#include <arpa/inet.h>
-#include <fcntl.h>
-#include <netdb.h>
-#include <netinet/in.h>
-#include <netinet/tcp.h>
-#include <sys/ioctl.h>
-#include <sys/socket.h>
 #include <termios.h>
-#include <unistd.h>
 
 #include <algorithm>
-#include <cerrno>
-#include <cstring>
+#include <cmath>
+#include <map>
 #include <memory>
 #include <vector>
 
 #include "nmea_command.hpp"
+#include "nmea_wire.hpp"
 #include "node_util.hpp"
 #include "nomoto/core/stats.hpp"
 #include "nomoto/autopilot_status_t.hpp"
 #include "nomoto/heading_setpoint_t.hpp"
 #include "nomoto/io/nmea.hpp"
+#include "nomoto/recorder_ack_t.hpp"
 #include "nomoto/rudder_cmd_t.hpp"
 #include "nomoto/ship_state_t.hpp"
 
@@ -40,155 +34,6 @@ using namespace lcm_node;
 namespace {
 
 constexpr double kEarthRadius = 6371000.0;
-
-speed_t baud_flag(int baud) {
-  switch (baud) {
-    case 4800: return B4800;
-    case 9600: return B9600;
-    case 19200: return B19200;
-    case 38400: return B38400;
-    case 57600: return B57600;
-    case 115200: return B115200;
-    default: return B0;
-  }
-}
-
-/// Where the sentences go.
-class Wire {
- public:
-  explicit Wire(const NmeaNodeOptions& o) : blocking_(o.common.clock == Clock::kLockstep) {
-    for (const auto& target : o.udp) open_udp(target, o.broadcast);
-    if (o.tcp_port >= 0) open_tcp(o.tcp_port);
-    if (o.pty) open_pty(o.baud);
-    if (!o.serial.empty()) open_serial(o.serial, o.baud);
-  }
-  ~Wire() {
-    for (int fd : udp_) close(fd);
-    for (int fd : clients_) close(fd);
-    if (listen_ >= 0) close(listen_);
-    if (line_ >= 0) {
-      // the reader still gets the last sentences: a pty's master that closes
-      // with output unread discards it (hang-up)
-      tcdrain(line_);
-      for (int i = 0; i < 100 && pending_output() > 0; ++i) usleep(10000);
-      close(line_);
-    }
-  }
-  int pending_output() const {
-    int n = 0;
-    return ioctl(line_, TIOCOUTQ, &n) == 0 ? n : 0;
-  }
-  void send(const std::string& sentence) {
-    const std::string s = sentence + "\r\n";
-    for (size_t i = 0; i < udp_.size(); ++i)
-      if (sendto(udp_[i], s.data(), s.size(), 0, reinterpret_cast<const sockaddr*>(&udp_to_[i]), sizeof udp_to_[i]) < 0)
-        ++send_errors_;
-    accept_clients();
-    for (size_t i = 0; i < clients_.size();) {
-      if (::send(clients_[i], s.data(), s.size(), MSG_NOSIGNAL | MSG_DONTWAIT) != static_cast<ssize_t>(s.size())) {
-        std::fprintf(stderr, "nmea: TCP client %zu dropped (%s): it does not keep up or has gone\n", i, std::strerror(errno));
-        close(clients_[i]);
-        clients_.erase(clients_.begin() + static_cast<long>(i));
-        continue;
-      }
-      ++i;
-    }
-    if (line_ >= 0) {
-      // (lockstep: the line is blocking and takes every sentence, at its
-      // own pace; realtime: a sentence the line cannot take now is dropped)
-      size_t done = 0;
-      while (done < s.size()) {
-        const ssize_t n = write(line_, s.data() + done, s.size() - done);
-        if (n > 0) {
-          done += static_cast<size_t>(n);
-          continue;
-        }
-        if (n < 0 && errno == EINTR && !stop_requested()) continue;
-        ++dropped_;
-        break;
-      }
-    }
-    bytes_ += static_cast<long>(s.size());
-  }
-  void accept_clients() {
-    if (listen_ < 0) return;
-    for (;;) {
-      const int c = accept(listen_, nullptr, nullptr);
-      if (c < 0) return;
-      fcntl(c, F_SETFL, O_NONBLOCK);
-      clients_.push_back(c);
-      std::fprintf(stderr, "nmea: TCP client connected (%zu)\n", clients_.size());
-    }
-  }
-  long bytes() const { return bytes_; }
-  long send_errors() const { return send_errors_; }
-  long dropped() const { return dropped_; }
-  std::string pty_path;
-
- private:
-  void open_udp(const std::string& target, bool broadcast) {
-    const auto colon = target.rfind(':');
-    if (colon == std::string::npos) throw std::invalid_argument("--udp " + target + ": expected HOST:PORT");
-    addrinfo hints{}, *res = nullptr;
-    hints.ai_family = AF_INET;
-    hints.ai_socktype = SOCK_DGRAM;
-    if (getaddrinfo(target.substr(0, colon).c_str(), target.substr(colon + 1).c_str(), &hints, &res) != 0 || !res)
-      throw std::invalid_argument("--udp " + target + ": cannot resolve the host or port");
-    sockaddr_in to{};
-    std::memcpy(&to, res->ai_addr, sizeof to);
-    freeaddrinfo(res);
-    const int fd = socket(AF_INET, SOCK_DGRAM, 0);
-    const int on = 1;
-    if (fd < 0 || (broadcast && setsockopt(fd, SOL_SOCKET, SO_BROADCAST, &on, sizeof on) < 0))
-      throw std::runtime_error("--udp " + target + ": " + std::strerror(errno));
-    udp_.push_back(fd);
-    udp_to_.push_back(to);
-  }
-  void open_tcp(int port) {
-    listen_ = socket(AF_INET, SOCK_STREAM, 0);
-    const int on = 1;
-    setsockopt(listen_, SOL_SOCKET, SO_REUSEADDR, &on, sizeof on);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_port = htons(static_cast<uint16_t>(port));
-    a.sin_addr.s_addr = htonl(INADDR_ANY);
-    if (bind(listen_, reinterpret_cast<sockaddr*>(&a), sizeof a) < 0 || listen(listen_, 8) < 0)
-      throw std::runtime_error("--tcp " + std::to_string(port) + ": " + std::strerror(errno));
-    fcntl(listen_, F_SETFL, O_NONBLOCK);
-    std::fprintf(stderr, "nmea: TCP server on port %d\n", port);
-  }
-  void open_pty(int baud) {
-    line_ = posix_openpt(O_RDWR | O_NOCTTY | (blocking_ ? 0 : O_NONBLOCK));
-    if (line_ < 0 || grantpt(line_) < 0 || unlockpt(line_) < 0)
-      throw std::runtime_error(std::string("--pty: ") + std::strerror(errno));
-    pty_path = ptsname(line_);
-    termios t{};
-    tcgetattr(line_, &t);
-    cfmakeraw(&t);
-    cfsetospeed(&t, baud_flag(baud));
-    tcsetattr(line_, TCSANOW, &t);
-    std::printf("pty %s\n", pty_path.c_str());
-    std::fflush(stdout);
-  }
-  void open_serial(const std::string& dev, int baud) {
-    line_ = open(dev.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK);
-    if (line_ < 0) throw std::runtime_error("--serial " + dev + ": " + std::strerror(errno));
-    if (blocking_) fcntl(line_, F_SETFL, 0);
-    termios t{};
-    if (tcgetattr(line_, &t) < 0) throw std::runtime_error("--serial " + dev + ": not a terminal: " + std::strerror(errno));
-    cfmakeraw(&t);
-    cfsetispeed(&t, baud_flag(baud));
-    cfsetospeed(&t, baud_flag(baud));
-    t.c_cflag |= CLOCAL | CREAD;
-    tcsetattr(line_, TCSANOW, &t);
-  }
-  bool blocking_;
-  std::vector<int> udp_;
-  std::vector<sockaddr_in> udp_to_;
-  int listen_ = -1, line_ = -1;
-  std::vector<int> clients_;
-  long bytes_ = 0, send_errors_ = 0, dropped_ = 0;
-};
 
 /// The bridge as the rudder command's authority (--command-udp): each new
 /// ship state answered with the heading controller's last valid order, or
@@ -238,8 +83,11 @@ class CommandAuthority {
     if (std::isfinite(heading_)) {
       double psi = std::fmod(m.heading / kRad, 360.0);
       if (psi < 0) psi += 360;
+      // HTD echoes the command: its mode, the heading to steer (H, S) or the
+      // track (T) in its field, the own heading in field 17
       char b[128];
-      std::snprintf(b, sizeof b, "HTD,V,,,H,N,,,,,%.1f,,,T,A,A,A,%.1f", heading_, psi);
+      if (in_.mode() == 'T') std::snprintf(b, sizeof b, "HTD,V,,,T,N,,,,,,,%.1f,T,A,A,A,%.1f", heading_, psi);
+      else std::snprintf(b, sizeof b, "HTD,V,,,%c,N,,,,,%.1f,,,T,A,A,A,%.1f", in_.mode(), heading_, psi);
       *htd = nmea_sentence(o_.talkers.rudder + b);
     }
   }
@@ -270,6 +118,84 @@ class CommandAuthority {
   int64_t answers_ = -1, answers_source_ = 0;
   double heading_ = NAN, command_ = 0, last_status_ = 0;
   long reported_ = 0;
+};
+
+/// A tick's sentences: each due by ship time (a sentence of rate f at the
+/// first tick at or after each multiple of 1/f), the position dead reckoned.
+class TickSentences {
+ public:
+  explicit TickSentences(const NmeaNodeOptions& o) : o_(o), names_(nmea_sentence_names()) {}
+  std::vector<std::string> of(const ship_state_t& m) {
+    const double t = m.t_sim, psi = m.heading / kRad, u = m.speed;
+    if (std::isfinite(last_t_)) {  // trapezoid on the tangent plane
+      const double h = t - last_t_;
+      x_ += 0.5 * h * (last_u_ * std::cos(last_heading_) + u * std::cos(m.heading));
+      y_ += 0.5 * h * (last_u_ * std::sin(last_heading_) + u * std::sin(m.heading));
+    }
+    last_t_ = t, last_heading_ = m.heading, last_u_ = u;
+    const double lat = o_.start_lat_deg + x_ / kEarthRadius / kRad;
+    const double lon = o_.start_lon_deg + y_ / (kEarthRadius * std::cos(o_.start_lat_deg * kRad)) / kRad;
+    const double utc = o_.start_utc_s + t, kn = u / kKnotMps;
+    const auto& T = o_.talkers;
+    std::vector<std::string> out;
+    for (const std::string& name : names_) {
+      const auto r = o_.rates.find(name);
+      if (r == o_.rates.end() || !(r->second > 0)) continue;
+      double& next = due_[name];
+      if (t + 1e-9 < next) continue;
+      next = (std::floor(t * r->second + 1e-9) + 1) / r->second;
+      if (name == "zda") out.push_back(nmea_zda(T.gnss, utc));
+      if (name == "hdt") out.push_back(nmea_hdt(T.heading, psi));
+      if (name == "ths") out.push_back(nmea_ths(T.heading, psi, 'S'));  // S: simulator mode
+      if (name == "rot") out.push_back(nmea_rot(T.heading, m.yaw_rate / kRad * 60));
+      if (name == "rsa") out.push_back(nmea_rsa(T.rudder, m.rudder / kRad));
+      if (name == "vhw") out.push_back(nmea_vhw(T.speed, psi, kn));
+      if (name == "rmc") out.push_back(nmea_rmc(T.gnss, utc, lat, lon, kn, psi));
+      if (name == "gga") out.push_back(nmea_gga(T.gnss, utc, lat, lon));
+      if (name == "vtg") out.push_back(nmea_vtg(T.gnss, psi, kn));
+    }
+    count_ += static_cast<long>(out.size());
+    return out;
+  }
+  long count() const { return count_; }
+
+ private:
+  const NmeaNodeOptions& o_;
+  const std::vector<std::string> names_;
+  std::map<std::string, double> due_;  // next ship time each sentence is due
+  double x_ = 0, y_ = 0, last_t_ = NAN, last_heading_ = 0, last_u_ = 0;  // (heading in rad)
+  long count_ = 0;
+};
+
+/// Lockstep: NMEA_ACK of each tick once its sentences are written (a
+/// blocking line: taken by the line's reader), for a ship run with
+/// --wait-nmea; a hello twice a second tells a waiting ship the bridge is
+/// there. Realtime: nothing.
+class TickAck {
+ public:
+  TickAck(lcm::LCM& lcm, const std::string& channel, bool lockstep) : lcm_(lcm), channel_(channel), on_(lockstep) {}
+  void operator()(int64_t seq, int64_t source) {
+    if (!on_) return;
+    recorder_ack_t a{};
+    stamp_(a);
+    a.acked_seq = seq;
+    a.acked_source = source;
+    a.recorded = acked_ += seq >= 0;
+    lcm_.publish(channel_, &a);
+  }
+  void hello() {
+    if (mono_s() - last_hello_ < 0.5) return;
+    (*this)(-1, 0);
+    last_hello_ = mono_s();
+  }
+
+ private:
+  lcm::LCM& lcm_;
+  const std::string channel_;
+  const bool on_;
+  Stamp stamp_;
+  long acked_ = 0;
+  double last_hello_ = -1e9;
 };
 
 }  // namespace
@@ -335,69 +261,41 @@ int run_nmea_node(const NmeaNodeOptions& o) {
   Wire wire(o);
   std::unique_ptr<CommandAuthority> command;
   if (o.command_port >= 0) command = std::make_unique<CommandAuthority>(o, lcm);
-  std::map<std::string, double> due;  // next ship time each sentence is due
-  std::map<std::string, long> sent;
+  TickSentences sentences(o);
   std::vector<double> latency_us;
-  double x = 0, y = 0, last_t = NAN, last_heading = 0, last_u = 0;  // (heading in rad)
-  const std::vector<std::string> sentences = nmea_sentence_names();
   int64_t last_seq = -1;
   std::fprintf(stderr, "nmea: %s clock; sentences:", lockstep ? "lockstep" : "realtime");
   for (const auto& [n, r] : o.rates)
     if (r > 0) std::fprintf(stderr, " %s %g Hz", n.c_str(), r);
   std::fprintf(stderr, "\n");
+  TickAck ack(lcm, o.common.channels.nmea_ack, lockstep);
   bool ended = false;
   while (!stop_requested() && !ended) {
     pump(lcm, command ? 0.005 : 0.05);
+    ack.hello();
     wire.accept_clients();
     if (command) command->poll();
     ship_state_t m;
     while (states.pop(&m)) {
-      if (m.seq <= last_seq) continue;  // (a waiting ship's repeat)
+      if (m.seq <= last_seq) {  // a waiting ship's repeat: written already (the ack again, were it lost)
+        if (m.seq == last_seq) ack(m.seq, m.source);
+        continue;
+      }
       last_seq = m.seq;
-      const double t = m.t_sim, psi = m.heading / kRad, u = m.speed;
-      if (std::isfinite(last_t)) {  // trapezoid on the tangent plane
-        const double h = t - last_t;
-        x += 0.5 * h * (last_u * std::cos(last_heading) + u * std::cos(m.heading));
-        y += 0.5 * h * (last_u * std::sin(last_heading) + u * std::sin(m.heading));
-      }
-      last_t = t, last_heading = m.heading, last_u = u;
-      const double lat = o.start_lat_deg + x / kEarthRadius / kRad;
-      const double lon = o.start_lon_deg + y / (kEarthRadius * std::cos(o.start_lat_deg * kRad)) / kRad;
-      const double utc = o.start_utc_s + t, kn = u / kKnotMps;
-      const auto& T = o.talkers;
-      for (const std::string& name : sentences) {
-        const auto r = o.rates.find(name);
-        if (r == o.rates.end() || !(r->second > 0)) continue;
-        double& next = due[name];
-        if (t + 1e-9 < next) continue;
-        next = (std::floor(t * r->second + 1e-9) + 1) / r->second;
-        std::string s;
-        if (name == "zda") s = nmea_zda(T.gnss, utc);
-        if (name == "hdt") s = nmea_hdt(T.heading, psi);
-        if (name == "ths") s = nmea_ths(T.heading, psi, 'S');  // S: simulator mode
-        if (name == "rot") s = nmea_rot(T.heading, m.yaw_rate / kRad * 60);
-        if (name == "rsa") s = nmea_rsa(T.rudder, m.rudder / kRad);
-        if (name == "vhw") s = nmea_vhw(T.speed, psi, kn);
-        if (name == "rmc") s = nmea_rmc(T.gnss, utc, lat, lon, kn, psi);
-        if (name == "gga") s = nmea_gga(T.gnss, utc, lat, lon);
-        if (name == "vtg") s = nmea_vtg(T.gnss, psi, kn);
-        wire.send(s);
-        ++sent[name];
-      }
+      for (const std::string& sentence : sentences.of(m)) wire.send(sentence);
       if (command) {
         std::string htd;
         command->answer(m, &htd);
         if (!htd.empty()) wire.send(htd);
       }
       latency_us.push_back(static_cast<double>(wall_utime() - m.utime));
+      ack(m.seq, m.source);
       if (m.status & ship_state_t::END) ended = true;
     }
   }
-  long total = 0;
-  for (const auto& [n, c] : sent) total += c;
   std::fprintf(stderr, "nmea: %ld sentences, %ld bytes, %zu ticks; SHIP_STATE to the wire p50 %.0f us, p99 %.0f us; "
                        "%d inputs rejected, %ld send errors, %ld sentences the line could not take%s\n",
-               total, wire.bytes(), latency_us.size(), quantile(latency_us, 0.5), quantile(latency_us, 0.99), rejects.total(), wire.send_errors(), wire.dropped(),
+               sentences.count(), wire.bytes(), latency_us.size(), quantile(latency_us, 0.5), quantile(latency_us, 0.99), rejects.total(), wire.send_errors(), wire.dropped(),
                ended ? "" : " (stopped before the ship's end)");
   if (command) std::fprintf(stderr, "nmea: commands from talker %s: %s\n", command->input().talker().empty() ? "(none)" : command->input().talker().c_str(),
                            command->input().counts().describe().c_str());

@@ -73,13 +73,18 @@ class ShipNode {
     // handshake: the recorder stopped, and the ship ran on unrecorded).
     // An ack names the ship whose tick it is: another ship's acks are not
     // this ship's business (take_acks passes them by).
-    acks_ = std::make_unique<Inbox<recorder_ack_t>>(
-        lcm_, ch.recorder_ack,
-        [this](const recorder_ack_t& a) {
-          if (a.acked_source != stamp_.source()) return Verdict::kOk;
-          return a.acked_seq <= published_k_ && a.acked_seq >= -1 ? Verdict::kOk : Verdict::kRange;
-        },
-        rejects_, false, Authority{true, 0, o_.common.timeout_s});
+    // The NMEA bridge's acks (NMEA_ACK, the same type and rules): a tick's
+    // sentences are written, so a slow serial line or pty paces the run.
+    for (const auto& [wanted, channel] : {std::pair{o_.wait_recorder, ch.recorder_ack}, std::pair{o_.wait_nmea, ch.nmea_ack}}) {
+      if (!wanted) continue;
+      handshakes_.push_back(Handshake{channel, std::make_unique<Inbox<recorder_ack_t>>(
+          lcm_, channel,
+          [this](const recorder_ack_t& a) {
+            if (a.acked_source != stamp_.source()) return Verdict::kOk;
+            return a.acked_seq <= published_k_ && a.acked_seq >= -1 ? Verdict::kOk : Verdict::kRange;
+          },
+          rejects_, false, Authority{true, 0, o_.common.timeout_s}), -1});
+    }
     const bool lockstep = o_.common.clock == Clock::kLockstep;
     std::fprintf(stderr, "ship: %s, %s clock, dt %g s, %ld ticks\n", ship_.name.c_str(),
                  lockstep ? "lockstep" : "realtime", o_.common.dt, last_k_ + 1);
@@ -150,7 +155,10 @@ class ShipNode {
   /// Lockstep: waits for the gear and autopilot (and the recorder) to appear.
   void wait_for_loop() {
     const double t_start = mono_s();
-    while (!(pilot_seen_ && rudder_->any() && (!o_.wait_recorder || acks_->any())) &&
+    auto all_heard = [this] {
+      return std::all_of(handshakes_.begin(), handshakes_.end(), [](const Handshake& h) { return h.acks->any(); });
+    };
+    while (!(pilot_seen_ && rudder_->any() && all_heard()) &&
            mono_s() - t_start < o_.startup_wait_s && !stop_requested()) {
       pump(lcm_, 0.05);
       take_gear_state();
@@ -246,8 +254,9 @@ class ShipNode {
 
   void take_acks() {
     recorder_ack_t a;
-    while (acks_->pop(&a))
-      if (a.acked_source == stamp_.source()) acked_ = std::max(acked_, a.acked_seq);
+    for (auto& h : handshakes_)
+      while (h.acks->pop(&a))
+        if (a.acked_source == stamp_.source()) h.acked = std::max(h.acked, a.acked_seq);
   }
 
   int run_lockstep() {
@@ -267,7 +276,12 @@ class ShipNode {
       double last_pub = mono_s();
       const double wait_start = last_pub;
       bool answered = false, said = false;
-      auto done = [&]() { return answered && (!o_.wait_recorder || acked_ >= k); };
+      auto acked = [&]() -> const Handshake* {  // the first handshake yet to ack tick k (null: none)
+        for (const auto& h : handshakes_)
+          if (h.acked < k) return &h;
+        return nullptr;
+      };
+      auto done = [&]() { return answered && !acked(); };
       while (!done() && !stop_requested()) {
         rudder_state_t m;
         while (!answered && rudder_->pop(&m)) {
@@ -301,7 +315,7 @@ class ShipNode {
           const bool overdue = mono_s() - wait_start > o_.common.timeout_s;
           if (overdue && !said) {
             std::fprintf(stderr, "ship: no %s for tick %ld within %.1f s: repeating it while it waits\n",
-                         answered ? "RECORDER_ACK" : "RUDDER_STATE answering it", k, o_.common.timeout_s);
+                         answered ? acked()->channel.c_str() : "RUDDER_STATE answering it", k, o_.common.timeout_s);
             said = true;
           }
           publish(k, ship_state_t::REPEAT | (overdue && !answered ? ship_state_t::STALE_INPUT : 0));
@@ -393,7 +407,13 @@ class ShipNode {
   Rejects rejects_;
   Stamp stamp_;
   std::unique_ptr<Inbox<rudder_state_t>> rudder_;
-  std::unique_ptr<Inbox<recorder_ack_t>> acks_;
+  /// A consumer the lockstep ship waits for (nomoto-record, nomoto-nmea).
+  struct Handshake {
+    std::string channel;
+    std::unique_ptr<Inbox<recorder_ack_t>> acks;
+    int64_t acked = -1;
+  };
+  std::vector<Handshake> handshakes_;
   bool pilot_seen_ = false;
   bool run_begun_ = false;
   long rudder_jumps_ = 0;  // rudder states refused by rudder_check_
@@ -403,7 +423,6 @@ class ShipNode {
   int64_t gear_answered_ = -1, pilot_answered_ = -1;  // ticks answered before this run began
   double start_rudder_ = 0.0;                          // the gear's rudder when this run began [rad]
   bool restart_ = false;
-  int64_t acked_ = -1;
   int64_t published_k_ = -1;  // the last tick published (an ack beyond it is no ack)
   long publications_ = 0;     // states published, repeats included (lockstep's clock of silence)
   SteeringGear rudder_gear_;  // the rudder as the ship sees it: a replica of the gear

@@ -38,6 +38,7 @@ struct Channels {
   std::string autopilot_status = "AUTOPILOT_STATUS";
   std::string heading_setpoint = "HEADING_SETPOINT";
   std::string recorder_ack = "RECORDER_ACK";
+  std::string nmea_ack = "NMEA_ACK";  ///< the bridge's handshake (recorder_ack_t): a tick's sentences are on the wire
   std::string disturbance = "DISTURBANCE";
 };
 
@@ -61,6 +62,7 @@ struct ShipNodeOptions {
   double max_wait_s = 30.0;      ///< lockstep: give up (exit kExitNoAnswer) when a tick stays unanswered this long
   std::string latency_file;    ///< realtime: write one loop latency [us] per line here
   bool wait_recorder = false;  ///< lockstep: also wait for RECORDER_ACK of each tick (nomoto-record)
+  bool wait_nmea = false;      ///< lockstep: also wait for NMEA_ACK of each tick (nomoto-nmea)
   IntegratorOptions integrator;
 };
 
