@@ -13,7 +13,10 @@
 #     command run above, or run here). A line "..." stands for any number of
 #     lines; the lines shown must be consecutive in the real output
 #     otherwise. Before its first and after its last shown line an output may
-#     hold more. Output is stdout; trailing blanks are ignored.
+#     hold more. Output is stdout; trailing blanks are ignored. A number may
+#     differ by one unit of its last printed digit (CPUs' libm differ in the
+#     last bit, and an ill-conditioned fit carries that to the printed
+#     digits); anything else must be as shown.
 # Also: the clone stays clean (the tour writes into its scratch folder).
 #   tests/readme_test.sh SOURCE_DIR BUILD_DIR
 set -uo pipefail
@@ -69,6 +72,26 @@ shown = [l.rstrip() for l in open(sys.argv[1]).read().split("\n")]
 real = [l.rstrip() for l in open(sys.argv[2]).read().split("\n")]
 cmd = sys.argv[3]
 while shown and shown[-1] == "": shown.pop()
+import re
+NUM = re.compile(r"[-+]?\d+(?:\.\d+)?(?:e[-+]?\d+)?")
+def same(s, r):
+    # equal, or equal but for numbers one unit apart in the shown number's
+    # last printed digit (a last-bit difference between CPUs' libm that an
+    # ill-conditioned fit carries to the third digit: 10.4 here, 10.3 there)
+    if s == r:
+        return True
+    ts, tr = NUM.split(s), NUM.split(r)
+    ns, nr = NUM.findall(s), NUM.findall(r)
+    if ts != tr or len(ns) != len(nr):
+        return False
+    for a, b in zip(ns, nr):
+        if a == b:
+            continue
+        m = re.fullmatch(r"[-+]?\d+(?:\.(\d+))?(?:e([-+]?\d+))?", a)
+        ulp = 10.0 ** (-len(m.group(1) or "") + int(m.group(2) or 0))
+        if abs(float(a) - float(b)) > ulp * 1.000001:
+            return False
+    return True
 def match(si, ri, gap):
     # shown[si:] against real[ri:]; gap: any number of real lines may come first
     while si < len(shown):
@@ -77,10 +100,10 @@ def match(si, ri, gap):
             continue
         if gap:
             for k in range(ri, len(real)):
-                if real[k] == shown[si] and match(si + 1, k + 1, False):
+                if same(shown[si], real[k]) and match(si + 1, k + 1, False):
                     return True
             return False
-        if ri >= len(real) or real[ri] != shown[si]:
+        if ri >= len(real) or not same(shown[si], real[ri]):
             return False
         si, ri = si + 1, ri + 1
     return True
