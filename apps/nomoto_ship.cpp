@@ -1,6 +1,6 @@
 // nomoto-ship: the ship of Nomoto 1957 Fig. 1 as an LCM process.
 //
-//   RUDDER_STATE --> RudderSegment --> ShipSimulator (CVODES) --> SHIP_STATE
+//   RUDDER_STATE --> RudderSegment --> ShipSimulator (--integrator) --> SHIP_STATE
 //
 // Realtime: ticks on a monotonic clock and uses the latest rudder it holds.
 // Lockstep: publishes state k, integrates to k+1 once the rudder state
@@ -29,10 +29,18 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("--wait-recorder", o.wait_recorder, "lockstep: also wait for nomoto-record's RECORDER_ACK of each tick");
   app.add_flag("--wait-nmea", o.wait_nmea, "lockstep: also wait for nomoto-nmea's NMEA_ACK of each tick (its sentences written)");
+  std::string integrator = "erk";
+  app.add_option("--integrator", integrator,
+                 "adams, bdf or erk (ARKODE's explicit Runge-Kutta: the choice for a law commanding at every tick; "
+                 "nomoto run gives its law's choice)")
+      ->capture_default_str();
   app.add_option("--latency-file", o.latency_file, "realtime: write each loop latency [us] here");
   if (const int rc = nomoto::cli::parse_or_exit(app, argc, argv); rc >= 0) return rc;
   try {
     o.common = node.get();
+    o.integrator.method = nomoto::parse_method(integrator);
+    if (o.integrator.method == nomoto::IntegratorOptions::Method::kAuto)
+      throw std::invalid_argument("--integrator auto: the ship does not know the law; give adams, bdf or erk");
     // a run of at most 10^8 ticks (a day at 1 kHz), every value a finite number
     if (!(std::isfinite(o.duration_s) && o.duration_s >= 0 && o.duration_s / o.common.dt <= 1e8))
       throw std::invalid_argument("--duration " + nomoto::cli::flag_number(o.duration_s) +

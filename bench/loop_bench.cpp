@@ -54,9 +54,13 @@ void BM_Zigzag1h_Bdf_rtol1e8(benchmark::State& s) { run_cvode(s, nomoto::Integra
 
 /// Every law: 1 h, the PID and the dead band from 20 deg off the course (the
 /// PID's output changes at every tick: some 36,000 commands, 72,000 kinks).
-void run_law_bench(benchmark::State& state, const nomoto::LawSpec& spec) {
-  const nomoto::Ship s = ship();
+void run_law_bench(benchmark::State& state, const nomoto::LawSpec& spec,
+                   nomoto::IntegratorOptions::Method method = nomoto::IntegratorOptions::Method::kAdams,
+                   double wave_rms_deg = 0.0) {
+  nomoto::Ship s = ship();
+  s.sea.wave_rms_deg = wave_rms_deg;  // (0.6 rad/s, zeta 0.1, seed 1: the README's sea)
   nomoto::LoopOptions o;
+  o.integrator.method = method;
   o.duration_s = 3600.0;
   o.heading0_deg = -20.0;
   o.setpoint_deg = 0.0;
@@ -66,17 +70,34 @@ void run_law_bench(benchmark::State& state, const nomoto::LawSpec& spec) {
     res = nomoto::run_law(s, *law, o);
     benchmark::DoNotOptimize(res.series.heading_deg.data());
   }
-  auto ref_law = spec.make();
-  const auto ref = nomoto::test::rk4_zigzag_heading({0.09, 45, 6, 10, 200, 0.0, true}, s.gear, *ref_law, 0.1, 3600.0,
-                                                    20, -20.0 * kRad);
-  double worst = 0;
-  for (size_t i = 0; i < ref.size(); ++i) worst = std::max(worst, std::abs(ref[i] * kDeg - res.series.heading_deg[i]));
+  double worst = NAN;
+  if (wave_rms_deg == 0.0) {  // (the RK4 reference is calm)
+    auto ref_law = spec.make();
+    const auto ref = nomoto::test::rk4_zigzag_heading({0.09, 45, 6, 10, 200, 0.0, true}, s.gear, *ref_law, 0.1,
+                                                      3600.0, 20, -20.0 * kRad);
+    worst = 0;
+    for (size_t i = 0; i < ref.size(); ++i) worst = std::max(worst, std::abs(ref[i] * kDeg - res.series.heading_deg[i]));
+  }
   state.counters["steps"] = static_cast<double>(res.stats.steps);
   state.counters["reinits"] = static_cast<double>(res.stats.reinits);
   state.counters["commands"] = static_cast<double>(res.stats.switch_times_s.size());
   state.counters["max_err_vs_rk4_deg"] = worst;
 }
 void BM_Pid1h(benchmark::State& s) { run_law_bench(s, {"pid", {{"kp", 1.5}, {"ki", 0.002}, {"kd", 30}}}); }
+void BM_Pid1h_Erk(benchmark::State& s) {
+  run_law_bench(s, {"pid", {{"kp", 1.5}, {"ki", 0.002}, {"kd", 30}}}, nomoto::IntegratorOptions::Method::kErk);
+}
+/// The PID hour in the README's sea (5 deg RMS at 0.6 rad/s, zeta 0.1).
+void BM_PidWaves1h_Adams(benchmark::State& s) {
+  run_law_bench(s, {"pid", {{"kp", 1.5}, {"ki", 0.002}, {"kd", 30}}}, nomoto::IntegratorOptions::Method::kAdams, 5.0);
+}
+void BM_PidWaves1h_Erk(benchmark::State& s) {
+  run_law_bench(s, {"pid", {{"kp", 1.5}, {"ki", 0.002}, {"kd", 30}}}, nomoto::IntegratorOptions::Method::kErk, 5.0);
+}
+void BM_Deadband1h_Erk(benchmark::State& s) {
+  run_law_bench(s, {"deadband", {{"band", 1}, {"gain", 1}, {"lowpass", 10}}}, nomoto::IntegratorOptions::Method::kErk);
+}
+void BM_Zigzag1h_Erk_rtol1e8(benchmark::State& s) { run_cvode(s, nomoto::IntegratorOptions::Method::kErk, 1e-8); }
 void BM_Deadband1h(benchmark::State& s) { run_law_bench(s, {"deadband", {{"band", 1}, {"gain", 1}, {"lowpass", 10}}}); }
 
 void BM_Zigzag1h_Rk4_h5ms(benchmark::State& state) {
@@ -93,6 +114,11 @@ BENCHMARK(BM_Zigzag1h_Adams_rtol1e8)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Zigzag1h_Adams_rtol1e6)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Zigzag1h_Bdf_rtol1e8)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Zigzag1h_Rk4_h5ms)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Zigzag1h_Erk_rtol1e8)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Pid1h)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Pid1h_Erk)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Deadband1h_Erk)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PidWaves1h_Adams)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PidWaves1h_Erk)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Deadband1h)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

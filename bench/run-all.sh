@@ -2,11 +2,19 @@
 # Every benchmark, one after the other (numbers for notes; tests never depend
 # on them): the in-process loop, the fits, nomoto fit against scipy, and the
 # three LCM processes (lockstep throughput, realtime latency; DURATION s each).
-#   bench/run-all.sh [BUILD_DIR] [DURATION]
+# With --pvs PATH (a clone of PythonVehicleSimulator), also nomoto against
+# its frigate's hour, side by side (bench/vs_pvs.sh).
+#   bench/run-all.sh [--pvs PVS_CLONE] [BUILD_DIR] [DURATION]
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
+pvs=""
+if [ "${1:-}" = "--pvs" ]; then pvs=$2; shift 2; fi
 build=${1:-$here/build}
 dur=${2:-60}
+if [ -n "$pvs" ]; then
+  echo "=== nomoto against PythonVehicleSimulator (bench/vs_pvs.sh)"
+  "$here/bench/vs_pvs.sh" "$build" "$pvs"
+fi
 echo "=== in-process closed loop (build/bench/loop_bench)"
 "$build/bench/loop_bench" --benchmark_min_time=1
 echo "=== fits (build/bench/fit_bench)"

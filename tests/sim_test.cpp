@@ -306,3 +306,65 @@ TEST(Integrator, OutputsOnTheStepStopAtTheStepLimitLikeCvNormal) {
   EXPECT_THROW(outputs(true, 3), SolverError);
   EXPECT_THROW(outputs(false, 3), SolverError);
 }
+
+TEST(ClosedLoop, APidHourOnArkodesExplicitRungeKuttaAgreesWithAnIndependentRk4) {
+  // The PID commands at every tick: some 72,000 rudder kinks an hour. The
+  // closed loop takes ARKODE's explicit Runge-Kutta for it (closed_loop_method):
+  // a one-step method needs no restart at a kink (CVODES restarted 71,911
+  // times). Heading within 1e-6 deg of the RK4 reference over the hour
+  // (measured: 6.4e-8 deg; CVODES Adams 1.2e-5), two steps a tick.
+  Ship s = ship_from_args("nomoto2+cubic_yaw", {"K=0.09", "T1=45", "T2=6", "T3=10", "cubic_yaw.p=200"});
+  const LawSpec pid{"pid", {{"kp", 1.5}, {"ki", 0.002}, {"kd", 30}}};
+  auto law = pid.make(), ref_law = pid.make();
+  LoopOptions o;
+  o.duration_s = 3600;
+  o.heading0_deg = -20;
+  o.setpoint_deg = 0;
+  const LoopResult res = run_law(s, *law, o);
+  EXPECT_EQ(res.stats.integrator, "ARKODE ERK Bogacki-Shampine 3(2)");
+  EXPECT_EQ(res.stats.reinits, 1);  // the start only
+  EXPECT_LE(res.stats.steps, 2 * res.stats.ticks);
+  const auto ref = test::rk4_zigzag_heading({0.09, 45, 6, 10, 200, 0.0, true}, s.gear, *ref_law, 0.1, 3600, 20, -20 * kRad);
+  ASSERT_EQ(ref.size(), res.series.size());
+  double worst = 0;
+  for (size_t i = 0; i < ref.size(); ++i) worst = std::max(worst, std::abs(ref[i] * kDeg - res.series.heading_deg[i]));
+  EXPECT_LT(worst, 1e-6) << "max heading difference ERK vs RK4 [deg]";
+  // the same hour on CVODES, asked for: the same answer within its own error
+  LoopOptions oc = o;
+  oc.integrator.method = IntegratorOptions::Method::kAdams;
+  auto law2 = pid.make();
+  const LoopResult cv = run_law(s, *law2, oc);
+  EXPECT_EQ(cv.stats.integrator, "CVODES Adams");
+  EXPECT_NEAR(cv.series.heading_deg.back(), res.series.heading_deg.back(), 1e-4);
+}
+
+TEST(ClosedLoop, TheIntegratorIsChosenByTheLawAndTheSea) {
+  Ship s = ship_from_args("nomoto1", {"K=0.05", "T=30", "speed_mps=8"});
+  LoopOptions o;
+  o.duration_s = 100;
+  Hysteresis relay(10 * kRad, 10 * kRad);
+  EXPECT_EQ(run_law(s, relay, o).stats.integrator, "CVODES Adams");  // few kinks: Adams
+  auto pid = LawSpec{"pid", {{"kp", 1.5}, {"ki", 0.002}, {"kd", 30}}}.make();
+  o.setpoint_deg = 10;
+  EXPECT_EQ(run_law(s, *pid, o).stats.integrator, "ARKODE ERK Bogacki-Shampine 3(2)");
+  s.sea.wave_rms_deg = 2;  // a seaway's higher frequencies: the order-5 table
+  EXPECT_EQ(run_law(s, *pid, o).stats.integrator, "ARKODE ERK Dormand-Prince 5(4)");
+  EXPECT_THROW(parse_method("rk45"), std::invalid_argument);
+  EXPECT_EQ(parse_method("erk"), IntegratorOptions::Method::kErk);
+}
+
+TEST(ClosedLoop, APidHourInWavesTakesTwoStepsATick) {
+  // The sea is a sum of sinusoids (smooth): no kink between the ticks. On
+  // the old sea (a Gauss-Markov path interpolated linearly every 0.05 s),
+  // the integrator took 545,000-805,000 steps for this hour.
+  Ship s = ship_from_args("nomoto2+cubic_yaw", {"K=0.09", "T1=45", "T2=6", "T3=10", "cubic_yaw.p=200"});
+  s.sea.wave_rms_deg = 5, s.sea.wave_omega_radps = 0.6, s.sea.wave_zeta = 0.1;
+  auto law = LawSpec{"pid", {{"kp", 1.5}, {"ki", 0.002}, {"kd", 30}}}.make();
+  LoopOptions o;
+  o.duration_s = 3600;
+  o.heading0_deg = -20;
+  o.setpoint_deg = 0;
+  const LoopResult res = run_law(s, *law, o);
+  EXPECT_LE(res.stats.steps, 2 * res.stats.ticks);
+  std::printf("an hour in waves: %ld steps, %ld ticks (%s)\n", res.stats.steps, res.stats.ticks, res.stats.integrator.c_str());
+}

@@ -127,7 +127,7 @@ class RunVerb final : public Verb {
     bool from_ship = false;
     const LawSpec law = law_.resolve(ship, law_opt_->count() > 0, &from_ship);
     if (from_ship) std::fprintf(stderr, "run: the ship file's [pilot]: %s\n", law.describe().c_str());
-    law.make();  // validate the law's options before starting anything
+    const auto made = law.make();  // validate the law's options before starting anything
     warn_beyond_gear(law, gear);
     LoopOptions lo;
     lo.dt = dt_;
@@ -156,6 +156,9 @@ class RunVerb final : public Verb {
       r.ship_argv.insert(r.ship_argv.end(), {"--plugin", std::filesystem::absolute(p).string()});
     if (!record_.empty() && r.recorder == "nomoto-record") r.ship_argv.push_back("--wait-recorder");
     r.ship_argv.insert(r.ship_argv.end(), common.begin(), common.end());
+    // the integrator the in-process loop would choose for this law (parity)
+    r.ship_argv.insert(r.ship_argv.end(),
+                       {"--integrator", method_name(closed_loop_method(*made, IntegratorOptions::Method::kAuto))});
     r.ship_argv.insert(r.ship_argv.end(),
                        {"--duration", num(duration_), "--heading0", num(heading0_), "--max-rate", num(max_rate_)});
     r.gear_argv = common;
@@ -251,8 +254,8 @@ class RunVerb final : public Verb {
       res = run_law(ship, *l, o);
     }
     auto& ts = res.series;
-    std::printf("ran %ld ticks of %g s (%g s of ship time): %ld solver steps, %ld re-initialisations\n",
-                res.stats.ticks, dt_, ts.t_s.back(), res.stats.steps, res.stats.reinits);
+    std::printf("ran %ld ticks of %g s (%g s of ship time): %ld solver steps (%s), %ld re-initialisations\n",
+                res.stats.ticks, dt_, ts.t_s.back(), res.stats.steps, res.stats.integrator.c_str(), res.stats.reinits);
     if (law.law == "hysteresis" && programme_.empty()) print_relay_summary(ts, res.stats.switch_times_s, law);
     std::printf("  final: heading %.3f deg, yaw rate %.4f deg/s, rudder %.3f deg\n", ts.heading_deg.back(),
                 ts.yaw_rate_degps.back(), ts.rudder_deg.back());

@@ -1,6 +1,6 @@
 // The ship process's loop (Nomoto 1957 Fig. 1, the ship):
 //
-//   RUDDER_STATE --> SteeringGear replica --> ShipSimulator (CVODES) --> Sensors --> SHIP_STATE
+//   RUDDER_STATE --> SteeringGear replica --> ShipSimulator (--integrator) --> Sensors --> SHIP_STATE
 //
 // The replica follows each rudder state and extrapolates it until the next,
 // exactly as the in-process loop's gear moves; the published heading and yaw
@@ -86,8 +86,8 @@ class ShipNode {
           rejects_, false, Authority{true, 0, o_.common.timeout_s}), -1});
     }
     const bool lockstep = o_.common.clock == Clock::kLockstep;
-    std::fprintf(stderr, "ship: %s, %s clock, dt %g s, %ld ticks\n", ship_.name.c_str(),
-                 lockstep ? "lockstep" : "realtime", o_.common.dt, last_k_ + 1);
+    std::fprintf(stderr, "ship: %s, %s clock, dt %g s, %ld ticks, %s\n", ship_.name.c_str(),
+                 lockstep ? "lockstep" : "realtime", o_.common.dt, last_k_ + 1, sim_.integrator_name().c_str());
     if (lockstep) wait_for_loop();
     else wait_for_gear();
     if (sea_) std::fprintf(stderr, "ship: seaway %s, published on %s\n", ship_.sea.describe().c_str(), ch.disturbance.c_str());

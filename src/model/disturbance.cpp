@@ -1,35 +1,12 @@
 #include "nomoto/core/units.hpp"
 #include "nomoto/model/disturbance.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
 
 namespace nomoto {
-namespace {
-
-/// exp(M) of a real 2x2 matrix (row-major m[4]), by its eigenvalues.
-void expm2(const double m[4], double e[4]) {
-  const double s = 0.5 * (m[0] + m[3]);
-  const double det = (m[0] - s) * (m[3] - s) - m[1] * m[2];  // of M - s I
-  const double disc = -det;                                  // q^2
-  double c, f;
-  if (disc > 1e-300) {
-    const double q = std::sqrt(disc);
-    c = std::cosh(q), f = std::sinh(q) / q;
-  } else if (disc < -1e-300) {
-    const double q = std::sqrt(-disc);
-    c = std::cos(q), f = std::sin(q) / q;
-  } else {
-    c = 1.0, f = 1.0;
-  }
-  const double es = std::exp(s);
-  e[0] = es * (c + f * (m[0] - s));
-  e[1] = es * f * m[1];
-  e[2] = es * f * m[2];
-  e[3] = es * (c + f * (m[3] - s));
-}
-}  // namespace
 
 /// A discretised Gauss-Markov process drawn forward on demand: x_{k+1} = Phi
 /// x_k + L n_k (n standard normal, L L' the discrete noise covariance), output
@@ -62,16 +39,89 @@ struct Disturbance::Stream {
     }
     return y[k];
   }
-  /// Linear interpolation on the grid of h.
-  double interp(double t, double h) {
-    if (!(t > 0.0)) return at(0);
-    const double u = t / h;
+};
+
+/// A sum of N sinusoids, sum a cos(w_i t + phi_i), with equal amplitudes
+/// a = sigma sqrt(2 / N) (variance sigma^2) at frequencies drawn one in each
+/// of N slices of equal energy of the process's spectrum (the inverse of its
+/// cumulative spectrum at (i + U_i) / N, U_i uniform: stratified, so no two
+/// runs of a seed share a period and no frequency repeats), with seeded
+/// phases. Band-limited and smooth: the path the ship's integrator reads has
+/// no kink (a Gauss-Markov process drawn on a grid and interpolated had one
+/// every grid step, and its white forcing made it rough: CVODES took 790,000
+/// steps for an hour in waves). Drawn on a grid of h by rotating each
+/// component's phasor (value and slope at each grid point), and read as the
+/// cubic Hermite interpolant of those values and slopes; drawn forward as
+/// far as it is read, so that the path is the same whatever the duration.
+struct Disturbance::Harmonics {
+  double h = 0.1;
+  std::vector<double> a, aw, zr, zi, rr, ri;  // amplitude, amplitude x omega, phasor, its rotation per grid step
+  std::vector<double> v, dv;                  // value and slope at the grid points drawn so far
+
+  /// Components at the frequencies `omega_of(u)` of the slices (u in (0, 1)).
+  template <class F>
+  Harmonics(uint64_t seed, double sigma, double grid, int n, const F& omega_of) : h(grid) {
+    std::mt19937_64 gen(seed);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    const double amp = sigma * std::sqrt(2.0 / n);
+    for (int i = 0; i < n; ++i) {
+      const double w = omega_of((i + unit(gen)) / n), phase = 2 * M_PI * unit(gen);
+      a.push_back(amp), aw.push_back(amp * w);
+      zr.push_back(std::cos(phase)), zi.push_back(std::sin(phase));
+      rr.push_back(std::cos(w * h)), ri.push_back(std::sin(w * h));
+    }
+  }
+  void draw_to(size_t k) {
+    const size_t n = a.size();
+    while (v.size() <= k) {
+      double s = 0, ds = 0;
+      for (size_t i = 0; i < n; ++i) {
+        s += a[i] * zr[i];
+        ds -= aw[i] * zi[i];
+        const double nr = zr[i] * rr[i] - zi[i] * ri[i], ni = zr[i] * ri[i] + zi[i] * rr[i];
+        zr[i] = nr, zi[i] = ni;
+      }
+      v.push_back(s), dv.push_back(ds);
+    }
+  }
+  double at(double t) {
+    const double u = t > 0.0 ? t / h : 0.0;
     const size_t k = static_cast<size_t>(u);
-    const double w = u - static_cast<double>(k);
-    const double a = at(k);
-    return w == 0.0 ? a : a + w * (at(k + 1) - a);
+    draw_to(k + 1);
+    const double w = u - static_cast<double>(k), w2 = w * w, w3 = w2 * w;
+    return (2 * w3 - 3 * w2 + 1) * v[k] + (w3 - 2 * w2 + w) * h * dv[k] + (-2 * w3 + 3 * w2) * v[k + 1] +
+           (w3 - w2) * h * dv[k + 1];
   }
 };
+
+namespace {
+constexpr int kHarmonics = 128;     // components a process
+constexpr double kWaveCut = 10.0;   // waves: the band kept, (0, 10 omega] (98.7 % of the variance at zeta 0.1)
+constexpr double kGustCut = 50.0;   // gusts: (0, 50 / tau] (98.7 % of the variance)
+
+/// The inverse of the wave filter's cumulative spectrum on (0, kWaveCut omega]:
+/// S(w) = w^2 / ((omega^2 - w^2)^2 + (2 zeta omega w)^2), tabulated.
+struct WaveQuantiles {
+  std::vector<double> w, cdf;
+  WaveQuantiles(double omega, double zeta) {
+    const int m = 8192;
+    const double top = kWaveCut * omega;
+    auto S = [&](double x) { return x * x / (std::pow(omega * omega - x * x, 2) + std::pow(2 * zeta * omega * x, 2)); };
+    w.push_back(0.0), cdf.push_back(0.0);
+    for (int i = 1; i <= m; ++i) {
+      const double x = top * i / m, x0 = w.back();
+      w.push_back(x), cdf.push_back(cdf.back() + 0.5 * (S(x0) + S(x)) * (x - x0));
+    }
+    for (double& c : cdf) c /= cdf.back();
+  }
+  double operator()(double u) const {
+    const size_t j = static_cast<size_t>(std::upper_bound(cdf.begin(), cdf.end(), u) - cdf.begin());
+    if (j >= cdf.size()) return w.back();
+    const double f = (u - cdf[j - 1]) / (cdf[j] - cdf[j - 1]);
+    return w[j - 1] + f * (w[j] - w[j - 1]);
+  }
+};
+}  // namespace
 
 std::string SeaState::check() const {
   std::ostringstream o;
@@ -191,38 +241,15 @@ Disturbance::Disturbance(const SeaState& s, double h) : sea_(s), h_(h) {
     seq.generate(w, w + 8);
     for (int i = 0; i < 4; ++i) seeds[i] = (static_cast<uint64_t>(w[2 * i]) << 32) | w[2 * i + 1];
   }
-  // waves: x1' = x2, x2' = -w^2 x1 - 2 z w x2 + n(t) (unit intensity); y = K_w x2
-  wave_ = std::make_shared<Stream>(seeds[0]);
-  {
-    Stream& st = *wave_;
-    const double w = s.wave_omega_radps, z = s.wave_zeta;
-    st.n = 2;
-    const double m[4] = {0.0, h, -w * w * h, -2 * z * w * h};
-    expm2(m, st.phi);
-    // stationary covariance P = diag(1 / (4 z w^3), 1 / (4 z w)); Qd = P - Phi P Phi'
-    const double p0 = 1.0 / (4 * z * w * w * w), p1 = 1.0 / (4 * z * w);
-    const double* F = st.phi;
-    const double q00 = p0 - (F[0] * F[0] * p0 + F[1] * F[1] * p1);
-    const double q01 = -(F[0] * F[2] * p0 + F[1] * F[3] * p1);
-    const double q11 = p1 - (F[2] * F[2] * p0 + F[3] * F[3] * p1);
-    const double l00 = std::sqrt(std::max(q00, 0.0));
-    const double l10 = l00 > 0 ? q01 / l00 : 0.0;
-    const double l11 = std::sqrt(std::max(q11 - l10 * l10, 0.0));
-    st.L[0] = l00, st.L[1] = 0.0, st.L[2] = l10, st.L[3] = l11;
-    st.c[0] = 0.0;
-    st.c[1] = s.wave_rms_deg * kRad * std::sqrt(4 * z * w);
-    st.sd0[0] = std::sqrt(p0), st.sd0[1] = std::sqrt(p1);
-  }
-  // gusts: g' = -g / tau + noise, stationary RMS sigma; wind = steady + g
-  gust_ = std::make_shared<Stream>(seeds[1]);
-  {
-    Stream& st = *gust_;
-    const double a = std::exp(-h / s.gust_tau_s), sigma = s.gust_rms_deg * kRad;
-    st.n = 1;
-    st.phi[0] = a;
-    st.L[0] = sigma * std::sqrt(1.0 - a * a);
-    st.c[0] = 1.0;
-    st.sd0[0] = sigma;
+  // waves: the spectrum of the linear wave filter K s / (s^2 + 2 zeta omega s + omega^2)
+  if (s.wave_rms_deg > 0)
+    wave_ = std::make_shared<Harmonics>(seeds[0], s.wave_rms_deg * kRad, h, kHarmonics,
+                                        WaveQuantiles(s.wave_omega_radps, s.wave_zeta));
+  // gusts: a first-order Gauss-Markov spectrum 1 / (1 + (w tau)^2), whose cumulative is (2 / pi) atan(w tau)
+  if (s.gust_rms_deg > 0) {
+    const double tau = s.gust_tau_s, top = std::atan(kGustCut);
+    gust_ = std::make_shared<Harmonics>(seeds[1], s.gust_rms_deg * kRad, h, kHarmonics,
+                                        [&](double u) { return std::tan(u * top) / tau; });
   }
   // sensor noise: white per tick (a "process" with Phi = 0)
   auto white = [](uint64_t seed, double sigma) {
@@ -238,10 +265,8 @@ Disturbance::Disturbance(const SeaState& s, double h) : sea_(s), h_(h) {
   rnoise_ = white(seeds[3], s.yaw_rate_noise_degps * kRad);
 }
 
-double Disturbance::wave(double t) const { return sea_.wave_rms_deg > 0 ? wave_->interp(t, h_) : 0.0; }
-double Disturbance::wind(double t) const {
-  return sea_.steady_deg * kRad + (sea_.gust_rms_deg > 0 ? gust_->interp(t, h_) : 0.0);
-}
+double Disturbance::wave(double t) const { return wave_ ? wave_->at(t) : 0.0; }
+double Disturbance::wind(double t) const { return sea_.steady_deg * kRad + (gust_ ? gust_->at(t) : 0.0); }
 double Disturbance::heading_noise(long k) const {
   return sea_.heading_noise_deg > 0 && k >= 0 ? hnoise_->at(static_cast<size_t>(k)) : 0.0;
 }

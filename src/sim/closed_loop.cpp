@@ -65,9 +65,21 @@ void collect(LoopStats& st, const ShipSimulator& sim, long ticks) {
   st.steps = sim.num_steps();
   st.rhs_evals = sim.num_rhs_evals();
   st.reinits = sim.num_reinits();
+  st.integrator = sim.integrator_name();
+}
+
+/// The options with the integrator resolved.
+IntegratorOptions resolved(IntegratorOptions io, IntegratorOptions::Method m) {
+  io.method = m;
+  return io;
 }
 
 }  // namespace
+
+IntegratorOptions::Method closed_loop_method(const Law& law, IntegratorOptions::Method requested) {
+  if (requested != IntegratorOptions::Method::kAuto) return requested;
+  return law.relay_surface() ? IntegratorOptions::Method::kAdams : IntegratorOptions::Method::kErk;
+}
 
 std::shared_ptr<const Disturbance> seaway(const Ship& ship) {
   return ship.sea.any() ? std::make_shared<const Disturbance>(ship.sea) : nullptr;
@@ -106,7 +118,9 @@ LoopResult run_law(const Ship& ship, Law& law, const LoopOptions& o) {
     relay.sign = +1;
     if (ship.sea.noisy())
       throw std::invalid_argument("continuous switching sees the true heading: sensor noise needs sampled switching");
-    ShipSimulator sim(ship, o.integrator, &relay);
+    // (root finding: CVODES Adams unless another is asked for)
+    const auto m = o.integrator.method == IntegratorOptions::Method::kAuto ? IntegratorOptions::Method::kAdams : o.integrator.method;
+    ShipSimulator sim(ship, resolved(o.integrator, m), &relay);
     sim.set_disturbance(sea);
     sim.max_yaw_rate_radps = o.max_yaw_rate_degps * kRad;
     const double dstar = relay.surface.delta_star;
@@ -127,7 +141,7 @@ LoopResult run_law(const Ship& ship, Law& law, const LoopOptions& o) {
     return res;
   }
 
-  ShipSimulator sim(ship, o.integrator);
+  ShipSimulator sim(ship, resolved(o.integrator, closed_loop_method(law, o.integrator.method)));
   sim.set_disturbance(sea);
   sim.max_yaw_rate_radps = o.max_yaw_rate_degps * kRad;
   sim.start(0.0, psi0, o.yaw_rate0_degps * kRad, 0.0, std::make_shared<SegmentSource>(gear.segment()));
@@ -159,7 +173,9 @@ LoopResult run_programme(const Ship& ship, const Programme& programme, const Loo
   // The programme is the rudder itself: share it without taking ownership.
   std::shared_ptr<const RudderSource> src(std::shared_ptr<const RudderSource>{}, &programme);
   const auto sea = seaway(ship);
-  ShipSimulator sim(ship, o.integrator);
+  // (a programme's kinks are few: CVODES Adams unless another is asked for)
+  const auto m = o.integrator.method == IntegratorOptions::Method::kAuto ? IntegratorOptions::Method::kAdams : o.integrator.method;
+  ShipSimulator sim(ship, resolved(o.integrator, m));
   sim.set_disturbance(sea);
   sim.max_yaw_rate_radps = o.max_yaw_rate_degps * kRad;
   sim.start(0.0, o.heading0_deg * kRad, o.yaw_rate0_degps * kRad, 0.0, src);

@@ -57,6 +57,8 @@ struct Integrator::Handles {
 
 Integrator::Integrator(OdeSystem& system, int n, const IntegratorOptions& options)
     : system_(system), n_(n), options_(options), h_(std::make_unique<Handles>()) {
+  if (options_.method == IntegratorOptions::Method::kErk)
+    throw std::invalid_argument("Integrator is CVODES (Adams or BDF); make_stepper gives ARKODE's explicit Runge-Kutta");
   SUNContext ctx = nullptr;
   check(sundials::context_create(&ctx), "SUNContext_Create", 0.0);
   h_->ctx.reset(ctx);
@@ -97,6 +99,10 @@ Integrator::Integrator(OdeSystem& system, int n, const IntegratorOptions& option
 }
 
 Integrator::~Integrator() = default;
+
+std::string Integrator::name() const {
+  return options_.method == IntegratorOptions::Method::kAdams ? "CVODES Adams" : "CVODES BDF";
+}
 
 void Integrator::check(int flag, const char* call, double t) const {
   if (flag >= 0) return;

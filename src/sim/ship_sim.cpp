@@ -22,7 +22,18 @@ ShipSimulator::ShipSimulator(const Ship& ship, const IntegratorOptions& options,
   c0_ = ship_.model.coefficients(ship_.params, Signals{ship_.speed_mps}, ship_.context());
   const int n = nship_ + ((relay_ && relay_state_.surface.filter) ? 1 : 0);
   y_.assign(n, 0.0);
-  integrator_ = std::make_unique<Integrator>(*this, n, options);
+  options_ = options;
+  integrator_ = make_stepper(*this, n, options);
+}
+
+void ShipSimulator::set_disturbance(std::shared_ptr<const Disturbance> d) {
+  disturbance_ = std::move(d);
+  // a seaway's higher frequencies: the explicit method of order 5 (IntegratorOptions::erk_order)
+  const int order = disturbance_ && disturbance_->sea().moves() ? 5 : 3;
+  if (options_.method == IntegratorOptions::Method::kErk && options_.erk_order != order) {
+    options_.erk_order = order;
+    integrator_ = make_stepper(*this, static_cast<int>(y_.size()), options_);
+  }
 }
 
 YawCoefficients ShipSimulator::coeffs(double t) const {
@@ -59,21 +70,30 @@ void ShipSimulator::start(double t, double psi0, double r0, double rdot0,
   }
   if (relay_ && relay_state_.surface.filter) y_[nship_] = psi0 - relay_state_.psi_ref;  // filter at rest
   state_.t = t;
+  exact_ = false;  // (a new state: the integrator restarts from it)
   reinit_here();
   update_state();
 }
 
 void ShipSimulator::reinit_here() {
-  if (integrator_->num_reinits() > 0) {
-    steps_ += integrator_->num_steps();
-    rhs_ += integrator_->num_rhs_evals();
+  // A one-step method stopped exactly here goes on from here: the input's
+  // kink or new source needs no restart (delta is continuous, so the
+  // right-hand side is). A multistep method restarts at each.
+  const bool one_step = integrator_->one_step();
+  if (!(one_step && exact_)) {
+    if (integrator_->num_reinits() > 0 && !one_step) {  // (CVodeReInit zeroes its counters; ERKStepReset does not)
+      steps_ += integrator_->num_steps();
+      rhs_ += integrator_->num_rhs_evals();
+    }
+    integrator_->reinit(state_.t, y_.data());
+    exact_ = true;
   }
-  integrator_->reinit(state_.t, y_.data());
   // A kink within roundoff of now is reached (CVODE refuses a stop time or an
   // output time that close: "tout too close to t0"): the next one counts.
   stop_set_ = rudder_->next_breakpoint(state_.t);
   while (stop_set_ != kNoBreakpoint && stop_set_ - state_.t <= time_eps(state_.t))
     stop_set_ = rudder_->next_breakpoint(stop_set_);
+  if (one_step) return;  // (advance_to stops it at each output time and kink)
   if (stop_set_ == kNoBreakpoint) integrator_->clear_stop_time();
   else integrator_->set_stop_time(stop_set_);
 }
@@ -104,7 +124,11 @@ void ShipSimulator::advance_to(double t) {
     const bool kink = tb <= t;
     const double tout = kink ? tb : t;
     double tret = state_.t;
+    // a one-step method lands on each output time and kink exactly (no
+    // interpolation), so that a new rudder there goes on without a restart
+    if (integrator_->one_step()) integrator_->set_stop_time(tout);
     const auto res = integrator_->advance(tout, y_.data(), &tret);
+    exact_ = integrator_->one_step() && res != Stepper::Result::kRoot;
     state_.t = tret;
     update_state();
     if (!std::isfinite(state_.psi) || std::abs(state_.r) > max_yaw_rate_radps) {
@@ -114,7 +138,7 @@ void ShipSimulator::advance_to(double t) {
         << " deg/s (a course-unstable ship left uncontrolled?)";
       throw SolverError(o.str(), tret);
     }
-    if (res == Integrator::Result::kRoot) {
+    if (res == Stepper::Result::kRoot) {
       if (!on_switch_) throw SolverError("relay switch without a handler", tret);
       relay_state_.sign = -relay_state_.sign;
       on_switch_(tret);  // calls set_rudder(), which re-initialises

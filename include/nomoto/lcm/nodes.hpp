@@ -63,7 +63,7 @@ struct ShipNodeOptions {
   std::string latency_file;    ///< realtime: write one loop latency [us] per line here
   bool wait_recorder = false;  ///< lockstep: also wait for RECORDER_ACK of each tick (nomoto-record)
   bool wait_nmea = false;      ///< lockstep: also wait for NMEA_ACK of each tick (nomoto-nmea)
-  IntegratorOptions integrator;
+  IntegratorOptions integrator{IntegratorOptions::Method::kErk};  ///< --integrator (not kAuto: the ship does not know the law)
 };
 
 struct GearNodeOptions {

@@ -4,21 +4,25 @@
 /// K (delta + d) drives the yaw equation), and the noise of the heading and
 /// yaw-rate sensors. Nomoto 1957's appendix: "auto-piloting in a sea way".
 ///
-/// - waves: a narrow-band process, white noise through the second-order wave
+/// - waves: a narrow-band process with the spectrum of the second-order wave
 ///   filter h(s) = K_w s / (s^2 + 2 zeta omega s + omega^2) (the linear wave
 ///   model of marine guidance, peak of its spectrum exactly at the encounter
 ///   frequency omega, no mean), scaled to the RMS asked;
-/// - wind or current: a steady angle plus gusts, a first-order Gauss-Markov
-///   process of the RMS and time constant asked;
+/// - wind or current: a steady angle plus gusts with the spectrum of a
+///   first-order Gauss-Markov process of the RMS and time constant asked;
 /// - sensor noise: white, per control tick, on the measured heading and yaw rate.
 ///
-/// Each process is discretised exactly on a grid of h (the state transition
-/// and the discrete noise covariance of the continuous process, started in
-/// its stationary state) and interpolated linearly between the grid points, so
-/// that the ship's right-hand side reads a continuous function of time. Seeded:
-/// the same SeaState gives the same sample path, whatever the duration asked
-/// and whichever order the integrator evaluates times in (the path is drawn
-/// forward from t = 0 as far as it is read).
+/// Waves and gusts are each a sum of 128 sinusoids of equal amplitude, at
+/// frequencies drawn one in each slice of equal energy of the spectrum (up
+/// to 10 omega for the waves, 50 / tau for the gusts, 98.7 % of the
+/// variance; the amplitudes give the whole RMS asked), with seeded phases:
+/// as ship simulators commonly draw a sea. Such a path is smooth, so that
+/// the ship's right-hand side has no kink for the integrator to stop at. It
+/// is drawn on a grid of h (each component's phasor rotated a step at a
+/// time) and read as the cubic Hermite interpolant of the values and slopes
+/// there. Seeded: the same SeaState gives the same sample path, whatever the
+/// duration asked and whichever order the integrator evaluates times in (the
+/// path is drawn forward from t = 0 as far as it is read).
 
 #include <cstdint>
 #include <memory>
@@ -59,7 +63,8 @@ void set_sea_field(SeaState& s, const std::string& group, const std::string& key
 /// The sample path of a SeaState. All angles in radians.
 class Disturbance {
  public:
-  explicit Disturbance(const SeaState& s, double h = 0.05);
+  /// h: the grid of the waves' and gusts' Hermite interpolant [s].
+  explicit Disturbance(const SeaState& s, double h = 0.1);
   double total(double t) const { return wave(t) + wind(t); }
   double wave(double t) const;
   double wind(double t) const;  ///< steady + gusts
@@ -71,9 +76,11 @@ class Disturbance {
 
  private:
   struct Stream;
+  struct Harmonics;
   SeaState sea_;
   double h_;
-  std::shared_ptr<Stream> wave_, gust_, hnoise_, rnoise_;
+  std::shared_ptr<Harmonics> wave_, gust_;
+  std::shared_ptr<Stream> hnoise_, rnoise_;
 };
 
 }  // namespace nomoto

@@ -36,7 +36,7 @@ struct LoopOptions {
   double yaw_rate0_degps = 0.0;
   double setpoint_deg = std::numeric_limits<double>::quiet_NaN();  ///< default: heading0
   Switching switching = Switching::kSampled;
-  IntegratorOptions integrator;
+  IntegratorOptions integrator{IntegratorOptions::Method::kAuto};  ///< kAuto: closed_loop_method
   double max_yaw_rate_degps = rad_to_deg(kDivergedYawRateRadps);  ///< divergence guard
 };
 
@@ -45,6 +45,7 @@ struct LoopStats {
   long steps = 0;
   long rhs_evals = 0;
   long reinits = 0;
+  std::string integrator;  ///< the integrator's name ("CVODES Adams", "ARKODE ERK ...")
   std::vector<double> switch_times_s;  ///< rudder command changes (relay switches)
 };
 
@@ -53,6 +54,12 @@ struct LoopResult {
   LoopStats stats;
   std::vector<double> true_heading_deg;  ///< the ship's heading at each tick, before the sensors
 };
+
+/// The integrator a closed loop under `law` uses when told kAuto: ARKODE's
+/// ERK unless the law is a relay (CVODES Adams); `requested` otherwise. The
+/// processes' `nomoto run` passes the same choice to nomoto-ship, so that a
+/// lockstep run and the in-process run integrate alike.
+IntegratorOptions::Method closed_loop_method(const Law& law, IntegratorOptions::Method requested);
 
 /// Throws std::invalid_argument naming the option when the loop's options are
 /// out of range (dt <= 0, negative duration, non-finite heading or setpoint).

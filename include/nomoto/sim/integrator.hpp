@@ -29,8 +29,25 @@ class SolverError : public std::runtime_error {
 };
 
 struct IntegratorOptions {
-  enum class Method { kAdams, kBdf };
-  Method method = Method::kAdams;  ///< non-stiff Adams with fixed-point iteration, or BDF + dense Newton
+  /// CVODES's non-stiff Adams with fixed-point iteration, CVODES's BDF with
+  /// dense Newton, or ARKODE's explicit Runge-Kutta (ERKStep, Bogacki-Shampine
+  /// 3(2)): a one-step method, which carries nothing across a kink of the
+  /// input and so needs no restart there (a multistep method restarts at
+  /// order 1 at each one).
+  /// kAuto: the closed loop's choice, by measurement (bench/loop_bench, 1 h
+  /// of each law): ARKODE's ERK where the command changes at most ticks (a
+  /// PID: 3x faster than Adams, 72,000 kinks an hour; a dead band), CVODES
+  /// Adams for a relay and for a manoeuvre programme (a kink every few tens
+  /// of seconds: Adams 2.5x faster than ERK). See closed_loop_method.
+  enum class Method { kAdams, kBdf, kErk, kAuto };
+  Method method = Method::kAdams;
+  /// kErk's table: 3, Bogacki-Shampine 3(2) (4 stages, 3 new a step); 5,
+  /// Dormand-Prince 5(4) (7 stages, 6 new). By measurement (bench/loop_bench,
+  /// 1 h PID): calm, 3 is 1.4x faster (63 ms against 88; both within 1e-7
+  /// deg of the RK4 reference); in a seaway, 5 is (108 ms against 170: the
+  /// waves' higher frequencies cut 3's steps at these tolerances). The ship
+  /// simulator takes 5 where the sea moves.
+  int erk_order = 3;
   double rtol = 1e-8;
   double atol = 1e-10;
   long max_steps = 200000;  ///< CVodeSetMaxNumSteps per call
@@ -64,25 +81,56 @@ class OdeSystem {
   }
 };
 
-class Integrator {
+/// What a simulation asks of an integrator: CVODES (Integrator) or ARKODE's
+/// explicit Runge-Kutta (make_stepper with Method::kErk).
+class Stepper {
+ public:
+  virtual ~Stepper() = default;
+  /// (Re)starts the integration at (t0, y0), roots re-armed.
+  virtual void reinit(double t0, const double* y0) = 0;
+  /// The solver will not step past tstop (a kink or discontinuity of the
+  /// input). It persists across reinit().
+  virtual void set_stop_time(double tstop) = 0;
+  /// Lifts the stop time (SUNDIALS 6 cannot clear one: a far one stands in).
+  virtual void clear_stop_time() = 0;
+  enum class Result { kReached, kRoot, kStopTime };
+  /// Integrates towards tout (steps past it and interpolates, unless a stop
+  /// time holds it); writes y at the returned time into y and that time into t.
+  virtual Result advance(double tout, double* y, double* t) = 0;
+  virtual long num_steps() const = 0;
+  virtual long num_rhs_evals() const = 0;
+  virtual long num_reinits() const = 0;
+  /// A one-step method: at a stop time it holds the exact state and no
+  /// history, so a kink of a continuous input there needs no reinit().
+  virtual bool one_step() const = 0;
+  /// "CVODES Adams", "CVODES BDF", "ARKODE ERK Bogacki-Shampine 3(2)", "ARKODE ERK Dormand-Prince 5(4)".
+  virtual std::string name() const = 0;
+};
+
+/// "adams", "bdf", "erk", "auto"; parse_method throws std::invalid_argument
+/// naming the choices.
+const char* method_name(IntegratorOptions::Method m);
+IntegratorOptions::Method parse_method(const std::string& name);
+
+/// The integrator `options.method` names (not kAuto: resolved by the caller), for `system` of size n.
+std::unique_ptr<Stepper> make_stepper(OdeSystem& system, int n, const IntegratorOptions& options);
+
+class Integrator final : public Stepper {
  public:
   Integrator(OdeSystem& system, int n, const IntegratorOptions& options = {});
-  ~Integrator();
+  ~Integrator() override;
   Integrator(const Integrator&) = delete;
   Integrator& operator=(const Integrator&) = delete;
 
   /// (Re)starts the integration at (t0, y0): CVodeReInit, roots re-armed.
-  void reinit(double t0, const double* y0);
-  /// The solver will not step past tstop (a kink or discontinuity of the
-  /// input). It persists across reinit().
-  void set_stop_time(double tstop);
-  /// Lifts the stop time (SUNDIALS 6 cannot clear one: a far one stands in).
-  void clear_stop_time();
-
-  enum class Result { kReached, kRoot, kStopTime };
+  void reinit(double t0, const double* y0) override;
+  void set_stop_time(double tstop) override;
+  void clear_stop_time() override;
   /// Integrates towards tout (CV_NORMAL: steps past it and interpolates);
   /// writes y at the returned time into y and that time into t.
-  Result advance(double tout, double* y, double* t);
+  Result advance(double tout, double* y, double* t) override;
+  bool one_step() const override { return false; }
+  std::string name() const override;
   /// The same for outputs many to a step (a recording's samples): the solver
   /// steps (CV_ONE_STEP) until a step ends at or past tout, and y there is
   /// the cubic Hermite interpolant on that step (its ends' values and slopes
@@ -114,9 +162,9 @@ class Integrator {
   int num_sensitivities() const { return ns_; }
 
   int size() const { return n_; }
-  long num_steps() const;
-  long num_rhs_evals() const;
-  long num_reinits() const { return reinits_; }
+  long num_steps() const override;
+  long num_rhs_evals() const override;
+  long num_reinits() const override { return reinits_; }
   double last_time() const { return t_; }
 
  private:

@@ -61,7 +61,8 @@ class ShipSimulator final : public OdeSystem {
   void set_rudder(std::shared_ptr<const RudderSource> rudder);
   /// Adds a seaway's equivalent rudder angle d(t) to delta in the ship's
   /// equation (null: calm). Set before start().
-  void set_disturbance(std::shared_ptr<const Disturbance> d) { disturbance_ = std::move(d); }
+  /// (With ARKODE's ERK, a moving sea takes the order-5 table.)
+  void set_disturbance(std::shared_ptr<const Disturbance> d);
   /// Called at a relay switch with the switch time; it must call set_rudder().
   using SwitchHandler = std::function<void(double t)>;
   void on_switch(SwitchHandler h) { on_switch_ = std::move(h); }
@@ -74,6 +75,8 @@ class ShipSimulator final : public OdeSystem {
   long num_steps() const { return steps_ + integrator_->num_steps(); }
   long num_rhs_evals() const { return rhs_ + integrator_->num_rhs_evals(); }
   long num_reinits() const { return integrator_->num_reinits(); }
+  /// The integrator's name ("CVODES Adams", "ARKODE ERK ...").
+  std::string integrator_name() const { return integrator_->name(); }
   double max_yaw_rate_radps = kDivergedYawRateRadps;  ///< divergence guard
 
   // OdeSystem
@@ -95,7 +98,9 @@ class ShipSimulator final : public OdeSystem {
   std::shared_ptr<const RudderSource> rudder_;
   std::shared_ptr<const Disturbance> disturbance_;
   double delta(double t) const { return rudder_->angle(t) + (disturbance_ ? disturbance_->total(t) : 0.0); }
-  std::unique_ptr<Integrator> integrator_;
+  IntegratorOptions options_;
+  std::unique_ptr<Stepper> integrator_;
+  bool exact_ = false;  ///< the one-step integrator holds exactly the state at state_.t (no restart needed there)
   std::vector<double> y_;
   ShipState state_;
   SwitchHandler on_switch_;
