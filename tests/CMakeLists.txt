@@ -14,6 +14,7 @@ function(nomoto_test name label)
 endfunction()
 
 nomoto_test(model_test unit)
+nomoto_test(csv_test unit)
 nomoto_test(ship_test unit)
 nomoto_test(gear_test unit)
 nomoto_test(laws_test unit)
