@@ -153,6 +153,9 @@ target_include_directories(nomoto_lcm PUBLIC
   $<BUILD_INTERFACE:${LCM_INCLUDE_DIR}>)
 target_link_libraries(nomoto_lcm PUBLIC ${LCM_LIBRARY})
 
+# (`pip install .`: the library and the extension only, not the CLI, the
+# processes, their man pages and the install of a C++ user's files)
+if(NOT SKBUILD)
 # --- the CLI and the processes ---------------------------------------------
 add_library(nomoto_cli_common STATIC apps/cli_common.cpp apps/processes.cpp apps/verb.cpp apps/plot.cpp
   apps/progress.cpp)
@@ -215,6 +218,44 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/nomotoConfigVersion
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/nomotoConfig.cmake
   ${CMAKE_CURRENT_BINARY_DIR}/nomotoConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/nomoto)
+endif()
+
+# The Python extension (nanobind from the Python that builds it: the venv of
+# scripts/python-env, or scikit-build-core's for `pip install .`), linking
+# the library's parts; the package's Python files beside it in
+# BUILD/python/nomoto, so that the tests import the build's package.
+set(NOMOTO_PYTHON AUTO CACHE STRING "Build the Python extension: ON, OFF, or AUTO (when nanobind is found)")
+if(NOT NOMOTO_PYTHON STREQUAL "OFF")
+  find_package(Python 3.8 COMPONENTS Interpreter Development.Module)
+  if(Python_FOUND)
+    execute_process(COMMAND "${Python_EXECUTABLE}" -m nanobind --cmake_dir
+                    OUTPUT_STRIP_TRAILING_WHITESPACE OUTPUT_VARIABLE nanobind_ROOT ERROR_QUIET)
+  endif()
+  if(nanobind_ROOT)
+    find_package(nanobind CONFIG)
+  endif()
+  if(nanobind_FOUND)
+    nanobind_add_module(_nomoto NB_STATIC python/src/nomoto_module.cpp)
+    target_link_libraries(_nomoto PRIVATE nomoto nomoto_lcm nlohmann_json::nlohmann_json)
+    set(pkg ${CMAKE_BINARY_DIR}/python/nomoto)
+    set_target_properties(_nomoto PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${pkg})
+    file(GLOB NOMOTO_PY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/nomoto/*.py
+         ${CMAKE_CURRENT_SOURCE_DIR}/python/nomoto/*.pyi ${CMAKE_CURRENT_SOURCE_DIR}/python/nomoto/py.typed)
+    foreach(f ${NOMOTO_PY_SOURCES})
+      get_filename_component(n ${f} NAME)
+      configure_file(${f} ${pkg}/${n} COPYONLY)
+    endforeach()
+    if(SKBUILD)  # the wheel: the extension and the library's parts in the package, found by $ORIGIN
+      set_target_properties(_nomoto ${NOMOTO_PARTS} PROPERTIES INSTALL_RPATH "$ORIGIN")
+      install(TARGETS _nomoto ${NOMOTO_PARTS} LIBRARY DESTINATION nomoto)
+    endif()
+    message(STATUS "nomoto: the Python extension, with ${Python_EXECUTABLE}")
+  elseif(NOMOTO_PYTHON STREQUAL "ON")
+    message(FATAL_ERROR "NOMOTO_PYTHON=ON: nanobind not found for ${Python_EXECUTABLE} (scripts/python-env installs it)")
+  else()
+    message(STATUS "nomoto: no Python extension (nanobind not found; scripts/build uses the venv's Python)")
+  endif()
+endif()
 
 if(NOMOTO_BUILD_TESTS)
   enable_testing()

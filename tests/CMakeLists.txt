@@ -138,3 +138,13 @@ nomoto_test(plugin_test unit)
 add_dependencies(plugin_test nomoto_example_wave_yaw nomoto_test_old_abi nomoto_test_not_a_plugin)
 target_compile_definitions(plugin_test PRIVATE NOMOTO_WAVE_PLUGIN="$<TARGET_FILE:nomoto_example_wave_yaw>"
   NOMOTO_OLD_ABI_PLUGIN="$<TARGET_FILE:nomoto_test_old_abi>" NOMOTO_NOT_A_PLUGIN="$<TARGET_FILE:nomoto_test_not_a_plugin>")
+
+# The Python package (python/nomoto, the extension built above) against the
+# CLI, and its studies on a real Dask LocalCluster: pytest in the venv of
+# scripts/python-env, importing the build's package.
+if(TARGET _nomoto)
+  add_test(NAME Python.PackageAgreesWithTheCliAndStudiesRunOnDask
+           COMMAND sh -c "exec \"$(${PROJECT_SOURCE_DIR}/scripts/python-env)\" -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python")
+  set_tests_properties(Python.PackageAgreesWithTheCliAndStudiesRunOnDask PROPERTIES LABELS python TIMEOUT 600
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;NOMOTO_CLI=$<TARGET_FILE:nomoto_cli>;NOMOTO_SHIPS_DIR=${PROJECT_SOURCE_DIR}/ships")
+endif()

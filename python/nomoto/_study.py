@@ -1,0 +1,95 @@
+"""Studies: a grid of closed-loop runs (ship x law x sea state x speed x
+seed), each task one run with its inputs serialised, mapped over a
+``dask.distributed.Client`` (``client=None``: here, one after the other),
+returning a DataFrame of ``nomoto keep``'s metrics, one row per run. Seeds
+are explicit, so a study gives the same numbers on one machine and on forty;
+a worker lost mid-study costs its tasks a rerun on another (Dask's
+scheduler reschedules them), never a row.
+"""
+from __future__ import annotations
+
+import itertools
+import json
+from typing import Any, Iterable, Mapping, Sequence
+
+import pandas as pd
+
+from . import _nomoto
+
+_METRICS = ["rms_heading_deg", "max_heading_deg", "rms_rudder_deg", "reversals_per_min", "rudder_travel_deg_per_h",
+            "rate_limited_frac"]
+
+
+def _run_task(task: dict) -> dict:
+    """One run, in whichever process runs it (a Dask worker): its inputs in, its metrics out."""
+    from . import Ship  # (imported on the worker)
+    ship = Ship(**task["ship"])
+    law = dict(task["law"])
+    name = law.pop("law")
+    m = json.loads(_nomoto.keep_run(ship.build(), name, {k: float(v) for k, v in law.items()}, task["duration"],
+                                    task["dt"], task["setpoint"], task["skip"]))
+    return {**task["row"], **m}
+
+
+def _ship_dict(ship) -> dict:
+    return dict(path=ship.path, model=ship.model, params=dict(ship.params), sea=ship.sea, wind=ship.wind,
+                sensor_noise=ship.sensor_noise)
+
+
+def _sea_with_seed(sea: Any, seed: int) -> Any:
+    if sea is None:
+        return {"seed": seed}
+    if isinstance(sea, str):
+        items = [i for i in sea.split(",") if i and not i.startswith("seed=")]
+        return ",".join(items + [f"seed={seed}"])
+    d = dict(sea)
+    d["seed"] = seed
+    return d
+
+
+def _map(tasks: list[dict], client) -> list[dict]:
+    if client is None:
+        return [_run_task(t) for t in tasks]
+    futures = client.map(_run_task, tasks, pure=False)
+    return client.gather(futures)
+
+
+def study(ship, laws: Mapping[str, Mapping[str, Any]], seas: Mapping[str, Any] | None = None,
+          speeds: Sequence[float] | None = None, seeds: Iterable[int] = range(1, 9), duration: float = 3600.0,
+          dt: float = 0.1, setpoint: float = 0.0, skip: float = 60.0, client=None) -> pd.DataFrame:
+    """Every (law, sea, speed, seed) of the grid, one run each, on ``client``
+    (a ``dask.distributed.Client``; None: here): ``laws`` maps a name to the
+    law and its options (``{"pid": {"law": "pid", "kp": 1.5, "ki": 0.002,
+    "kd": 30}}``), ``seas`` a name to a seaway (a dict or the CLI's
+    ``"rms_deg=5,omega=0.6,zeta=0.1"``; None: the ship's own), ``speeds``
+    [m/s] replace the ship's (None: its own), ``seeds`` the sea's seeds.
+    One row per run: law, sea, speed_mps, seed and the metrics of ``nomoto
+    keep`` (its JSON's names)."""
+    seas = {"ship": ship.sea} if seas is None else dict(seas)
+    speed_list = [None] if speeds is None else list(speeds)
+    tasks = []
+    for (ln, law), (sn, sea), u, seed in itertools.product(laws.items(), seas.items(), speed_list, list(seeds)):
+        if "law" not in law:
+            raise ValueError(f"law '{ln}': give its 'law' (hysteresis, deadband, pid) and options")
+        s = ship.with_(sea=_sea_with_seed(sea, int(seed)))
+        if u is not None:
+            s = s.with_(params={**dict(s.params), "speed_mps": float(u)})
+        s.build()  # (a bad sea or speed fails here, before any task is sent)
+        tasks.append({"ship": _ship_dict(s), "law": dict(law), "duration": float(duration), "dt": float(dt),
+                      "setpoint": float(setpoint), "skip": float(skip),
+                      "row": {"law": ln, "sea": sn, "speed_mps": u if u is not None else s.build().speed_mps,
+                              "seed": int(seed)}})
+    rows = _map(tasks, client)
+    return pd.DataFrame(rows, columns=["law", "sea", "speed_mps", "seed"] + _METRICS)
+
+
+def _keep_rows(ship, laws, seeds: int, duration: float, dt: float, setpoint: float, skip: float, client) -> pd.DataFrame:
+    """nomoto keep's runs: the ship's sea, its seed and the seeds - 1 after it."""
+    first = _first_seed(ship)
+    df = study(ship, laws, seas={"ship": ship.sea}, seeds=range(first, first + seeds), duration=duration, dt=dt,
+               setpoint=setpoint, skip=skip, client=client)
+    return df.drop(columns=["sea", "speed_mps"])
+
+
+def _first_seed(ship) -> int:
+    return int(ship.build().sea_seed)
