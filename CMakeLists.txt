@@ -103,7 +103,8 @@ nomoto_part(diagnose USES ident SOURCES src/diagnose/ladder.cpp src/diagnose/pat
 nomoto_part(analysis USES ident sim SOURCES src/analysis/stability.cpp src/analysis/imo.cpp src/analysis/tune.cpp)
 nomoto_part(io USES model pilot PRIVATE_LIBS tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json SOURCES
   src/io/csv.cpp src/io/ship_file.cpp src/io/derivatives_file.cpp src/io/model_file.cpp src/io/nmea.cpp src/io/nmea_log.cpp)
-nomoto_part(report USES ident diagnose analysis sim io SOURCES src/report/json.cpp src/report/diagnosis_json.cpp)
+nomoto_part(report USES ident diagnose analysis sim io SOURCES src/report/json.cpp src/report/diagnosis_json.cpp
+  src/report/diagnosis_report.cpp src/report/plot.cpp)
 target_link_libraries(nomoto_report PUBLIC nlohmann_json::nlohmann_json)
 
 # The whole library for users: find_package(nomoto) + nomoto::nomoto.
@@ -157,7 +158,7 @@ target_link_libraries(nomoto_lcm PUBLIC ${LCM_LIBRARY})
 # processes, their man pages and the install of a C++ user's files)
 if(NOT SKBUILD)
 # --- the CLI and the processes ---------------------------------------------
-add_library(nomoto_cli_common STATIC apps/cli_common.cpp apps/processes.cpp apps/verb.cpp apps/plot.cpp
+add_library(nomoto_cli_common STATIC apps/cli_common.cpp apps/processes.cpp apps/verb.cpp
   apps/progress.cpp)
 target_link_libraries(nomoto_cli_common PUBLIC nomoto_lcm CLI11::CLI11)
 # a binary still in the build tree finds the clone's ship files by name (README, "Ship files")
@@ -168,7 +169,7 @@ target_compile_definitions(nomoto_cli_common PRIVATE NOMOTO_BUILD_TREE="${CMAKE_
 add_executable(nomoto_cli apps/nomoto_main.cpp apps/recordings.cpp
   apps/verbs/run.cpp apps/verbs/indices.cpp apps/verbs/zigzag.cpp apps/verbs/fit.cpp apps/verbs/freq.cpp
   apps/verbs/limit_cycle.cpp apps/verbs/lcm_tools.cpp apps/verbs/compare.cpp
-  apps/verbs/diagnose.cpp apps/verbs/diagnose_report.cpp apps/verbs/keep.cpp apps/verbs/stability.cpp
+  apps/verbs/diagnose.cpp apps/verbs/keep.cpp apps/verbs/stability.cpp
   apps/verbs/imo.cpp apps/verbs/tune.cpp)
 set_target_properties(nomoto_cli PROPERTIES OUTPUT_NAME nomoto)
 target_compile_definitions(nomoto_cli PRIVATE NOMOTO_VERSION="${PROJECT_VERSION}")
@@ -245,9 +246,11 @@ if(NOT NOMOTO_PYTHON STREQUAL "OFF")
       get_filename_component(n ${f} NAME)
       configure_file(${f} ${pkg}/${n} COPYONLY)
     endforeach()
+    file(WRITE ${pkg}/_build_paths.py "# the build tree's package: where the clone's ship files are\nSHIPS_DIR = \"${CMAKE_CURRENT_SOURCE_DIR}/ships\"\n")
     if(SKBUILD)  # the wheel: the extension and the library's parts in the package, found by $ORIGIN
       set_target_properties(_nomoto ${NOMOTO_PARTS} PROPERTIES INSTALL_RPATH "$ORIGIN")
       install(TARGETS _nomoto ${NOMOTO_PARTS} LIBRARY DESTINATION nomoto)
+      install(DIRECTORY ships/ DESTINATION nomoto/ships)  # (load_ship finds them by name)
     endif()
     message(STATUS "nomoto: the Python extension, with ${Python_EXECUTABLE}")
   elseif(NOMOTO_PYTHON STREQUAL "ON")

@@ -31,13 +31,6 @@ inline std::string flag_number(double v) {
 /// executable was installed in (PREFIX/bin/nomoto).
 std::string installed_ships_dir();
 
-/// A number in a table: a missing one (NaN) as a dash, an infinite one (a
-/// validation that diverged) as "inf".
-inline std::string cell(double v, int prec = 4) {
-  if (!std::isfinite(v)) return std::isinf(v) ? "inf" : "-";
-  return fmt(v, prec);
-}
-
 /// Where a bare ship file name is looked up after the working directory:
 /// installed_ships_dir(), and for a binary in its build tree the clone's ships/.
 std::vector<std::string> ship_search_dirs();

@@ -146,5 +146,5 @@ if(TARGET _nomoto)
   add_test(NAME Python.PackageAgreesWithTheCliAndStudiesRunOnDask
            COMMAND sh -c "exec \"$(${PROJECT_SOURCE_DIR}/scripts/python-env)\" -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python")
   set_tests_properties(Python.PackageAgreesWithTheCliAndStudiesRunOnDask PROPERTIES LABELS python TIMEOUT 600
-    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;NOMOTO_CLI=$<TARGET_FILE:nomoto_cli>;NOMOTO_SHIPS_DIR=${PROJECT_SOURCE_DIR}/ships")
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;NOMOTO_CLI=$<TARGET_FILE:nomoto_cli>")
 endif()

@@ -9,7 +9,7 @@
 #include <filesystem>
 #include <stdexcept>
 
-#include "../plot.hpp"
+#include "nomoto/report/plot.hpp"
 #include "../cli_common.hpp"
 #include "../recordings.hpp"
 #include "../verb.hpp"

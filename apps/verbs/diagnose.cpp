@@ -10,7 +10,7 @@
 #include "../recordings.hpp"
 #include "../progress.hpp"
 #include "../verb.hpp"
-#include "diagnose_report.hpp"
+#include "nomoto/report/diagnosis_report.hpp"
 #include "nomoto/diagnose/diagnose.hpp"
 #include "nomoto/report/diagnosis_json.hpp"
 #include "nomoto/report/json.hpp"

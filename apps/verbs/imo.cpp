@@ -9,7 +9,7 @@
 #include <stdexcept>
 
 #include "../cli_common.hpp"
-#include "../plot.hpp"
+#include "nomoto/report/plot.hpp"
 #include "../verb.hpp"
 #include "nomoto/analysis/imo.hpp"
 #include "nomoto/core/format.hpp"

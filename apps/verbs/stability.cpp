@@ -10,7 +10,7 @@
 #include <string>
 
 #include "../cli_common.hpp"
-#include "../plot.hpp"
+#include "nomoto/report/plot.hpp"
 #include "../verb.hpp"
 #include "nomoto/core/units.hpp"
 #include "nomoto/ident/limit_cycle.hpp"

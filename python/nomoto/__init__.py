@@ -23,7 +23,8 @@ import pandas as pd
 
 from . import _nomoto
 
-__all__ = ["Ship", "load_ship", "run", "read", "fit", "FitResult", "zigzag", "keep", "study"]
+__all__ = ["Ship", "load_ship", "run", "read", "convert", "fit", "FitResult", "zigzag", "diagnose", "Diagnosis",
+           "keep", "study"]
 __version__ = "0.1.0"
 
 _COLUMNS = ["t_s", "rudder_cmd_deg", "rudder_deg", "heading_deg", "yaw_rate_degps", "speed_mps",
@@ -81,12 +82,16 @@ class Ship:
 
 
 def _find_ship(path: str) -> str:
-    """A ship file by path, or by name among the clone's ships/ (as the CLI finds them)."""
+    """A ship file by path, or by name: in $NOMOTO_SHIPS_DIR, the installed
+    package's ships/, or (the build tree's package) the clone's ships/."""
     if not path or os.path.exists(path):
         return path
     here = os.path.dirname(os.path.abspath(__file__))
-    for d in (os.environ.get("NOMOTO_SHIPS_DIR", ""), os.path.join(here, "ships"),
-              os.path.join(here, "..", "..", "ships")):
+    try:  # (the build tree's package: the clone's ships/)
+        from ._build_paths import SHIPS_DIR as clone_ships
+    except ImportError:
+        clone_ships = ""
+    for d in (os.environ.get("NOMOTO_SHIPS_DIR", ""), os.path.join(here, "ships"), clone_ships):
         p = os.path.join(d, path) if d else ""
         if p and os.path.exists(p):
             return os.path.abspath(p)
@@ -192,6 +197,72 @@ def zigzag(frame: pd.DataFrame, name: str = "frame", length: float = math.nan, s
     """The zigzag analysis of one run (``nomoto zigzag``: Nomoto's eqs. 10-15),
     as the CLI's JSON; with ``length`` [m] and ``speed`` [m/s] also K' and T'."""
     return json.loads(_nomoto.zigzag(_columns_of(frame), name, float(length), float(speed)))
+
+
+def convert(log: str) -> list[pd.DataFrame]:
+    """A recording as its runs: an LCM log's ticks, a CSV or an NMEA 0183
+    log, one DataFrame each (``nomoto convert``; a log of one run gives one)."""
+    return [read(log)]
+
+
+class Diagnosis:
+    """A diagnosis (``nomoto diagnose``): ``missing_effects`` (accepted, in
+    order), the ``ladder`` of candidates as a DataFrame (model, the model it
+    extends, its validation error [deg], accepted, verdict), the ``final``
+    model (the JSON's: params, stderr, errors), ``unexplained`` (what the
+    final model leaves: periodic lines, windows, a residual above the
+    noise), the whole ``json`` (diagnosis.json) and ``write_report(dir)``."""
+
+    def __init__(self, handle: "_nomoto.Diagnosis"):
+        self._h = handle
+        self.json = json.loads(handle.json())
+
+    @property
+    def missing_effects(self) -> list[str]:
+        return list(self.json["missing_effects"])
+
+    @property
+    def final(self) -> dict:
+        return self.json["final"]
+
+    @property
+    def unexplained(self) -> list[dict]:
+        return list(self.json["unexplained"])
+
+    @property
+    def ladder(self) -> pd.DataFrame:
+        rows = [{"model": c["label"], "from": c.get("from"), "backward": c.get("backward", False),
+                 "validation_rms_heading_deg": c.get("validation_rms_heading_deg"),
+                 "rms_heading_deg": c.get("rms_heading_deg"), "accepted": c.get("accepted", False),
+                 "verdict": c.get("verdict", "")} for c in self.json["ladder"]]
+        return pd.DataFrame(rows, columns=["model", "from", "backward", "validation_rms_heading_deg",
+                                           "rms_heading_deg", "accepted", "verdict"])
+
+    def summary(self, length: float = math.nan, speed: float = math.nan) -> str:
+        """The CLI's text summary; with the ship's length [m] and speed [m/s] the nondimensional indices too."""
+        return self._h.summary(float(length), float(speed))
+
+    def write_report(self, dir: str, length: float = math.nan, speed: float = math.nan) -> str:
+        """DIR/diagnosis.json, DIR/report.html and its plots (gnuplot), as ``nomoto diagnose --out DIR``; the page's path."""
+        os.makedirs(dir, exist_ok=True)
+        with open(os.path.join(dir, "diagnosis.json"), "w") as f:
+            json.dump(self.json, f, indent=2)
+        return self._h.write_report(os.fspath(dir), float(length), float(speed))
+
+
+def diagnose(frames: pd.DataFrame | Sequence[pd.DataFrame], base: str = "nomoto1",
+             effects: Sequence[str] | None = None, branches: int = 2, in_sample: bool = False,
+             names: Sequence[str] | None = None) -> Diagnosis:
+    """The model ladder and the residual analysis over a campaign
+    (``nomoto diagnose``): from ``base``, each effect of ``effects`` (None:
+    every known one) tried, accepted on held-out validation; ``branches``
+    look-alike ties explored; ``in_sample`` for one recording. Releases the GIL."""
+    fs = _frames(frames)
+    nm = list(names) if names is not None else [f"frame{i}" for i in range(len(fs))]
+    if not 0 <= int(branches) <= 8:
+        raise ValueError(f"--branches {branches}: must be in [0, 8]")
+    h = _nomoto.diagnose([_columns_of(f) for f in fs], nm, base, list(effects or []), int(branches), bool(in_sample))
+    return Diagnosis(h)
 
 
 def keep(ship: Ship, laws: Mapping[str, Mapping[str, Any]], seeds: int = 10, duration: float = 3600.0,

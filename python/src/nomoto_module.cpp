@@ -10,6 +10,7 @@
 #include <nanobind/stl/map.h>
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/tuple.h>
+#include <nanobind/stl/unique_ptr.h>
 #include <nanobind/stl/vector.h>
 
 #include <cmath>
@@ -24,6 +25,9 @@
 #include "nomoto/io/ship_file.hpp"
 #include "nomoto/lcm/log.hpp"
 #include "nomoto/pilot/law_spec.hpp"
+#include "nomoto/diagnose/diagnose.hpp"
+#include "nomoto/report/diagnosis_json.hpp"
+#include "nomoto/report/diagnosis_report.hpp"
 #include "nomoto/report/json.hpp"
 #include "nomoto/sim/closed_loop.hpp"
 #include "nomoto/sim/keeping.hpp"
@@ -121,6 +125,12 @@ RunOutput run(const Ship& ship, const std::string& law, const std::map<std::stri
   return {columns_of(r.series), r.stats.integrator, r.stats.steps, r.stats.reinits};
 }
 
+/// A diagnosis and the campaign it was made of (for its report).
+struct DiagnosisHandle {
+  Diagnosis d;
+  std::vector<TimeSeries> files;
+};
+
 }  // namespace
 
 NB_MODULE(_nomoto, m) {
@@ -200,6 +210,40 @@ NB_MODULE(_nomoto, m) {
       },
       nb::arg("frame"), nb::arg("name"), nb::arg("length_m"), nb::arg("speed_mps"),
       "The zigzag analysis (nomoto zigzag, Nomoto eqs. 10-15); the CLI's JSON");
+
+  nb::class_<DiagnosisHandle>(m, "Diagnosis", "A diagnosis (nomoto diagnose)")
+      .def("json", [](const DiagnosisHandle& h) { return to_json(h.d).dump(); }, "the CLI's diagnosis.json")
+      .def("summary", [](const DiagnosisHandle& h, double L, double U) { return summary_text(h.d, L, U); },
+           nb::arg("length_m"), nb::arg("speed_mps"), "the CLI's text summary")
+      .def(
+          "write_report",
+          [](const DiagnosisHandle& h, const std::string& dir, double L, double U) {
+            return write_report(h.d, h.files, dir, L, U);
+          },
+          nb::arg("dir"), nb::arg("length_m"), nb::arg("speed_mps"), "DIR/report.html and its plots; the page's path");
+  m.def(
+      "diagnose",
+      [](const std::vector<std::map<std::string, std::vector<double>>>& frames, const std::vector<std::string>& names,
+         const std::string& base, const std::vector<std::string>& effects, int branches, bool in_sample) {
+        auto h = std::make_unique<DiagnosisHandle>();
+        for (size_t i = 0; i < frames.size(); ++i) h->files.push_back(series_of(frames[i], names.at(i)));
+        check_campaign(h->files);
+        if (h->files.size() < 2 && !in_sample)
+          throw std::invalid_argument(
+              "one recording: no manoeuvre can be held out, so the validation the rule judges on is impossible; give "
+              "two or more manoeuvres, or in_sample=True to judge this one on the fit's own error");
+        DiagnoseOptions o;
+        o.base = base;
+        o.effects = effects;
+        o.max_branches = branches;
+        {
+          nb::gil_scoped_release unlocked;
+          h->d = diagnose(h->files, o);
+        }
+        return h;
+      },
+      nb::arg("frames"), nb::arg("names"), nb::arg("base"), nb::arg("effects"), nb::arg("branches"), nb::arg("in_sample"),
+      "The model ladder and the residual analysis (nomoto diagnose)");
 
   m.def(
       "keep_run",

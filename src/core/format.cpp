@@ -1,5 +1,6 @@
 #include "nomoto/core/format.hpp"
 
+#include <cmath>
 #include <sstream>
 
 namespace nomoto {
@@ -9,6 +10,11 @@ std::string fmt(double v, int significant) {
   o.precision(significant);
   o << v;
   return o.str();
+}
+
+std::string cell(double v, int significant) {
+  if (!std::isfinite(v)) return std::isinf(v) ? "inf" : "-";
+  return fmt(v, significant);
 }
 
 }  // namespace nomoto

@@ -22,7 +22,7 @@ import pytest
 import nomoto
 
 CLI = os.environ["NOMOTO_CLI"]
-SHIPS = os.environ["NOMOTO_SHIPS_DIR"]
+SHIPS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "ships")
 FREIGHTER = os.path.join(SHIPS, "nomoto_freighter.toml")
 
 
@@ -184,3 +184,46 @@ def test_a_study_on_a_local_cluster_equals_keep_and_survives_a_killed_worker(tmp
     for name in SEAS:
         assert_rows_equal_keep(df, want[name], name)
     print(f"study of {len(df)} runs of 1800 s on 2 workers, one killed: {wall:.1f} s")
+
+
+def test_a_diagnosis_is_the_clis(tmp_path):
+    # the README's campaign: a residual helm of 0.8 deg on the Fig. 2 freighter, three zigzags
+    files = []
+    for d, psi, seed, name in [(10, 10, 1, "h10.csv"), (20, 20, 2, "h20.csv"), (15, 5, 3, "h15.csv")]:
+        cli("run", "--ship", FREIGHTER, "--model", "nomoto2+rudder_bias", "--param", "rudder_bias.bias_deg=0.8",
+            "--law", "hysteresis", "--delta", str(d), "--psi", str(psi), "--duration", "500", "--heading-noise",
+            "0.05", "--yaw-rate-noise", "0.02", "--seed", str(seed), "--csv", str(tmp_path / name))
+        files.append(str(tmp_path / name))
+    cli("diagnose", *files, "--out", str(tmp_path / "diag"))
+    want = json.loads((tmp_path / "diag" / "diagnosis.json").read_text())
+    d = nomoto.diagnose([nomoto.read(f) for f in files], names=files)
+    assert d.missing_effects == want["missing_effects"] == ["rudder_bias", "second_order"]
+    assert d.final["label"] == want["final"]["label"]
+    for block, ps in want["final"]["params"].items():
+        for name, v in ps.items():
+            assert d.final["params"][block][name] == pytest.approx(v, rel=1e-9), f"{block}.{name}"
+    assert d.final["validation_rms_heading_deg"] == pytest.approx(want["final"]["validation_rms_heading_deg"], rel=1e-9)
+    assert len(d.ladder) == len(want["ladder"])
+    for row, c in zip(d.ladder.itertuples(), want["ladder"]):
+        assert row.model == c["label"] and row.verdict == c.get("verdict", "")
+    assert d.unexplained == want["unexplained"]
+    page = d.write_report(tmp_path / "py")
+    assert os.path.exists(page) and "rudder_bias" in open(page).read()
+    assert "missing effects: rudder_bias, second_order" in d.summary()
+    with pytest.raises(ValueError, match="one recording"):
+        nomoto.diagnose(nomoto.read(files[0]))
+
+
+def test_the_example_notebook_runs(tmp_path):
+    # examples/python/diagnose_a_hidden_effect.ipynb, executed by nbclient in
+    # a real Jupyter kernel (ipykernel), so that it never rots
+    import nbformat
+    from nbclient import NotebookClient
+    here = os.path.dirname(os.path.abspath(__file__))
+    path = os.path.join(here, "..", "..", "examples", "python", "diagnose_a_hidden_effect.ipynb")
+    nb = nbformat.read(path, as_version=4)
+    NotebookClient(nb, timeout=300, kernel_name="python3", resources={"metadata": {"path": str(tmp_path)}}).execute()
+    outputs = "".join(o.get("text", "") for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", []))
+    assert "missing effects: ['rudder_bias', 'second_order']" in outputs
+    images = [o for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", []) if "image/png" in o.get("data", {})]
+    assert len(images) == 2  # the campaign's headings and the error falling along the ladder

@@ -7,7 +7,7 @@
 #include "nomoto/diagnose/diagnose.hpp"
 #include "nomoto/model/time_series.hpp"
 
-namespace nomoto::cli {
+namespace nomoto {
 
 /// Writes DIR/report.html and its PNGs; returns the page's path. Throws
 /// std::runtime_error naming a file that cannot be written; a plot gnuplot
@@ -24,4 +24,4 @@ std::string summary_text(const Diagnosis& d, double length_m = NAN, double speed
 /// (T1', T2', T3') where the length and speed are given.
 std::vector<std::string> in_words(const Diagnosis& d, double length_m = NAN, double speed_mps = NAN);
 
-}  // namespace nomoto::cli
+}  // namespace nomoto

@@ -1,9 +1,9 @@
-#include "plot.hpp"
+#include "nomoto/report/plot.hpp"
 
 #include <cstdio>
 #include <sstream>
 
-namespace nomoto::cli {
+namespace nomoto {
 
 Gnuplot::Gnuplot(const std::string& output, int width, int height) : output_(output) {
   std::ostringstream o;
@@ -49,4 +49,4 @@ bool Gnuplot::run() const {
   return true;
 }
 
-}  // namespace nomoto::cli
+}  // namespace nomoto

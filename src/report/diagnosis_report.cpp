@@ -1,5 +1,5 @@
 // DIR/report.html: what the diagnosis found, with plots rendered by gnuplot.
-#include "diagnose_report.hpp"
+#include "nomoto/report/diagnosis_report.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -8,12 +8,11 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "../cli_common.hpp"
-#include "../plot.hpp"
+#include "nomoto/report/plot.hpp"
 #include "nomoto/core/format.hpp"
 #include "nomoto/ident/fit.hpp"
 
-namespace nomoto::cli {
+namespace nomoto {
 namespace {
 
 
@@ -400,4 +399,4 @@ std::string write_report(const Diagnosis& d, const std::vector<TimeSeries>& file
   return path;
 }
 
-}  // namespace nomoto::cli
+}  // namespace nomoto

@@ -1,11 +1,12 @@
 #pragma once
-// A small gnuplot driver for the CLI's plots: the data go inline as gnuplot
-// datablocks and the script through a pipe to gnuplot's stdin, so a plot
+// A small gnuplot driver for the plots (the CLI's and the diagnosis
+// report's): the data go inline as gnuplot datablocks and the script through
+// a pipe to gnuplot's stdin, so a plot
 // leaves no file behind but the picture; every path is quoted for gnuplot.
 #include <string>
 #include <vector>
 
-namespace nomoto::cli {
+namespace nomoto {
 
 class Gnuplot {
  public:
@@ -26,4 +27,4 @@ class Gnuplot {
   std::string script_;
 };
 
-}  // namespace nomoto::cli
+}  // namespace nomoto
