@@ -246,11 +246,15 @@ if(NOT NOMOTO_PYTHON STREQUAL "OFF")
       get_filename_component(n ${f} NAME)
       configure_file(${f} ${pkg}/${n} COPYONLY)
     endforeach()
+    # the extension's type stubs (nanobind's stubgen) and the PEP 561 marker, for editors
+    nanobind_add_stub(_nomoto_stub MODULE nomoto._nomoto OUTPUT ${pkg}/_nomoto.pyi PYTHON_PATH ${CMAKE_BINARY_DIR}/python
+                      MARKER_FILE ${pkg}/py.typed DEPENDS _nomoto)
     file(WRITE ${pkg}/_build_paths.py "# the build tree's package: where the clone's ship files are\nSHIPS_DIR = \"${CMAKE_CURRENT_SOURCE_DIR}/ships\"\n")
     if(SKBUILD)  # the wheel: the extension and the library's parts in the package, found by $ORIGIN
       set_target_properties(_nomoto ${NOMOTO_PARTS} PROPERTIES INSTALL_RPATH "$ORIGIN")
       install(TARGETS _nomoto ${NOMOTO_PARTS} LIBRARY DESTINATION nomoto)
       install(DIRECTORY ships/ DESTINATION nomoto/ships)  # (load_ship finds them by name)
+      install(FILES ${pkg}/_nomoto.pyi ${pkg}/py.typed DESTINATION nomoto)
     endif()
     message(STATUS "nomoto: the Python extension, with ${Python_EXECUTABLE}")
   elseif(NOMOTO_PYTHON STREQUAL "ON")
