@@ -24,7 +24,7 @@ import pandas as pd
 from . import _nomoto
 
 __all__ = ["Ship", "load_ship", "run", "read", "convert", "fit", "FitResult", "zigzag", "diagnose", "Diagnosis",
-           "keep", "study"]
+           "keep", "study", "study_diagnoses"]
 __version__ = "0.1.0"
 
 _COLUMNS = ["t_s", "rudder_cmd_deg", "rudder_deg", "heading_deg", "yaw_rate_degps", "speed_mps",
@@ -200,9 +200,10 @@ def zigzag(frame: pd.DataFrame, name: str = "frame", length: float = math.nan, s
 
 
 def convert(log: str) -> list[pd.DataFrame]:
-    """A recording as its runs: an LCM log's ticks, a CSV or an NMEA 0183
-    log, one DataFrame each (``nomoto convert``; a log of one run gives one)."""
-    return [read(log)]
+    """A recording as its runs, one DataFrame each (``nomoto convert``): an
+    LCM log holds one run per ship process (a restarted ship begins a new
+    one); a CSV or an NMEA 0183 log is one run."""
+    return [_frame(c) for c in _nomoto.convert(os.fspath(log))]
 
 
 class Diagnosis:
@@ -276,4 +277,4 @@ def keep(ship: Ship, laws: Mapping[str, Mapping[str, Any]], seeds: int = 10, dur
     return _keep_rows(ship, laws, seeds, duration, dt, setpoint, skip, client=None)
 
 
-from ._study import study  # noqa: E402  (a grid of runs on Dask)
+from ._study import study, study_diagnoses  # noqa: E402  (grids of runs, and campaigns, on Dask)

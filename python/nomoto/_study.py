@@ -1,5 +1,6 @@
 """Studies: a grid of closed-loop runs (ship x law x sea state x speed x
-seed), each task one run with its inputs serialised, mapped over a
+seed), or a fleet's campaigns each diagnosed (study_diagnoses), each task
+one run or one diagnosis with its inputs serialised, mapped over a
 ``dask.distributed.Client`` (``client=None``: here, one after the other),
 returning a DataFrame of ``nomoto keep``'s metrics, one row per run. Seeds
 are explicit, so a study gives the same numbers on one machine and on forty;
@@ -81,6 +82,39 @@ def study(ship, laws: Mapping[str, Mapping[str, Any]], seas: Mapping[str, Any] |
                               "seed": int(seed)}})
     rows = _map(tasks, client)
     return pd.DataFrame(rows, columns=["law", "sea", "speed_mps", "seed"] + _METRICS)
+
+
+def _diagnose_task(task: dict) -> dict:
+    """One campaign's diagnosis, in whichever process runs it."""
+    h = _nomoto.diagnose(task["frames"], task["names"], task["base"], task["effects"], task["branches"], False)
+    d = json.loads(h.json())
+    final = d["final"]
+    return {"campaign": task["campaign"], "missing_effects": ",".join(d["missing_effects"]),
+            "final": final["label"], "validation_rms_heading_deg": final.get("validation_rms_heading_deg"),
+            "rms_heading_deg": final.get("rms_heading_deg"), "noise_deg": d.get("noise_deg"),
+            "unexplained": len(d["unexplained"]), "fits": d.get("fits")}
+
+
+def study_diagnoses(campaigns: Mapping[str, Sequence[Any]], base: str = "nomoto1",
+                    effects: Sequence[str] | None = None, branches: int = 2, client=None) -> pd.DataFrame:
+    """One diagnosis per campaign (a fleet's trial logs), each a task on
+    ``client`` (None: here): ``campaigns`` maps a name to its recordings
+    (paths, read here, or DataFrames). One row per campaign: the effects
+    named (``missing_effects``, comma-separated), the final model, its
+    held-out and in-sample errors [deg], the heading noise [deg], how many
+    findings it leaves unexplained and the fits it took."""
+    from . import _columns_of, read
+    tasks = []
+    for name, recs in campaigns.items():
+        frames = [read(r) if isinstance(r, (str, bytes)) or hasattr(r, "__fspath__") else r for r in recs]
+        names = [str(r) if not isinstance(r, pd.DataFrame) else f"{name}[{i}]" for i, r in enumerate(recs)]
+        tasks.append({"campaign": name, "frames": [_columns_of(f) for f in frames], "names": names, "base": base,
+                      "effects": list(effects or []), "branches": int(branches)})
+    if client is None:
+        rows = [_diagnose_task(t) for t in tasks]
+    else:
+        rows = client.gather(client.map(_diagnose_task, tasks, pure=False))
+    return pd.DataFrame(rows)
 
 
 def _keep_rows(ship, laws, seeds: int, duration: float, dt: float, setpoint: float, skip: float, client) -> pd.DataFrame:

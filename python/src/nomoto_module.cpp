@@ -180,6 +180,24 @@ NB_MODULE(_nomoto, m) {
       nb::arg("path"), "A CSV, an LCM log or an NMEA 0183 log, as the analysis verbs read it");
 
   m.def(
+      "convert",
+      [](const std::string& path) {
+        std::vector<TimeSeries> runs;
+        {
+          nb::gil_scoped_release unlocked;
+          if (is_lcm_log(path)) {
+            for (auto& r : read_lcm_runs(path)) runs.push_back(std::move(r.series));
+          } else {
+            runs.push_back(read_series(path));
+          }
+        }
+        std::vector<Columns> out;
+        for (const auto& ts : runs) out.push_back(columns_of(ts));
+        return out;
+      },
+      nb::arg("path"), "A recording's runs, one series each (nomoto convert): an LCM log's runs, a CSV's or NMEA log's one");
+
+  m.def(
       "fit",
       [](const std::vector<std::map<std::string, std::vector<double>>>& frames, const std::vector<std::string>& names,
          const std::string& model, const std::vector<std::string>& fixed, const std::string& shooting, double segment_s) {

@@ -227,3 +227,48 @@ def test_the_example_notebook_runs(tmp_path):
     assert "missing effects: ['rudder_bias', 'second_order']" in outputs
     images = [o for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", []) if "image/png" in o.get("data", {})]
     assert len(images) == 2  # the campaign's headings and the error falling along the ladder
+
+
+def test_convert_gives_the_runs_of_an_lcm_log_as_the_cli_does(tmp_path):
+    # a lockstep run of the real processes over LCM (in a private network
+    # namespace, scripts/netns-run), recorded by nomoto-record
+    netns = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts", "netns-run")
+    log = tmp_path / "run.lcmlog"
+    p = subprocess.run([netns, CLI, "run", "--processes", "--clock", "lockstep", "--ship", FREIGHTER, "--law", "pid",
+                        "--setpoint", "10", "--kp", "1.5", "--ki", "0.002", "--kd", "30", "--duration", "60",
+                        "--record", str(log)], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    cli("convert", str(log), "--csv", str(tmp_path / "run.csv"))
+    runs = nomoto.convert(log)
+    assert len(runs) == 1 and len(runs[0]) == 601
+    assert as_csv(runs[0]) == (tmp_path / "run.csv").read_text()
+    assert as_csv(nomoto.read(log)) == (tmp_path / "run.csv").read_text()
+
+
+def test_a_fleets_campaigns_are_diagnosed_on_dask(tmp_path):
+    from dask.distributed import Client, LocalCluster
+    campaigns = {}
+    for name, model, param in [("helm", "nomoto2+rudder_bias", "rudder_bias.bias_deg=0.8"),
+                               ("clean", "nomoto2", "nomoto2.K=0.09")]:
+        files = []
+        for d, psi, seed in [(10, 10, 1), (20, 20, 2), (15, 5, 3)]:
+            f = tmp_path / f"{name}{d}.csv"
+            cli("run", "--ship", FREIGHTER, "--model", model, "--param", param, "--law", "hysteresis", "--delta",
+                str(d), "--psi", str(psi), "--duration", "500", "--heading-noise", "0.05", "--yaw-rate-noise", "0.02",
+                "--seed", str(seed), "--csv", str(f))
+            files.append(str(f))
+        campaigns[name] = files
+    here = nomoto.study_diagnoses(campaigns)
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+                      host="127.0.0.1") as cluster, Client(cluster) as client:
+        there = nomoto.study_diagnoses(campaigns, client=client)
+    pd.testing.assert_frame_equal(here, there)
+    row = here.set_index("campaign")
+    assert row.loc["helm", "missing_effects"] == "rudder_bias,second_order"
+    assert row.loc["clean", "missing_effects"] == "second_order"
+    for name, files in campaigns.items():
+        cli("diagnose", *files, "--out", str(tmp_path / name))
+        want = json.loads((tmp_path / name / "diagnosis.json").read_text())
+        assert row.loc[name, "final"] == want["final"]["label"]
+        assert row.loc[name, "validation_rms_heading_deg"] == pytest.approx(
+            want["final"]["validation_rms_heading_deg"], rel=1e-9)
