@@ -100,7 +100,8 @@ nomoto_part(ident USES model sim SOURCES
   src/ident/limit_cycle.cpp src/ident/least_squares.cpp src/ident/compare.cpp src/ident/recording_check.cpp)
 target_link_libraries(nomoto_ident PUBLIC Eigen3::Eigen)  # least_squares.hpp speaks Eigen
 nomoto_part(diagnose USES ident SOURCES src/diagnose/ladder.cpp src/diagnose/paths.cpp src/diagnose/campaign.cpp src/diagnose/candidates.cpp src/diagnose/rule.cpp src/diagnose/verdicts.cpp src/diagnose/residuals.cpp)
-nomoto_part(analysis USES ident sim SOURCES src/analysis/stability.cpp src/analysis/imo.cpp src/analysis/tune.cpp)
+nomoto_part(analysis USES ident sim SOURCES src/analysis/stability.cpp src/analysis/stability_report.cpp src/analysis/imo.cpp
+  src/analysis/tune.cpp)
 nomoto_part(io USES model pilot PRIVATE_LIBS tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json SOURCES
   src/io/csv.cpp src/io/ship_file.cpp src/io/derivatives_file.cpp src/io/model_file.cpp src/io/nmea.cpp src/io/nmea_log.cpp)
 nomoto_part(report USES ident diagnose analysis sim io SOURCES src/report/json.cpp src/report/diagnosis_json.cpp

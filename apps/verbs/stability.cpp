@@ -45,72 +45,39 @@ class StabilityVerb final : public Verb {
     const LawSpec spec = law_.spec();
     auto law = spec.make();
     const GearParams gear = effective_gear(ship);
-    double p = 0.0;
     // every registered law that splits into a linear part and an element
     // (Law::element; a relay beyond the gear's travel is clamped in the chain)
-    NonlinearLoop l;
+    StabilityReport rep;
     try {
-      l = with_law(loop_of_ship(ship, dt_, &p), *law);
+      rep = analyse_stability(ship, *law, dt_, offset_, duration_);
     } catch (const std::invalid_argument& ex) {
       throw CLI::ValidationError("--law", ex.what());
     }
-    const auto cycles = predict_cycles(l);
+    const auto& cycles = rep.cycles;
     FILE* out = json_ == "-" ? stderr : stdout;
     std::fprintf(out, "%s\nlaw %s; gear max %g deg, rate %g deg/s, backlash %g deg, lag %g s; control period %g s\n",
                  ship.describe().c_str(), spec.describe().c_str(), gear.max_deg, gear.rate_degps, gear.deadzone_deg,
                  gear.lag_s, dt_);
-    std::vector<std::string> notes;
-    if (p != 0)
-      notes.push_back("the ship's cubic yaw term is not in the linear part: the prediction uses its linear model");
     std::fprintf(out, "describing function (harmonic balance 1 + N(A, w) L(jw) = 0): %zu cycle%s\n", cycles.size(),
                  cycles.size() == 1 ? "" : "s");
-    nlohmann::json jc = nlohmann::json::array();
-    for (const auto& c : cycles) {
+    for (const auto& c : cycles)
       std::fprintf(out, "  heading amplitude %.3f deg, omega %.4f rad/s, period %.1f s, %s\n", c.amplitude_rad / kRad,
                    c.omega, c.period_s, c.stable ? "stable (a limit cycle)" : "unstable (a threshold)");
-      jc.push_back(to_json(c));
-    }
     if (cycles.empty()) std::fprintf(out, "  none predicted: the loop settles (or diverges)\n");
-    std::fflush(out);
-    const SimulationPlan plan = simulation_plan(cycles);
-    const double smallest_stable = plan.smallest_stable_deg;
-    const double offset = std::isfinite(offset_) ? offset_ : plan.offset_deg;
-    const double duration = std::isfinite(duration_) ? duration_ : plan.duration_s;
-    SimulatedOscillation sim = simulate_oscillation(ship, *law, dt_, offset, duration);
-    auto say = [&](double from, const SimulatedOscillation& so) {
-      std::fprintf(out, "simulated from %g deg off the course for %g s: ", from, duration);
+    for (const auto& [from, so] : rep.runs) {
+      std::fprintf(out, "simulated from %g deg off the course for %g s: ", from, rep.duration_s);
       if (std::isfinite(so.period_s))
         std::fprintf(out, "heading amplitude %.3f deg, period %.1f s\n", so.amplitude_deg, so.period_s);
       else
         std::fprintf(out, "no periodic oscillation (last 40 %%: %.4f deg half peak to peak)\n", so.amplitude_deg);
-    };
-    say(offset, sim);
-    double sim_offset = offset;
-    if (!std::isfinite(offset_) && smallest_stable == 0 && !std::isfinite(sim.period_s)) {
-      // nothing predicted and nothing from far off: a cycle may still live
-      // near the course (the loop's behaviour depends on where it starts)
-      const double near = std::max(1.5 * chain_threshold(l) / kRad, 0.5);
-      const SimulatedOscillation s2 = simulate_oscillation(ship, *law, dt_, near, duration);
-      say(near, s2);
-      if (std::isfinite(s2.period_s)) sim = s2, sim_offset = near;
     }
-    const Agreement agree = judge_prediction(cycles, sim);
-    if (!agree.agrees) {
-      std::fprintf(out, "WARNING: the prediction and the simulation disagree: %s\n", agree.reason.c_str());
+    if (!rep.agreement.agrees) {
+      std::fprintf(out, "WARNING: the prediction and the simulation disagree: %s\n", rep.agreement.reason.c_str());
       if (out != stderr) std::fprintf(stderr, "stability: warning: the prediction and the simulation disagree\n");
     }
-    for (const auto& n : notes) std::fprintf(out, "note: %s\n", n.c_str());
-    if (!plot_.empty()) nyquist(l, cycles);
-    if (!json_.empty()) {
-      nlohmann::json j;
-      j["law"] = spec.describe();
-      j["cycles"] = jc;
-      j["simulated"] = to_json(sim);
-      j["simulation"] = {{"offset_deg", sim_offset}, {"duration_s", duration}};
-      j["notes"] = notes;
-      j["agreement"] = to_json(agree);
-      write_json(j, json_);
-    }
+    for (const auto& n : rep.notes) std::fprintf(out, "note: %s\n", n.c_str());
+    if (!plot_.empty()) nyquist(rep.loop, cycles);
+    if (!json_.empty()) write_json(to_json(rep, spec.describe()), json_);
     return 0;
   }
 

@@ -23,8 +23,8 @@ import pandas as pd
 
 from . import _nomoto
 
-__all__ = ["Ship", "load_ship", "run", "read", "convert", "fit", "FitResult", "zigzag", "diagnose", "Diagnosis",
-           "keep", "study", "study_diagnoses"]
+__all__ = ["Ship", "load_ship", "run", "read", "convert", "fit", "FitResult", "compare", "zigzag", "diagnose", "Diagnosis",
+           "keep", "stability", "study", "study_diagnoses"]
 __version__ = "0.1.0"
 
 _COLUMNS = ["t_s", "rudder_cmd_deg", "rudder_deg", "heading_deg", "yaw_rate_degps", "speed_mps",
@@ -193,6 +193,16 @@ def fit(frames: pd.DataFrame | Sequence[pd.DataFrame], model: str = "nomoto1", f
     return FitResult(json.loads(j))
 
 
+def compare(model: str, frames: pd.DataFrame | Sequence[pd.DataFrame], names: Sequence[str] | None = None) -> dict:
+    """A fitted model (a fit's or a diagnosis's JSON, or a ship file) against
+    other recordings, its parameters fixed and each file's initial state
+    estimated (``nomoto compare``): whole-run and per-segment heading errors
+    [deg] and fit %, as the CLI's JSON. Releases the GIL."""
+    fs = _frames(frames)
+    nm = list(names) if names is not None else [f"frame{i}" for i in range(len(fs))]
+    return json.loads(_nomoto.compare(os.fspath(model), [_columns_of(f) for f in fs], nm))
+
+
 def zigzag(frame: pd.DataFrame, name: str = "frame", length: float = math.nan, speed: float = math.nan) -> dict:
     """The zigzag analysis of one run (``nomoto zigzag``: Nomoto's eqs. 10-15),
     as the CLI's JSON; with ``length`` [m] and ``speed`` [m/s] also K' and T'."""
@@ -264,6 +274,18 @@ def diagnose(frames: pd.DataFrame | Sequence[pd.DataFrame], base: str = "nomoto1
         raise ValueError(f"--branches {branches}: must be in [0, 8]")
     h = _nomoto.diagnose([_columns_of(f) for f in fs], nm, base, list(effects or []), int(branches), bool(in_sample))
     return Diagnosis(h)
+
+
+def stability(ship: Ship, law: str, dt: float = 0.1, offset: float = math.nan, duration: float = math.nan,
+              **options: float) -> dict:
+    """The loop's self-excited oscillations in calm water (``nomoto
+    stability``): the cycles the describing function predicts (heading
+    amplitude [deg], omega [rad/s], period [s], stable or a threshold), the
+    simulation beside them (from ``offset`` deg off the course for
+    ``duration`` s; NaN: the plan's) and whether they agree, as the CLI's
+    JSON. ``law`` and its options as in run(). Releases the GIL."""
+    return json.loads(_nomoto.stability(ship.build(), law, {k: float(v) for k, v in options.items()}, float(dt),
+                                        float(offset), float(duration)))
 
 
 def keep(ship: Ship, laws: Mapping[str, Mapping[str, Any]], seeds: int = 10, duration: float = 3600.0,

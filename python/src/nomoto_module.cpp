@@ -21,10 +21,13 @@
 #include <tuple>
 #include <vector>
 
+#include "nomoto/ident/compare.hpp"
 #include "nomoto/io/csv.hpp"
+#include "nomoto/io/model_file.hpp"
 #include "nomoto/io/ship_file.hpp"
 #include "nomoto/lcm/log.hpp"
 #include "nomoto/pilot/law_spec.hpp"
+#include "nomoto/analysis/stability.hpp"
 #include "nomoto/diagnose/diagnose.hpp"
 #include "nomoto/report/diagnosis_json.hpp"
 #include "nomoto/report/diagnosis_report.hpp"
@@ -220,6 +223,26 @@ NB_MODULE(_nomoto, m) {
       "An output-error fit (nomoto fit); the result as the CLI's JSON");
 
   m.def(
+      "compare",
+      [](const std::string& model_path, const std::vector<std::map<std::string, std::vector<double>>>& frames,
+         const std::vector<std::string>& names) {
+        const FittedModel fm = load_fitted_model(model_path);
+        std::vector<TimeSeries> files;
+        for (size_t i = 0; i < frames.size(); ++i) files.push_back(series_of(frames[i], names.at(i)));
+        Comparison c;
+        {
+          nb::gil_scoped_release unlocked;
+          c = compare_model(files, fm.spec, fm.params, fm.per_file);
+        }
+        if (!c.ok) throw std::runtime_error(model_path + " on these files: " + c.note);
+        nlohmann::json j = to_json(c);
+        j["source"] = to_json(fm, model_path);
+        return j.dump();
+      },
+      nb::arg("model"), nb::arg("frames"), nb::arg("names"),
+      "A fitted model (fit or diagnosis JSON, or a ship file) against recordings, parameters fixed (nomoto compare)");
+
+  m.def(
       "zigzag",
       [](const std::map<std::string, std::vector<double>>& frame, const std::string& name, double length_m,
          double speed_mps) {
@@ -262,6 +285,24 @@ NB_MODULE(_nomoto, m) {
       },
       nb::arg("frames"), nb::arg("names"), nb::arg("base"), nb::arg("effects"), nb::arg("branches"), nb::arg("in_sample"),
       "The model ladder and the residual analysis (nomoto diagnose)");
+
+  m.def(
+      "stability",
+      [](const Ship& ship, const std::string& law, const std::map<std::string, double>& values, double dt,
+         double offset_deg, double duration_s) {
+        LawSpec spec;
+        spec.law = law;
+        spec.values = values;
+        const auto l = spec.make();
+        StabilityReport r;
+        {
+          nb::gil_scoped_release unlocked;
+          r = analyse_stability(ship, *l, dt, offset_deg, duration_s);
+        }
+        return to_json(r, spec.describe()).dump();
+      },
+      nb::arg("ship"), nb::arg("law"), nb::arg("values"), nb::arg("dt"), nb::arg("offset_deg"), nb::arg("duration_s"),
+      "The loop's self-excited oscillations, predicted and simulated (nomoto stability); the CLI's JSON");
 
   m.def(
       "keep_run",

@@ -196,6 +196,19 @@ void write_json(const json& j, const std::string& out) {
   if (!f) throw std::runtime_error("cannot write " + out);
 }
 
+nlohmann::json to_json(const StabilityReport& r, const std::string& law) {
+  nlohmann::json jc = nlohmann::json::array();
+  for (const auto& c : r.cycles) jc.push_back(to_json(c));
+  nlohmann::json j;
+  j["law"] = law;
+  j["cycles"] = jc;
+  j["simulated"] = to_json(r.simulated);
+  j["simulation"] = {{"offset_deg", r.simulated_offset_deg}, {"duration_s", r.duration_s}};
+  j["notes"] = r.notes;
+  j["agreement"] = to_json(r.agreement);
+  return j;
+}
+
 nlohmann::json to_json(const KeepMetrics& m) {
   return {{"rms_heading_deg", m.rms_heading_deg},
           {"max_heading_deg", m.max_heading_deg},

@@ -272,3 +272,35 @@ def test_a_fleets_campaigns_are_diagnosed_on_dask(tmp_path):
         assert row.loc[name, "final"] == want["final"]["label"]
         assert row.loc[name, "validation_rms_heading_deg"] == pytest.approx(
             want["final"]["validation_rms_heading_deg"], rel=1e-9)
+
+
+def test_compare_is_the_clis(tmp_path):
+    cli("run", "--ship", FREIGHTER, "--law", "hysteresis", "--delta", "10", "--psi", "10", "--duration", "600",
+        "--heading-noise", "0.05", "--seed", "4", "--csv", str(tmp_path / "a.csv"))
+    cli("run", "--ship", FREIGHTER, "--law", "hysteresis", "--delta", "20", "--psi", "20", "--duration", "600",
+        "--heading-noise", "0.05", "--seed", "5", "--csv", str(tmp_path / "b.csv"))
+    cli("fit", str(tmp_path / "a.csv"), "--model", "nomoto2", "--json", str(tmp_path / "fit.json"))
+    cli("compare", str(tmp_path / "fit.json"), str(tmp_path / "b.csv"), "--json", str(tmp_path / "cmp.json"))
+    want = json.loads((tmp_path / "cmp.json").read_text())
+    got = nomoto.compare(tmp_path / "fit.json", nomoto.read(tmp_path / "b.csv"), names=[str(tmp_path / "b.csv")])
+    assert got["rms_heading_deg"] == pytest.approx(want["rms_heading_deg"], rel=1e-9)
+    assert [f["file"] for f in got["per_file"]] == [f["file"] for f in want["per_file"]]
+    assert got["per_file"][0]["fit_percent"] == pytest.approx(want["per_file"][0]["fit_percent"], rel=1e-9)
+    with pytest.raises(ValueError):
+        nomoto.compare(tmp_path / "none.json", nomoto.read(tmp_path / "b.csv"))
+
+
+@pytest.mark.parametrize("ship,law", [
+    ("nomoto_freighter.toml", {"law": "deadband", "band": 1, "gain": 3, "lowpass": 20}),
+    ("fujino_table2_unstable.toml", {"law": "hysteresis", "delta": 5, "psi": 1}),
+])
+def test_stability_is_the_clis(tmp_path, ship, law):
+    path = os.path.join(SHIPS, ship)
+    args = ["stability", "--ship", path, "--json", str(tmp_path / "st.json")]
+    for k, v in law.items():
+        args += [f"--{k}", str(v)]
+    cli(*args)
+    want = json.loads((tmp_path / "st.json").read_text())
+    opts = dict(law)
+    got = nomoto.stability(nomoto.load_ship(path), opts.pop("law"), **opts)
+    assert got == want

@@ -31,6 +31,7 @@
 #include <complex>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "nomoto/core/units.hpp"
@@ -119,6 +120,27 @@ struct Agreement {
   std::string reason;
 };
 Agreement judge_prediction(const std::vector<PredictedCycle>& cycles, const SimulatedOscillation& sim);
+
+/// The whole analysis of `nomoto stability`, in calm water: the loop of the
+/// ship (its linear model: a cubic yaw term is noted and left out) under the
+/// law, the cycles the describing function predicts, the simulation beside
+/// them (from offset_deg off the course for duration_s; NaN: the plan's; with
+/// neither a prediction nor an oscillation from the plan's offset, once more
+/// from 1.5 x the chain's threshold, since a cycle may live near the course),
+/// and the prediction judged against it. Throws std::invalid_argument for a
+/// law that does not split into an element and a linear part.
+struct StabilityReport {
+  NonlinearLoop loop;
+  std::vector<PredictedCycle> cycles;
+  /// Each simulation run, in order: its offset [deg] and what it gave.
+  std::vector<std::pair<double, SimulatedOscillation>> runs;
+  SimulatedOscillation simulated;  ///< the one judged
+  double simulated_offset_deg = NAN, duration_s = NAN;
+  Agreement agreement;
+  std::vector<std::string> notes;
+};
+StabilityReport analyse_stability(Ship ship, const Law& law, double dt, double offset_deg = NAN,
+                                  double duration_s = NAN);
 
 /// The measurement alone, of a heading series [deg] at times t [s].
 SimulatedOscillation measure_oscillation(const std::vector<double>& t, const std::vector<double>& psi_deg);

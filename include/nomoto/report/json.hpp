@@ -51,6 +51,9 @@ nlohmann::json nondimensional_json(const FitResult& f, double length_m, double s
 nlohmann::json to_json(const FittedModel& m, const std::string& path);
 /// Course keeping (keep): the metrics of one run or of their mean.
 nlohmann::json to_json(const KeepMetrics& m);
+/// `nomoto stability --json`: the law (in words), the predicted cycles, the
+/// simulation judged and where it started, the notes, the agreement.
+nlohmann::json to_json(const StabilityReport& r, const std::string& law);
 /// The loop's stability (stability): a predicted cycle, the simulated
 /// oscillation (period null where none), the agreement between them.
 nlohmann::json to_json(const PredictedCycle& c);
