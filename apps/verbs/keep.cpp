@@ -59,12 +59,7 @@ class KeepVerb final : public Verb {
       for (size_t j = 0; j < i; ++j)
         if (entries[i].name == entries[j].name)
           throw CLI::ValidationError("--compare", "two rows are named '" + entries[i].name + "'");
-    LoopOptions o;
-    o.dt = dt_;
-    o.duration_s = duration_;
-    o.heading0_deg = setpoint_;
-    o.setpoint_deg = setpoint_;
-    validate_loop_options(o);
+    const LoopOptions o = loop_options(dt_, duration_, setpoint_, setpoint_);
     const GearParams gear = effective_gear(ship);
 
     struct Job {

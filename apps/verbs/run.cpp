@@ -129,12 +129,7 @@ class RunVerb final : public Verb {
     if (from_ship) std::fprintf(stderr, "run: the ship file's [pilot]: %s\n", law.describe().c_str());
     const auto made = law.make();  // validate the law's options before starting anything
     warn_beyond_gear(law, gear);
-    LoopOptions lo;
-    lo.dt = dt_;
-    lo.duration_s = duration_;
-    lo.heading0_deg = heading0_;
-    lo.setpoint_deg = setpoint_;
-    validate_loop_options(lo);
+    loop_options(dt_, duration_, heading0_, setpoint_);  // (checked before anything starts)
     const auto num = flag_number;
     ProcessRun r;
     r.lcm_url = lcm_url_;
@@ -215,13 +210,8 @@ class RunVerb final : public Verb {
   int run_in_process() {
     // everything is checked before the first line of the report
     const Ship ship = ship_.build();
-    LoopOptions o;
-    o.dt = dt_;
-    o.duration_s = duration_;
-    o.heading0_deg = heading0_;
-    o.setpoint_deg = setpoint_;
+    LoopOptions o = loop_options(dt_, duration_, heading0_, setpoint_);
     o.switching = switching_ == "continuous" ? Switching::kContinuous : Switching::kSampled;
-    validate_loop_options(o);
     const GearParams gear = effective_gear(ship);
     bool from_ship = false;
     const LawSpec law = law_.resolve(ship, law_opt_->count() > 0, &from_ship);

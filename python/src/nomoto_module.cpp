@@ -101,21 +101,22 @@ TimeSeries series_of(const std::map<std::string, std::vector<double>>& cols, con
   return ts;
 }
 
+/// A law by name with its options (checked by make()).
+LawSpec law_spec(const std::string& law, const std::map<std::string, double>& values) {
+  LawSpec spec;
+  spec.law = law;
+  spec.values = values;
+  return spec;
+}
+
 /// The run's columns, its integrator's name, steps and re-initialisations.
 using RunOutput = std::tuple<Columns, std::string, long, long>;
 
 RunOutput run(const Ship& ship, const std::string& law, const std::map<std::string, double>& values, double dt,
               double duration, double heading0, double setpoint, double heading_noise, double yaw_rate_noise,
               bool compass, unsigned seed) {
-  LoopOptions o;
-  o.dt = dt;
-  o.duration_s = duration;
-  o.heading0_deg = heading0;
-  o.setpoint_deg = setpoint;
-  validate_loop_options(o);
-  LawSpec spec;
-  spec.law = law;
-  spec.values = values;
+  const LoopOptions o = loop_options(dt, duration, heading0, setpoint);
+  const LawSpec spec = law_spec(law, values);
   LoopResult r;
   {
     nb::gil_scoped_release unlocked;
@@ -290,9 +291,7 @@ NB_MODULE(_nomoto, m) {
       "stability",
       [](const Ship& ship, const std::string& law, const std::map<std::string, double>& values, double dt,
          double offset_deg, double duration_s) {
-        LawSpec spec;
-        spec.law = law;
-        spec.values = values;
+        const LawSpec spec = law_spec(law, values);
         const auto l = spec.make();
         StabilityReport r;
         {
@@ -308,15 +307,8 @@ NB_MODULE(_nomoto, m) {
       "keep_run",
       [](const Ship& ship, const std::string& law, const std::map<std::string, double>& values, double duration,
          double dt, double setpoint, double skip) {
-        LoopOptions o;
-        o.dt = dt;
-        o.duration_s = duration;
-        o.heading0_deg = setpoint;
-        o.setpoint_deg = setpoint;
-        validate_loop_options(o);
-        LawSpec spec;
-        spec.law = law;
-        spec.values = values;
+        const LoopOptions o = loop_options(dt, duration, setpoint, setpoint);
+        const LawSpec spec = law_spec(law, values);
         KeepMetrics km;
         {
           nb::gil_scoped_release unlocked;

@@ -76,6 +76,16 @@ IntegratorOptions resolved(IntegratorOptions io, IntegratorOptions::Method m) {
 
 }  // namespace
 
+LoopOptions loop_options(double dt, double duration_s, double heading0_deg, double setpoint_deg) {
+  LoopOptions o;
+  o.dt = dt;
+  o.duration_s = duration_s;
+  o.heading0_deg = heading0_deg;
+  o.setpoint_deg = setpoint_deg;
+  validate_loop_options(o);
+  return o;
+}
+
 IntegratorOptions::Method closed_loop_method(const Law& law, IntegratorOptions::Method requested) {
   if (requested != IntegratorOptions::Method::kAuto) return requested;
   return law.relay_surface() ? IntegratorOptions::Method::kAdams : IntegratorOptions::Method::kErk;

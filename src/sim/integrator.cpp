@@ -17,12 +17,8 @@
 namespace nomoto {
 namespace {
 
-struct FreeContext {
-  void operator()(SUNContext c) const { SUNContext_Free(&c); }
-};
-struct FreeVector {
-  void operator()(N_Vector v) const { N_VDestroy(v); }
-};
+using sundials::FreeContext;
+using sundials::FreeVector;
 struct FreeMatrix {
   void operator()(SUNMatrix m) const { SUNMatDestroy(m); }
 };

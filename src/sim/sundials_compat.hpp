@@ -6,11 +6,21 @@
 // SUNContext_PushErrHandler, CVodeClearStopTime exists) and are untested here.
 #include <cvodes/cvodes.h>
 #include <sundials/sundials_context.h>
+#include <sundials/sundials_nvector.h>
 #include <sundials/sundials_version.h>
 
 #include <string>
 
 namespace nomoto::sundials {
+
+/// The deleters of the handles both integrators hold (Integrator's CVODES,
+/// ErkIntegrator's ARKODE), for their unique_ptrs.
+struct FreeContext {
+  void operator()(SUNContext c) const { SUNContext_Free(&c); }
+};
+struct FreeVector {
+  void operator()(N_Vector v) const { N_VDestroy(v); }
+};
 
 /// Creates a context; returns the SUNDIALS flag.
 inline int context_create(SUNContext* ctx) {

@@ -61,6 +61,10 @@ struct LoopResult {
 /// lockstep run and the in-process run integrate alike.
 IntegratorOptions::Method closed_loop_method(const Law& law, IntegratorOptions::Method requested);
 
+/// The loop's options from the four a run is given (the rest their
+/// defaults), checked (validate_loop_options).
+LoopOptions loop_options(double dt, double duration_s, double heading0_deg, double setpoint_deg);
+
 /// Throws std::invalid_argument naming the option when the loop's options are
 /// out of range (dt <= 0, negative duration, non-finite heading or setpoint).
 void validate_loop_options(const LoopOptions& options);
