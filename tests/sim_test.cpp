@@ -368,3 +368,16 @@ TEST(ClosedLoop, APidHourInWavesTakesTwoStepsATick) {
   EXPECT_LE(res.stats.steps, 2 * res.stats.ticks);
   std::printf("an hour in waves: %ld steps, %ld ticks (%s)\n", res.stats.steps, res.stats.ticks, res.stats.integrator.c_str());
 }
+
+TEST(ShipSimulator, ItsIntegratorIsChosenForTheShipsSeaWhenItIsMade) {
+  // The explicit method's order follows the ship's own seaway. It was chosen
+  // when the disturbance was set, after the ship process had printed the
+  // integrator: "Bogacki-Shampine 3(2)" on its start line for a run it then
+  // integrated with Dormand-Prince 5(4).
+  Ship s = ship_from_args("nomoto1", {"K=0.05", "T=30", "speed_mps=8"});
+  IntegratorOptions io;
+  io.method = IntegratorOptions::Method::kErk;
+  EXPECT_EQ(ShipSimulator(s, io).integrator_name(), "ARKODE ERK Bogacki-Shampine 3(2)");
+  s.sea.wave_rms_deg = 2;
+  EXPECT_EQ(ShipSimulator(s, io).integrator_name(), "ARKODE ERK Dormand-Prince 5(4)");
+}

@@ -60,7 +60,6 @@ class KeepVerb final : public Verb {
         if (entries[i].name == entries[j].name)
           throw CLI::ValidationError("--compare", "two rows are named '" + entries[i].name + "'");
     const LoopOptions o = loop_options(dt_, duration_, setpoint_, setpoint_);
-    const GearParams gear = effective_gear(ship);
 
     struct Job {
       size_t entry;
@@ -79,9 +78,7 @@ class KeepVerb final : public Verb {
         Ship sj = ship;
         sj.sea.seed = j.seed;
         auto law = entries[j.entry].law.make();
-        const LoopResult r = run_law(sj, *law, o);
-        j.m = keeping_metrics(r.series.t_s, r.true_heading_deg, r.series.rudder_deg, setpoint_, gear.rate_degps,
-                              skip_);
+        j.m = keep_run(sj, *law, o, skip_);
       } catch (const std::exception& ex) {
         j.error = ex.what();
       }

@@ -153,7 +153,7 @@ class RunVerb final : public Verb {
     r.ship_argv.insert(r.ship_argv.end(), common.begin(), common.end());
     // the integrator the in-process loop would choose for this law (parity)
     r.ship_argv.insert(r.ship_argv.end(),
-                       {"--integrator", method_name(closed_loop_method(*made, IntegratorOptions::Method::kAuto))});
+                       {"--integrator", method_name(closed_loop_method(*made))});
     r.ship_argv.insert(r.ship_argv.end(),
                        {"--duration", num(duration_), "--heading0", num(heading0_), "--max-rate", num(max_rate_)});
     r.gear_argv = common;

@@ -75,10 +75,10 @@ def study(ship, laws: Mapping[str, Mapping[str, Any]], seas: Mapping[str, Any] |
         s = ship.with_(sea=_sea_with_seed(sea, int(seed)))
         if u is not None:
             s = s.with_(params={**dict(s.params), "speed_mps": float(u)})
-        s.build()  # (a bad sea or speed fails here, before any task is sent)
+        built = s.build()  # (a bad sea or speed fails here, before any task is sent)
         tasks.append({"ship": _ship_dict(s), "law": dict(law), "duration": float(duration), "dt": float(dt),
                       "setpoint": float(setpoint), "skip": float(skip),
-                      "row": {"law": ln, "sea": sn, "speed_mps": u if u is not None else s.build().speed_mps,
+                      "row": {"law": ln, "sea": sn, "speed_mps": u if u is not None else built.speed_mps,
                               "seed": int(seed)}})
     rows = _map(tasks, client)
     return pd.DataFrame(rows, columns=["law", "sea", "speed_mps", "seed"] + _METRICS)

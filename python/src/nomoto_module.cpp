@@ -73,7 +73,6 @@ Columns columns_of(const TimeSeries& ts) {
 /// rules and messages (a missing column, a time that does not increase).
 TimeSeries series_of(const std::map<std::string, std::vector<double>>& cols, const std::string& name) {
   TimeSeries ts;
-  ts.t_s.clear();
   for (const char* need : {"t_s", "heading_deg"})
     if (!cols.count(need)) throw std::invalid_argument(name + ": no column '" + std::string(need) + "'");
   const size_t n = cols.at("t_s").size();
@@ -313,9 +312,7 @@ NB_MODULE(_nomoto, m) {
         {
           nb::gil_scoped_release unlocked;
           const auto l = spec.make();
-          const LoopResult r = run_law(ship, *l, o);
-          km = keeping_metrics(r.series.t_s, r.true_heading_deg, r.series.rudder_deg, setpoint,
-                               effective_gear(ship).rate_degps, skip);
+          km = keep_run(ship, *l, o, skip);
         }
         return to_json(km).dump();
       },

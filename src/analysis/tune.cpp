@@ -240,7 +240,6 @@ TuneEvaluation evaluate_law(const Ship& ship, const LawSpec& law, const TuneOpti
   e.law = law;
   std::vector<KeepMetrics> runs(o.seeds);
   std::vector<std::string> errors(o.seeds);
-  const GearParams gear = effective_gear(ship);
   LoopOptions lo;
   lo.dt = o.dt;
   lo.duration_s = o.duration_s;
@@ -249,8 +248,7 @@ TuneEvaluation evaluate_law(const Ship& ship, const LawSpec& law, const TuneOpti
       Ship s = ship;
       s.sea.seed = o.seed + i;
       auto l = law.make();
-      const LoopResult r = run_law(s, *l, lo);
-      runs[i] = keeping_metrics(r.series.t_s, r.true_heading_deg, r.series.rudder_deg, 0.0, gear.rate_degps, o.skip_s);
+      runs[i] = keep_run(s, *l, lo, o.skip_s);  // (the course kept: 0, the initial heading)
     } catch (const std::exception& ex) {
       errors[i] = ex.what();
     }

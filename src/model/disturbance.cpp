@@ -8,35 +8,17 @@
 
 namespace nomoto {
 
-/// A discretised Gauss-Markov process drawn forward on demand: x_{k+1} = Phi
-/// x_k + L n_k (n standard normal, L L' the discrete noise covariance), output
-/// y_k = c' x_k, started from the stationary distribution.
+/// White noise per control tick, drawn forward on demand (the sensors'
+/// noise): sample k is sigma times the k-th standard normal of the seed.
 struct Disturbance::Stream {
-  int n = 0;                 // state dimension, 1 or 2
-  double phi[4]{}, L[4]{}, c[2]{}, x[2]{};
+  double sigma = 0.0;
   std::mt19937_64 gen;
   std::normal_distribution<double> normal{0.0, 1.0};
-  double sd0[2]{};           // stationary standard deviation of each state: the draw at t = 0
-  std::vector<double> y;     // output at the grid points drawn so far
+  std::vector<double> y;  // the samples drawn so far
 
-  Stream(uint64_t seed) : gen(seed) {}
+  Stream(uint64_t seed, double s) : sigma(s), gen(seed) {}
   double at(size_t k) {
-    while (y.size() <= k) {
-      if (y.empty()) {
-        for (int i = 0; i < n; ++i) x[i] = sd0[i] * normal(gen);
-      } else {
-        const double n0 = normal(gen), n1 = n == 2 ? normal(gen) : 0.0;
-        double nx[2];
-        if (n == 2) {
-          nx[0] = phi[0] * x[0] + phi[1] * x[1] + L[0] * n0;
-          nx[1] = phi[2] * x[0] + phi[3] * x[1] + L[2] * n0 + L[3] * n1;
-        } else {
-          nx[0] = phi[0] * x[0] + L[0] * n0;
-        }
-        x[0] = nx[0], x[1] = n == 2 ? nx[1] : 0.0;
-      }
-      y.push_back(c[0] * x[0] + (n == 2 ? c[1] * x[1] : 0.0));
-    }
+    while (y.size() <= k) y.push_back(sigma * normal(gen));
     return y[k];
   }
 };
@@ -251,18 +233,9 @@ Disturbance::Disturbance(const SeaState& s, double h) : sea_(s), h_(h) {
     gust_ = std::make_shared<Harmonics>(seeds[1], s.gust_rms_deg * kRad, h, kHarmonics,
                                         [&](double u) { return std::tan(u * top) / tau; });
   }
-  // sensor noise: white per tick (a "process" with Phi = 0)
-  auto white = [](uint64_t seed, double sigma) {
-    auto st = std::make_shared<Stream>(seed);
-    st->n = 1;
-    st->phi[0] = 0.0;
-    st->L[0] = sigma;
-    st->c[0] = 1.0;
-    st->sd0[0] = sigma;
-    return st;
-  };
-  hnoise_ = white(seeds[2], s.heading_noise_deg * kRad);
-  rnoise_ = white(seeds[3], s.yaw_rate_noise_degps * kRad);
+  // sensor noise: white per tick
+  hnoise_ = std::make_shared<Stream>(seeds[2], s.heading_noise_deg * kRad);
+  rnoise_ = std::make_shared<Stream>(seeds[3], s.yaw_rate_noise_degps * kRad);
 }
 
 double Disturbance::wave(double t) const { return wave_ ? wave_->at(t) : 0.0; }

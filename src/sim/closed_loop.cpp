@@ -68,9 +68,9 @@ void collect(LoopStats& st, const ShipSimulator& sim, long ticks) {
   st.integrator = sim.integrator_name();
 }
 
-/// The options with the integrator resolved.
-IntegratorOptions resolved(IntegratorOptions io, IntegratorOptions::Method m) {
-  io.method = m;
+/// The options with the integrator resolved: `if_auto` where kAuto was asked.
+IntegratorOptions resolved(IntegratorOptions io, IntegratorOptions::Method if_auto) {
+  if (io.method == IntegratorOptions::Method::kAuto) io.method = if_auto;
   return io;
 }
 
@@ -86,8 +86,7 @@ LoopOptions loop_options(double dt, double duration_s, double heading0_deg, doub
   return o;
 }
 
-IntegratorOptions::Method closed_loop_method(const Law& law, IntegratorOptions::Method requested) {
-  if (requested != IntegratorOptions::Method::kAuto) return requested;
+IntegratorOptions::Method closed_loop_method(const Law& law) {
   return law.relay_surface() ? IntegratorOptions::Method::kAdams : IntegratorOptions::Method::kErk;
 }
 
@@ -129,8 +128,7 @@ LoopResult run_law(const Ship& ship, Law& law, const LoopOptions& o) {
     if (ship.sea.noisy())
       throw std::invalid_argument("continuous switching sees the true heading: sensor noise needs sampled switching");
     // (root finding: CVODES Adams unless another is asked for)
-    const auto m = o.integrator.method == IntegratorOptions::Method::kAuto ? IntegratorOptions::Method::kAdams : o.integrator.method;
-    ShipSimulator sim(ship, resolved(o.integrator, m), &relay);
+    ShipSimulator sim(ship, resolved(o.integrator, IntegratorOptions::Method::kAdams), &relay);
     sim.set_disturbance(sea);
     sim.max_yaw_rate_radps = o.max_yaw_rate_degps * kRad;
     const double dstar = relay.surface.delta_star;
@@ -151,7 +149,7 @@ LoopResult run_law(const Ship& ship, Law& law, const LoopOptions& o) {
     return res;
   }
 
-  ShipSimulator sim(ship, resolved(o.integrator, closed_loop_method(law, o.integrator.method)));
+  ShipSimulator sim(ship, resolved(o.integrator, closed_loop_method(law)));
   sim.set_disturbance(sea);
   sim.max_yaw_rate_radps = o.max_yaw_rate_degps * kRad;
   sim.start(0.0, psi0, o.yaw_rate0_degps * kRad, 0.0, std::make_shared<SegmentSource>(gear.segment()));
@@ -184,8 +182,7 @@ LoopResult run_programme(const Ship& ship, const Programme& programme, const Loo
   std::shared_ptr<const RudderSource> src(std::shared_ptr<const RudderSource>{}, &programme);
   const auto sea = seaway(ship);
   // (a programme's kinks are few: CVODES Adams unless another is asked for)
-  const auto m = o.integrator.method == IntegratorOptions::Method::kAuto ? IntegratorOptions::Method::kAdams : o.integrator.method;
-  ShipSimulator sim(ship, resolved(o.integrator, m));
+  ShipSimulator sim(ship, resolved(o.integrator, IntegratorOptions::Method::kAdams));
   sim.set_disturbance(sea);
   sim.max_yaw_rate_radps = o.max_yaw_rate_degps * kRad;
   sim.start(0.0, o.heading0_deg * kRad, o.yaw_rate0_degps * kRad, 0.0, src);

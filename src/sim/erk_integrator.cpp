@@ -55,14 +55,7 @@ class ErkIntegrator final : public Stepper {
     mem_.reset(ERKStepCreate(&ErkIntegrator::rhs_trampoline, 0.0, y_.get(), ctx));
     void* mem = mem_.get();
     if (!mem) throw SolverError("ERKStepCreate failed", 0.0);
-    check(ERKStepSetErrHandlerFn(
-              mem,
-              [](int code, const char* module, const char* function, char* msg, void* user) {
-                *static_cast<std::string*>(user) =
-                    std::string(module) + "/" + function + " (" + std::to_string(code) + "): " + msg;
-              },
-              &last_error_),
-          "ERKStepSetErrHandlerFn", 0.0);
+    check(sundials::capture_erk_errors(mem, ctx, &last_error_), "error handler", 0.0);
     check(ERKStepSetTableNum(mem, options_.erk_order == 5 ? ARKODE_DORMAND_PRINCE_7_4_5 : ARKODE_BOGACKI_SHAMPINE_4_2_3), "ERKStepSetTableNum", 0.0);
     check(ERKStepSStolerances(mem, options_.rtol, options_.atol), "ERKStepSStolerances", 0.0);
     check(ERKStepSetUserData(mem, this), "ERKStepSetUserData", 0.0);
@@ -122,13 +115,7 @@ class ErkIntegrator final : public Stepper {
   }
 
  private:
-  void check(int flag, const char* call, double t) const {
-    if (flag >= 0) return;
-    std::ostringstream o;
-    o << call << " failed at t = " << t << " s with flag " << flag;
-    if (!last_error_.empty()) o << ": " << last_error_;
-    throw SolverError(o.str(), t);
-  }
+  void check(int flag, const char* call, double t) const { sundials::check(flag, call, t, last_error_); }
   static int rhs_trampoline(double t, N_Vector y, N_Vector ydot, void* user) {
     auto* self = static_cast<ErkIntegrator*>(user);
     try {

@@ -70,7 +70,7 @@ Integrator::Integrator(OdeSystem& system, int n, const IntegratorOptions& option
   h_->mem.reset(CVodeCreate(lmm, ctx));
   void* mem = h_->mem.get();
   if (!mem) throw SolverError("CVodeCreate failed", 0.0);
-  check(sundials::capture_errors(mem, ctx, &h_->last_error), "error handler", 0.0);
+  check(sundials::capture_cvode_errors(mem, ctx, &h_->last_error), "error handler", 0.0);
   check(CVodeInit(mem, &Integrator::rhs_trampoline, 0.0, h_->y.get()), "CVodeInit", 0.0);
   check(CVodeSStolerances(mem, options_.rtol, options_.atol), "CVodeSStolerances", 0.0);
   check(CVodeSetUserData(mem, this), "CVodeSetUserData", 0.0);
@@ -101,11 +101,7 @@ std::string Integrator::name() const {
 }
 
 void Integrator::check(int flag, const char* call, double t) const {
-  if (flag >= 0) return;
-  std::ostringstream o;
-  o << call << " failed at t = " << t << " s with flag " << flag;
-  if (h_ && !h_->last_error.empty()) o << ": " << h_->last_error;
-  throw SolverError(o.str(), t);
+  sundials::check(flag, call, t, h_ ? h_->last_error : std::string());
 }
 
 int Integrator::rhs_trampoline(double t, N_Vector y, N_Vector ydot, void* user) {

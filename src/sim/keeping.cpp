@@ -45,6 +45,13 @@ KeepMetrics keeping_metrics(const std::vector<double>& t, const std::vector<doub
   return m;
 }
 
+KeepMetrics keep_run(const Ship& ship, Law& law, const LoopOptions& o, double skip_s) {
+  const LoopResult r = run_law(ship, law, o);
+  const double course = std::isfinite(o.setpoint_deg) ? o.setpoint_deg : o.heading0_deg;  // (LoopOptions' default)
+  return keeping_metrics(r.series.t_s, r.true_heading_deg, r.series.rudder_deg, course,
+                         effective_gear(ship).rate_degps, skip_s);
+}
+
 KeepMetrics mean_metrics(const std::vector<KeepMetrics>& runs) {
   KeepMetrics m;
   if (runs.empty()) return m;

@@ -22,18 +22,11 @@ ShipSimulator::ShipSimulator(const Ship& ship, const IntegratorOptions& options,
   c0_ = ship_.model.coefficients(ship_.params, Signals{ship_.speed_mps}, ship_.context());
   const int n = nship_ + ((relay_ && relay_state_.surface.filter) ? 1 : 0);
   y_.assign(n, 0.0);
-  options_ = options;
-  integrator_ = make_stepper(*this, n, options);
-}
-
-void ShipSimulator::set_disturbance(std::shared_ptr<const Disturbance> d) {
-  disturbance_ = std::move(d);
-  // a seaway's higher frequencies: the explicit method of order 5 (IntegratorOptions::erk_order)
-  const int order = disturbance_ && disturbance_->sea().moves() ? 5 : 3;
-  if (options_.method == IntegratorOptions::Method::kErk && options_.erk_order != order) {
-    options_.erk_order = order;
-    integrator_ = make_stepper(*this, static_cast<int>(y_.size()), options_);
-  }
+  // the ship's own seaway's higher frequencies: the explicit method of order 5
+  // (IntegratorOptions::erk_order); calm, order 3
+  IntegratorOptions io = options;
+  if (io.method == IntegratorOptions::Method::kErk) io.erk_order = ship.sea.moves() ? 5 : 3;
+  integrator_ = make_stepper(*this, n, io);
 }
 
 YawCoefficients ShipSimulator::coeffs(double t) const {

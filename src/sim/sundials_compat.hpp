@@ -4,12 +4,16 @@
 // tested against Debian's SUNDIALS 6.4; the SUNDIALS 7 branches follow its
 // documentation (SUNContext_Create takes a communicator, errors go through
 // SUNContext_PushErrHandler, CVodeClearStopTime exists) and are untested here.
+#include <arkode/arkode_erkstep.h>
 #include <cvodes/cvodes.h>
 #include <sundials/sundials_context.h>
 #include <sundials/sundials_nvector.h>
 #include <sundials/sundials_version.h>
 
+#include <sstream>
 #include <string>
+
+#include "nomoto/sim/integrator.hpp"
 
 namespace nomoto::sundials {
 
@@ -31,11 +35,19 @@ inline int context_create(SUNContext* ctx) {
 #endif
 }
 
-/// Routes CVODES' error messages into *last (the integrator adds them to its
-/// SolverError). Returns the SUNDIALS flag.
-inline int capture_errors(void* cvode_mem, SUNContext ctx, std::string* last) {
+/// A SUNDIALS error message in the form the integrators add to their SolverError.
+inline std::string error_text(int code, const char* module, const char* function, const char* msg) {
+  return std::string(module) + "/" + function + " (" + std::to_string(code) + "): " + (msg ? msg : "");
+}
+
+/// Routes a solver's error messages into *last (the integrator adds them to
+/// its SolverError); `set_handler` is the package's own setter under
+/// SUNDIALS 6 (CVodeSetErrHandlerFn, ERKStepSetErrHandlerFn), the context's
+/// handler stack under 7. Returns the SUNDIALS flag.
+template <class SetHandler>
+inline int capture_errors(void* mem, SUNContext ctx, std::string* last, SetHandler set_handler) {
 #if SUNDIALS_VERSION_MAJOR >= 7
-  (void)cvode_mem;
+  (void)mem, (void)set_handler;
   return SUNContext_PushErrHandler(
       ctx,
       [](int line, const char* func, const char* file, const char* msg, SUNErrCode code, void* user, SUNContext) {
@@ -45,14 +57,40 @@ inline int capture_errors(void* cvode_mem, SUNContext ctx, std::string* last) {
       last);
 #else
   (void)ctx;
-  return CVodeSetErrHandlerFn(
-      cvode_mem,
+  return set_handler(
+      mem,
       [](int code, const char* module, const char* function, char* msg, void* user) {
-        *static_cast<std::string*>(user) =
-            std::string(module) + "/" + function + " (" + std::to_string(code) + "): " + msg;
+        *static_cast<std::string*>(user) = error_text(code, module, function, msg);
       },
       last);
 #endif
+}
+/// CVODES's messages (capture_errors).
+inline int capture_cvode_errors(void* cvode_mem, SUNContext ctx, std::string* last) {
+#if SUNDIALS_VERSION_MAJOR >= 7
+  return capture_errors(cvode_mem, ctx, last, nullptr);
+#else
+  return capture_errors(cvode_mem, ctx, last, &CVodeSetErrHandlerFn);
+#endif
+}
+
+/// ARKODE ERKStep's messages (capture_errors).
+inline int capture_erk_errors(void* erk_mem, SUNContext ctx, std::string* last) {
+#if SUNDIALS_VERSION_MAJOR >= 7
+  return capture_errors(erk_mem, ctx, last, nullptr);
+#else
+  return capture_errors(erk_mem, ctx, last, &ERKStepSetErrHandlerFn);
+#endif
+}
+
+/// Throws SolverError naming the call, the time and the solver's last
+/// message where a SUNDIALS call failed (flag < 0).
+inline void check(int flag, const char* call, double t, const std::string& last_error) {
+  if (flag >= 0) return;
+  std::ostringstream o;
+  o << call << " failed at t = " << t << " s with flag " << flag;
+  if (!last_error.empty()) o << ": " << last_error;
+  throw SolverError(o.str(), t);
 }
 
 /// Lifts a stop time set by CVodeSetStopTime. SUNDIALS 6 has no call for it

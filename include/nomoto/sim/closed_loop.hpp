@@ -56,10 +56,10 @@ struct LoopResult {
 };
 
 /// The integrator a closed loop under `law` uses when told kAuto: ARKODE's
-/// ERK unless the law is a relay (CVODES Adams); `requested` otherwise. The
-/// processes' `nomoto run` passes the same choice to nomoto-ship, so that a
-/// lockstep run and the in-process run integrate alike.
-IntegratorOptions::Method closed_loop_method(const Law& law, IntegratorOptions::Method requested);
+/// ERK unless the law is a relay (CVODES Adams). The processes' `nomoto run`
+/// passes the same choice to nomoto-ship, so that a lockstep run and the
+/// in-process run integrate alike.
+IntegratorOptions::Method closed_loop_method(const Law& law);
 
 /// The loop's options from the four a run is given (the rest their
 /// defaults), checked (validate_loop_options).

@@ -46,7 +46,7 @@ struct IntegratorOptions {
   /// 1 h PID): calm, 3 is 1.4x faster (63 ms against 88; both within 1e-7
   /// deg of the RK4 reference); in a seaway, 5 is (108 ms against 170: the
   /// waves' higher frequencies cut 3's steps at these tolerances). The ship
-  /// simulator takes 5 where the sea moves.
+  /// simulator takes 5 where the ship's sea moves, 3 in calm water.
   int erk_order = 3;
   double rtol = 1e-8;
   double atol = 1e-10;

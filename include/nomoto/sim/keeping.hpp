@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "nomoto/model/time_series.hpp"
+#include "nomoto/sim/closed_loop.hpp"
 
 namespace nomoto {
 
@@ -29,6 +30,11 @@ KeepMetrics keeping_metrics(const std::vector<double>& t_s, const std::vector<do
                             double skip_s);
 
 /// The mean of each metric over runs.
+/// One run of `nomoto keep`: the closed loop under `law` with options `o`
+/// (its setpoint, or where none is given its initial heading, the course kept), measured by keeping_metrics from the
+/// true heading and the rudder, after `skip_s`, against the gear's rate.
+KeepMetrics keep_run(const Ship& ship, Law& law, const LoopOptions& o, double skip_s);
+
 KeepMetrics mean_metrics(const std::vector<KeepMetrics>& runs);
 
 }  // namespace nomoto

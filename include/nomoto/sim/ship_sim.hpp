@@ -60,9 +60,9 @@ class ShipSimulator final : public OdeSystem {
   /// Replaces the rudder from the current time on (re-initialises).
   void set_rudder(std::shared_ptr<const RudderSource> rudder);
   /// Adds a seaway's equivalent rudder angle d(t) to delta in the ship's
-  /// equation (null: calm). Set before start().
-  /// (With ARKODE's ERK, a moving sea takes the order-5 table.)
-  void set_disturbance(std::shared_ptr<const Disturbance> d);
+  /// equation (null: calm): the ship's own (seaway(ship)), whose motion chose
+  /// the explicit method's order at construction. Set before start().
+  void set_disturbance(std::shared_ptr<const Disturbance> d) { disturbance_ = std::move(d); }
   /// Called at a relay switch with the switch time; it must call set_rudder().
   using SwitchHandler = std::function<void(double t)>;
   void on_switch(SwitchHandler h) { on_switch_ = std::move(h); }
@@ -98,7 +98,6 @@ class ShipSimulator final : public OdeSystem {
   std::shared_ptr<const RudderSource> rudder_;
   std::shared_ptr<const Disturbance> disturbance_;
   double delta(double t) const { return rudder_->angle(t) + (disturbance_ ? disturbance_->total(t) : 0.0); }
-  IntegratorOptions options_;
   std::unique_ptr<Stepper> integrator_;
   bool exact_ = false;  ///< the one-step integrator holds exactly the state at state_.t (no restart needed there)
   std::vector<double> y_;
