@@ -4,6 +4,9 @@
 // (ctest runs this binary through scripts/netns-run); tests/lcm_harness.hpp.
 #include "lcm_harness.hpp"
 
+#include <iterator>
+#include <sstream>
+
 TEST(Integration, LockstepRecordingMatchesInProcessRun) {
   // A lockstep run and the in-process run of the same scenario: same ticks,
   // heading within 0.01 deg (here: identical to the CSV's 6 decimals). The
@@ -218,4 +221,69 @@ TEST(Integration, ARealtimeShipPausedTwoSecondsMissesTwentyTicksAndFlagsThem) {
   long flagged = 0;
   for (const auto& s : states.got) flagged += (s.status & ship_state_t::LATE) != 0;
   EXPECT_EQ(flagged, missed);
+}
+
+namespace {
+/// Datagrams the kernel dropped at the UDP sockets bound to `port` on every
+/// address (/proc/net/udp's last column; a socket filter's drops count there).
+long udp_drops_on(int port) {
+  std::ifstream f("/proc/net/udp");
+  std::string line;
+  std::getline(f, line);  // (the header)
+  char want[16];
+  std::snprintf(want, sizeof want, "00000000:%04X", port);
+  long drops = 0;
+  while (std::getline(f, line)) {
+    std::istringstream in(line);
+    std::vector<std::string> col{std::istream_iterator<std::string>(in), {}};
+    if (col.size() > 2 && col[1] == want) drops += std::stol(col.back());
+  }
+  return drops;
+}
+bool file_has(const std::string& path, const std::string& text) {
+  std::ifstream f(path);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str().find(text) != std::string::npos;
+}
+}  // namespace
+
+TEST(Integration, AProcessIsWokenOnlyByTheChannelsItReads) {
+  // On one udpm group every datagram reached every process: LCM's receive
+  // thread woke for each and dropped the channels the process did not read
+  // (a lockstep step: 17 context switches, 12 of them for such messages).
+  // The kernel now drops them at the socket (delivery_filter.hpp): with the
+  // gear and the autopilot running, 400 messages on channels neither reads
+  // are dropped at both sockets, counted in /proc/net/udp, and the loop still
+  // gets every message it reads.
+  const std::string gear_err = tmp("wake_gear.err"), pilot_err = tmp("wake_pilot.err");
+  Proc gear(kBin + "/nomoto-gear", {"--clock", "lockstep"}, gear_err);
+  Proc pilot(kBin + "/nomoto-pilot", {"--clock", "lockstep", "--law", "pid", "--setpoint", "10"}, pilot_err);
+  const std::string said = "LCM: the kernel delivers only its 2 channels";
+  for (int i = 0; i < 1000 && !(file_has(gear_err, said) && file_has(pilot_err, said)); ++i) sleep_s(0.01);
+  ASSERT_TRUE(file_has(gear_err, said)) << "the gear did not filter its deliveries";
+  ASSERT_TRUE(file_has(pilot_err, said)) << "the autopilot did not filter its deliveries";
+  const long before = udp_drops_on(7667);
+  lcm::LCM lcm;  // (it only publishes: it opens no receiving socket of its own)
+  ASSERT_TRUE(lcm.good());
+  nomoto::rudder_state_t unread{};
+  for (int i = 0; i < 200; ++i) {
+    unread.seq = i;
+    lcm.publish("RUDDER_STATE", &unread);  // the ship's, and no ship runs
+    lcm.publish("NOBODY_READS_THIS", &unread);
+  }
+  long dropped = 0;
+  for (int i = 0; i < 1000 && (dropped = udp_drops_on(7667) - before) < 800; ++i) sleep_s(0.01);
+  // (at least: the gear's and autopilot's own publications count too)
+  EXPECT_GE(dropped, 800) << "400 messages nobody here reads, dropped at 2 sockets";
+  // what they read still reaches them: the autopilot answers a ship state
+  Listener<rudder_cmd_t> cmds;
+  lcm.subscribe("RUDDER_CMD", &Listener<rudder_cmd_t>::handle, &cmds);
+  const auto s = good_state(0, 4242);
+  ASSERT_TRUE(pump_until(lcm, 10, [&] {
+    lcm.publish("SHIP_STATE", &s);
+    for (const auto& c : cmds.got)
+      if (c.answers_source == 4242) return true;
+    return false;
+  })) << "the autopilot no longer hears SHIP_STATE";
 }

@@ -124,6 +124,7 @@ class GearLoop {
       }
       if (lockstep_) t_gear_ = std::max(t_gear_, c.t_sim);
       gear_.command(now_gear(), c.angle);
+      if (!commanded_) hear_ships_only_repeating();
       commanded_ = true;
       answers_ = c.answers_seq;
       answers_source_ = c.answers_source;
@@ -132,6 +133,17 @@ class GearLoop {
       last_cmd_ = mono_s();
       publish();
     }
+  }
+
+  /// Once it steers, the gear needs the ship's states for one thing: its
+  /// clock of the autopilot's silence in lockstep, which the ship's REPEATs
+  /// make (a state answered is one the autopilot was not silent on). The
+  /// kernel then delivers only those (delivery_filter.hpp): SHIP_STATE no
+  /// longer wakes the gear at every tick, beside the autopilot that answers it.
+  void hear_ships_only_repeating() {
+    const int at = encoded_offset(&ship_state_t::status);
+    if (at >= 0)
+      note_only_flagged(lcm_, o_.common.channels.ship_state, ship_state_t::REPEAT, static_cast<uint32_t>(at));
   }
 
   /// No command for the timeout: an alarm, and (realtime) the rudder held.
@@ -169,6 +181,7 @@ int run_gear_node(const GearNodeOptions& o) {
   lcm::LCM lcm(o.common.lcm_url);
   if (!opened(lcm, "gear", o.common.lcm_url)) return kExitLcm;
   GearLoop loop(o, lcm);
+  std::fprintf(stderr, "gear: LCM: %s\n", deliver_only_subscribed(lcm, o.common.lcm_url).c_str());
   return loop.run();
 }
 

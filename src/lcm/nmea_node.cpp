@@ -261,6 +261,7 @@ int run_nmea_node(const NmeaNodeOptions& o) {
   Wire wire(o);
   std::unique_ptr<CommandAuthority> command;
   if (o.command_port >= 0) command = std::make_unique<CommandAuthority>(o, lcm);
+  std::fprintf(stderr, "nmea: LCM: %s\n", deliver_only_subscribed(lcm, o.common.lcm_url).c_str());
   TickSentences sentences(o);
   std::vector<double> latency_us;
   int64_t last_seq = -1;

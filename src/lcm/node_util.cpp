@@ -59,12 +59,26 @@ void pump(lcm::LCM& lcm, double seconds) {
   ts.tv_nsec = static_cast<long>((s - static_cast<double>(ts.tv_sec)) * 1e9);
   pollfd fd{lcm.getFileno(), POLLIN, 0};
   const int r = ::ppoll(&fd, 1, &ts, nullptr);
-  if (r > 0 && (fd.revents & POLLIN)) drain(lcm);
+  if (r > 0 && (fd.revents & POLLIN)) lcm.handle();
 }
 
 void precise_timers() {
   // the kernel's default timer slack (50 us) delays every wake-up by up to it
   ::prctl(PR_SET_TIMERSLACK, 1UL, 0, 0, 0);
+}
+
+disturbance_t disturbance_message(const Disturbance& sea, long k, double t, int64_t source) {
+  disturbance_t d{};
+  d.utime = wall_utime();
+  d.seq = k;
+  d.source = source;
+  d.t_sim = t;
+  d.wave = sea.wave(t);
+  d.wind = sea.wind(t);
+  d.total = sea.total(t);
+  d.heading_noise = sea.heading_noise(k);
+  d.yaw_rate_noise = sea.yaw_rate_noise(k);
+  return d;
 }
 
 void drain(lcm::LCM& lcm) {

@@ -16,10 +16,13 @@
 #include <string>
 #include <type_traits>
 
+#include "delivery_filter.hpp"
 #include "nomoto/core/units.hpp"
 #include "nomoto/lcm/decode.hpp"
 #include "nomoto/gear/steering_gear.hpp"
 #include "nomoto/lcm/nodes.hpp"
+#include "nomoto/disturbance_t.hpp"
+#include "nomoto/model/disturbance.hpp"
 #include "nomoto/rudder_state_t.hpp"
 #include "nomoto/ship_state_t.hpp"
 
@@ -37,6 +40,9 @@ bool opened(lcm::LCM& lcm, const char* who, const std::string& url);
 void pump(lcm::LCM& lcm, double seconds);
 /// Realtime processes: a timer slack of 1 ns instead of the kernel's 50 us.
 void precise_timers();
+/// DISTURBANCE for tick k at ship time t: the seaway's parts and the sensors' noise.
+disturbance_t disturbance_message(const Disturbance& sea, long k, double t, int64_t source);
+
 /// Handles every message already waiting, without blocking.
 void drain(lcm::LCM& lcm);
 
@@ -291,6 +297,7 @@ class Inbox {
         authority_(authority) {
     auto* sub = lcm.subscribe(channel, &Inbox::handle, this);
     sub->setQueueCapacity(100000);
+    note_subscribed(lcm, channel);
   }
   bool pop(M* out) {
     if (queue_.empty()) return false;

@@ -195,6 +195,7 @@ int run_pilot_node(const PilotNodeOptions& o) {
   lcm::LCM lcm(o.common.lcm_url);
   if (!opened(lcm, "autopilot", o.common.lcm_url)) return kExitLcm;
   PilotLoop loop(o, std::move(pilot), lcm);
+  std::fprintf(stderr, "autopilot: LCM: %s\n", deliver_only_subscribed(lcm, o.common.lcm_url).c_str());
   return loop.run();
 }
 

@@ -22,7 +22,10 @@ struct SetpointSender::Impl {
   int64_t source = 0;
   double setpoint = NAN;  // of the last status [rad]
   explicit Impl(const NodeCommon& c) : lcm(c.lcm_url), common(c) {
-    if (lcm.good()) lcm.subscribe(common.channels.autopilot_status, &Impl::on_status, this);
+    if (lcm.good()) {
+      lcm.subscribe(common.channels.autopilot_status, &Impl::on_status, this);
+      lcm_node::note_subscribed(lcm, common.channels.autopilot_status);
+    }
   }
   void on_status(const lcm::ReceiveBuffer* rbuf, const std::string&) {
     autopilot_status_t s;

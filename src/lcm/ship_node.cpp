@@ -62,12 +62,16 @@ class ShipNode {
           return continuous(m) ? Verdict::kOk : Verdict::kRange;
         },
         rejects_, false, gear_authority());
-    // The autopilot's status tells the ship, at start, that the autopilot is there.
-    lcm_.subscribe(ch.autopilot_status, &ShipNode::on_pilot_status, this);
+    // The autopilot's status tells the ship, at start, that the autopilot is
+    // there (until the run begins: then, one a tick, it would only wake it).
+    pilot_status_ = lcm_.subscribe(ch.autopilot_status, &ShipNode::on_pilot_status, this);
+    note_subscribed(lcm_, ch.autopilot_status);
     // Another ship on this URL: an alarm (OTHER_SHIP), never an answer: the
     // answers name the ship they answer (two ships once advanced on each
     // other's answers, one "finishing" with half its states answered).
     lcm_.subscribe(ch.ship_state, &ShipNode::on_ship_state, this);
+    note_subscribed(lcm_, ch.ship_state);
+    note_own_source(lcm_, ch.ship_state, stamp_.source());  // (its own states: the kernel keeps them)
     // The recorder's acks: from one recorder (the first heard), and never for
     // a tick not yet published (one fake ack of tick 1e9 once disabled the
     // handshake: the recorder stopped, and the ship ran on unrecorded).
@@ -85,6 +89,7 @@ class ShipNode {
           },
           rejects_, false, Authority{true, 0, o_.common.timeout_s}), -1});
     }
+    std::fprintf(stderr, "ship: LCM: %s\n", deliver_only_subscribed(lcm_, o_.common.lcm_url).c_str());
     const bool lockstep = o_.common.clock == Clock::kLockstep;
     std::fprintf(stderr, "ship: %s, %s clock, dt %g s, %ld ticks, %s\n", ship_.name.c_str(),
                  lockstep ? "lockstep" : "realtime", o_.common.dt, last_k_ + 1, sim_.integrator_name().c_str());
@@ -143,6 +148,8 @@ class ShipNode {
   }
   void begin_run() {
     run_begun_ = true;
+    lcm_.unsubscribe(pilot_status_);
+    note_unsubscribed(lcm_, o_.common.channels.autopilot_status);
     restart_ = gear_answered_ >= 0 || pilot_answered_ >= 0;
     if (start_rudder_ != 0.0) rudder_gear_.reset(0.0, start_rudder_);
     if (restart_)
@@ -193,16 +200,7 @@ class ShipNode {
 
   void publish(long k, int32_t extra) {
     if (sea_) {  // the seaway of this tick, ahead of its state
-      disturbance_t d{};
-      d.utime = wall_utime();
-      d.seq = k;
-      d.source = stamp_.source();
-      d.t_sim = t_tick_;
-      d.wave = sea_->wave(t_tick_);
-      d.wind = sea_->wind(t_tick_);
-      d.total = sea_->total(t_tick_);
-      d.heading_noise = sea_->heading_noise(k);
-      d.yaw_rate_noise = sea_->yaw_rate_noise(k);
+      const disturbance_t d = disturbance_message(*sea_, k, t_tick_, stamp_.source());
       lcm_.publish(o_.common.channels.disturbance, &d);
     }
     ship_state_t m{};
@@ -415,6 +413,7 @@ class ShipNode {
   };
   std::vector<Handshake> handshakes_;
   bool pilot_seen_ = false;
+  lcm::Subscription* pilot_status_ = nullptr;
   bool run_begun_ = false;
   long rudder_jumps_ = 0;  // rudder states refused by rudder_check_
   long other_ship_states_ = 0;     // SHIP_STATE heard from other sources (another ship)
