@@ -2,6 +2,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -18,6 +19,41 @@ namespace {
 std::string excerpt(const std::string& text, size_t max = 120) {
   if (text.size() <= max) return text;
   return text.substr(0, max) + "... (" + std::to_string(text.size()) + " characters)";
+}
+}  // namespace
+
+namespace {
+/// "%.6f" of v as printf prints it, for |v| < 2^33 (null beyond: the caller
+/// uses std::to_chars): the binary value times 10^6, rounded to the nearest
+/// integer, ties to even, in exact integer arithmetic. |v| = m 2^-s with m
+/// the 53-bit significand; m 10^6 fits in 128 bits. A tenth of to_chars's
+/// instructions (the CSV was a fifth of a PID hour's run).
+__extension__ typedef unsigned __int128 u128;  // (GCC's and Clang's; __extension__: -Wpedantic allows it)
+char* fixed6(char* p, double v) {
+  const double a = std::abs(v);
+  if (!(a < 8589934592.0)) return nullptr;
+  if (std::signbit(v)) *p++ = '-';  // (printf's "-0.000000" for -0 and for what rounds to it)
+  uint64_t q = 0;
+  if (a > 0.0) {
+    uint64_t bits = 0;
+    std::memcpy(&bits, &a, sizeof bits);
+    const int biased = static_cast<int>(bits >> 52);  // (the sign bit is 0)
+    uint64_t m = bits & ((uint64_t{1} << 52) - 1);   // a = m 2^-s, exactly
+    if (biased > 0) m |= uint64_t{1} << 52;
+    const int s = 1075 - std::max(biased, 1);  // >= 20 below 2^33
+    const u128 x = static_cast<u128>(m) * 1000000u;  // < 2^73
+    if (s < 100) {
+      q = static_cast<uint64_t>(x >> s);
+      const u128 rem = x & ((static_cast<u128>(1) << s) - 1), half = static_cast<u128>(1) << (s - 1);
+      if (rem > half || (rem == half && (q & 1))) ++q;
+    }
+  }
+  const uint64_t whole = q / 1000000u;
+  uint32_t frac = static_cast<uint32_t>(q % 1000000u);
+  p = std::to_chars(p, p + 24, whole).ptr;
+  *p++ = '.';
+  for (int i = 5; i >= 0; --i, frac /= 10) p[i] = static_cast<char>('0' + frac % 10);
+  return p + 6;
 }
 }  // namespace
 
@@ -42,20 +78,26 @@ std::string to_csv(const TimeSeries& ts) {
     out += cols[c].name;
     out += c + 1 < cols.size() ? ',' : '\n';
   }
-  out.reserve(out.size() + ts.size() * cols.size() * 12);
-  // std::to_chars: the same digits as printf's "%.6f" (both exact, rounded
-  // to nearest), a fifth of the time (the hour's CSV: 36,000 rows)
-  char buf[400];  // (%.6f of the largest double: 309 digits and 7 more)
+  // printf's "%.6f" digits: fixed6, else std::to_chars (both exact, rounded
+  // to nearest, ties to even), written in place: a cell is at most 400
+  // characters (%.6f of the largest double: 309 digits and 7 more, a comma)
+  constexpr size_t kCell = 400;
+  size_t at = out.size();
+  out.resize(at + ts.size() * cols.size() * 16 + kCell);
   for (size_t i = 0; i < ts.size(); ++i) {
     for (size_t c = 0; c < cols.size(); ++c) {
+      if (out.size() - at < kCell) out.resize(2 * out.size());
+      char* p = out.data() + at;
       const double v = (*cols[c].v)[i];
       if (v == v) {  // a lost command (NaN) is an empty cell, never a number
-        const auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed, 6);
-        out.append(buf, r.ptr);
+        char* end = fixed6(p, v);
+        p = end ? end : std::to_chars(p, p + kCell, v, std::chars_format::fixed, 6).ptr;
       }
-      out += c + 1 < cols.size() ? ',' : '\n';
+      *p++ = c + 1 < cols.size() ? ',' : '\n';
+      at = static_cast<size_t>(p - out.data());
     }
   }
+  out.resize(at);
   return out;
 }
 

@@ -57,7 +57,10 @@ class ErkIntegrator final : public Stepper {
     if (!mem) throw SolverError("ERKStepCreate failed", 0.0);
     check(sundials::capture_erk_errors(mem, ctx, &last_error_), "error handler", 0.0);
     check(ERKStepSetTableNum(mem, options_.erk_order == 5 ? ARKODE_DORMAND_PRINCE_7_4_5 : ARKODE_BOGACKI_SHAMPINE_4_2_3), "ERKStepSetTableNum", 0.0);
-    check(ERKStepSStolerances(mem, options_.rtol, options_.atol), "ERKStepSStolerances", 0.0);
+    // the error weights 1 / (rtol |y| + atol), as ERKStepSStolerances makes
+    // them (the same operations, the same digits) in one pass over the state
+    // instead of five vector operations a step
+    check(ERKStepWFtolerances(mem, &ErkIntegrator::weights_trampoline), "ERKStepWFtolerances", 0.0);
     check(ERKStepSetUserData(mem, this), "ERKStepSetUserData", 0.0);
     check(ERKStepSetMaxNumSteps(mem, options_.max_steps), "ERKStepSetMaxNumSteps", 0.0);
     // the step controller is adapt() below: the growth bound and the safety
@@ -67,6 +70,11 @@ class ErkIntegrator final : public Stepper {
     check(ERKStepSetSafetyFactor(mem, kArkSafety), "ERKStepSetSafetyFactor", 0.0);
     if (system_.num_roots() > 0)
       check(ERKStepRootInit(mem, system_.num_roots(), &ErkIntegrator::root_trampoline), "ERKStepRootInit", 0.0);
+    // Without roots the interpolant is only read at a step's end (every
+    // output time is a stop time), where each degree gives the step's own
+    // solution: the linear one costs least. Root finding reads it inside
+    // the step: ARKODE's default degree.
+    else check(ERKStepSetInterpolantDegree(mem, 1), "ERKStepSetInterpolantDegree", 0.0);
   }
 
   /// The first start: ERKStepReInit (the step size estimated); later ones
@@ -142,6 +150,17 @@ class ErkIntegrator final : public Stepper {
   static int adapt_trampoline(N_Vector, double t, double h1, double, double, double e1, double, double, int, int p,
                               double* hnew, void* user) {
     *hnew = static_cast<ErkIntegrator*>(user)->adapt(t, h1, e1, p) / kArkSafety;  // (ARKODE multiplies it back)
+    return 0;
+  }
+  static int weights_trampoline(N_Vector y, N_Vector w, void* user) {
+    const auto* self = static_cast<const ErkIntegrator*>(user);
+    const double* yd = N_VGetArrayPointer(y);
+    double* wd = N_VGetArrayPointer(w);
+    for (int i = 0; i < self->n_; ++i) {
+      const double tol = self->options_.rtol * std::abs(yd[i]) + self->options_.atol;
+      if (!(tol > 0.0)) return -1;
+      wd[i] = 1.0 / tol;
+    }
     return 0;
   }
   static int root_trampoline(double t, N_Vector y, double* g, void* user) {

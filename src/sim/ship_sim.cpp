@@ -102,9 +102,9 @@ void ShipSimulator::set_rudder(std::shared_ptr<const RudderSource> rudder) {
 void ShipSimulator::update_state() {
   state_.psi = y_[0];
   state_.r = y_[1];
-  std::vector<double> ydot(y_.size());
-  rhs(state_.t, y_.data(), ydot.data());
-  state_.rdot = ydot[1];
+  ydot_.resize(y_.size());
+  rhs(state_.t, y_.data(), ydot_.data());
+  state_.rdot = ydot_[1];
 }
 
 void ShipSimulator::advance_to(double t) {
