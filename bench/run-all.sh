@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Every benchmark, one after the other (numbers for notes; tests never depend
 # on them): the in-process loop, the fits, nomoto fit against scipy, and the
-# three LCM processes (lockstep throughput, realtime latency; DURATION s each).
+# three LCM processes (lockstep throughput, realtime latency; DURATION s each)
+# and the bare LCM ring under them.
 # With --pvs PATH (a clone of PythonVehicleSimulator), also nomoto against
 # its frigate's hour, side by side (bench/vs_pvs.sh).
 #   bench/run-all.sh [--pvs PVS_CLONE] [BUILD_DIR] [DURATION]
@@ -25,5 +26,7 @@ echo "=== the diagnosis (bench/diagnose_bench.sh)"
 "$here/bench/diagnose_bench.sh" "$build"
 echo "=== campaigns the size of real ones (bench/diagnose_campaigns.sh)"
 "$here/bench/diagnose_campaigns.sh" "$build"
+echo "=== the floor under lockstep: a bare three-process LCM ring (bench/lcm_ring.sh)"
+"$here/bench/lcm_ring.sh" "$build" 3
 echo "=== LCM processes (bench/loop_processes.sh, $dur s realtime)"
 "$here/bench/loop_processes.sh" "$build" "$dur"

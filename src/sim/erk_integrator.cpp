@@ -48,15 +48,30 @@ constexpr double kArkSafety = 0.999;
 // vector cost more than the sums (N_VLinearCombination_Serial alone was a
 // quarter of a PID hour's instructions). SUNDIALS's vector interface is
 // made to be replaced so; the rest of the operations stay N_VSerial's.
+template <int N>
+void combine(int nvec, const double* c, N_Vector* X, double* zd) {
+  double acc[N];  // (each z_j from the X_ij before any is written: any X_i may be z)
+  const double* x0 = NV_DATA_S(X[0]);
+  for (int j = 0; j < N; ++j) acc[j] = c[0] * x0[j];
+  for (int i = 1; i < nvec; ++i) {
+    const double* xi = NV_DATA_S(X[i]);
+    for (int j = 0; j < N; ++j) acc[j] += c[i] * xi[j];
+  }
+  for (int j = 0; j < N; ++j) zd[j] = acc[j];
+}
 int small_linear_combination(int nvec, double* c, N_Vector* X, N_Vector z) {
   if (nvec < 1) return -1;
   const sunindextype n = NV_LENGTH_S(z);
   double* zd = NV_DATA_S(z);
-  for (sunindextype j = 0; j < n; ++j) {  // (each z_j from the X_ij before it is written: any X_i may be z)
-    double acc = c[0] * NV_DATA_S(X[0])[j];
-    for (int i = 1; i < nvec; ++i) acc += c[i] * NV_DATA_S(X[i])[j];
-    zd[j] = acc;
-  }
+  if (n == 3) combine<3>(nvec, c, X, zd);
+  else if (n == 2) combine<2>(nvec, c, X, zd);
+  else if (n == 4) combine<4>(nvec, c, X, zd);
+  else
+    for (sunindextype j = 0; j < n; ++j) {
+      double acc = c[0] * NV_DATA_S(X[0])[j];
+      for (int i = 1; i < nvec; ++i) acc += c[i] * NV_DATA_S(X[i])[j];
+      zd[j] = acc;
+    }
   return 0;
 }
 void small_scale(double c, N_Vector x, N_Vector z) {
@@ -179,7 +194,9 @@ class ErkIntegrator final : public Stepper {
   /// from the sliver (x17 a step: three steps where one will do).
   double adapt(double t, double h1, double e1, int p) {
     constexpr double kSafety = 0.96, kGrowth = 20.0, kShrink = 0.1;
-    const double eta = e1 > 0 ? std::clamp(kSafety * std::pow(e1, -1.0 / (p + 1)), kShrink, kGrowth) : kGrowth;
+    // (e^(-1/3), Bogacki-Shampine's, as a cube root: pow was 4 % of a PID hour)
+    const double root = p == 2 ? 1.0 / std::cbrt(e1) : std::pow(e1, -1.0 / (p + 1));
+    const double eta = e1 > 0 ? std::clamp(kSafety * root, kShrink, kGrowth) : kGrowth;
     const double h = eta * h1;
     const bool cut = std::isfinite(tstop_) && std::abs(t - tstop_) <= 1e-12 * std::max(1.0, std::abs(t));
     if (!cut) return h_natural_ = h;
