@@ -57,11 +57,18 @@ struct Disturbance::Harmonics {
     const size_t n = a.size();
     while (v.size() <= k) {
       double s = 0, ds = 0;
-      for (size_t i = 0; i < n; ++i) {
+      for (size_t i = 0; i < n; ++i) {  // (the sums in order: the same digits whatever the compiler)
         s += a[i] * zr[i];
         ds -= aw[i] * zi[i];
-        const double nr = zr[i] * rr[i] - zi[i] * ri[i], ni = zr[i] * ri[i] + zi[i] * rr[i];
-        zr[i] = nr, zi[i] = ni;
+      }
+      // the rotation apart: no sum runs through it, so it is vectorised
+      double* __restrict pr = zr.data();
+      double* __restrict pi = zi.data();
+      const double* __restrict cr = rr.data();
+      const double* __restrict ci = ri.data();
+      for (size_t i = 0; i < n; ++i) {
+        const double nr = pr[i] * cr[i] - pi[i] * ci[i], ni = pr[i] * ci[i] + pi[i] * cr[i];
+        pr[i] = nr, pi[i] = ni;
       }
       v.push_back(s), dv.push_back(ds);
     }
