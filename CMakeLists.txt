@@ -93,7 +93,7 @@ nomoto_part(pilot USES gear SOURCES
   src/pilot/laws.cpp src/pilot/laws/hysteresis.cpp src/pilot/laws/deadband.cpp src/pilot/laws/pid.cpp
   src/pilot/law_registry.cpp src/pilot/law_spec.cpp src/pilot/programme.cpp src/pilot/autopilot.cpp)
 nomoto_part(sim USES model gear pilot PRIVATE_LIBS SUNDIALS::cvodes SUNDIALS::arkode SOURCES
-  src/sim/integrator.cpp src/sim/erk_integrator.cpp src/sim/ship_sim.cpp src/sim/closed_loop.cpp src/sim/sensors.cpp src/sim/keeping.cpp)
+  src/sim/integrator.cpp src/sim/erk_integrator.cpp src/sim/small_vector_ops.cpp src/sim/ship_sim.cpp src/sim/closed_loop.cpp src/sim/sensors.cpp src/sim/keeping.cpp)
 nomoto_part(ident USES model sim SOURCES
   src/ident/signal_stats.cpp src/ident/fit_data.cpp
   src/ident/norrbin.cpp src/ident/fit_problem.cpp src/ident/fit_covariance.cpp src/ident/fit_residuals.cpp src/ident/fit.cpp src/ident/zigzag.cpp src/ident/frequency.cpp

@@ -29,6 +29,7 @@
 #include <type_traits>
 
 #include "nomoto/sim/integrator.hpp"
+#include "small_vector_ops.hpp"
 #include "sundials_compat.hpp"
 
 namespace nomoto {
@@ -40,56 +41,8 @@ struct FreeErk {
   void operator()(void* mem) const { ERKStepFree(&mem); }
 };
 
-constexpr double kArkSafety = 0.999;
+constexpr double kArkSafety = 0.999;  // (ARKODE's own factor must be below 1; adapt() has its own)
 
-// The vector operations ARKODE spends most of a step in, for the ship's
-// state of 2-4 numbers: N_VSerial's own arithmetic in its own order (the
-// same digits), without its dispatch on special cases, which for so short a
-// vector cost more than the sums (N_VLinearCombination_Serial alone was a
-// quarter of a PID hour's instructions). SUNDIALS's vector interface is
-// made to be replaced so; the rest of the operations stay N_VSerial's.
-template <int N>
-void combine(int nvec, const double* c, N_Vector* X, double* zd) {
-  double acc[N];  // (each z_j from the X_ij before any is written: any X_i may be z)
-  const double* x0 = NV_DATA_S(X[0]);
-  for (int j = 0; j < N; ++j) acc[j] = c[0] * x0[j];
-  for (int i = 1; i < nvec; ++i) {
-    const double* xi = NV_DATA_S(X[i]);
-    for (int j = 0; j < N; ++j) acc[j] += c[i] * xi[j];
-  }
-  for (int j = 0; j < N; ++j) zd[j] = acc[j];
-}
-int small_linear_combination(int nvec, double* c, N_Vector* X, N_Vector z) {
-  if (nvec < 1) return -1;
-  const sunindextype n = NV_LENGTH_S(z);
-  double* zd = NV_DATA_S(z);
-  if (n == 3) combine<3>(nvec, c, X, zd);
-  else if (n == 2) combine<2>(nvec, c, X, zd);
-  else if (n == 4) combine<4>(nvec, c, X, zd);
-  else
-    for (sunindextype j = 0; j < n; ++j) {
-      double acc = c[0] * NV_DATA_S(X[0])[j];
-      for (int i = 1; i < nvec; ++i) acc += c[i] * NV_DATA_S(X[i])[j];
-      zd[j] = acc;
-    }
-  return 0;
-}
-void small_scale(double c, N_Vector x, N_Vector z) {
-  const sunindextype n = NV_LENGTH_S(z);
-  const double* xd = NV_DATA_S(x);
-  double* zd = NV_DATA_S(z);
-  for (sunindextype j = 0; j < n; ++j) zd[j] = c * xd[j];
-}
-double small_wrms_norm(N_Vector x, N_Vector w) {
-  const sunindextype n = NV_LENGTH_S(x);
-  const double *xd = NV_DATA_S(x), *wd = NV_DATA_S(w);
-  double sum = 0.0;
-  for (sunindextype j = 0; j < n; ++j) {
-    const double p = xd[j] * wd[j];
-    sum += p * p;
-  }
-  return std::sqrt(sum / static_cast<double>(n));
-}  // (ARKODE's own factor must be below 1; adapt() has its own)
 
 class ErkIntegrator final : public Stepper {
  public:
@@ -101,9 +54,7 @@ class ErkIntegrator final : public Stepper {
     if (!y_) throw SolverError("N_VNew_Serial failed", 0.0);
     check(N_VEnableFusedOps_Serial(y_.get(), SUNTRUE), "N_VEnableFusedOps_Serial", 0.0);
     // (before ERKStepCreate: ARKODE's own vectors are clones, with these ops)
-    y_->ops->nvlinearcombination = &small_linear_combination;
-    y_->ops->nvscale = &small_scale;
-    y_->ops->nvwrmsnorm = &small_wrms_norm;
+    sundials::use_small_vector_ops(y_.get());
     N_VConst(0.0, y_.get());
     mem_.reset(ERKStepCreate(&ErkIntegrator::rhs_trampoline, 0.0, y_.get(), ctx));
     void* mem = mem_.get();
