@@ -100,7 +100,7 @@ TEST(DeliveryFilter, TheKernelDropsOnlyTheChannelsNotReadAndPassesWhatLcmJudges)
   // for messages the process then dropped. Only channels subscribed pass;
   // fragments, non-LCM datagrams and runts pass for LCM to judge.
   Loopback lo;
-  ASSERT_TRUE(attach_program(lo.rx, delivery_program(std::vector<std::string>{"SHIP_STATE", "RUDDER_CMD"})));
+  ASSERT_TRUE(attach_program(lo.rx, delivery_program({{"SHIP_STATE"}, {"RUDDER_CMD"}})));
   const std::string ship = lc02("SHIP_STATE", encoded(state(5, 0))), cmd = lc02("RUDDER_CMD", encoded(rudder_cmd_t{}));
   const std::string fragment = std::string("LC03") + std::string(16, '\1') + "RUDDER_STATE" + '\0' + "xyz";
   // runts, too short for a name and a fingerprint (no publisher sends one):
@@ -129,10 +129,10 @@ TEST(DeliveryFilter, TheKernelDropsOnlyTheChannelsNotReadAndPassesWhatLcmJudges)
 TEST(DeliveryFilter, ALongNameAndManyChannelsAreComparedWhole) {
   Loopback lo;
   const std::string body(16, 'p');  // (a fingerprint and more: no runt)
-  std::vector<std::string> names;
-  for (int i = 0; i < 20; ++i) names.push_back("CHANNEL_" + std::to_string(i));
+  std::vector<Delivered> names;
+  for (int i = 0; i < 20; ++i) names.push_back({"CHANNEL_" + std::to_string(i)});
   const std::string longest(63, 'L');
-  names.push_back(longest);
+  names.push_back({longest});
   ASSERT_TRUE(attach_program(lo.rx, delivery_program(names)));
   std::string near = longest;
   near[62] = 'M';  // differs in its last byte only
@@ -178,9 +178,9 @@ TEST(DeliveryFilter, AChannelCanBeDeliveredOnlyWithAFlagSet) {
 }
 
 TEST(DeliveryFilter, WhatCannotBeAnLcmChannelIsRefused) {
-  EXPECT_THROW(delivery_program(std::vector<std::string>{}), std::invalid_argument);
-  EXPECT_THROW(delivery_program(std::vector<std::string>{std::string(64, 'A')}), std::invalid_argument);
-  EXPECT_THROW(delivery_program(std::vector<std::string>{""}), std::invalid_argument);
+  EXPECT_THROW(delivery_program({}), std::invalid_argument);
+  EXPECT_THROW(delivery_program({{std::string(64, 'A')}}), std::invalid_argument);
+  EXPECT_THROW(delivery_program({{""}}), std::invalid_argument);
 }
 
 TEST(DeliveryFilter, NoFilterWhereItCouldNotBeExact) {

@@ -20,9 +20,7 @@ std::string excerpt(const std::string& text, size_t max = 120) {
   if (text.size() <= max) return text;
   return text.substr(0, max) + "... (" + std::to_string(text.size()) + " characters)";
 }
-}  // namespace
 
-namespace {
 /// "%.6f" of v as printf prints it, for |v| < 2^33 (null beyond: the caller
 /// uses std::to_chars): the binary value times 10^6, rounded to the nearest
 /// integer, ties to even, in exact integer arithmetic. |v| = m 2^-s with m

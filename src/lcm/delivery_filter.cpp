@@ -190,12 +190,6 @@ static void emit_channel(std::vector<sock_filter>& p, const Delivered& ch) {
   for (size_t j : to_next) p[j].k = static_cast<uint32_t>(p.size() - j - 1);
 }
 
-std::vector<sock_filter> delivery_program(const std::vector<std::string>& channels) {
-  std::vector<Delivered> d;
-  for (const auto& c : channels) d.push_back(Delivered{c, 0});
-  return delivery_program(d);
-}
-
 std::vector<sock_filter> delivery_program(const std::vector<Delivered>& channels) {
   if (channels.empty()) throw std::invalid_argument("delivery_program: no channel");
   std::vector<sock_filter> p;

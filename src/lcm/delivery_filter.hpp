@@ -39,7 +39,6 @@ struct Delivered {
 /// for LCM to judge as it always did. Throws std::invalid_argument
 /// for an empty list or a name that cannot be an LCM channel (> 63 characters).
 std::vector<sock_filter> delivery_program(const std::vector<Delivered>& channels);
-std::vector<sock_filter> delivery_program(const std::vector<std::string>& channels);
 
 /// Attaches `program` to the socket `fd` (SO_ATTACH_FILTER); false on failure.
 bool attach_program(int fd, const std::vector<sock_filter>& program);

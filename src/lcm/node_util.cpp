@@ -52,7 +52,8 @@ bool opened(lcm::LCM& lcm, const char* who, const std::string& url) {
 void pump(lcm::LCM& lcm, double seconds) {
   // One wait on LCM's file descriptor and the deadline together, to the
   // nanosecond (lcm.handleTimeout rounds to milliseconds): the only wake-ups
-  // are a message or the deadline. Then every message already waiting.
+  // are a message or the deadline. Then that one message (select, read and
+  // select again for each one waiting cost two system calls more a message).
   const double s = std::max(0.0, seconds);
   timespec ts;
   ts.tv_sec = static_cast<time_t>(s);

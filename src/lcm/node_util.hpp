@@ -36,12 +36,28 @@ int64_t new_source_id();
 /// True when the LCM instance opened; else says so on stderr for `who`.
 bool opened(lcm::LCM& lcm, const char* who, const std::string& url);
 /// Waits up to `seconds` (to the nanosecond) for LCM's file descriptor; handles
-/// every message waiting once it is readable, then returns.
+/// one message once it is readable, then returns (a wake-up a message: a
+/// backlog is taken over the caller's next calls, each without waiting).
 void pump(lcm::LCM& lcm, double seconds);
 /// Realtime processes: a timer slack of 1 ns instead of the kernel's 50 us.
 void precise_timers();
 /// DISTURBANCE for tick k at ship time t: the seaway's parts and the sensors' noise.
 disturbance_t disturbance_message(const Disturbance& sea, long k, double t, int64_t source);
+
+/// lcm.subscribe, noted for the kernel's delivery by channel (delivery_filter.hpp):
+/// every subscription of a node goes through here (an Inbox's too).
+template <class H>
+lcm::Subscription* subscribe_noted(lcm::LCM& lcm, const std::string& channel,
+                                   void (H::*handler)(const lcm::ReceiveBuffer*, const std::string&), H* h) {
+  lcm::Subscription* s = lcm.subscribe(channel, handler, h);
+  note_subscribed(lcm, channel);
+  return s;
+}
+/// lcm.unsubscribe of a subscribe_noted subscription on `channel`.
+inline void unsubscribe_noted(lcm::LCM& lcm, lcm::Subscription* s, const std::string& channel) {
+  lcm.unsubscribe(s);
+  note_unsubscribed(lcm, channel);
+}
 
 /// Handles every message already waiting, without blocking.
 void drain(lcm::LCM& lcm);
@@ -295,9 +311,7 @@ class Inbox {
         channel_(channel),
         allow_repeat_(allow_repeat),
         authority_(authority) {
-    auto* sub = lcm.subscribe(channel, &Inbox::handle, this);
-    sub->setQueueCapacity(100000);
-    note_subscribed(lcm, channel);
+    subscribe_noted(lcm, channel, &Inbox::handle, this)->setQueueCapacity(100000);
   }
   bool pop(M* out) {
     if (queue_.empty()) return false;

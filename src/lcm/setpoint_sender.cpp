@@ -22,10 +22,7 @@ struct SetpointSender::Impl {
   int64_t source = 0;
   double setpoint = NAN;  // of the last status [rad]
   explicit Impl(const NodeCommon& c) : lcm(c.lcm_url), common(c) {
-    if (lcm.good()) {
-      lcm.subscribe(common.channels.autopilot_status, &Impl::on_status, this);
-      lcm_node::note_subscribed(lcm, common.channels.autopilot_status);
-    }
+    if (lcm.good()) lcm_node::subscribe_noted(lcm, common.channels.autopilot_status, &Impl::on_status, this);
   }
   void on_status(const lcm::ReceiveBuffer* rbuf, const std::string&) {
     autopilot_status_t s;

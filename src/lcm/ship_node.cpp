@@ -64,13 +64,11 @@ class ShipNode {
         rejects_, false, gear_authority());
     // The autopilot's status tells the ship, at start, that the autopilot is
     // there (until the run begins: then, one a tick, it would only wake it).
-    pilot_status_ = lcm_.subscribe(ch.autopilot_status, &ShipNode::on_pilot_status, this);
-    note_subscribed(lcm_, ch.autopilot_status);
+    pilot_status_ = subscribe_noted(lcm_, ch.autopilot_status, &ShipNode::on_pilot_status, this);
     // Another ship on this URL: an alarm (OTHER_SHIP), never an answer: the
     // answers name the ship they answer (two ships once advanced on each
     // other's answers, one "finishing" with half its states answered).
-    lcm_.subscribe(ch.ship_state, &ShipNode::on_ship_state, this);
-    note_subscribed(lcm_, ch.ship_state);
+    subscribe_noted(lcm_, ch.ship_state, &ShipNode::on_ship_state, this);
     note_own_source(lcm_, ch.ship_state, stamp_.source());  // (its own states: the kernel keeps them)
     // The recorder's acks: from one recorder (the first heard), and never for
     // a tick not yet published (one fake ack of tick 1e9 once disabled the
@@ -148,8 +146,7 @@ class ShipNode {
   }
   void begin_run() {
     run_begun_ = true;
-    lcm_.unsubscribe(pilot_status_);
-    note_unsubscribed(lcm_, o_.common.channels.autopilot_status);
+    unsubscribe_noted(lcm_, pilot_status_, o_.common.channels.autopilot_status);
     restart_ = gear_answered_ >= 0 || pilot_answered_ >= 0;
     if (start_rudder_ != 0.0) rudder_gear_.reset(0.0, start_rudder_);
     if (restart_)

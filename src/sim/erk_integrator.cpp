@@ -43,7 +43,6 @@ struct FreeErk {
 
 constexpr double kArkSafety = 0.999;  // (ARKODE's own factor must be below 1; adapt() has its own)
 
-
 class ErkIntegrator final : public Stepper {
  public:
   ErkIntegrator(OdeSystem& system, int n, const IntegratorOptions& options) : system_(system), n_(n), options_(options) {
@@ -146,8 +145,8 @@ class ErkIntegrator final : public Stepper {
   double adapt(double t, double h1, double e1, int p) {
     constexpr double kSafety = 0.96, kGrowth = 20.0, kShrink = 0.1;
     // (e^(-1/3), Bogacki-Shampine's, as a cube root: pow was 4 % of a PID hour)
-    const double root = p == 2 ? 1.0 / std::cbrt(e1) : std::pow(e1, -1.0 / (p + 1));
-    const double eta = e1 > 0 ? std::clamp(kSafety * root, kShrink, kGrowth) : kGrowth;
+    const auto root = [&] { return p == 2 ? 1.0 / std::cbrt(e1) : std::pow(e1, -1.0 / (p + 1)); };
+    const double eta = e1 > 0 ? std::clamp(kSafety * root(), kShrink, kGrowth) : kGrowth;
     const double h = eta * h1;
     const bool cut = std::isfinite(tstop_) && std::abs(t - tstop_) <= 1e-12 * std::max(1.0, std::abs(t));
     if (!cut) return h_natural_ = h;

@@ -22,6 +22,7 @@ ShipSimulator::ShipSimulator(const Ship& ship, const IntegratorOptions& options,
   c0_ = ship_.model.coefficients(ship_.params, Signals{ship_.speed_mps}, ship_.context());
   const int n = nship_ + ((relay_ && relay_state_.surface.filter) ? 1 : 0);
   y_.assign(n, 0.0);
+  ydot_.assign(n, 0.0);
   // the ship's own seaway's higher frequencies: the explicit method of order 5
   // (IntegratorOptions::erk_order); calm, order 3
   IntegratorOptions io = options;
@@ -102,7 +103,6 @@ void ShipSimulator::set_rudder(std::shared_ptr<const RudderSource> rudder) {
 void ShipSimulator::update_state() {
   state_.psi = y_[0];
   state_.r = y_[1];
-  ydot_.resize(y_.size());
   rhs(state_.t, y_.data(), ydot_.data());
   state_.rdot = ydot_[1];
 }

@@ -100,7 +100,7 @@ class ShipSimulator final : public OdeSystem {
   double delta(double t) const { return rudder_->angle(t) + (disturbance_ ? disturbance_->total(t) : 0.0); }
   std::unique_ptr<Stepper> integrator_;
   bool exact_ = false;  ///< the one-step integrator holds exactly the state at state_.t (no restart needed there)
-  std::vector<double> y_, ydot_;  // (ydot_: update_state's, kept to spare an allocation a step)
+  std::vector<double> y_, ydot_;  // (ydot_: update_state's, sized with y_: no allocation a step)
   ShipState state_;
   SwitchHandler on_switch_;
   long steps_ = 0, rhs_ = 0;
