@@ -85,31 +85,61 @@ def study(ship, laws: Mapping[str, Mapping[str, Any]], seas: Mapping[str, Any] |
 
 
 def _diagnose_task(task: dict) -> dict:
-    """One campaign's diagnosis, in whichever process runs it."""
-    h = _nomoto.diagnose(task["frames"], task["names"], task["base"], task["effects"], task["branches"], False)
+    """One campaign's diagnosis, in whichever process runs it. With ``task["full"]`` the row also holds
+    the whole diagnosis.json (``diagnosis``) and the seconds it took (``seconds``); with
+    ``task["refusals"] == "row"`` a campaign the library refuses (ValueError, RuntimeError) is a row
+    with its message (``refused``) instead of an error that ends the study."""
+    import time
+    t0 = time.perf_counter()
+    try:
+        h = _nomoto.diagnose(task["frames"], task["names"], task["base"], task["effects"], task["branches"], False)
+    except (ValueError, RuntimeError) as e:
+        if task.get("refusals", "raise") != "row":
+            raise
+        row = {"campaign": task["campaign"], "missing_effects": None, "final": None,
+               "validation_rms_heading_deg": None, "rms_heading_deg": None, "noise_deg": None, "unexplained": None,
+               "fits": None, "refused": f"{type(e).__name__}: {e}"}
+        if task.get("full"):
+            row.update(diagnosis=None, seconds=time.perf_counter() - t0)
+        return row
     d = json.loads(h.json())
     final = d["final"]
-    return {"campaign": task["campaign"], "missing_effects": ",".join(d["missing_effects"]),
-            "final": final["label"], "validation_rms_heading_deg": final.get("validation_rms_heading_deg"),
-            "rms_heading_deg": final.get("rms_heading_deg"), "noise_deg": d.get("noise_deg"),
-            "unexplained": len(d["unexplained"]), "fits": d.get("fits")}
+    row = {"campaign": task["campaign"], "missing_effects": ",".join(d["missing_effects"]),
+           "final": final["label"], "validation_rms_heading_deg": final.get("validation_rms_heading_deg"),
+           "rms_heading_deg": final.get("rms_heading_deg"), "noise_deg": d.get("noise_deg"),
+           "unexplained": len(d["unexplained"]), "fits": d.get("fits")}
+    if task.get("refusals", "raise") == "row":
+        row["refused"] = None
+    if task.get("full"):
+        row.update(diagnosis=d, seconds=time.perf_counter() - t0)
+    return row
 
 
 def study_diagnoses(campaigns: Mapping[str, Sequence[Any]], base: str = "nomoto1",
-                    effects: Sequence[str] | None = None, branches: int = 2, client=None) -> pd.DataFrame:
+                    effects: Sequence[str] | None = None, branches: int = 2, client=None, full: bool = False,
+                    refusals: str = "raise") -> pd.DataFrame:
     """One diagnosis per campaign (a fleet's trial logs), each a task on
     ``client`` (None: here): ``campaigns`` maps a name to its recordings
     (paths, read here, or DataFrames). One row per campaign: the effects
     named (``missing_effects``, comma-separated), the final model, its
     held-out and in-sample errors [deg], the heading noise [deg], how many
-    findings it leaves unexplained and the fits it took."""
+    findings it leaves unexplained and the fits it took. ``full=True`` adds
+    each campaign's whole diagnosis.json as a dict (``diagnosis``) and the
+    seconds its diagnosis took on its worker (``seconds``).
+    ``refusals="row"`` keeps a campaign the library refuses (its data
+    raise ValueError or RuntimeError) as a row with the message
+    (``refused``; None for the others) instead of failing the study
+    (``"raise"``, the default)."""
     from . import _columns_of, read
+    if refusals not in ("raise", "row"):
+        raise ValueError(f"refusals '{refusals}': expected 'raise' or 'row'")
     tasks = []
     for name, recs in campaigns.items():
         frames = [read(r) if isinstance(r, (str, bytes)) or hasattr(r, "__fspath__") else r for r in recs]
         names = [str(r) if not isinstance(r, pd.DataFrame) else f"{name}[{i}]" for i, r in enumerate(recs)]
         tasks.append({"campaign": name, "frames": [_columns_of(f) for f in frames], "names": names, "base": base,
-                      "effects": list(effects or []), "branches": int(branches)})
+                      "effects": list(effects or []), "branches": int(branches), "full": bool(full),
+                      "refusals": refusals})
     if client is None:
         rows = [_diagnose_task(t) for t in tasks]
     else:

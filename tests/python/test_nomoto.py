@@ -274,6 +274,30 @@ def test_a_fleets_campaigns_are_diagnosed_on_dask(tmp_path):
             want["final"]["validation_rms_heading_deg"], rel=1e-9)
 
 
+def test_a_study_keeps_the_whole_diagnosis_and_a_refused_campaign_as_rows(tmp_path):
+    files = []
+    for d, psi, seed in [(10, 10, 1), (20, 20, 2)]:
+        f = tmp_path / f"zz{d}.csv"
+        cli("run", "--ship", FREIGHTER, "--law", "hysteresis", "--delta", str(d), "--psi", str(psi), "--duration", "300",
+            "--heading-noise", "0.05", "--seed", str(seed), "--csv", str(f))
+        files.append(str(f))
+    campaigns = {"two": files, "one": files[:1]}
+    with pytest.raises(ValueError):
+        nomoto.study_diagnoses(campaigns)
+    with pytest.raises(ValueError, match="refusals"):
+        nomoto.study_diagnoses(campaigns, refusals="skip")
+    rows = nomoto.study_diagnoses(campaigns, full=True, refusals="row").set_index("campaign")
+    one, two = rows.loc["one"], rows.loc["two"]
+    assert "no manoeuvre can be held out" in one["refused"] and one["diagnosis"] is None
+    assert pd.isna(one["missing_effects"]) and pd.isna(two["refused"]) and two["seconds"] > 0
+    want = nomoto.diagnose([nomoto.read(f) for f in files], names=files).json
+    assert two["diagnosis"]["missing_effects"] == want["missing_effects"]
+    assert two["missing_effects"] == ",".join(want["missing_effects"])
+    assert two["diagnosis"]["final"]["label"] == want["final"]["label"] == two["final"]
+    assert two["diagnosis"]["final"]["validation_rms_heading_deg"] == pytest.approx(
+        want["final"]["validation_rms_heading_deg"], rel=1e-9)
+
+
 def test_compare_is_the_clis(tmp_path):
     cli("run", "--ship", FREIGHTER, "--law", "hysteresis", "--delta", "10", "--psi", "10", "--duration", "600",
         "--heading-noise", "0.05", "--seed", "4", "--csv", str(tmp_path / "a.csv"))
