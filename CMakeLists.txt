@@ -96,7 +96,7 @@ nomoto_part(sim USES model gear pilot PRIVATE_LIBS SUNDIALS::cvodes SUNDIALS::ar
   src/sim/integrator.cpp src/sim/erk_integrator.cpp src/sim/small_vector_ops.cpp src/sim/ship_sim.cpp src/sim/closed_loop.cpp src/sim/sensors.cpp src/sim/keeping.cpp)
 nomoto_part(ident USES model sim SOURCES
   src/ident/signal_stats.cpp src/ident/fit_data.cpp
-  src/ident/norrbin.cpp src/ident/fit_problem.cpp src/ident/fit_covariance.cpp src/ident/fit_residuals.cpp src/ident/fit.cpp src/ident/zigzag.cpp src/ident/frequency.cpp
+  src/ident/norrbin.cpp src/ident/fit_problem.cpp src/ident/fit_covariance.cpp src/ident/fit_residuals.cpp src/ident/fit.cpp src/ident/zigzag.cpp src/ident/zigzag_events.cpp src/ident/frequency.cpp
   src/ident/limit_cycle.cpp src/ident/least_squares.cpp src/ident/compare.cpp src/ident/recording_check.cpp)
 target_link_libraries(nomoto_ident PUBLIC Eigen3::Eigen)  # least_squares.hpp speaks Eigen
 nomoto_part(diagnose USES ident SOURCES src/diagnose/ladder.cpp src/diagnose/paths.cpp src/diagnose/campaign.cpp src/diagnose/candidates.cpp src/diagnose/rule.cpp src/diagnose/verdicts.cpp src/diagnose/residuals.cpp)

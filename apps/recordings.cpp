@@ -1,6 +1,7 @@
 // Recordings as the analysis verbs read them (recordings.hpp).
 #include "recordings.hpp"
 
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -14,6 +15,7 @@ namespace nomoto::cli {
 TimeSeries read_recording(const std::string& path) {
   TimeSeries ts = read_series(path);
   if (ts.source.empty()) ts.source = path;
+  for (const auto& n : ts.notes) std::fprintf(stderr, "note: %s: %s\n", path.c_str(), n.c_str());
   check_recording_units(ts);
   return ts;
 }

@@ -120,6 +120,9 @@ set_tests_properties(install.find_package_downstream PROPERTIES LABELS unit TIME
 # Diagnosis of campaigns with a hidden effect: our simulator's (seeded) and a
 # different simulator's (tests/data/hidden_other_simulator).
 nomoto_test(hidden_test hidden)
+nomoto_test(hidden_zigzag_helm_test hidden)
+nomoto_test(hidden_conventions_test hidden)
+nomoto_test(hidden_periodic_test hidden)
 add_dependencies(hidden_test nomoto_example_wave_yaw)
 target_compile_definitions(hidden_test PRIVATE NOMOTO_WAVE_PLUGIN="$<TARGET_FILE:nomoto_example_wave_yaw>")
 set_tests_properties(${hidden_test_TESTS} PROPERTIES TIMEOUT 300)

@@ -257,7 +257,10 @@ TEST(Hidden, ALongerDelayOnTheSlowerFreighter) {
 TEST(Hidden, ALineAtAZigzagsHarmonicIsTheManoeuvreNotAWave) {
   // The delay left out of the catalog: the second order cannot hold it, and
   // the residual keeps a line at a harmonic of one zigzag's period. It is the
-  // model's misfit to the helm (manoeuvre_harmonic), never "periodic" (waves).
+  // model's misfit to the helm (manoeuvre_harmonic), never "periodic" (waves);
+  // and, as every line, reported only where its amplitude is at least the
+  // heading noise (here the misfit is about the noise: a line, if any, says
+  // so). tests/hidden_periodic_test.cpp holds clear lines of each kind.
   const Ship s = ship_from_args("nomoto2+sensor_delay",
                                 {"K=0.10", "T1=5.9", "T2=1.1", "T3=2.9", "sensor_delay.delay_s=2"});
   DiagnoseOptions o;
@@ -272,8 +275,9 @@ TEST(Hidden, ALineAtAZigzagsHarmonicIsTheManoeuvreNotAWave) {
     EXPECT_GE(u.harmonic, 1);
     EXPECT_NEAR(u.period_s * u.harmonic / u.manoeuvre_period_s, 1.0, 0.02) << summary(d);
     EXPECT_NE(u.hint.find("not waves"), std::string::npos) << u.hint;
+    EXPECT_GE(u.amplitude_deg, d.noise_deg) << summary(d);
   }
-  EXPECT_GE(harmonics, 1) << summary(d);
+  EXPECT_LE(harmonics, 1) << summary(d);
 }
 
 TEST(Hidden, SecondOrder) {

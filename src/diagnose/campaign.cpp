@@ -11,6 +11,28 @@
 #include "nomoto/ident/recording_check.hpp"
 
 namespace nomoto {
+namespace {
+
+/// The same rudder and the same heading changes at the same times from each
+/// file's start (to 1e-4 deg and 1e-6 s: a file written again with other
+/// decimals, or with another initial course or clock, is the same run).
+bool same_manoeuvre(const TimeSeries& a, const TimeSeries& b) {
+  if (a.size() != b.size() || a.size() < 2) return false;
+  const auto& da = a.has_rudder() ? a.rudder_deg : a.rudder_cmd_deg;
+  const auto& db = b.has_rudder() ? b.rudder_deg : b.rudder_cmd_deg;
+  if (da.size() != a.size() || db.size() != b.size()) return false;
+  for (size_t i = 0; i < a.size(); ++i) {
+    if (std::abs((a.t_s[i] - a.t_s[0]) - (b.t_s[i] - b.t_s[0])) > 1e-6) return false;
+    if (!(std::abs(da[i] - db[i]) <= 1e-4)) return false;
+    double dh = std::fmod((a.heading_deg[i] - a.heading_deg[0]) - (b.heading_deg[i] - b.heading_deg[0]), 360.0);
+    if (dh > 180) dh -= 360;
+    if (dh < -180) dh += 360;
+    if (!(std::abs(dh) <= 1e-4)) return false;
+  }
+  return true;
+}
+
+}  // namespace
 
 void check_campaign(const std::vector<TimeSeries>& files) {
   if (files.empty()) throw std::invalid_argument("diagnose needs at least one file");
@@ -40,6 +62,17 @@ void check_campaign(const std::vector<TimeSeries>& files) {
     // wrong sign): the check every verb that reads a recording makes
     check_recording_units(ts);
   }
+  // the same manoeuvre twice, whatever its bytes (another separator, more
+  // decimals, another initial course or clock): a held-out file would be
+  // validated against itself
+  for (size_t i = 0; i < files.size(); ++i)
+    for (size_t j = 0; j < i; ++j)
+      if (same_manoeuvre(files[j], files[i]))
+        throw std::invalid_argument((files[j].source.empty() ? "series" : files[j].source) + " and " +
+                                    (files[i].source.empty() ? "series" : files[i].source) +
+                                    " hold the same manoeuvre (the same rudder and heading changes at the same "
+                                    "times): the same manoeuvre twice (a file held out would be validated against "
+                                    "itself); give each once");
   if (!any_helm)
     throw std::invalid_argument("the rudder never moves (by more than 0.5 deg) in any file: "
                                 "the campaign does not excite the steering dynamics");

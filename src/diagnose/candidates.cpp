@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "ladder.hpp"
+#include "rule.hpp"
 #include "nomoto/core/format.hpp"
 #include "nomoto/core/parallel.hpp"
 #include "nomoto/core/stats.hpp"
@@ -428,6 +429,10 @@ Evaluation Ladder::evaluate_candidate(const std::string& spec, const std::string
   for (size_t i = 0; i < e.fit.names.size(); ++i)
     if (!e.fit.fixed[i] && !std::isfinite(e.fit.stderr_[i]))
       invalid(FitStatus::kUnboundedError, "unbounded standard error of " + e.fit.names[i] + ": the data do not determine it");
+  if (e.valid) {
+    const std::string why = not_identified(e.fit, Model::parse(e.model));
+    if (!why.empty()) invalid(FitStatus::kUnboundedError, why);
+  }
   if (parent && e.valid && extends && !shared_from && worse(e.fit))
     invalid(FitStatus::kFitsWorse, "fits worse than the model it extends (" + fmt(e.rms_heading_deg, 3) + " against " +
             fmt(parent->rms_heading_deg, 3) + " deg): a failed fit, not a result");

@@ -141,6 +141,73 @@ void file_residuals(const std::vector<TimeSeries>& files, const FitResult& fit, 
 
 }
 
+/// Whose is the line at period P (pooled amplitude A)? A line at a
+/// manoeuvre's own period or one of its harmonics may be the model's misfit
+/// to the helm, not an outside disturbance. The campaign decides: each file
+/// that carries the line (half the pooled amplitude or more, and at least the
+/// noise) is asked whether its zigzag's period (twice its median half-cycle)
+/// over k = 1..6 is within 2 % of P. A line carried where no manoeuvre has
+/// that period (a turn, a pull-out, a zigzag of another period) is a
+/// disturbance; one carried only where it is a harmonic, and absent from a
+/// file whose zigzag has another period, is the manoeuvre's; where no file
+/// can tell, both are said. Sets F's kind, file, harmonic and hint.
+void classify_line(const Diagnosis& Dg, const std::vector<std::vector<double>>& det, double P, double A, Finding* Fp) {
+  const Diagnosis* D = &Dg;
+  Finding& F = *Fp;
+  struct Carrier {
+    size_t file;
+    int harmonic;
+    double own;
+  };
+  std::vector<Carrier> carriers;
+  bool absent_where_not_harmonic = false;
+  for (size_t f = 0; f < det.size(); ++f) {
+    const double a = amplitude_at(D->residuals[f].t_s, det[f], P);
+    // (the median half-cycle: the first is shorter, from midships, and the last is cut by the record's end)
+    std::vector<double> halves;
+    for (const auto& sg : D->residuals[f].segments)
+      if (sg.kind == SegmentKind::kHalfCycle) halves.push_back(sg.t1_s - sg.t0_s);
+    const double own = halves.size() >= 3 ? 2 * median(halves) : NAN;
+    int harmonic = 0;
+    for (int k = 1; k <= 6 && std::isfinite(own); ++k)
+      if (std::abs(P * k / own - 1.0) < 0.02) {
+        harmonic = k;
+        break;
+      }
+    const bool carries = a >= 0.5 * A && a >= D->noise_deg;
+    if (carries) carriers.push_back({f, harmonic, own});
+    // a file long enough to show the line that does not carry it, and whose manoeuvre has no such harmonic
+    else if (harmonic == 0 && D->residuals[f].t_s.back() - D->residuals[f].t_s.front() >= 3 * P)
+      absent_where_not_harmonic = true;
+  }
+  const Carrier* at_harmonic = nullptr;
+  bool elsewhere = false;
+  for (const auto& c : carriers) {
+    if (c.harmonic > 0 && !at_harmonic) at_harmonic = &c;
+    if (c.harmonic == 0) elsewhere = true;
+  }
+  const char* nth[] = {"", "own period", "2nd harmonic", "3rd harmonic", "4th harmonic", "5th harmonic", "6th harmonic"};
+  const std::string wave = "a periodic yaw the rudder does not explain: wave-induced yaw moment (encounter period " +
+                           fmt(P, 3) + " s) or roll-yaw coupling; add a periodic forcing (a plugin effect)";
+  if (at_harmonic && !elsewhere && absent_where_not_harmonic) {
+    F.kind = FindingKind::kManoeuvreHarmonic;
+    F.file = D->residuals[at_harmonic->file].file;
+    F.harmonic = at_harmonic->harmonic;
+    F.manoeuvre_period_s = at_harmonic->own;
+    F.hint = std::string("at the ") + nth[F.harmonic] + " of the zigzag in " + F.file + " (period " +
+             fmt(at_harmonic->own, 3) + " s) and absent from the files whose manoeuvres have no such period: the "
+             "model's response to the helm, not waves; a misfit of the model to the manoeuvre";
+  } else if (at_harmonic && !elsewhere) {
+    F.file = D->residuals[at_harmonic->file].file;
+    F.hint = "either " + wave + ", or the model's misfit to the helm: it sits at the " + nth[at_harmonic->harmonic] +
+             " of the zigzag in " + F.file + " (period " + fmt(at_harmonic->own, 3) +
+             " s) and no file of another period tells them apart (a turn or a zigzag of another period in the "
+             "same sea would)";
+  } else {
+    F.hint = wave + (at_harmonic ? " (present also in files whose manoeuvres have no such period)" : "");
+  }
+}
+
 /// The periodogram of the detrended residuals pooled over the files, and its
 /// strongest line where it is one: `periodic`, or `manoeuvre_harmonic` at a
 /// zigzag's own period or harmonic.
@@ -198,41 +265,12 @@ void find_line(Diagnosis* D, size_t count, double shortest, double dt_max) {
       return best;
     };
     const bool narrow = amp_near(P * 0.75) < 0.5 * A && (P * 1.33 > pmax || amp_near(P * 1.33) < 0.5 * A);
-    F.significant = F.power_ratio >= 25.0 && narrow && P < pmax / 1.5 && A > 2.0 * D->noise_deg / std::sqrt(static_cast<double>(count) / 2.0) * 3.0;
-    // A line at a manoeuvre's own period or one of its harmonics is the
-    // model's misfit to the helm, not an outside disturbance. The file that
-    // carries the line most is asked: its zigzag's period (twice its median
-    // half-cycle) over k = 1..6 within 2 % (a wave of 5-20 s never sits on
-    // the first six harmonics of a zigzag of 100 s or more).
-    size_t carrier = 0;
-    double carried = -1;
-    for (size_t f = 0; f < det.size(); ++f) {
-      const double a = amplitude_at(D->residuals[f].t_s, det[f], P);
-      if (a > carried) carried = a, carrier = f;
-    }
-    // (the median half-cycle: the first is shorter, from midships, and the last is cut by the record's end)
-    std::vector<double> halves;
-    for (const auto& s : D->residuals[carrier].segments)
-      if (s.kind == SegmentKind::kHalfCycle) halves.push_back(s.t1_s - s.t0_s);
-    const double own = halves.size() >= 3 ? 2 * median(halves) : NAN;
-    int harmonic = 0;
-    for (int k = 1; k <= 6 && std::isfinite(own); ++k)
-      if (std::abs(P * k / own - 1.0) < 0.02) {
-        harmonic = k;
-        break;
-      }
-    if (harmonic > 0) {
-      F.kind = FindingKind::kManoeuvreHarmonic;
-      F.file = D->residuals[carrier].file;
-      F.harmonic = harmonic;
-      F.manoeuvre_period_s = own;
-      const char* nth[] = {"", "own period", "2nd harmonic", "3rd harmonic", "4th harmonic", "5th harmonic", "6th harmonic"};
-      F.hint = std::string("at the ") + nth[harmonic] + " of the zigzag in " + F.file + " (period " + fmt(own, 3) +
-               " s): the model's response to the helm, not waves; a misfit of the model to the manoeuvre";
-    } else {
-      F.hint = "a periodic yaw the rudder does not explain: wave-induced yaw moment (encounter period " + fmt(P, 3) +
-               " s) or roll-yaw coupling; add a periodic forcing (a plugin effect)";
-    }
+    // Significant: a line (as above), detectable against the estimation error
+    // of an amplitude, and of a size that matters: at least the heading noise
+    // (a line a fifth of the noise is no yaw moment worth naming).
+    F.significant = F.power_ratio >= 25.0 && narrow && P < pmax / 1.5 &&
+                    A > 2.0 * D->noise_deg / std::sqrt(static_cast<double>(count) / 2.0) * 3.0 && A >= D->noise_deg;
+    classify_line(*D, det, P, A, &F);
     if (F.significant) D->unexplained.push_back(F);
   }
 

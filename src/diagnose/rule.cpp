@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "nomoto/core/format.hpp"
+
 namespace nomoto::diagnose_detail {
 
 double explained_deg(double current_deg, double candidate_deg) {
@@ -59,6 +61,20 @@ Choice choose(const std::vector<Evaluation>& c, const std::vector<int>& pass, do
       out.chosen = i;
   }
   return out;
+}
+
+std::string not_identified(const FitResult& fit, const Model& m) {
+  if (fit.stderr_.size() != fit.names.size()) return {};
+  for (ParamRole role : {ParamRole::kTimeConstant, ParamRole::kSecondTimeConstant, ParamRole::kRudderRate}) {
+    if (role == ParamRole::kTimeConstant && (fit.norrbin || !m.second_order())) continue;
+    const std::string n = m.role_name(role);
+    for (size_t i = 0; i < fit.names.size(); ++i)
+      if (fit.names[i] == n && !fit.fixed[i] && std::isfinite(fit.stderr_[i]) &&
+          1.96 * fit.stderr_[i] > std::abs(fit.params[i]))
+        return "not identified: " + n + " = " + fmt(fit.params[i], 4) + " +- " + fmt(fit.stderr_[i], 3) +
+               " (its 95 % interval spans zero): the data do not determine it";
+  }
+  return {};
 }
 
 bool still_needed(double bigger_deg, double smaller_deg, double margin) {

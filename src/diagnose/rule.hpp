@@ -3,9 +3,11 @@
 // of the numbers a candidate's evaluation holds, so that each clause of the
 // README's rule is a unit test (tests/rule_test.cpp) and the ladder only
 // applies them.
+#include <string>
 #include <vector>
 
 #include "nomoto/diagnose/diagnose.hpp"
+#include "nomoto/model/model.hpp"
 
 namespace nomoto::diagnose_detail {
 
@@ -46,6 +48,17 @@ struct Choice {
   std::vector<int> tied;
 };
 Choice choose(const std::vector<Evaluation>& c, const std::vector<int>& pass, double margin);
+
+/// Identifiability: "" where every time constant and gear rate of `fit`
+/// (model `m`) is determined, else why not. Such a parameter has no value
+/// where its effect vanishes (nothing for a significance test); one whose 95 %
+/// interval reaches past zero to the other sign is not determined by the data
+/// (two equal time constants of a second order that trade against each
+/// other, a rate the rudder never reaches), and the model is not one they
+/// support. T of a first-order model, and T of any model fitted in Norrbin's
+/// coordinates, are exempt: there 1/T is what is estimated, and a nearly
+/// marginal ship has T near infinity.
+std::string not_identified(const FitResult& fit, const Model& m);
 
 /// The backward step: the bigger model is still needed when it validates
 /// `margin` better than the smaller one.

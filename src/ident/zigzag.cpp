@@ -10,9 +10,15 @@
 #include <stdexcept>
 
 #include "nomoto/ident/fit.hpp"
+#include "zigzag_detail.hpp"
 
 namespace nomoto {
 namespace {
+
+using zigzag_detail::Extracted;
+using zigzag_detail::extract;
+using zigzag_detail::heading_events;
+using zigzag_detail::line_fit;
 
 /// Slope changes of the zigzag helm per unit delta0: (time, change).
 std::vector<std::pair<double, double>> helm_kinks(double t1, const std::vector<double>& reversals, double s0) {
@@ -64,210 +70,82 @@ double root_near(const std::function<double(double)>& f, double guess) {
   return best;
 }
 
-/// Line fit x = a + b t over samples; returns (a, b).
-std::pair<double, double> line_fit(const std::vector<double>& t, const std::vector<double>& x) {
-  const size_t n = t.size();
-  double st = 0, sx = 0, stt = 0, stx = 0;
-  for (size_t i = 0; i < n; ++i) st += t[i], sx += x[i], stt += t[i] * t[i], stx += t[i] * x[i];
-  const double b = (n * stx - st * sx) / (n * stt - st * st);
-  return {(sx - b * st) / n, b};
-}
-
-struct Extracted {
-  ZigzagTimes times;
-  double s0 = 1.0;  // side of the first helm
+/// What drives the ship besides the zigzag's helm, for the lines: a residual
+/// helm b [rad] (the ship responds to delta + b) and the yaw rate r0 [rad/s]
+/// at the start of helm; for a first-order ship starting there,
+///   r(s)     = K delta0 R_u(s) + K b (1 - e^{-s/T})       + r0 e^{-s/T}
+///   theta(s) = K delta0 Th_u(s) + K b (s - T (1 - e^{-s/T})) + r0 T (1 - e^{-s/T}).
+/// With b = r0 = 0 these are Nomoto's lines as printed (corrected for the OCR).
+struct Drive {
+  double b = 0.0, r0 = 0.0;
+  double K = NAN;  ///< the current estimate, for the T lines where r0 is not 0
 };
 
-/// Extremes, zero crossings and headings at reversal from theta(t) [rad]; the
-/// extreme time is the zero of the yaw rate `r` where recorded (a line fitted
-/// over +-1.5 s), else of a local quadratic of theta.
-void heading_events(const std::vector<double>& t, const std::vector<double>& th, ZigzagTimes* z, double s0,
-                    const std::vector<double>* r = nullptr) {
-  z->extremes_t.clear();
-  z->extremes_deg.clear();
-  z->zeros_t.clear();
-  z->at_reversal_deg.clear();
-  const auto& rev = z->reversals;
-  double side = s0;  // the direction the ship swings in before reversal j
-  for (size_t j = 0; j < rev.size(); ++j) {
-    z->at_reversal_deg.push_back(interp(t, th, rev[j]) * kDeg);
-    const double end = j + 1 < rev.size() ? rev[j + 1] : t.back();
-    // extreme in the old direction between reversal j and the next
-    size_t best = 0;
-    double bv = -1e300;
-    for (size_t i = 0; i < t.size(); ++i) {
-      if (t[i] < rev[j] || t[i] > end) continue;
-      if (side * th[i] > bv) bv = side * th[i], best = i;
-    }
-    if (bv == -1e300 || best == 0 || best + 1 >= t.size() || t[best] >= end - 1e-9) break;
-    // refine with a local quadratic over +-1.5 s
-    const double dt = t[1] - t[0];
-    const int w = std::max(2, static_cast<int>(std::lround(1.5 / dt)));
-    const size_t a = best > static_cast<size_t>(w) ? best - w : 0, b = std::min(t.size() - 1, best + w);
-    Eigen::MatrixXd A(b - a + 1, 3);
-    Eigen::VectorXd y(b - a + 1);
-    for (size_t i = a; i <= b; ++i) {
-      const double s = t[i] - t[best];
-      A(i - a, 0) = 1;
-      A(i - a, 1) = s;
-      A(i - a, 2) = s * s;
-      y(i - a) = th[i];
-    }
-    const Eigen::Vector3d c = A.colPivHouseholderQr().solve(y);
-    double s_ext = c(2) != 0 ? -c(1) / (2 * c(2)) : 0.0;
-    if (r) {  // the root of a local quadratic of the yaw rate nearest the heading's extreme
-      Eigen::VectorXd yr(b - a + 1);
-      for (size_t i = a; i <= b; ++i) yr(i - a) = (*r)[i];
-      const Eigen::Vector3d q = A.colPivHouseholderQr().solve(yr);
-      double s = s_ext;
-      for (int it = 0; it < 20; ++it) {
-        const double f = q(0) + q(1) * s + q(2) * s * s, df = q(1) + 2 * q(2) * s;
-        if (df == 0) break;
-        s -= f / df;
-      }
-      if (std::isfinite(s) && std::abs(s) < 1.5) s_ext = s;
-    }
-    if (std::abs(s_ext) > 1.5) s_ext = 0.0;
-    z->extremes_t.push_back(t[best] + s_ext);
-    z->extremes_deg.push_back((c(0) + c(1) * s_ext + c(2) * s_ext * s_ext) * kDeg);
-    // zero crossing after the extreme, before the next reversal
-    for (size_t i = best; i + 1 < t.size() && t[i + 1] <= end; ++i) {
-      if ((th[i] > 0) != (th[i + 1] > 0)) {
-        z->zeros_t.push_back(t[i] + (0 - th[i]) / (th[i + 1] - th[i]) * (t[i + 1] - t[i]));
-        break;
-      }
-    }
-    side = -side;
-  }
+/// r(t) and theta(t) as a K-proportional part and a free part.
+void drive_response(double T, const std::vector<std::pair<double, double>>& kinks, double delta0, const Drive& d,
+                    double t, double* r_k, double* th_k, double* r_f, double* th_f) {
+  double ru, thu;
+  unit_response(T, kinks, t, &ru, &thu);
+  const double e = t > 0 ? -std::expm1(-t / T) : 0.0;
+  const double s = std::max(t, 0.0);
+  *r_k = delta0 * ru + d.b * e;
+  *th_k = delta0 * thu + d.b * (s - T * e);
+  *r_f = d.r0 * (1.0 - e);
+  *th_f = d.r0 * T * e;
 }
 
-Extracted extract(const TimeSeries& ts, double* start, double* delta0_rad, double* heading0_deg,
-                  std::vector<double>* t_rel, std::vector<double>* theta, std::vector<double>* rate) {
-  const std::string name = ts.source.empty() ? "series" : ts.source;
-  if (!ts.has_rudder())
-    throw std::invalid_argument(name + ": the zigzag analysis needs the measured rudder (rudder_deg) for t1");
-  const auto& d = ts.rudder_deg;
-  const auto& t = ts.t_s;
-  double dmax = 0;
-  for (double v : d) dmax = std::max(dmax, std::abs(v));
-  std::vector<double> plateau;
-  for (double v : d)
-    if (std::abs(v) > 0.8 * dmax) plateau.push_back(std::abs(v));
-  if (plateau.empty() || dmax < 0.5) throw std::invalid_argument(name + ": no helm in the rudder record");
-  const double d0 = median(plateau);
-  *delta0_rad = d0 * kRad;
-  // A zigzag holds its rudder at +-delta0 between the reversal ramps. A sine
-  // (or any smooth helm) only touches its peak: within 3 % of +-delta0 it
-  // spends 2 acos(0.97)/pi = 16 % of the time, a zigzag well over a third
-  // even with a slow gear (a 20/20 zigzag at 2.32 deg/s spends about 40 %).
-  {
-    size_t from = 0;
-    while (from < d.size() && std::abs(d[from]) < 0.1 * d0) ++from;  // from the start of helm
-    size_t held = 0, n = 0;
-    for (size_t i = from; i < d.size(); ++i, ++n) held += std::abs(std::abs(d[i]) - d0) <= 0.03 * d0;
-    if (n > 0 && held < 0.25 * n)
-      throw std::invalid_argument(name + ": not a zigzag: the rudder is held at +-" + std::to_string(d0).substr(0, 6) +
-                                  " deg for only " + std::to_string(100 * held / n) +
-                                  " % of the time after the start of helm (a zigzag holds it between its "
-                                  "reversals); for sinusoidal steering use nomoto freq");
-  }
-  // start of helm: the first rise (samples between 10 % and 80 % of delta0), extrapolated to 0
-  size_t i0 = 0;
-  while (i0 < d.size() && std::abs(d[i0]) < 0.1 * d0) ++i0;
-  if (i0 >= d.size()) throw std::invalid_argument(name + ": no helm");
-  Extracted ex;
-  ex.s0 = d[i0] > 0 ? 1.0 : -1.0;
-  std::vector<double> rt, rd;
-  for (size_t i = i0; i < d.size() && std::abs(d[i]) < 0.8 * d0; ++i) rt.push_back(t[i]), rd.push_back(d[i]);
-  double t_start = t[i0];
-  if (rt.size() >= 2) {
-    const auto [a, b] = line_fit(rt, rd);
-    t_start = -a / b;
-  }
-  *start = t_start;
-  // reversals: midships crossings after the first plateau, with the ramp line around each
-  std::vector<double> t1s;
-  for (size_t i = i0 + 1; i + 1 < d.size(); ++i) {
-    if ((d[i] > 0) == (d[i + 1] > 0) || d[i + 1] == 0) continue;
-    std::vector<double> lt, ld;
-    size_t a = i, b = i + 1;
-    while (a > 0 && std::abs(d[a - 1]) < 0.8 * d0 && (d[a - 1] > 0) == (d[i] > 0)) --a;
-    while (b + 1 < d.size() && std::abs(d[b + 1]) < 0.8 * d0 && (d[b + 1] > 0) == (d[i + 1] > 0)) ++b;
-    for (size_t k = a; k <= b; ++k) lt.push_back(t[k]), ld.push_back(d[k]);
-    if (lt.size() < 2) continue;
-    const auto [c0, c1] = line_fit(lt, ld);
-    const double t_mid = -c0 / c1, t1 = d0 / std::abs(c1);
-    ex.times.reversals.push_back(t_mid - t1 - t_start);
-    t1s.push_back(t1);
-    i = b;
-  }
-  if (ex.times.reversals.size() < 2)
-    throw std::invalid_argument(name + ": fewer than two rudder reversals: not a zigzag");
-  double t1 = 0;
-  for (double v : t1s) t1 += v;
-  ex.times.t1 = t1 / t1s.size();
-  // heading deviation from the course at the start of helm
-  const auto psi = unwrap_deg(ts.heading_deg);
-  *heading0_deg = interp(t, psi, t_start);
-  t_rel->clear();
-  theta->clear();
-  for (size_t i = 0; i < t.size(); ++i) {
-    t_rel->push_back(t[i] - t_start);
-    theta->push_back((psi[i] - *heading0_deg) * kRad);
-  }
-  rate->clear();
-  for (double v : ts.yaw_rate_degps) rate->push_back(v * kRad);
-  heading_events(*t_rel, *theta, &ex.times, ex.s0, rate->empty() ? nullptr : rate);
-  return ex;
-}
-
-/// The lines (10)-(15) for given events; fills K_te, T_te, means.
-void solve_lines(const ZigzagTimes& z, double s0, double delta0, std::vector<ZigzagLine>* lines, double* K_te,
-                 double* T_te, double* K_mean, double* T_mean) {
+/// The lines (10)-(15) for given events; fills K_te, T_te, means. Events that
+/// are missing (NaN) give no line.
+void solve_lines(const ZigzagTimes& z, double s0, double delta0, const Drive& drive, std::vector<ZigzagLine>* lines,
+                 double* K_te, double* T_te, double* K_mean, double* T_mean) {
   lines->clear();
   const auto kinks = helm_kinks(z.t1, z.reversals, s0);
+  const bool free_part = drive.r0 != 0.0 && std::isfinite(drive.K);
+  auto r_at = [&](double T, double t) {
+    double rk, thk, rf, thf;
+    drive_response(T, kinks, delta0, drive, t, &rk, &thk, &rf, &thf);
+    return free_part ? drive.K * rk + rf : rk;
+  };
+  auto th_at = [&](double T, double t) {
+    double rk, thk, rf, thf;
+    drive_response(T, kinks, delta0, drive, t, &rk, &thk, &rf, &thf);
+    return free_part ? drive.K * thk + thf : thk;
+  };
+  auto K_from = [&](double T, double t, double theta) {
+    double rk, thk, rf, thf;
+    drive_response(T, kinks, delta0, drive, t, &rk, &thk, &rf, &thf);
+    return (theta - thf) / thk;
+  };
   std::vector<double> T_e, K_e, T_all, K_all;
   const size_t ne = std::min(z.extremes_t.size(), std::min<size_t>(3, z.reversals.size()));
   for (size_t j = 0; j < ne; ++j) {
     const double te = z.extremes_t[j], tr = z.reversals[j];
     const bool branch10 = te >= tr + 2 * z.t1;
-    const double T = root_near(
-        [&](double T) {
-          double r, th;
-          unit_response(T, kinks, te, &r, &th);
-          return r;
-        },
-        std::max(te - tr, 1.0));
+    const double T = root_near([&](double T) { return r_at(T, te); }, std::max(te - tr, 1.0));
     lines->push_back({(branch10 ? "10." : "11.") + std::to_string(j + 1), T, NAN});
     if (std::isfinite(T)) {
       T_e.push_back(T);
-      double r, th;
-      unit_response(T, kinks, te, &r, &th);
-      const double K = z.extremes_deg[j] * kRad / (delta0 * th);
+      const double K = K_from(T, te, z.extremes_deg[j] * kRad);
       lines->push_back({(branch10 ? "12." : "13.") + std::to_string(j + 1), T, K});
       if (std::isfinite(K)) K_e.push_back(K);
     }
   }
   const size_t no = std::min(z.zeros_t.size(), std::min<size_t>(3, z.reversals.size()));
+  std::vector<double> T14(no, NAN);
   for (size_t j = 0; j < no; ++j) {
     const double to = z.zeros_t[j];
-    const double T = root_near(
-        [&](double T) {
-          double r, th;
-          unit_response(T, kinks, to, &r, &th);
-          return th;
-        },
-        std::max(z.extremes_t.size() > j ? z.extremes_t[j] - z.reversals[j] : 10.0, 1.0));
+    if (!std::isfinite(to)) continue;
+    const double T = root_near([&](double T) { return th_at(T, to); },
+                               std::max(z.extremes_t.size() > j ? z.extremes_t[j] - z.reversals[j] : 10.0, 1.0));
     lines->push_back({"14." + std::to_string(j + 1), T, NAN});
+    T14[j] = T;
     if (std::isfinite(T)) T_all.push_back(T);
   }
   const double T_ref = !T_e.empty() ? T_e[0] : (!T_all.empty() ? T_all[0] : NAN);
   for (size_t j = 0; j < std::min<size_t>(3, z.reversals.size()); ++j) {
-    const double T = j < T_all.size() ? T_all[j] : T_ref;
+    const double T = j < T14.size() && std::isfinite(T14[j]) ? T14[j] : T_ref;
     if (!std::isfinite(T)) break;
-    double r, th;
-    unit_response(T, kinks, z.reversals[j], &r, &th);
-    const double K = z.at_reversal_deg[j] * kRad / (delta0 * th);
+    const double K = K_from(T, z.reversals[j], z.at_reversal_deg[j] * kRad);
     lines->push_back({"15." + std::to_string(j + 1), T, K});
     if (std::isfinite(K)) K_all.push_back(K);
   }
@@ -286,12 +164,48 @@ void solve_lines(const ZigzagTimes& z, double s0, double delta0, std::vector<Zig
   *K_mean = mean(Ka);
 }
 
-/// 0.5 (theta6/(t6 - t'o) + theta4/(t4 - to)) [rad/s], signed (+: the first helm's side).
-double swing_rate(const ZigzagTimes& z) {
-  if (z.reversals.size() < 3 || z.zeros_t.size() < 2) return NAN;
-  const double a4 = z.at_reversal_deg[1] * kRad / (z.reversals[1] - z.zeros_t[0]);
-  const double a6 = z.at_reversal_deg[2] * kRad / (z.reversals[2] - z.zeros_t[1]);
-  return 0.5 * (a6 + a4);
+/// Integral of x over [a, b] (trapezoids on the samples, interpolated ends).
+double integral(const std::vector<double>& t, const std::vector<double>& x, double a, double b) {
+  double s = 0.0, tp = a, xp = interp(t, x, a);
+  for (size_t i = 0; i < t.size(); ++i) {
+    if (t[i] <= a || t[i] >= b) continue;
+    s += 0.5 * (xp + x[i]) * (t[i] - tp);
+    tp = t[i], xp = x[i];
+  }
+  return s + 0.5 * (xp + interp(t, x, b)) * (b - tp);
+}
+
+/// The yaw rate at t [rad/s]: the yaw-rate column where recorded, else the
+/// slope of a line through the heading over +-2 s.
+double rate_at(const std::vector<double>& t, const std::vector<double>& th, const std::vector<double>* r, double tq) {
+  if (r) return interp(t, *r, tq);
+  std::vector<double> lt, lx;
+  for (size_t i = 0; i < t.size(); ++i)
+    if (std::abs(t[i] - tq) <= 2.0) lt.push_back(t[i]), lx.push_back(th[i]);
+  return lt.size() >= 3 ? line_fit(lt, lx).second : NAN;
+}
+
+/// The residual helm [rad] from every full cycle of the helm (reversal j to
+/// reversal j + 2): the first-order equation T r' + r = K (delta + b)
+/// integrated over the cycle,
+///   T (r_end - r_start) + (theta_end - theta_start) = K (integral of delta + b dt),
+/// solved for b. Exact for a first-order ship; the cycle being closed (the
+/// same phase of the helm at both ends), nearly so for a second-order one. The
+/// mean over the cycles; NaN with fewer than three reversals.
+double cycle_bias(const std::vector<double>& t, const std::vector<double>& th, const std::vector<double>* r,
+                  const std::vector<double>& delta, const std::vector<double>& reversals, double K, double T) {
+  if (reversals.size() < 3 || !std::isfinite(K) || !std::isfinite(T) || K == 0.0) return NAN;
+  double sum = 0.0;
+  int n = 0;
+  for (size_t j = 0; j + 2 < reversals.size(); ++j) {
+    const double a = reversals[j], b = reversals[j + 2];
+    if (!(b > a) || b > t.back()) break;
+    const double dr = rate_at(t, th, r, b) - rate_at(t, th, r, a);
+    const double dth = interp(t, th, b) - interp(t, th, a);
+    const double v = (T * dr + dth) / (K * (b - a)) - integral(t, delta, a, b) / (b - a);
+    if (std::isfinite(v)) sum += v, ++n;
+  }
+  return n > 0 ? sum / n : NAN;
 }
 
 }  // namespace
@@ -306,9 +220,10 @@ void zigzag_response(double K, double T, double delta0, double t1, const std::ve
 
 ZigzagResult analyse_zigzag(const TimeSeries& ts) {
   ZigzagResult R;
-  double start, delta0, h0;
+  double start, delta0, center, h0;
   std::vector<double> t, th, rate;
-  Extracted ex = extract(ts, &start, &delta0, &h0, &t, &th, &rate);
+  Extracted ex = extract(ts, &start, &delta0, &center, &h0, &t, &th, &rate);
+  R.rudder_center_deg = center;
   const std::vector<double>* rp = rate.empty() ? nullptr : &rate;
   R.start_s = start;
   R.heading0_deg = h0;
@@ -316,36 +231,55 @@ ZigzagResult analyse_zigzag(const TimeSeries& ts) {
   R.times = ex.times;
   R.psi_star_deg = std::abs(R.times.at_reversal_deg[0]);
   R.modified = R.psi_star_deg < 0.8 * R.delta0_deg;
-  solve_lines(R.times, ex.s0, delta0, &R.lines, &R.K_te, &R.T_te, &R.K_mean, &R.T_mean);
+  solve_lines(R.times, ex.s0, delta0, Drive{}, &R.lines, &R.K_te, &R.T_te, &R.K_mean, &R.T_mean);
   for (size_t j = 0; j < R.times.extremes_t.size(); ++j) {
     R.overshoots_deg.push_back(std::abs(R.times.extremes_deg[j]) - R.psi_star_deg);
     R.overshoot_times_s.push_back(R.times.extremes_t[j] - R.times.reversals[j]);
   }
-  // residual helm: the measured swing asymmetry beyond what the unbiased model itself shows
-  const double measured = swing_rate(R.times);
-  if (std::isfinite(measured) && std::isfinite(R.K_te) && std::isfinite(R.T_te)) {
-    std::vector<double> th_model(t.size());
-    for (size_t i = 0; i < t.size(); ++i) {
-      double r;
-      zigzag_response(R.K_te, R.T_te, ex.s0 * delta0, R.times.t1, R.times.reversals, t[i], &r, &th_model[i]);
+  // residual helm (sec 2.4): Nomoto's hidden turning, a constant rate K b, taken
+  // as what it is, a rudder offset b the ship answers like the helm. b comes
+  // from each full cycle of the measured helm (cycle_bias), the lines are
+  // solved again with b in the response (the events are the measured ones),
+  // and the two are iterated from the uncorrected K, T.
+  std::vector<double> delta(t.size());
+  for (size_t i = 0; i < t.size(); ++i) delta[i] = ts.rudder_deg[i] * kRad;
+  Drive drive;
+  // the yaw rate at the start of helm: the recording's first seconds are its
+  // approach, so where the helm starts within 2 s of the first sample the
+  // ship is taken as on its straight approach course (r0 = 0)
+  if (t.front() < -2.0) drive.r0 = rate_at(t, th, rp, 0.0);
+  if (!std::isfinite(drive.r0)) drive.r0 = 0.0;
+  double Kc = R.K_te, Tc = R.T_te, b = NAN;
+  for (int it = 0; it < 8 && std::isfinite(Kc) && std::isfinite(Tc); ++it) {
+    b = cycle_bias(t, th, rp, delta, R.times.reversals, Kc, Tc);
+    if (!std::isfinite(b)) break;
+    drive.b = b + center * kRad;  // the lines' helm is symmetric about the centre
+    drive.K = Kc;
+    double Km, Tm, Kn, Tn;
+    solve_lines(R.times, ex.s0, delta0, drive, &R.corrected_lines, &Kn, &Tn, &Km, &Tm);
+    if (!std::isfinite(Kn) || !std::isfinite(Tn)) break;
+    const bool settled = std::abs(Kn - Kc) <= 1e-6 * std::abs(Kc) && std::abs(Tn - Tc) <= 1e-6 * std::abs(Tc);
+    Kc = Kn, Tc = Tn;
+    if (settled) break;
+  }
+  if (std::isfinite(b)) {
+    R.residual_helm_deg = b * kDeg;
+    R.K_corrected = Kc;
+    R.T_corrected = Tc;
+    const double hidden = Kc * b;  // rad/s, + to starboard
+    R.residual_rate_degps = hidden * kDeg;
+    R.residual_detected = std::isfinite(hidden) &&
+                          std::abs(hidden) > std::max(0.002 * kRad, 0.01 * std::abs(Kc) * delta0);
+    if (R.residual_detected && std::isfinite(R.K_te) && std::isfinite(R.T_te) &&
+        (Kc * R.K_te <= 0 || std::abs(std::log(std::abs(Tc / R.T_te))) > std::log(2.0))) {
+      char w[512];
+      std::snprintf(w, sizeof w,
+                    "the residual-helm correction changes %s (uncorrected K = %.5g 1/s, T = %.5g s; corrected K = "
+                    "%.5g 1/s, T = %.5g s): the helm of %.3g deg dominates the uncorrected lines, and the corrected "
+                    "values rest on its estimate; check them with nomoto fit",
+                    Kc * R.K_te <= 0 ? "K's sign" : "T by more than 2x", R.K_te, R.T_te, Kc, Tc, b * kDeg);
+      R.correction_warning = w;
     }
-    ZigzagTimes zm = R.times;
-    heading_events(t, th_model, &zm, ex.s0);
-    const double model_rate = swing_rate(zm);
-    const double hidden = measured - (std::isfinite(model_rate) ? model_rate : 0.0);
-    R.residual_rate_degps = ex.s0 * hidden * kDeg;
-    R.residual_detected = std::abs(hidden) > std::max(0.002 * kRad, 0.01 * std::abs(R.K_te) * delta0);
-    // remove the hidden turning and analyse again
-    std::vector<double> th_c(t.size());
-    std::vector<double> r_c = rate;
-    for (size_t i = 0; i < t.size(); ++i) {
-      th_c[i] = th[i] - hidden * std::max(t[i], 0.0);
-      if (rp && t[i] > 0) r_c[i] -= hidden;
-    }
-    ZigzagTimes zc = R.times;
-    heading_events(t, th_c, &zc, ex.s0, rp ? &r_c : nullptr);
-    double Km, Tm;
-    solve_lines(zc, ex.s0, delta0, &R.corrected_lines, &R.K_corrected, &R.T_corrected, &Km, &Tm);
   }
   R.K = R.residual_detected && std::isfinite(R.K_corrected) ? R.K_corrected : R.K_te;
   R.T = R.residual_detected && std::isfinite(R.T_corrected) ? R.T_corrected : R.T_te;
@@ -374,6 +308,7 @@ std::string ZigzagResult::report() const {
   o << "\n  residual helm: hidden turning " << residual_rate_degps << " deg/s"
     << (residual_detected ? " (detected): corrected " : " (not significant); corrected ") << k << " = "
     << K_corrected << ", " << tt << " = " << T_corrected << "\n";
+  if (!correction_warning.empty()) o << "  warning: " << correction_warning << "\n";
   o << "  recommended: " << k << " = " << K << " 1/s, " << tt << " = " << T << " s\n";
   return o.str();
 }

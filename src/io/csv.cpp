@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -109,11 +110,11 @@ void write_csv(const TimeSeries& ts, const std::string& path) {
 namespace {
 
 /// The header's column names, trimmed.
-std::vector<std::string> header_names(const std::string& line) {
+std::vector<std::string> header_names(const std::string& line, char sep) {
   std::vector<std::string> names;
   std::stringstream hs(line);
   std::string n;
-  while (std::getline(hs, n, ',')) {
+  while (std::getline(hs, n, sep)) {
     while (!n.empty() && std::isspace(static_cast<unsigned char>(n.front()))) n.erase(0, 1);
     while (!n.empty() && std::isspace(static_cast<unsigned char>(n.back()))) n.pop_back();
     names.push_back(n);
@@ -121,18 +122,74 @@ std::vector<std::string> header_names(const std::string& line) {
   return names;
 }
 
-/// The cells between commas (a trailing comma ends with an empty cell; "a,b,"
-/// under a header of two columns is "a,b").
-std::vector<std::string> row_cells(const std::string& line, size_t columns) {
+/// The cells between separators (a trailing one ends with an empty cell;
+/// "a,b," under a header of two columns is "a,b").
+std::vector<std::string> row_cells(const std::string& line, size_t columns, char sep) {
   std::vector<std::string> cells;
   for (size_t from = 0;;) {
-    const size_t comma = line.find(',', from);
+    const size_t comma = line.find(sep, from);
     cells.push_back(line.substr(from, comma == std::string::npos ? std::string::npos : comma - from));
     if (comma == std::string::npos) break;
     from = comma + 1;
   }
   if (cells.size() == columns + 1 && cells.back().empty()) cells.pop_back();
   return cells;
+}
+
+/// The header's separator: a comma, or a semicolon or tab where the header
+/// has those and no comma (a spreadsheet's export in a locale whose decimal
+/// mark is the comma).
+char separator_of(const std::string& header) {
+  const auto n = [&](char c) { return std::count(header.begin(), header.end(), c); };
+  if (n(',') == 0 && n(';') > 0) return ';';
+  if (n(',') == 0 && n('\t') > 0) return '\t';
+  return ',';
+}
+
+/// Edit distance (Levenshtein), for near-miss column names.
+size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j)
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (std::tolower(a[i - 1]) != std::tolower(b[j - 1]))});
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+/// Where each header column goes (null: not read); a column that is not read
+/// is noted, with the known name it is a near miss of. Throws for a column
+/// named twice.
+std::vector<std::vector<double>*> column_targets(const std::vector<std::string>& names,
+                                                 const std::map<std::string, std::vector<double>*>& known,
+                                                 const std::string& source, size_t lineno,
+                                                 std::vector<std::string>* notes) {
+  std::vector<std::vector<double>*> target(names.size(), nullptr);
+  for (size_t i = 0; i < names.size(); ++i) {
+    auto it = known.find(names[i]);
+    if (it == known.end()) {
+      // not read; a near miss of a known name is said with it
+      std::string best;
+      size_t bd = 3;
+      for (const auto& [k, v] : known) {
+        const size_t dist = edit_distance(names[i], k);
+        if (dist < bd && std::find(names.begin(), names.end(), k) == names.end()) bd = dist, best = k;
+      }
+      if (!best.empty())
+        notes->push_back("column " + excerpt(names[i], 40) + " is not read: did you mean " + best + "?");
+      else if (!names[i].empty())
+        notes->push_back("column " + excerpt(names[i], 40) + " is not read (not a column nomoto knows)");
+      continue;
+    }
+    for (size_t j = 0; j < i; ++j)
+      if (names[j] == names[i])
+        throw std::runtime_error(source + " line " + std::to_string(lineno) + ": column " + excerpt(names[i], 40) +
+                                 " appears twice");
+    target[i] = it->second;
+  }
+  return target;
 }
 
 }  // namespace
@@ -148,38 +205,46 @@ TimeSeries parse_csv(const std::string& text, const std::string& source) {
     if (!line.empty() && line[0] != '#') break;
   }
   if (line.empty() || line[0] == '#') throw std::runtime_error(source + ": empty CSV (no header row)");
-  const std::vector<std::string> names = header_names(line);
+  const char sep = separator_of(line);
+  const std::vector<std::string> names = header_names(line, sep);
   TimeSeries ts;
   ts.source = source;
+  if (sep != ',') ts.notes.push_back(std::string("separator ") + (sep == ';' ? "';'" : "tab") + " (the header has no comma)");
   std::map<std::string, std::vector<double>*> known = {
       {"t_s", &ts.t_s},           {"rudder_cmd_deg", &ts.rudder_cmd_deg},
       {"rudder_deg", &ts.rudder_deg}, {"heading_deg", &ts.heading_deg},
       {"yaw_rate_degps", &ts.yaw_rate_degps}, {"speed_mps", &ts.speed_mps},
       {"disturbance_deg", &ts.disturbance_deg}, {"disturbance_wave_deg", &ts.disturbance_wave_deg},
       {"disturbance_wind_deg", &ts.disturbance_wind_deg}};
-  std::vector<std::vector<double>*> target(names.size(), nullptr);
-  for (size_t i = 0; i < names.size(); ++i) {
-    auto it = known.find(names[i]);
-    if (it == known.end()) continue;
-    for (size_t j = 0; j < i; ++j)
-      if (names[j] == names[i])
-        throw std::runtime_error(source + " line " + std::to_string(lineno) + ": column " + excerpt(names[i], 40) +
-                                 " appears twice");
-    target[i] = it->second;
-  }
+  const std::vector<std::vector<double>*> target = column_targets(names, known, source, lineno, &ts.notes);
   for (const char* req : {"t_s", "heading_deg"}) {
     bool found = false;
     for (const auto& n : names) found = found || n == req;
-    if (!found)
-      throw std::runtime_error(source + ": missing required column " + std::string(req) +
+    if (!found) {
+      std::string near;
+      for (const auto& n : names)
+        if (edit_distance(n, req) <= 2) near = "; " + excerpt(n, 40) + " is a near miss of it";
+      throw std::runtime_error(source + ": missing required column " + std::string(req) + near +
                                " (header: " + excerpt(line) + ")");
+    }
   }
   const bool has_rudder = std::find(names.begin(), names.end(), "rudder_deg") != names.end();
+  const bool has_cmd = std::find(names.begin(), names.end(), "rudder_cmd_deg") != names.end();
+  if (!has_rudder && has_cmd)
+    ts.notes.push_back("no rudder_deg column: the commanded rudder rudder_cmd_deg drives the models (the gear between "
+                       "command and rudder is then theirs to explain)");
+  bool decimal_comma = false;
   while (std::getline(in, line)) {
     ++lineno;
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.empty() || line[0] == '#') continue;
-    const std::vector<std::string> cells = row_cells(line, names.size());
+    std::vector<std::string> cells = row_cells(line, names.size(), sep);
+    if (sep != ',')  // a decimal comma where the separator is not one
+      for (auto& cell : cells)
+        if (std::count(cell.begin(), cell.end(), ',') == 1 && cell.find('.') == std::string::npos) {
+          cell[cell.find(',')] = '.';
+          decimal_comma = true;
+        }
     size_t c = 0;
     std::vector<double> row(names.size(), NAN);
     for (const std::string& cell : cells) {
@@ -221,6 +286,7 @@ TimeSeries parse_csv(const std::string& text, const std::string& source) {
                                std::to_string(ts.t_s[n - 1]) + " does not increase");
   }
   if (ts.t_s.empty()) throw std::runtime_error(source + ": no data rows");
+  if (decimal_comma) ts.notes.push_back("decimal comma in the numbers (read as a point)");
   return ts;
 }
 

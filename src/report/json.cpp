@@ -109,8 +109,10 @@ json to_json(const ZigzagResult& z, const std::string& file, double length, doub
             {"residual_helm",
              {{"rate_degps", num_or_null(z.residual_rate_degps)},
               {"detected", z.residual_detected},
+              {"helm_deg", num_or_null(z.residual_helm_deg)},
               {"K", num_or_null(z.K_corrected)},
               {"T", num_or_null(z.T_corrected)}}}};
+  if (!z.correction_warning.empty()) j["residual_helm"]["warning"] = z.correction_warning;
   if (z.modified) {
     j["K_star"] = num_or_null(z.K);
     j["T_star"] = num_or_null(z.T);

@@ -19,9 +19,14 @@
 /// (10)/(12) hold when t_e >= t2 + 2 t1, (11)/(13) otherwise; the formula above
 /// covers both and the lines are labelled by the branch the data are on. The
 /// root of each T line nearest Nomoto's first guess T ~ t_e - t2 is taken.
-/// Residual helm (sec 2.4): the hidden turning rate
-///   0.5 | theta6/(t6 - t'o) - theta4/(t4 - to) |  (magnitudes; docs/paper-corrections.md)
-/// is removed from the heading (theta - rate t) and the analysis repeated.
+/// Residual helm (sec 2.4): Nomoto's hidden turning, a constant rate, is the
+/// ship's answer K b to a rudder offset b (the ship responds to delta + b).
+/// b is read from every full cycle of the measured helm (reversal j to j + 2),
+/// where the first-order equation integrates to
+///   T (r_end - r_start) + (theta_end - theta_start) = K (integral of delta + b dt),
+/// and the lines are solved again with b in the response to the measured
+/// events; the two are iterated (docs/paper-corrections.md). Exact for a
+/// first-order ship with either sign of helm.
 
 #include <cmath>
 #include <string>
@@ -47,6 +52,9 @@ struct ZigzagTimes {
 
 struct ZigzagResult {
   double delta0_deg = NAN, psi_star_deg = NAN;
+  /// The helm's centre, halfway between its two plateaus (0 where they are
+  /// symmetric about the rudder's zero); delta0 is read about it.
+  double rudder_center_deg = 0.0;
   bool modified = false;          ///< psi* < delta*: Fujino's modified zigzag (K*, T*)
   double start_s = NAN;           ///< start of helm in the file's time [s]
   double heading0_deg = NAN;      ///< initial course
@@ -55,8 +63,12 @@ struct ZigzagResult {
   double K_te = NAN, T_te = NAN;  ///< from the extreme-time lines (10/11, 12/13)
   double K_mean = NAN, T_mean = NAN;  ///< over every line
   std::vector<double> overshoots_deg, overshoot_times_s;  ///< IMO: |theta_e| - psi*, t_e - t_(reversal)
-  double residual_rate_degps = NAN;  ///< hidden turning rate (signed: + to starboard)
+  double residual_rate_degps = NAN;  ///< hidden turning rate K b (signed: + to starboard)
+  double residual_helm_deg = NAN;    ///< the residual helm b itself (the ship answers delta + b)
   bool residual_detected = false;
+  /// Non-empty where the correction changes K's sign or T by more than 2x:
+  /// the uncorrected and corrected values in words.
+  std::string correction_warning;
   double K_corrected = NAN, T_corrected = NAN;
   std::vector<ZigzagLine> corrected_lines;
   double K = NAN, T = NAN;        ///< recommended: from t_e, corrected for residual helm if detected

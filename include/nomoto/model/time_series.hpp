@@ -23,6 +23,11 @@ struct TimeSeries {
   /// ship's equation), total and parts; empty when calm or not recorded.
   std::vector<double> disturbance_deg, disturbance_wave_deg, disturbance_wind_deg;
   std::string source;                  ///< file it came from, if any
+  /// What the reader made of the file that a user should know: a separator
+  /// or decimal comma it detected, columns it did not read (and the known
+  /// name each is a near miss of), a column another stands in for. One line
+  /// each, without the file's name.
+  std::vector<std::string> notes;
 
   size_t size() const { return t_s.size(); }
   bool has_rudder() const { return !rudder_deg.empty(); }
