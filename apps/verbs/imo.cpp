@@ -58,6 +58,9 @@ class ImoVerb final : public Verb {
     o.draws = draws_;
     o.seed = seed_;
     o.covariance = m.covariance;
+    o.model_warning = m.model_error_warning();
+    o.campaign_max_rudder_deg = m.max_abs_rudder_deg;
+    o.campaign_max_yaw_rate_degps = m.max_abs_yaw_rate_degps;
     const ImoResult r = imo_criteria(ship, o);
 
     FILE* out = json_ == "-" ? stderr : stdout;
@@ -78,14 +81,18 @@ class ImoVerb final : public Verb {
     }
     for (const auto& c : r.criteria)
       if (c.assessable && !c.reason.empty()) std::fprintf(out, "  %s: %s\n", c.name.c_str(), c.reason.c_str());
+    for (const auto& c : r.criteria)
+      for (const auto& w : c.warnings) std::fprintf(out, "  warning: %s: %s\n", c.name.c_str(), w.c_str());
     if (!intervals)
       std::fprintf(out, "  no intervals: %s\n",
                    m.covariance.empty() ? "the model carries no covariance (a ship file, or a JSON written before "
                                           "fits carried one): the values are the estimate's alone"
                                         : "--draws 0");
     else
-      std::fprintf(out, "  intervals from %d draws of the parameters (seed %u) through the same manoeuvres\n", r.draws,
-                   static_cast<unsigned>(o.seed));
+      std::fprintf(out,
+                   "  intervals from %d draws of the parameters (seed %u) through the same manoeuvres: the "
+                   "parameters' uncertainty alone; they exclude the model's own error\n",
+                   r.draws, static_cast<unsigned>(o.seed));
 
     nlohmann::json crit = nlohmann::json::object();
     for (const auto& c : r.criteria) {
@@ -100,6 +107,7 @@ class ImoVerb final : public Verb {
                                        : nlohmann::json()},
                           {"draws_used", c.draws_used}};
       if (!c.reason.empty()) j["reason"] = c.reason;
+      j["warnings"] = c.warnings;
       crit[c.key] = j;
     }
     nlohmann::json j = {{"model", m.spec},
@@ -110,6 +118,8 @@ class ImoVerb final : public Verb {
                         {"turning_rudder_deg", num_or_null(r.turn_rudder_deg)},
                         {"track", r.speed_note},
                         {"draws", r.draws},
+                        {"intervals_exclude_model_error", true},
+                        {"model_warning", o.model_warning.empty() ? nlohmann::json() : nlohmann::json(o.model_warning)},
                         {"seed", o.seed},
                         {"criteria", crit}};
     write_json(j, json_);

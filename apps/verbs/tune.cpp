@@ -129,6 +129,10 @@ class TuneVerb final : public Verb {
                  cell(gear.lag_s, 3).c_str(), cell(o_.dt, 3).c_str());
     std::fprintf(out, "  seaway: %s%s; Koyama's J = <e^2> + %s <delta^2> [deg^2]\n", ship.sea.describe().c_str(),
                  defaults.empty() ? "" : " (the default)", cell(o_.lambda, 4).c_str());
+    const std::string model_warning = fitted.model_error_warning();
+    if (!model_warning.empty())
+      std::fprintf(out, "  warning: %s; the tuned law and its margins are for the model, not for the ship it "
+                        "does not explain\n", model_warning.c_str());
     std::fflush(out);
 
     Progress bar("tune", progress_);
@@ -177,7 +181,8 @@ class TuneVerb final : public Verb {
                           {"table", jrows},
                           {"tradeoff", curve},
                           {"checks", checks_json(r)},
-                          {"pilot_section", section}};
+                          {"pilot_section", section},
+                          {"model_warning", model_warning.empty() ? nlohmann::json() : nlohmann::json(model_warning)}};
       write_json(j, json_);
     }
     return 0;

@@ -215,6 +215,47 @@ std::vector<Values> draw_values(const Ship& s, const ImoOptions& options, double
 
 }  // namespace
 
+namespace {
+
+/// The manoeuvre a criterion is read from (ImoManoeuvre::name).
+std::string manoeuvre_of(const std::string& key, double turn_rudder_deg) {
+  if (key.rfind("zigzag_10_10", 0) == 0) return "10/10 zigzag";
+  if (key.rfind("zigzag_20_20", 0) == 0) return "20/20 zigzag";
+  if (key == "initial_turning_distance_L") return "10 deg turn";
+  if (key == "advance_L" || key == "tactical_diameter_L") return fmt(turn_rudder_deg, 3) + " deg turn";
+  return {};
+}
+
+/// Each criterion's warnings: the model's own error, and its manoeuvre
+/// beyond the campaign's envelope (10 % and 0.5 deg, 0.02 deg/s of slack).
+void add_warnings(const ImoOptions& o, ImoResult* R) {
+  for (auto& c : R->criteria) {
+    if (!c.assessable) continue;
+    if (!o.model_warning.empty()) c.warnings.push_back(o.model_warning);
+    const std::string name = manoeuvre_of(c.key, R->turn_rudder_deg);
+    for (const auto& m : R->manoeuvres) {
+      if (m.name != name || m.t_s.size() < 3) continue;
+      double dmax = 0, rmax = 0;
+      for (size_t i = 0; i < m.t_s.size(); ++i) {
+        dmax = std::max(dmax, std::abs(m.rudder_deg[i]));
+        if (i > 0) rmax = std::max(rmax, std::abs((m.heading_deg[i] - m.heading_deg[i - 1]) / (m.t_s[i] - m.t_s[i - 1])));
+      }
+      std::string beyond;
+      if (std::isfinite(o.campaign_max_rudder_deg) && dmax > 1.1 * o.campaign_max_rudder_deg + 0.5)
+        beyond = fmt(dmax, 3) + " deg of rudder against the campaign's largest " + fmt(o.campaign_max_rudder_deg, 3) +
+                 " deg";
+      if (std::isfinite(o.campaign_max_yaw_rate_degps) && rmax > 1.1 * o.campaign_max_yaw_rate_degps + 0.02)
+        beyond += (beyond.empty() ? "" : ", and ") + fmt(rmax, 3) + " deg/s of yaw rate against its largest " +
+                  fmt(o.campaign_max_yaw_rate_degps, 3) + " deg/s";
+      if (!beyond.empty())
+        c.warnings.push_back("an extrapolation: the " + name + " reaches " + beyond +
+                             "; the model was not identified there");
+    }
+  }
+}
+
+}  // namespace
+
 ImoResult imo_criteria(const Ship& ship, const ImoOptions& options) {
   if (!(options.length_m > 0) || !(options.speed_mps > 0))
     throw std::invalid_argument("the IMO criteria need the ship's length and approach speed (give --length and --speed, "
@@ -285,6 +326,7 @@ ImoResult imo_criteria(const Ship& ship, const ImoOptions& options) {
     }
     R.criteria.push_back(c);
   }
+  add_warnings(options, &R);
   return R;
 }
 

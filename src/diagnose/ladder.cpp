@@ -11,6 +11,7 @@
 
 #include "nomoto/core/format.hpp"
 #include "nomoto/core/parallel.hpp"
+#include "nomoto/core/units.hpp"
 #include "rule.hpp"
 #include "search.hpp"
 #include "verdicts.hpp"
@@ -302,6 +303,8 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
   Diagnosis D;
   for (const auto& f : files) D.inputs.push_back(f.source);
   Ladder L{files, opt, summarise_data(files)};
+  D.max_abs_rudder_deg = L.summary.max_abs_rudder_rad * kDeg;
+  D.max_abs_yaw_rate_degps = L.summary.max_abs_yaw_rate_radps * kDeg;
   D.rule = "accept the candidate with the lowest leave-one-manoeuvre-out validation error (whole-run simulation "
            "of each held-out file, parameters fixed, initial state estimated) if it is at least " +
            fmt(100 * opt.margin, 3) + " % below the current model's, the heading error it explains (sqrt of the difference of the squared "

@@ -2,6 +2,7 @@
 
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -11,6 +12,20 @@
 #include "nomoto/model/model.hpp"
 
 namespace nomoto {
+
+std::string FittedModel::model_error_warning() const {
+  char b[320];
+  if (std::isfinite(error_deg) && std::isfinite(noise_deg) && noise_deg > 0 && error_deg > 2.0 * noise_deg) {
+    std::snprintf(b, sizeof b,
+                  "the model does not explain its data: its heading error %.3g deg is %.3g times the heading noise "
+                  "%.3g deg; what it misses is not in these values",
+                  error_deg, error_deg / noise_deg, noise_deg);
+    return b;
+  }
+  if (unexplained) return "the diagnosis left something unexplained (see its \"unexplained\"): what the model misses "
+                          "is not in these values";
+  return {};
+}
 
 FittedModel load_fitted_model(const std::string& path) {
   FittedModel m;
@@ -39,6 +54,17 @@ FittedModel load_fitted_model(const std::string& path) {
     if (!j.contains("final")) throw std::runtime_error(path + ": a diagnosis without \"final\"");
     src = &j["final"];
     m.kind = "diagnosis";
+    auto number = [](const nlohmann::json& o, const char* k) {
+      return o.contains(k) && o[k].is_number() ? o[k].get<double>() : NAN;
+    };
+    m.error_deg = number(j["final"], "validation_rms_heading_deg");
+    if (!std::isfinite(m.error_deg)) m.error_deg = number(j["final"], "rms_heading_deg");
+    m.noise_deg = number(j, "noise_deg");
+    m.unexplained = j.contains("unexplained") && j["unexplained"].is_array() && !j["unexplained"].empty();
+    if (j.contains("campaign") && j["campaign"].is_object()) {
+      m.max_abs_rudder_deg = number(j["campaign"], "max_abs_rudder_deg");
+      m.max_abs_yaw_rate_degps = number(j["campaign"], "max_abs_yaw_rate_degps");
+    }
   }
   if (!src->contains("model") || !(*src)["model"].is_string())
     throw std::runtime_error(path + ": no \"model\" (a spec string such as \"nomoto1+rudder_bias\")");

@@ -14,6 +14,7 @@
 /// are estimates (a real ship's drift carries the track outwards, its speed
 /// loss tightens the circle); the stopping track reach needs the surge
 /// equation and is not assessable.
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -40,6 +41,13 @@ struct ImoOptions {
   /// The criteria to compute, by key (empty: all); the others are listed
   /// as not assessable ("not asked for").
   std::vector<std::string> only;
+  /// What is known of the model's own error (FittedModel::model_error_warning:
+  /// "" where none is known or it explains its data), a warning on every
+  /// criterion; and the envelope of the campaign it was identified from
+  /// (NaN: unknown), a warning on each criterion whose manoeuvre goes beyond
+  /// it (an extrapolation).
+  std::string model_warning;
+  double campaign_max_rudder_deg = NAN, campaign_max_yaw_rate_degps = NAN;
 };
 
 struct ImoCriterion {
@@ -54,6 +62,10 @@ struct ImoCriterion {
   /// of draws that pass (NaN without a covariance).
   double ci_lo = NAN, ci_hi = NAN, p_pass = NAN;
   int draws_used = 0;  ///< draws whose manoeuvre could be assessed
+  /// Why the value (and its interval, which is the parameters' alone and
+  /// excludes model error) may not hold: the model's error, a manoeuvre
+  /// beyond the campaign's rudder angles or yaw rates.
+  std::vector<std::string> warnings;
 };
 
 /// One of the estimate's manoeuvres as simulated (for plots): time, the

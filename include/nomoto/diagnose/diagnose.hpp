@@ -219,6 +219,10 @@ struct Diagnosis {
   std::vector<FileResidual> residuals;
   Periodogram periodogram;
   double noise_deg = NAN;                    ///< heading noise estimated from the data
+  /// The campaign's envelope: the largest rudder angle and yaw rate any file
+  /// reached. A prediction beyond it (imo's 35 deg turn from a campaign that
+  /// went to 25 deg) is an extrapolation of the model.
+  double max_abs_rudder_deg = NAN, max_abs_yaw_rate_degps = NAN;
   double residual_rms_deg = NAN;
   std::string stderr_method;
   std::string rule;                          ///< the acceptance rule, in words
