@@ -401,6 +401,7 @@ void analyse_residuals(const std::vector<TimeSeries>& files, const FitResult& fi
   file_residuals(files, fit, D, &count, &shortest, &dt_max);
   find_line(D, count, shortest, dt_max);
   find_windows(files, D);
+  find_sensor_drift(files, D);
   correlate(files, D);
   // the residual against the noise
   Finding N;
@@ -422,6 +423,7 @@ const char* to_string(FindingKind k) {
     case FindingKind::kWindow: return "window";
     case FindingKind::kCorrelation: return "correlation";
     case FindingKind::kResidual: return "residual";
+    case FindingKind::kSensorDrift: return "sensor_drift";
   }
   return "?";
 }

@@ -85,6 +85,10 @@ json to_json(const Finding& f) {
     j["regressor"] = f.regressor;
     j["correlation"] = num_or_null(f.correlation);
     j["significant"] = f.significant;
+  } else if (f.kind == FindingKind::kSensorDrift) {
+    j["file"] = f.file;
+    j["rate_degps"] = num_or_null(f.rate_degps);
+    j["over_record_deg"] = num_or_null(f.rms_deg);
   } else if (f.kind == FindingKind::kResidual) {
     j["rms_deg"] = num_or_null(f.rms_deg);
     j["noise_deg"] = num_or_null(f.amplitude_deg);

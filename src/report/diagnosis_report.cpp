@@ -239,6 +239,7 @@ std::string summary_text(const Diagnosis& d, double L, double U) {
     if (u.kind == FindingKind::kPeriodic || u.kind == FindingKind::kManoeuvreHarmonic)
       o << "period " << cell(u.period_s, 3) << " s, amplitude " << cell(u.amplitude_deg, 3) << " deg";
     else if (u.kind == FindingKind::kWindow) o << stem(u.file) << " " << cell(u.t0_s, 4) << "-" << cell(u.t1_s, 4) << " s, RMS " << cell(u.rms_deg, 3) << " deg";
+    else if (u.kind == FindingKind::kSensorDrift) o << stem(u.file) << " " << cell(u.rate_degps, 3) << " deg/s";
     else o << "RMS " << cell(u.rms_deg, 3) << " deg";
     o << " -- " << u.hint << "\n";
   }

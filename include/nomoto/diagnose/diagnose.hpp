@@ -167,9 +167,10 @@ struct Branch {
 /// What a finding is: kPeriodic (a line the manoeuvres do not explain),
 /// kManoeuvreHarmonic (a line at a zigzag's own period or a harmonic of it:
 /// the model's misfit to the helm), kWindow, kCorrelation, kResidual (RMS
-/// against noise). to_string: the JSON's word ("periodic",
-/// "manoeuvre_harmonic", "window", "correlation", "residual").
-enum class FindingKind { kPeriodic, kManoeuvreHarmonic, kWindow, kCorrelation, kResidual };
+/// against noise), kSensorDrift (the heading drifting against the integrated
+/// yaw rate: a sensor's error). to_string: the JSON's word ("periodic",
+/// "manoeuvre_harmonic", "window", "correlation", "residual", "sensor_drift").
+enum class FindingKind { kPeriodic, kManoeuvreHarmonic, kWindow, kCorrelation, kResidual, kSensorDrift };
 const char* to_string(FindingKind k);
 
 /// Something the final model does not explain.
@@ -184,6 +185,7 @@ struct Finding {
   double manoeuvre_period_s = NAN;  ///< manoeuvre_harmonic: the zigzag's period (in `file`)
   std::string regressor;                                  ///< correlation
   double correlation = NAN;                               ///< correlation
+  double rate_degps = NAN;   ///< sensor_drift: the heading's drift against the integrated yaw rate
   bool significant = false;  ///< periodic and correlation: above the noise rule
   std::string hint;     ///< the physics it suggests, in words
 };
@@ -245,5 +247,12 @@ void check_campaign(const std::vector<TimeSeries>& files);
 /// The residual analysis alone, for the final model's whole-run simulation
 /// (the files and the model's heading on their samples).
 void analyse_residuals(const std::vector<TimeSeries>& files, const FitResult& final_fit, Diagnosis* out);
+
+/// Each file whose heading drifts against its integrated yaw rate by a size
+/// that matters (over the record 0.5 deg, three times the noise and five
+/// times the scatter), or whose heading's change is off the integrated yaw
+/// rate by a scale, adds a kSensorDrift finding: a compass drift, a gyro bias
+/// or a sensor's scale, which no effect of the ship makes. Needs out->noise_deg.
+void find_sensor_drift(const std::vector<TimeSeries>& files, Diagnosis* out);
 
 }  // namespace nomoto
