@@ -239,6 +239,9 @@ def render(rows: list, markdown: bool) -> str:
          f"{percentile(secs, 0.95):.1f} s, max {max(secs) if secs else float('nan'):.1f} s over {len(secs)} diagnoses; "
          f"wall per call median {percentile(walls, 0.5):.1f} s")
     lines.append(t)
+    missed = sum(1 for r in rows if r["category"] == "confident" and r["reason"].startswith("missed"))
+    lines.append(f"confidently wrong: {missed} missed the effect (named nothing beyond the structure), "
+                 f"{sum(1 for r in rows if r['category'] == 'confident') - missed} named a wrong one")
     lines.append(f"{n} campaigns scored")
     return "\n".join(lines)
 

@@ -93,13 +93,19 @@ bool near_ratio(double b, double expected) { return b > expected / 1.6 && b < ex
 /// (a course-unstable ship has K and T both negative). Returns K/T where K and
 /// T are each more than 10 standard errors from 0, NaN where the record cannot
 /// tell (too little rudder or turning, or an ill-determined fit).
-double rudder_effect_sign(const std::vector<double>& t, const std::vector<double>& psi, const std::vector<double>& d) {
+double rudder_effect_sign_fit(const std::vector<double>& t, const std::vector<double>& psi, const std::vector<double>& d,
+                              bool with_bias) {
   const size_t n = t.size();
   if (n < 50) return NAN;
   const auto [dlo, dhi] = std::minmax_element(d.begin(), d.end());
   const auto [plo, phi] = std::minmax_element(psi.begin(), psi.end());
   if (*dhi - *dlo < 2.0 || *phi - *plo < 5.0) return NAN;
-  Eigen::MatrixXd X(n, 4);
+  // only a helm to both sides (a zigzag, a sine run): a one-sided helm (a
+  // turning circle, a pull-out) holds one rudder long enough for a speed loss
+  // or a nonlinear damping to pass for a sign, which a reversal does not
+  if (!(*dhi >= 2.0 && *dlo <= -2.0)) return NAN;
+  const int cols = with_bias ? 4 : 3;
+  Eigen::MatrixXd X(n, cols);
   Eigen::VectorXd y(n);
   double i_psi = 0, i_d = 0, ii_d = 0;
   for (size_t i = 0; i < n; ++i) {
@@ -114,12 +120,12 @@ double rudder_effect_sign(const std::vector<double>& t, const std::vector<double
     X(static_cast<Eigen::Index>(i), 0) = -(psi[i] - psi[0]);
     X(static_cast<Eigen::Index>(i), 1) = s;
     X(static_cast<Eigen::Index>(i), 2) = ii_d;
-    X(static_cast<Eigen::Index>(i), 3) = 0.5 * s * s;
+    if (with_bias) X(static_cast<Eigen::Index>(i), 3) = 0.5 * s * s;
     y(static_cast<Eigen::Index>(i)) = i_psi;
   }
   // scale the columns for the solve
-  Eigen::Vector4d scale;
-  for (int k = 0; k < 4; ++k) {
+  Eigen::VectorXd scale(cols);
+  for (int k = 0; k < cols; ++k) {
     scale(k) = X.col(k).norm();
     if (!(scale(k) > 0)) return NAN;
     X.col(k) /= scale(k);
@@ -128,12 +134,22 @@ double rudder_effect_sign(const std::vector<double>& t, const std::vector<double
   Eigen::LDLT<Eigen::MatrixXd> ldlt(XtX);
   if (ldlt.info() != Eigen::Success) return NAN;
   const Eigen::VectorXd c = ldlt.solve(X.transpose() * y);
-  const double s2 = (y - X * c).squaredNorm() / static_cast<double>(n - 4);
-  const Eigen::MatrixXd cov = ldlt.solve(Eigen::MatrixXd::Identity(4, 4)) * s2;
+  const double s2 = (y - X * c).squaredNorm() / static_cast<double>(n - cols);
+  const Eigen::MatrixXd cov = ldlt.solve(Eigen::MatrixXd::Identity(cols, cols)) * s2;
   const double T = c(0) / scale(0), K = c(2) / scale(2);
   const double seT = std::sqrt(cov(0, 0)) / scale(0), seK = std::sqrt(cov(2, 2)) / scale(2);
   if (!(std::abs(T) > 10 * seT) || !(std::abs(K) > 10 * seK)) return NAN;
   return K / T;
+}
+
+/// K/T < 0 only where the fit with a residual helm and the fit without one
+/// both say so (in a steady turn the rudder's double integral and the helm's
+/// t^2/2 are nearly one column, and a speed loss there can push the first
+/// alone across zero); NaN where either cannot tell.
+double rudder_effect_sign(const std::vector<double>& t, const std::vector<double>& psi, const std::vector<double>& d) {
+  const double a = rudder_effect_sign_fit(t, psi, d, true), b = rudder_effect_sign_fit(t, psi, d, false);
+  if (!std::isfinite(a) || !std::isfinite(b)) return NAN;
+  return (a < 0) == (b < 0) ? (std::abs(a) < std::abs(b) ? a : b) : NAN;
 }
 
 }  // namespace
