@@ -83,12 +83,14 @@ def draw_ship(rng, kind: str) -> dict:
         r_loop = None
     T2n = T3n = 0.0
     if second:
-        f2 = rng.uniform(0.12, 0.3) if kind == "second_order" else rng.uniform(0.05, 0.3)
+        # T2' as the papers' ships have it (Fig. 2 freighter 0.36, Fujino's tankers 0.42-0.49), at most a
+        # third of |T'|: a ship's second pole is fast beside its first, stable or not
+        T2n = rng.uniform(0.25, 0.6) if kind == "second_order" else rng.uniform(0.15, 0.5)
         if kind == "second_order":
             g = rng.uniform(0.2, 0.6) if rng.random() < 0.5 else rng.uniform(1.6, 2.5)
         else:
             g = rng.uniform(0.3, 2.5)
-        T2n = f2 * abs(Tn)
+        T2n = min(T2n, abs(Tn) / 3)
         T3n = g * T2n
     T1n = Tn - T2n + T3n
     ship = Ship(L=L, U=U, K=Kn * U / L, T1=T1n * L / U, T2=T2n * L / U, T3=T3n * L / U, p=pn * (L / U) ** 2)
