@@ -295,6 +295,33 @@ bool Search::step(int step) {
 
 using namespace diagnose_detail;
 
+namespace {
+/// The reported final model first, then each other final model once; and
+/// the trial that tells them apart.
+Diagnosis with_finalists(Diagnosis D, const std::vector<TimeSeries>& files) {
+  std::vector<Evaluation> f = {D.final};
+  for (auto& e : D.finalists) {
+    bool seen = false;
+    for (const auto& g : f) seen = seen || g.label == e.label;
+    if (!seen && e.valid) f.push_back(std::move(e));
+  }
+  D.finalists = std::move(f);
+  if (D.finalists.size() > 1) {
+    D.next_trial = recommend_trial(D.finalists, files, D.noise_deg);
+  } else if (!D.rudder_measured && !D.final.fit.model.empty()) {
+    // a delay behind a command-only rudder: the lag may be the gear's
+    const Model m = Model::parse(D.final.fit.model);
+    const double one = 1.0;
+    for (const auto& e : m.effects())
+      if (e->sensor_delay_s(&one) > 0)
+        D.next_trial = {"record the measured rudder angle (rudder_deg): the response lags the commanded rudder, and "
+                        "without the rudder's own angle a lag in the gear cannot be told from a delay of the sensors",
+                        NAN, NAN, {D.final.label}};
+  }
+  return D;
+}
+}  // namespace
+
 Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& opt) {
   check_campaign(files);
   if (opt.base != "nomoto1" && opt.base != "nomoto2")
@@ -305,6 +332,7 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
   Ladder L{files, opt, summarise_data(files)};
   D.max_abs_rudder_deg = L.summary.max_abs_rudder_rad * kDeg;
   D.max_abs_yaw_rate_degps = L.summary.max_abs_yaw_rate_radps * kDeg;
+  D.rudder_measured = L.summary.rudder_measured;
   D.rule = "accept the candidate with the lowest leave-one-manoeuvre-out validation error (whole-run simulation "
            "of each held-out file, parameters fixed, initial state estimated) if it is at least " +
            fmt(100 * opt.margin, 3) + " % below the current model's, the heading error it explains (sqrt of the difference of the squared "
@@ -346,7 +374,7 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
   D.base = current;
   D.accepted_path.push_back(current);
   search.run(0);
-  if (pending.empty()) return D;
+  if (pending.empty()) return with_finalists(std::move(D), files);
 
   // each look-alike tie's branch, run to its end; the whole paths decide
   std::vector<PathEnd> ends;
@@ -360,7 +388,7 @@ Diagnosis diagnose(const std::vector<TimeSeries>& files, const DiagnoseOptions& 
     e.D = search.branch(p);
     ends.push_back(std::move(e));
   }
-  return choose_path(std::move(D), std::move(ends), files.size(), opt.margin, L.judged());
+  return with_finalists(choose_path(std::move(D), std::move(ends), files.size(), opt.margin, L.judged()), files);
 }
 
 }  // namespace nomoto

@@ -85,6 +85,7 @@ void Search::backward() {
                                        c.label + " (" + fmt(current.validation_rms_heading_deg, 3) + " against " +
                                        fmt(c.validation_rms_heading_deg, 3) + " deg): the smaller is kept"});
     L.say("diagnose: backward step keeps " + c.label);
+    D.finalists.push_back(current);
     current = c;
     analysed = false;
     D.accepted_path.push_back(c);
@@ -98,6 +99,7 @@ void Search::run(int first) {
   for (int s = first; s < opt.max_steps; ++s)
     if (!step(s)) break;
   backward();
+  lookalike_check();
   D.final = current;
   if (!analysed) analyse_residuals(files, current.fit, &D);
   // An effect found untestable in one step (an unbounded error from one
@@ -164,6 +166,7 @@ Diagnosis choose_path(Diagnosis greedy, std::vector<PathEnd> ends, size_t files,
   int best_at = -1;  // the reported path's entry in `branches` (-1: the greedy path)
   std::vector<Branch> branches;
   std::vector<Indistinguishable> tied_paths;  // paths whose ends the margin cannot tell apart
+  std::vector<Evaluation> others;              // and their final models beside the reported one
   for (auto& e : ends) {
     const int shared = e.shared_fits;
     Diagnosis& b = e.D;
@@ -199,6 +202,7 @@ Diagnosis choose_path(Diagnosis greedy, std::vector<PathEnd> ends, size_t files,
                                               : "the reported one has fewer free parameters (" +
                                                     std::to_string(pm) + " against " +
                                                     std::to_string(x.free_parameters) + ")");
+      others.push_back(wins ? best.final : b.final);
       tied_paths.push_back(
           {wins ? b.final.label : best.final.label, wins ? best.final.label : b.final.label,
            (e.look_alike.empty() ? std::string() : e.look_alike + "; ") + "the paths that take " + x.took +
@@ -230,6 +234,7 @@ Diagnosis choose_path(Diagnosis greedy, std::vector<PathEnd> ends, size_t files,
     if (wins) best_at = static_cast<int>(branches.size()) - 1;
   }
   best.indistinguishable.insert(best.indistinguishable.end(), tied_paths.begin(), tied_paths.end());
+  best.finalists.insert(best.finalists.end(), others.begin(), others.end());
   best.branches = branches;
   best.fits = total_fits;
   return best;

@@ -70,6 +70,12 @@ struct Search {
   /// smaller is kept (the smallest model the data support). One pass; the
   /// best smaller model wins.
   void backward();
+  /// The look-alike check of the final model, on the last step's candidates
+  /// (which extend it where that step accepted nothing): an effect in it may have absorbed a look-alike (a second order's T3
+  /// shrunk around a delay); the model with that look-alike added, where its
+  /// parameters are significant and it validates within the margin, is a
+  /// finalist, reported indistinguishable.
+  void lookalike_check();
   /// The ladder's steps from `first` on, the backward step, and what is
   /// left of the final model.
   void run(int first);
@@ -96,6 +102,13 @@ struct PathEnd {
 /// one with fewer free parameters (the greedy one where they have as
 /// many), and the two are reported indistinguishable. Its `branches` say
 /// which paths were run and why one was chosen; its `fits` count them all.
+/// The trial that separates the finalists most (Diagnosis::next_trial):
+/// each finalist's fitted model simulated through the standard trials with
+/// the campaign's gear; where none separates them by the noise, the missing
+/// measurement that would.
+NextTrial recommend_trial(const std::vector<Evaluation>& finalists, const std::vector<TimeSeries>& files,
+                          double noise_deg);
+
 Diagnosis choose_path(Diagnosis greedy, std::vector<PathEnd> branches, size_t files, double margin,
                       const std::string& judged);
 

@@ -141,6 +141,14 @@ json to_json(const Diagnosis& d) {
   json path = json::array();
   for (const auto& e : d.accepted_path)
     path.push_back({{"model", e.label}, {"validation_rms_heading_deg", num_or_null(e.validation_rms_heading_deg)}});
+  json finalists = json::array();
+  for (const auto& f : d.finalists) finalists.push_back(to_json(f));
+  json next = nullptr;
+  if (!d.next_trial.manoeuvre.empty())
+    next = {{"manoeuvre", d.next_trial.manoeuvre},
+            {"separation_noise", num_or_null(d.next_trial.separation_noise)},
+            {"duration_s", num_or_null(d.next_trial.duration_s)},
+            {"models", d.next_trial.models}};
   json out = {{"schema", "nomoto.diagnosis/1"},
           {"held_out", !d.in_sample},
           {"inputs", d.inputs},
@@ -152,6 +160,8 @@ json to_json(const Diagnosis& d) {
           {"untestable", untestable},
           {"indistinguishable", indist},
           {"branches", branches},
+          {"finalists", finalists},
+          {"next_trial", next},
           {"unexplained", unexplained},
           {"correlations", corr},
           {"files", files},

@@ -147,6 +147,14 @@ std::vector<std::string> in_words(const Diagnosis& d, double L, double U) {
   const FitResult& f = d.final.fit;
   if (f.model.empty()) return out;
   const Model model = Model::parse(f.model);
+  const bool open = d.finalists.size() > 1;  // look-alikes the data cannot tell apart
+  if (open) {
+    std::string names;
+    for (size_t k = 1; k < d.finalists.size(); ++k) names += (k > 1 ? ", " : "") + d.finalists[k].label;
+    out.push_back("these data cannot tell " + d.final.label + " from " + names +
+                  ": what follows describes the reported one, not a finding against the other; next trial: " +
+                  d.next_trial.manoeuvre);
+  }
   const auto index = [&](ParamRole role) {  // (by what a parameter is, never by its name)
     const auto i = model.find_role(role);
     return i && *i < f.params.size() ? static_cast<int>(*i) : -1;
@@ -167,8 +175,16 @@ std::vector<std::string> in_words(const Diagnosis& d, double L, double U) {
     }
   }
   if (const int i = index(ParamRole::kDelay); i >= 0 && f.params[i] >= 0.005)
-    out.push_back("the heading and yaw rate are measured " + cell(f.params[i], 3) +
-                  " s late (a compass or gyro filter, or the bus's latency): a sensor to check");
+    out.push_back(!d.rudder_measured
+                      ? "the response lags the commanded rudder by " + cell(f.params[i], 3) +
+                            " s more than the fitted gear explains: a lag of the steering gear, or a delay of the "
+                            "compass or gyro; with the rudder recorded only as commanded these data cannot tell which "
+                            "(record rudder_deg)"
+                  : open ? "if it is this model, the heading and yaw rate are measured " + cell(f.params[i], 3) +
+                             " s late (a compass or gyro filter, or the bus's latency); its look-alike above holds the "
+                             "same lag in the ship or the gear"
+                       : "the heading and yaw rate are measured " + cell(f.params[i], 3) +
+                             " s late (a compass or gyro filter, or the bus's latency): a sensor to check");
   if (std::isfinite(L) && std::isfinite(U) && L > 0 && U > 0) {
     const double LU = L / U;
     std::string nd;
@@ -224,6 +240,16 @@ std::string summary_text(const Diagnosis& d, double L, double U) {
   for (const auto& w : in_words(d, L, U)) o << "    " << w << "\n";
   for (const auto& u : d.untestable) o << "  untestable: " << u.effect << ": " << u.reason << "\n";
   for (const auto& x : d.indistinguishable) o << "  indistinguishable: " << x.a << " and " << x.b << ": " << x.reason << "\n";
+  if (d.finalists.size() == 1 && !d.next_trial.manoeuvre.empty()) o << "  next measurement: " << d.next_trial.manoeuvre << "\n";
+  if (d.finalists.size() > 1) {
+    o << "  finalists (these data cannot tell them apart):";
+    for (const auto& f : d.finalists) o << " " << f.label << " (" << cell(f.validation_rms_heading_deg, 3) << " deg)";
+    o << "\n  next trial: " << d.next_trial.manoeuvre;
+    if (std::isfinite(d.next_trial.duration_s))
+      o << " (" << cell(d.next_trial.duration_s, 4) << " s): predicted to separate them by "
+        << cell(d.next_trial.separation_noise, 3) << " times the heading noise";
+    o << "\n";
+  }
   for (const auto& b : d.branches)
     o << "  branch at step " << b.step << ": " << b.took << " instead of " << b.instead_of << " -> " << b.final_label
       << ", " << v << " " << cell(b.final_validation_rms_deg, 3) << " deg" << (b.chosen ? " (reported)" : "") << ": "

@@ -140,6 +140,20 @@ struct LadderStep {
   bool backward = false;
 };
 
+/// The trial that would tell the finalists apart (diagnose(): next_trial).
+/// `manoeuvre` names a standard trial ("zigzag 20/20", "turning circle 35 deg",
+/// "pull-out 20 deg", "sine 10 deg 60 s", "modified zigzag 5/1") or, where
+/// no manoeuvre separates them, the measurement to make ("record the measured
+/// rudder angle (rudder_deg)"); `separation_noise` is the finalists' predicted
+/// RMS heading difference over it in multiples of the heading noise (the
+/// pair least apart, where there are more than two).
+struct NextTrial {
+  std::string manoeuvre;
+  double separation_noise = NAN;
+  double duration_s = NAN;
+  std::vector<std::string> models;  ///< the finalists' labels it separates
+};
+
 struct Untestable {
   std::string effect, reason;
 };
@@ -214,6 +228,14 @@ struct Diagnosis {
   /// The paths explored beside this one (DiagnoseOptions::max_branches);
   /// where one of them won, `steps` are its own and the greedy path is here.
   std::vector<Branch> branches;
+  /// The final models these data cannot tell apart, the reported one first
+  /// (a look-alike tie's path, the backward step's bigger model, a look-alike
+  /// the final model may have absorbed); the reported one alone where the
+  /// data decide.
+  std::vector<Evaluation> finalists;
+  /// Where there is more than one finalist: the trial that separates them
+  /// most (empty manoeuvre: one finalist).
+  NextTrial next_trial;
   /// Significant periodic lines, windows where the error concentrates, and
   /// a residual above three times the noise; empty when nothing is left.
   std::vector<Finding> unexplained;
@@ -225,6 +247,9 @@ struct Diagnosis {
   /// reached. A prediction beyond it (imo's 35 deg turn from a campaign that
   /// went to 25 deg) is an extrapolation of the model.
   double max_abs_rudder_deg = NAN, max_abs_yaw_rate_degps = NAN;
+  /// Every file records the rudder angle (rudder_deg), not only the command:
+  /// without it a lag of the response cannot be put in the gear or the sensors.
+  bool rudder_measured = true;
   double residual_rms_deg = NAN;
   std::string stderr_method;
   std::string rule;                          ///< the acceptance rule, in words
