@@ -99,7 +99,7 @@ nomoto_part(ident USES model sim SOURCES
   src/ident/norrbin.cpp src/ident/fit_problem.cpp src/ident/fit_covariance.cpp src/ident/fit_residuals.cpp src/ident/fit.cpp src/ident/zigzag.cpp src/ident/zigzag_events.cpp src/ident/frequency.cpp
   src/ident/limit_cycle.cpp src/ident/least_squares.cpp src/ident/compare.cpp src/ident/recording_check.cpp)
 target_link_libraries(nomoto_ident PUBLIC Eigen3::Eigen)  # least_squares.hpp speaks Eigen
-nomoto_part(diagnose USES ident SOURCES src/diagnose/ladder.cpp src/diagnose/paths.cpp src/diagnose/campaign.cpp src/diagnose/candidates.cpp src/diagnose/rule.cpp src/diagnose/verdicts.cpp src/diagnose/residuals.cpp src/diagnose/sensor_drift.cpp src/diagnose/finalists.cpp)
+nomoto_part(diagnose USES ident SOURCES src/diagnose/ladder.cpp src/diagnose/paths.cpp src/diagnose/campaign.cpp src/diagnose/candidates.cpp src/diagnose/rule.cpp src/diagnose/verdicts.cpp src/diagnose/residuals.cpp src/diagnose/sensor_drift.cpp src/diagnose/finalists.cpp src/diagnose/side_helm.cpp)
 nomoto_part(analysis USES ident sim SOURCES src/analysis/stability.cpp src/analysis/stability_report.cpp src/analysis/imo.cpp
   src/analysis/tune.cpp)
 nomoto_part(io USES model pilot PRIVATE_LIBS tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json SOURCES

@@ -402,6 +402,7 @@ void analyse_residuals(const std::vector<TimeSeries>& files, const FitResult& fi
   find_line(D, count, shortest, dt_max);
   find_windows(files, D);
   find_sensor_drift(files, D);
+  find_side_following_helm(files, fit, D);
   correlate(files, D);
   // the residual against the noise
   Finding N;
@@ -424,6 +425,7 @@ const char* to_string(FindingKind k) {
     case FindingKind::kCorrelation: return "correlation";
     case FindingKind::kResidual: return "residual";
     case FindingKind::kSensorDrift: return "sensor_drift";
+    case FindingKind::kSideFollowingHelm: return "side_following_helm";
   }
   return "?";
 }

@@ -65,15 +65,25 @@ Choice choose(const std::vector<Evaluation>& c, const std::vector<int>& pass, do
 
 std::string not_identified(const FitResult& fit, const Model& m) {
   if (fit.stderr_.size() != fit.names.size()) return {};
-  for (ParamRole role : {ParamRole::kTimeConstant, ParamRole::kSecondTimeConstant, ParamRole::kRudderRate}) {
-    if (role == ParamRole::kTimeConstant && (fit.norrbin || !m.second_order())) continue;
+  // the interval of the parameter with `role` reaches past zero (the words, else "")
+  auto spans = [&](ParamRole role) -> std::string {
     const std::string n = m.role_name(role);
     for (size_t i = 0; i < fit.names.size(); ++i)
       if (fit.names[i] == n && !fit.fixed[i] && std::isfinite(fit.stderr_[i]) &&
           1.96 * fit.stderr_[i] > std::abs(fit.params[i]))
-        return "not identified: " + n + " = " + fmt(fit.params[i], 4) + " +- " + fmt(fit.stderr_[i], 3) +
-               " (its 95 % interval spans zero): the data do not determine it";
+        return n + " = " + fmt(fit.params[i], 4) + " +- " + fmt(fit.stderr_[i], 3);
+    return {};
+  };
+  const char* tail = " (95 % intervals spanning zero): the data do not determine them";
+  // a second order's two time constants, both undetermined (they trade
+  // against each other); T2 alone near zero is a second order that is
+  // nearly first order, a result, and T in Norrbin's coordinates is exempt
+  if (m.second_order() && !fit.norrbin) {
+    const std::string t1 = spans(ParamRole::kTimeConstant), t2 = spans(ParamRole::kSecondTimeConstant);
+    if (!t1.empty() && !t2.empty()) return "not identified: " + t1 + " and " + t2 + tail;
   }
+  if (const std::string r = spans(ParamRole::kRudderRate); !r.empty())
+    return "not identified: " + r + " (its 95 % interval spans zero): the data do not determine it";
   return {};
 }
 

@@ -49,15 +49,14 @@ struct Choice {
 };
 Choice choose(const std::vector<Evaluation>& c, const std::vector<int>& pass, double margin);
 
-/// Identifiability: "" where every time constant and gear rate of `fit`
-/// (model `m`) is determined, else why not. Such a parameter has no value
-/// where its effect vanishes (nothing for a significance test); one whose 95 %
-/// interval reaches past zero to the other sign is not determined by the data
-/// (two equal time constants of a second order that trade against each
-/// other, a rate the rudder never reaches), and the model is not one they
-/// support. T of a first-order model, and T of any model fitted in Norrbin's
-/// coordinates, are exempt: there 1/T is what is estimated, and a nearly
-/// marginal ship has T near infinity.
+/// Identifiability: "" where `fit` (model `m`) is determined, else why not:
+/// a second order whose two time constants both have 95 % intervals reaching
+/// past zero (two equal time constants that trade against each other: 38.7
+/// +- 1470 s and 38.5 +- 1470 s), or a gear rate whose interval does. Such a
+/// model is not one the data support. T2 alone near zero is a second order
+/// that is nearly first order (a result); a model fitted in Norrbin's
+/// coordinates is exempt (1/T is estimated there, and a nearly marginal ship
+/// has T near infinity).
 std::string not_identified(const FitResult& fit, const Model& m);
 
 /// The backward step: the bigger model is still needed when it validates

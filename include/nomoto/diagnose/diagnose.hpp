@@ -182,9 +182,11 @@ struct Branch {
 /// kManoeuvreHarmonic (a line at a zigzag's own period or a harmonic of it:
 /// the model's misfit to the helm), kWindow, kCorrelation, kResidual (RMS
 /// against noise), kSensorDrift (the heading drifting against the integrated
-/// yaw rate: a sensor's error). to_string: the JSON's word ("periodic",
-/// "manoeuvre_harmonic", "window", "correlation", "residual", "sensor_drift").
-enum class FindingKind { kPeriodic, kManoeuvreHarmonic, kWindow, kCorrelation, kResidual, kSensorDrift };
+/// yaw rate: a sensor's error), kSideFollowingHelm (a per-file helm that
+/// takes the rudder's side: a gear's play). to_string: the JSON's word
+/// ("periodic", "manoeuvre_harmonic", "window", "correlation", "residual",
+/// "sensor_drift", "side_following_helm").
+enum class FindingKind { kPeriodic, kManoeuvreHarmonic, kWindow, kCorrelation, kResidual, kSensorDrift, kSideFollowingHelm };
 const char* to_string(FindingKind k);
 
 /// Something the final model does not explain.
@@ -279,5 +281,11 @@ void analyse_residuals(const std::vector<TimeSeries>& files, const FitResult& fi
 /// rate by a scale, adds a kSensorDrift finding: a compass drift, a gyro bias
 /// or a sensor's scale, which no effect of the ship makes. Needs out->noise_deg.
 void find_sensor_drift(const std::vector<TimeSeries>& files, Diagnosis* out);
+
+/// A per-file residual helm in `fit` that takes the side of the rudder in
+/// every one-sided run (three or more turns and pull-outs, to both sides, each
+/// helm 3 standard errors and 0.1 deg from zero) adds a kSideFollowingHelm
+/// finding: the gear's dead zone or backlash, not a helm.
+void find_side_following_helm(const std::vector<TimeSeries>& files, const FitResult& fit, Diagnosis* out);
 
 }  // namespace nomoto
