@@ -75,6 +75,7 @@ nomoto_part(gear USES core SOURCES src/gear/gear_params.cpp src/gear/steering_ge
 nomoto_part(model USES gear SOURCES
   src/model/effect.cpp
   src/model/suggest.cpp
+  src/model/plausibility.cpp
   src/model/plugin.cpp
   src/model/effects/rudder_bias.cpp
   src/model/effects/cubic_yaw.cpp
@@ -159,12 +160,12 @@ target_link_libraries(nomoto_lcm PUBLIC ${LCM_LIBRARY})
 # processes, their man pages and the install of a C++ user's files)
 if(NOT SKBUILD)
 # --- the CLI and the processes ---------------------------------------------
-add_library(nomoto_cli_common STATIC apps/cli_common.cpp apps/processes.cpp apps/verb.cpp
+add_library(nomoto_cli_common STATIC apps/cli_common.cpp apps/processes.cpp apps/verb.cpp apps/interrupt.cpp
   apps/progress.cpp)
 target_link_libraries(nomoto_cli_common PUBLIC nomoto_lcm CLI11::CLI11)
 # a binary still in the build tree finds the clone's ship files by name (README, "Ship files")
 target_compile_definitions(nomoto_cli_common PRIVATE NOMOTO_BUILD_TREE="${CMAKE_CURRENT_BINARY_DIR}"
-  NOMOTO_SOURCE_SHIPS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/ships")
+  NOMOTO_SOURCE_SHIPS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/ships" NOMOTO_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 # the verbs register themselves: they are the executable's own objects (never
 # in a static library, whose unreferenced objects the linker would drop)
 add_executable(nomoto_cli apps/nomoto_main.cpp apps/recordings.cpp

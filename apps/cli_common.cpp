@@ -1,6 +1,11 @@
 #include "cli_common.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 
 #include <algorithm>
 #include <csignal>
@@ -10,6 +15,7 @@
 #include <system_error>
 
 #include "nomoto/lcm/log.hpp"
+#include "nomoto/model/plausibility.hpp"
 #include "processes.hpp"
 
 namespace nomoto::cli {
@@ -78,13 +84,34 @@ std::string find_ship_file(const std::string& name) {
 }
 
 namespace {
-/// "" if `dir` is a folder this process may write into, else why not.
+/// "" if `dir` is a folder this process may write into, else why not. A
+/// file is made in it and removed (a read-only or virtual file system, such
+/// as /proc, refuses it where access() would not, for root among others).
 std::string writable_folder(const fs::path& dir, const std::string& path) {
   std::error_code ec;
   const fs::path d = dir.empty() ? fs::path(".") : dir;
-  if (!fs::exists(d, ec)) return path + ": folder " + d.string() + " does not exist";
+  if (!fs::exists(d, ec))
+    return path + ": folder " + d.string() + " does not exist (nothing above the path given is created: make it first)";
   if (!fs::is_directory(d, ec)) return path + ": " + d.string() + " is not a folder";
   if (::access(d.c_str(), W_OK | X_OK) != 0) return path + ": folder " + d.string() + " is not writable";
+  const std::string probe = (d / (".nomoto-probe-" + std::to_string(::getpid()))).string();
+  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
+  if (fd < 0 && errno != EEXIST)
+    return path + ": cannot write in folder " + d.string() + " (" + std::strerror(errno) + ")";
+  if (fd >= 0) {
+    ::close(fd);
+    ::unlink(probe.c_str());
+  }
+  return {};
+}
+
+/// "" if the file `path` (absent, in an existing folder) can be made: it is
+/// made and removed at once; else why not.
+std::string can_make_file(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd < 0) return errno == EEXIST ? std::string() : path + ": cannot be written (" + std::strerror(errno) + ")";
+  ::close(fd);
+  ::unlink(path.c_str());
   return {};
 }
 }  // namespace
@@ -96,8 +123,16 @@ CLI::Validator output_file() {
         std::error_code ec;
         if (path.empty()) return "empty output path";
         if (fs::is_directory(path, ec)) return path + " is a folder, not a file";
-        if (fs::exists(path, ec) && ::access(path.c_str(), W_OK) != 0) return path + " exists and is not writable";
-        return writable_folder(fs::path(path).parent_path(), path);
+        if (fs::exists(path, ec)) {
+          if (::access(path.c_str(), W_OK) != 0) return path + " exists and is not writable";
+          if (!fs::is_regular_file(path, ec)) return {};  // a device or a pipe: written as it is
+          const int fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);  // (never truncated by the check)
+          if (fd < 0) return path + " exists and cannot be written (" + std::strerror(errno) + ")";
+          ::close(fd);
+          return {};
+        }
+        if (auto why = writable_folder(fs::path(path).parent_path(), path); !why.empty()) return why;
+        return can_make_file(path);
       },
       "FILE (writable)", "output_file");
 }
@@ -107,10 +142,16 @@ CLI::Validator output_dir() {
       [](std::string& path) -> std::string {
         std::error_code ec;
         if (path.empty()) return "empty output folder";
-        fs::path p = fs::absolute(path, ec);
+        fs::path p = fs::absolute(path, ec).lexically_normal();
+        if (!p.has_filename()) p = p.parent_path();  // "diag/"
         if (fs::exists(p, ec)) return fs::is_directory(p, ec) ? writable_folder(p, path) : path + " is not a folder";
-        while (!p.empty() && !fs::exists(p, ec) && p != p.parent_path()) p = p.parent_path();
-        return writable_folder(p, path);
+        // only the folder itself is made, never one above it: its parent must exist
+        if (auto why = writable_folder(p.parent_path(), path); !why.empty()) return why;
+        // probed by making it (and a file in it), then removed: the check leaves nothing
+        if (::mkdir(p.c_str(), 0755) != 0) return path + ": cannot make the folder (" + std::strerror(errno) + ")";
+        const std::string why = writable_folder(p, path);
+        ::rmdir(p.c_str());
+        return why;
       },
       "DIR (writable)", "output_dir");
 }
@@ -178,7 +219,51 @@ Ship ship_of_model(const std::string& model, const std::string& ship_file, const
   ship.params = m.params;
   ship.source = model;
   if (fitted) *fitted = m;
+  print_warnings(plausibility_warnings(ship, "the model " + model));
   return ship;
+}
+
+}  // namespace nomoto::cli
+
+namespace nomoto::cli {
+
+void print_warnings(const std::vector<std::string>& warnings) {
+  for (const auto& w : warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+}
+
+void warn_implausible_result(const std::vector<std::string>& names, const std::vector<double>& values, double L,
+                             double U, const std::string& source) {
+  PlausibilityInput in;
+  first_order_indices(names, values, &in.K, &in.T);
+  in.L = L;
+  in.U = U;
+  in.length_name = "--length";
+  in.speed_name = "the recording's speed_mps";
+  in.source = source;
+  in.result = true;
+  print_warnings(plausibility_warnings(in));
+}
+
+void ShipArgs::warn_implausible(const Ship& s) const {
+  PlausibilityInput in;
+  first_order_indices(s.model.param_names(), s.params, &in.K, &in.T);
+  in.L = s.length_m;
+  in.U = s.speed_mps;
+  bool speed_overridden = std::isfinite(speed), length_overridden = std::isfinite(length);
+  for (const auto& p : params) {
+    speed_overridden |= p.rfind("speed_mps", 0) == 0;
+    length_overridden |= p.rfind("length_m", 0) == 0;
+  }
+  in.speed_name = std::isfinite(speed) ? "--speed" : speed_overridden ? "--param speed_mps" : "speed_mps";
+  in.length_name = std::isfinite(length) ? "--length" : length_overridden ? "--param length_m" : "length_m";
+  in.source = ship_file.empty() ? "the command line's ship" : "the ship " + ship_file;
+  if (!ship_file.empty() && speed_overridden) {
+    try {  // the file's own speed: an override equal to it in knots was meant in knots
+      in.file_speed = load_ship(find_ship_file(ship_file), "", {}).speed_mps;
+    } catch (const std::exception&) {
+    }
+  }
+  print_warnings(plausibility_warnings(in));
 }
 
 }  // namespace nomoto::cli

@@ -42,20 +42,32 @@ std::string find_ship_file(const std::string& name);
 
 /// Output paths are checked when the command line is parsed, before any work
 /// (a 3000 s run never simulates to fail on its CSV): the folder must exist
-/// and be writable, and the path must not be a folder. "-" (stdout) passes.
-/// Nothing is created or truncated by the check.
+/// and a file must be makeable in it, and the path must not be a folder. "-"
+/// (stdout) passes. The check makes the file (or a probe file) and removes it
+/// at once, so a read-only or virtual file system (/proc) is found; nothing
+/// is left, and an existing file is never truncated.
 CLI::Validator output_file();
-/// A folder to write into (created if absent): its nearest existing parent
-/// must be a writable folder; the path itself, if it exists, a folder.
+/// A folder to write into: its parent must exist (nothing above the path
+/// given is ever created); the folder, if absent, is probed by making it,
+/// with a file in it, and removing both; if present, by a file made in it.
 CLI::Validator output_dir();
 /// A path prefix (PREFIX<name>.png): its folder must exist and be writable.
 CLI::Validator output_prefix();
+
+/// Prints each of `warnings` as a line "warning: ..." on stderr.
+void print_warnings(const std::vector<std::string>& warnings);
+
+/// The plausibility warnings of a result's first-order K, T (a fit, an
+/// analysis: nomoto/model/plausibility.hpp), printed.
+void warn_implausible_result(const std::vector<std::string>& names, const std::vector<double>& values, double L,
+                             double U, const std::string& source);
 
 /// A ship from a file and/or NAME=VALUE overrides (README, "Ship files").
 struct ShipArgs {
   std::string ship_file, model, sea, wind, sensor_noise;
   std::vector<std::string> params;
   double length = NAN, speed = NAN;
+  bool warn = true;  ///< plausibility warnings when built (a process started by nomoto run: off, run said them)
 
   void add(CLI::App* app) {
     app->add_option("--ship", ship_file,
@@ -103,9 +115,13 @@ struct ShipArgs {
   Ship build() const {
     if (ship_file.empty() && model.empty())
       throw ShipError("give a ship: --ship FILE, or --model SPEC with --param NAME=VALUE ...");
-    if (ship_file.empty()) return ship_from_args(model, overrides());
-    return load_ship(find_ship_file(ship_file), model, overrides());
+    Ship s = ship_file.empty() ? ship_from_args(model, overrides())
+                               : load_ship(find_ship_file(ship_file), model, overrides());
+    if (warn) warn_implausible(s);
+    return s;
   }
+  /// Its values against real ships' (warnings naming --length, --speed where they gave them).
+  void warn_implausible(const Ship& s) const;
   /// The same ship as flags for a child process.
   std::vector<std::string> argv() const {
     std::vector<std::string> a;
@@ -130,13 +146,14 @@ struct LawArgs {
       options_.emplace_back(o.name, opt);
     }
   }
-  /// Adds --law (the registered names) bound to `target`.
-  static CLI::Option* add_law_flag(CLI::App* app, std::string& target) {
+  /// Adds --law (the registered names) bound to `target`; its help shows
+  /// `target` as the default only where the verb applies it (`no_default`:
+  /// none, e.g. `run`, which needs a law, a programme or a ship's [pilot]).
+  static CLI::Option* add_law_flag(CLI::App* app, std::string& target, const std::string& no_default = "") {
     std::string names;
     for (const auto& n : law_names()) names += (names.empty() ? "" : " | ") + n;
-    return app->add_option("--law", target, "autopilot law: " + names)
-        ->check(CLI::IsMember(law_names()))
-        ->capture_default_str();
+    auto* o = app->add_option("--law", target, "autopilot law: " + names + no_default)->check(CLI::IsMember(law_names()));
+    return no_default.empty() ? o->capture_default_str() : o;
   }
   /// The law with the options given on the command line.
   LawSpec spec() const {

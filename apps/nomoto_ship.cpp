@@ -14,6 +14,7 @@
 int main(int argc, char** argv) {
   CLI::App app{"nomoto-ship: integrates the ship model and publishes SHIP_STATE (subscribes RUDDER_STATE)"};
   nomoto::cli::ShipArgs ship_args;
+  ship_args.warn = false;  // (nomoto run, which starts this process, said them)
   nomoto::cli::PluginArgs plugins;
   nomoto::cli::NodeArgs node;
   nomoto::ShipNodeOptions o;
@@ -34,7 +35,8 @@ int main(int argc, char** argv) {
                  "adams, bdf or erk (ARKODE's explicit Runge-Kutta: the choice for a law commanding at every tick; "
                  "nomoto run gives its law's choice)")
       ->capture_default_str();
-  app.add_option("--latency-file", o.latency_file, "realtime: write each loop latency [us] here");
+  app.add_option("--latency-file", o.latency_file, "realtime: write each loop latency [us] here")
+      ->check(nomoto::cli::output_file());
   if (const int rc = nomoto::cli::parse_or_exit(app, argc, argv); rc >= 0) return rc;
   try {
     o.common = node.get();

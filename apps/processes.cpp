@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <stdexcept>
 #include <thread>
 
@@ -30,7 +31,9 @@ pid_t spawn(const std::string& exe, const std::vector<std::string>& args) {
   argv.push_back(nullptr);
   pid_t pid = 0;
   const int rc = posix_spawnp(&pid, exe.c_str(), nullptr, nullptr, argv.data(), environ);
-  if (rc != 0) throw std::runtime_error("cannot start " + exe + ": " + std::strerror(rc));
+  if (rc != 0)
+    throw std::runtime_error("cannot start " + exe + ": " + std::strerror(rc) +
+                             (exe == "lcm-logger" ? " (Debian's liblcm-bin: scripts/setup installs it)" : ""));
   return pid;
 }
 
@@ -58,7 +61,29 @@ std::string logger_url(const std::string& url) {
   return u + (u.find('?') == std::string::npos ? "?" : "&") + "recv_buf_size=4194304";
 }
 
+/// Every process `r` starts is found in `dir` before any starts, and a
+/// missing one's message says the command that builds (or installs) it.
+void check_processes(const ProcessRun& r, const std::string& dir) {
+  std::vector<std::string> needed = {"nomoto-ship", "nomoto-gear"};
+  if (!r.nmea_commands) needed.push_back("nomoto-pilot");
+  if (!r.record.empty() && r.recorder == "nomoto-record") needed.push_back("nomoto-record");
+  if (!r.nmea_argv.empty()) needed.push_back("nomoto-nmea");
+  for (const auto& exe : needed)
+    if (access((dir + "/" + exe).c_str(), X_OK) != 0) throw std::runtime_error(missing_process(dir, exe));
+}
+
 }  // namespace
+
+std::string missing_process(const std::string& dir, const std::string& exe) {
+  std::string how = "install it with nomoto (cmake --install BUILD --prefix PREFIX puts every process in PREFIX/bin)";
+#if defined(NOMOTO_BUILD_TREE) && defined(NOMOTO_SOURCE_DIR)
+  std::error_code ec;
+  if (std::filesystem::equivalent(dir, NOMOTO_BUILD_TREE, ec))
+    how = std::string("build it with: scripts/build ") + exe + " (from the clone, " + NOMOTO_SOURCE_DIR +
+          "; scripts/build alone builds everything)";
+#endif
+  return "cannot find " + exe + " next to nomoto in " + dir + ": " + how;
+}
 
 std::string self_dir() {
   char buf[PATH_MAX];
@@ -76,10 +101,7 @@ int run_processes(const ProcessRun& r) {
     a.insert(a.end(), url.begin(), url.end());
     return a;
   };
-  for (const char* exe : {"nomoto-ship", "nomoto-gear", "nomoto-pilot", "nomoto-record"}) {
-    if (access((dir + "/" + exe).c_str(), X_OK) != 0)
-      throw std::runtime_error(std::string("cannot find ") + exe + " next to nomoto in " + dir);
-  }
+  check_processes(r, dir);
   // Every child started so far is stopped if a later start (or anything else)
   // fails: a failed `run --processes` never leaves processes behind.
   struct Children {

@@ -25,6 +25,10 @@ struct ProcessRun {
 /// Returns the ship's exit code (0 = scenario completed).
 int run_processes(const ProcessRun& run);
 
+/// The message for a process `exe` not found in `dir`: it names the one
+/// command that builds it (scripts/build EXE in a build tree) or installs it.
+std::string missing_process(const std::string& dir, const std::string& exe);
+
 /// Directory of the running executable.
 std::string self_dir();
 

@@ -37,6 +37,10 @@ nomoto_test(tune_test unit)
 nomoto_test(nmea_test unit)
 # Seeded mutation fuzzing of the readers (scripts/fuzz: 10^6 inputs each under sanitizers).
 nomoto_test(fuzz_test unit nomoto_lcm)
+# First contact, second pass (issue 39): processes, output paths, words, warnings, Ctrl-C.
+nomoto_test(cli_outputs_test unit nomoto_cli_common)
+nomoto_test(cli_words_test unit)
+nomoto_test(cli_interrupt_test unit)
 nomoto_test(paper_nomoto_test paper)
 nomoto_test(paper_zigzag_test paper)
 nomoto_test(paper_frequency_test paper)

@@ -78,8 +78,8 @@ TEST(Integration, ARecordingIsNeverOverwritten) {
   { std::ofstream(log) << "an earlier recording"; }
   Proc rec(kBin + "/nomoto-record", {log});
   EXPECT_EQ(rec.wait_for(30), 2);
-  Proc run(kBin + "/nomoto", {"run", "--processes", "--ship", ship_file("nomoto_freighter.toml"), "--duration", "5",
-                              "--record", log});
+  Proc run(kBin + "/nomoto", {"run", "--processes", "--ship", ship_file("nomoto_freighter.toml"), "--law",
+                              "hysteresis", "--duration", "5", "--record", log});
   EXPECT_EQ(run.wait_for(30), 2);
   std::ifstream in(log);
   std::string kept((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

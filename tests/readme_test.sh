@@ -2,7 +2,7 @@
 # The README runs as written, and says what the programs print:
 #  1. every command of its ```sh blocks runs, in order, in one scratch folder
 #     (as the tour does: ship files found by name, no ships/ link), with this
-#     build tree's binaries and scripts/ (netns-run) on the PATH. LCM lines
+#     demo's binaries alone (below) and scripts/ (netns-run) on the PATH. LCM lines
 #     that are not already inside netns-run run inside it; a realtime run is
 #     shortened to 10 s; scripts/setup and scripts/test are skipped
 #     (scripts/demo runs twice in a row, writing into the scratch folder: the
@@ -23,7 +23,20 @@ set -uo pipefail
 src=$1; build=$2
 scratch=$(mktemp -d)
 trap 'rm -rf "$scratch"' EXIT
-export PATH="$build:$src/scripts:$PATH"
+# The programs on the PATH are the demo's alone: copies of what `scripts/demo`
+# builds (`scripts/demo --targets`), in a prefix of their own with the clone's
+# ship files as an install has them, so that every later section runs as from
+# a fresh clone after the demo, with nothing else built.
+bin="$scratch/.demo-prefix/bin"
+mkdir -p "$bin" "$scratch/.demo-prefix/share/nomoto"
+ln -s "$src/ships" "$scratch/.demo-prefix/share/nomoto/ships"
+for t in $("$src/scripts/demo" --targets); do
+  f="$build/$t"
+  # a CMake target whose file has another name (nomoto_cli -> nomoto): ninja's phony input
+  [ -x "$f" ] && [ -f "$f" ] || f="$build/$(ninja -C "$build" -t query "$t" | awk '/input: phony/{getline; print $1; exit}')"
+  cp "$f" "$bin/"
+done
+export PATH="$bin:$src/scripts:$PATH"
 cd "$scratch"
 mkdir -p "$scratch/.outputs"
 # the files the commands leave in the clone (untracked ones: edits to tracked files during a run are the developer's)

@@ -8,6 +8,7 @@
 
 #include "../cli_common.hpp"
 #include "../recordings.hpp"
+#include "../interrupt.hpp"
 #include "../progress.hpp"
 #include "../verb.hpp"
 #include "nomoto/report/diagnosis_report.hpp"
@@ -25,7 +26,7 @@ class DiagnoseVerb final : public Verb {
     auto* c = app.add_subcommand("diagnose", "the model ladder: which effect the model misses, added one by one "
                                              "while it lowers the leave-one-out error; where the model still fails");
     c->add_option("files", files_, "recordings: CSV or LCM log (one manoeuvre each)")->required();
-    c->add_option("--out", out_, "directory for diagnosis.json and report.html (created if absent)")->check(output_dir());
+    c->add_option("--out", out_, "directory for diagnosis.json and report.html (made if absent; its parent must exist)")->check(output_dir());
     c->add_option("--base", base_, "base model")->check(CLI::IsMember({"nomoto1", "nomoto2"}))->capture_default_str();
     c->add_option("--effects", effects_, "comma-separated effects to try (default: every known effect)")->delimiter(',');
     plugins_.add(c);
@@ -59,17 +60,49 @@ class DiagnoseVerb final : public Verb {
     o.effects = effects_;
     o.max_branches = branches_;
     Progress bar("diagnose", progress_);
-    if (bar.mode() == Progress::Mode::kLines) o.progress = [&](const std::string& s) { bar.note(s); };
-    o.on_fit = [&](size_t done, size_t planned, const std::string& model) {
-      bar.update(done, planned, "fits, last " + model, true);
+    // Ctrl-C: the fits under way end, the ladder stops at the next fit, and
+    // nothing is written (a diagnosis is whole or not at all): said so, with
+    // the models it had accepted
+    Interrupt interrupt("diagnose", true);
+    std::vector<std::string> accepted;
+    size_t fits = 0;
+    std::string last;
+    o.progress = [&](const std::string& s) {
+      if (s.rfind("diagnose: accepted ", 0) == 0) accepted.push_back(s.substr(19));
+      if (bar.mode() == Progress::Mode::kLines) bar.note(s);
+      Interrupt::poll();
     };
-    const Diagnosis d = diagnose(series, o);
+    o.on_fit = [&](size_t done, size_t planned, const std::string& model) {
+      fits = done, last = model;
+      bar.update(done, planned, "fits, last " + model, true);
+      Interrupt::poll();
+    };
+    Diagnosis d;
+    try {
+      d = diagnose(series, o);
+    } catch (const Interrupted&) {
+      bar.finish();
+      std::string acc;
+      for (const auto& a : accepted) acc += (acc.empty() ? "" : ", ") + a;
+      std::fprintf(stderr,
+                   "nomoto diagnose: interrupted after %zu fits (the last of %s), %s; nothing written%s: a "
+                   "diagnosis is written only when its ladder is finished\n",
+                   fits, last.empty() ? "none" : last.c_str(),
+                   acc.empty() ? "no model accepted yet" : ("accepted so far: " + acc).c_str(),
+                   out_.empty() ? "" : (" (" + out_ + " is as it was)").c_str());
+      return 130;
+    }
     bar.finish();
     nlohmann::json j = to_json(d);
     if (std::isfinite(length_) && std::isfinite(speed_) && length_ > 0 && speed_ > 0)
       j["final"]["nondimensional"] = nondimensional_json(d.final.fit, length_, speed_);
     FILE* out = json_ == "-" ? stderr : stdout;
     std::fputs(summary_text(d, length_, speed_).c_str(), out);
+    std::fflush(out);
+    {
+      const double U = std::isfinite(speed_) ? speed_ : series[0].has_speed() ? series[0].speed_mps.front() : NAN;
+      warn_implausible_result(d.final.fit.names, d.final.fit.params, length_, U, "the diagnosis's final model");
+    }
     std::string jp;  // DIR/diagnosis.json
     if (!out_.empty()) {
       std::filesystem::create_directories(out_);

@@ -7,6 +7,7 @@
 
 #include "../cli_common.hpp"
 #include "../recordings.hpp"
+#include "../interrupt.hpp"
 #include "../progress.hpp"
 #include "../verb.hpp"
 #include "compare_report.hpp"
@@ -68,11 +69,25 @@ class FitVerb final : public Verb {
       o.start.push_back({s.substr(0, eq), std::stod(s.substr(eq + 1))});
     }
     Progress bar("fit", progress_);
+    // Ctrl-C: stops at the next iteration; a fit not finished is not written (said so, with its last iterate)
+    Interrupt interrupt("fit", true);
+    std::string last;
     o.progress = [&](int it, const std::string& line) {
+      last = line;
       if (bar.mode() == Progress::Mode::kLines) bar.note("fit " + line);
       else bar.update(static_cast<size_t>(it), 0, "iterations (at most " + std::to_string(max_iterations_) + ")");
+      Interrupt::poll();
     };
-    const auto r = fit_model(series, model_, o);
+    FitResult r;
+    try {
+      r = fit_model(series, model_, o);
+    } catch (const Interrupted&) {
+      bar.finish();
+      std::fprintf(stderr, "nomoto fit: interrupted during the fit of %s (%s); nothing written: a fit is written "
+                           "only when it has ended\n",
+                   model_.c_str(), last.empty() ? "before its first iteration" : ("last iterate: " + last).c_str());
+      return 130;
+    }
     bar.finish();
     for (size_t i = 0; i < r.params.size(); ++i)
       if (!std::isfinite(r.params[i]))
@@ -80,6 +95,9 @@ class FitVerb final : public Verb {
                                  ")");
     FILE* out = json_ == "-" ? stderr : stdout;
     std::fprintf(out, "%s", r.report().c_str());
+    std::fflush(out);
+    warn_implausible_result(r.names, r.params, NAN, series[0].has_speed() ? series[0].speed_mps.front() : NAN,
+                            "the fit of " + model_);
     nlohmann::json j = to_json(r);
     if (!validate_.empty()) {
       std::vector<TimeSeries> held;

@@ -2,6 +2,7 @@
 // on the same seeded seas: heading error against steering-gear wear.
 //
 //   Ship (+ --sea --wind --sensor-noise) x seeds x laws --> run_law --> keeping_metrics --> table, JSON
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdio>
@@ -9,6 +10,7 @@
 #include <string>
 
 #include "../cli_common.hpp"
+#include "../interrupt.hpp"
 #include "../progress.hpp"
 #include "../verb.hpp"
 #include "nomoto/core/parallel.hpp"
@@ -66,14 +68,19 @@ class KeepVerb final : public Verb {
       uint64_t seed;
       KeepMetrics m;
       std::string error;
+      bool ran = false;
     };
     std::vector<Job> jobs;
     for (size_t e = 0; e < entries.size(); ++e)
       for (int s = 0; s < seeds_; ++s) jobs.push_back({e, ship.sea.seed + static_cast<uint64_t>(s), {}, ""});
     std::atomic<size_t> done{0};
     Progress bar("keep", progress_);
+    // Ctrl-C: the runs under way end, no other starts; the table is over the finished runs, marked partial
+    Interrupt interrupt("keep", true);
     parallel_for(jobs.size(), [&](size_t i) {  // (the process's one pool)
       Job& j = jobs[i];
+      if (Interrupt::requested()) return;
+      j.ran = true;
       try {
         Ship sj = ship;
         sj.sea.seed = j.seed;
@@ -88,11 +95,19 @@ class KeepVerb final : public Verb {
     for (const auto& j : jobs)
       if (!j.error.empty())
         throw std::runtime_error("law " + entries[j.entry].name + ", seed " + std::to_string(j.seed) + ": " + j.error);
+    const bool partial = Interrupt::requested();
+    if (partial) {
+      jobs.erase(std::remove_if(jobs.begin(), jobs.end(), [](const Job& j) { return !j.ran; }), jobs.end());
+      std::fprintf(stderr, "nomoto keep: interrupted after %zu of %zu runs: the table%s over the finished runs "
+                           "alone, marked partial\n",
+                   jobs.size(), static_cast<size_t>(seeds_) * entries.size(), json_.empty() ? " is" : " and the JSON are");
+    }
 
     FILE* out = json_ == "-" ? stderr : stdout;
     std::fprintf(out, "%s\n", ship.describe().c_str());
     std::fprintf(out, "course %g deg kept for %g s, %d seed%s from %llu, statistics after %g s\n", setpoint_,
                  duration_, seeds_, seeds_ > 1 ? "s" : "", static_cast<unsigned long long>(ship.sea.seed), skip_);
+    if (partial) std::fprintf(out, "PARTIAL (interrupted): %zu runs finished; each row over its own finished runs\n", jobs.size());
     std::fprintf(out, "%-14s %12s %12s %11s %14s %13s %10s\n", "law", "RMS heading", "max heading", "RMS rudder",
                  "reversals/min", "travel deg/h", "at rate");
     nlohmann::json runs = nlohmann::json::array(), summary = nlohmann::json::object();
@@ -105,6 +120,10 @@ class KeepVerb final : public Verb {
           run.update(to_json(j.m));
           runs.push_back(run);
         }
+      if (ms.empty()) {
+        std::fprintf(out, "%-14s no run finished\n", entries[e].name.c_str());
+        continue;
+      }
       const KeepMetrics m = mean_metrics(ms);
       summary[entries[e].name] = to_json(m);
       std::fprintf(out, "%-14s %8.3f deg %8.3f deg %7.3f deg %14.2f %13.0f %9.1f %%\n", entries[e].name.c_str(),
@@ -116,9 +135,10 @@ class KeepVerb final : public Verb {
       nlohmann::json j;
       j["runs"] = runs;
       j["summary"] = summary;
+      if (partial) j["partial"] = true;  // (interrupted: the runs that finished)
       write_json(j, json_);
     }
-    return 0;
+    return partial ? 130 : 0;
   }
 
  private:

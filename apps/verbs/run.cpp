@@ -55,7 +55,7 @@ class RunVerb final : public Verb {
                                      "as three LCM processes");
     ship_.add(run_);
     plugins_.add(run_);
-    law_opt_ = LawArgs::add_law_flag(run_, law_.law);
+    law_opt_ = LawArgs::add_law_flag(run_, law_.law, " (no default: give a law, a --programme, or a ship file with [pilot])");
     auto* prog = run_->add_option("--programme", programme_, "open-loop helm: step | trapezoid | sine | cosine")
                      ->check(CLI::IsMember({"step", "trapezoid", "sine", "cosine"}));
     law_opt_->excludes(prog);
@@ -126,6 +126,9 @@ class RunVerb final : public Verb {
     const GearParams gear = effective_gear(ship);
     bool from_ship = false;
     const LawSpec law = law_.resolve(ship, law_opt_->count() > 0, &from_ship);
+    const bool commanded = (" " + nmea_ + " ").find(" --command-udp ") != std::string::npos;  // (no autopilot)
+    if (law_opt_->count() == 0 && !from_ship && !commanded)  // as in process: no law is assumed
+      throw CLI::ValidationError("run", "give --law L (or a ship file with [pilot]): --processes runs an autopilot law");
     if (from_ship) std::fprintf(stderr, "run: the ship file's [pilot]: %s\n", law.describe().c_str());
     const auto made = law.make();  // validate the law's options before starting anything
     warn_beyond_gear(law, gear);
@@ -274,9 +277,26 @@ class RunVerb final : public Verb {
     for (size_t i = 0; i < switches.size() && i < 8; ++i) std::printf(" %.1f", switches[i]);
     std::printf("%s s\n", switches.size() > 8 ? " ..." : "");
     for (size_t i = 0; i < s.overshoot_deg.size() && i < 4; ++i)
-      std::printf("  overshoot %zu: %.3f deg (heading %+.3f deg at t = %.1f s)\n", i + 1, s.overshoot_deg[i],
-                  s.extreme_deg[i], s.extreme_t_s[i]);
+      std::printf("  overshoot %zu: %.3f deg past psi* = %g deg (heading %+.3f deg at t = %.1f s)\n", i + 1,
+                  s.overshoot_deg[i], psi_star, s.extreme_deg[i], s.extreme_t_s[i]);
+    // zigzag and imo measure past the heading at the first reversal, which a
+    // sampled relay reaches a tick after psi*: say why their numbers differ
+    const double at = std::abs(heading_at(ts, switches[0]) - heading0_);
+    if (!s.overshoot_deg.empty() && std::abs(at - psi_star) >= 0.0005)
+      std::printf("  (nomoto zigzag and imo measure overshoots past the heading at the first reversal, %.3f deg, with\n"
+                  "  the peaks between the ticks: the relay reverses at the first tick past psi*, so theirs are\n"
+                  "  %.3f deg smaller)\n",
+                  at, at - psi_star);
     if (std::isfinite(s.period_s)) std::printf("  period (last full cycle): %.2f s\n", s.period_s);
+  }
+
+  /// The heading at time `t` [deg], linear between the ticks.
+  static double heading_at(const TimeSeries& ts, double t) {
+    size_t k = 1;
+    while (k + 1 < ts.size() && ts.t_s[k] < t) ++k;
+    if (ts.size() < 2) return ts.heading_deg.empty() ? NAN : ts.heading_deg[0];
+    const double w = (t - ts.t_s[k - 1]) / (ts.t_s[k] - ts.t_s[k - 1]);
+    return ts.heading_deg[k - 1] + w * (ts.heading_deg[k] - ts.heading_deg[k - 1]);
   }
 
   CLI::App* run_ = nullptr;

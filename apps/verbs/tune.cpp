@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "../cli_common.hpp"
+#include "../interrupt.hpp"
 #include "../progress.hpp"
 #include "../verb.hpp"
 #include "nomoto/analysis/tune.hpp"
@@ -119,9 +120,12 @@ class TuneVerb final : public Verb {
       }
     } else if (!ship.sea.any()) {
       ship.sea.wave_rms_deg = 2, ship.sea.wave_omega_radps = 0.6, ship.sea.wave_zeta = 0.1;
-      defaults.push_back("waves 2 deg RMS at 0.6 rad/s (zeta 0.1)");
+      defaults.push_back("waves 2 deg RMS at 0.6 rad/s (zeta 0.1) as an equivalent rudder angle");
     }
     const GearParams gear = effective_gear(ship);
+    // Ctrl-C: the library cannot be asked to stop, so it exits at once, saying where it was
+    Interrupt interrupt("tune", false);
+    interrupt.doing("starting: nothing written");
     FILE* out = json_ == "-" ? stderr : stdout;
     std::fprintf(out, "tune %s for %s (%s)\n", o_.law.c_str(), fitted.spec.c_str(), model_.c_str());
     std::fprintf(out, "  gear: max %s deg, rate %s deg/s, backlash %s deg, lag %s s; control period %s s\n",
@@ -133,7 +137,10 @@ class TuneVerb final : public Verb {
 
     Progress bar("tune", progress_);
     bar.update(0, 1, "the closed form and its refinement");
+    interrupt.doing("refining the " + o_.law + " law on " + std::to_string(o_.seeds) + " seas: nothing written (a "
+                    "tune is written only when it has ended)");
     const TuneResult r = tune_autopilot(ship, o_);
+    interrupt.doing("running the before/after table: nothing written (a tune is written only when it has ended)");
     const LawSpec tuned = as_printed(r.tuned.law);
     std::fprintf(out, "closed form: %s\n  %s\n", r.design_note.c_str(), r.closed_form.law.describe().c_str());
     std::fprintf(out, "refined on %d sea%s of %s s (seeds from %llu): %d candidates\n", o_.seeds, o_.seeds == 1 ? "" : "s",

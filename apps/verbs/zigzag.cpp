@@ -40,6 +40,8 @@ class ZigzagVerb final : public Verb {
     if (std::isfinite(length_) && std::isfinite(U) && U > 0)
       std::fprintf(out, "  nondimensional (L = %g m, U = %g m/s): K' = %.4g, T' = %.4g\n", length_, U,
                    z.K * length_ / U, z.T * U / length_);
+    std::fflush(out);
+    warn_implausible_result({"nomoto1.K", "nomoto1.T"}, {z.K, z.T}, length_, U, "Kempf's analysis of " + file_);
     write_json(to_json(z, file_, length_, U), json_);
     return 0;
   }

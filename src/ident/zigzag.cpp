@@ -355,8 +355,8 @@ ZigzagResult analyse_zigzag(const TimeSeries& ts) {
 std::string ZigzagResult::report() const {
   std::ostringstream o;
   o.precision(5);
-  o << (modified ? "modified zigzag" : "Kempf zigzag") << " (" << psi_star_deg << " deg, " << delta0_deg
-    << " deg), t1 = " << times.t1 << " s, reversals at";
+  o << (modified ? "modified zigzag" : "Kempf zigzag") << " (delta* = " << delta0_deg << " deg, psi* = " << psi_star_deg
+    << " deg: the heading at the first reversal), t1 = " << times.t1 << " s, reversals at";
   for (double v : times.reversals) o << " " << v;
   o << " s (from the start of helm)\n";
   for (const auto& l : lines) {

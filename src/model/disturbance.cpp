@@ -142,6 +142,9 @@ std::string SeaState::describe() const {
   }
   if (steady_deg != 0) o << sep << "steady " << steady_deg << " deg", sep = ", ";
   if (gust_rms_deg > 0) o << sep << "gusts " << gust_rms_deg << " deg RMS, tau " << gust_tau_s << " s", sep = ", ";
+  // the seaway and the wind act as a rudder angle added to the rudder's: say so
+  const int forces = (wave_rms_deg > 0) + (steady_deg != 0) + (gust_rms_deg > 0);
+  if (forces > 0) o << (forces > 1 ? ", as equivalent rudder angles" : " as an equivalent rudder angle");
   if (heading_noise_deg > 0) o << sep << "heading noise " << heading_noise_deg << " deg", sep = ", ";
   if (yaw_rate_noise_degps > 0) o << sep << "yaw-rate noise " << yaw_rate_noise_degps << " deg/s", sep = ", ";
   if (!any()) return "calm";

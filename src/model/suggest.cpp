@@ -27,12 +27,20 @@ std::string lower(std::string s) {
 std::string closest_name(const std::string& word, const std::vector<std::string>& names) {
   std::string best;
   size_t d = std::max<size_t>(2, word.size() / 3) + 1;
+  int best_kin = -1;
   const std::string w = lower(word);
+  // on a tie, the name that begins with the word (or the word with it), then
+  // one with its first letter: T on a nomoto2 ship is T1, not K
+  auto kin = [&](const std::string& l) {
+    if (l.rfind(w, 0) == 0 || w.rfind(l, 0) == 0) return 2;
+    return !l.empty() && !w.empty() && l[0] == w[0] ? 1 : 0;
+  };
   for (const auto& n : names) {
     if (n == word) continue;
     const std::string l = lower(n);
     const size_t e = l == w ? 1 : edit_distance(w, l);
-    if (e < d) d = e, best = n;
+    const int k = kin(l);
+    if (e < d || (e == d && k > best_kin)) d = e, best = n, best_kin = k;
   }
   return best;
 }

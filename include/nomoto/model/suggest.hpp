@@ -13,7 +13,8 @@ size_t edit_distance(const std::string& a, const std::string& b);
 
 /// The closest of `names` to `word`, if close enough to be a typo (within
 /// max(2, |word|/3) edits, case-insensitive; a case-only difference counts
-/// as one edit); "" if none is.
+/// as one edit); "" if none is. Of names equally close, the one that begins
+/// with the word (or that the word begins with), then one with its first letter.
 std::string closest_name(const std::string& word, const std::vector<std::string>& names);
 
 /// "did you mean 'X'? " for the closest name, or "".
