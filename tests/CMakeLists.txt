@@ -92,6 +92,11 @@ add_test(NAME build.processes_link_neither_fit_nor_diagnosis
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layering_test.sh $<TARGET_FILE_DIR:nomoto_cli>)
 set_tests_properties(build.processes_link_neither_fit_nor_diagnosis PROPERTIES LABELS unit)
 
+# scripts/setup announces its steps, their times and its total (issue 39).
+add_test(NAME setup.announces_its_steps_and_times
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/setup_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(setup.announces_its_steps_and_times PROPERTIES LABELS unit)
+
 add_test(NAME readme.commands_run_as_written
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/readme_test.sh ${PROJECT_SOURCE_DIR} $<TARGET_FILE_DIR:nomoto_cli>)
 set_tests_properties(readme.commands_run_as_written PROPERTIES LABELS integration TIMEOUT 600)
