@@ -106,7 +106,7 @@ nomoto_part(analysis USES ident sim SOURCES src/analysis/stability.cpp src/analy
 nomoto_part(io USES model pilot PRIVATE_LIBS tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json SOURCES
   src/io/csv.cpp src/io/ship_file.cpp src/io/derivatives_file.cpp src/io/model_file.cpp src/io/nmea.cpp src/io/nmea_log.cpp)
 nomoto_part(report USES ident diagnose analysis sim io SOURCES src/report/json.cpp src/report/diagnosis_json.cpp
-  src/report/diagnosis_report.cpp src/report/plot.cpp)
+  src/report/diagnosis_report.cpp src/report/effect_words.cpp src/report/plot.cpp)
 target_link_libraries(nomoto_report PUBLIC nlohmann_json::nlohmann_json)
 
 # The whole library for users: find_package(nomoto) + nomoto::nomoto.

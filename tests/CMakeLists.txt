@@ -41,6 +41,7 @@ nomoto_test(fuzz_test unit nomoto_lcm)
 nomoto_test(cli_outputs_test unit nomoto_cli_common)
 nomoto_test(cli_words_test unit)
 nomoto_test(cli_interrupt_test unit)
+nomoto_test(report_words_test unit)
 nomoto_test(paper_nomoto_test paper)
 nomoto_test(paper_zigzag_test paper)
 nomoto_test(paper_frequency_test paper)
@@ -115,6 +116,11 @@ add_test(NAME SignalK.ReportsALockstepRunFromTheBridge
          COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns-run ${CMAKE_CURRENT_SOURCE_DIR}/signalk_test.sh
                  ${PROJECT_SOURCE_DIR} $<TARGET_FILE_DIR:nomoto_cli>)
 set_tests_properties(SignalK.ReportsALockstepRunFromTheBridge PROPERTIES LABELS integration TIMEOUT 300)
+# gpsd (Debian, scripts/setup) takes the bridge's position, course, speed and heading; gpspipe reads them back
+add_test(NAME Gpsd.TakesTheBridgesSentences
+         COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns-run ${CMAKE_CURRENT_SOURCE_DIR}/gpsd_test.sh
+                 ${PROJECT_SOURCE_DIR} $<TARGET_FILE_DIR:nomoto_cli>)
+set_tests_properties(Gpsd.TakesTheBridgesSentences PROPERTIES LABELS integration TIMEOUT 300)
 # pynmea2 (PyPI, in scripts/python-env's venv) reads every sentence nomoto writes
 add_test(NAME NmeaPynmea2.ReadsEverySentenceNomotoWrites
          COMMAND sh -c "exec \"$(${PROJECT_SOURCE_DIR}/scripts/python-env)\" ${CMAKE_CURRENT_SOURCE_DIR}/nmea_pynmea2_test.py $<TARGET_FILE:nomoto_cli> ${PROJECT_SOURCE_DIR}/ships/nomoto_freighter.toml")

@@ -1,6 +1,7 @@
 // DIR/report.html: what the diagnosis found, with plots rendered by gnuplot.
 #include "nomoto/report/diagnosis_report.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -46,11 +47,18 @@ bool plot_headings(const Evaluation& e, const std::vector<TimeSeries>& files, co
     const auto& mh = e.fit.files[f].model_heading_deg;
     if (mh.size() != files[f].size()) continue;
     const std::string name = "d" + std::to_string(f);
-    g.data(name, {files[f].t_s, unwrap_deg(files[f].heading_deg), mh});
+    g.data(name, {files[f].t_s, unwrap_deg(files[f].heading_deg), mh, files[f].rudder_deg});
     g.line("set title " + Gnuplot::quote(stem(files[f].source) + "  (RMS " +
                                          cell(e.fit.files[f].sim_rms_heading_deg, 3) + " deg)"));
+    // the rudder beside the heading, on its own axis: what the ship was answering
+    double rmax = 1;
+    for (double r : files[f].rudder_deg)
+      if (std::isfinite(r)) rmax = std::max(rmax, std::abs(r));
+    g.line("set y2tics\nset ytics nomirror\nset y2label 'rudder [deg]'\nset y2range [" + cell(-1.3 * rmax, 3) + ":" +
+           cell(1.3 * rmax, 3) + "]");
     g.line("plot $" + name + " using 1:2 with lines lw 2 title 'measured', $" + name +
-           " using 1:3 with lines lw 1 dt 2 title 'model'");
+           " using 1:3 with lines lw 1 dt 2 title 'model', $" + name +
+           " using 1:4 axes x1y2 with lines lw 1 lc rgb '#999999' title 'rudder'");
   }
   g.line("unset multiplot");
   return g.run();
@@ -111,9 +119,31 @@ bool plot_validation(const Diagnosis& d, const std::string& png) {
   g.line("set grid y\nset style fill solid 0.6\nset boxwidth 0.35\nset ylabel 'RMS heading error [deg]'");
   g.line("set title 'validation error, step by step (leave one manoeuvre out)'");
   g.line("set xtics (" + tics + ")\nset xrange [-0.6:" + std::to_string(d.accepted_path.size() - 0.4) + "]");
-  g.line("set yrange [0:*]");
+  // errors spanning a decade or more (8 deg down to the noise's 0.05): a log
+  // scale, so that the last step's bar is seen beside the first's
+  double lo = INFINITY, hi = 0;
+  for (const auto& vals : {v, fit})
+    for (double y : vals)
+      if (std::isfinite(y) && y > 0) lo = std::min(lo, y), hi = std::max(hi, y);
+  if (hi / lo >= 10) {
+    g.line("set logscale y\nset yrange [" + cell(lo / 2, 3) + ":" + cell(hi * 2, 3) + "]");
+    g.line("set title 'validation error, step by step (leave one manoeuvre out; log scale)'");
+  } else {
+    g.line("set yrange [0:*]");
+  }
   g.line("plot $v using ($1-0.18):2 with boxes title 'validation', $v using ($1+0.18):3 with boxes title 'fit (all files)'");
   return g.run();
+}
+
+/// What the validation plot's scale is, in words.
+std::string validation_caption(const Diagnosis& d) {
+  double lo = INFINITY, hi = 0;
+  for (const auto& e : d.accepted_path)
+    for (double y : {e.validation_rms_heading_deg, e.rms_heading_deg})
+      if (std::isfinite(y) && y > 0) lo = std::min(lo, y), hi = std::max(hi, y);
+  return hi / lo >= 10 ? "The errors span " + cell(hi / lo, 2) + " times: the bars are on a log scale, from " +
+                             cell(hi, 3) + " deg down to " + cell(lo, 3) + " deg."
+                       : "The bars are on a linear scale from 0.";
 }
 
 void params_table(std::ostream& h, const Evaluation& e) {
@@ -169,6 +199,7 @@ std::vector<std::string> in_words(const Diagnosis& d, double L, double U) {
   if (const int i = index(ParamRole::kDelay); i >= 0 && f.params[i] >= 0.005)
     out.push_back("the heading and yaw rate are measured " + cell(f.params[i], 3) +
                   " s late (a compass or gyro filter, or the bus's latency): a sensor to check");
+  for (auto& w : effect_words(d)) out.push_back(std::move(w));
   if (std::isfinite(L) && std::isfinite(U) && L > 0 && U > 0) {
     const double LU = L / U;
     std::string nd;
@@ -369,17 +400,18 @@ std::string write_report(const Diagnosis& d, const std::vector<TimeSeries>& file
     << " deg (base " << esc(d.base.label) << ": " << cell(d.base.validation_rms_heading_deg, 3)
     << " deg); heading noise " << cell(d.noise_deg, 2) << " deg.</p>\n";
   if (val_ok) h << "<img src=\"validation.png\" alt=\"validation error by step\">\n";
+  if (val_ok) h << "<p class=\"caption\">" << esc(validation_caption(d)) << "</p>\n";
   h << "<h2>Final parameters</h2>\n";
   params_table(h, d.final);
   if (const std::string n = describe(norrbin_form(d.final.fit)); !n.empty()) h << "<p>" << esc(n) << ".</p>\n";
-  if (const auto words = in_words(d, L, U); !words.empty()) {
-    h << "<h2>In words</h2>\n<ul>\n";
-    for (const auto& w : words) h << "<li>" << esc(w) << "</li>\n";
-    h << "</ul>\n";
-  }
+  h << "<h2>In words</h2>\n<ul>\n";
+  for (const auto& w : in_words(d, L, U)) h << "<li>" << esc(w) << "</li>\n";
+  for (const auto& w : verdict_words(d)) h << "<li class=\"verdict\">" << esc(w) << "</li>\n";
+  h << "</ul>\n";
   h << "<p>" << esc(d.stderr_method) << ".</p>\n";
   ladder_html(h, d, v);
-  h << "<h2>Measured and simulated heading, step by step</h2>\n";
+  h << "<h2>Measured and simulated heading, step by step</h2>\n<p class=\"caption\">Each file's measured heading "
+       "(solid), the model's (dashed) and the rudder angle (grey, right axis), at each accepted step.</p>\n";
   for (size_t k = 0; k < heading_pngs.size(); ++k)
     h << "<img src=\"" << heading_pngs[k] << "\" alt=\"heading at step " << k << "\">\n";
   failures_html(h, d, res_ok, per_ok);
