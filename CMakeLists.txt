@@ -172,7 +172,7 @@ add_executable(nomoto_cli apps/nomoto_main.cpp apps/recordings.cpp
   apps/verbs/run.cpp apps/verbs/indices.cpp apps/verbs/zigzag.cpp apps/verbs/fit.cpp apps/verbs/freq.cpp
   apps/verbs/limit_cycle.cpp apps/verbs/lcm_tools.cpp apps/verbs/compare.cpp
   apps/verbs/diagnose.cpp apps/verbs/keep.cpp apps/verbs/stability.cpp
-  apps/verbs/imo.cpp apps/verbs/tune.cpp)
+  apps/verbs/imo.cpp apps/verbs/imo_plot.cpp apps/verbs/tune.cpp)
 set_target_properties(nomoto_cli PROPERTIES OUTPUT_NAME nomoto)
 target_compile_definitions(nomoto_cli PRIVATE NOMOTO_VERSION="${PROJECT_VERSION}")
 target_link_libraries(nomoto_cli PRIVATE nomoto_cli_common nomoto_report nlohmann_json::nlohmann_json)

@@ -190,3 +190,20 @@ TEST(FirstContactWarnings, AnImplausibleShipFileAndResultAreNamed) {
   EXPECT_NE(w[0].find("Froude number U/sqrt(g L) = 1.3 for L = 4 m"), std::string::npos) << w[0];
   EXPECT_NE(w[0].find("L or U of another ship"), std::string::npos) << w[0];
 }
+
+TEST(FirstContactWords, TheImoPlotMarksEachLimitAndWhereEachValueIsRead) {
+  const std::string zz = scratch("imo_zz.csv"), fit = scratch("imo_fit.json"), png = scratch("imo.png");
+  ASSERT_EQ(cli("run" + freighter() + " --law hysteresis --delta 10 --psi 10 --duration 600 --csv " + zz).code, 0);
+  ASSERT_EQ(cli("fit " + zz + " --model nomoto2 --json " + fit).code, 0);
+  const auto o = cli("imo " + fit + freighter() + " --plot " + png, Stream::kStderr);
+  ASSERT_EQ(o.code, 0) << o.text;
+  EXPECT_TRUE(fs::exists(png) && fs::file_size(png) > 20000) << o.text;
+  for (const char* s : {"the limits in red, each value read at a black point",
+                        "10/10 zigzag: 1st overshoot 5.766 deg (past the heading at the first reversal) read at its "
+                        "peak, t = 54.9 s, against the limit 13.4 deg",
+                        "10/10 zigzag: 2nd overshoot 8.739 deg read at its trough", "20/20 zigzag: 1st overshoot",
+                        "10 deg turn: 10 deg of heading read at t = ", "L run, against the limit 2.5 L",
+                        "35 deg turn: advance read at 90 deg of heading", "against the limit 4.5 L",
+                        "35 deg turn: tactical diameter read at 180 deg of heading", "against the limit 5 L"})
+    EXPECT_TRUE(o.has(s)) << s << "\n" << o.text;
+}

@@ -9,7 +9,7 @@
 #include <stdexcept>
 
 #include "../cli_common.hpp"
-#include "nomoto/report/plot.hpp"
+#include "imo_plot.hpp"
 #include "../verb.hpp"
 #include "nomoto/analysis/imo.hpp"
 #include "nomoto/core/format.hpp"
@@ -113,37 +113,15 @@ class ImoVerb final : public Verb {
                         {"seed", o.seed},
                         {"criteria", crit}};
     write_json(j, json_);
-    if (!plot_.empty()) plot(r, o.length_m);
+    if (!plot_.empty()) {
+      const auto said = plot_imo(r, o.length_m, o.speed_mps, model_, plot_);
+      if (!said.empty()) std::fprintf(stderr, "wrote %s: the limits in red, each value read at a black point:\n", plot_.c_str());
+      for (const auto& l : said) std::fprintf(stderr, "  %s\n", l.c_str());
+    }
     return 0;
   }
 
  private:
-  /// 2 x 2: each zigzag's heading and rudder against time, the 10 deg
-  /// turn's heading, the turning circle's track in ship lengths.
-  void plot(const ImoResult& r, double L) const {
-    Gnuplot g(plot_, 1200, 900);
-    g.line("set multiplot layout 2,2 title " +
-           Gnuplot::quote("IMO manoeuvres of " + model_ + " (the estimate; a yaw model: no drift, no speed loss)"));
-    g.line("set grid\nset key top right");
-    int k = 0;
-    for (const auto& m : r.manoeuvres) {
-      const std::string d = "M" + std::to_string(k++);
-      if (!m.x_m.empty() && m.name != "10 deg turn") {
-        std::vector<double> x, y;
-        for (size_t i = 0; i < m.x_m.size(); ++i) x.push_back(m.x_m[i] / L), y.push_back(m.y_m[i] / L);
-        g.data(d, {y, x});
-        g.line("set title " + Gnuplot::quote(m.name + ": track") + "\nset xlabel 'transfer [L]'\nset ylabel 'advance [L]'"
-               "\nset size ratio -1\nplot $" + d + " using 1:2 with lines lw 2 title 'track'\nset size noratio");
-        continue;
-      }
-      g.data(d, {m.t_s, m.heading_deg, m.rudder_deg});
-      g.line("set title " + Gnuplot::quote(m.name) + "\nset xlabel 't [s]'\nset ylabel '[deg]'\nplot $" + d +
-             " using 1:2 with lines lw 2 title 'heading', $" + d + " using 1:3 with lines lw 1 title 'rudder'");
-    }
-    g.line("unset multiplot");
-    if (g.run()) std::fprintf(stderr, "wrote %s\n", plot_.c_str());
-  }
-
   std::string model_, ship_, json_, plot_;
   double length_ = NAN, speed_ = NAN;
   int draws_ = 200;
