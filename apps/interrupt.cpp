@@ -27,25 +27,28 @@ void say(const char* s) {
   }
 }
 
-extern "C" void on_interrupt(int) {
+extern "C" void on_interrupt(int sig) {
+  const char* by = sig == SIGTERM ? " (SIGTERM)" : " (Ctrl-C)";
   if (g_polled.load() && !g_requested) {
-    g_requested = 1;
+    g_requested = sig;
     say("\nnomoto ");
     say(g_verb);
-    say(": interrupted (Ctrl-C): stopping after the work under way, keeping what is complete "
-        "(Ctrl-C again to quit at once)\n");
+    say(": interrupted");
+    say(by);
+    say(": stopping after the work under way, keeping what is complete (Ctrl-C again to quit at once)\n");
     return;
   }
   say("\nnomoto ");
   say(g_verb);
-  say(": interrupted (Ctrl-C)");
+  say(": interrupted");
+  say(by);
   const int c = g_current.load();
   if (c >= 0) {
     say(" while ");
     say(g_buf[c]);
   }
   say("\n");
-  ::_exit(130);
+  ::_exit(128 + sig);
 }
 
 }  // namespace
@@ -74,5 +77,7 @@ void Interrupt::doing(const std::string& what) {
 }
 
 bool Interrupt::requested() { return g_requested != 0; }
+
+int Interrupt::exit_code() { return 128 + (g_requested ? static_cast<int>(g_requested) : SIGINT); }
 
 }  // namespace nomoto::cli

@@ -2,7 +2,7 @@
 // Ctrl-C in a long verb (diagnose, fit, keep, tune): the verb says what it
 // was doing and what it keeps, instead of dying by the signal.
 //
-// The first SIGINT (or SIGTERM) asks the verb to stop: a verb that polls
+// The first SIGINT (or SIGTERM) asks the verb to stop (exit 128 + the signal): a verb that polls
 // (`requested()`, in the library's progress and on_fit callbacks, which
 // throw `Interrupted`) stops at its next poll and keeps what is complete; a
 // verb that cannot poll prints its `doing` line and exits 130 at once, as a
@@ -27,6 +27,8 @@ class Interrupt {
   void doing(const std::string& what);
   /// A stop was asked (the first Ctrl-C).
   static bool requested();
+  /// The exit code of a verb that stopped: 128 + the signal (130 for Ctrl-C).
+  static int exit_code();
   /// Throws Interrupted if a stop was asked (for the library's callbacks).
   static void poll() {
     if (requested()) throw Interrupted{};

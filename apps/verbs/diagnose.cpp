@@ -90,7 +90,7 @@ class DiagnoseVerb final : public Verb {
                    fits, last.empty() ? "none" : last.c_str(),
                    acc.empty() ? "no model accepted yet" : ("accepted so far: " + acc).c_str(),
                    out_.empty() ? "" : (" (" + out_ + " is as it was)").c_str());
-      return 130;
+      return Interrupt::exit_code();
     }
     bar.finish();
     nlohmann::json j = to_json(d);

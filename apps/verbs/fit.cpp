@@ -86,7 +86,7 @@ class FitVerb final : public Verb {
       std::fprintf(stderr, "nomoto fit: interrupted during the fit of %s (%s); nothing written: a fit is written "
                            "only when it has ended\n",
                    model_.c_str(), last.empty() ? "before its first iteration" : ("last iterate: " + last).c_str());
-      return 130;
+      return Interrupt::exit_code();
     }
     bar.finish();
     for (size_t i = 0; i < r.params.size(); ++i)

@@ -138,7 +138,7 @@ class KeepVerb final : public Verb {
       if (partial) j["partial"] = true;  // (interrupted: the runs that finished)
       write_json(j, json_);
     }
-    return partial ? 130 : 0;
+    return partial ? Interrupt::exit_code() : 0;
   }
 
  private:
