@@ -93,6 +93,11 @@ add_test(NAME build.processes_link_neither_fit_nor_diagnosis
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layering_test.sh $<TARGET_FILE_DIR:nomoto_cli>)
 set_tests_properties(build.processes_link_neither_fit_nor_diagnosis PROPERTIES LABELS unit)
 
+# scripts/demo builds all that `cmake --install` takes from the build tree (issue 39).
+add_test(NAME demo.builds_what_the_install_takes
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/demo_targets_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(demo.builds_what_the_install_takes PROPERTIES LABELS unit)
+
 # scripts/setup announces its steps, their times and its total (issue 39).
 add_test(NAME setup.announces_its_steps_and_times
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/setup_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})

@@ -34,7 +34,7 @@ for t in $("$src/scripts/demo" --targets); do
   f="$build/$t"
   # a CMake target whose file has another name (nomoto_cli -> nomoto): ninja's phony input
   [ -x "$f" ] && [ -f "$f" ] || f="$build/$(ninja -C "$build" -t query "$t" | awk '/input: phony/{getline; print $1; exit}')"
-  cp "$f" "$bin/"
+  if [ -f "$f" ] && [ -x "$f" ]; then cp "$f" "$bin/"; fi  # (the programs; the man pages are no program)
 done
 export PATH="$bin:$src/scripts:$PATH"
 cd "$scratch"
