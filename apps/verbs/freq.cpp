@@ -61,6 +61,9 @@ class FreqVerb final : public Verb {
                    pts.size(), fit.K, fit.T1, fit.T2, fit.T3,
                    pts.size() < 4 ? " (fewer than 4 points: poorly determined)" : "");
       j["fit"] = to_json(fit);
+      std::fflush(out);
+      warn_implausible_result({"nomoto2.K", "nomoto2.T1", "nomoto2.T2", "nomoto2.T3"}, {fit.K, fit.T1, fit.T2, fit.T3},
+                              NAN, NAN, "the frequency response's fit");
     } else {
       std::fprintf(out, "fewer than 3 points: no fit of K, T1, T2, T3\n");
     }
