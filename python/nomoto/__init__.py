@@ -24,7 +24,7 @@ import pandas as pd
 from . import _nomoto
 
 __all__ = ["Ship", "load_ship", "run", "read", "convert", "fit", "FitResult", "compare", "zigzag", "diagnose", "Diagnosis",
-           "keep", "stability", "study", "study_diagnoses"]
+           "keep", "stability", "study", "StudyInterrupted", "study_diagnoses"]
 __version__ = "0.1.0"
 
 _COLUMNS = ["t_s", "rudder_cmd_deg", "rudder_deg", "heading_deg", "yaw_rate_degps", "speed_mps",
@@ -299,4 +299,4 @@ def keep(ship: Ship, laws: Mapping[str, Mapping[str, Any]], seeds: int = 10, dur
     return _keep_rows(ship, laws, seeds, duration, dt, setpoint, skip, client=None)
 
 
-from ._study import study, study_diagnoses  # noqa: E402  (grids of runs, and campaigns, on Dask)
+from ._study import StudyInterrupted, study, study_diagnoses  # noqa: E402  (grids of runs, and campaigns, on Dask)

@@ -48,11 +48,34 @@ def _sea_with_seed(sea: Any, seed: int) -> Any:
     return d
 
 
-def _map(tasks: list[dict], client) -> list[dict]:
+class StudyInterrupted(KeyboardInterrupt):
+    """Ctrl-C in a study: still a KeyboardInterrupt, carrying the runs that
+    had finished (``partial``: the study's DataFrame of them, with
+    ``partial.attrs["partial"] = True``; ``done`` of ``planned`` runs)."""
+
+    def __init__(self, partial: pd.DataFrame, done: int, planned: int):
+        super().__init__(f"study interrupted after {done} of {planned} runs: .partial holds the finished runs")
+        self.partial, self.done, self.planned = partial, done, planned
+
+
+def _map(tasks: list[dict], client) -> tuple[list[dict], bool]:
+    """The tasks' rows in order, and whether a Ctrl-C cut the map short
+    (then the rows of the tasks that finished, in order, the rest cancelled)."""
     if client is None:
-        return [_run_task(t) for t in tasks]
+        rows = []
+        try:
+            for t in tasks:
+                rows.append(_run_task(t))
+        except KeyboardInterrupt:
+            return rows, True
+        return rows, False
     futures = client.map(_run_task, tasks, pure=False)
-    return client.gather(futures)
+    try:
+        return client.gather(futures), False
+    except KeyboardInterrupt:
+        done = [f.result() for f in futures if f.status == "finished"]
+        client.cancel([f for f in futures if f.status != "finished"])
+        return done, True
 
 
 def study(ship, laws: Mapping[str, Mapping[str, Any]], seas: Mapping[str, Any] | None = None,
@@ -80,8 +103,15 @@ def study(ship, laws: Mapping[str, Mapping[str, Any]], seas: Mapping[str, Any] |
                       "setpoint": float(setpoint), "skip": float(skip),
                       "row": {"law": ln, "sea": sn, "speed_mps": u if u is not None else built.speed_mps,
                               "seed": int(seed)}})
-    rows = _map(tasks, client)
-    return pd.DataFrame(rows, columns=["law", "sea", "speed_mps", "seed"] + _METRICS)
+    rows, interrupted = _map(tasks, client)
+    df = pd.DataFrame(rows, columns=["law", "sea", "speed_mps", "seed"] + _METRICS)
+    if interrupted:  # (Ctrl-C: what finished is kept, and said so)
+        import sys
+        df.attrs["partial"] = True
+        print(f"nomoto.study: interrupted (Ctrl-C) after {len(rows)} of {len(tasks)} runs: "
+              "the exception's .partial holds the finished runs", file=sys.stderr)
+        raise StudyInterrupted(df, len(rows), len(tasks))
+    return df
 
 
 def _diagnose_task(task: dict) -> dict:
