@@ -58,24 +58,31 @@ class StudyInterrupted(KeyboardInterrupt):
         self.partial, self.done, self.planned = partial, done, planned
 
 
-def _map(tasks: list[dict], client) -> tuple[list[dict], bool]:
-    """The tasks' rows in order, and whether a Ctrl-C cut the map short
-    (then the rows of the tasks that finished, in order, the rest cancelled)."""
+class _Cut(KeyboardInterrupt):
+    """A Ctrl-C in _map, with the rows of the tasks that had finished (in order)."""
+
+    def __init__(self, rows: list[dict]):
+        super().__init__()
+        self.rows = rows
+
+
+def _map(tasks: list[dict], client) -> list[dict]:
+    """The tasks' rows in order; a Ctrl-C raises _Cut with the finished ones (the rest cancelled)."""
     if client is None:
         rows = []
         try:
             for t in tasks:
                 rows.append(_run_task(t))
         except KeyboardInterrupt:
-            return rows, True
-        return rows, False
+            raise _Cut(rows) from None
+        return rows
     futures = client.map(_run_task, tasks, pure=False)
     try:
-        return client.gather(futures), False
+        return client.gather(futures)
     except KeyboardInterrupt:
         done = [f.result() for f in futures if f.status == "finished"]
         client.cancel([f for f in futures if f.status != "finished"])
-        return done, True
+        raise _Cut(done) from None
 
 
 def study(ship, laws: Mapping[str, Mapping[str, Any]], seas: Mapping[str, Any] | None = None,
@@ -103,15 +110,17 @@ def study(ship, laws: Mapping[str, Mapping[str, Any]], seas: Mapping[str, Any] |
                       "setpoint": float(setpoint), "skip": float(skip),
                       "row": {"law": ln, "sea": sn, "speed_mps": u if u is not None else built.speed_mps,
                               "seed": int(seed)}})
-    rows, interrupted = _map(tasks, client)
-    df = pd.DataFrame(rows, columns=["law", "sea", "speed_mps", "seed"] + _METRICS)
-    if interrupted:  # (Ctrl-C: what finished is kept, and said so)
+    columns = ["law", "sea", "speed_mps", "seed"] + _METRICS
+    try:
+        rows = _map(tasks, client)
+    except _Cut as cut:  # (Ctrl-C: what finished is kept, and said so)
         import sys
+        df = pd.DataFrame(cut.rows, columns=columns)
         df.attrs["partial"] = True
-        print(f"nomoto.study: interrupted (Ctrl-C) after {len(rows)} of {len(tasks)} runs: "
+        print(f"nomoto.study: interrupted (Ctrl-C) after {len(cut.rows)} of {len(tasks)} runs: "
               "the exception's .partial holds the finished runs", file=sys.stderr)
-        raise StudyInterrupted(df, len(rows), len(tasks))
-    return df
+        raise StudyInterrupted(df, len(cut.rows), len(tasks)) from None
+    return pd.DataFrame(rows, columns=columns)
 
 
 def _diagnose_task(task: dict) -> dict:
