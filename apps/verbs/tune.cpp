@@ -125,7 +125,9 @@ class TuneVerb final : public Verb {
     const GearParams gear = effective_gear(ship);
     // Ctrl-C: the library cannot be asked to stop, so it exits at once, saying where it was
     Interrupt interrupt("tune", false);
-    interrupt.doing("starting: nothing written");
+    // (said from here, before the header a test waits for: no window where the words are other)
+    interrupt.doing("refining the " + o_.law + " law on " + std::to_string(o_.seeds) + " seas: nothing written (a "
+                    "tune is written only when it has ended)");
     FILE* out = json_ == "-" ? stderr : stdout;
     std::fprintf(out, "tune %s for %s (%s)\n", o_.law.c_str(), fitted.spec.c_str(), model_.c_str());
     std::fprintf(out, "  gear: max %s deg, rate %s deg/s, backlash %s deg, lag %s s; control period %s s\n",
@@ -137,8 +139,6 @@ class TuneVerb final : public Verb {
 
     Progress bar("tune", progress_);
     bar.update(0, 1, "the closed form and its refinement");
-    interrupt.doing("refining the " + o_.law + " law on " + std::to_string(o_.seeds) + " seas: nothing written (a "
-                    "tune is written only when it has ended)");
     const TuneResult r = tune_autopilot(ship, o_);
     interrupt.doing("running the before/after table: nothing written (a tune is written only when it has ended)");
     const LawSpec tuned = as_printed(r.tuned.law);
