@@ -254,8 +254,15 @@ class Diagnosis:
         return self._h.summary(float(length), float(speed))
 
     def write_report(self, dir: str, length: float = math.nan, speed: float = math.nan) -> str:
-        """DIR/diagnosis.json, DIR/report.html and its plots (gnuplot), as ``nomoto diagnose --out DIR``; the page's path."""
-        os.makedirs(dir, exist_ok=True)
+        """DIR/diagnosis.json, DIR/report.html and its plots (gnuplot), as ``nomoto diagnose --out DIR``; the page's path.
+        DIR is made if absent, never a folder above it: its parent must exist (ValueError naming it)."""
+        d = os.path.abspath(os.fspath(dir))
+        if not os.path.isdir(d):
+            parent = os.path.dirname(d)
+            if not os.path.isdir(parent):
+                raise ValueError(f"{dir}: folder {parent} does not exist (nothing above the path given is created: "
+                                 "make it first)")
+            os.mkdir(d)
         with open(os.path.join(dir, "diagnosis.json"), "w") as f:
             json.dump(self.json, f, indent=2)
         return self._h.write_report(os.fspath(dir), float(length), float(speed))
