@@ -75,6 +75,7 @@ nomoto_part(gear USES core SOURCES src/gear/gear_params.cpp src/gear/steering_ge
 nomoto_part(model USES gear SOURCES
   src/model/effect.cpp
   src/model/suggest.cpp
+  src/model/plausibility.cpp
   src/model/plugin.cpp
   src/model/effects/rudder_bias.cpp
   src/model/effects/cubic_yaw.cpp
@@ -105,7 +106,7 @@ nomoto_part(analysis USES ident sim SOURCES src/analysis/stability.cpp src/analy
 nomoto_part(io USES model pilot PRIVATE_LIBS tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json SOURCES
   src/io/csv.cpp src/io/ship_file.cpp src/io/derivatives_file.cpp src/io/model_file.cpp src/io/nmea.cpp src/io/nmea_log.cpp)
 nomoto_part(report USES ident diagnose analysis sim io SOURCES src/report/json.cpp src/report/diagnosis_json.cpp
-  src/report/diagnosis_report.cpp src/report/plot.cpp)
+  src/report/diagnosis_report.cpp src/report/effect_words.cpp src/report/plot.cpp)
 target_link_libraries(nomoto_report PUBLIC nlohmann_json::nlohmann_json)
 
 # The whole library for users: find_package(nomoto) + nomoto::nomoto.
@@ -159,19 +160,19 @@ target_link_libraries(nomoto_lcm PUBLIC ${LCM_LIBRARY})
 # processes, their man pages and the install of a C++ user's files)
 if(NOT SKBUILD)
 # --- the CLI and the processes ---------------------------------------------
-add_library(nomoto_cli_common STATIC apps/cli_common.cpp apps/processes.cpp apps/verb.cpp
+add_library(nomoto_cli_common STATIC apps/cli_common.cpp apps/processes.cpp apps/verb.cpp apps/interrupt.cpp
   apps/progress.cpp)
 target_link_libraries(nomoto_cli_common PUBLIC nomoto_lcm CLI11::CLI11)
 # a binary still in the build tree finds the clone's ship files by name (README, "Ship files")
 target_compile_definitions(nomoto_cli_common PRIVATE NOMOTO_BUILD_TREE="${CMAKE_CURRENT_BINARY_DIR}"
-  NOMOTO_SOURCE_SHIPS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/ships")
+  NOMOTO_SOURCE_SHIPS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/ships" NOMOTO_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 # the verbs register themselves: they are the executable's own objects (never
 # in a static library, whose unreferenced objects the linker would drop)
 add_executable(nomoto_cli apps/nomoto_main.cpp apps/recordings.cpp
   apps/verbs/run.cpp apps/verbs/indices.cpp apps/verbs/zigzag.cpp apps/verbs/fit.cpp apps/verbs/freq.cpp
   apps/verbs/limit_cycle.cpp apps/verbs/lcm_tools.cpp apps/verbs/compare.cpp
   apps/verbs/diagnose.cpp apps/verbs/keep.cpp apps/verbs/stability.cpp
-  apps/verbs/imo.cpp apps/verbs/tune.cpp)
+  apps/verbs/imo.cpp apps/verbs/imo_plot.cpp apps/verbs/tune.cpp)
 set_target_properties(nomoto_cli PROPERTIES OUTPUT_NAME nomoto)
 target_compile_definitions(nomoto_cli PRIVATE NOMOTO_VERSION="${PROJECT_VERSION}")
 target_link_libraries(nomoto_cli PRIVATE nomoto_cli_common nomoto_report nlohmann_json::nlohmann_json)

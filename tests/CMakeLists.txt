@@ -37,6 +37,11 @@ nomoto_test(tune_test unit)
 nomoto_test(nmea_test unit)
 # Seeded mutation fuzzing of the readers (scripts/fuzz: 10^6 inputs each under sanitizers).
 nomoto_test(fuzz_test unit nomoto_lcm)
+# First contact, second pass (issue 39): processes, output paths, words, warnings, Ctrl-C.
+nomoto_test(cli_outputs_test unit nomoto_cli_common)
+nomoto_test(cli_words_test unit)
+nomoto_test(cli_interrupt_test unit)
+nomoto_test(report_words_test unit)
 nomoto_test(paper_nomoto_test paper)
 nomoto_test(paper_zigzag_test paper)
 nomoto_test(paper_frequency_test paper)
@@ -88,6 +93,16 @@ add_test(NAME build.processes_link_neither_fit_nor_diagnosis
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layering_test.sh $<TARGET_FILE_DIR:nomoto_cli>)
 set_tests_properties(build.processes_link_neither_fit_nor_diagnosis PROPERTIES LABELS unit)
 
+# scripts/demo builds all that `cmake --install` takes from the build tree (issue 39).
+add_test(NAME demo.builds_what_the_install_takes
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/demo_targets_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(demo.builds_what_the_install_takes PROPERTIES LABELS unit)
+
+# scripts/setup announces its steps, their times and its total (issue 39).
+add_test(NAME setup.announces_its_steps_and_times
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/setup_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(setup.announces_its_steps_and_times PROPERTIES LABELS unit)
+
 add_test(NAME readme.commands_run_as_written
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/readme_test.sh ${PROJECT_SOURCE_DIR} $<TARGET_FILE_DIR:nomoto_cli>)
 set_tests_properties(readme.commands_run_as_written PROPERTIES LABELS integration TIMEOUT 600)
@@ -106,6 +121,11 @@ add_test(NAME SignalK.ReportsALockstepRunFromTheBridge
          COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns-run ${CMAKE_CURRENT_SOURCE_DIR}/signalk_test.sh
                  ${PROJECT_SOURCE_DIR} $<TARGET_FILE_DIR:nomoto_cli>)
 set_tests_properties(SignalK.ReportsALockstepRunFromTheBridge PROPERTIES LABELS integration TIMEOUT 300)
+# gpsd (Debian, scripts/setup) takes the bridge's position, course, speed and heading; gpspipe reads them back
+add_test(NAME Gpsd.TakesTheBridgesSentences
+         COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns-run ${CMAKE_CURRENT_SOURCE_DIR}/gpsd_test.sh
+                 ${PROJECT_SOURCE_DIR} $<TARGET_FILE_DIR:nomoto_cli>)
+set_tests_properties(Gpsd.TakesTheBridgesSentences PROPERTIES LABELS integration TIMEOUT 300)
 # pynmea2 (PyPI, in scripts/python-env's venv) reads every sentence nomoto writes
 add_test(NAME NmeaPynmea2.ReadsEverySentenceNomotoWrites
          COMMAND sh -c "exec \"$(${PROJECT_SOURCE_DIR}/scripts/python-env)\" ${CMAKE_CURRENT_SOURCE_DIR}/nmea_pynmea2_test.py $<TARGET_FILE:nomoto_cli> ${PROJECT_SOURCE_DIR}/ships/nomoto_freighter.toml")

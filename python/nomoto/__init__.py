@@ -24,7 +24,7 @@ import pandas as pd
 from . import _nomoto
 
 __all__ = ["Ship", "load_ship", "run", "read", "convert", "fit", "FitResult", "compare", "zigzag", "diagnose", "Diagnosis",
-           "keep", "stability", "study", "study_diagnoses"]
+           "keep", "stability", "study", "StudyInterrupted", "study_diagnoses"]
 __version__ = "0.1.0"
 
 _COLUMNS = ["t_s", "rudder_cmd_deg", "rudder_deg", "heading_deg", "yaw_rate_degps", "speed_mps",
@@ -254,8 +254,15 @@ class Diagnosis:
         return self._h.summary(float(length), float(speed))
 
     def write_report(self, dir: str, length: float = math.nan, speed: float = math.nan) -> str:
-        """DIR/diagnosis.json, DIR/report.html and its plots (gnuplot), as ``nomoto diagnose --out DIR``; the page's path."""
-        os.makedirs(dir, exist_ok=True)
+        """DIR/diagnosis.json, DIR/report.html and its plots (gnuplot), as ``nomoto diagnose --out DIR``; the page's path.
+        DIR is made if absent, never a folder above it: its parent must exist (ValueError naming it)."""
+        d = os.path.abspath(os.fspath(dir))
+        if not os.path.isdir(d):
+            parent = os.path.dirname(d)
+            if not os.path.isdir(parent):
+                raise ValueError(f"{dir}: folder {parent} does not exist (nothing above the path given is created: "
+                                 "make it first)")
+            os.mkdir(d)
         with open(os.path.join(dir, "diagnosis.json"), "w") as f:
             json.dump(self.json, f, indent=2)
         return self._h.write_report(os.fspath(dir), float(length), float(speed))
@@ -299,4 +306,4 @@ def keep(ship: Ship, laws: Mapping[str, Mapping[str, Any]], seeds: int = 10, dur
     return _keep_rows(ship, laws, seeds, duration, dt, setpoint, skip, client=None)
 
 
-from ._study import study, study_diagnoses  # noqa: E402  (grids of runs, and campaigns, on Dask)
+from ._study import StudyInterrupted, study, study_diagnoses  # noqa: E402  (grids of runs, and campaigns, on Dask)
