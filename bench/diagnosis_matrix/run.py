@@ -14,10 +14,11 @@ with its message; anything else that goes wrong (a worker lost, a crash) as
 "error". The seconds the diagnosis took on its worker, and the wall time of
 the call, are stored with it.
 
-The package is the clone's: with a build tree (--build, default
-$BUILD_DIR or the clone's build/) whose python/nomoto holds the extension,
-the benchmark imports an overlay (RESULTS/.nomoto-pkg) of that extension with
-the clone's python/nomoto/*.py, so the Python side is always the source's.
+The package is a build tree's (--build, default $BUILD_DIR or the clone's
+build/): BUILD/python/nomoto; where its _study.py predates study_diagnoses'
+full= and refusals=, an overlay (RESULTS/.nomoto-pkg) of it with the clone's
+_study.py. --label names the library under test in runs.jsonl (a commit, a
+build); the build's source tree and its commit are recorded there too.
 """
 from __future__ import annotations
 
@@ -38,27 +39,40 @@ CLONE = os.path.abspath(os.path.join(HERE, "..", ".."))
 
 
 def overlay(build: str, dest: str) -> str | None:
-    """dest/nomoto: the build's extension and generated files, the clone's Python sources (symlinks)."""
+    """The build tree's package (BUILD/python/nomoto) to import. Where its _study.py predates
+    study_diagnoses(full=, refusals=), dest/nomoto: the build's files with the clone's _study.py in its place
+    (symlinks)."""
     built = os.path.join(build, "python", "nomoto")
     if not os.path.isdir(built):
         return None
+    with open(os.path.join(built, "_study.py")) as f:
+        if "refusals" in f.read():
+            return os.path.join(build, "python")
     pkg = os.path.join(dest, "nomoto")
     os.makedirs(pkg, exist_ok=True)
     for f in os.listdir(pkg):
         os.unlink(os.path.join(pkg, f))
     for f in os.listdir(built):
-        os.symlink(os.path.join(built, f), os.path.join(pkg, f))
-    for f in glob.glob(os.path.join(CLONE, "python", "nomoto", "*.py")):
-        target = os.path.join(pkg, os.path.basename(f))
-        if os.path.lexists(target):
-            os.unlink(target)
-        os.symlink(f, target)
+        src = os.path.join(CLONE, "python", "nomoto", f) if f == "_study.py" else os.path.join(built, f)
+        os.symlink(src, os.path.join(pkg, f))
     return dest
 
 
-def git_state() -> dict:
+def build_source(build: str) -> str | None:
+    """The source tree a CMake build was configured from."""
+    try:
+        with open(os.path.join(build, "CMakeCache.txt")) as f:
+            for line in f:
+                if line.startswith("CMAKE_HOME_DIRECTORY:"):
+                    return line.split("=", 1)[1].strip()
+    except OSError:
+        pass
+    return None
+
+
+def git_state(tree: str = CLONE) -> dict:
     def git(*a):
-        p = subprocess.run(["git", "-C", CLONE, *a], capture_output=True, text=True)
+        p = subprocess.run(["git", "-C", tree, *a], capture_output=True, text=True)
         return p.stdout.strip() if p.returncode == 0 else None
     dirty = git("status", "--porcelain", "--untracked-files=no")
     return {"commit": git("rev-parse", "HEAD"), "dirty_files": dirty.splitlines() if dirty else []}
@@ -129,6 +143,7 @@ def main(argv=None) -> int:
     ap.add_argument("--branches", type=int, default=2)
     ap.add_argument("--base", default="nomoto1")
     ap.add_argument("--build", default=os.environ.get("BUILD_DIR", os.path.join(CLONE, "build")))
+    ap.add_argument("--label", default="", help="what is under test, for runs.jsonl")
     a = ap.parse_args(argv)
     os.makedirs(a.results, exist_ok=True)
     pkg = overlay(os.path.abspath(a.build), os.path.join(os.path.abspath(a.results), ".nomoto-pkg"))
@@ -142,7 +157,9 @@ def main(argv=None) -> int:
     todo = [d for d in campaigns_in(a.campaigns, a.first)
             if not os.path.exists(os.path.join(a.results, os.path.basename(d) + ".json"))]
     meta = {"schema": "nomoto.diagnosis_matrix.run/1", "started": datetime.datetime.now().isoformat(timespec="seconds"),
-            "nomoto": nomoto.__file__, "git": git_state(), "host": platform.node(), "cpus": os.cpu_count(),
+            "label": a.label, "nomoto": nomoto.__file__, "build": os.path.abspath(a.build),
+            "build_source": build_source(os.path.abspath(a.build)),
+            "git": git_state(build_source(os.path.abspath(a.build)) or CLONE), "host": platform.node(), "cpus": os.cpu_count(),
             "workers": 0 if a.serial else a.workers, "branches": a.branches, "base": a.base, "todo": len(todo)}
     runs_log = os.path.join(a.results, "runs.jsonl")
     with open(runs_log, "a") as f:
