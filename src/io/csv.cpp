@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "nomoto/io/csv.hpp"
+#include "nomoto/model/suggest.hpp"
 
 #include <cerrno>
 #include <cstring>
@@ -146,19 +147,6 @@ char separator_of(const std::string& header) {
   return ',';
 }
 
-/// Edit distance (Levenshtein), for near-miss column names.
-size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<size_t> prev(b.size() + 1), cur(b.size() + 1);
-  for (size_t j = 0; j <= b.size(); ++j) prev[j] = j;
-  for (size_t i = 1; i <= a.size(); ++i) {
-    cur[0] = i;
-    for (size_t j = 1; j <= b.size(); ++j)
-      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (std::tolower(a[i - 1]) != std::tolower(b[j - 1]))});
-    std::swap(prev, cur);
-  }
-  return prev[b.size()];
-}
-
 /// Where each header column goes (null: not read); a column that is not read
 /// is noted, with the known name it is a near miss of. Throws for a column
 /// named twice.
@@ -170,13 +158,11 @@ std::vector<std::vector<double>*> column_targets(const std::vector<std::string>&
   for (size_t i = 0; i < names.size(); ++i) {
     auto it = known.find(names[i]);
     if (it == known.end()) {
-      // not read; a near miss of a known name is said with it
-      std::string best;
-      size_t bd = 3;
-      for (const auto& [k, v] : known) {
-        const size_t dist = edit_distance(names[i], k);
-        if (dist < bd && std::find(names.begin(), names.end(), k) == names.end()) bd = dist, best = k;
-      }
+      // not read; a near miss of a known name (not in the header) is said with it
+      std::vector<std::string> absent;
+      for (const auto& [k, v] : known)
+        if (std::find(names.begin(), names.end(), k) == names.end()) absent.push_back(k);
+      const std::string best = closest_name(names[i], absent);
       if (!best.empty())
         notes->push_back("column " + excerpt(names[i], 40) + " is not read: did you mean " + best + "?");
       else if (!names[i].empty())
@@ -223,7 +209,7 @@ TimeSeries parse_csv(const std::string& text, const std::string& source) {
     if (!found) {
       std::string near;
       for (const auto& n : names)
-        if (edit_distance(n, req) <= 2) near = "; " + excerpt(n, 40) + " is a near miss of it";
+        if (!closest_name(n, {req}).empty()) near = "; " + excerpt(n, 40) + " is a near miss of it";
       throw std::runtime_error(source + ": missing required column " + std::string(req) + near +
                                " (header: " + excerpt(line) + ")");
     }

@@ -161,72 +161,7 @@ void params_table(std::ostream& h, const Evaluation& e) {
   h << "</table>\n";
 }
 
-/// An angle to a side: "0.80 deg to starboard" (positive: starboard, the
-/// sign convention of the rudder and the yaw), "0 deg" below the printed precision.
-std::string side(double deg) {
-  if (std::abs(deg) < 0.005) return "0 deg";
-  char b[64];
-  std::snprintf(b, sizeof b, "%.2f deg to %s", std::abs(deg), deg > 0 ? "starboard" : "port");
-  return b;
-}
-
 }  // namespace
-
-std::vector<std::string> in_words(const Diagnosis& d, double L, double U) {
-  std::vector<std::string> out;
-  const FitResult& f = d.final.fit;
-  if (f.model.empty()) return out;
-  const Model model = Model::parse(f.model);
-  const bool open = d.finalists.size() > 1;  // look-alikes the data cannot tell apart
-  if (open) {
-    std::string names;
-    for (size_t k = 1; k < d.finalists.size(); ++k) names += (k > 1 ? ", " : "") + d.finalists[k].label;
-    out.push_back("these data cannot tell " + d.final.label + " from " + names +
-                  ": what follows describes the reported one, not a finding against the other; next trial: " +
-                  d.next_trial.manoeuvre);
-  }
-  const auto index = [&](ParamRole role) {  // (by what a parameter is, never by its name)
-    const auto i = model.find_role(role);
-    return i && *i < f.params.size() ? static_cast<int>(*i) : -1;
-  };
-  // the residual helm: shared or per file
-  if (const int i = index(ParamRole::kRudderBias); i >= 0) {
-    int per = -1;
-    for (size_t k = 0; k < f.per_file.size(); ++k)
-      if (f.per_file[k] == f.names[i]) per = static_cast<int>(k);
-    const std::string what = ": at indicated midships the ship turns as with that much rudder; "
-                             "a residual helm (the rudder's neutral off its indicated zero, or an asymmetry of "
-                             "the hull or the screw)";
-    if (per < 0) {
-      out.push_back("the rudder's neutral sits " + side(f.params[i]) + what);
-    } else {
-      out.push_back("the rudder's neutral differs from run to run" + what + ":");
-      for (const auto& ff : f.files) out.push_back("  " + stem(ff.file) + ": " + side(ff.per_file_values[per]));
-    }
-  }
-  if (const int i = index(ParamRole::kDelay); i >= 0 && f.params[i] >= 0.005)
-    out.push_back(!d.rudder_measured
-                      ? "the response lags the commanded rudder by " + cell(f.params[i], 3) +
-                            " s more than the fitted gear explains: a lag of the steering gear, or a delay of the "
-                            "compass or gyro; with the rudder recorded only as commanded these data cannot tell which "
-                            "(record rudder_deg)"
-                  : open ? "if it is this model, the heading and yaw rate are measured " + cell(f.params[i], 3) +
-                             " s late (a compass or gyro filter, or the bus's latency); its look-alike above holds the "
-                             "same lag in the ship or the gear"
-                       : "the heading and yaw rate are measured " + cell(f.params[i], 3) +
-                             " s late (a compass or gyro filter, or the bus's latency): a sensor to check");
-  for (auto& w : effect_words(d)) out.push_back(std::move(w));
-  if (std::isfinite(L) && std::isfinite(U) && L > 0 && U > 0) {
-    const double LU = L / U;
-    std::string nd;
-    if (const int i = index(ParamRole::kGain); i >= 0) nd += "K' = " + cell(f.params[i] * LU, 4);
-    for (ParamRole r : {ParamRole::kTimeConstant, ParamRole::kSecondTimeConstant, ParamRole::kLeadTime})
-      if (const int i = index(r); i >= 0) nd += ", " + model.param_info(i).name + "' = " + cell(f.params[i] / LU, 4);
-    if (!nd.empty())
-      out.push_back("nondimensional (L = " + cell(L, 4) + " m, U = " + cell(U, 4) + " m/s): " + nd);
-  }
-  return out;
-}
 
 std::string summary_text(const Diagnosis& d, double L, double U) {
   std::ostringstream o;
