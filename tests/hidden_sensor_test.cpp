@@ -2,7 +2,7 @@
 // compass that drifts, a gyro with a bias or a wrong scale. No effect of the
 // ship makes the two disagree, so the diagnosis says so as a sensor finding
 // and never leaves "nothing unexplained" behind a rudder bias that stood in
-// for it. Clean campaigns in noise raise none (20 seeds).
+// for it. Clean campaigns in noise raise none (20 seeds, two gyro noises).
 #include <gtest/gtest.h>
 
 #include <random>
@@ -21,7 +21,7 @@ using nomoto::test::kRad;
 
 namespace {
 
-std::vector<TimeSeries> campaign(const Ship& ship, unsigned seed) {
+std::vector<TimeSeries> campaign(const Ship& ship, unsigned seed, double yaw_noise = 0.02) {
   std::mt19937 gen(seed);
   std::vector<TimeSeries> out;
   for (const auto& [d, p] : {std::pair{10.0, 10.0}, {20.0, 20.0}, {15.0, 5.0}}) {
@@ -29,7 +29,7 @@ std::vector<TimeSeries> campaign(const Ship& ship, unsigned seed) {
     LoopOptions o;
     o.duration_s = 500;
     TimeSeries ts = run_law(ship, law, o).series;
-    add_instrument_noise(ts, {0.05, 0.02, false}, gen);
+    add_instrument_noise(ts, {0.05, yaw_noise, false}, gen);
     ts.source = "zz" + std::to_string(static_cast<int>(d)) + "_" + std::to_string(static_cast<int>(p)) + ".csv";
     out.push_back(ts);
   }
@@ -37,7 +37,7 @@ std::vector<TimeSeries> campaign(const Ship& ship, unsigned seed) {
   LoopOptions o;
   o.duration_s = 400;
   TimeSeries turn = run_programme(ship, step, o).series;
-  add_instrument_noise(turn, {0.05, 0.02, false}, gen);
+  add_instrument_noise(turn, {0.05, yaw_noise, false}, gen);
   turn.source = "turn25.csv";
   out.push_back(turn);
   return out;
@@ -83,8 +83,11 @@ TEST(HiddenSensor, ACompassDriftAGyroBiasAndAGyroScaleAreEachFoundInEveryFile) {
 
 TEST(HiddenSensor, CleanCampaignsRaiseNoSensorFinding) {
   int raised = 0;
+  // (a noisier gyro too: its integrated noise is a random walk of 0.05 deg/s
+  // x sqrt(500 s x 0.1 s) = 0.35 deg, whose fitted trend must not pass for a drift)
   for (unsigned seed = 100; seed < 120; ++seed)
-    for (const auto& s : ships()) raised += sensor_findings(campaign(s, seed));
+    for (const auto& s : ships())
+      for (double yaw_noise : {0.02, 0.05}) raised += sensor_findings(campaign(s, seed, yaw_noise));
   EXPECT_EQ(raised, 0);
 }
 

@@ -11,6 +11,7 @@
 #include "nomoto/core/format.hpp"
 #include "nomoto/core/stats.hpp"
 #include "nomoto/diagnose/diagnose.hpp"
+#include "nomoto/ident/fit.hpp"
 
 namespace nomoto {
 
@@ -49,9 +50,13 @@ void find_sensor_drift(const std::vector<TimeSeries>& files, Diagnosis* D) {
     }
     const double over = thi - tlo;
     // Sizeable: over the record, at least 0.5 deg, three times the heading
-    // noise and five times what the fit's scatter leaves (the integrated
-    // yaw-rate noise is a random walk: its scatter covers it).
-    if (!(over >= 0.5 && over >= 3.0 * D->noise_deg && over >= 5.0 * scatter)) continue;
+    // noise, five times what the fit's scatter leaves, and four times the
+    // random walk the yaw rate's own noise integrates to over the record
+    // (sigma_r sqrt(duration x step): 0.36 deg for 0.047 deg/s over 600 s at
+    // 10 Hz, whose fitted trend may span as much).
+    const double dur = ts.t_s.back() - ts.t_s.front();
+    const double walk = noise_level(ts.yaw_rate_degps) * std::sqrt(dur * dur / static_cast<double>(n - 1));
+    if (!(over >= 0.5 && over >= 3.0 * D->noise_deg && over >= 5.0 * scatter && over >= 4.0 * walk)) continue;
     // drift or scale: the one that alone leaves the smaller scatter, unless
     // the record cannot tell them (a heading that moves with time: a turn)
     auto scatter_of = [&](int col) {
