@@ -27,7 +27,9 @@ grep -q "TCP client connected" "$d/nmea.err" || { echo "FAILED: gpsd never conne
 gpspipe -w 127.0.0.1:2947 > "$d/pipe.json" 2> "$d/gpspipe.err" &
 for _ in $(seq 1 600); do grep -q '"class":"WATCH"' "$d/pipe.json" && break; sleep 0.1; done
 grep -q '"class":"WATCH"' "$d/pipe.json" || { echo "FAILED: gpspipe never watched"; cat "$d/gpspipe.err"; exit 1; }
-"$build/nomoto" run --processes --clock lockstep --ship "$src/ships/nomoto_freighter.toml" --law hysteresis \
+# --wait-nmea: the ship waits for the bridge's ack of each tick, so a bridge
+# descheduled under load never falls behind the loop (LCM keeps 30 messages)
+"$build/nomoto" run --processes --clock lockstep --wait-nmea --ship "$src/ships/nomoto_freighter.toml" --law hysteresis \
   --delta 10 --psi 10 --duration 120 --csv "$d/run.csv" > /dev/null
 wait "$nmea"
 # the last tick's report (t = 120 s) is there once gpsd has read the feed to its end

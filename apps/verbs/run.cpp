@@ -102,6 +102,9 @@ class RunVerb final : public Verb {
         ->capture_default_str();
     run_->add_option("--nmea", nmea_, "with --processes: start nomoto-nmea with these flags too, e.g. "
                                       "'--udp 127.0.0.1:10110' (README, \"Marine equipment\")");
+    run_->add_flag("--wait-nmea", wait_nmea_,
+                   "with --processes --clock lockstep: the ship also waits for the NMEA_ACK of a nomoto-nmea started "
+                   "on its own (--nmea gives it for the bridge it starts)");
     add_progress_flag(run_, progress_);
     return run_;
   }
@@ -171,6 +174,8 @@ class RunVerb final : public Verb {
       }
       r.nmea_argv.insert(r.nmea_argv.end(), common.begin(), common.end());
       if (clock_ == "lockstep") r.ship_argv.push_back("--wait-nmea");  // every tick's sentences written, however slow the line
+    } else if (wait_nmea_ && clock_ == "lockstep") {
+      r.ship_argv.push_back("--wait-nmea");  // a bridge of the user's own, already running
     }
     r.pilot_argv = common;
     const auto law_flags = LawArgs::argv(law);
@@ -308,6 +313,7 @@ class RunVerb final : public Verb {
   bool compass_ = false;
   LawArgs law_;
   std::string programme_, csv_, switching_ = "sampled", record_, lcm_url_, clock_ = "lockstep", recorder_, nmea_;
+  bool wait_nmea_ = false;
   bool processes_ = false, progress_ = false;
   double setpoint_ = NAN;
   double amplitude_ = 10.0, period_ = 60.0, t1_ = NAN, t2_ = 60.0;
