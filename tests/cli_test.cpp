@@ -9,41 +9,19 @@
 #include <sstream>
 
 #include "nomoto/io/csv.hpp"
+#include "cli_util.hpp"
 #include "log_util.hpp"
 #include "test_util.hpp"
 
 namespace {
-struct Out {
-  int code;
-  std::string text;
-};
-/// Runs a shell command line: its exit code and what it printed on stdout.
-Out capture(const std::string& cmd) {
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string text;
-  std::array<char, 4096> buf{};
-  while (size_t n = fread(buf.data(), 1, buf.size(), p)) text.append(buf.data(), n);
-  const int status = pclose(p);
-  return {WEXITSTATUS(status), text};
-}
+using nomoto::test::capture;
+using nomoto::test::Out;
 /// Runs nomoto with `args`: its stdout and stderr (or with stdout_only, stdout alone).
 Out sh(const std::string& args, bool stdout_only = false) {
-  return capture(std::string(NOMOTO_CLI) + " " + args + (stdout_only ? " 2>/dev/null" : " 2>&1"));
+  return nomoto::test::cli(args, stdout_only ? nomoto::test::Stream::kStdout : nomoto::test::Stream::kBoth);
 }
 /// Files in this process's scratch folder, removed at exit, passed or failed.
-std::string tmp(const std::string& name) {
-  struct Dir {
-    std::filesystem::path p =
-        std::filesystem::temp_directory_path() / ("nomoto_cli_test_" + std::to_string(getpid()));
-    Dir() { std::filesystem::create_directories(p); }
-    ~Dir() {
-      std::error_code ec;
-      std::filesystem::remove_all(p, ec);
-    }
-  };
-  static Dir dir;
-  return (dir.p / name).string();
-}
+std::string tmp(const std::string& name) { return nomoto::test::scratch(name); }
 }  // namespace
 
 TEST(Cli, HelpOnEveryVerb) {

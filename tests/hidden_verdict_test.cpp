@@ -5,38 +5,20 @@
 // criterion; the intervals say they exclude model error. A model that
 // explains a campaign reaching the manoeuvres carries none.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <tuple>
 
+#include "cli_util.hpp"
+
 namespace {
 
-struct Out {
-  int code;
-  std::string text;
-};
-Out sh(const std::string& args) {
-  FILE* p = popen((std::string(NOMOTO_CLI) + " " + args + " 2>&1").c_str(), "r");
-  std::string text;
-  std::array<char, 4096> buf{};
-  while (size_t n = fread(buf.data(), 1, buf.size(), p)) text.append(buf.data(), n);
-  const int status = pclose(p);
-  return {WEXITSTATUS(status), text};
-}
-std::string tmp(const std::string& name) {
-  static const std::filesystem::path dir = [] {
-    auto p = std::filesystem::temp_directory_path() / ("nomoto_verdict_test_" + std::to_string(getpid()));
-    std::filesystem::create_directories(p);
-    return p;
-  }();
-  return (dir / name).string();
-}
+using nomoto::test::Out;
+Out sh(const std::string& args) { return nomoto::test::cli(args); }
+std::string tmp(const std::string& name) { return nomoto::test::scratch(name); }
 
 /// A diagnosis.json of a first-order ship: its final model's error, the
 /// heading noise, what it left unexplained and the campaign's envelope.

@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "nomoto/core/format.hpp"
+#include "nomoto/core/stats.hpp"
 #include "nomoto/core/units.hpp"
 #include "nomoto/ident/fit.hpp"
 #include "nomoto/pilot/laws.hpp"
@@ -27,22 +28,19 @@ void Search::lookalike_check() {
       break;
     }
   if (!last || last->accepted >= 0 || last->from != current.label) return;
-  const bool second = Model::parse(current.model).second_order();
-  auto in = [&](const std::string& e) {
-    return std::find(in_model.begin(), in_model.end(), e) != in_model.end() ||
-           (second && make_effect(e)->makes_second_order());
-  };
-  std::vector<std::string> looks;  // effects not in the model that look like one in it
+  // the effects in the final model (a base nomoto2 holds the second order)
+  std::vector<std::string> present = in_model;
+  if (Model::parse(current.model).second_order())
+    for (const auto& e : effect_names())
+      if (make_effect(e)->makes_second_order()) present.push_back(e);
+  auto in = [&](const std::string& e) { return std::find(present.begin(), present.end(), e) != present.end(); };
+  std::vector<std::string> looks;  // effects not in the model that look like one in it, either side saying so
   for (const auto& name : testable) {
     if (in(name)) continue;
     bool look = false;
     for (const auto& [o, why] : make_effect(name)->look_alikes()) look = look || in(o);
-    for (const auto& e : in_model)
+    for (const auto& e : present)
       for (const auto& [o, why] : make_effect(e)->look_alikes()) look = look || o == name;
-    if (second)
-      for (const auto& e : effect_names())
-        if (make_effect(e)->makes_second_order())
-          for (const auto& [o, why] : make_effect(e)->look_alikes()) look = look || o == name;
     if (look) looks.push_back(name);
   }
   const double cur = current.validation_rms_heading_deg;
@@ -65,8 +63,6 @@ void Search::lookalike_check() {
 
 namespace {
 
-const double kOne = 1.0;  // (a delay effect's parameter at 1 s, to ask whether it delays)
-
 /// The campaign's gear: the fastest rudder rate its measured rudders show
 /// (the 99th percentile of each file's, the largest), else the default.
 double campaign_rate_degps(const std::vector<TimeSeries>& files) {
@@ -76,8 +72,7 @@ double campaign_rate_degps(const std::vector<TimeSeries>& files) {
     std::vector<double> r;
     for (size_t i = 1; i < ts.size(); ++i)
       r.push_back(std::abs(ts.rudder_deg[i] - ts.rudder_deg[i - 1]) / (ts.t_s[i] - ts.t_s[i - 1]));
-    std::nth_element(r.begin(), r.begin() + static_cast<long>(0.99 * (r.size() - 1)), r.end());
-    best = std::max(best, r[static_cast<size_t>(0.99 * (r.size() - 1))]);
+    best = std::max(best, order_statistic(r, static_cast<size_t>(0.99 * (r.size() - 1))));
   }
   return best > 0.5 && best < 20.0 ? best : GearParams{}.rate_degps;
 }
@@ -175,7 +170,7 @@ NextTrial recommend_trial(const std::vector<Evaluation>& finalists, const std::v
     bool delay = false;
     for (const auto& f : finalists) {
       const Model m = Model::parse(f.fit.model);
-      for (const auto& e : m.effects()) delay = delay || e->sensor_delay_s(&kOne) > 0;
+      for (const auto& e : m.effects()) delay = delay || Ladder::has_delay(*e);
     }
     out.manoeuvre = !rudder ? "record the measured rudder angle (rudder_deg): no manoeuvre separates a lag in the gear "
                               "from one in the ship when only the command is recorded"

@@ -311,9 +311,8 @@ Diagnosis with_finalists(Diagnosis D, const std::vector<TimeSeries>& files) {
   } else if (!D.rudder_measured && !D.final.fit.model.empty()) {
     // a delay behind a command-only rudder: the lag may be the gear's
     const Model m = Model::parse(D.final.fit.model);
-    const double one = 1.0;
     for (const auto& e : m.effects())
-      if (e->sensor_delay_s(&one) > 0)
+      if (Ladder::has_delay(*e))
         D.next_trial = {"record the measured rudder angle (rudder_deg): the response lags the commanded rudder, and "
                         "without the rudder's own angle a lag in the gear cannot be told from a delay of the sensors",
                         NAN, NAN, {D.final.label}};

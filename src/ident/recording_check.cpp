@@ -7,6 +7,7 @@
 
 #include <Eigen/Dense>
 
+#include "nomoto/core/stats.hpp"
 #include "nomoto/ident/fit.hpp"
 #include "nomoto/ident/zigzag.hpp"
 
@@ -69,17 +70,14 @@ double relay_psi_star(const std::vector<double>& psi, const std::vector<double>&
   if (at.size() < 3) return NAN;
   std::vector<double> half;
   for (size_t k = 1; k < at.size(); ++k) half.push_back(0.5 * std::abs(at[k] - at[k - 1]));
-  std::nth_element(half.begin(), half.begin() + half.size() / 2, half.end());
-  return half[half.size() / 2];
+  return median(std::move(half));
 }
 
 /// The median time step.
 double median_step(const std::vector<double>& t) {
   std::vector<double> d;
   for (size_t i = 1; i < t.size(); ++i) d.push_back(t[i] - t[i - 1]);
-  if (d.empty()) return NAN;
-  std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
-  return d[d.size() / 2];
+  return median(std::move(d));  // (NaN for one sample)
 }
 
 /// b within a factor 1.6 of `expected`.
