@@ -25,6 +25,9 @@ find_package(tomlplusplus 3 REQUIRED)
 find_package(CLI11 2 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
+# libsodium (no CMake config in Debian): the signed loop's MAC (src/lcm/signing.cpp)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
 
 # LCM 1.3.1 ships no CMake config: find the header, the library and lcm-gen.
 find_path(LCM_INCLUDE_DIR lcm/lcm-cpp.hpp REQUIRED)
@@ -147,9 +150,10 @@ add_custom_command(
 add_custom_target(nomoto_lcmtypes ALL DEPENDS ${NOMOTO_LCM_HEADERS} ${NOMOTO_LCM_PY})
 
 # --- the LCM side: message conversion and the three processes' loops --------
-nomoto_part(lcm USES io sim pilot PRIVATE_LIBS ${LCM_LIBRARY} SOURCES
+nomoto_part(lcm USES io sim pilot PRIVATE_LIBS ${LCM_LIBRARY} PkgConfig::SODIUM SOURCES
   src/lcm/node_util.cpp src/lcm/delivery_filter.cpp src/lcm/ship_node.cpp src/lcm/gear_node.cpp src/lcm/pilot_node.cpp
-  src/lcm/recorder_node.cpp src/lcm/nmea_node.cpp src/lcm/nmea_command.cpp src/lcm/nmea_wire.cpp src/lcm/setpoint_sender.cpp src/lcm/log.cpp src/lcm/log_report.cpp)
+  src/lcm/recorder_node.cpp src/lcm/nmea_node.cpp src/lcm/nmea_command.cpp src/lcm/nmea_wire.cpp src/lcm/setpoint_sender.cpp src/lcm/log.cpp src/lcm/log_report.cpp
+  src/lcm/signing.cpp src/lcm/loop_signing.cpp)
 add_dependencies(nomoto_lcm nomoto_lcmtypes)
 target_include_directories(nomoto_lcm PUBLIC
   $<BUILD_INTERFACE:${NOMOTO_LCM_GEN_DIR}>
@@ -171,7 +175,7 @@ target_compile_definitions(nomoto_cli_common PRIVATE NOMOTO_BUILD_TREE="${CMAKE_
 add_executable(nomoto_cli apps/nomoto_main.cpp apps/recordings.cpp
   apps/verbs/run.cpp apps/verbs/indices.cpp apps/verbs/zigzag.cpp apps/verbs/fit.cpp apps/verbs/freq.cpp
   apps/verbs/limit_cycle.cpp apps/verbs/lcm_tools.cpp apps/verbs/compare.cpp
-  apps/verbs/diagnose.cpp apps/verbs/keep.cpp apps/verbs/stability.cpp
+  apps/verbs/diagnose.cpp apps/verbs/keygen.cpp apps/verbs/keep.cpp apps/verbs/stability.cpp
   apps/verbs/imo.cpp apps/verbs/imo_plot.cpp apps/verbs/tune.cpp)
 set_target_properties(nomoto_cli PROPERTIES OUTPUT_NAME nomoto)
 target_compile_definitions(nomoto_cli PRIVATE NOMOTO_VERSION="${PROJECT_VERSION}")

@@ -15,6 +15,7 @@
 #include <system_error>
 
 #include "nomoto/lcm/log.hpp"
+#include "nomoto/lcm/signing.hpp"
 #include "nomoto/model/plausibility.hpp"
 #include "processes.hpp"
 
@@ -35,6 +36,14 @@ void install_stop_handlers() {
   ho.sa_handler = on_handover;
   sigemptyset(&ho.sa_mask);
   sigaction(SIGUSR1, &ho, nullptr);
+}
+
+std::shared_ptr<const SigningKey> read_key_option(const std::string& path) {
+  try {
+    return read_key(path);
+  } catch (const std::exception& e) {
+    throw CLI::ValidationError("--key", e.what());
+  }
 }
 
 }  // namespace nomoto::cli

@@ -208,12 +208,19 @@ NamedLaw parse_named_law(const std::string& text, const std::string& option);
 Ship ship_of_model(const std::string& model, const std::string& ship_file,
                    const std::vector<std::string>& overrides = {}, FittedModel* fitted = nullptr);
 
+/// The key file of a --key option: read_key(), its error naming --key.
+std::shared_ptr<const SigningKey> read_key_option(const std::string& path);
+
 /// LCM node settings shared by the three processes.
 struct NodeArgs {
   NodeCommon common;
   std::string clock = "realtime";
+  std::string key_file;
   void add(CLI::App* app) {
     app->add_option("--lcm-url", common.lcm_url, "LCM URL (default: LCM's default, udpm://239.255.76.67:7667?ttl=0)");
+    app->add_option("--key", key_file,
+                    "the rig's key (nomoto keygen FILE): sign every message and take only messages signed with "
+                    "it (default: an unsigned loop, said at start)");
     app->add_option("--clock", clock, "realtime (monotonic ticks) | lockstep (ship waits for each answer)")
         ->check(CLI::IsMember({"realtime", "lockstep"}))
         ->capture_default_str();
@@ -240,6 +247,7 @@ struct NodeArgs {
       throw std::invalid_argument("--dt " + flag_number(c.dt) + ": must be a number in (0, 60] s");
     if (!(std::isfinite(c.timeout_s) && c.timeout_s > 0 && c.timeout_s <= 3600))
       throw std::invalid_argument("--timeout " + flag_number(c.timeout_s) + ": must be a number in (0, 3600] s");
+    if (!key_file.empty()) c.key = read_key_option(key_file);
     return c;
   }
 };

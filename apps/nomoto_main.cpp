@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cstdio>
 
+#include "nomoto/lcm/log.hpp"
 #include "nomoto/model/suggest.hpp"
 #include "verb.hpp"
 
@@ -99,6 +100,10 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     app.exit(e);
     return 2;
+  } catch (const nomoto::FlawedRecording& e) {
+    // a recording with a cut, a hole or a replay (README, "Exit codes")
+    std::fprintf(stderr, "nomoto: error: %s: exit 6\n", e.what());
+    return 6;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "nomoto: error: %s\n", e.what());
     return 2;

@@ -138,6 +138,7 @@ int run_processes(const ProcessRun& r) {
   pid_t logger = 0;
   if (!r.record.empty() && r.recorder == "nomoto-record") {
     std::vector<std::string> la = {r.record};
+    if (!r.key_file.empty()) la.insert(la.end(), {"--key", r.key_file});
     logger = children.add(spawn(dir + "/nomoto-record", with_url(la)), SIGTERM);
   } else if (!r.record.empty()) {
     std::vector<std::string> la = {"-q", "-f"};

@@ -14,6 +14,7 @@ struct ProcessRun {
   bool nmea_commands = false;          // the bridge commands the rudder (--command-udp): no nomoto-pilot
   bool nmea_line = false;              // the bridge writes a serial line or pty (--serial, --pty): it drains it before it ends
   std::string lcm_url;
+  std::string key_file;      // the rig's key: --key for every process started ("" = an unsigned loop)
   std::string record;        // recording file ("" = none)
   bool record_is_temporary = false;  // made for --csv alone: not reported as a recording
   std::string recorder = "lcm-logger";  // lcm-logger (stock) | nomoto-record (handshake, lockstep)

@@ -12,15 +12,15 @@
 
 namespace nomoto::cli {
 
-TimeSeries read_recording(const std::string& path) {
-  TimeSeries ts = read_series(path);
+TimeSeries read_recording(const std::string& path, std::shared_ptr<const SigningKey> key) {
+  TimeSeries ts = read_series(path, std::move(key));
   if (ts.source.empty()) ts.source = path;
   for (const auto& n : ts.notes) std::fprintf(stderr, "note: %s: %s\n", path.c_str(), n.c_str());
   check_recording_units(ts);
   return ts;
 }
 
-std::vector<TimeSeries> read_recordings(const std::vector<std::string>& paths) {
+std::vector<TimeSeries> read_recordings(const std::vector<std::string>& paths, std::shared_ptr<const SigningKey> key) {
   std::vector<std::string> contents;
   for (size_t i = 0; i < paths.size(); ++i) {
     std::ifstream in(paths[i], std::ios::binary);
@@ -34,8 +34,16 @@ std::vector<TimeSeries> read_recordings(const std::vector<std::string>& paths) {
                                     "(a file held out would be validated against itself); give each once");
   }
   std::vector<TimeSeries> out;
-  for (const auto& p : paths) out.push_back(read_recording(p));
+  for (const auto& p : paths) out.push_back(read_recording(p, key));
   return out;
 }
+
+void KeyArg::add(CLI::App* app) {
+  app->add_option("--key", path,
+                  "the rig's key (nomoto keygen): read an LCM log's loop messages only where signed with it; a "
+                  "replay or a hole in the signed stream is a flawed recording (exit 6)");
+}
+
+std::shared_ptr<const SigningKey> KeyArg::get() const { return path.empty() ? nullptr : read_key_option(path); }
 
 }  // namespace nomoto::cli

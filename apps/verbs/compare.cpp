@@ -68,6 +68,7 @@ class CompareVerb final : public Verb {
     c->add_option("files", files_, "recordings: CSV or LCM log")->required();
     c->add_option("--json", json_, "write the result as JSON here ('-': stdout only JSON)")->check(output_file());
     plugins_.add(c);
+    key_.add(c);
     c->add_flag("--plot", plot_, "measured vs model and the residual, one PNG per file (compare_<file>.png)");
     c->add_option("--plot-prefix", prefix_, "path prefix of the PNGs")->check(output_prefix())->capture_default_str();
     return c;
@@ -77,7 +78,7 @@ class CompareVerb final : public Verb {
     plugins_.load();
     const FittedModel m = load_fitted_model(model_);
     std::vector<TimeSeries> series;
-    series = read_recordings(files_);
+    series = read_recordings(files_, key_.get());
     const Comparison c = compare_model(series, m.spec, m.params, m.per_file);
     if (!c.ok) throw std::runtime_error(model_ + " on these files: " + c.note);
     FILE* out = json_ == "-" ? stderr : stdout;
@@ -94,6 +95,7 @@ class CompareVerb final : public Verb {
   std::vector<std::string> files_;
   bool plot_ = false;
   PluginArgs plugins_;
+  KeyArg key_;
 };
 
 }  // namespace

@@ -30,6 +30,7 @@ class DiagnoseVerb final : public Verb {
     c->add_option("--base", base_, "base model")->check(CLI::IsMember({"nomoto1", "nomoto2"}))->capture_default_str();
     c->add_option("--effects", effects_, "comma-separated effects to try (default: every known effect)")->delimiter(',');
     plugins_.add(c);
+    key_.add(c);
     c->add_option("--length", length_, "ship length L [m]: the report gives K' and T' too");
     c->add_option("--speed", speed_, "approach speed U [m/s]: the report gives K' and T' too");
     c->add_option("--json", json_, "also write diagnosis.json here ('-': stdout only JSON)")->check(output_file());
@@ -49,7 +50,7 @@ class DiagnoseVerb final : public Verb {
       throw CLI::ValidationError("--out", "give --out DIR (or --json - for the JSON alone)");
     plugins_.load();
     std::vector<TimeSeries> series;
-    series = read_recordings(files_);
+    series = read_recordings(files_, key_.get());
     check_campaign(series);  // what is wrong with a file is said before what is wrong with the campaign
     if (files_.size() < 2 && !in_sample_)
       throw CLI::ValidationError(
@@ -119,6 +120,7 @@ class DiagnoseVerb final : public Verb {
   std::vector<std::string> files_, effects_;
   std::string out_, json_, base_ = "nomoto1";
   PluginArgs plugins_;
+  KeyArg key_;
   double length_ = NAN, speed_ = NAN;
   bool progress_ = false, in_sample_ = false;
   int branches_ = DiagnoseOptions{}.max_branches;

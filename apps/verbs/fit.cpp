@@ -39,6 +39,7 @@ class FitVerb final : public Verb {
     fit->add_option("--per-file", per_file_, "estimate this parameter per file (full name, repeatable), "
                                              "e.g. rudder_bias.bias_deg for runs in different wind");
     plugins_.add(fit);
+    key_.add(fit);
     fit->add_flag("--no-yaw-rate", no_yaw_rate_, "fit the heading only, even where the yaw rate is recorded");
     fit->add_flag("--ignore-disturbance", ignore_disturbance_,
                   "do not add a recording's disturbance_deg column (a known seaway) to the rudder");
@@ -51,7 +52,7 @@ class FitVerb final : public Verb {
   int run() override {
     plugins_.load();
     std::vector<TimeSeries> series;
-    series = read_recordings(files_);
+    series = read_recordings(files_, key_.get());
     FitOptions o;
     o.shooting = shooting_ == "single" ? Shooting::kSingle
                  : shooting_ == "multiple"   ? Shooting::kMultiple
@@ -101,7 +102,7 @@ class FitVerb final : public Verb {
     nlohmann::json j = to_json(r);
     if (!validate_.empty()) {
       std::vector<TimeSeries> held;
-      held = read_recordings(validate_);
+      held = read_recordings(validate_, key_.get());
       const Comparison c = compare_model(held, r.model, r.params);
       if (!c.ok) throw std::runtime_error("validation of the fitted " + r.model + ": " + c.note);
       std::fprintf(out, "validation on %zu other file(s):\n", held.size());
@@ -120,6 +121,7 @@ class FitVerb final : public Verb {
   bool no_yaw_rate_ = false, ignore_disturbance_ = false, progress_ = false;
   std::vector<std::string> fixed_, start_, validate_, per_file_;
   PluginArgs plugins_;
+  KeyArg key_;
 };
 
 }  // namespace

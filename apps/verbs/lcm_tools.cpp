@@ -11,6 +11,7 @@
 #include <iostream>
 
 #include "../cli_common.hpp"
+#include "../recordings.hpp"
 #include "nomoto/io/nmea.hpp"
 #include "../verb.hpp"
 #include "nomoto/io/csv.hpp"
@@ -30,6 +31,7 @@ class SetpointVerb final : public Verb {
                                               "(the courses given, or one per line from stdin)");
     sp->add_option("courses", courses_, "courses to steer [deg]");
     sp->add_option("--lcm-url", node_.common.lcm_url, "LCM URL (default: LCM's default)");
+    key_.add(sp);
     sp->add_option("--ch-heading-setpoint", node_.common.channels.heading_setpoint, "channel")->capture_default_str();
     sp->add_option("--ch-autopilot-status", node_.common.channels.autopilot_status, "channel")->capture_default_str();
     sp->add_option("--wait", wait_s_,
@@ -50,6 +52,7 @@ class SetpointVerb final : public Verb {
   }
 
   int run() override {
+    node_.common.key = key_.get();
     SetpointSender s(node_.common);
     if (!s.good()) throw std::runtime_error("cannot open LCM");
     if (wait_s_ > 0 && !s.wait_for_autopilot(wait_s_))
@@ -136,6 +139,7 @@ class SetpointVerb final : public Verb {
   double wait_s_ = 0.0, confirm_s_ = 2.0;
   std::vector<double> courses_;
   NodeArgs node_;
+  KeyArg key_;
 };
 
 class ConvertVerb final : public Verb {
@@ -148,6 +152,7 @@ class ConvertVerb final : public Verb {
     auto* nmea = convert->add_option("--nmea", nmea_, "output NMEA 0183 log of a CSV recording (ZDA, HDT, ROT, RSA, VHW)")
                      ->check(output_file());
     csv->excludes(nmea);
+    key_.add(convert);
     convert->add_option("--rate", rate_, "resample an NMEA log's rows to this uniform rate [Hz] (default: a row per "
                                          "heading sentence); with --nmea, the sentences' rate")
         ->check(CLI::PositiveNumber);
@@ -161,9 +166,10 @@ class ConvertVerb final : public Verb {
     if (is_nmea_log(in_)) return from_nmea();
     if (rate_ > 0) throw CLI::ValidationError("--rate", "resamples an NMEA log; " + in_ + " is an LCM log");
     LogReadReport rep;
-    const std::vector<LogRun> runs = read_lcm_runs(in_, Channels{}, &rep);
+    const auto key = key_.get();
+    const std::vector<LogRun> runs = read_lcm_runs(in_, Channels{}, &rep, key);
     long missing = 0, jumps = 0;
-    for (const auto& g : log_gaps(in_)) {
+    for (const auto& g : log_gaps(in_, Channels{}, key)) {
       bool ours = false;
       for (const auto& r : runs) {
         ours = ours || g.source == r.ship_source;
@@ -179,6 +185,7 @@ class ConvertVerb final : public Verb {
     std::printf("%s: %s; %ld sequence gaps%s in the authoritative streams -> %s\n", in_.c_str(),
                 rep.summary().c_str(), missing, jumps ? (", " + std::to_string(jumps) + " jumps").c_str() : "",
                 csv_.c_str());
+    std::printf("  %s\n", rep.signatures().c_str());
     if (runs.size() > 1) {
       // a restart is an event, never a silent loss: each run to its own CSV
       for (size_t i = 0; i < runs.size(); ++i) {
@@ -210,7 +217,7 @@ class ConvertVerb final : public Verb {
     return 0;
   }
   int to_nmea() const {
-    const TimeSeries ts = read_series(in_);
+    const TimeSeries ts = read_series(in_, key_.get());
     NmeaLogOptions o;
     if (rate_ > 0) o.rate_hz = rate_;
     if (!start_utc_.empty() && !parse_utc(start_utc_, &o.start_utc_s))
@@ -236,6 +243,7 @@ class ConvertVerb final : public Verb {
   }
 
   std::string in_, csv_, nmea_, start_utc_;
+  KeyArg key_;
   double rate_ = 0;
 };
 

@@ -91,6 +91,9 @@ class RunVerb final : public Verb {
     run_->add_option("--record", record_,
                      "with --processes: record every channel to this LCM log (see --recorder)")->check(output_file());
     run_->add_option("--lcm-url", lcm_url_, "with --processes: LCM URL (default: LCM's default)");
+    run_->add_option("--key", key_,
+                     "with --processes: the rig's key (nomoto keygen FILE), given to every process started (the "
+                     "bridge and the recorder too): every message signed and verified; the recording is read with it");
     run_->add_option("--recorder", recorder_,
                      "with --record: nomoto-record (handshake recorder, the default in lockstep: no gaps at any "
                      "speed) | lcm-logger (the stock logger, the default in realtime)")
@@ -148,7 +151,13 @@ class RunVerb final : public Verb {
       r.record = scratch.make() + "/run.lcmlog";
       r.record_is_temporary = true;
     }
-    const std::vector<std::string> common = {"--clock", clock_, "--dt", num(dt_), "--timeout", num(timeout_)};
+    std::vector<std::string> common = {"--clock", clock_, "--dt", num(dt_), "--timeout", num(timeout_)};
+    std::shared_ptr<const SigningKey> key;
+    if (!key_.empty()) {
+      key = read_key_option(key_);  // (a bad key file is refused before anything starts)
+      r.key_file = std::filesystem::absolute(key_).string();
+      common.insert(common.end(), {"--key", r.key_file});
+    }
     r.recorder = !recorder_.empty() ? recorder_ : (clock_ == "lockstep" ? "nomoto-record" : "lcm-logger");
     if (r.recorder == "nomoto-record" && clock_ != "lockstep")
       throw CLI::ValidationError("run", "nomoto-record's handshake needs --clock lockstep; use --recorder lcm-logger");
@@ -202,7 +211,11 @@ class RunVerb final : public Verb {
     const int rc = run_processes(r);
     bar.finish();
     if (rc == 0 && !r.record.empty()) {
-      auto ts = read_lcm_log(r.record);
+      LogReadReport rep;
+      auto ts = read_lcm_log(r.record, {}, &rep, key);
+      if (rep.incomplete())
+        throw FlawedRecording("the recording " + r.record + " is not whole: " + rep.summary());
+      if (key) std::printf("  %s\n", rep.signatures().c_str());
       if (ts.size() == 0) throw std::runtime_error("the recording " + r.record + " holds no tick of the ship");
       std::printf("  %zu ticks %s; final heading %.3f deg\n", ts.size(), r.record_is_temporary ? "run" : "recorded",
                   ts.heading_deg.back());
@@ -216,6 +229,7 @@ class RunVerb final : public Verb {
   }
 
   int run_in_process() {
+    if (!key_.empty()) throw CLI::ValidationError("--key", "signs the messages of the processes: give --processes");
     // everything is checked before the first line of the report
     const Ship ship = ship_.build();
     LoopOptions o = loop_options(dt_, duration_, heading0_, setpoint_);
@@ -313,6 +327,7 @@ class RunVerb final : public Verb {
   bool compass_ = false;
   LawArgs law_;
   std::string programme_, csv_, switching_ = "sampled", record_, lcm_url_, clock_ = "lockstep", recorder_, nmea_;
+  std::string key_;
   bool wait_nmea_ = false;
   bool processes_ = false, progress_ = false;
   double setpoint_ = NAN;

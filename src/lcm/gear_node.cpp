@@ -90,7 +90,7 @@ class GearLoop {
     m.t_sim = t_sim_;
     m.status = (stale_ ? rudder_state_t::STALE_INPUT : 0) | (rejects_.fresh() ? rudder_state_t::REJECTED_INPUT : 0) |
                (rejects_.fresh_foreign() ? rudder_state_t::FOREIGN_SOURCE : 0);
-    lcm_.publish(o_.common.channels.rudder_state, &m);
+    lcm_node::publish(lcm_, o_.common.channels.rudder_state, m);
     last_pub_ = mono_s();
   }
 
@@ -180,6 +180,7 @@ int run_gear_node(const GearNodeOptions& o) {
   }
   lcm::LCM lcm(o.common.lcm_url);
   if (!opened(lcm, "gear", o.common.lcm_url)) return kExitLcm;
+  const SignedLcm signed_lcm(lcm, o.common.key, "gear");
   GearLoop loop(o, lcm);
   std::fprintf(stderr, "gear: LCM: %s\n", deliver_only_subscribed(lcm, o.common.lcm_url).c_str());
   return loop.run();

@@ -32,6 +32,7 @@
 #include "nomoto/ship_state_t.hpp"
 #include "continuity.hpp"
 #include "node_util.hpp"
+#include "nomoto/lcm/signing.hpp"
 
 namespace nomoto {
 namespace {
@@ -136,9 +137,50 @@ struct LogStreams {
   std::set<int64_t> naming_pilots;       ///< RUDDER_CMD sources whose commands name the ship they answer
 };
 
+/// The signatures of a log's loop messages (LogReadReport): with a key, a
+/// message is kept only where signed with it, and a replay is a flaw.
+class LogSignatures {
+ public:
+  explicit LogSignatures(std::shared_ptr<const SigningKey> key) : key_(std::move(key)) {}
+  /// Whether the event may be read.
+  bool keep(const lcm::LogEvent* ev, LogReadReport& rep) {
+    rep.key_given = key_ != nullptr;
+    if (!key_) {
+      if (signing::has_trailer(ev->data, ev->datalen)) ++rep.signed_unchecked;
+      return true;
+    }
+    auto it = by_channel_.find(ev->channel);
+    if (it == by_channel_.end()) it = by_channel_.emplace(ev->channel, signing::Verifier(key_, 0.0)).first;
+    switch (it->second.check(ev->channel, ev->data, ev->datalen)) {
+      case signing::Check::kOk:
+        ++rep.verified;
+        return true;
+      case signing::Check::kReplay:
+        if (++rep.replays == 1) rep.first_replay_tick = seq_of(ev);
+        return false;
+      default:
+        ++rep.unverified;
+        return false;
+    }
+  }
+
+ private:
+  static long long seq_of(const lcm::LogEvent* ev) {
+    ship_state_t s{};
+    rudder_cmd_t c{};
+    if (decode(ev, &s)) return s.seq;
+    if (decode(ev, &c)) return c.answers_seq;
+    return -1;
+  }
+  std::shared_ptr<const SigningKey> key_;
+  std::map<std::string, signing::Verifier> by_channel_;
+};
+
 /// Every event of the log: the valid messages into streams, the rest
 /// counted in rep (invalid, events missing, where the reading ended).
-LogStreams read_streams(lcm::LogFile& log, const std::string& path, const Channels& ch, LogReadReport& rep) {
+LogStreams read_streams(lcm::LogFile& log, const std::string& path, const Channels& ch, LogReadReport& rep,
+                        std::shared_ptr<const SigningKey> key) {
+  LogSignatures signatures(std::move(key));
   LogStreams S;
   auto& states = S.states;
   auto& cmds = S.cmds;
@@ -170,6 +212,8 @@ LogStreams read_streams(lcm::LogFile& log, const std::string& path, const Channe
       rep.read_to_byte += 28 + static_cast<long long>(ev->channel.size()) + ev->datalen;
     }
     last_event = std::max(last_event, ev->eventnum);
+    const bool loop_message = ev->channel == ch.ship_state || ev->channel == ch.rudder_cmd || ev->channel == ch.disturbance;
+    if (loop_message && !signatures.keep(ev, rep)) continue;
     if (ev->channel == ch.ship_state) {
       ship_state_t m{};
       // (and what the autopilot refuses: a copied source whose heading
@@ -285,6 +329,12 @@ LogRun make_run(const std::string& path, const LogStreams& S, const std::vector<
     for (const auto& m : st.msgs)
       if (!ticks.emplace(m.seq, m).second) ++rep.repeats;  // the first of any repeats
     run.restart = !ticks.empty() && ticks.begin()->first == 0 && (ticks.begin()->second.status & ship_state_t::RESTART);
+    if (rep.key_given)  // the verified stream has every tick of its run, or a hole (a damaged message dropped)
+      for (auto a = ticks.begin(), b = std::next(a); a != ticks.end() && b != ticks.end(); ++a, ++b)
+        if (b->first > a->first + 1) {
+          if (rep.ticks_missing == 0) rep.first_missing_tick = a->first + 1;
+          rep.ticks_missing += static_cast<long>(b->first - a->first - 1);
+        }
     run.ended = !ticks.empty() && (ticks.rbegin()->second.status & ship_state_t::END);
     TimeSeries& ts = run.series;
     ts.source = ships.size() > 1 ? path + " (run " + std::to_string(r + 1) + ")" : path;
@@ -330,11 +380,16 @@ LogRun make_run(const std::string& path, const LogStreams& S, const std::vector<
 
 }  // namespace
 
-std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& ch, LogReadReport* report) {
+std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& ch, LogReadReport* report,
+                                  std::shared_ptr<const SigningKey> key) {
   lcm::LogFile log = open_log(path);
   if (!log.good()) throw std::runtime_error("cannot open LCM log " + path);
   LogReadReport rep;
-  const LogStreams S = read_streams(log, path, ch, rep);
+  rep.key_given = key != nullptr;
+  const LogStreams S = read_streams(log, path, ch, rep, std::move(key));
+  if (S.states.empty() && rep.key_given && rep.verified == 0)
+    throw std::runtime_error("LCM log " + path + ": no message in it is signed with this key (" +
+                             std::to_string(rep.unverified) + " unsigned or signed with another key)");
   if (S.states.empty())
     throw std::runtime_error("LCM log " + path + " holds no valid " + ch.ship_state + " messages");
   const std::vector<int64_t> ships = loop_ships(S);
@@ -360,8 +415,9 @@ std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& ch, L
   return runs;
 }
 
-TimeSeries read_lcm_log(const std::string& path, const Channels& ch, LogReadReport* report) {
-  std::vector<LogRun> runs = read_lcm_runs(path, ch, report);
+TimeSeries read_lcm_log(const std::string& path, const Channels& ch, LogReadReport* report,
+                        std::shared_ptr<const SigningKey> key) {
+  std::vector<LogRun> runs = read_lcm_runs(path, ch, report, std::move(key));
   if (runs.size() > 1)
     throw std::runtime_error("LCM log " + path + " holds " + std::to_string(runs.size()) +
                              " runs of the ship (its process restarted): `nomoto convert " + path +
@@ -369,9 +425,15 @@ TimeSeries read_lcm_log(const std::string& path, const Channels& ch, LogReadRepo
   return std::move(runs.front().series);
 }
 
-TimeSeries read_series(const std::string& path) {
+TimeSeries read_series(const std::string& path, std::shared_ptr<const SigningKey> key) {
   // a file that cannot be opened is no LCM log: read_csv names it and the reason
-  if (is_lcm_log(path)) return read_lcm_log(path);
+  if (is_lcm_log(path)) {
+    LogReadReport rep;
+    TimeSeries ts = read_lcm_log(path, {}, &rep, std::move(key));
+    if (rep.incomplete()) throw FlawedRecording(path + " is not a whole recording: " + rep.summary());
+    if (const std::string s = rep.signatures(); !s.empty()) ts.notes.push_back(s);
+    return ts;
+  }
   if (is_nmea_log(path)) {
     NmeaLogReport rep;
     TimeSeries ts = read_nmea_log(path, &rep);
@@ -382,8 +444,10 @@ TimeSeries read_series(const std::string& path) {
   return read_csv(path);
 }
 
-std::vector<StreamGaps> log_gaps(const std::string& path, const Channels& ch) {
+std::vector<StreamGaps> log_gaps(const std::string& path, const Channels& ch, std::shared_ptr<const SigningKey> key) {
   lcm::LogFile log = open_log(path);
+  LogReadReport ignored;
+  LogSignatures signatures(std::move(key));
   std::map<std::pair<std::string, int64_t>, StreamGaps> streams;
   std::map<std::pair<std::string, int64_t>, int64_t> last;
   std::map<std::string, long> bad;
@@ -405,6 +469,7 @@ std::vector<StreamGaps> log_gaps(const std::string& path, const Channels& ch) {
     ++g.messages;
   };
   while (const lcm::LogEvent* ev = log.readNextEvent()) {
+    if (!signatures.keep(ev, ignored)) continue;
     // decodes the event as message type M and notes its stream; false if it is not an M
     auto track = [&](auto as_type) {
       decltype(as_type) m;

@@ -26,10 +26,17 @@ std::string LogReadReport::summary() const {
     lost += "; the reader stopped at byte " + std::to_string(read_to_byte) + " of " + std::to_string(file_bytes) +
             " (a cut or damaged file: the rest is not read)";
   if (end_missing) lost += "; the last run has no END tick (the recording stops before the ship's end)";
+  if (ticks_missing)
+    lost += "; " + std::to_string(ticks_missing) + " ticks missing from the verified stream, the first tick " +
+            std::to_string(first_missing_tick) + " (a message damaged or lost: its signature failed or it is absent)";
+  if (replays)
+    lost += "; " + std::to_string(replays) + " signed messages replayed, the first at tick " +
+            std::to_string(first_replay_tick);
   o += lost;
-  if (foreign + invalid + repeats + out_of_order + disturbance_missing + commands_missing == 0)
+  if (unverified + foreign + invalid + repeats + out_of_order + disturbance_missing + commands_missing == 0)
     return o + (lost.empty() ? "; nothing dropped" : "; nothing else dropped");
   o += "; dropped:";
+  if (unverified) o += " " + std::to_string(unverified) + " not signed with the key";
   if (foreign) o += " " + std::to_string(foreign) + " from other sources";
   if (invalid) o += " " + std::to_string(invalid) + " invalid";
   if (repeats) o += " " + std::to_string(repeats) + " repeats";
@@ -39,6 +46,18 @@ std::string LogReadReport::summary() const {
   if (disturbance_missing)
     o += "; DISTURBANCE missing for " + std::to_string(disturbance_missing) + " ticks: its columns left out";
   return o;
+}
+
+std::string LogReadReport::signatures() const {
+  if (key_given)
+    return verified == 0 ? "no message is signed with the key"
+                         : "signed: " + std::to_string(verified) + " loop messages verified with the key" +
+                               (unverified ? ", " + std::to_string(unverified) + " others dropped (unsigned or not the key's)"
+                                           : std::string());
+  if (signed_unchecked)
+    return "a signed recording read without --key: its signatures are not verified (a rogue's messages would be read "
+           "as the loop's)";
+  return "an unsigned recording: nothing in it proves which process wrote it (a signed loop: nomoto keygen, --key)";
 }
 
 }  // namespace nomoto

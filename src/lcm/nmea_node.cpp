@@ -56,7 +56,7 @@ class CommandAuthority {
       heading_setpoint_t sp{};
       sp_stamp_(sp);
       sp.setpoint = h * kRad;
-      lcm_.publish(o_.common.channels.heading_setpoint, &sp);
+      lcm_node::publish(lcm_, o_.common.channels.heading_setpoint, sp);
     }
     if (mono_s() - last_status_ > 0.5) status(answers_, answers_source_);
   }
@@ -78,7 +78,7 @@ class CommandAuthority {
     c.angle = command_ = fresh ? in_.rudder_rad() : 0.0;
     c.law = fresh ? "nmea" : "safe";
     c.status = fresh ? 0 : rudder_cmd_t::STALE_INPUT;
-    lcm_.publish(o_.common.channels.rudder_cmd, &c);
+    lcm_node::publish(lcm_, o_.common.channels.rudder_cmd, c);
     status(m.seq, m.source);
     if (std::isfinite(heading_)) {
       double psi = std::fmod(m.heading / kRad, 360.0);
@@ -107,7 +107,7 @@ class CommandAuthority {
     reported_ = refused;
     s.rejected_range = static_cast<int32_t>(refused);
     s.status = s.alarms;
-    lcm_.publish(o_.common.channels.autopilot_status, &s);
+    lcm_node::publish(lcm_, o_.common.channels.autopilot_status, s);
     last_status_ = mono_s();
   }
   const NmeaNodeOptions& o_;
@@ -181,7 +181,7 @@ class TickAck {
     a.acked_seq = seq;
     a.acked_source = source;
     a.recorded = acked_ += seq >= 0;
-    lcm_.publish(channel_, &a);
+    lcm_node::publish(lcm_, channel_, a);
   }
   void hello() {
     if (mono_s() - last_hello_ < 0.5) return;
@@ -249,6 +249,7 @@ int run_nmea_node(const NmeaNodeOptions& o) {
   if (!bad.empty()) throw std::invalid_argument(bad);
   lcm::LCM lcm(o.common.lcm_url);
   if (!opened(lcm, "nomoto-nmea", o.common.lcm_url)) return kExitLcm;
+  const SignedLcm signed_lcm(lcm, o.common.key, "nomoto-nmea");
   Rejects rejects;
   const bool lockstep = o.common.clock == Clock::kLockstep;
   Inbox<ship_state_t> states(

@@ -17,6 +17,7 @@
 #include <type_traits>
 
 #include "delivery_filter.hpp"
+#include "loop_signing.hpp"
 #include "nomoto/core/units.hpp"
 #include "nomoto/lcm/decode.hpp"
 #include "nomoto/gear/steering_gear.hpp"
@@ -65,7 +66,8 @@ void drain(lcm::LCM& lcm);
 /// Rejected input by reason, and whether any came since the last status.
 struct Rejects {
   int nonfinite = 0, range = 0, type = 0, order = 0, foreign = 0;
-  int total() const { return nonfinite + range + type + order + foreign; }
+  int signature = 0;  ///< unsigned, forged, replayed or stale in a signed loop (loop_signing.hpp)
+  int total() const { return nonfinite + range + type + order + foreign + signature; }
   /// True once for each batch of messages from a foreign source since the previous call.
   bool fresh_foreign() {
     const bool f = foreign > foreign_reported_;
@@ -306,7 +308,8 @@ class Inbox {
   using Check = std::function<Verdict(const M&)>;
   Inbox(lcm::LCM& lcm, const std::string& channel, Check check, Rejects& rejects, bool allow_repeat = false,
         Authority authority = {})
-      : check_(std::move(check)),
+      : lcm_(&lcm),
+        check_(std::move(check)),
         rejects_(rejects),
         channel_(channel),
         allow_repeat_(allow_repeat),
@@ -328,7 +331,12 @@ class Inbox {
  private:
   void handle(const lcm::ReceiveBuffer* rbuf, const std::string& /*chan*/) {
     M m;
-    if (!decode_message(&m, rbuf->data, static_cast<int>(rbuf->data_size))) {
+    int size = static_cast<int>(rbuf->data_size);
+    if (!admit(*lcm_, channel_, rbuf->data, &size)) {
+      ++rejects_.signature;
+      return;
+    }
+    if (!decode_message(&m, rbuf->data, size)) {
       if (worth_a_line(++rejects_.type))
         std::fprintf(stderr, "rejected a message on %s: not a %s (wrong type, fingerprint or a malformed field); %d so far\n",
                      channel_.c_str(), M::getTypeName(), rejects_.type);
@@ -398,6 +406,7 @@ class Inbox {
     return false;
   }
 
+  lcm::LCM* lcm_;
   Check check_;
   Rejects& rejects_;
   std::string channel_;

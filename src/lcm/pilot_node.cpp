@@ -85,7 +85,7 @@ class PilotLoop {
     s.rejected_type = rejects_.type;
     s.rejected_order = rejects_.order;
     s.status = s.alarms;
-    lcm_.publish(ch_.autopilot_status, &s);
+    lcm_node::publish(lcm_, ch_.autopilot_status, s);
     last_status_ = mono_s();
   }
 
@@ -98,7 +98,7 @@ class PilotLoop {
     c.angle = angle;
     c.law = safe ? "safe" : law_->name();
     c.status = safe ? rudder_cmd_t::STALE_INPUT : 0;
-    lcm_.publish(ch_.rudder_cmd, &c);
+    lcm_node::publish(lcm_, ch_.rudder_cmd, c);
   }
 
   /// HEADING_SETPOINT is open to every operator; an order from another
@@ -194,6 +194,7 @@ int run_pilot_node(const PilotNodeOptions& o) {
   }
   lcm::LCM lcm(o.common.lcm_url);
   if (!opened(lcm, "autopilot", o.common.lcm_url)) return kExitLcm;
+  const SignedLcm signed_lcm(lcm, o.common.key, "autopilot");
   PilotLoop loop(o, std::move(pilot), lcm);
   std::fprintf(stderr, "autopilot: LCM: %s\n", deliver_only_subscribed(lcm, o.common.lcm_url).c_str());
   return loop.run();

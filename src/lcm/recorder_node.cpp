@@ -59,8 +59,8 @@ class TickTracker {
         cmd_auth_(follow_), rudder_auth_(follow_), status_auth_(follow_), followed_(o.common.accept_source) {}
 
   /// The tick this message completes, to be acknowledged now (-1: none).
-  int64_t track(const lcm::ReceiveBuffer* rbuf, const std::string& chan) {
-    const int64_t k = tick_of(rbuf, chan);
+  int64_t track(lcm::LCM& lcm, const lcm::ReceiveBuffer* rbuf, const std::string& chan) {
+    const int64_t k = tick_of(lcm, rbuf, chan);
     if (k == kNone) return -1;
     auto it = ticks_.find(k);
     if (it == ticks_.end() || !it->second.complete() || !(k > acked_ || repeat_)) return -1;
@@ -80,9 +80,13 @@ class TickTracker {
   static constexpr int64_t kNone = INT64_MIN;
 
   /// The tick the message is part of (kNone: none of the followed ship's).
-  int64_t tick_of(const lcm::ReceiveBuffer* rbuf, const std::string& chan) {
-    const int size = static_cast<int>(rbuf->data_size);
+  int64_t tick_of(lcm::LCM& lcm, const lcm::ReceiveBuffer* rbuf, const std::string& chan) {
+    int size = static_cast<int>(rbuf->data_size);
     repeat_ = false;
+    // (every message is written; in a signed loop only verified ones count)
+    const bool read = chan == ch_.ship_state || chan == ch_.rudder_cmd || chan == ch_.rudder_state ||
+                      chan == ch_.autopilot_status;
+    if (!read || !admit(lcm, chan, rbuf->data, &size)) return kNone;
     // answers complete a tick only when they name the ship followed
     auto ours = [&](int64_t answers_source) { return answers_source == followed_; };
     if (chan == ch_.ship_state) {
@@ -153,6 +157,7 @@ int run_recorder_node(const RecorderNodeOptions& o) {
   if (!create_exclusively(o.path)) return kExitBadInput;
   lcm::LCM lcm(o.common.lcm_url);
   if (!opened(lcm, "recorder", o.common.lcm_url)) return kExitLcm;
+  const SignedLcm signed_lcm(lcm, o.common.key, "recorder");
   lcm::LogFile log(o.path, "w");  // the empty file just created
   if (!log.good()) {
     std::fprintf(stderr, "recorder: cannot write %s\n", o.path.c_str());
@@ -168,7 +173,7 @@ int run_recorder_node(const RecorderNodeOptions& o) {
     a.acked_seq = k;
     a.acked_source = k >= 0 ? tracker.followed() : 0;  // the ship whose tick it is (a hello names none)
     a.recorded = recorded;
-    lcm.publish(ch.recorder_ack, &a);
+    lcm_node::publish(lcm, ch.recorder_ack, a);
   };
   struct Writer {
     lcm::LogFile* log;
@@ -185,7 +190,7 @@ int run_recorder_node(const RecorderNodeOptions& o) {
       track(rbuf, chan);
     }
   } writer{&log, &recorded, [&](const lcm::ReceiveBuffer* rbuf, const std::string& chan) {
-             const int64_t k = tracker.track(rbuf, chan);
+             const int64_t k = tracker.track(lcm, rbuf, chan);
              if (k < 0) return;
              std::fflush(log.getFilePtr());  // (the tick is on disk before it is acknowledged)
              ack(k);

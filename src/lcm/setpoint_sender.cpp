@@ -21,12 +21,17 @@ struct SetpointSender::Impl {
   long heard = 0;
   int64_t source = 0;
   double setpoint = NAN;  // of the last status [rad]
+  std::unique_ptr<SignedLcm> signed_lcm;
   explicit Impl(const NodeCommon& c) : lcm(c.lcm_url), common(c) {
-    if (lcm.good()) lcm_node::subscribe_noted(lcm, common.channels.autopilot_status, &Impl::on_status, this);
+    if (!lcm.good()) return;
+    signed_lcm = std::make_unique<SignedLcm>(lcm, c.key, "setpoint");
+    lcm_node::subscribe_noted(lcm, common.channels.autopilot_status, &Impl::on_status, this);
   }
   void on_status(const lcm::ReceiveBuffer* rbuf, const std::string&) {
     autopilot_status_t s;
-    if (!decode_message(&s, rbuf->data, static_cast<int>(rbuf->data_size))) return;
+    int size = static_cast<int>(rbuf->data_size);
+    if (!admit(lcm, common.channels.autopilot_status, rbuf->data, &size) || !decode_message(&s, rbuf->data, size))
+      return;
     ++heard;
     source = s.source;
     setpoint = s.setpoint;
@@ -89,7 +94,7 @@ void SetpointSender::send(double course_deg) {
   heading_setpoint_t m{};
   impl_->stamp(m);
   m.setpoint = course_deg * kRad;
-  impl_->lcm.publish(impl_->common.channels.heading_setpoint, &m);
+  lcm_node::publish(impl_->lcm, impl_->common.channels.heading_setpoint, m);
 }
 
 }  // namespace nomoto

@@ -49,6 +49,7 @@ class ShipNode {
 
   int run() {
     if (!opened(lcm_, "ship", o_.common.lcm_url)) return kExitLcm;
+    signed_ = std::make_unique<SignedLcm>(lcm_, o_.common.key, "ship");
     const auto& ch = o_.common.channels;
     const double max_rad = ship_.gear.max_deg * kRad;
     rudder_ = std::make_unique<Inbox<rudder_state_t>>(
@@ -116,7 +117,10 @@ class ShipNode {
 
   void on_ship_state(const lcm::ReceiveBuffer* rbuf, const std::string&) {
     ship_state_t s;
-    if (!decode_message(&s, rbuf->data, static_cast<int>(rbuf->data_size)) || s.source == stamp_.source()) return;
+    int size = static_cast<int>(rbuf->data_size);
+    if (!admit(lcm_, o_.common.channels.ship_state, rbuf->data, &size) || !decode_message(&s, rbuf->data, size) ||
+        s.source == stamp_.source())
+      return;
     last_other_ship_ = mono_s();
     last_other_source_ = s.source;
     if (worth_a_line(++other_ship_states_))
@@ -127,9 +131,11 @@ class ShipNode {
                    other_ship_states_);
   }
   void on_pilot_status(const lcm::ReceiveBuffer* rbuf, const std::string&) {
+    int size = static_cast<int>(rbuf->data_size);
+    if (!admit(lcm_, o_.common.channels.autopilot_status, rbuf->data, &size)) return;
     pilot_seen_ = true;
     autopilot_status_t s;
-    if (decode_message(&s, rbuf->data, static_cast<int>(rbuf->data_size)) && s.answers_seq >= 0)
+    if (decode_message(&s, rbuf->data, size) && s.answers_seq >= 0)
       pilot_answered_ = std::max(pilot_answered_, s.answers_seq);
   }
 
@@ -198,7 +204,7 @@ class ShipNode {
   void publish(long k, int32_t extra) {
     if (sea_) {  // the seaway of this tick, ahead of its state
       const disturbance_t d = disturbance_message(*sea_, k, t_tick_, stamp_.source());
-      lcm_.publish(o_.common.channels.disturbance, &d);
+      lcm_node::publish(lcm_, o_.common.channels.disturbance, d);
     }
     ship_state_t m{};
     m.utime = wall_utime();
@@ -218,7 +224,7 @@ class ShipNode {
     if (k == 0 && restart_) m.status |= ship_state_t::RESTART;
     if (rudder_->authority().took_over_within(5.0)) m.status |= ship_state_t::TAKEOVER;
     if (other_ship_states_ > 0 && mono_s() - last_other_ship_ <= 5.0) m.status |= ship_state_t::OTHER_SHIP;
-    lcm_.publish(o_.common.channels.ship_state, &m);
+    lcm_node::publish(lcm_, o_.common.channels.ship_state, m);
     published_k_ = std::max<int64_t>(published_k_, k);
     ++publications_;
   }
@@ -399,6 +405,7 @@ class ShipNode {
   const Ship& ship_;
   const ShipNodeOptions& o_;
   lcm::LCM lcm_;
+  std::unique_ptr<SignedLcm> signed_;
   Rejects rejects_;
   Stamp stamp_;
   std::unique_ptr<Inbox<rudder_state_t>> rudder_;

@@ -2,6 +2,8 @@
 /// Reading LCM logs of a run (written by the stock lcm-logger): conversion to
 /// the CSV time series (README, "Data format") and a completeness check (sequence gaps).
 
+#include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -25,9 +27,25 @@ struct LogReadReport {
   long events_missing = 0;      ///< log events skipped (their event numbers jump: the reader re-synchronised past them)
   long long read_to_byte = 0, file_bytes = 0;  ///< where the reader stopped, and the file's size
   bool end_missing = false;     ///< the last run has no END tick: it stops before the ship's end
-  /// The recording is not whole (any of the three above): convert says so and exits 6.
-  bool incomplete() const { return events_missing > 0 || read_to_byte < file_bytes || end_missing; }
+  /// Signatures (README, "Trust and exposure"): read with the rig's key, the
+  /// loop's messages (SHIP_STATE, RUDDER_CMD, DISTURBANCE) are taken only
+  /// where signed with it; without a key, signed messages are read unverified.
+  bool key_given = false;
+  long verified = 0;            ///< messages whose signature is the key's
+  long unverified = 0;          ///< with a key: unsigned or not signed with it (a rogue's, or damaged): dropped
+  long signed_unchecked = 0;    ///< without a key: signed messages read without verifying them
+  long replays = 0;             ///< with a key: a signed message again (its counter did not rise): dropped
+  long long first_replay_tick = -1;
+  long ticks_missing = 0;       ///< with a key: ticks of a run's ship not in the verified stream (a hole)
+  long long first_missing_tick = -1;
+  /// The recording is not whole (any of the above flaws; with a key, a
+  /// replay or a hole in the verified stream too): convert says so and exits 6.
+  bool incomplete() const {
+    return events_missing > 0 || read_to_byte < file_bytes || end_missing || replays > 0 || ticks_missing > 0;
+  }
   std::string summary() const;
+  /// What the signatures say, in words ("" for an unsigned log read without a key).
+  std::string signatures() const;
 };
 
 /// One run of the ship in a recording: one ship process from its tick 0 on.
@@ -54,16 +72,26 @@ struct LogRun {
 /// DISTURBANCE for every tick. Invalid values and ticks whose time does not advance are dropped
 /// and counted in `report`. Throws std::runtime_error naming the file when it
 /// cannot be read or holds no valid SHIP_STATE.
+/// With `key`, only the messages signed with it are read (LogReadReport).
 std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& channels = {},
-                                  LogReadReport* report = nullptr);
+                                  LogReadReport* report = nullptr, std::shared_ptr<const SigningKey> key = nullptr);
 
 /// The recording's one run (read_lcm_runs); a recording with several runs
 /// (the ship restarted) is an error that says so: convert it, one CSV per run.
-TimeSeries read_lcm_log(const std::string& path, const Channels& channels = {}, LogReadReport* report = nullptr);
+TimeSeries read_lcm_log(const std::string& path, const Channels& channels = {}, LogReadReport* report = nullptr,
+                        std::shared_ptr<const SigningKey> key = nullptr);
 
 /// A CSV, an LCM log or an NMEA 0183 log (recognised by their content), for
-/// every analysis verb; an NMEA log's summary goes to stderr.
-TimeSeries read_series(const std::string& path);
+/// every analysis verb; an NMEA log's summary goes to stderr. An LCM log is
+/// read with `key` where given (read_lcm_runs); one that is not whole
+/// (LogReadReport::incomplete) throws FlawedRecording; what its signatures
+/// say is a note in the series.
+TimeSeries read_series(const std::string& path, std::shared_ptr<const SigningKey> key = nullptr);
+
+/// A recording that is not whole (a cut, a hole, a replay): verbs exit 6.
+struct FlawedRecording : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
 bool is_lcm_log(const std::string& path);
 
 struct StreamGaps {
@@ -78,6 +106,7 @@ struct StreamGaps {
 };
 
 /// Per channel and publisher instance (a restarted process is a new stream).
-std::vector<StreamGaps> log_gaps(const std::string& path, const Channels& channels = {});
+std::vector<StreamGaps> log_gaps(const std::string& path, const Channels& channels = {},
+                                 std::shared_ptr<const SigningKey> key = nullptr);
 
 }  // namespace nomoto

@@ -29,6 +29,8 @@
 
 namespace nomoto {
 
+struct SigningKey;  // nomoto/lcm/signing.hpp
+
 enum class Clock { kRealtime, kLockstep };
 
 struct Channels {
@@ -51,6 +53,9 @@ struct NodeCommon {
   /// another takes over once it has been silent for timeout_s, or on SIGUSR1).
   int64_t accept_source = 0;
   Channels channels;
+  /// The rig's key (--key FILE): every message signed and verified with it;
+  /// null: an unsigned loop, said at start (README, "Trust and exposure").
+  std::shared_ptr<const SigningKey> key;
 };
 
 struct ShipNodeOptions {
