@@ -392,7 +392,19 @@ std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& ch, L
                              std::to_string(rep.unverified) + " unsigned or signed with another key)");
   if (S.states.empty())
     throw std::runtime_error("LCM log " + path + " holds no valid " + ch.ship_state + " messages");
-  const std::vector<int64_t> ships = loop_ships(S);
+  std::vector<int64_t> ships = loop_ships(S);
+  // a ship the loop answered while its own ship was stalled (heard again
+  // later: a restarted ship is a new source and the old one is never heard
+  // again) is no run of the loop: foreign (TakeoverRule's return)
+  for (size_t j = 1; j < ships.size();) {
+    bool during_a_stall = false;
+    for (size_t i = 0; i < j; ++i)
+      during_a_stall = during_a_stall || S.states.at(ships[i]).order.back() > S.states.at(ships[j]).order.front();
+    if (during_a_stall)
+      ships.erase(ships.begin() + static_cast<long>(j));
+    else
+      ++j;
+  }
   if (ships.empty())
     throw std::runtime_error("LCM log " + path + ": none of its " + ch.ship_state +
                              " sources was answered by the commands it holds (they answer ships not recorded)");

@@ -124,11 +124,14 @@ inline double ship_state_clock(long states, double timeout_s) {
 /// unheard while the new one is heard for stale / 2 more (a consumer that
 /// stalled itself finds every source silent when it resumes, and must not
 /// follow the first message of its backlog: a paused recorder once followed a
-/// fake ship so). SourceAuthority applies it in the processes, read_lcm_runs
-/// replays it on a recording.
+/// fake ship so). A source that was followed and is heard again after another
+/// took over was stalled, not gone (a restarted process is a new source): it
+/// is followed again at once (a realtime ship stopped for 3 s once handed its
+/// autopilot to a foreign ship for the rest of the run). SourceAuthority
+/// applies it in the processes, read_lcm_runs replays it on a recording.
 class TakeoverRule {
  public:
-  enum class Says { kFollowed, kFirst, kTakesOver, kForeign };
+  enum class Says { kFollowed, kFirst, kTakesOver, kForeign, kReturns };
   explicit TakeoverRule(double stale) : stale_(stale) {}
   /// What a message from `source` at time `now` is; `may_take_over`: false
   /// where the followed source is named (it is never replaced).
@@ -142,18 +145,24 @@ class TakeoverRule {
       pending_ = 0;
       return Says::kFollowed;
     }
+    if (source == previous_ && may_take_over) {
+      previous_ = 0;  // (the one that took over never comes back so: it is foreign)
+      follow(source, now);
+      return Says::kReturns;
+    }
     const bool silent = now - last_heard_ > stale_;
     if (may_take_over && silent && pending_ != source) {
       pending_ = source;  // a candidate: confirmed if the old source stays unheard
       pending_since_ = now;
     }
     if (may_take_over && silent && pending_ == source && now - pending_since_ >= 0.5 * stale_) {
+      previous_ = auth_;
       follow(source, now);
       return Says::kTakesOver;
     }
     return Says::kForeign;
   }
-  void forget() { auth_ = 0; }  ///< an operator's hand-over: the next source heard is followed
+  void forget() { auth_ = previous_ = 0; }  ///< an operator's hand-over: the next source heard is followed
   int64_t source() const { return auth_; }
   double silent_for(double now) const { return now - last_heard_; }
 
@@ -166,6 +175,7 @@ class TakeoverRule {
   double stale_;
   int64_t auth_ = 0;     // the followed source (0: none yet)
   int64_t pending_ = 0;  // a source waiting to take over from a silent one
+  int64_t previous_ = 0; // the source followed before the last take-over
   double last_heard_ = 0.0, pending_since_ = 0.0;
 };
 
@@ -196,6 +206,12 @@ class SourceAuthority {
       case TakeoverRule::Says::kTakesOver:
         std::fprintf(stderr, "%s: source %lld silent for %.1f s%s: source %lld takes over (alarm)\n", channel.c_str(),
                      (long long)before, silent, a_.clock ? " (of the ship's states)" : "", (long long)source);
+        ++takeovers_;
+        last_takeover_ = mono_s();
+        return true;
+      case TakeoverRule::Says::kReturns:
+        std::fprintf(stderr, "%s: source %lld, followed before source %lld took over, is heard again: it had stalled; "
+                     "following it again (alarm)\n", channel.c_str(), (long long)source, (long long)before);
         ++takeovers_;
         last_takeover_ = mono_s();
         return true;
