@@ -396,10 +396,18 @@ std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& ch, L
   // a ship the loop answered while its own ship was stalled (heard again
   // later: a restarted ship is a new source and the old one is never heard
   // again) is no run of the loop: foreign (TakeoverRule's return)
+  std::map<int64_t, std::pair<int64_t, int64_t>> answered;  // ship -> first and last place of a command naming it
+  for (const auto& [csrc, cst] : S.cmds)
+    for (size_t i = 0; i < cst.msgs.size(); ++i)
+      if (const int64_t a = cst.msgs[i].answers_source; a != 0) {
+        auto [it, fresh] = answered.emplace(a, std::make_pair(cst.order[i], cst.order[i]));
+        if (!fresh) it->second = {std::min(it->second.first, cst.order[i]), std::max(it->second.second, cst.order[i])};
+      }
   for (size_t j = 1; j < ships.size();) {
     bool during_a_stall = false;
-    for (size_t i = 0; i < j; ++i)
-      during_a_stall = during_a_stall || S.states.at(ships[i]).order.back() > S.states.at(ships[j]).order.front();
+    for (size_t i = 0; i < j && answered.count(ships[j]); ++i)
+      during_a_stall = during_a_stall ||
+                       (answered.count(ships[i]) && answered.at(ships[i]).second > answered.at(ships[j]).first);
     if (during_a_stall)
       ships.erase(ships.begin() + static_cast<long>(j));
     else
