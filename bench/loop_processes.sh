@@ -16,6 +16,12 @@ for i in 1 2 3; do
   "$here/scripts/netns-run" "$build/nomoto" run --processes --ship "$ship" --law hysteresis --delta 10 \
     --duration 3600 2>&1 | grep "lockstep done"
 done
+echo "== lockstep throughput, 36001 steps, signed loop (--key: every message signed and verified)"
+"$build/nomoto" keygen "$tmp/rig.key" >/dev/null
+for i in 1 2 3; do
+  "$here/scripts/netns-run" "$build/nomoto" run --processes --ship "$ship" --law hysteresis --delta 10 \
+    --duration 3600 --key "$tmp/rig.key" 2>&1 | grep "lockstep done"
+done
 echo "== lockstep throughput, 36001 steps, handshake recorder (nomoto-record)"
 for i in 1 2 3; do
   "$here/scripts/netns-run" "$build/nomoto" run --processes --ship "$ship" --law hysteresis --delta 10 \

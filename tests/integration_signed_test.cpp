@@ -93,6 +93,17 @@ TEST(SignedLoop, ARogueCopyingTheShipsIdAndTicksCannotSteerTheShipNorFalsifyTheR
   std::string out;
   EXPECT_EQ(convert_signed(s.log, tmp("copied_id2.csv"), &out), 0) << out;
   EXPECT_NE(out.find("not signed with the key"), std::string::npos) << out;
+  // the key is in no recording: neither its bytes nor its hex digits
+  std::ifstream kf(rig_key());
+  std::string hex;
+  std::getline(kf, hex);
+  std::string bytes;
+  for (size_t i = 0; i + 1 < hex.size(); i += 2) bytes.push_back(static_cast<char>(std::stoi(hex.substr(i, 2), nullptr, 16)));
+  std::ifstream lf(s.log, std::ios::binary);
+  const std::string logged((std::istreambuf_iterator<char>(lf)), std::istreambuf_iterator<char>());
+  EXPECT_GT(logged.size(), 10000u);
+  EXPECT_EQ(logged.find(bytes.substr(0, 8)), std::string::npos);
+  EXPECT_EQ(logged.find(hex.substr(0, 16)), std::string::npos);
 }
 
 TEST(SignedLoop, TwoSpoofedPacketsWithTheRealIdAndAJumpedSeqNeitherEndNorResetTheLoop) {

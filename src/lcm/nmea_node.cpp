@@ -265,7 +265,8 @@ int run_nmea_node(const NmeaNodeOptions& o) {
   std::fprintf(stderr, "nmea: LCM: %s\n", deliver_only_subscribed(lcm, o.common.lcm_url).c_str());
   TickSentences sentences(o);
   std::vector<double> latency_us;
-  int64_t last_seq = -1;
+  int64_t last_seq = -1, last_source = 0;
+  long resyncs = 0;
   std::fprintf(stderr, "nmea: %s clock; sentences:", lockstep ? "lockstep" : "realtime");
   for (const auto& [n, r] : o.rates)
     if (r > 0) std::fprintf(stderr, " %s %g Hz", n.c_str(), r);
@@ -279,6 +280,11 @@ int run_nmea_node(const NmeaNodeOptions& o) {
     if (command) command->poll();
     ship_state_t m;
     while (states.pop(&m)) {
+      // a new ship (a take-over), or the inbox following a source that
+      // restarted its count: from its seq on (the bridge once kept a
+      // spoofed seq + 500,000 and went silent for the rest of the run)
+      if (m.source != last_source || states.resyncs() != resyncs) last_seq = -1;
+      last_source = m.source, resyncs = states.resyncs();
       if (m.seq <= last_seq) {  // a waiting ship's repeat: written already (the ack again, were it lost)
         if (m.seq == last_seq) ack(m.seq, m.source);
         continue;
