@@ -33,24 +33,39 @@ int64_t get64(const unsigned char* p) {
   return static_cast<int64_t>(u);
 }
 
-/// The MAC over the domain, the channel (its length first), the payload and
-/// the trailer's fields (everything but the MAC itself).
-void mac_of(const SigningKey& key, const std::string& channel, const unsigned char* payload, int size,
-            const unsigned char* fields, unsigned char out[crypto_auth_hmacsha512256_BYTES]) {
-  crypto_auth_hmacsha512256_state st;
-  crypto_auth_hmacsha512256_init(&st, key.bytes.data(), key.bytes.size());
-  crypto_auth_hmacsha512256_update(&st, reinterpret_cast<const unsigned char*>(kDomain), sizeof kDomain);
-  unsigned char len[8];
-  put64(len, static_cast<int64_t>(channel.size()));
-  crypto_auth_hmacsha512256_update(&st, len, 8);
-  crypto_auth_hmacsha512256_update(&st, reinterpret_cast<const unsigned char*>(channel.data()), channel.size());
-  put64(len, size);
-  crypto_auth_hmacsha512256_update(&st, len, 8);
-  crypto_auth_hmacsha512256_update(&st, payload, static_cast<unsigned long long>(size));
-  crypto_auth_hmacsha512256_update(&st, fields, signing::kTrailerBytes - 32);
-  crypto_auth_hmacsha512256_final(&st, out);
-}
+constexpr size_t kMacBytes = 32;
 
+}  // namespace
+
+/// BLAKE2b keyed with the rig's key and fed the domain: copied for each
+/// message, which then adds the channel (its length first), the payload
+/// (its length first) and the trailer's fields (all but the MAC itself).
+namespace signing {
+struct KeyedMac {
+  crypto_generichash_state base;
+  explicit KeyedMac(const SigningKey& key) {
+    crypto_generichash_init(&base, key.bytes.data(), key.bytes.size(), kMacBytes);
+    crypto_generichash_update(&base, reinterpret_cast<const unsigned char*>(kDomain), sizeof kDomain);
+  }
+  ~KeyedMac() { sodium_memzero(&base, sizeof base); }
+  void operator()(const std::string& channel, const unsigned char* payload, int size, const unsigned char* fields,
+                  unsigned char out[kMacBytes]) const {
+    crypto_generichash_state st = base;
+    unsigned char len[8];
+    put64(len, static_cast<int64_t>(channel.size()));
+    crypto_generichash_update(&st, len, 8);
+    crypto_generichash_update(&st, reinterpret_cast<const unsigned char*>(channel.data()), channel.size());
+    put64(len, size);
+    crypto_generichash_update(&st, len, 8);
+    crypto_generichash_update(&st, payload, static_cast<unsigned long long>(size));
+    crypto_generichash_update(&st, fields, signing::kTrailerBytes - kMacBytes);
+    crypto_generichash_final(&st, out, kMacBytes);
+    sodium_memzero(&st, sizeof st);
+  }
+};
+}  // namespace signing
+
+namespace {
 long long now_utime() {
   using namespace std::chrono;
   return duration_cast<microseconds>(system_clock::now().time_since_epoch()).count();
@@ -112,9 +127,10 @@ bool has_trailer(const void* data, int size, Trailer* t) {
   return true;
 }
 
-Signer::Signer(std::shared_ptr<const SigningKey> key) : key_(std::move(key)) {
+Signer::Signer(std::shared_ptr<const SigningKey> key) {
   init_sodium();
-  if (!key_) throw std::invalid_argument("Signer: no key");
+  if (!key) throw std::invalid_argument("Signer: no key");
+  mac_ = std::make_shared<const KeyedMac>(*key);
   randombytes_buf(&boot_, sizeof boot_);
   boot_ &= INT64_MAX;
 }
@@ -128,7 +144,7 @@ void Signer::sign(const std::string& channel, const unsigned char* payload, int 
   put64(p + 4, boot_);
   put64(p + 12, ++counter_);
   put64(p + 20, utime);
-  mac_of(*key_, channel, payload, size, p, p + kTrailerBytes - 32);
+  (*mac_)(channel, payload, size, p, p + kTrailerBytes - kMacBytes);
 }
 
 const char* to_string(Check c) {
@@ -142,9 +158,10 @@ const char* to_string(Check c) {
   return "?";
 }
 
-Verifier::Verifier(std::shared_ptr<const SigningKey> key, double max_age_s)
-    : key_(std::move(key)), max_age_s_(max_age_s) {
+Verifier::Verifier(std::shared_ptr<const SigningKey> key, double max_age_s) : max_age_s_(max_age_s) {
   init_sodium();
+  if (!key) throw std::invalid_argument("Verifier: no key");
+  mac_ = std::make_shared<const KeyedMac>(*key);
 }
 
 Check Verifier::check(const std::string& channel, const void* data, int size, int* payload, Trailer* out) {
@@ -153,9 +170,9 @@ Check Verifier::check(const std::string& channel, const void* data, int size, in
   const int n = size - kTrailerBytes;
   const auto* bytes = static_cast<const unsigned char*>(data);
   const unsigned char* p = bytes + n;
-  unsigned char mac[crypto_auth_hmacsha512256_BYTES];
-  mac_of(*key_, channel, bytes, n, p, mac);
-  if (sodium_memcmp(mac, p + kTrailerBytes - 32, sizeof mac) != 0) return Check::kForged;
+  unsigned char mac[kMacBytes];
+  (*mac_)(channel, bytes, n, p, mac);
+  if (sodium_memcmp(mac, p + kTrailerBytes - kMacBytes, sizeof mac) != 0) return Check::kForged;
   auto it = boots_.find(t.boot);
   if (it != boots_.end() && t.counter <= it->second.counter) return Check::kReplay;
   if (max_age_s_ > 0 && std::abs(static_cast<double>(now_utime() - t.utime)) * 1e-6 > max_age_s_) return Check::kStale;

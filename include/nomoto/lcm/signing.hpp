@@ -3,8 +3,9 @@
 /// its packets: a rig's secret key, and on every message a trailer after the
 /// LCM encoding that carries the publisher's boot id (random per process
 /// start), its signing counter (one per process, rising with every message),
-/// the publish time and a MAC (libsodium's crypto_auth, HMAC-SHA-512-256)
-/// over the channel, the encoded message and those three fields. The key is
+/// the publish time and a MAC (libsodium's crypto_generichash keyed with
+/// the rig's key: BLAKE2b-256, a MAC by design) over the channel, the
+/// encoded message and those three fields. The key is
 /// never on the wire nor in a log. LCM's decoders read the message before
 /// the trailer and ignore the rest, so a reader without a key (lcm-spy, an
 /// older nomoto, the legacy types) still reads a signed message, unverified.
@@ -40,6 +41,10 @@ struct Trailer {
   int64_t boot = 0, counter = 0, utime = 0;
 };
 
+/// The MAC's state keyed once (signing.cpp): each message then costs only
+/// its own bytes.
+struct KeyedMac;
+
 /// True when the last kTrailerBytes of `data` are a trailer (its magic);
 /// its fields in *t (the MAC unchecked).
 bool has_trailer(const void* data, int size, Trailer* t = nullptr);
@@ -54,7 +59,7 @@ class Signer {
   int64_t boot() const { return boot_; }
 
  private:
-  std::shared_ptr<const SigningKey> key_;
+  std::shared_ptr<const KeyedMac> mac_;
   int64_t boot_;
   int64_t counter_ = 0;
 };
@@ -82,7 +87,7 @@ class Verifier {
               Trailer* t = nullptr);
 
  private:
-  std::shared_ptr<const SigningKey> key_;
+  std::shared_ptr<const KeyedMac> mac_;
   double max_age_s_;
   struct Seen {
     int64_t counter = -1;
