@@ -11,6 +11,7 @@
 #include <set>
 
 #include "lcm_harness.hpp"
+#include "nomoto/lcm/decode.hpp"
 
 namespace {
 
@@ -315,4 +316,94 @@ TEST(UnsignedLoop, AfterARealtimeShipStallTheAutopilotReturnsToTheShip) {
   EXPECT_LE(o.to_foreign, 35) << "the foreign ship kept the autopilot after the stall";
   EXPECT_GT(o.after, 50);
   EXPECT_GE(o.after_answered, o.after - 5) << o.after_answered << " of " << o.after << " ticks after the stall answered";
+}
+
+namespace {
+/// Every message heard on every channel, as raw bytes (trailers and all).
+struct RawCapture {
+  bool on = true;
+  std::vector<std::pair<std::string, std::vector<unsigned char>>> got;
+  std::vector<std::chrono::steady_clock::time_point> at;
+  void handle(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+    if (!on) return;
+    const auto* p = static_cast<const unsigned char*>(rbuf->data);
+    got.emplace_back(channel, std::vector<unsigned char>(p, p + rbuf->data_size));
+    at.push_back(std::chrono::steady_clock::now());
+  }
+};
+}  // namespace
+
+TEST(SignedLoop, AnEarlierShipsSignedStreamReplayedIntoANewLoopIsStale) {
+  // Found by attack: a ship's signed states captured by a rogue and replayed
+  // at their own pace into a loop started right after took the autopilot
+  // (it answered the ghost and ignored the real ship); the gear followed,
+  // the ship failed in the solver, and convert --key wrote the ghost as the
+  // run. A live receiver now takes a message only within 2 s of its
+  // publish time: a stream replayed later is stale.
+  const std::string key = rig_key(), log = tmp("ghost.lcmlog");
+  lcm::LCM lcm;
+  ASSERT_TRUE(lcm.good());
+  RawCapture cap;
+  lcm.subscribe("SHIP_STATE", &RawCapture::handle, &cap)->setQueueCapacity(100000);
+  {
+    Proc ghost(kBin + "/nomoto-ship", {"--ship", ship_file("nomoto_freighter.toml"), "--clock", "realtime", "--heading0",
+                                       "40", "--duration", "4", "--key", key},
+               tmp("ghost_ship.err"));
+    pump_until(lcm, 20, [&] { return ghost.poll() != -1; });
+  }
+  cap.on = false;
+  ASSERT_GT(cap.got.size(), 30u);
+  Proc run(kBin + "/nomoto", {"run", "--ship", ship_file("nomoto_freighter.toml"), "--law", "pid", "--setpoint", "20",
+                              "--duration", "10", "--processes", "--clock", "realtime", "--key", key, "--record", log},
+           tmp("ghost_run.err"));
+  Listener<ship_state_t> states;
+  Listener<rudder_cmd_t> cmds;
+  lcm.subscribe("SHIP_STATE", &Listener<ship_state_t>::handle, &states)->setQueueCapacity(1000000);
+  lcm.subscribe("RUDDER_CMD", &Listener<rudder_cmd_t>::handle, &cmds)->setQueueCapacity(1000000);
+  size_t next = 0;
+  const auto replay_start = std::chrono::steady_clock::now();
+  const int rc = pump_while_running(lcm, run, [&] {  // the capture again, at its own pace
+    while (next < cap.got.size() && std::chrono::steady_clock::now() - replay_start >= cap.at[next] - cap.at[0]) {
+      lcm.publish(cap.got[next].first, cap.got[next].second.data(), unsigned(cap.got[next].second.size()));
+      ++next;
+    }
+  });
+  EXPECT_EQ(rc, 0);
+  EXPECT_EQ(next, cap.got.size()) << "the replay did not finish within the run";
+  ship_state_t first{};
+  ASSERT_TRUE(decode_message(&first, cap.got[0].second.data(), int(cap.got[0].second.size())));
+  long to_ghost = 0, to_real = 0;
+  for (const auto& c : cmds.got) (c.answers_source == first.source ? to_ghost : to_real) += c.answers_seq >= 0;
+  EXPECT_EQ(to_ghost, 0);
+  EXPECT_GT(to_real, 80);
+  std::string out;
+  EXPECT_EQ(convert_signed(log, tmp("ghost.csv"), &out), 0) << out;
+  EXPECT_EQ(out.find(std::to_string(first.source)), std::string::npos) << out;
+}
+
+TEST(SignedLoop, ALiveReplayOfTheLoopsOwnTrafficIsDroppedLiveAndInTheRecording) {
+  // Found by attack: the loop dropped a rogue's verbatim replays of its own
+  // signed traffic, but the recorder wrote them and `run` refused its own
+  // recording (exit 6): a rogue could get any signed recording refused.
+  SignedScenario s("live_replay");
+  lcm::LCM lcm;
+  ASSERT_TRUE(lcm.good());
+  RawCapture cap;
+  lcm.subscribe("(SHIP_STATE|RUDDER_CMD|RUDDER_STATE|AUTOPILOT_STATUS|RECORDER_ACK)", &RawCapture::handle, &cap)
+      ->setQueueCapacity(100000);
+  Proc run(kBin + "/nomoto", s.args, tmp("live_replay.err"));
+  int replays = 0;
+  const int rc = pump_while_running(lcm, run, [&] {
+    if (cap.on && cap.got.size() > 600) cap.on = false;  // some 120 ticks captured
+    if (!cap.on && replays < 3) {
+      for (const auto& [ch, bytes] : cap.got) lcm.publish(ch, bytes.data(), unsigned(bytes.size()));
+      ++replays;
+    }
+  });
+  EXPECT_EQ(rc, 0);
+  EXPECT_EQ(replays, 3);
+  s.expect_equal();
+  std::string out;
+  EXPECT_EQ(convert_signed(s.log, tmp("live_replay2.csv"), &out), 0) << out;
+  EXPECT_NE(out.find("copies of signed messages already read"), std::string::npos) << out;
 }

@@ -30,6 +30,7 @@ std::shared_ptr<const SigningKey> test_key(const std::string& name) {
 struct SignedLog {
   lcm::LogFile log;
   int64_t n = 0;
+  int64_t later_us = 0;  ///< added to the log times from here on
   explicit SignedLog(const std::string& path) : log(path, "w") {}
   template <class M>
   void put(const std::string& channel, const M& m, signing::Signer* signer, int flip_byte = -1) {
@@ -43,7 +44,7 @@ struct SignedLog {
   void put_bytes(const std::string& channel, std::vector<unsigned char> bytes) {
     lcm::LogEvent ev;
     ev.eventnum = n++;
-    ev.timestamp = n * 1000;
+    ev.timestamp = n * 1000 + later_us;
     ev.channel = channel;
     ev.datalen = static_cast<int32_t>(bytes.size());
     ev.data = bytes.data();
@@ -131,34 +132,130 @@ TEST(SignedLog, AFlippedBitInTheLoopsOwnStreamIsAHoleNamingTheTick) {
   std::filesystem::remove(path);
 }
 
-TEST(SignedLog, AReplayedBlockIsAFlawNamingItsTick) {
+namespace {
+/// A signed run of 201 ticks whose signed SHIP_STATE bytes pass through
+/// `edit(k, bytes, L)`, which writes them (or not, or elsewhere).
+template <class Edit>
+void edited_run(const std::string& path, const std::shared_ptr<const SigningKey>& key, Edit edit) {
+  SignedLog L(path);
+  signing::Signer ship(key), pilot(key);
+  for (int64_t k = 0; k <= 200; ++k) {
+    auto s = state(11, k, k * 0.1);
+    if (k == 200) s.status = ship_state_t::END;
+    std::vector<unsigned char> enc(static_cast<size_t>(s.getEncodedSize())), out;
+    s.encode(enc.data(), 0, static_cast<int>(enc.size()));
+    ship.sign("SHIP_STATE", enc.data(), static_cast<int>(enc.size()), 1000 + k, &out);
+    edit(k, out, L);
+    auto c = command(22, k, 10.0);
+    c.answers_source = 11;
+    L.put("RUDDER_CMD", c, &pilot);
+  }
+}
+}  // namespace
+
+TEST(SignedLog, ARepeatedBlockIsDroppedAndSaidAndAMovedOneLeavesAHole) {
+  // Found by attack: a rogue replaying live signed traffic had every
+  // process drop it, but the recorder wrote it and `run` then refused its
+  // own recording (exit 6). A copy of what was already read is dropped and
+  // counted; the stream is whole. A block moved away from its place leaves
+  // a hole there: a flaw naming the tick.
   const auto key = test_key("replay");
   const std::string path = temp_log("signed_replay");
-  std::vector<std::vector<unsigned char>> block;  // ticks 50..59 as signed, written again after tick 120
+  std::vector<std::vector<unsigned char>> block;
+  edited_run(path, key, [&](int64_t k, const std::vector<unsigned char>& b, SignedLog& L) {
+    if (k >= 50 && k < 60) block.push_back(b);
+    L.put_bytes("SHIP_STATE", b);
+    if (k == 120)
+      for (const auto& c : block) L.put_bytes("SHIP_STATE", c);  // ticks 50..59 again
+  });
+  LogReadReport rep;
+  const auto runs = read_lcm_runs(path, {}, &rep, key);
+  EXPECT_FALSE(rep.incomplete()) << rep.summary();
+  EXPECT_EQ(rep.replays, 10);
+  EXPECT_EQ(rep.first_replay_tick, 50);
+  EXPECT_NE(rep.summary().find("10 copies of signed messages already read"), std::string::npos) << rep.summary();
+  ASSERT_EQ(runs.size(), 1u);
+  EXPECT_EQ(runs[0].series.size(), 201u);
+  const std::string moved = temp_log("signed_moved");
+  block.clear();
+  edited_run(moved, key, [&](int64_t k, const std::vector<unsigned char>& b, SignedLog& L) {
+    if (k >= 50 && k < 60) block.push_back(b);  // not written here...
+    else L.put_bytes("SHIP_STATE", b);
+    if (k == 120)
+      for (const auto& c : block) L.put_bytes("SHIP_STATE", c);  // ...but after tick 120
+  });
+  LogReadReport mrep;
+  read_lcm_runs(moved, {}, &mrep, key);
+  EXPECT_TRUE(mrep.incomplete());
+  EXPECT_EQ(mrep.first_missing_tick, 50) << mrep.summary();
+  EXPECT_THROW(read_series(moved, key), FlawedRecording);
+  std::filesystem::remove(path);
+  std::filesystem::remove(moved);
+}
+
+TEST(SignedLog, ADamagedOrRemovedCommandIsAFlawNamingItsTick) {
+  // Found by attack: a bit flipped in a logged RUDDER_CMD (or the command
+  // cut out, the events renumbered) left an empty rudder_cmd_deg cell and
+  // convert and fit exited 0.
+  const auto key = test_key("cmd");
+  for (const bool remove : {false, true}) {
+    const std::string path = temp_log(remove ? "signed_cmd_cut" : "signed_cmd_flip");
+    {
+      SignedLog L(path);
+      signing::Signer ship(key), pilot(key);
+      for (int64_t k = 0; k <= 200; ++k) {
+        auto s = state(11, k, k * 0.1);
+        if (k == 200) s.status = ship_state_t::END;
+        L.put("SHIP_STATE", s, &ship);
+        auto c = command(22, k, 10.0);
+        c.answers_source = 11;
+        if (k == 100 && remove) {
+          std::vector<unsigned char> enc(static_cast<size_t>(c.getEncodedSize())), out;
+          c.encode(enc.data(), 0, static_cast<int>(enc.size()));
+          pilot.sign("RUDDER_CMD", enc.data(), static_cast<int>(enc.size()), 0, &out);  // signed, never written
+          continue;
+        }
+        L.put("RUDDER_CMD", c, &pilot, k == 100 ? 40 : -1);
+      }
+    }
+    LogReadReport rep;
+    read_lcm_runs(path, {}, &rep, key);
+    EXPECT_TRUE(rep.incomplete()) << rep.summary();
+    EXPECT_EQ(rep.commands_lost, 1) << rep.summary();
+    EXPECT_EQ(rep.commands_lost_after_tick, 99) << rep.summary();
+    EXPECT_THROW(read_series(path, key), FlawedRecording);
+    std::filesystem::remove(path);
+  }
+}
+
+TEST(SignedLog, ACutLogSplicedOntoAnotherSignedRunsTailIsAFlaw) {
+  // Found by attack: run A cut at tick 150 followed by ticks >= 160 of run
+  // B (the same key) read as two whole runs, exit 0.
+  const auto key = test_key("splice");
+  const std::string path = temp_log("signed_splice");
   {
     SignedLog L(path);
-    signing::Signer ship(key), pilot(key);
-    for (int64_t k = 0; k <= 200; ++k) {
-      auto s = state(11, k, k * 0.1);
-      if (k == 200) s.status = ship_state_t::END;
-      std::vector<unsigned char> enc(static_cast<size_t>(s.getEncodedSize())), out;
-      s.encode(enc.data(), 0, static_cast<int>(enc.size()));
-      ship.sign("SHIP_STATE", enc.data(), static_cast<int>(enc.size()), 1000 + k, &out);
-      if (k >= 50 && k < 60) block.push_back(out);
-      L.put_bytes("SHIP_STATE", out);
+    signing::Signer ship_a(key), pilot_a(key), ship_b(key), pilot_b(key);
+    for (int64_t k = 0; k < 150; ++k) {
+      L.put("SHIP_STATE", state(11, k, k * 0.1), &ship_a);
       auto c = command(22, k, 10.0);
       c.answers_source = 11;
-      L.put("RUDDER_CMD", c, &pilot);
-      if (k == 120)
-        for (const auto& b : block) L.put_bytes("SHIP_STATE", b);
+      L.put("RUDDER_CMD", c, &pilot_a);
+    }
+    L.later_us = 20000000;  // B's tail, logged 20 s on (a silence the take-over rule follows B after)
+    for (int64_t k = 160; k <= 900; ++k) {
+      auto s = state(33, k, k * 0.1);
+      if (k == 900) s.status = ship_state_t::END;
+      L.put("SHIP_STATE", s, &ship_b);
+      auto c = command(44, k, -5.0);
+      c.answers_source = 33;
+      L.put("RUDDER_CMD", c, &pilot_b);
     }
   }
   LogReadReport rep;
   read_lcm_runs(path, {}, &rep, key);
-  EXPECT_TRUE(rep.incomplete());
-  EXPECT_EQ(rep.replays, 10);
-  EXPECT_EQ(rep.first_replay_tick, 50);
-  EXPECT_THROW(read_series(path, key), FlawedRecording);
+  EXPECT_TRUE(rep.incomplete()) << rep.summary();
+  EXPECT_NE(rep.runs_broken.find("run 1 stops without END"), std::string::npos) << rep.runs << " runs: " << rep.summary();
   std::filesystem::remove(path);
 }
 

@@ -135,6 +135,9 @@ struct LogStreams {
   std::map<int64_t, std::map<int64_t, disturbance_t>> seas;
   std::map<int64_t, long> sea_messages;  ///< DISTURBANCE messages by source
   std::set<int64_t> naming_pilots;       ///< RUDDER_CMD sources whose commands name the ship they answer
+  /// RUDDER_CMD sequence numbers by source, with the tick each answers
+  /// (safe-state ones too): the verified stream's continuity
+  std::map<int64_t, std::map<int64_t, int64_t>> cmd_seqs;
 };
 
 /// The signatures of a log's loop messages (LogReadReport): with a key, a
@@ -230,6 +233,7 @@ LogStreams read_streams(lcm::LogFile& log, const std::string& path, const Channe
         ++rep.invalid;
         continue;
       }
+      S.cmd_seqs[m.source].emplace(m.seq, m.answers_seq);
       if (m.answers_seq < 0) continue;  // a safe-state command answers no tick
       cmds[m.source].add(m, at, place);
       if (m.answers_source != 0) naming_pilots.insert(m.source);
@@ -378,6 +382,33 @@ LogRun make_run(const std::string& path, const LogStreams& S, const std::vector<
   return run;
 }
 
+/// With a key, the verified stream of a recording is whole only where each
+/// run's autopilots' commands follow each other (a command whose signature
+/// failed, or that was cut out, leaves a jump in its source's sequence
+/// numbers), every run after the first begins at tick 0, and every run but
+/// the last ends with END or is followed by a restart (RESTART): a log cut
+/// and spliced onto another signed run's tail once read as two whole runs.
+void verified_continuity(const LogStreams& S, const std::vector<LogRun>& runs, LogReadReport& rep) {
+  for (const auto& run : runs)
+    for (int64_t p : run.pilot_sources) {
+      const auto it = S.cmd_seqs.find(p);
+      if (it == S.cmd_seqs.end()) continue;
+      for (auto a = it->second.begin(), b = std::next(a); b != it->second.end(); ++a, ++b)
+        if (b->first > a->first + 1) {
+          if (rep.commands_lost == 0) rep.commands_lost_after_tick = a->second;
+          rep.commands_lost += static_cast<long>(b->first - a->first - 1);
+        }
+    }
+  for (size_t r = 0; r < runs.size() && rep.runs_broken.empty(); ++r) {
+    const TimeSeries& ts = runs[r].series;
+    if (r > 0 && !ts.t_s.empty() && ts.t_s.front() > 1e-9)
+      rep.runs_broken = "run " + std::to_string(r + 1) + " begins at t = " + std::to_string(ts.t_s.front()) +
+                        " s, not at its tick 0 (its first ticks are missing)";
+    else if (r + 1 < runs.size() && !runs[r].ended && !runs[r + 1].restart)
+      rep.runs_broken = "run " + std::to_string(r + 1) + " stops without END and the next is no restart (RESTART): it was cut";
+  }
+}
+
 }  // namespace
 
 std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& ch, LogReadReport* report,
@@ -429,6 +460,7 @@ std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& ch, L
     if (std::find(ships.begin(), ships.end(), src) == ships.end()) rep.foreign += n;
   rep.runs = static_cast<long>(runs.size());
   rep.end_missing = !runs.back().ended;
+  if (rep.key_given) verified_continuity(S, runs, rep);
   rep.ship_source = runs.front().ship_source;
   rep.pilot_source = runs.front().pilot_sources.empty() ? 0 : runs.front().pilot_sources.front();
   if (report) *report = rep;

@@ -29,14 +29,18 @@ std::string LogReadReport::summary() const {
   if (ticks_missing)
     lost += "; " + std::to_string(ticks_missing) + " ticks missing from the verified stream, the first tick " +
             std::to_string(first_missing_tick) + " (a message damaged or lost: its signature failed or it is absent)";
-  if (replays)
-    lost += "; " + std::to_string(replays) + " signed messages replayed, the first at tick " +
-            std::to_string(first_replay_tick);
+  if (commands_lost)
+    lost += "; " + std::to_string(commands_lost) + " of the autopilot's commands missing from the verified stream, " +
+            "the first after tick " + std::to_string(commands_lost_after_tick) + " (its sequence numbers jump)";
+  if (!runs_broken.empty()) lost += "; " + runs_broken;
   o += lost;
-  if (unverified + foreign + invalid + repeats + out_of_order + disturbance_missing + commands_missing == 0)
+  if (unverified + replays + foreign + invalid + repeats + out_of_order + disturbance_missing + commands_missing == 0)
     return o + (lost.empty() ? "; nothing dropped" : "; nothing else dropped");
   o += "; dropped:";
   if (unverified) o += " " + std::to_string(unverified) + " not signed with the key";
+  if (replays)
+    o += " " + std::to_string(replays) + " copies of signed messages already read (replays; the first at tick " +
+         std::to_string(first_replay_tick) + ")";
   if (foreign) o += " " + std::to_string(foreign) + " from other sources";
   if (invalid) o += " " + std::to_string(invalid) + " invalid";
   if (repeats) o += " " + std::to_string(repeats) + " repeats";

@@ -113,6 +113,8 @@ std::shared_ptr<const SigningKey> read_key(const std::string& path) {
       sodium_hex2bin(key->bytes.data(), key->bytes.size(), text.c_str(), text.size(), nullptr, &got, &end) != 0 ||
       got != key->bytes.size())
     throw std::runtime_error("key file " + path + ": line 1 is not a key (64 hex digits, as nomoto keygen writes)");
+  if (sodium_is_zero(key->bytes.data(), key->bytes.size()))
+    throw std::runtime_error("key file " + path + ": line 1 is all zeros: no secret (nomoto keygen writes a random key)");
   sodium_memzero(text.data(), text.size());
   return key;
 }

@@ -34,14 +34,22 @@ struct LogReadReport {
   long verified = 0;            ///< messages whose signature is the key's
   long unverified = 0;          ///< with a key: unsigned or not signed with it (a rogue's, or damaged): dropped
   long signed_unchecked = 0;    ///< without a key: signed messages read without verifying them
-  long replays = 0;             ///< with a key: a signed message again (its counter did not rise): dropped
+  /// with a key: a copy of a signed message already read (its counter did
+  /// not rise: a rogue's replay, recorded, or a block of the file repeated):
+  /// dropped. Not a flaw by itself: a copy moved away from its place leaves
+  /// a hole there, which is.
+  long replays = 0;
   long long first_replay_tick = -1;
   long ticks_missing = 0;       ///< with a key: ticks of a run's ship not in the verified stream (a hole)
   long long first_missing_tick = -1;
-  /// The recording is not whole (any of the above flaws; with a key, a
-  /// replay or a hole in the verified stream too): convert says so and exits 6.
+  long commands_lost = 0;       ///< with a key: the run's autopilot's commands missing from the verified stream (its seq jumps)
+  long long commands_lost_after_tick = -1;
+  std::string runs_broken;      ///< with a key: a run that stops without END before the next, or a later run not from tick 0
+  /// The recording is not whole (any of the above flaws; with a key, a hole
+  /// in the verified stream too): convert says so and exits 6.
   bool incomplete() const {
-    return events_missing > 0 || read_to_byte < file_bytes || end_missing || replays > 0 || ticks_missing > 0;
+    return events_missing > 0 || read_to_byte < file_bytes || end_missing || ticks_missing > 0 || commands_lost > 0 ||
+           !runs_broken.empty();
   }
   std::string summary() const;
   /// What the signatures say, in words ("" for an unsigned log read without a key).

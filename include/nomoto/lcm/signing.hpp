@@ -98,8 +98,12 @@ class Verifier {
 };
 
 /// The live receivers' freshness window [s]: the rig's clocks must agree
-/// this well (one machine, or NTP).
-inline constexpr double kMaxAgeS = 30.0;
+/// this well (one machine, or NTP). A replay of a stream captured earlier is
+/// refused once it is this old: with 30 s, a ship's stream replayed into a
+/// loop started just after it took the autopilot (found by attack). A
+/// consumer that stalls longer drops its backlog as stale; the lockstep ship
+/// repeats what was not answered, so the loop goes on.
+inline constexpr double kMaxAgeS = 2.0;
 
 }  // namespace signing
 }  // namespace nomoto
