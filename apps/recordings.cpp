@@ -40,8 +40,8 @@ std::vector<TimeSeries> read_recordings(const std::vector<std::string>& paths, s
 
 void KeyArg::add(CLI::App* app) {
   app->add_option("--key", path,
-                  "the rig's key (nomoto keygen): read an LCM log's loop messages only where signed with it; a "
-                  "replay or a hole in the signed stream is a flawed recording (exit 6)");
+                  "the rig's key (nomoto keygen): read an LCM log's loop messages only where signed with it (the "
+                  "rest, and copies, dropped and counted); a hole in the signed stream is a flawed recording (exit 6)");
 }
 
 std::shared_ptr<const SigningKey> KeyArg::get() const { return path.empty() ? nullptr : read_key_option(path); }

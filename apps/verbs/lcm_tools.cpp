@@ -31,7 +31,8 @@ class SetpointVerb final : public Verb {
                                               "(the courses given, or one per line from stdin)");
     sp->add_option("courses", courses_, "courses to steer [deg]");
     sp->add_option("--lcm-url", node_.common.lcm_url, "LCM URL (default: LCM's default)");
-    key_.add(sp);
+    sp->add_option("--key", key_.path, "the rig's key (nomoto keygen): sign the orders (an autopilot of a signed loop "
+                                       "takes no other) and hear only signed statuses");
     sp->add_option("--ch-heading-setpoint", node_.common.channels.heading_setpoint, "channel")->capture_default_str();
     sp->add_option("--ch-autopilot-status", node_.common.channels.autopilot_status, "channel")->capture_default_str();
     sp->add_option("--wait", wait_s_,
