@@ -13,6 +13,7 @@
 #include <cstdio>
 
 #include "../cli_common.hpp"
+#include "../nmea_args.hpp"
 #include "../progress.hpp"
 #include "../processes.hpp"
 #include "../verb.hpp"
@@ -121,6 +122,19 @@ class RunVerb final : public Verb {
   }
 
  private:
+  /// --nmea's flags (split at blanks) to *flags, and the bridge's options as
+  /// the bridge will parse them with what run adds (nmea_args.hpp): checked
+  /// before anything starts. No --nmea: no flags, no command port.
+  NmeaNodeOptions bridge_options(std::vector<std::string>* flags) const {
+    if (nmea_.empty()) return {};
+    std::istringstream in(nmea_);
+    for (std::string tok; in >> tok;) flags->push_back(tok);
+    std::vector<std::string> as_given = *flags;
+    as_given.insert(as_given.end(), {"--clock", clock_, "--dt", flag_number(dt_), "--timeout", flag_number(timeout_)});
+    if (!lcm_url_.empty()) as_given.insert(as_given.end(), {"--lcm-url", lcm_url_});
+    return parse_nmea_flags(as_given, "--nmea");
+  }
+
   int run_processes_() {
     if (!programme_.empty()) throw CLI::ValidationError("run", "--processes runs an autopilot law, not a programme");
     if (switching_ == "continuous")
@@ -129,7 +143,9 @@ class RunVerb final : public Verb {
     const GearParams gear = effective_gear(ship);
     bool from_ship = false;
     const LawSpec law = law_.resolve(ship, law_opt_->count() > 0, &from_ship);
-    const bool commanded = (" " + nmea_ + " ").find(" --command-udp ") != std::string::npos;  // (no autopilot)
+    std::vector<std::string> nmea_flags;
+    const NmeaNodeOptions bridge = bridge_options(&nmea_flags);
+    const bool commanded = bridge.command_port >= 0;  // the bridge commands the rudder: no autopilot
     if (law_opt_->count() == 0 && !from_ship && !commanded)  // as in process: no law is assumed
       throw CLI::ValidationError("run", "give --law L (or a ship file with [pilot]): --processes runs an autopilot law");
     if (from_ship) std::fprintf(stderr, "run: the ship file's [pilot]: %s\n", law.describe().c_str());
@@ -166,12 +182,9 @@ class RunVerb final : public Verb {
     r.gear_argv.insert(r.gear_argv.end(), {"--max-deg", num(gear.max_deg), "--rate-degps", num(gear.rate_degps),
                                            "--lag-s", num(gear.lag_s), "--deadzone-deg", num(gear.deadzone_deg)});
     if (!nmea_.empty()) {
-      std::istringstream in(nmea_);
-      for (std::string tok; in >> tok;) {
-        r.nmea_argv.push_back(tok);
-        r.nmea_commands |= tok == "--command-udp";
-        r.nmea_line |= tok == "--pty" || tok == "--serial";
-      }
+      r.nmea_argv = nmea_flags;
+      r.nmea_commands = commanded;
+      r.nmea_line = bridge.pty || !bridge.serial.empty();
       r.nmea_argv.insert(r.nmea_argv.end(), common.begin(), common.end());
       if (clock_ == "lockstep") r.ship_argv.push_back("--wait-nmea");  // every tick's sentences written, however slow the line
     } else if (wait_nmea_ && clock_ == "lockstep") {

@@ -240,6 +240,11 @@ std::string nmea_gga(const std::string& talker, double t, double lat, double lon
   return nmea_sentence(talker + "GGA," + hhmmss(t) + "," + latlon(lat, true) + "," + latlon(lon, false) +
                        ",8,12,0.8,0.0,M,0.0,M,,");
 }
+std::string nmea_alr(const std::string& talker, double t, int number, bool active, const std::string& text) {
+  char b[32];
+  std::snprintf(b, sizeof b, ",%03d,%c,V,", number, active ? 'A' : 'V');
+  return nmea_sentence(talker + "ALR," + hhmmss(t) + b + text);
+}
 std::string nmea_vtg(const std::string& talker, double cog, double sog) {
   return nmea_sentence(talker + "VTG," + fixed(wrap360(cog), 2) + ",T,,M," + fixed(sog, 2) + ",N," + fixed(sog * 1.852, 2) + ",K,S");
 }

@@ -9,6 +9,7 @@
 // reckoned from the start position by the speed and the heading (a Nomoto
 // ship has no drift: course over ground = heading), on the sphere's local
 // tangent plane (R = 6,371 km).
+#include <arpa/inet.h>
 #include <termios.h>
 
 #include <algorithm>
@@ -17,15 +18,13 @@
 #include <memory>
 #include <vector>
 
-#include "nmea_command.hpp"
+#include "nmea_authority.hpp"
 #include "nmea_wire.hpp"
 #include "node_util.hpp"
+#include "nomoto/core/format.hpp"
 #include "nomoto/core/stats.hpp"
-#include "nomoto/autopilot_status_t.hpp"
-#include "nomoto/heading_setpoint_t.hpp"
 #include "nomoto/io/nmea.hpp"
 #include "nomoto/recorder_ack_t.hpp"
-#include "nomoto/rudder_cmd_t.hpp"
 #include "nomoto/ship_state_t.hpp"
 
 namespace nomoto {
@@ -34,91 +33,6 @@ using namespace lcm_node;
 namespace {
 
 constexpr double kEarthRadius = 6371000.0;
-
-/// The bridge as the rudder command's authority (--command-udp): each new
-/// ship state answered with the heading controller's last valid order, or
-/// midships (flagged) once it is older than the timeout; AUTOPILOT_STATUS
-/// as an autopilot's (the ship waits for one); HTC's heading to steer as a
-/// HEADING_SETPOINT, answered by HTD.
-class CommandAuthority {
- public:
-  CommandAuthority(const NmeaNodeOptions& o, lcm::LCM& lcm)
-      : o_(o), lcm_(lcm), in_(o.command_port, o.accept_talker, o.max_rudder_deg) {
-    std::fprintf(stderr, "nmea: the rudder command's authority: ROR and HTC on UDP port %d%s\n", o.command_port,
-                 o.accept_talker.empty() ? "" : (", talker " + o.accept_talker).c_str());
-    status(-1, 0);
-  }
-  void poll() {
-    in_.poll(mono_s());
-    const double h = in_.take_heading();
-    if (std::isfinite(h)) {
-      heading_ = h;
-      heading_setpoint_t sp{};
-      sp_stamp_(sp);
-      sp.setpoint = h * kRad;
-      lcm_.publish(o_.common.channels.heading_setpoint, &sp);
-    }
-    if (mono_s() - last_status_ > 0.5) status(answers_, answers_source_);
-  }
-  /// The command answering `m`; an HTD for the outputs in *htd where a
-  /// heading command is in force.
-  void answer(const ship_state_t& m, std::string* htd) {
-    poll();
-    const bool fresh = std::isfinite(in_.rudder_at()) && mono_s() - in_.rudder_at() <= o_.common.timeout_s;
-    if (fresh != fresh_) {
-      std::fprintf(stderr, fresh ? "nmea: rudder orders coming: steering\n"
-                                 : "nmea: no valid rudder order for %.1f s: midships (alarm)\n", o_.common.timeout_s);
-      fresh_ = fresh;
-    }
-    rudder_cmd_t c{};
-    cmd_stamp_(c);
-    c.answers_seq = answers_ = m.seq;
-    c.answers_source = answers_source_ = m.source;
-    c.t_sim = m.t_sim;
-    c.angle = command_ = fresh ? in_.rudder_rad() : 0.0;
-    c.law = fresh ? "nmea" : "safe";
-    c.status = fresh ? 0 : rudder_cmd_t::STALE_INPUT;
-    lcm_.publish(o_.common.channels.rudder_cmd, &c);
-    status(m.seq, m.source);
-    if (std::isfinite(heading_)) {
-      double psi = std::fmod(m.heading / kRad, 360.0);
-      if (psi < 0) psi += 360;
-      // HTD echoes the command: its mode, the heading to steer (H, S) or the
-      // track (T) in its field, the own heading in field 17
-      char b[128];
-      if (in_.mode() == 'T') std::snprintf(b, sizeof b, "HTD,V,,,T,N,,,,,,,%.1f,T,A,A,A,%.1f", heading_, psi);
-      else std::snprintf(b, sizeof b, "HTD,V,,,%c,N,,,,,%.1f,,,T,A,A,A,%.1f", in_.mode(), heading_, psi);
-      *htd = nmea_sentence(o_.talkers.rudder + b);
-    }
-  }
-  const NmeaCommandInput& input() const { return in_; }
-
- private:
-  void status(int64_t seq, int64_t source) {
-    autopilot_status_t s{};
-    status_stamp_(s);
-    s.answers_seq = seq;
-    s.answers_source = source;
-    s.law = fresh_ ? "nmea" : "safe";
-    s.setpoint = std::isfinite(heading_) ? heading_ * kRad : 0.0;
-    s.command = command_;
-    const long refused = in_.counts().refused();
-    s.alarms = (refused > reported_ ? autopilot_status_t::ALARM_REJECTED : 0) | (fresh_ ? 0 : autopilot_status_t::ALARM_STALE_STATE);
-    reported_ = refused;
-    s.rejected_range = static_cast<int32_t>(refused);
-    s.status = s.alarms;
-    lcm_.publish(o_.common.channels.autopilot_status, &s);
-    last_status_ = mono_s();
-  }
-  const NmeaNodeOptions& o_;
-  lcm::LCM& lcm_;
-  NmeaCommandInput in_;
-  Stamp cmd_stamp_, status_stamp_, sp_stamp_;
-  bool fresh_ = false;
-  int64_t answers_ = -1, answers_source_ = 0;
-  double heading_ = NAN, command_ = 0, last_status_ = 0;
-  long reported_ = 0;
-};
 
 /// A tick's sentences: each due by ship time (a sentence of rate f at the
 /// first tick at or after each multiple of 1/f), the position dead reckoned.
@@ -240,6 +154,19 @@ std::string check_nmea_options(const NmeaNodeOptions& o, double dt) {
       return b;
     }
   }
+  if (o.command_port >= 0) {
+    if (o.command_port < 1 || o.command_port > 65535) return "--command-udp " + std::to_string(o.command_port) + ": a port in [1, 65535]";
+    in_addr a{};
+    if (inet_pton(AF_INET, o.command_bind.c_str(), &a) != 1) return "--command-bind '" + o.command_bind + "': not an IPv4 address";
+    for (const auto& p : o.allow_peers) {
+      int port = 0;
+      if (!parse_peer(p, &a, &port)) return "--allow-peer '" + p + "': expected an IPv4 ADDR or ADDR:PORT";
+    }
+    if (!(o.max_order_hz >= 1 && o.max_order_hz <= 1000))
+      return "--max-order-hz " + fmt(o.max_order_hz) + ": must be a number in [1, 1000] orders a second";
+    if (!(o.max_rudder_deg > 0 && o.max_rudder_deg <= 90))
+      return "--max-rudder-deg " + fmt(o.max_rudder_deg) + ": must be a number in (0, 90] deg";
+  }
   if (!(std::abs(o.start_lat_deg) <= 89 && std::abs(o.start_lon_deg) <= 180)) return "--start: latitude within +-89, longitude within +-180";
   return "";
 }
@@ -275,7 +202,10 @@ int run_nmea_node(const NmeaNodeOptions& o) {
     pump(lcm, command ? 0.005 : 0.05);
     ack.hello();
     wire.accept_clients();
-    if (command) command->poll();
+    if (command) {
+      command->poll();
+      for (const std::string& alr : command->take_sentences()) wire.send(alr);
+    }
     ship_state_t m;
     while (states.pop(&m)) {
       if (m.seq <= last_seq) {  // a waiting ship's repeat: written already (the ack again, were it lost)
@@ -285,9 +215,9 @@ int run_nmea_node(const NmeaNodeOptions& o) {
       last_seq = m.seq;
       for (const std::string& sentence : sentences.of(m)) wire.send(sentence);
       if (command) {
-        std::string htd;
-        command->answer(m, &htd);
-        if (!htd.empty()) wire.send(htd);
+        std::vector<std::string> answers;  // alarms, HTD
+        command->answer(m, &answers);
+        for (const std::string& a : answers) wire.send(a);
       }
       latency_us.push_back(static_cast<double>(wall_utime() - m.utime));
       ack(m.seq, m.source);
@@ -298,8 +228,7 @@ int run_nmea_node(const NmeaNodeOptions& o) {
                        "%d inputs rejected, %ld send errors, %ld sentences the line could not take%s\n",
                sentences.count(), wire.bytes(), latency_us.size(), quantile(latency_us, 0.5), quantile(latency_us, 0.99), rejects.total(), wire.send_errors(), wire.dropped(),
                ended ? "" : " (stopped before the ship's end)");
-  if (command) std::fprintf(stderr, "nmea: commands from talker %s: %s\n", command->input().talker().empty() ? "(none)" : command->input().talker().c_str(),
-                           command->input().counts().describe().c_str());
+  if (command) std::fprintf(stderr, "nmea: %s\n", command->report().c_str());
   return kExitOk;
 }
 

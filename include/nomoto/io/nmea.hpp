@@ -67,6 +67,10 @@ std::string nmea_rmc(const std::string& talker, double utc_s, double lat_deg, do
                      double cog_deg);
 std::string nmea_gga(const std::string& talker, double utc_s, double lat_deg, double lon_deg);
 std::string nmea_vtg(const std::string& talker, double cog_deg, double sog_kn);
+/// ALR (set alarm state): the UTC of the change, the alarm's number
+/// (0-999), its condition (A: in force, V: not), unacknowledged (V), its
+/// text (no comma, no `*`).
+std::string nmea_alr(const std::string& talker, double utc_s, int number, bool active, const std::string& text);
 
 /// What reading a log found.
 struct NmeaLogReport {

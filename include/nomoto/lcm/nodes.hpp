@@ -109,8 +109,13 @@ struct NmeaNodeOptions {
   /// then the rudder command's authority (RUDDER_CMD; run without
   /// nomoto-pilot). -1: output only.
   int command_port = -1;
+  std::string command_bind = "127.0.0.1";  ///< the address the command port is bound to (IPv4)
+  /// The peers whose datagrams are read, ADDR or ADDR:PORT (IPv4); empty:
+  /// every peer that can reach `command_bind`.
+  std::vector<std::string> allow_peers;
   std::string accept_talker;     ///< the commands' talker ("": the first heard)
   double max_rudder_deg = 35.0;  ///< ROR beyond the gear's travel is refused
+  double max_order_hz = 20.0;    ///< more orders in a second: all refused while it lasts (alarm)
 };
 /// The sentence names the bridge knows.
 std::vector<std::string> nmea_sentence_names();
