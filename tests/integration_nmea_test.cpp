@@ -275,29 +275,125 @@ namespace {
 struct ExternalRun {
   int code = -1;
   std::string bridge;  // nomoto run's stderr (the bridge's among it)
+  std::string out;     // its stdout
   TimeSeries ts;
   std::string summary;
+  std::vector<std::string> monitor;  // the bridge's sentences on a second UDP output (HDT, HTD, ALR)
+  size_t attack_from = 0;            // monitor.size() when the rogue started
+  long sent = 0;                     // the rogue's datagrams
 };
 
+/// A rogue on the command port: each lane a datagram per period, from
+/// address `from` (bound) to `to`:10111, its sentences in turn.
+struct Lane {
+  std::string from, to;
+  std::vector<std::string> sentences;
+};
+struct Attack {
+  std::vector<Lane> lanes;
+  double hz = 0;         // datagrams a second on each lane (0: no rogue)
+  double seconds = 8;    // for as long (wall time), once the loop is steering
+};
+
+int udp_from(const std::string& addr, int port) {
+  const int fd = socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(static_cast<uint16_t>(port));
+  inet_pton(AF_INET, addr.c_str(), &a.sin_addr);
+  if (fd < 0 || bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) return -1;
+  return fd;
+}
+
 /// A realtime run of the coaster steered by tests/nmea_controller.py through
-/// the bridge (no nomoto-pilot): HDT, ROT out on UDP 10110, ROR, HTC in on 10111.
-ExternalRun external_run(const std::string& mode, const std::string& extra) {
+/// the bridge (no nomoto-pilot): HDT, ROT out on UDP 10110 (and to a
+/// monitor on 10112), ROR, HTC in on 10111; the rogue's attack once the
+/// monitor has seen 3 s of HDT and an HTD (the controller steering).
+ExternalRun external_run(const std::string& mode, const std::string& extra, const Attack& attack = {},
+                         const std::string& heading0 = "0", const std::string& command = "--command-udp 10111") {
   ExternalRun r;
-  const std::string csv = scratch(mode + "_ext.csv"), summary = scratch(mode + "_ctl.json");
+  const std::string csv = scratch(mode + "_ext.csv"), summary = scratch(mode + "_ctl.json"), out = scratch(mode + "_run.out");
+  const int mon = udp_from("127.0.0.1", 10112);
+  EXPECT_GE(mon, 0);
+  fcntl(mon, F_SETFL, O_NONBLOCK);
+  Collector monitor;
+  monitor.read_fd(mon);
   Proc ctl("python3", {std::string(NOMOTO_TESTS_DIR) + "/nmea_controller.py", "10110", "10111", "20", mode, summary},
            scratch(mode + "_ctl.err"));
-  Proc run(kBin + "/nomoto",
-           {"run", "--processes", "--clock", "realtime", "--ship", test::ship_path("nomoto_table1_coaster_44m_ballast.toml"),
-            "--duration", "30", "--csv", csv, "--nmea", "--udp 127.0.0.1:10110 --command-udp 10111 --rates hdt=10,rot=10" + extra},
+  Proc run("sh", {"-c", "exec " + kBin + "/nomoto run --processes --clock realtime --ship " +
+                            test::ship_path("nomoto_table1_coaster_44m_ballast.toml") + " --heading0 " + heading0 +
+                            " --duration " + (attack.hz > 0 ? "24" : "30") + " --csv " + csv +
+                            " --nmea '--udp 127.0.0.1:10110 --udp 127.0.0.1:10112 " + command + " --rates hdt=10,rot=10" + extra +
+                            "' > " + out},
            scratch(mode + "_run.err"));
+  if (attack.hz > 0) {
+    auto steering = [&] {
+      std::lock_guard<std::mutex> l(monitor.mu);
+      long hdt = 0, htd = 0;
+      for (const auto& s : monitor.lines) hdt += s.compare(3, 3, "HDT") == 0, htd += s.compare(3, 3, "HTD") == 0;
+      return hdt >= 30 && htd > 0;
+    };
+    for (int i = 0; i < 6000 && !steering() && run.alive(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    EXPECT_TRUE(steering()) << "the loop never steered";
+    {
+      std::lock_guard<std::mutex> l(monitor.mu);
+      r.attack_from = monitor.lines.size();
+    }
+    std::vector<int> fds;
+    std::vector<sockaddr_in> to;
+    for (const auto& lane : attack.lanes) {
+      fds.push_back(udp_from(lane.from, 0));
+      EXPECT_GE(fds.back(), 0) << lane.from;
+      sockaddr_in a{};
+      a.sin_family = AF_INET;
+      a.sin_port = htons(10111);
+      inet_pton(AF_INET, lane.to.c_str(), &a.sin_addr);
+      to.push_back(a);
+    }
+    const auto period = std::chrono::duration<double>(1.0 / attack.hz);
+    auto next = std::chrono::steady_clock::now();
+    const long n = std::lround(attack.hz * attack.seconds);
+    for (long k = 0; k < n && run.alive(); ++k) {
+      for (size_t i = 0; i < fds.size(); ++i) {
+        const std::string& body = attack.lanes[i].sentences[static_cast<size_t>(k) % attack.lanes[i].sentences.size()];
+        const std::string d = nmea_sentence(body) + "\r\n";
+        sendto(fds[i], d.data(), d.size(), 0, reinterpret_cast<sockaddr*>(&to[i]), sizeof to[i]);
+        ++r.sent;
+      }
+      next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
+      std::this_thread::sleep_until(next);  // (pacing the flood, not waiting for a result)
+    }
+    for (int fd : fds) close(fd);
+  }
   r.code = run.wait_for(120);
   EXPECT_EQ(ctl.wait_for(30), 0) << std::ifstream(scratch(mode + "_ctl.err")).rdbuf();
-  std::stringstream e, j;
+  monitor.stop = true;
+  monitor.th.join();
+  close(mon);
+  r.monitor = monitor.lines;
+  std::stringstream e, j, o;
   e << std::ifstream(scratch(mode + "_run.err")).rdbuf();
   j << std::ifstream(summary).rdbuf();
-  r.bridge = e.str(), r.summary = j.str();
+  o << std::ifstream(out).rdbuf();
+  r.bridge = e.str(), r.summary = j.str(), r.out = o.str();
   if (r.code == 0) r.ts = read_csv(csv);
   return r;
+}
+
+/// The largest |HDT - 20 deg| on the monitor from line `from` on, and the HDT count.
+double farthest_from_20(const ExternalRun& r, size_t from, long* hdts = nullptr) {
+  double worst = 0;
+  long n = 0;
+  for (size_t i = from; i < r.monitor.size(); ++i) {
+    NmeaSentence s;
+    std::string why;
+    if (!parse_nmea(r.monitor[i], &s, &why) || s.type != "HDT") continue;
+    ++n;
+    const double d = std::abs(std::fmod(std::stod(s.fields[0]) - 20 + 540, 360.0) - 180);
+    worst = std::max(worst, d);
+  }
+  if (hdts) *hdts = n;
+  return worst;
 }
 
 long count_after(const std::string& text, const std::string& what) {
@@ -341,4 +437,137 @@ TEST(NmeaBridge, GarbageAWrongChecksumAndASecondTalkerAreRefusedAndCounted) {
   EXPECT_GE(foreign, junk / 3 * 9 / 10) << r.bridge;
   EXPECT_NE(r.bridge.find("from talker II (the authority is AG, named)"), std::string::npos) << r.bridge;
   std::printf("junk sent %ld: refused %ld bad sentences, %ld from a foreign talker\n", junk, bad, foreign);
+}
+
+// Issue 38, finding 2: a UDP sender with the bridge's talker id took the
+// rudder ($AGROR,35.0,A,,V at 200 Hz turned a ship held at 20 deg to 138
+// deg, "8599 orders taken, 0 refused", no alarm). Each test holds the
+// coaster at 20 deg with the controller, then attacks the command port for
+// 8 s, and watches the ship's heading on the bridge's own HDT.
+
+long alr_count(const ExternalRun& r, const std::string& what) {
+  long n = 0;
+  for (const auto& l : r.monitor) n += l.find("ALR,") != std::string::npos && l.find(what) != std::string::npos;
+  return n;
+}
+
+TEST(NmeaBridge, ARogueOnAnotherPeerOrAnotherAddressNeverTakesTheRudder) {
+  // hard over at 200 Hz from 127.0.0.2 (not the allowed peer) to the port,
+  // and at 200 Hz from the controller's own address to 127.0.0.3 (an address
+  // of the host the port is not bound to: the bridge bound every interface)
+  Attack a;
+  a.hz = 200;
+  a.lanes = {{"127.0.0.2", "127.0.0.1", {"AGROR,35.0,A,,V"}}, {"127.0.0.1", "127.0.0.3", {"AGROR,35.0,A,,V"}}};
+  const ExternalRun r = external_run("peer", " --accept-talker AG --allow-peer 127.0.0.1", a, "20");
+  ASSERT_EQ(r.code, 0) << r.bridge;
+  long hdts = 0;
+  const double worst = farthest_from_20(r, r.attack_from, &hdts);
+  EXPECT_GT(hdts, 100);  // (the attack's 8 s and after)
+  EXPECT_LT(worst, 1.0) << r.bridge;  // held
+  double highest = 0;
+  for (double d : r.ts.rudder_cmd_deg) highest = std::max(highest, d);
+  EXPECT_LT(highest, 10.0);  // the rogue's 35 deg never commanded
+  const long dropped = count_after(r.bridge, "datagrams from peers not allowed dropped");
+  EXPECT_GE(dropped, r.sent / 2 * 9 / 10) << r.bridge;  // (one lane's: the other never reaches the socket)
+  EXPECT_LE(dropped, r.sent / 2);
+  EXPECT_NE(r.bridge.find("nmea: dropped a datagram from 127.0.0.2:"), std::string::npos) << r.bridge;
+  EXPECT_NE(r.bridge.find("on UDP 127.0.0.1:10111, from 127.0.0.1 only"), std::string::npos) << r.bridge;
+  std::printf("rogue sent %ld datagrams: %ld dropped (another peer), the rest never reached the socket; the ship within "
+              "%.3f deg of 20 over %ld HDTs\n", r.sent, dropped, worst, hdts);
+}
+
+TEST(NmeaBridge, OrdersAboveTheRateFromTheAllowedPeerAreRefusedWithAnAlarmAndTheShipStaysHeld) {
+  // the issue's flood from the controller's own address and talker: above
+  // --max-order-hz (20) every order is refused, the rudder midships
+  Attack a;
+  a.hz = 200;
+  a.lanes = {{"127.0.0.1", "127.0.0.1", {"AGROR,35.0,A,,V"}}};
+  const ExternalRun r = external_run("flood", "", a, "20");
+  ASSERT_EQ(r.code, 0) << r.bridge;
+  long hdts = 0;
+  const double worst = farthest_from_20(r, r.attack_from, &hdts);
+  EXPECT_GT(hdts, 100);
+  EXPECT_LT(worst, 3.0) << r.bridge;  // (before: 138 deg)
+  const long over = count_after(r.bridge, "above the rate)");
+  EXPECT_GE(over, r.sent * 9 / 10) << r.bridge;
+  EXPECT_NE(r.bridge.find("nmea: orders above the rate (alarm)"), std::string::npos) << r.bridge;
+  EXPECT_GE(alr_count(r, ",001,A,V,ORDERS ABOVE RATE"), 1) << "no ALR raised";
+  EXPECT_GE(alr_count(r, ",001,V,V,ORDERS ABOVE RATE"), 1) << "no ALR cleared";
+  EXPECT_NEAR(r.ts.heading_deg.back(), 20.0, 1.5);  // the controller steers again after the flood
+  std::printf("flood of %ld RORs at 200 Hz: %ld refused above the rate; the ship within %.3f deg of 20; final %.3f deg\n",
+              r.sent, over, worst, r.ts.heading_deg.back());
+}
+
+TEST(NmeaBridge, HexAndExponentNumbersAreRefusedAndTheShipStaysHeld) {
+  // "0x23" and "3.5e1" are 35 to strtod: at 5 Hz between the controller's
+  // orders, within the rate, they pulled the ship some 12 deg off
+  Attack a;
+  a.hz = 5;
+  a.lanes = {{"127.0.0.1", "127.0.0.1", {"AGROR,0x23,A,,V", "AGROR,3.5e1,A,,V", "AGROR, 35,A,,V", "AGROR,inf,A,,V"}}};
+  const ExternalRun r = external_run("numbers", "", a, "20");
+  ASSERT_EQ(r.code, 0) << r.bridge;
+  const double worst = farthest_from_20(r, r.attack_from);
+  EXPECT_LT(worst, 1.0) << r.bridge;
+  EXPECT_EQ(count_after(r.bridge, "with a field not a plain number"), r.sent) << r.bridge;
+  EXPECT_EQ(count_after(r.bridge, "above the rate)"), 0) << r.bridge;
+  EXPECT_NE(r.bridge.find("ROR field 1 (starboard rudder order) '0x23': not a plain decimal number"), std::string::npos) << r.bridge;
+  std::printf("%ld orders with hex, exponent, blank, inf numbers: all refused; the ship within %.3f deg of 20\n", r.sent, worst);
+}
+
+TEST(NmeaBridge, AnHtcFlippingAt100HzMovesNoSetpoint) {
+  // HTC's heading to steer flipped 0/180 deg at 100 Hz: refused above the
+  // rate; the burst's first orders are undone (the heading to steer goes
+  // back to the controller's 20 deg); the bridge's HTD says 20 throughout
+  Attack a;
+  a.hz = 100;
+  a.lanes = {{"127.0.0.1", "127.0.0.1", {"AGHTC,V,,,H,N,,,,,0.0,,,T", "AGHTC,V,,,H,N,,,,,180.0,,,T"}}};
+  const ExternalRun r = external_run("flip", "", a, "20");
+  ASSERT_EQ(r.code, 0) << r.bridge;
+  long htd = 0, not20 = 0;
+  std::string last;
+  for (size_t i = r.attack_from; i < r.monitor.size(); ++i) {
+    NmeaSentence s;
+    std::string why;
+    if (!parse_nmea(r.monitor[i], &s, &why) || s.type != "HTD") continue;
+    ++htd, last = s.fields[9];
+    not20 += s.fields[9] != "20.0";
+  }
+  EXPECT_GT(htd, 100);
+  EXPECT_LE(not20, 2) << r.bridge;  // (a tick or two may fall in the tenth of a second before the alarm)
+  EXPECT_EQ(last, "20.0");
+  const long setpoints = count_after(r.bridge, "setpoints published");
+  EXPECT_LE(setpoints, 25) << r.bridge;  // (before: 1,855)
+  EXPECT_GE(count_after(r.bridge, "above the rate)"), r.sent * 9 / 10) << r.bridge;
+  EXPECT_GE(alr_count(r, ",001,A,V,ORDERS ABOVE RATE"), 1);
+  EXPECT_LT(farthest_from_20(r, r.attack_from), 1.0);
+  std::printf("%ld HTCs flipping 0/180 at 100 Hz: %ld HTDs not 20 deg of %ld, %ld setpoints published in the run\n", r.sent,
+              not20, htd, setpoints);
+}
+
+// Issue 38, finding 10: `run --nmea '--command-udp=PORT ...'` (the = form)
+// was not seen as a command port (run looked for the word " --command-udp "):
+// it started nomoto-pilot beside the bridge, two rudder authorities (or,
+// without a law, refused to run).
+TEST(NmeaBridge, TheEqualsFormOfTheCommandPortRunsTheLoopWithoutAPilot) {
+  const ExternalRun r = external_run("equals", "", {}, "0", "--command-udp=10111");
+  ASSERT_EQ(r.code, 0) << r.bridge << r.out;
+  EXPECT_NE(r.out.find("through nomoto-nmea (no nomoto-pilot)"), std::string::npos) << r.out;
+  EXPECT_EQ(r.bridge.find("pilot:"), std::string::npos) << r.bridge;
+  EXPECT_NEAR(r.ts.heading_deg.back(), 20.0, 1.5) << r.bridge;
+}
+
+TEST(NmeaBridge, RunRefusesAnUnparseableBridgeFlagBeforeAnythingStarts) {
+  for (const std::string& bad : {std::string("--udp 127.0.0.1:10110 --command-udp=ten"), std::string("--udp 127.0.0.1:10110 --no-such-flag"),
+                                 std::string("--command-udp 10111 --allow-peer 127.0.0.300"), std::string("--command-udp=10111 --max-order-hz nan")}) {
+    const std::string err = scratch("bad_flag.err");
+    Proc run(kBin + "/nomoto", {"run", "--processes", "--clock", "lockstep", "--ship", test::ship_path("nomoto_freighter.toml"),
+                                "--law", "hysteresis", "--delta", "10", "--psi", "10", "--duration", "30", "--nmea", bad},
+             err);
+    EXPECT_EQ(run.wait_for(30), 2) << bad;
+    std::stringstream e;
+    e << std::ifstream(err).rdbuf();
+    EXPECT_NE(e.str().find("--nmea: the bridge's flags: "), std::string::npos) << bad << ": " << e.str();
+    for (std::string l; std::getline(e, l);)  // none started: no process said a word
+      for (const char* p : {"nmea:", "ship:", "gear:", "autopilot:", "recorder:"}) EXPECT_NE(l.rfind(p, 0), 0u) << bad << ": " << l;
+  }
 }
