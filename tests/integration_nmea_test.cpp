@@ -487,7 +487,7 @@ TEST(NmeaBridge, OrdersAboveTheRateFromTheAllowedPeerAreRefusedWithAnAlarmAndThe
   long hdts = 0;
   const double worst = farthest_from_20(r, r.attack_from, &hdts);
   EXPECT_GT(hdts, 100);
-  EXPECT_LT(worst, 3.0) << r.bridge;  // (before: 138 deg)
+  EXPECT_LT(worst, 1.0) << r.bridge;  // (the code before: 2.8 deg off after these 8 s, still turning; 138 deg in the longer flood)
   const long over = count_after(r.bridge, "above the rate)");
   EXPECT_GE(over, r.sent * 9 / 10) << r.bridge;
   EXPECT_NE(r.bridge.find("nmea: orders above the rate (alarm)"), std::string::npos) << r.bridge;
@@ -508,6 +508,9 @@ TEST(NmeaBridge, HexAndExponentNumbersAreRefusedAndTheShipStaysHeld) {
   ASSERT_EQ(r.code, 0) << r.bridge;
   const double worst = farthest_from_20(r, r.attack_from);
   EXPECT_LT(worst, 1.0) << r.bridge;
+  double hardest = 0;  // (the code before commanded 35 deg at a tick for each "0x23" or "3.5e1" it took)
+  for (double d : r.ts.rudder_cmd_deg) hardest = std::max(hardest, std::abs(d));
+  EXPECT_LT(hardest, 10.0);
   EXPECT_EQ(count_after(r.bridge, "with a field not a plain number"), r.sent) << r.bridge;
   EXPECT_EQ(count_after(r.bridge, "above the rate)"), 0) << r.bridge;
   EXPECT_NE(r.bridge.find("ROR field 1 (starboard rudder order) '0x23': not a plain decimal number"), std::string::npos) << r.bridge;
