@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "../apps/nmea_args.hpp"
 #include "../apps/processes.hpp"
 #include "cli_util.hpp"
 #include "test_util.hpp"
@@ -112,5 +113,37 @@ TEST(FirstContactOutputs, ADiagnosisIntoProcIsRefusedBeforeAnyFit) {
     EXPECT_EQ(o.code, 2) << o.text;
     EXPECT_TRUE(o.has(out)) << o.text;
     EXPECT_FALSE(o.has("fit") || o.has("diagnosis of")) << "a fit ran before the refusal\n" << o.text;
+  }
+}
+
+// Issue 38, finding 10: `run --nmea` reads the bridge's flags with the
+// bridge's own parser (apps/nmea_args.hpp), so every spelling of the command
+// port is one, and a flag the bridge would refuse is refused by run.
+TEST(NmeaFlags, EverySpellingOfTheCommandPortIsTheCommandPort) {
+  using nomoto::cli::parse_nmea_flags;
+  const std::string conf = scratch("bridge.toml");
+  std::ofstream(conf) << "command-udp = 10113\n";
+  for (const auto& [flags, port] : std::vector<std::pair<std::vector<std::string>, int>>{
+           {{"--command-udp=10111"}, 10111},
+           {{"--command-udp", "10112"}, 10112},
+           {{"--config", conf}, 10113},
+           {{"--udp", "127.0.0.1:10110"}, -1}}) {
+    const nomoto::NmeaNodeOptions o = parse_nmea_flags(flags, "--nmea");
+    EXPECT_EQ(o.command_port, port) << flags[0];
+  }
+  const auto o = parse_nmea_flags({"--pty", "--baud=38400", "--command-udp=10111", "--allow-peer=10.0.0.2:4000", "--allow-peer", "10.0.0.3"}, "--nmea");
+  EXPECT_TRUE(o.pty);
+  EXPECT_EQ(o.command_bind, "127.0.0.1");  // loopback unless named
+  EXPECT_EQ(o.allow_peers, (std::vector<std::string>{"10.0.0.2:4000", "10.0.0.3"}));
+  for (const std::vector<std::string>& bad : std::vector<std::vector<std::string>>{
+           {"--command-udp=ten"}, {"--command-udp=0"}, {"--command-udp"}, {"--udp", "127.0.0.1:1", "--no-such"},
+           {"--command-udp", "1", "--command-bind", "localhost"}, {"--command-udp", "1", "--max-order-hz", "nan"},
+           {"--command-udp", "1", "--max-rudder-deg", "nan"}, {"--help"}}) {
+    try {
+      parse_nmea_flags(bad, "--nmea");
+      ADD_FAILURE() << bad[0] << " taken";
+    } catch (const CLI::ValidationError& e) {
+      EXPECT_EQ(std::string(e.what()).rfind("--nmea: ", 0), 0u) << e.what();
+    }
   }
 }
