@@ -3,10 +3,16 @@
 // travel, HTC by its steering mode (heading control takes field 10, track
 // control field 12) and its limits, strict numbers, the rate limit, and
 // what is refused and counted by reason.
+#include <arpa/inet.h>
 #include <gtest/gtest.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
+#include <chrono>
 #include <cmath>
+#include <thread>
 
+#include "../src/lcm/nmea_authority.hpp"
 #include "../src/lcm/nmea_command.hpp"
 #include "../src/lcm/nmea_order.hpp"
 #include "nomoto/io/nmea.hpp"
@@ -147,4 +153,70 @@ TEST(NmeaCommand, OrdersAboveTheRateAreRefusedAndTheBurstIsUndone) {
   EXPECT_FALSE(b.over_rate(2.0));
   EXPECT_EQ(b.counts().foreign_talker, 400);
   EXPECT_EQ(b.counts().accepted, 1);
+}
+
+namespace {
+/// Sends `body` as one sentence to 127.0.0.1:port.
+void send_to(int port, const std::string& body) {
+  const int fd = socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(static_cast<uint16_t>(port));
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  const std::string d = nmea_sentence(body) + "\r\n";
+  sendto(fd, d.data(), d.size(), 0, reinterpret_cast<sockaddr*>(&a), sizeof a);
+  close(fd);
+}
+/// Polls until `n` orders are taken (or 5 s).
+bool taken(CommandAuthority& auth, long n) {
+  for (int i = 0; i < 500 && auth.input().counts().accepted < n; ++i) {
+    auth.poll();
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return auth.input().counts().accepted >= n;
+}
+}  // namespace
+
+TEST(NmeaAuthority, HtcsRateOfTurnPacesTheSetpointAndItsOffHeadingLimitRaisesAnAlarm) {
+  // LCM in memory; the command port on loopback, a port of the system's choosing
+  lcm::LCM lcm("memq://");
+  ASSERT_TRUE(lcm.good());
+  NmeaNodeOptions o;
+  o.command_port = 0;
+  o.accept_talker = "AG";
+  CommandAuthority auth(o, lcm);
+  ASSERT_GT(auth.port(), 0);
+  // heading to steer 30 deg at 60 deg/min (1 deg/s), off-heading limit 5 deg; the ship holds 20
+  send_to(auth.port(), "AGHTC,V,,,H,T,,5.0,,60.0,30.0,,,T");
+  ASSERT_TRUE(taken(auth, 1));
+  ship_state_t m{};
+  m.heading = 20 * M_PI / 180;
+  std::vector<double> htd;
+  long alarm_at = -1;
+  for (int k = 0; k <= 150; ++k) {
+    m.seq = k, m.t_sim = 0.1 * k;
+    std::vector<std::string> out;
+    auth.answer(m, &out);
+    for (const auto& s : out) {
+      NmeaSentence p;
+      std::string why;
+      ASSERT_TRUE(parse_nmea(s, &p, &why)) << s;
+      if (p.type == "HTD") htd.push_back(std::stod(p.fields[9]));
+      if (p.type == "ALR" && p.fields[1] == "002" && p.fields[2] == "A" && alarm_at < 0) alarm_at = k;
+    }
+  }
+  ASSERT_EQ(htd.size(), 151u);
+  EXPECT_DOUBLE_EQ(htd[0], 20.0);   // from the ship's heading
+  EXPECT_NEAR(htd[10], 21.0, 0.05);  // 1 deg/s of ship time
+  EXPECT_NEAR(htd[50], 25.0, 0.05);
+  EXPECT_DOUBLE_EQ(htd[150], 30.0);
+  EXPECT_GE(alarm_at, 50);  // off heading once the setpoint is 5 deg beyond the ship's 20
+  EXPECT_LE(alarm_at, 52);
+  // a rudder limit of 10 deg: 15 refused, 8 taken and commanded
+  send_to(auth.port(), "AGHTC,V,,,H,N,10.0,,,,20.0,,,T");
+  send_to(auth.port(), "AGROR,15.0,A,,V");
+  send_to(auth.port(), "AGROR,8.0,A,,V");
+  ASSERT_TRUE(taken(auth, 3));
+  EXPECT_EQ(auth.input().counts().out_of_range, 1);
+  EXPECT_NEAR(auth.input().rudder_rad(), 8 * M_PI / 180, 1e-12);
 }

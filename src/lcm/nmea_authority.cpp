@@ -59,11 +59,11 @@ void CommandAuthority::poll() {
   if (std::isfinite(h)) {
     target_ = h;
     // a rate of turn: the setpoint turns from where it is (or the ship's heading) at the ticks; else at once
-    if (!std::isfinite(in_.rate_of_turn_dpm()) || !(std::isfinite(heading_) || std::isfinite(last_psi_))) {
+    if (!std::isfinite(in_.rate_of_turn_dpm())) {
       heading_ = h;
       publish_setpoint();
     } else if (!std::isfinite(heading_)) {
-      heading_ = last_psi_;
+      heading_ = last_psi_;  // (NaN before the first tick: from the heading of the first)
     }
   }
   if (mono_s() - last_status_ > 0.5) status(answers_, answers_source_);
@@ -81,7 +81,8 @@ void CommandAuthority::answer(const ship_state_t& m, std::vector<std::string>* o
   if (psi < 0) psi += 360;
   const double dt = std::isfinite(last_t_) && m.t_sim > last_t_ ? m.t_sim - last_t_ : 0.0;
   last_t_ = m.t_sim, last_psi_ = psi;
-  if (std::isfinite(target_) && std::isfinite(heading_) && heading_ != target_) {
+  if (std::isfinite(target_) && !std::isfinite(heading_)) heading_ = psi;
+  if (std::isfinite(target_) && heading_ != target_) {
     const double rate = in_.rate_of_turn_dpm();
     heading_ = heading_toward(heading_, target_, std::isfinite(rate) ? rate / 60 * dt : 360.0);
     publish_setpoint();

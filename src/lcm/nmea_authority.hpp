@@ -35,6 +35,7 @@ class CommandAuthority {
   /// ALRs raised or cleared between ticks (by poll), taken once.
   std::vector<std::string> take_sentences();
   const NmeaCommandInput& input() const { return in_; }
+  int port() const { return port_.port(); }
   std::string report() const;
 
  private:

@@ -172,6 +172,12 @@ CommandPort::~CommandPort() {
 
 std::string CommandPort::describe() const { return where_; }
 
+int CommandPort::port() const {
+  sockaddr_in a{};
+  socklen_t len = sizeof a;
+  return getsockname(fd_, reinterpret_cast<sockaddr*>(&a), &len) == 0 ? ntohs(a.sin_port) : -1;
+}
+
 void CommandPort::poll(NmeaCommandInput& in, double now) {
   char buf[2048];
   for (;;) {

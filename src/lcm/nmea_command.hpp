@@ -105,6 +105,8 @@ class CommandPort {
   void poll(NmeaCommandInput& in, double now);
   /// "UDP 127.0.0.1:10121, from 127.0.0.1 only"
   std::string describe() const;
+  /// The port bound (the one the system chose for port 0).
+  int port() const;
 
  private:
   int fd_ = -1;
