@@ -58,8 +58,9 @@ void NmeaArgs::add(CLI::App* app) {
                                                  "default: every peer that reaches --command-bind)")
       ->check(ipv4(true));
   app->add_option("--accept-talker", o.accept_talker, "the commands' talker id (default: the first heard)");
-  app->add_option("--max-rudder-deg", o.max_rudder_deg, "the gear's travel [deg]: ROR beyond it is refused")
-      ->capture_default_str();
+  max_rudder = app->add_option("--max-rudder-deg", o.max_rudder_deg,
+                               "the gear's travel [deg]: ROR beyond it is refused (nomoto run gives the ship's)")
+                   ->capture_default_str();
   app->add_option("--max-order-hz", o.max_order_hz, "orders (ROR, HTC) a second at most: above it every order is "
                                                     "refused while it lasts, the rudder midships (alarm)")
       ->capture_default_str();
@@ -102,7 +103,7 @@ NmeaNodeOptions NmeaArgs::get() {
   return o;
 }
 
-NmeaNodeOptions parse_nmea_flags(const std::vector<std::string>& args, const std::string& option) {
+NmeaNodeOptions parse_nmea_flags(const std::vector<std::string>& args, const std::string& option, bool* max_rudder_given) {
   CLI::App app{"nomoto-nmea"};
   NmeaArgs a;
   a.add(&app);
@@ -112,6 +113,7 @@ NmeaNodeOptions parse_nmea_flags(const std::vector<std::string>& args, const std
     const NmeaNodeOptions o = a.get();
     const std::string bad = check_nmea_options(o, o.common.dt);
     if (!bad.empty()) throw std::invalid_argument(bad);
+    if (max_rudder_given) *max_rudder_given = a.max_rudder->count() > 0;
     return o;
   } catch (const CLI::CallForHelp&) {
     throw CLI::ValidationError(option, "--help is not a flag for a bridge in a run (nomoto-nmea --help lists its flags)");

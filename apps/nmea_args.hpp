@@ -17,6 +17,7 @@ struct NmeaArgs {
   NodeArgs node;
   NmeaNodeOptions o;
   std::string rates, talkers, start = "0,0", start_utc;
+  CLI::Option* max_rudder = nullptr;  ///< --max-rudder-deg (its count: given or not)
   /// Adds every option of nomoto-nmea to `app`.
   void add(CLI::App* app);
   /// The options parsed; throws std::invalid_argument naming the option.
@@ -26,7 +27,9 @@ struct NmeaArgs {
 /// The bridge's options from the flags `args` (as nomoto-nmea gets them, the
 /// program's name not included), checked as the bridge checks them
 /// (check_nmea_options). Throws CLI::ValidationError naming `option` (e.g.
-/// "--nmea") and what is wrong.
-NmeaNodeOptions parse_nmea_flags(const std::vector<std::string>& args, const std::string& option);
+/// "--nmea") and what is wrong. `max_rudder_given` (may be null): whether
+/// the flags name --max-rudder-deg (else a run gives the ship's gear travel).
+NmeaNodeOptions parse_nmea_flags(const std::vector<std::string>& args, const std::string& option,
+                                 bool* max_rudder_given = nullptr);
 
 }  // namespace nomoto::cli

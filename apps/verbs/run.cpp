@@ -124,15 +124,22 @@ class RunVerb final : public Verb {
  private:
   /// --nmea's flags (split at blanks) to *flags, and the bridge's options as
   /// the bridge will parse them with what run adds (nmea_args.hpp): checked
-  /// before anything starts. No --nmea: no flags, no command port.
-  NmeaNodeOptions bridge_options(std::vector<std::string>* flags) const {
+  /// before anything starts. The gear's travel `max_deg` bounds its ROR
+  /// unless the flags say --max-rudder-deg. No --nmea: no flags, no command port.
+  NmeaNodeOptions bridge_options(double max_deg, std::vector<std::string>* flags) const {
     if (nmea_.empty()) return {};
     std::istringstream in(nmea_);
     for (std::string tok; in >> tok;) flags->push_back(tok);
     std::vector<std::string> as_given = *flags;
     as_given.insert(as_given.end(), {"--clock", clock_, "--dt", flag_number(dt_), "--timeout", flag_number(timeout_)});
     if (!lcm_url_.empty()) as_given.insert(as_given.end(), {"--lcm-url", lcm_url_});
-    return parse_nmea_flags(as_given, "--nmea");
+    bool given = false;
+    NmeaNodeOptions o = parse_nmea_flags(as_given, "--nmea", &given);
+    if (!given) {
+      flags->insert(flags->end(), {"--max-rudder-deg", flag_number(max_deg)});
+      o.max_rudder_deg = max_deg;
+    }
+    return o;
   }
 
   int run_processes_() {
@@ -144,7 +151,7 @@ class RunVerb final : public Verb {
     bool from_ship = false;
     const LawSpec law = law_.resolve(ship, law_opt_->count() > 0, &from_ship);
     std::vector<std::string> nmea_flags;
-    const NmeaNodeOptions bridge = bridge_options(&nmea_flags);
+    const NmeaNodeOptions bridge = bridge_options(gear.max_deg, &nmea_flags);
     const bool commanded = bridge.command_port >= 0;  // the bridge commands the rudder: no autopilot
     if (law_opt_->count() == 0 && !from_ship && !commanded)  // as in process: no law is assumed
       throw CLI::ValidationError("run", "give --law L (or a ship file with [pilot]): --processes runs an autopilot law");
