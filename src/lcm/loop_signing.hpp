@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "nomoto/lcm/decode.hpp"
 #include "nomoto/lcm/signing.hpp"
 
 namespace nomoto::lcm_node {
@@ -51,6 +52,13 @@ void publish(lcm::LCM& lcm, const std::string& channel, const M& m) {
 /// *size bytes; the rest are dropped, counted and said (the first 10 of a
 /// kind, then one in 1,000). Without a key: every message (*size unchanged).
 bool admit(lcm::LCM& lcm, const std::string& channel, const void* data, int* size);
+
+/// admit() and then decode_message(): whether *m holds a message that may be read.
+template <class M>
+bool admit_decoded(lcm::LCM& lcm, const std::string& channel, const lcm::ReceiveBuffer* rbuf, M* m) {
+  int size = static_cast<int>(rbuf->data_size);
+  return admit(lcm, channel, rbuf->data, &size) && decode_message(m, rbuf->data, size);
+}
 
 /// Whether `lcm` has a key.
 bool is_signed(lcm::LCM& lcm);

@@ -29,9 +29,7 @@ struct SetpointSender::Impl {
   }
   void on_status(const lcm::ReceiveBuffer* rbuf, const std::string&) {
     autopilot_status_t s;
-    int size = static_cast<int>(rbuf->data_size);
-    if (!admit(lcm, common.channels.autopilot_status, rbuf->data, &size) || !decode_message(&s, rbuf->data, size))
-      return;
+    if (!admit_decoded(lcm, common.channels.autopilot_status, rbuf, &s)) return;
     ++heard;
     source = s.source;
     setpoint = s.setpoint;

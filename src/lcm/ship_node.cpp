@@ -117,10 +117,7 @@ class ShipNode {
 
   void on_ship_state(const lcm::ReceiveBuffer* rbuf, const std::string&) {
     ship_state_t s;
-    int size = static_cast<int>(rbuf->data_size);
-    if (!admit(lcm_, o_.common.channels.ship_state, rbuf->data, &size) || !decode_message(&s, rbuf->data, size) ||
-        s.source == stamp_.source())
-      return;
+    if (!admit_decoded(lcm_, o_.common.channels.ship_state, rbuf, &s) || s.source == stamp_.source()) return;
     last_other_ship_ = mono_s();
     last_other_source_ = s.source;
     if (worth_a_line(++other_ship_states_))
@@ -131,12 +128,10 @@ class ShipNode {
                    other_ship_states_);
   }
   void on_pilot_status(const lcm::ReceiveBuffer* rbuf, const std::string&) {
-    int size = static_cast<int>(rbuf->data_size);
-    if (!admit(lcm_, o_.common.channels.autopilot_status, rbuf->data, &size)) return;
-    pilot_seen_ = true;
     autopilot_status_t s;
-    if (decode_message(&s, rbuf->data, size) && s.answers_seq >= 0)
-      pilot_answered_ = std::max(pilot_answered_, s.answers_seq);
+    if (!admit_decoded(lcm_, o_.common.channels.autopilot_status, rbuf, &s)) return;
+    pilot_seen_ = true;
+    if (s.answers_seq >= 0) pilot_answered_ = std::max(pilot_answered_, s.answers_seq);
   }
 
   /// Takes the rudder states waiting: the run starts with the gear's rudder
