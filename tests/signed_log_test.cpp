@@ -12,8 +12,16 @@
 
 using namespace nomoto;
 using nomoto::test::command;
-using nomoto::test::state;
 using nomoto::test::temp_log;
+
+namespace {
+/// A lockstep ship's state (a lockstep run's verified stream has every tick).
+ship_state_t state(int64_t source, int64_t k, double t) {
+  ship_state_t s = nomoto::test::state(source, k, t);
+  s.status = ship_state_t::LOCKSTEP;
+  return s;
+}
+}  // namespace
 
 namespace {
 
@@ -60,7 +68,7 @@ void signed_run(const std::string& path, const std::shared_ptr<const SigningKey>
   signing::Signer ship(key), pilot(key);
   for (int64_t k = 0; k <= last; ++k) {
     auto s = state(11, k, k * 0.1);
-    if (k == last) s.status = ship_state_t::END;
+    if (k == last) s.status |= ship_state_t::END;
     L.put("SHIP_STATE", s, &ship);
     auto c = command(22, k, 10.0);
     c.answers_source = 11;
@@ -110,7 +118,7 @@ TEST(SignedLog, AFlippedBitInTheLoopsOwnStreamIsAHoleNamingTheTick) {
     signing::Signer ship(key), pilot(key);
     for (int64_t k = 0; k <= 200; ++k) {
       auto s = state(11, k, k * 0.1);
-      if (k == 200) s.status = ship_state_t::END;
+      if (k == 200) s.status |= ship_state_t::END;
       L.put("SHIP_STATE", s, &ship, k == 137 ? 30 : -1);  // a bit of tick 137 flipped (its source id)
       auto c = command(22, k, 10.0);
       c.answers_source = 11;
@@ -141,7 +149,7 @@ void edited_run(const std::string& path, const std::shared_ptr<const SigningKey>
   signing::Signer ship(key), pilot(key);
   for (int64_t k = 0; k <= 200; ++k) {
     auto s = state(11, k, k * 0.1);
-    if (k == 200) s.status = ship_state_t::END;
+    if (k == 200) s.status |= ship_state_t::END;
     std::vector<unsigned char> enc(static_cast<size_t>(s.getEncodedSize())), out;
     s.encode(enc.data(), 0, static_cast<int>(enc.size()));
     ship.sign("SHIP_STATE", enc.data(), static_cast<int>(enc.size()), 1000 + k, &out);
@@ -205,7 +213,7 @@ TEST(SignedLog, ADamagedOrRemovedCommandIsAFlawNamingItsTick) {
       signing::Signer ship(key), pilot(key);
       for (int64_t k = 0; k <= 200; ++k) {
         auto s = state(11, k, k * 0.1);
-        if (k == 200) s.status = ship_state_t::END;
+        if (k == 200) s.status |= ship_state_t::END;
         L.put("SHIP_STATE", s, &ship);
         auto c = command(22, k, 10.0);
         c.answers_source = 11;
@@ -245,7 +253,7 @@ TEST(SignedLog, ACutLogSplicedOntoAnotherSignedRunsTailIsAFlaw) {
     L.later_us = 20000000;  // B's tail, logged 20 s on (a silence the take-over rule follows B after)
     for (int64_t k = 160; k <= 900; ++k) {
       auto s = state(33, k, k * 0.1);
-      if (k == 900) s.status = ship_state_t::END;
+      if (k == 900) s.status |= ship_state_t::END;
       L.put("SHIP_STATE", s, &ship_b);
       auto c = command(44, k, -5.0);
       c.answers_source = 33;
@@ -276,7 +284,7 @@ TEST(LcmLog, AShipAnsweredWhileTheLoopsShipWasStalledIsForeignNotARestart) {
     for (int64_t k = 0; k <= 300; ++k) {
       if (k < 100 || k > 130) {
         auto s = state(11, k, k * 0.1);
-        if (k == 300) s.status = ship_state_t::END;
+        if (k == 300) s.status |= ship_state_t::END;
         nomoto::test::write(log, "SHIP_STATE", s, &n);
         nomoto::test::write(log, "RUDDER_CMD", cmd(11, k), &n);
       } else {

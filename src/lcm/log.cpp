@@ -333,12 +333,15 @@ LogRun make_run(const std::string& path, const LogStreams& S, const std::vector<
     for (const auto& m : st.msgs)
       if (!ticks.emplace(m.seq, m).second) ++rep.repeats;  // the first of any repeats
     run.restart = !ticks.empty() && ticks.begin()->first == 0 && (ticks.begin()->second.status & ship_state_t::RESTART);
-    if (rep.key_given)  // the verified stream has every tick of its run, or a hole (a damaged message dropped)
-      for (auto a = ticks.begin(), b = std::next(a); a != ticks.end() && b != ticks.end(); ++a, ++b)
-        if (b->first > a->first + 1) {
-          if (rep.ticks_missing == 0) rep.first_missing_tick = a->first + 1;
-          rep.ticks_missing += static_cast<long>(b->first - a->first - 1);
-        }
+    // the verified stream of a lockstep run has every tick, or a hole (a
+    // damaged message dropped); a realtime one may lose some to the logger
+    const bool lockstep = !ticks.empty() && (ticks.begin()->second.status & ship_state_t::LOCKSTEP);
+    for (auto a = ticks.begin(), b = std::next(a); rep.key_given && b != ticks.end(); ++a, ++b) {
+      const long gap = static_cast<long>(b->first - a->first - 1);
+      if (gap > 0 && !lockstep) rep.realtime_lost += gap;
+      if (gap > 0 && lockstep && rep.ticks_missing == 0) rep.first_missing_tick = a->first + 1;
+      if (gap > 0 && lockstep) rep.ticks_missing += gap;
+    }
     run.ended = !ticks.empty() && (ticks.rbegin()->second.status & ship_state_t::END);
     TimeSeries& ts = run.series;
     ts.source = ships.size() > 1 ? path + " (run " + std::to_string(r + 1) + ")" : path;
@@ -389,16 +392,21 @@ LogRun make_run(const std::string& path, const LogStreams& S, const std::vector<
 /// the last ends with END or is followed by a restart (RESTART): a log cut
 /// and spliced onto another signed run's tail once read as two whole runs.
 void verified_continuity(const LogStreams& S, const std::vector<LogRun>& runs, LogReadReport& rep) {
-  for (const auto& run : runs)
+  for (const auto& run : runs) {
+    const auto& st = S.states.at(run.ship_source).msgs;
+    const bool lockstep = !st.empty() && (st.front().status & ship_state_t::LOCKSTEP);
     for (int64_t p : run.pilot_sources) {
       const auto it = S.cmd_seqs.find(p);
       if (it == S.cmd_seqs.end()) continue;
       for (auto a = it->second.begin(), b = std::next(a); b != it->second.end(); ++a, ++b)
-        if (b->first > a->first + 1) {
+        if (b->first > a->first + 1 && !lockstep) {
+          rep.realtime_lost += static_cast<long>(b->first - a->first - 1);
+        } else if (b->first > a->first + 1) {
           if (rep.commands_lost == 0) rep.commands_lost_after_tick = a->second;
           rep.commands_lost += static_cast<long>(b->first - a->first - 1);
         }
     }
+  }
   for (size_t r = 0; r < runs.size() && rep.runs_broken.empty(); ++r) {
     const TimeSeries& ts = runs[r].series;
     if (r > 0 && !ts.t_s.empty() && ts.t_s.front() > 1e-9)

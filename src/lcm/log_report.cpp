@@ -34,22 +34,26 @@ std::string LogReadReport::summary() const {
             "the first after tick " + std::to_string(commands_lost_after_tick) + " (its sequence numbers jump)";
   if (!runs_broken.empty()) lost += "; " + runs_broken;
   o += lost;
-  if (unverified + replays + foreign + invalid + repeats + out_of_order + disturbance_missing + commands_missing == 0)
-    return o + (lost.empty() ? "; nothing dropped" : "; nothing else dropped");
-  o += "; dropped:";
-  if (unverified) o += " " + std::to_string(unverified) + " not signed with the key";
+  if (realtime_lost)
+    o += "; " + std::to_string(realtime_lost) +
+         " loop messages of the realtime run missing from the verified stream (lost by the recording, or damaged)";
+  std::string dropped;
+  if (unverified) dropped += " " + std::to_string(unverified) + " not signed with the key";
   if (replays)
-    o += " " + std::to_string(replays) + " copies of signed messages already read (replays; the first at tick " +
-         std::to_string(first_replay_tick) + ")";
-  if (foreign) o += " " + std::to_string(foreign) + " from other sources";
-  if (invalid) o += " " + std::to_string(invalid) + " invalid";
-  if (repeats) o += " " + std::to_string(repeats) + " repeats";
-  if (out_of_order) o += " " + std::to_string(out_of_order) + " out of order in time";
+    dropped += " " + std::to_string(replays) + " copies of signed messages already read (replays; the first at tick " +
+               std::to_string(first_replay_tick) + ")";
+  if (foreign) dropped += " " + std::to_string(foreign) + " from other sources";
+  if (invalid) dropped += " " + std::to_string(invalid) + " invalid";
+  if (repeats) dropped += " " + std::to_string(repeats) + " repeats";
+  if (out_of_order) dropped += " " + std::to_string(out_of_order) + " out of order in time";
+  std::string missing;
   if (commands_missing)
-    o += "; " + std::to_string(commands_missing) + " ticks without the command answering them (rudder_cmd_deg left empty)";
+    missing += "; " + std::to_string(commands_missing) + " ticks without the command answering them (rudder_cmd_deg left empty)";
   if (disturbance_missing)
-    o += "; DISTURBANCE missing for " + std::to_string(disturbance_missing) + " ticks: its columns left out";
-  return o;
+    missing += "; DISTURBANCE missing for " + std::to_string(disturbance_missing) + " ticks: its columns left out";
+  if (dropped.empty() && missing.empty()) return o + (lost.empty() ? "; nothing dropped" : "; nothing else dropped");
+  if (!dropped.empty()) o += "; dropped:" + dropped;
+  return o + missing;
 }
 
 std::string LogReadReport::signatures() const {
