@@ -275,4 +275,48 @@ void ShipArgs::warn_implausible(const Ship& s) const {
   print_warnings(plausibility_warnings(in));
 }
 
+std::vector<ParamChange> param_changes(const ShipArgs& args, const Ship& base, const std::vector<std::string>& specs) {
+  struct Item {
+    double t;
+    std::string assign, text;
+  };
+  std::vector<Item> items;
+  for (const auto& text : specs) {
+    const size_t at = text.rfind('@'), eq = text.find('=');
+    if (at == std::string::npos || eq == std::string::npos || eq > at)
+      throw CLI::ValidationError("--param-at", "'" + text + "': expected NAME=VALUE@T_S, e.g. K=0.07@600");
+    std::string name = text.substr(0, eq);
+    if (name.size() > 3 && name.compare(name.size() - 3, 3, "_nd") == 0) name.resize(name.size() - 3);
+    const auto index = base.model.find_param(name);
+    if (!index)
+      throw CLI::ValidationError("--param-at", "'" + text + "': " + name + " is not a parameter of the model " +
+                                 base.model.spec() + " (gear, length, speed and sea do not change mid-run)");
+    if (base.model.param_info(*index).role == ParamRole::kRudderRate)
+      throw CLI::ValidationError("--param-at", "'" + text + "': the gear's rate does not change mid-run");
+    size_t used = 0;
+    double t = NAN;
+    try {
+      t = std::stod(text.substr(at + 1), &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != text.size() - at - 1 || !(t >= 0.0 && std::isfinite(t)))
+      throw CLI::ValidationError("--param-at", "'" + text + "': the time after @ must be a number of seconds >= 0");
+    items.push_back({t, text.substr(0, at), text});
+  }
+  std::stable_sort(items.begin(), items.end(), [](const Item& a, const Item& b) { return a.t < b.t; });
+  std::vector<ParamChange> out;
+  ShipArgs a = args;
+  a.warn = false;
+  for (const auto& it : items) {
+    a.params.push_back(it.assign);
+    try {
+      out.push_back({it.t, a.build().params});
+    } catch (const std::exception& e) {
+      throw CLI::ValidationError("--param-at", "'" + it.text + "': " + e.what());
+    }
+  }
+  return out;
+}
+
 }  // namespace nomoto::cli

@@ -17,6 +17,7 @@
 #include "nomoto/model/time_series.hpp"
 #include "nomoto/pilot/law_registry.hpp"
 #include "nomoto/pilot/law_spec.hpp"
+#include "nomoto/sim/closed_loop.hpp"
 
 namespace nomoto::cli {
 
@@ -131,6 +132,14 @@ struct ShipArgs {
     return a;
   }
 };
+
+/// `nomoto run --param-at NAME=VALUE@T_S` (repeatable): the ship's model
+/// parameters changing mid-run, each change the ship of `args` with every
+/// change due by then added to its overrides (so NAME is any model parameter
+/// --param takes, _nd included), in time order. Gear, length, speed and sea
+/// do not change mid-run: such a NAME is refused, as is a bad VALUE or T_S
+/// (CLI::ValidationError naming --param-at and the text).
+std::vector<ParamChange> param_changes(const ShipArgs& args, const Ship& base, const std::vector<std::string>& specs);
 
 /// The law and its options, from the law registry: every registered law's
 /// options become flags (--delta, --kp, ...), so a new law needs no change here.

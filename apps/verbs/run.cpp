@@ -71,6 +71,10 @@ class RunVerb final : public Verb {
                      "step/trapezoid: ramp time; cosine: impulse width [s] (default: the gear's full rate, "
                      "amplitude/rate and pi amplitude/rate)");
     run_->add_option("--t2", t2_, "trapezoid: start of the return ramp [s]")->capture_default_str();
+    run_->add_option("--param-at", param_at_,
+                     "NAME=VALUE@T_S: the ship's model parameter changes at ship time T_S (repeatable; any model "
+                     "parameter --param takes, e.g. K=0.07@600, rudder_bias.bias_deg=1@1800 with the effect in "
+                     "--model; in process only)");
     run_->add_option("--duration", duration_, "ship time [s]")->capture_default_str();
     run_->add_option("--dt", dt_, "control period [s]")->capture_default_str();
     run_->add_option("--heading0", heading0_, "initial course [deg]")->capture_default_str();
@@ -126,6 +130,8 @@ class RunVerb final : public Verb {
  private:
   int run_processes_() {
     if (!programme_.empty()) throw CLI::ValidationError("run", "--processes runs an autopilot law, not a programme");
+    if (!param_at_.empty())
+      throw CLI::ValidationError("--param-at", "changes the ship's model mid-run in process only: not over --processes yet");
     if (switching_ == "continuous")
       throw CLI::ValidationError("run", "--processes samples the law at the ticks: --switching sampled");
     const Ship ship = ship_.build();  // validate here, before starting anything
@@ -234,6 +240,8 @@ class RunVerb final : public Verb {
     const Ship ship = ship_.build();
     LoopOptions o = loop_options(dt_, duration_, heading0_, setpoint_);
     o.switching = switching_ == "continuous" ? Switching::kContinuous : Switching::kSampled;
+    o.param_changes = param_changes(ship_, ship, param_at_);
+    validate_loop_options(o);
     const GearParams gear = effective_gear(ship);
     bool from_ship = false;
     const LawSpec law = law_.resolve(ship, law_opt_->count() > 0, &from_ship);
@@ -328,6 +336,7 @@ class RunVerb final : public Verb {
   LawArgs law_;
   std::string programme_, csv_, switching_ = "sampled", record_, lcm_url_, clock_ = "lockstep", recorder_, nmea_;
   std::string key_;
+  std::vector<std::string> param_at_;
   bool wait_nmea_ = false;
   bool processes_ = false, progress_ = false;
   double setpoint_ = NAN;

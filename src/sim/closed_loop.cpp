@@ -14,6 +14,16 @@
 namespace nomoto {
 namespace {
 
+/// Applies the changes due by tick time t (ParamChange), from `next` on.
+void apply_changes(const LoopOptions& o, const Ship& ship, double t, size_t& next, ShipSimulator& sim,
+                   Sensors& sensors) {
+  for (; next < o.param_changes.size() && o.param_changes[next].t_s <= t + 1e-9 * std::max(1.0, t); ++next) {
+    const auto& p = o.param_changes[next].params;
+    sim.set_params(p);
+    sensors.set_delay(ship.model.sensor_delay_s(p));
+  }
+}
+
 }  // namespace
 
 void validate_loop_options(const LoopOptions& o) {
@@ -28,6 +38,13 @@ void validate_loop_options(const LoopOptions& o) {
   if (!std::isfinite(o.heading0_deg)) bad("initial heading (--heading0)", o.heading0_deg, "finite");
   if (!std::isnan(o.setpoint_deg) && !std::isfinite(o.setpoint_deg)) bad("setpoint (--setpoint)", o.setpoint_deg, "finite");
   if (!std::isnan(o.setpoint_deg) && std::abs(o.setpoint_deg) > 1e6) bad("setpoint (--setpoint)", o.setpoint_deg, "within +-1e6 deg");
+  for (size_t i = 0; i < o.param_changes.size(); ++i) {
+    const double t = o.param_changes[i].t_s;
+    if (!(t >= 0.0 && std::isfinite(t))) bad("a parameter change's time (--param-at)", t, ">= 0 s");
+    if (i > 0 && t < o.param_changes[i - 1].t_s) bad("a parameter change's time (--param-at)", t, "in time order");
+  }
+  if (!o.param_changes.empty() && o.switching == Switching::kContinuous)
+    throw std::invalid_argument("a parameter change mid-run (--param-at) needs sampled switching");
 }
 
 namespace {
@@ -155,9 +172,11 @@ LoopResult run_law(const Ship& ship, Law& law, const LoopOptions& o) {
   sim.start(0.0, psi0, o.yaw_rate0_degps * kRad, 0.0, std::make_shared<SegmentSource>(gear.segment()));
   Sensors sensors(delay, sea);
   Autopilot pilot(law.clone(), gear.params().max_deg * kRad, setpoint);
+  size_t change = 0;
   for (long k = 0; k < n; ++k) {
     const double t = k * o.dt;
     if (k > 0) sim.advance_to(t);
+    apply_changes(o, ship, t, change, sim, sensors);
     ShipState truth = sim.state();
     truth.t = t;
     const ShipState meas = sensors.measure(truth);
@@ -189,9 +208,11 @@ LoopResult run_programme(const Ship& ship, const Programme& programme, const Loo
   LoopResult res;
   res.series = make_series(ship, n);
   Sensors sensors(delay, sea);
+  size_t change = 0;
   for (long k = 0; k < n; ++k) {
     const double t = k * o.dt;
     if (k > 0) sim.advance_to(t);
+    apply_changes(o, ship, t, change, sim, sensors);
     ShipState truth = sim.state();
     truth.t = t;
     const ShipState meas = sensors.measure(truth);

@@ -13,10 +13,10 @@ Sensors::Sensors(double delay_s, std::shared_ptr<const Disturbance> noise) : del
 ShipState Sensors::measure(const ShipState& truth) {
   const long k = tick_++;
   ShipState m = truth;
+  if (!history_.empty() && truth.t < history_.back().t)
+    throw std::invalid_argument("sensors: measurements must come in time order");
+  history_.push_back(truth);  // (kept without a delay too: set_delay may give one later)
   if (delay_ > 0.0) {
-    if (!history_.empty() && truth.t < history_.back().t)
-      throw std::invalid_argument("sensors: measurements must come in time order");
-    history_.push_back(truth);
     m = at(truth.t - delay_);
     m.t = truth.t;
   }
@@ -25,6 +25,11 @@ ShipState Sensors::measure(const ShipState& truth) {
     m.r += noise_->yaw_rate_noise(k);
   }
   return m;
+}
+
+void Sensors::set_delay(double delay_s) {
+  if (!(delay_s >= 0.0 && std::isfinite(delay_s))) throw std::invalid_argument("sensor delay must be >= 0 s");
+  delay_ = delay_s;
 }
 
 ShipState Sensors::at(double t) const {

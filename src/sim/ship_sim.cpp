@@ -1,6 +1,8 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <stdexcept>
+#include <string>
 
 #include "nomoto/core/units.hpp"
 #include "nomoto/sim/ship_sim.hpp"
@@ -98,6 +100,17 @@ void ShipSimulator::set_rudder(std::shared_ptr<const RudderSource> rudder) {
   // z is continuous across it; r' jumps by K T3 (delta jump) / (T1 T2).
   rudder_ = std::move(rudder);
   reinit_here();
+}
+
+void ShipSimulator::set_params(const std::vector<double>& params) {
+  if (params.size() != ship_.params.size())
+    throw std::invalid_argument("set_params: " + std::to_string(params.size()) + " values for a model of " +
+                                std::to_string(ship_.params.size()));
+  ship_.params = params;
+  c0_ = ship_.model.coefficients(ship_.params, Signals{ship_.speed_mps}, ship_.context());
+  exact_ = false;  // (a new right-hand side: every method restarts here)
+  reinit_here();
+  update_state();
 }
 
 void ShipSimulator::update_state() {

@@ -29,6 +29,15 @@ namespace nomoto {
 
 enum class Switching { kSampled, kContinuous };
 
+/// The ship's model parameters changing mid-run (`nomoto run --param-at`): from
+/// the first tick at or after t_s the ship sails with `params` (the model's
+/// whole vector, in its order), applied at the tick boundary before the
+/// tick's measurement, the sensor delay included.
+struct ParamChange {
+  double t_s = 0.0;
+  std::vector<double> params;
+};
+
 struct LoopOptions {
   double dt = 0.1;             ///< control period [s]
   double duration_s = 600.0;   ///< rows at 0, dt, ..., duration
@@ -38,6 +47,7 @@ struct LoopOptions {
   Switching switching = Switching::kSampled;
   IntegratorOptions integrator{IntegratorOptions::Method::kAuto};  ///< kAuto: closed_loop_method
   double max_yaw_rate_degps = rad_to_deg(kDivergedYawRateRadps);  ///< divergence guard
+  std::vector<ParamChange> param_changes;  ///< in time order (sampled switching only)
 };
 
 struct LoopStats {

@@ -26,6 +26,9 @@ class Sensors {
   /// Call once per tick, in time order.
   ShipState measure(const ShipState& truth);
   double delay_s() const { return delay_; }
+  /// A new delay from the next measurement on (a sensor fault appearing:
+  /// LoopOptions::param_changes); the history of the ticks is kept for it.
+  void set_delay(double delay_s);
 
  private:
   ShipState at(double t) const;

@@ -59,6 +59,11 @@ class ShipSimulator final : public OdeSystem {
   void start(double t, double psi0, double r0, double rdot0, std::shared_ptr<const RudderSource> rudder);
   /// Replaces the rudder from the current time on (re-initialises).
   void set_rudder(std::shared_ptr<const RudderSource> rudder);
+  /// The ship's model parameters from the current time on (a change mid-run:
+  /// LoopOptions::param_changes), in the model's order; the state (psi, r,
+  /// z) is kept and the integrator re-initialised here. Throws
+  /// std::invalid_argument for a vector of the wrong size.
+  void set_params(const std::vector<double>& params);
   /// Adds a seaway's equivalent rudder angle d(t) to delta in the ship's
   /// equation (null: calm): the ship's own (seaway(ship)), whose motion chose
   /// the explicit method's order at construction. Set before start().
