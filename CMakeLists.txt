@@ -106,9 +106,11 @@ target_link_libraries(nomoto_ident PUBLIC Eigen3::Eigen)  # least_squares.hpp sp
 nomoto_part(diagnose USES ident SOURCES src/diagnose/ladder.cpp src/diagnose/paths.cpp src/diagnose/campaign.cpp src/diagnose/candidates.cpp src/diagnose/rule.cpp src/diagnose/verdicts.cpp src/diagnose/residuals.cpp src/diagnose/sensor_drift.cpp src/diagnose/finalists.cpp src/diagnose/side_helm.cpp)
 nomoto_part(analysis USES ident sim SOURCES src/analysis/stability.cpp src/analysis/stability_report.cpp src/analysis/imo.cpp
   src/analysis/tune.cpp)
+# the watch: the identified model beside the ship, a change detected and named (no files, no LCM)
+nomoto_part(watch USES ident SOURCES src/watch/linear.cpp src/watch/detector.cpp src/watch/naming.cpp src/watch/watch.cpp)
 nomoto_part(io USES model pilot PRIVATE_LIBS tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json SOURCES
   src/io/csv.cpp src/io/ship_file.cpp src/io/derivatives_file.cpp src/io/model_file.cpp src/io/nmea.cpp src/io/nmea_log.cpp)
-nomoto_part(report USES ident diagnose analysis sim io SOURCES src/report/json.cpp src/report/diagnosis_json.cpp
+nomoto_part(report USES ident diagnose analysis sim io watch SOURCES src/report/json.cpp src/report/diagnosis_json.cpp src/report/watch_json.cpp
   src/report/diagnosis_report.cpp src/report/effect_words.cpp src/report/plot.cpp)
 target_link_libraries(nomoto_report PUBLIC nlohmann_json::nlohmann_json)
 
@@ -116,7 +118,7 @@ target_link_libraries(nomoto_report PUBLIC nlohmann_json::nlohmann_json)
 add_library(nomoto INTERFACE)
 add_library(nomoto::nomoto ALIAS nomoto)
 target_link_libraries(nomoto INTERFACE nomoto_core nomoto_gear nomoto_model nomoto_pilot nomoto_sim nomoto_ident
-                                         nomoto_diagnose nomoto_analysis nomoto_io nomoto_report)
+                                         nomoto_diagnose nomoto_analysis nomoto_io nomoto_report nomoto_watch)
 
 # --- LCM message types, generated at build time -----------------------------
 file(GLOB NOMOTO_LCM_TYPES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lcmtypes/*.lcm)
@@ -176,7 +178,7 @@ add_executable(nomoto_cli apps/nomoto_main.cpp apps/recordings.cpp
   apps/verbs/run.cpp apps/verbs/indices.cpp apps/verbs/zigzag.cpp apps/verbs/fit.cpp apps/verbs/freq.cpp
   apps/verbs/limit_cycle.cpp apps/verbs/lcm_tools.cpp apps/verbs/compare.cpp
   apps/verbs/diagnose.cpp apps/verbs/keygen.cpp apps/verbs/keep.cpp apps/verbs/stability.cpp
-  apps/verbs/imo.cpp apps/verbs/imo_plot.cpp apps/verbs/tune.cpp)
+  apps/verbs/imo.cpp apps/verbs/imo_plot.cpp apps/verbs/tune.cpp apps/verbs/watch.cpp)
 set_target_properties(nomoto_cli PROPERTIES OUTPUT_NAME nomoto)
 target_compile_definitions(nomoto_cli PRIVATE NOMOTO_VERSION="${PROJECT_VERSION}")
 target_link_libraries(nomoto_cli PRIVATE nomoto_cli_common nomoto_report nlohmann_json::nlohmann_json)
