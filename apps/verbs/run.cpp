@@ -128,12 +128,19 @@ class RunVerb final : public Verb {
   }
 
  private:
-  int run_processes_() {
+  /// What --processes does not do, refused before anything is built.
+  void refuse_for_processes_() const {
     if (!programme_.empty()) throw CLI::ValidationError("run", "--processes runs an autopilot law, not a programme");
     if (!param_at_.empty())
       throw CLI::ValidationError("--param-at", "changes the ship's model mid-run in process only: not over --processes yet");
     if (switching_ == "continuous")
       throw CLI::ValidationError("run", "--processes samples the law at the ticks: --switching sampled");
+    if (!record_.empty() && std::filesystem::exists(record_))
+      throw CLI::ValidationError("--record", record_ + " exists: a recording is never overwritten (remove it or name another)");
+  }
+
+  int run_processes_() {
+    refuse_for_processes_();
     const Ship ship = ship_.build();  // validate here, before starting anything
     const GearParams gear = effective_gear(ship);
     bool from_ship = false;
@@ -148,8 +155,6 @@ class RunVerb final : public Verb {
     const auto num = flag_number;
     ProcessRun r;
     r.lcm_url = lcm_url_;
-    if (!record_.empty() && std::filesystem::exists(record_))
-      throw CLI::ValidationError("--record", record_ + " exists: a recording is never overwritten (remove it or name another)");
     r.record = record_;
     // --csv without --record: the run is recorded to a temporary log, converted, and the log removed
     TempDir scratch;

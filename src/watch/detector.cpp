@@ -3,8 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
-#include <cstdio>
-#include <cstdlib>
 #include <stdexcept>
 
 #include "linear.hpp"
@@ -70,8 +68,9 @@ struct Detector::Impl {
   std::vector<Vec> q;  ///< per direction: (I - K H) s - K m of the last sample
   // blocks
   long block = -1;
-  Vec zsum;
-  std::vector<Vec> warm;  ///< the warm-up's block scores
+  Vec zsum, fsum;          ///< the block's scores and information (w' S^-1 w) per direction
+  std::vector<Vec> warm, warm_f;  ///< the warm-up's block scores and information
+  Vec fb, lr_var;  ///< per direction: the mean information of a block, the long-run variance of its score
   bool ready = false;
   Vec mu, infl;
   Mat chol_inv;
@@ -167,7 +166,7 @@ struct Detector::Impl {
     Vec nu(p);
     nu[0] = wrap_pi(psi - prior[0]);
     if (p == 2) nu[1] = r - prior[1];
-    Vec z(static_cast<int>(dirs.size()));
+    Vec z(static_cast<int>(dirs.size())), f(static_cast<int>(dirs.size()));
     const Vec xdot = lin.A * prior + lin.B * u + lin.f0;
     for (size_t j = 0; j < dirs.size(); ++j) {
       const Discrete& dd = s.dd[j];
@@ -177,37 +176,36 @@ struct Detector::Impl {
       if (dirs[j].delay) m = -(H * xdot);  // psi(t - tau) = psi - tau psi'
       w += m;
       z[static_cast<int>(j)] = w.dot(s.s_inv * nu);
+      f[static_cast<int>(j)] = w.dot(s.s_inv * w);
       q[j] = sj - s.gain * (H * sj + m);
     }
     x_post = prior + s.gain * nu;
     t_prev = t;
     u_prev = u;
-    if (score) add_score(t, z);
+    if (score) add_score(t, z, f);
   }
 
-  void add_score(double t, const Vec& z) {
+  void add_score(double t, const Vec& z, const Vec& f) {
     const long b = static_cast<long>(std::floor((t - t_scores) / o.block_s));
     if (b != block) {
       if (block >= 0 && zsum.size() == z.size()) close_block(t_scores + (block + 1) * o.block_s);
       block = b;
       zsum = Vec::Zero(z.size());
+      fsum = Vec::Zero(z.size());
     }
     zsum += z;
+    fsum += f;
   }
 
   DetectorStep last;
   void close_block(double t_end) {
     if (!ready) {
       warm.push_back(zsum);
+      warm_f.push_back(fsum);
       if (t_end >= t_warm - 1e-9 && warm.size() >= 20) finish_warm_up();
       return;
     }
     const Vec zeta = (chol_inv * (zsum - mu)).cwiseQuotient(infl);
-    if (std::getenv("NOMOTO_WATCH_DEBUG")) {
-      std::fprintf(stderr, "B %.1f", t_end);
-      for (int i = 0; i < zeta.size(); ++i) std::fprintf(stderr, " %.3f", zeta[i]);
-      std::fprintf(stderr, "\n");
-    }
     for (int i = 0; i < zeta.size(); ++i) {
       cp[i] = std::max(0.0, cp[i] + zeta[i] - o.cusum_k);
       cn[i] = std::max(0.0, cn[i] - zeta[i] - o.cusum_k);
@@ -247,6 +245,17 @@ struct Detector::Impl {
       const double rho = std::clamp(den > 0 ? num / den : 0.0, 0.0, 0.8);
       infl[i] = std::sqrt((1 + rho) / (1 - rho));
     }
+    // per direction, unwhitened: a block's information and its score's long-run variance
+    fb = Vec::Zero(m);
+    for (const auto& v : warm_f) fb += v;
+    fb /= static_cast<double>(warm_f.size());
+    lr_var = Vec::Zero(m);
+    for (int i = 0; i < m; ++i) {
+      double num = 0;
+      for (size_t k = 1; k < warm.size(); ++k) num += (warm[k][i] - mu[i]) * (warm[k - 1][i] - mu[i]);
+      const double var = C(i, i), rho = std::clamp(num / (static_cast<double>(warm.size() - 1) * var), 0.0, 0.8);
+      lr_var[i] = var * (1 + rho) / (1 - rho);
+    }
     ready = true;
     reset_cusums(t_prev);
   }
@@ -285,6 +294,25 @@ Detector::Detector(Detector&&) noexcept = default;
 Detector& Detector::operator=(Detector&&) noexcept = default;
 
 double Detector::threshold() const { return impl_->h; }
+
+std::array<double, 3> Detector::state_deg() const {
+  const Impl& d = *impl_;
+  if (!d.filtering) return {NAN, NAN, NAN};
+  const Vec xdot = d.lin.A * d.x_post + d.lin.B * d.u_prev + d.lin.f0;
+  return {d.x_post[0] * kDeg, d.x_post[1] * kDeg, xdot[1] * kDeg};
+}
+
+double Detector::seaway_se(const std::string& effect, double window_s) const {
+  const Impl& d = *impl_;
+  if (!d.ready || !(window_s > 0)) return NAN;
+  for (size_t j = 0; j < d.dirs.size(); ++j) {
+    const int i = static_cast<int>(j);
+    if (d.dirs[j].name != effect || i >= d.fb.size() || !(d.fb[i] > 0)) continue;
+    const double nb = window_s / d.o.block_s;
+    return std::sqrt(d.lr_var[i]) / (std::sqrt(nb) * d.fb[i]);
+  }
+  return NAN;
+}
 
 DetectorStep Detector::step(double t, double heading_deg, double yaw_rate_degps, double rudder_deg) {
   Impl& d = *impl_;
@@ -340,6 +368,7 @@ void Detector::rewarm(double t) {
   Impl& d = *impl_;
   d.ready = false;
   d.warm.clear();
+  d.warm_f.clear();
   d.block = -1;
   d.t_scores = t + d.o.settle_s;
   d.t_warm = t + d.o.warm_up_s;

@@ -3,8 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
-#include <cstdio>
-#include <cstdlib>
+#include <map>
 
 #include "nomoto/ident/fit.hpp"
 #include "nomoto/watch/watch.hpp"
@@ -66,16 +65,22 @@ FitOptions window_options() {
 }  // namespace
 
 Naming name_change(const TimeSeries& window, const std::string& spec, const std::vector<double>& params,
-                   const WatchOptions& o) {
+                   const WatchOptions& o, const std::map<std::string, double>& floor_se,
+                   const std::array<double, 3>& start) {
   Naming out;
-  const FitResult null = evaluate_model({window}, spec, params, window_options());
+  FitOptions base = window_options();
+  if (std::isfinite(start[0]) && std::isfinite(start[1]) && std::isfinite(start[2])) {
+    base.estimate_initial_state = !o.anchored_start;
+    base.start_states = {start};
+  }
+  const FitResult null = evaluate_model({window}, spec, params, base);
   const double e0 = null.cost;
   if (!(e0 > 0)) return out;
   const auto cands = candidates(spec, params);
   std::vector<Tried> tried;
   for (const auto& c : cands) {
     const Model cm = Model::parse(c.spec);
-    FitOptions fo = window_options();
+    FitOptions fo = base;
     const auto names = cm.param_names();
     for (size_t i = 0; i < names.size(); ++i) {
       if (i != c.free) fo.fixed.push_back(names[i]);
@@ -92,12 +97,13 @@ Naming name_change(const TimeSeries& window, const std::string& spec, const std:
     }
     if (!std::isfinite(t.fit.cost)) continue;
     t.gain = (e0 - t.fit.cost) / e0;
-    const double v = t.fit.params[c.free], se = t.fit.stderr_[c.free];
+    const double v = t.fit.params[c.free];
+    double se = t.fit.stderr_[c.free];
+    const auto fl = floor_se.find(c.effect);
+    if (fl != floor_se.end() && std::isfinite(fl->second)) se = std::max(se, fl->second);
+    t.fit.stderr_[c.free] = se;
     t.significant = std::isfinite(se) && se > 0 && std::abs(v - c.params[c.free]) > 1.96 * se &&
                     plausible(cm.param_info(c.free).role, c.params[c.free], v);
-    if (std::getenv("NOMOTO_WATCH_DEBUG"))
-      std::fprintf(stderr, "N %s: rms %.4f (null %.4f) cost %.4g gain %.3f value %.4g se %.3g conv %d\n", c.effect.c_str(),
-                   t.fit.rms_heading_deg, null.rms_heading_deg, t.fit.cost, t.gain, v, se, int(t.fit.converged));
     tried.push_back(std::move(t));
   }
   // (a fit outside what a ship does, or not told from no change, competes with nothing)
@@ -105,9 +111,7 @@ Naming name_change(const TimeSeries& window, const std::string& spec, const std:
   std::sort(tried.begin(), tried.end(), [](const Tried& a, const Tried& b) { return a.gain > b.gain; });
   if (tried.empty()) return out;
   const Tried& best = tried.front();
-  const double second = tried.size() > 1 ? std::max(0.0, tried[1].gain) : 0.0;
   const double second_cost = tried.size() > 1 ? tried[1].fit.cost : null.cost;
-  (void)second;
   if (best.gain < o.explains || second_cost < (1 + o.margin) * best.fit.cost) return out;
   const Candidate& c = *best.c;
   out.effect = c.effect;

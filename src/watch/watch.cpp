@@ -20,6 +20,8 @@ TimeSeries measured_only(const TimeSeries& ts) {
 }
 
 namespace {
+double wrap_deg(double a) { return a - 360.0 * std::floor((a + 180.0) / 360.0); }
+
 /// Samples i0..i1 of a recording.
 TimeSeries slice(const TimeSeries& ts, size_t i0, size_t i1) {
   auto cut = [&](const std::vector<double>& v) {
@@ -53,19 +55,30 @@ WatchResult watch_series(const TimeSeries& recording, const std::string& spec, c
   std::string cur_spec = spec;
   std::vector<double> cur = params;
   bool pending = false;
+  double next_try = 0;
   WatchAlarm a;
   // a named change waiting for its confirmation: the model before it, and its start
   std::string before_spec;
   std::vector<double> before;
   std::string confirming;
   double confirm_from = 0;
+  // the filter's state after each sample (a window's fits start from it)
+  std::vector<std::array<double, 3>> states;
+  states.reserve(ts.size());
+  auto start_at = [&](size_t i0) {
+    auto s = i0 > 0 ? states[i0 - 1] : states[i0];
+    s[0] = ts.heading_deg[i0] + wrap_deg(s[0] - ts.heading_deg[i0]);  // (a compass's heading: the same turn)
+    return s;
+  };
   for (size_t i = 0; i < ts.size(); ++i) {
     const double t = ts.t_s[i];
     const auto s = det.step(t, ts.heading_deg[i], ts.has_yaw_rate() ? ts.yaw_rate_degps[i] : 0.0, (*rudder)[i]);
     res.t_s.push_back(t);
     res.statistic.push_back(s.statistic);
+    states.push_back(det.state_deg());
     if (!pending && s.alarm) {
       pending = true;
+      next_try = 0;
       a = WatchAlarm{};
       a.file = ts.source;
       a.detected_s = t;
@@ -77,7 +90,7 @@ WatchResult watch_series(const TimeSeries& recording, const std::string& spec, c
     if (!confirming.empty() && t >= confirm_from + o.confirm_s) {
       size_t i0 = i;
       while (i0 > 0 && ts.t_s[i0 - 1] >= confirm_from) --i0;
-      const Naming n = name_change(slice(ts, i0, i), before_spec, before, o);
+      const Naming n = name_change(slice(ts, i0, i), before_spec, before, o, {}, start_at(i0));
       if (n.effect == confirming) {
         cur_spec = n.spec;
         cur = n.values;
@@ -85,12 +98,18 @@ WatchResult watch_series(const TimeSeries& recording, const std::string& spec, c
       }
       confirming.clear();
     }
-    if (!pending || t < a.began_s + o.min_window_s) continue;
+    if (!pending || t < a.began_s + o.min_window_s || t < next_try) continue;
     // named from the samples since the change began, up to now
     const double from = std::max(a.began_s, t - o.max_window_s);
     size_t i0 = i;
     while (i0 > 0 && ts.t_s[i0 - 1] >= from) --i0;
-    const Naming n = name_change(slice(ts, i0, i), cur_spec, cur, o);
+    std::map<std::string, double> floor;  // the interval at least the seaway's
+    for (const auto& e : det.directions()) floor[e] = det.seaway_se(e, t - from);
+    const Naming n = name_change(slice(ts, i0, i), cur_spec, cur, o, floor, start_at(i0));
+    if (n.spec.empty() && t + o.retry_s <= a.began_s + o.name_by_s) {
+      next_try = t + o.retry_s;  // (not named yet: a longer window)
+      continue;
+    }
     a.t_s = t;
     a.effect = n.effect;
     a.params = n.params;

@@ -24,6 +24,7 @@
 /// all the one-sided tests together give the false-alarm rate asked for.
 /// No files, no clock, no LCM: it can run in a process.
 
+#include <array>
 #include <memory>
 #include <string>
 #include <vector>
@@ -47,6 +48,9 @@ struct WatchOptions {
   /// Naming: the window since the change is at least this long (the alarm
   /// waits for it) and at most max_window_s.
   double min_window_s = 45.0, max_window_s = 300.0;
+  /// A change the window's fits do not name yet is tried again every
+  /// retry_s on the longer window, until it is this long (then: unexplained).
+  double name_by_s = 120.0, retry_s = 15.0;
   /// A candidate names the change when its fit lowers the window's cost
   /// (the fit's weighted squares of heading and yaw rate) by this fraction
   /// against the model as it was, the next candidate's cost is above its own
@@ -57,6 +61,10 @@ struct WatchOptions {
   /// after it (its parameter fitted again there), and the watch goes on
   /// from the confirmed value.
   double confirm_s = 240.0;
+  /// The window's fits start from the filter's state at its first sample;
+  /// anchored: held there (else estimated from it, the default: the
+  /// filter's state a few seconds into a change has begun to follow it).
+  bool anchored_start = false;
   /// The test looks for a sensor delay's signature too (its score's mean
   /// in a seaway is not steady enough: off, a delay is then found only
   /// where it moves the other directions' scores).
@@ -113,6 +121,15 @@ class Detector {
   /// catalog does not explain becomes the norm).
   void rewarm(double t_s);
   double threshold() const;
+  /// The filter's estimate after the last sample: heading [deg] (unwrapped),
+  /// yaw rate [deg/s], yaw acceleration [deg/s^2]; NaN before it filters.
+  std::array<double, 3> state_deg() const;
+  /// The standard error the seaway alone gives a change of `effect`'s
+  /// parameter estimated from a window of window_s: the score's long-run
+  /// spread on the warm-up over the information a window holds (NaN before
+  /// the warm-up or for a direction the test has not). It widens a fit's
+  /// interval, which the fit computes as if the sea were white noise.
+  double seaway_se(const std::string& effect, double window_s) const;
   /// The names of the test's directions (the candidates' effects).
   std::vector<std::string> directions() const;
 

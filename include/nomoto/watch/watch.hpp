@@ -9,6 +9,9 @@
 /// a new warm-up. Uses only what a ship measures: heading, yaw rate, the
 /// rudder (measured, else commanded), speed; never a disturbance column.
 
+#include <array>
+#include <cmath>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -49,9 +52,16 @@ struct Naming {
 
 /// Names the change in `window` (the samples since it began) against the
 /// model (spec, params): each candidate fitted with its one parameter free,
-/// the others held, judged on the heading error against the model's own.
+/// the others held, judged on the fit's cost against the model's own.
+/// `floor_se`: per effect, the least standard error of its parameter (the
+/// seaway's, Detector::seaway_se), which the fit's own may not go below.
+/// `start`: the state at the window's first sample (heading [deg], yaw rate
+/// [deg/s], yaw acceleration [deg/s^2]; the filter's, which knows it from
+/// the samples before): every fit starts there instead of estimating it,
+/// which on a short window would absorb a helm or a gain (NaN: estimated).
 Naming name_change(const TimeSeries& window, const std::string& spec, const std::vector<double>& params,
-                   const WatchOptions& options);
+                   const WatchOptions& options, const std::map<std::string, double>& floor_se = {},
+                   const std::array<double, 3>& start = {NAN, NAN, NAN});
 
 /// The recording with only what a ship measures (no disturbance columns).
 TimeSeries measured_only(const TimeSeries& ts);
