@@ -5,6 +5,7 @@
 // clean hours; the watch replays each from the ship's own model, as
 // `nomoto watch` does. Prints a table.
 //   ./bench/watch_bench [--runs 40] [--clean 10] [--seed 2026] [--law hysteresis|pid|both]
+//                       [--block 10] [--k 0.5] [--warm-up 600]   (the watch's options)
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -26,6 +27,8 @@ using namespace nomoto;
 
 namespace {
 
+WatchOptions g_options;  // (--block, --k, --warm-up)
+
 struct Case {
   std::string ship, law, kind;  // kind: "helm", "K", "clean"
   double sea_rms = 2, change_s = NAN;
@@ -34,7 +37,7 @@ struct Case {
 
 struct Outcome {
   Case c;
-  bool detected = false, named = false;
+  bool detected = false, named = false, covered = false;  // covered: the truth within the alarm's ci95
   double delay_s = NAN;
   int false_alarms = 0;
   double clean_hours = 0;
@@ -59,10 +62,12 @@ Outcome run_case(const Case& c, bool time_ticks) {
   const Ship ship = load_ship(path, "nomoto2+rudder_bias", sea);
   const Ship model = load_ship(path, "nomoto2");
   LoopOptions o = loop_options(0.1, 3600.0, 0.0, NAN);
+  double ship_bias = 0;
   if (c.kind != "clean") {
     auto p = ship.params;
     std::mt19937 g(c.seed * 7 + 1);
-    if (c.kind == "helm") p[*ship.model.find_param("rudder_bias.bias_deg")] = (g() % 2 ? 1.0 : -1.0);
+    ship_bias = g() % 2 ? 1.0 : -1.0;
+    if (c.kind == "helm") p[*ship.model.find_param("rudder_bias.bias_deg")] = ship_bias;
     else p[*ship.model.find_param("K")] *= 0.8;
     o.param_changes.push_back({c.change_s, p});
   }
@@ -71,7 +76,7 @@ Outcome run_case(const Case& c, bool time_ticks) {
   std::mt19937 gen(c.seed);
   add_instrument_noise(ts, {0.1, 0.01, false}, gen);
   ts.source = c.ship;
-  const WatchOptions wo;
+  const WatchOptions wo = g_options;
   Outcome out;
   out.c = c;
   const WatchResult r = watch_series(ts, "nomoto2", model.params, wo);
@@ -83,7 +88,7 @@ Outcome run_case(const Case& c, bool time_ticks) {
     std::fprintf(stderr, "%s %s %s sea %g change %.0f:", c.ship.c_str(), c.law.c_str(), c.kind.c_str(), c.sea_rms,
                  c.change_s);
     for (const auto& a : r.alarms)
-      std::fprintf(stderr, " [%.0f det %.0f began %.0f %s %s]", a.t_s, a.detected_s, a.began_s, a.effect.c_str(),
+      std::fprintf(stderr, " [%.0f det %.0f began %.0f %s by %s %s]", a.t_s, a.detected_s, a.began_s, a.effect.c_str(), a.direction.c_str(),
                    a.params.empty() ? "" : std::to_string(a.params[0].value).c_str());
     std::fprintf(stderr, "\n");
   }
@@ -94,6 +99,8 @@ Outcome run_case(const Case& c, bool time_ticks) {
       out.detected = true;
       out.delay_s = a.t_s - c.change_s;
       out.named = a.effect == want;
+      const double truth = c.kind == "helm" ? ship_bias : 0.8 * model.params[*model.model.find_param("K")];
+      for (const auto& p : a.params) out.covered = out.named && p.ci95_low <= truth && truth <= p.ci95_high;
     }
   }
   if (time_ticks) {  // the 10 Hz path alone: the detector, without the naming fits
@@ -115,13 +122,14 @@ double quantile(std::vector<double> v, double q) {
 }
 
 void row(const char* name, const std::vector<Outcome>& all, const std::vector<Outcome>& clean) {
-  int n = 0, det = 0, named = 0, fa = 0;
+  int n = 0, det = 0, named = 0, covered = 0, fa = 0;
   double hours = 0;
   std::vector<double> delays, ticks;
   for (const auto& o : all) {
     ++n;
     det += o.detected;
     named += o.detected && o.named;
+    covered += o.covered;
     if (o.detected) delays.push_back(o.delay_s);
     fa += o.false_alarms;
     hours += o.clean_hours;
@@ -131,8 +139,9 @@ void row(const char* name, const std::vector<Outcome>& all, const std::vector<Ou
     hours += o.clean_hours;
     ticks.insert(ticks.end(), o.tick_us.begin(), o.tick_us.end());
   }
-  std::printf("| %-22s | %4d | %6.1f %% | %7.1f s | %6.1f %% | %6.2f (%d in %.1f h) | %s |\n", name, n,
+  std::printf("| %-27s | %4d | %6.1f %% | %7.1f s | %6.1f %% | %6.1f %% | %6.2f (%d in %.1f h) | %s |\n", name, n,
               n ? 100.0 * det / n : NAN, quantile(delays, 0.95), det ? 100.0 * named / det : NAN,
+              named ? 100.0 * covered / named : NAN,
               hours > 0 ? 24.0 * fa / hours : NAN, fa, hours,
               ticks.empty() ? "" : (std::to_string(quantile(ticks, 0.99)).substr(0, 5) + " us").c_str());
 }
@@ -148,6 +157,9 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--clean")) clean = std::atoi(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--seed")) seed = static_cast<unsigned>(std::atoi(argv[i + 1]));
     else if (!std::strcmp(argv[i], "--law")) laws = argv[i + 1];
+    else if (!std::strcmp(argv[i], "--block")) g_options.block_s = std::atof(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--k")) g_options.cusum_k = std::atof(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--warm-up")) g_options.warm_up_s = std::atof(argv[i + 1]);
     else {
       std::fprintf(stderr, "watch_bench: unknown option %s\n", argv[i]);
       return 2;
@@ -157,7 +169,8 @@ int main(int argc, char** argv) {
   std::vector<std::string> law_names = {"hysteresis", "pid"};
   if (laws != "both") law_names = {laws};
   std::mt19937 g(seed);
-  std::uniform_real_distribution<double> when(900.0, 3300.0);
+  // (a change within the warm-up is the norm by design: each comes at least 5 min after it)
+  std::uniform_real_distribution<double> when(g_options.warm_up_s + 300.0, 3300.0);
   std::vector<Outcome> changes, cleans;
   for (int i = 0; i < runs; ++i) {
     Case c{ships[i % 2], law_names[(i / 2) % law_names.size()], (i / 4) % 2 ? "K" : "helm",
@@ -169,8 +182,8 @@ int main(int argc, char** argv) {
            seed + 5000 + static_cast<unsigned>(i)};
     cleans.push_back(run_case(c, true));
   }
-  std::printf("| runs                   |    N | detected | delay p95 | named ok | false alarms / 24 h     | tick p99 |\n");
-  std::printf("|---|---|---|---|---|---|---|\n");
+  std::printf("| runs                        |    N | detected | delay p95 | named ok | in ci95  | false alarms / 24 h  | tick p99 |\n");
+  std::printf("|---|---|---|---|---|---|---|---|\n");
   row("all", changes, cleans);
   for (const std::string kind : {"helm", "K"})
     for (const auto& law : law_names) {
@@ -179,6 +192,14 @@ int main(int argc, char** argv) {
         if (o.c.kind == kind && o.c.law == law) sel.push_back(o);
       row(((kind == "helm" ? "helm 1 deg / " : "K -20 % / ") + law).c_str(), sel, {});
     }
+  for (const auto& ship : ships) {
+    std::vector<Outcome> sel, cl;
+    for (const auto& o : changes)
+      if (o.c.ship == ship) sel.push_back(o);
+    for (const auto& o : cleans)
+      if (o.c.ship == ship) cl.push_back(o);
+    row(ship.substr(0, ship.find('.')).c_str(), sel, cl);
+  }
   for (const auto& law : law_names) {
     std::vector<Outcome> sel;
     for (const auto& o : cleans)

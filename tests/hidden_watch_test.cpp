@@ -45,12 +45,12 @@ TEST(Watch, KDownTwentyPercentUnderTheRelayIsNamedAsTheBaseModelsOwnK) {
 TEST(Watch, ASecondChangeIsFoundFromTheUpdatedModel) {
   const auto csv = generate("two.csv", std::string(" --model nomoto2+rudder_bias --param rudder_bias.bias_deg=0") +
                                            kRelay + seaway(3) +
-                                           " --param-at rudder_bias.bias_deg=1@1200 --param-at K=0.072@2400");
+                                           " --param-at rudder_bias.bias_deg=1@1500 --param-at K=0.072@2700");
   const auto j = watch(csv);
   ASSERT_EQ(j["alarms"].size(), 2u) << j.dump(1);
   EXPECT_EQ(j["alarms"][0]["effect"], "rudder_bias");
   EXPECT_EQ(j["alarms"][1]["effect"], "nomoto2");
-  EXPECT_LE(j["alarms"][1]["t_s"].get<double>() - 2400, 60.0);
+  EXPECT_LE(j["alarms"][1]["t_s"].get<double>() - 2700, 60.0);
   const auto ci = j["alarms"][1]["ci95"]["nomoto2"]["K"];
   EXPECT_LE(ci[0].get<double>(), 0.072);
   EXPECT_GE(ci[1].get<double>(), 0.072);

@@ -70,7 +70,9 @@ class WatchVerb final : public Verb {
 
   int run() override {
     plugins_.load();
-    const FittedModel m = load_fitted_model(model_);
+    // (a ship file by its bare name, looked up as --ship is)
+    const bool ship = model_.size() > 5 && model_.compare(model_.size() - 5, 5, ".toml") == 0;
+    const FittedModel m = load_fitted_model(ship && !std::filesystem::exists(model_) ? find_ship_file(model_) : model_);
     const auto series = read_recordings(files_, key_.get());
     FILE* out = json_ == "-" ? stderr : stdout;
     std::fprintf(out, "watching with %s (%s), %g false alarms per day\n", m.spec.c_str(), model_.c_str(),

@@ -34,6 +34,22 @@ double cusum_threshold(double false_alarms_per_day, double k, int tests, double 
 }
 
 namespace {
+/// 1 + 2 sum_l (1 - l/(L+1)) rho_l of component i of `w` (zero mean), over
+/// lags to 60 s, within [1, 9].
+double long_run_factor(const std::vector<Vec>& w, int i, double block_s) {
+  const size_t lags = std::max<size_t>(1, static_cast<size_t>(std::lround(60.0 / block_s)));
+  double den = 0;
+  for (const auto& v : w) den += v[i] * v[i];
+  if (!(den > 0)) return 1.0;
+  double f = 1.0;
+  for (size_t l = 1; l <= lags && l < w.size(); ++l) {
+    double num = 0;
+    for (size_t k = l; k < w.size(); ++k) num += w[k][i] * w[k - l][i];
+    f += 2.0 * (1.0 - static_cast<double>(l) / static_cast<double>(lags + 1)) * num / den;
+  }
+  return std::clamp(f, 1.0, 9.0);
+}
+
 /// A candidate's direction: its parameter's effect on the discrete model
 /// (per unit of the parameter), and whether it acts on the measurement (a delay).
 struct Direction {
@@ -232,30 +248,20 @@ struct Detector::Impl {
     C += Mat::Identity(m, m) * 1e-12 * std::max(1e-300, C.diagonal().maxCoeff());
     const Mat L = Eigen::LLT<Eigen::MatrixXd>(C).matrixL().toDenseMatrix();
     chol_inv = L.inverse();
-    // the blocks' lag-one autocorrelation: the long-run variance of a sum of blocks
+    // the long-run variance of a sum of blocks: the blocks' autocorrelation
+    // to a minute (Bartlett's weights), which a sea's slow envelope needs
     infl = Vec::Ones(m);
     std::vector<Vec> w;
     for (const auto& v : warm) w.push_back(chol_inv * (v - mu));
-    for (int i = 0; i < m; ++i) {
-      double num = 0, den = 0;
-      for (size_t k = 0; k < w.size(); ++k) {
-        den += w[k][i] * w[k][i];
-        if (k > 0) num += w[k][i] * w[k - 1][i];
-      }
-      const double rho = std::clamp(den > 0 ? num / den : 0.0, 0.0, 0.8);
-      infl[i] = std::sqrt((1 + rho) / (1 - rho));
-    }
+    for (int i = 0; i < m; ++i) infl[i] = std::sqrt(long_run_factor(w, i, o.block_s));
     // per direction, unwhitened: a block's information and its score's long-run variance
     fb = Vec::Zero(m);
     for (const auto& v : warm_f) fb += v;
     fb /= static_cast<double>(warm_f.size());
     lr_var = Vec::Zero(m);
-    for (int i = 0; i < m; ++i) {
-      double num = 0;
-      for (size_t k = 1; k < warm.size(); ++k) num += (warm[k][i] - mu[i]) * (warm[k - 1][i] - mu[i]);
-      const double var = C(i, i), rho = std::clamp(num / (static_cast<double>(warm.size() - 1) * var), 0.0, 0.8);
-      lr_var[i] = var * (1 + rho) / (1 - rho);
-    }
+    std::vector<Vec> raw;
+    for (const auto& v : warm) raw.push_back(v - mu);
+    for (int i = 0; i < m; ++i) lr_var[i] = C(i, i) * long_run_factor(raw, i, o.block_s);
     ready = true;
     reset_cusums(t_prev);
   }

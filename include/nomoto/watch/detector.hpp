@@ -36,7 +36,7 @@ namespace nomoto {
 struct WatchOptions {
   double false_alarms_per_day = 1.0;  ///< of the whole test, at sea time
   double settle_s = 60.0;    ///< from the start (and after a new model): the filter settles, no score is used
-  double warm_up_s = 600.0;  ///< the seaway's statistics from settle_s to here (from the start)
+  double warm_up_s = 1200.0;  ///< the seaway's statistics from settle_s to here (from the start)
   double block_s = 10.0;     ///< the scores are summed over blocks of this length
   double cusum_k = 0.5;      ///< the CUSUM's reference value, in whitened block units
   /// The filter's process noise: a white equivalent rudder angle of this
