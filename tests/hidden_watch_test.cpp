@@ -56,6 +56,23 @@ TEST(Watch, ASecondChangeIsFoundFromTheUpdatedModel) {
   EXPECT_GE(ci[1].get<double>(), 0.072);
 }
 
+TEST(Watch, AFitsJsonIsTheModelAndAnNmeaTrialLogTheRecording) {
+  // the model identified from a calm zigzag (nomoto fit --json), the run as a ship's NMEA 0183 log
+  const auto zz = generate("zz.csv", " --law hysteresis --delta 10 --psi 10 --duration 900 --heading-noise 0.05 "
+                                     "--yaw-rate-noise 0.005");
+  const std::string fit = scratch("fit.json");
+  Out o = cli("fit " + zz + " --model nomoto2 --json " + fit);
+  ASSERT_EQ(o.code, 0) << o.text;
+  const auto csv = generate("helm_nmea.csv", std::string(" --model nomoto2+rudder_bias --param rudder_bias.bias_deg=0") +
+                                                 kPid + seaway(3) + " --param-at rudder_bias.bias_deg=-1@2000");
+  const std::string nmea = scratch("helm.nmea");
+  o = cli("convert " + csv + " --nmea " + nmea);
+  ASSERT_EQ(o.code, 0) << o.text;
+  const auto j = watch(nmea, fit);
+  expect_named(j, 2000, "rudder_bias", "rudder_bias", "bias_deg", -1.0);
+  EXPECT_EQ(j["model"]["kind"], "fit") << j["model"].dump();
+}
+
 TEST(Watch, ACleanHourInTheSeawayRaisesNone) {
   for (const auto* law : {kPid, kRelay}) {
     const auto j = watch(generate("clean.csv", std::string(law) + seaway(3)));

@@ -315,7 +315,20 @@ double Detector::seaway_se(const std::string& effect, double window_s) const {
     const int i = static_cast<int>(j);
     if (d.dirs[j].name != effect || i >= d.fb.size() || !(d.fb[i] > 0)) continue;
     const double nb = window_s / d.o.block_s;
-    return std::sqrt(d.lr_var[i]) / (std::sqrt(nb) * d.fb[i]);
+    const double analytic = std::sqrt(d.lr_var[i]) / (std::sqrt(nb) * d.fb[i]);
+    // the spread of the estimate sum z / sum f over the warm-up's windows as long
+    const size_t n = std::max<size_t>(1, static_cast<size_t>(std::lround(nb)));
+    if (d.warm.size() < n + 10) return analytic;
+    std::vector<double> e;
+    for (size_t k = 0; k + n <= d.warm.size(); ++k) {
+      double z = 0, f = 0;
+      for (size_t b = k; b < k + n; ++b) z += d.warm[b][i], f += d.warm_f[b][i];
+      if (f > 0) e.push_back(z / f);
+    }
+    double mean = 0, var = 0;
+    for (double v : e) mean += v / static_cast<double>(e.size());
+    for (double v : e) var += (v - mean) * (v - mean) / static_cast<double>(e.size() - 1);
+    return std::max(analytic, std::sqrt(var));
   }
   return NAN;
 }

@@ -100,7 +100,7 @@ Naming name_change(const TimeSeries& window, const std::string& spec, const std:
     const double v = t.fit.params[c.free];
     double se = t.fit.stderr_[c.free];
     const auto fl = floor_se.find(c.effect);
-    if (fl != floor_se.end() && std::isfinite(fl->second)) se = std::max(se, fl->second);
+    if (fl != floor_se.end() && std::isfinite(fl->second)) se = std::hypot(se, fl->second);
     t.fit.stderr_[c.free] = se;
     t.significant = std::isfinite(se) && se > 0 && std::abs(v - c.params[c.free]) > 1.96 * se &&
                     plausible(cm.param_info(c.free).role, c.params[c.free], v);

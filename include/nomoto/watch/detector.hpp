@@ -125,10 +125,12 @@ class Detector {
   /// yaw rate [deg/s], yaw acceleration [deg/s^2]; NaN before it filters.
   std::array<double, 3> state_deg() const;
   /// The standard error the seaway alone gives a change of `effect`'s
-  /// parameter estimated from a window of window_s: the score's long-run
-  /// spread on the warm-up over the information a window holds (NaN before
-  /// the warm-up or for a direction the test has not). It widens a fit's
-  /// interval, which the fit computes as if the sea were white noise.
+  /// parameter estimated from a window of window_s: the spread of the
+  /// estimate sum(score) / sum(information) over the warm-up's windows as
+  /// long (at least the scores' long-run spread over a window's
+  /// information); NaN before the warm-up or for a direction the test has
+  /// not. It widens a fit's interval, which the fit computes as if the sea
+  /// were white noise.
   double seaway_se(const std::string& effect, double window_s) const;
   /// The names of the test's directions (the candidates' effects).
   std::vector<std::string> directions() const;

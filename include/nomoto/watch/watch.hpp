@@ -53,8 +53,8 @@ struct Naming {
 /// Names the change in `window` (the samples since it began) against the
 /// model (spec, params): each candidate fitted with its one parameter free,
 /// the others held, judged on the fit's cost against the model's own.
-/// `floor_se`: per effect, the least standard error of its parameter (the
-/// seaway's, Detector::seaway_se), which the fit's own may not go below.
+/// `floor_se`: per effect, the seaway's standard error of its parameter
+/// (Detector::seaway_se), added to the fit's own (in quadrature).
 /// `start`: the state at the window's first sample (heading [deg], yaw rate
 /// [deg/s], yaw acceleration [deg/s^2]; the filter's, which knows it from
 /// the samples before): every fit starts there instead of estimating it,
