@@ -1,11 +1,11 @@
 // The watch's benchmark (seeded): N one-hour runs in a seaway with instrument
 // noise, each with one change at a random time (a 1 deg helm of either sign,
-// K down 20 %), on two ships (Nomoto's freighter, Fujino's course-unstable
+// K down 20 %, a 1 s sensor delay), on two ships (Nomoto's freighter, Fujino's course-unstable
 // ship), two autopilots (Nomoto's relay, a PID) and two sea states, and
 // clean hours; the watch replays each from the ship's own model, as
 // `nomoto watch` does. Prints a table.
 //   ./bench/watch_bench [--runs 40] [--clean 10] [--seed 2026] [--law hysteresis|pid|both]
-//                       [--block 10] [--k 0.5] [--warm-up 600]   (the watch's options)
+//                       [--block 10] [--k 0.5] [--warm-up 1200] [--delay-direction 0|1]   (the watch's options)
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -30,7 +30,7 @@ namespace {
 WatchOptions g_options;  // (--block, --k, --warm-up)
 
 struct Case {
-  std::string ship, law, kind;  // kind: "helm", "K", "clean"
+  std::string ship, law, kind;  // kind: "helm", "K", "delay", "clean"
   double sea_rms = 2, change_s = NAN;
   unsigned seed = 1;
 };
@@ -56,10 +56,10 @@ LawSpec law_for(const Case& c) {
 
 Outcome run_case(const Case& c, bool time_ticks) {
   const std::string path = std::string(NOMOTO_SHIPS_DIR) + "/" + c.ship;
-  const std::vector<std::string> sea = {"rudder_bias.bias_deg=0", "sea.rms_deg=" + std::to_string(c.sea_rms),
+  const std::vector<std::string> sea = {"rudder_bias.bias_deg=0", "sensor_delay.delay_s=0", "sea.rms_deg=" + std::to_string(c.sea_rms),
                                         "sea.omega=0.6", "sea.zeta=0.1", "sea.seed=" + std::to_string(c.seed),
                                         "sensor_noise.heading_deg=0.05"};
-  const Ship ship = load_ship(path, "nomoto2+rudder_bias", sea);
+  const Ship ship = load_ship(path, "nomoto2+rudder_bias+sensor_delay", sea);
   const Ship model = load_ship(path, "nomoto2");
   LoopOptions o = loop_options(0.1, 3600.0, 0.0, NAN);
   double ship_bias = 0;
@@ -68,6 +68,7 @@ Outcome run_case(const Case& c, bool time_ticks) {
     std::mt19937 g(c.seed * 7 + 1);
     ship_bias = g() % 2 ? 1.0 : -1.0;
     if (c.kind == "helm") p[*ship.model.find_param("rudder_bias.bias_deg")] = ship_bias;
+    else if (c.kind == "delay") p[*ship.model.find_param("sensor_delay.delay_s")] = 1.0;
     else p[*ship.model.find_param("K")] *= 0.8;
     o.param_changes.push_back({c.change_s, p});
   }
@@ -83,7 +84,7 @@ Outcome run_case(const Case& c, bool time_ticks) {
   const double end = ts.t_s.back();
   const double clean_until = c.kind == "clean" ? end : c.change_s;
   out.clean_hours = (clean_until - std::min(wo.warm_up_s, clean_until)) / 3600.0;
-  const std::string want = c.kind == "helm" ? "rudder_bias" : "nomoto2";
+  const std::string want = c.kind == "helm" ? "rudder_bias" : c.kind == "delay" ? "sensor_delay" : "nomoto2";
   if (std::getenv("WATCH_BENCH_VERBOSE")) {
     std::fprintf(stderr, "%s %s %s sea %g change %.0f:", c.ship.c_str(), c.law.c_str(), c.kind.c_str(), c.sea_rms,
                  c.change_s);
@@ -99,7 +100,9 @@ Outcome run_case(const Case& c, bool time_ticks) {
       out.detected = true;
       out.delay_s = a.t_s - c.change_s;
       out.named = a.effect == want;
-      const double truth = c.kind == "helm" ? ship_bias : 0.8 * model.params[*model.model.find_param("K")];
+      const double truth = c.kind == "helm"    ? ship_bias
+                           : c.kind == "delay" ? 1.0
+                                               : 0.8 * model.params[*model.model.find_param("K")];
       for (const auto& p : a.params) out.covered = out.named && p.ci95_low <= truth && truth <= p.ci95_high;
     }
   }
@@ -160,6 +163,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--block")) g_options.block_s = std::atof(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--k")) g_options.cusum_k = std::atof(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--warm-up")) g_options.warm_up_s = std::atof(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--delay-direction")) g_options.delay_direction = std::atoi(argv[i + 1]) != 0;
     else {
       std::fprintf(stderr, "watch_bench: unknown option %s\n", argv[i]);
       return 2;
@@ -173,7 +177,8 @@ int main(int argc, char** argv) {
   std::uniform_real_distribution<double> when(g_options.warm_up_s + 300.0, 3300.0);
   std::vector<Outcome> changes, cleans;
   for (int i = 0; i < runs; ++i) {
-    Case c{ships[i % 2], law_names[(i / 2) % law_names.size()], (i / 4) % 2 ? "K" : "helm",
+    const char* kinds[] = {"helm", "K", "delay"};
+    Case c{ships[i % 2], law_names[(i / 2) % law_names.size()], kinds[(i / 4) % 3],
            (i / 8) % 2 ? 3.0 : 2.0, when(g), seed + 1000 + static_cast<unsigned>(i)};
     changes.push_back(run_case(c, false));
   }
@@ -185,12 +190,12 @@ int main(int argc, char** argv) {
   std::printf("| runs                        |    N | detected | delay p95 | named ok | in ci95  | false alarms / 24 h  | tick p99 |\n");
   std::printf("|---|---|---|---|---|---|---|---|\n");
   row("all", changes, cleans);
-  for (const std::string kind : {"helm", "K"})
+  for (const std::string kind : {"helm", "K", "delay"})
     for (const auto& law : law_names) {
       std::vector<Outcome> sel;
       for (const auto& o : changes)
         if (o.c.kind == kind && o.c.law == law) sel.push_back(o);
-      row(((kind == "helm" ? "helm 1 deg / " : "K -20 % / ") + law).c_str(), sel, {});
+      row(((kind == "helm" ? "helm 1 deg / " : kind == "K" ? "K -20 % / " : "delay 1 s / ") + law).c_str(), sel, {});
     }
   for (const auto& ship : ships) {
     std::vector<Outcome> sel, cl;
