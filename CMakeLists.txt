@@ -149,7 +149,7 @@ add_custom_target(nomoto_lcmtypes ALL DEPENDS ${NOMOTO_LCM_HEADERS} ${NOMOTO_LCM
 # --- the LCM side: message conversion and the three processes' loops --------
 nomoto_part(lcm USES io sim pilot PRIVATE_LIBS ${LCM_LIBRARY} SOURCES
   src/lcm/node_util.cpp src/lcm/delivery_filter.cpp src/lcm/ship_node.cpp src/lcm/gear_node.cpp src/lcm/pilot_node.cpp
-  src/lcm/recorder_node.cpp src/lcm/nmea_node.cpp src/lcm/nmea_command.cpp src/lcm/nmea_wire.cpp src/lcm/setpoint_sender.cpp src/lcm/log.cpp src/lcm/log_report.cpp)
+  src/lcm/recorder_node.cpp src/lcm/nmea_node.cpp src/lcm/nmea_command.cpp src/lcm/nmea_wire.cpp src/lcm/setpoint_sender.cpp src/lcm/log.cpp src/lcm/log_events.cpp src/lcm/log_report.cpp)
 add_dependencies(nomoto_lcm nomoto_lcmtypes)
 target_include_directories(nomoto_lcm PUBLIC
   $<BUILD_INTERFACE:${NOMOTO_LCM_GEN_DIR}>
@@ -160,7 +160,7 @@ target_link_libraries(nomoto_lcm PUBLIC ${LCM_LIBRARY})
 # processes, their man pages and the install of a C++ user's files)
 if(NOT SKBUILD)
 # --- the CLI and the processes ---------------------------------------------
-add_library(nomoto_cli_common STATIC apps/cli_common.cpp apps/processes.cpp apps/verb.cpp apps/interrupt.cpp
+add_library(nomoto_cli_common STATIC apps/cli_common.cpp apps/numbers.cpp apps/processes.cpp apps/verb.cpp apps/interrupt.cpp
   apps/progress.cpp)
 target_link_libraries(nomoto_cli_common PUBLIC nomoto_lcm CLI11::CLI11)
 # a binary still in the build tree finds the clone's ship files by name (README, "Ship files")

@@ -188,6 +188,7 @@ NamedLaw parse_named_law(const std::string& text, const std::string& option) {
   std::istringstream in(text.substr(colon + 1));
   for (std::string tok; in >> tok;) tokens.push_back(tok);
   std::reverse(tokens.begin(), tokens.end());  // CLI11 takes the arguments in reverse
+  guard_numbers(sub);
   try {
     sub.parse(tokens);
   } catch (const CLI::ParseError& ex) {

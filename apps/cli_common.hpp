@@ -17,6 +17,7 @@
 #include "nomoto/model/time_series.hpp"
 #include "nomoto/pilot/law_registry.hpp"
 #include "nomoto/pilot/law_spec.hpp"
+#include "numbers.hpp"
 
 namespace nomoto::cli {
 
@@ -246,9 +247,11 @@ struct NodeArgs {
 
 void install_stop_handlers();
 
-/// Parses the command line; on a usage error prints CLI11's message and
-/// returns 2 (0 for --help), as every nomoto program does. -1: parsed.
+/// Parses the command line, every number through guard_numbers; on a usage
+/// error prints CLI11's message and returns 2 (0 for --help), as every
+/// nomoto program does. -1: parsed.
 inline int parse_or_exit(CLI::App& app, int argc, char** argv) {
+  guard_numbers(app);  // every number through one parser (numbers.hpp)
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -13,11 +13,13 @@ int main(int argc, char** argv) {
   nomoto::cli::NodeArgs node;
   nomoto::GearNodeOptions o;
   node.add(&app);
-  app.add_option("--max-deg", o.gear.max_deg, "saturation [deg]")->capture_default_str();
-  app.add_option("--rate-degps", o.gear.rate_degps, "rate limit [deg/s]")->capture_default_str();
-  app.add_option("--lag-s", o.gear.lag_s, "first-order servo lag [s]")->capture_default_str();
-  app.add_option("--deadzone-deg", o.gear.deadzone_deg, "dead zone / backlash [deg]")->capture_default_str();
-  app.add_option("--publish-hz", o.publish_hz, "realtime: own publishing rate [Hz]")->capture_default_str();
+  app.add_option("--max-deg", o.gear.max_deg, "saturation [deg]")->check(nomoto::cli::number_in(0, 90, true))->capture_default_str();
+  app.add_option("--rate-degps", o.gear.rate_degps, "rate limit [deg/s]")->check(nomoto::cli::number_in(0, 1000, true))->capture_default_str();
+  app.add_option("--lag-s", o.gear.lag_s, "first-order servo lag [s]")->check(nomoto::cli::number_in(0, 60))->capture_default_str();
+  app.add_option("--deadzone-deg", o.gear.deadzone_deg, "dead zone / backlash [deg]")->check(nomoto::cli::number_in(0, 90))->capture_default_str();
+  app.add_option("--publish-hz", o.publish_hz, "realtime: own publishing rate [Hz]")
+      ->check(nomoto::cli::number_in(0, 1000, true))
+      ->capture_default_str();
   if (const int rc = nomoto::cli::parse_or_exit(app, argc, argv); rc >= 0) return rc;
   try {
     o.common = node.get();

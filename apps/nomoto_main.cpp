@@ -6,12 +6,15 @@
 //
 // Exit codes: 0 success (and --help, --version), 2 a usage error or bad input
 // (with a message, and a "did you mean" for a misspelled verb or option), as
-// the verbs document otherwise.
+// the verbs document otherwise; 6 a recording that is not whole (a cut or
+// damaged LCM log: convert, fit, diagnose and every verb that reads one).
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cstdio>
 
+#include "nomoto/lcm/log.hpp"
 #include "nomoto/model/suggest.hpp"
+#include "numbers.hpp"
 #include "verb.hpp"
 
 #ifndef NOMOTO_VERSION
@@ -71,6 +74,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, " (nomoto --help)\n");
     return 2;
   }
+  nomoto::cli::guard_numbers(app);  // every number through one parser (numbers.hpp)
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -99,6 +103,9 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     app.exit(e);
     return 2;
+  } catch (const nomoto::FlawedLog& e) {  // a recording that is not whole: as convert says it
+    std::fprintf(stderr, "nomoto: error: %s: exit 6\n", e.what());
+    return 6;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "nomoto: error: %s\n", e.what());
     return 2;

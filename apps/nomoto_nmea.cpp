@@ -22,7 +22,8 @@ int main(int argc, char** argv) {
   node.add(&app);
   app.add_option("--udp", o.udp, "HOST:PORT to send each sentence to as a datagram (repeatable; OpenCPN, Signal K)");
   app.add_flag("--broadcast", o.broadcast, "allow a broadcast --udp address");
-  app.add_option("--tcp", o.tcp_port, "serve the sentences to TCP clients on this port (10110 by convention)");
+  app.add_option("--tcp", o.tcp_port, "serve the sentences to TCP clients on this port (10110 by convention)")
+      ->check(nomoto::cli::port_number());
   app.add_flag("--pty", o.pty, "write to a new pseudo-terminal (its path is printed: `pty /dev/pts/N`)");
   app.add_option("--serial", o.serial, "write to this serial device (e.g. /dev/ttyUSB0; IEC 61162-1 is RS-422)");
   app.add_option("--baud", o.baud, "the serial line's or pty's rate: 4800 (IEC 61162-1) or 38400 (-2), ...")
@@ -34,9 +35,11 @@ int main(int argc, char** argv) {
   app.add_option("--start", start, "the dead reckoning's start, LAT,LON [deg]")->capture_default_str();
   app.add_option("--command-udp", o.command_port, "take a heading control system's ROR (rudder order) and HTC "
                                                   "(heading to steer) on this UDP port: the bridge commands the rudder "
-                                                  "(run without nomoto-pilot)");
+                                                  "(run without nomoto-pilot)")
+      ->check(nomoto::cli::port_number());
   app.add_option("--accept-talker", o.accept_talker, "the commands' talker id (default: the first heard)");
   app.add_option("--max-rudder-deg", o.max_rudder_deg, "the gear's travel [deg]: ROR beyond it is refused")
+      ->check(nomoto::cli::number_in(0, 90, true))
       ->capture_default_str();
   app.add_option("--start-utc", start_utc, "UTC of ship time 0 (ISO 8601 or epoch seconds; default 2027-01-01T00:00:00Z)");
   if (const int rc = nomoto::cli::parse_or_exit(app, argc, argv); rc >= 0) return rc;

@@ -18,8 +18,10 @@ int main(int argc, char** argv) {
   nomoto::PilotNodeOptions o;
   node.add(&app);
   law.add(&app, true);
-  app.add_option("--setpoint", o.setpoint_deg, "course to steer [deg] (default: the first heading heard)");
+  app.add_option("--setpoint", o.setpoint_deg, "course to steer [deg] (default: the first heading heard)")
+      ->check(nomoto::cli::number_in(-1e5, 1e5));
   app.add_option("--max-rudder-deg", o.max_rudder_deg, "the gear's saturation [deg]: commands are clamped to it")
+      ->check(nomoto::cli::number_in(0, 90, true))
       ->capture_default_str();
   app.add_flag("--hold-on-stale", o.hold_on_stale, "stale SHIP_STATE: hold the last command (default: midships)");
   if (const int rc = nomoto::cli::parse_or_exit(app, argc, argv); rc >= 0) return rc;

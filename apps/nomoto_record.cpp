@@ -15,7 +15,7 @@ int main(int argc, char** argv) {
   nomoto::RecorderNodeOptions o;
   node.add(&app);
   app.add_option("file", o.path, "LCM log file to write")->check(nomoto::cli::output_file())->required();
-  app.add_option("--flush", o.flush_s, "flush to disk this often [s]")->capture_default_str();
+  app.add_option("--flush", o.flush_s, "flush to disk this often [s]")->check(nomoto::cli::number_in(0, 3600, true))->capture_default_str();
   if (const int rc = nomoto::cli::parse_or_exit(app, argc, argv); rc >= 0) return rc;
   try {
     o.common = node.get();

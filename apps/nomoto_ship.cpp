@@ -24,9 +24,13 @@ int main(int argc, char** argv) {
   app.add_option("--duration", o.duration_s, "ship time to run [s]")->capture_default_str();
   app.add_option("--heading0", o.heading0_deg, "initial course [deg]")->capture_default_str();
   app.add_option("--max-rate", o.max_rate_hz, "lockstep pacing [steps/s] (0: as fast as the messages go)")
+      ->check(nomoto::cli::number_in(0, 1e7))
       ->capture_default_str();
-  app.add_option("--startup-wait", o.startup_wait_s, "lockstep: wait for gear and autopilot [s]")->capture_default_str();
+  app.add_option("--startup-wait", o.startup_wait_s, "lockstep: wait for gear and autopilot [s]")
+      ->check(nomoto::cli::number_in(0, 86400))
+      ->capture_default_str();
   app.add_option("--max-wait", o.max_wait_s, "lockstep: give up when a tick stays unanswered this long [s] (exit 5)")
+      ->check(nomoto::cli::number_in(0, 86400, true))
       ->capture_default_str();
   app.add_flag("--wait-recorder", o.wait_recorder, "lockstep: also wait for nomoto-record's RECORDER_ACK of each tick");
   app.add_flag("--wait-nmea", o.wait_nmea, "lockstep: also wait for nomoto-nmea's NMEA_ACK of each tick (its sentences written)");

@@ -37,6 +37,9 @@ nomoto_test(tune_test unit)
 nomoto_test(nmea_test unit)
 # Seeded mutation fuzzing of the readers (scripts/fuzz: 10^6 inputs each under sanitizers).
 nomoto_test(fuzz_test unit nomoto_lcm)
+# Issue 38: readers that never crash, flawed data flagged, one numeric option parser (CLI and processes).
+nomoto_test(readers_test unit nomoto_lcm)
+add_dependencies(readers_test nomoto_cli nomoto-ship nomoto-gear nomoto-pilot nomoto-record nomoto-nmea)
 # First contact, second pass (issue 39): processes, output paths, words, warnings, Ctrl-C.
 nomoto_test(cli_outputs_test unit nomoto_cli_common)
 nomoto_test(cli_words_test unit)

@@ -11,6 +11,10 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
+#include <stdexcept>
 #include <cctype>
 #include <cmath>
 #include <fstream>
@@ -32,7 +36,17 @@ namespace {
 
 const std::string kBin = NOMOTO_BIN_DIR;
 
-std::string scratch(const std::string& name) { return ::testing::TempDir() + "nmea_it_" + std::to_string(getpid()) + "_" + name; }
+/// A file in this test process's own fresh folder (mkdtemp): a run never
+/// reads what an earlier run left (the pty's path of a run before once made
+/// the next two fail in 0.02 s: pids repeat across runs).
+std::string scratch(const std::string& name) {
+  static const std::string dir = [] {
+    std::string t = ::testing::TempDir() + "nmea_it_XXXXXX";
+    if (!mkdtemp(t.data())) throw std::runtime_error("mkdtemp " + t + ": " + std::strerror(errno));
+    return t + "/";
+  }();
+  return dir + name;
+}
 
 /// Sentences arriving on a socket or a terminal, read by a thread.
 struct Collector {

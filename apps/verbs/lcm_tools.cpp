@@ -56,10 +56,12 @@ class SetpointVerb final : public Verb {
       std::fprintf(stderr, "nomoto setpoint: no autopilot heard on %s within %g s; sending anyway\n",
                    node_.common.channels.autopilot_status.c_str(), wait_s_);
     int rc = 0;
+    long sent = 0, ignored = 0;
     auto send = [&](double c) {
       if (!std::isfinite(c) || std::abs(c) > 1e5)
         throw std::invalid_argument("course " + std::to_string(c) + " deg: must be a finite number within +-1e5 deg");
       s.send(c);
+      ++sent;
       if (confirm_s_ <= 0) {
         std::printf("HEADING_SETPOINT %.3f deg sent (not confirmed: --confirm 0)\n", c);
       } else if (s.confirmed(c, confirm_s_)) {
@@ -118,10 +120,17 @@ class SetpointVerb final : public Verb {
       if (!decimal || end != word.c_str() + word.size() || !std::isfinite(c) || std::abs(c) > 1e5) {
         std::fprintf(stderr, "nomoto setpoint: '%s' is not a course in degrees (a decimal number within +-1e5); "
                      "ignored, nothing sent\n", line.c_str());
+        ++ignored;
         continue;
       }
       send(c);
       held = c;
+    }
+    if (sent == 0 && !stop_requested()) {  // an operator's order that went nowhere is never a success
+      std::fprintf(stderr, "nomoto setpoint: no course sent (%s): exit 2\n",
+                   ignored ? (std::to_string(ignored) + " line" + (ignored == 1 ? "" : "s") + " not a course").c_str()
+                           : "no course given, and none on stdin");
+      return 2;
     }
     return rc;
   }

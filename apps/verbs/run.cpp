@@ -64,7 +64,8 @@ class RunVerb final : public Verb {
                      "hysteresis: sampled (at the ticks, as the LCM processes) | continuous (exact root-finding)")
         ->check(CLI::IsMember({"sampled", "continuous"}))
         ->capture_default_str();
-    run_->add_option("--setpoint", setpoint_, "course to steer [deg] (default: the initial heading)");
+    run_->add_option("--setpoint", setpoint_, "course to steer [deg] (default: the initial heading)")
+        ->check(number_in(-1e5, 1e5));
     run_->add_option("--amplitude", amplitude_, "programme: peak rudder delta0 [deg]")->capture_default_str();
     run_->add_option("--period", period_, "sine: period [s]")->capture_default_str();
     run_->add_option("--t1", t1_,
@@ -99,6 +100,7 @@ class RunVerb final : public Verb {
                      "with --processes --clock lockstep: pace to this many steps/s (0: as fast as the messages go)")
         ->capture_default_str();
     run_->add_option("--timeout", timeout_, "with --processes: input timeout of each process [s]")
+        ->check(number_in(0, 3600, true))
         ->capture_default_str();
     run_->add_option("--nmea", nmea_, "with --processes: start nomoto-nmea with these flags too, e.g. "
                                       "'--udp 127.0.0.1:10110' (README, \"Marine equipment\")");
@@ -155,7 +157,10 @@ class RunVerb final : public Verb {
     r.ship_argv = ship_.argv();
     for (const auto& p : plugins_.paths)  // the ship integrates the model: it loads the effects' plugins
       r.ship_argv.insert(r.ship_argv.end(), {"--plugin", std::filesystem::absolute(p).string()});
-    if (!record_.empty() && r.recorder == "nomoto-record") r.ship_argv.push_back("--wait-recorder");
+    // the ship waits for the recorder's ack of each tick, for --csv's temporary
+    // recording too (without it, under load LCM's queue dropped states: a CSV
+    // of 1,156 of 1,201 rows)
+    if (!r.record.empty() && r.recorder == "nomoto-record") r.ship_argv.push_back("--wait-recorder");
     r.ship_argv.insert(r.ship_argv.end(), common.begin(), common.end());
     // the integrator the in-process loop would choose for this law (parity)
     r.ship_argv.insert(r.ship_argv.end(),

@@ -178,6 +178,29 @@ std::vector<std::vector<double>*> column_targets(const std::vector<std::string>&
   return target;
 }
 
+std::string format_limit(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
+
+/// The largest magnitude a cell of a column can have on a ship, with the
+/// unit's name: generous (a heading of many thousand degrees is a long
+/// turning run, valid), yet a cell beyond it is no measurement (1e308 once
+/// crashed diagnose's residual finder, and fit wrote "RMS nan").
+struct Limit {
+  double max;
+  const char* why;
+};
+Limit physical_limit(const std::string& column) {
+  if (column == "t_s") return {1e10, "s (over 300 years)"};
+  if (column == "heading_deg") return {1e7, "deg (over 27,000 turns)"};
+  if (column == "rudder_deg" || column == "rudder_cmd_deg") return {180, "deg (a rudder turns less than half a turn)"};
+  if (column == "yaw_rate_degps") return {360, "deg/s (a turn a second)"};
+  if (column == "speed_mps") return {300, "m/s (no ship is that fast)"};
+  return {1e4, "deg (an equivalent rudder angle)"};  // the disturbance columns
+}
+
 }  // namespace
 
 TimeSeries parse_csv(const std::string& text, const std::string& source) {
@@ -253,6 +276,10 @@ TimeSeries parse_csv(const std::string& text, const std::string& source) {
           throw std::runtime_error(source + " line " + std::to_string(lineno) + ", column " + names[c] +
                                    ": '" + excerpt(cell, 40) + "' is not a finite number");
         }
+        if (const Limit lim = physical_limit(names[c]); std::abs(v) > lim.max)
+          throw std::runtime_error(source + " line " + std::to_string(lineno) + ", column " + names[c] + ": '" +
+                                   excerpt(cell, 40) + "' is outside the physics: |value| <= " +
+                                   format_limit(lim.max) + " " + lim.why);
         row[c] = v;
       }
       ++c;

@@ -29,7 +29,6 @@ struct Event {
   NmeaSentence s;
 };
 
-
 /// A log's reading so far: the report, and its first problems with line numbers.
 struct Reading {
   std::string path;
@@ -45,6 +44,7 @@ std::vector<Event> read_events(const std::string& log_text, Reading& R) {
   NmeaLogReport& rep = R.rep;
   std::vector<Event> events;
   std::string line;
+  long double last_prefix = -std::numeric_limits<long double>::infinity();
   while (std::getline(in, line)) {
     ++rep.lines;
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
@@ -63,6 +63,15 @@ std::vector<Event> read_events(const std::string& log_text, Reading& R) {
       (why.rfind("bad checksum", 0) == 0 ? rep.bad_checksum : rep.unparseable) += 1;
       R.error(rep.lines, why);
       continue;
+    }
+    // the logger's clock going back: its rows would be dropped or misplaced
+    // (41 rows once went without a word); refused, naming the line
+    if (std::isfinite(static_cast<double>(e.prefix_t))) {
+      if (e.prefix_t < last_prefix)
+        throw std::runtime_error(R.path + " line " + std::to_string(rep.lines) + ": the logger's time goes back " +
+                                 std::to_string(static_cast<double>(last_prefix - e.prefix_t)) +
+                                 " s: a log whose clock runs back is not read (split it where the clock was reset)");
+      last_prefix = e.prefix_t;
     }
     ++rep.sentences;
     if (line[p] == '!') {
@@ -117,7 +126,12 @@ Scan scan(const std::vector<Event>& events, Reading& R) {
   // second of each would make two fixes of one instant)
   const bool has_zda = S.zda_clock = has("ZDA");
   auto add_fix = [&](size_t event, long double utc, long line) {
-    if (!S.fixes.empty() && utc <= S.fixes.back().second) {  // (the clock stood still or went back)
+    if (!S.fixes.empty() && utc < S.fixes.back().second)  // the clock went back: refused, naming the line
+      throw std::runtime_error(R.path + " line " + std::to_string(line) + ": the time of the " +
+                               (has_zda ? "ZDA" : "RMC") + " sentences goes back " +
+                               std::to_string(static_cast<double>(S.fixes.back().second - utc)) +
+                               " s: a log whose clock runs back is not read (split it where the clock was reset)");
+    if (!S.fixes.empty() && utc <= S.fixes.back().second) {  // (the clock stood still)
       ++rep.invalid;
       R.error(line, "time " + std::to_string(static_cast<double>(utc - S.fixes.back().second)) + " s after the last one: not used");
       return;
@@ -140,6 +154,13 @@ Scan scan(const std::vector<Event>& events, Reading& R) {
     const std::string& type = e.s.type;
     double v = 0;
     if (type == rep.heading_from) {
+      // one heading source: the first talker's; another's (a second gyro)
+      // is never merged into its rows, only counted and said
+      if (rep.heading_talker.empty()) rep.heading_talker = e.s.talker;
+      if (e.s.talker != rep.heading_talker) {
+        if (rep.other_heading++ == 0) rep.other_heading_talker = e.s.talker, rep.other_heading_line = e.line;
+        continue;
+      }
       double h = 0;
       if (!value(0, &h) || h < 0 || h > 360) {
         bad("heading field '" + field(0) + "' is not in [0, 360]");
@@ -226,6 +247,16 @@ std::vector<long double> row_times(const Scan& S, const std::vector<Event>& even
   return t;
 }
 
+/// A heading that follows the last by more than any ship turns (>= 45 deg at > 30 deg/s: a second gyro
+/// interleaved, a 180 deg flip) is refused, naming the line; a ship's turn (a few deg/s) passes.
+void check_turn(double from_deg, double to_deg, double dt_s, long line, const Reading& R) {
+  const double d = std::remainder(to_deg - from_deg, 360.0);
+  if (std::abs(d) >= 45 && std::abs(d) > 30 * dt_s)
+    throw std::runtime_error(R.path + " line " + std::to_string(line) + ": the heading jumps " + fixed(d, 1) + " deg in " +
+                             fixed(dt_s, 3) + " s (from " + fixed(from_deg, 1) + " to " + fixed(to_deg, 1) +
+                             " deg): faster than any ship turns; a second heading source or a sensor's fault, not read");
+}
+
 /// The recording: each row with the sensors interpolated to its time.
 TimeSeries assemble(const Scan& S, const std::vector<Event>& events, const std::vector<long double>& t, bool prefixed,
                     Reading& R) {
@@ -284,11 +315,14 @@ TimeSeries assemble(const Scan& S, const std::vector<Event>& events, const std::
   double last_t = -std::numeric_limits<double>::infinity(), start = 0;
   for (size_t i = 0; i < rows.size(); ++i) {
     const double ti = static_cast<double>(t[i] - base);
+    if (ti == last_t && !heading.empty())  // (two headings of one time that disagree: in no time)
+      check_turn(heading.back(), rows[i].heading, 0, events[rows[i].event].line, R);
     if (!std::isfinite(ti) || ti <= last_t) continue;  // (before the first fix, or not after the last row)
     if (!covered(tr_rate, ti) || !covered(tr_rudder, ti) || !covered(tr_speed, ti)) {
       ++rep.uncovered;
       continue;
     }
+    if (!heading.empty()) check_turn(heading.back(), rows[i].heading, ti - last_t, events[rows[i].event].line, R);
     last_t = ti;
     if (ts.t_s.empty()) start = ti, rep.start_utc_s = static_cast<double>(t[i]);
     ts.t_s.push_back(ti - start);
@@ -316,6 +350,10 @@ std::string NmeaLogReport::summary() const {
       << " invalid (status V or an empty field)";
   if (uncovered) o << "; " << uncovered << " heading rows before or after the other sensors' samples left out";
   if (other) o << "; " << other << " other sentences";
+  if (other_heading)
+    o << "; " << other_heading << " " << heading_from << " sentences of a second heading source (talker "
+      << other_heading_talker << ", line " << other_heading_line << " the first) not used: the heading is talker "
+      << heading_talker << "'s";
   if (!gaps.empty()) {
     o << "; " << gaps.size() << " gap" << (gaps.size() > 1 ? "s" : "") << " in the heading:";
     for (size_t i = 0; i < gaps.size() && i < 3; ++i) o << " " << fixed(gaps[i].t0_s, 1) << "-" << fixed(gaps[i].t1_s, 1) << " s";
@@ -389,7 +427,6 @@ TimeSeries parse_nmea_log(const std::string& log_text, const std::string& path, 
   if (report) *report = rep;
   return ts;
 }
-
 
 void write_nmea_log(const TimeSeries& ts, const std::string& path, const NmeaLogOptions& o) {
   std::ofstream out(path, std::ios::binary);

@@ -13,7 +13,6 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
-#include <lcm/lcm-cpp.hpp>
 #include <algorithm>
 #include <climits>
 #include <map>
@@ -31,19 +30,20 @@
 #include "nomoto/rudder_state_t.hpp"
 #include "nomoto/ship_state_t.hpp"
 #include "continuity.hpp"
+#include "log_events.hpp"
 #include "node_util.hpp"
 
 namespace nomoto {
 namespace {
 
 template <class M>
-bool decode(const lcm::LogEvent* ev, M* m) {
-  return decode_message(m, ev->data, ev->datalen);
+bool decode(const LogEventData* ev, M* m) {
+  return decode_message(m, ev->data.data(), ev->datalen);
 }
 
 /// A RUDDER_CMD of this version, or of a recording made before commands
 /// named the ship they answer (rudder_cmd_v1_t: answers_source 0).
-bool decode_command(const lcm::LogEvent* ev, rudder_cmd_t* m) {
+bool decode_command(const LogEventData* ev, rudder_cmd_t* m) {
   if (decode(ev, m)) return true;
   rudder_cmd_v1_t v1;
   if (!decode(ev, &v1)) return false;
@@ -53,11 +53,11 @@ bool decode_command(const lcm::LogEvent* ev, rudder_cmd_t* m) {
   return true;
 }
 
-lcm::LogFile open_log(const std::string& path) {
+/// Throws unless `path` opens and begins as an LCM log.
+void check_log(const std::string& path) {
   std::ifstream probe(path);
   if (!probe) throw std::runtime_error("cannot open " + path + ": " + std::strerror(errno));
   if (!is_lcm_log(path)) throw std::runtime_error("cannot read LCM log " + path + ": not an LCM log file");
-  return lcm::LogFile(path, "r");
 }
 }  // namespace
 
@@ -138,7 +138,7 @@ struct LogStreams {
 
 /// Every event of the log: the valid messages into streams, the rest
 /// counted in rep (invalid, events missing, where the reading ended).
-LogStreams read_streams(lcm::LogFile& log, const std::string& path, const Channels& ch, LogReadReport& rep) {
+LogStreams read_streams(LogEventReader& log, const Channels& ch, LogReadReport& rep) {
   LogStreams S;
   auto& states = S.states;
   auto& cmds = S.cmds;
@@ -148,27 +148,24 @@ LogStreams read_streams(lcm::LogFile& log, const std::string& path, const Channe
   auto valid_state = [](const ship_state_t& m) {
     return std::isfinite(m.t_sim) && std::isfinite(m.heading) && std::isfinite(m.yaw_rate) &&
            std::isfinite(m.speed) && std::isfinite(m.rudder) && m.t_sim >= 0 && m.speed >= 0 &&
-           std::abs(m.yaw_rate) <= 2.0 && std::abs(m.rudder) <= M_PI / 2 && m.seq >= 0;
+           std::abs(m.yaw_rate) <= 2.0 && std::abs(m.rudder) <= M_PI / 2 && m.seq >= 0 &&
+           std::abs(m.heading) <= 1.7e5 && m.speed <= 300 && m.t_sim <= 1e10;  // (the CSV reader's physics)
   };
-  int64_t last_event = -1, place = 0;
+  int64_t last_event = -1, place = 0, last_tick = -1;
   LogClock log_clock;
   lcm_node::ShipStateContinuity continuity;
-  while (const lcm::LogEvent* ev = log.readNextEvent()) {
+  while (const LogEventData* ev = log.next()) {
     const int64_t at = log_clock(ev->timestamp);
     ++place;
     // lcm-logger and nomoto-record number the events 0, 1, 2, ...: a jump is
-    // events the reader skipped (it re-synchronises past damaged bytes)
+    // events the reader skipped (damaged bytes); a number not after the last
+    // one's, a block of the file again or out of its place
     const bool jump = last_event >= 0 && ev->eventnum > last_event + 1;
+    const bool back = last_event >= 0 && ev->eventnum <= last_event;
     if (jump) rep.events_missing += ev->eventnum - last_event - 1;
-    // this event's end: its header (sync, number, time, two lengths: 28
-    // bytes), channel and data past the last; asked of the file (a seek
-    // per call) only at the first event and where bytes were skipped
-    if (last_event < 0 || jump) {
-      FILE* fp = log.getFilePtr();
-      rep.read_to_byte = fp ? static_cast<long long>(std::ftell(fp)) : 0;
-    } else {
-      rep.read_to_byte += 28 + static_cast<long long>(ev->channel.size()) + ev->datalen;
-    }
+    if (back) ++rep.events_back;
+    if ((jump || back || log.bytes_skipped() > 0) && rep.damage_after_tick == LogReadReport::kNoDamage)
+      rep.damage_after_tick = last_tick;
     last_event = std::max(last_event, ev->eventnum);
     if (ev->channel == ch.ship_state) {
       ship_state_t m{};
@@ -180,6 +177,7 @@ LogStreams read_streams(lcm::LogFile& log, const std::string& path, const Channe
         continue;
       }
       states[m.source].add(m, at, place);
+      last_tick = m.seq;
     } else if (ev->channel == ch.rudder_cmd) {
       rudder_cmd_t m{};
       if (!decode_command(ev, &m) || !std::isfinite(m.angle) || !std::isfinite(m.t_sim)) {
@@ -199,11 +197,12 @@ LogStreams read_streams(lcm::LogFile& log, const std::string& path, const Channe
       ++sea_messages[m.source];
     }
   }
-  {  // where the last whole event ended against the file's size (a cut event is lost)
-    std::error_code ec;
-    const auto size = std::filesystem::file_size(path, ec);
-    rep.file_bytes = ec ? rep.read_to_byte : static_cast<long long>(size);
-  }
+  // where the last whole event ended against the file's size (a cut event is lost)
+  rep.read_to_byte = log.read_to_byte();
+  rep.file_bytes = log.file_bytes();
+  rep.bytes_skipped = log.bytes_skipped();
+  if (rep.read_to_byte < rep.file_bytes && rep.damage_after_tick == LogReadReport::kNoDamage)
+    rep.damage_after_tick = last_tick;
   return S;
 }
 
@@ -331,10 +330,10 @@ LogRun make_run(const std::string& path, const LogStreams& S, const std::vector<
 }  // namespace
 
 std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& ch, LogReadReport* report) {
-  lcm::LogFile log = open_log(path);
-  if (!log.good()) throw std::runtime_error("cannot open LCM log " + path);
+  check_log(path);
+  LogEventReader log(path);
   LogReadReport rep;
-  const LogStreams S = read_streams(log, path, ch, rep);
+  const LogStreams S = read_streams(log, ch, rep);
   if (S.states.empty())
     throw std::runtime_error("LCM log " + path + " holds no valid " + ch.ship_state + " messages");
   const std::vector<int64_t> ships = loop_ships(S);
@@ -371,7 +370,15 @@ TimeSeries read_lcm_log(const std::string& path, const Channels& ch, LogReadRepo
 
 TimeSeries read_series(const std::string& path) {
   // a file that cannot be opened is no LCM log: read_csv names it and the reason
-  if (is_lcm_log(path)) return read_lcm_log(path);
+  if (is_lcm_log(path)) {
+    // what convert flags (exit 6) is never analysed without a word
+    LogReadReport rep;
+    TimeSeries ts = read_lcm_log(path, {}, &rep);
+    if (rep.incomplete())
+      throw FlawedLog(path + " is not a whole recording: " + rep.summary() +
+                      " (`nomoto convert` writes what it holds to a CSV, to be analysed knowingly)");
+    return ts;
+  }
   if (is_nmea_log(path)) {
     NmeaLogReport rep;
     TimeSeries ts = read_nmea_log(path, &rep);
@@ -383,7 +390,8 @@ TimeSeries read_series(const std::string& path) {
 }
 
 std::vector<StreamGaps> log_gaps(const std::string& path, const Channels& ch) {
-  lcm::LogFile log = open_log(path);
+  check_log(path);
+  LogEventReader log(path);
   std::map<std::pair<std::string, int64_t>, StreamGaps> streams;
   std::map<std::pair<std::string, int64_t>, int64_t> last;
   std::map<std::string, long> bad;
@@ -404,7 +412,7 @@ std::vector<StreamGaps> log_gaps(const std::string& path, const Channels& ch) {
     g.last_seq = last[key];
     ++g.messages;
   };
-  while (const lcm::LogEvent* ev = log.readNextEvent()) {
+  while (const LogEventData* ev = log.next()) {
     // decodes the event as message type M and notes its stream; false if it is not an M
     auto track = [&](auto as_type) {
       decltype(as_type) m;

@@ -22,10 +22,18 @@ std::string LogReadReport::summary() const {
   if (events_missing)
     lost += "; " + std::to_string(events_missing) +
             " log events missing (their event numbers jump: damaged bytes the reader skipped)";
+  if (events_back)
+    lost += "; " + std::to_string(events_back) +
+            " log events out of their place (their event numbers go back: a block of the file repeated or moved)";
+  if (bytes_skipped)
+    lost += "; " + std::to_string(bytes_skipped) + " damaged bytes skipped (no whole event in them)";
   if (read_to_byte < file_bytes)
     lost += "; the reader stopped at byte " + std::to_string(read_to_byte) + " of " + std::to_string(file_bytes) +
             " (a cut or damaged file: the rest is not read)";
   if (end_missing) lost += "; the last run has no END tick (the recording stops before the ship's end)";
+  if (damage_after_tick != kNoDamage)
+    lost += damage_after_tick >= 0 ? "; the first damage follows tick " + std::to_string(damage_after_tick)
+                                   : std::string("; the damage comes before the first tick");
   o += lost;
   if (foreign + invalid + repeats + out_of_order + disturbance_missing + commands_missing == 0)
     return o + (lost.empty() ? "; nothing dropped" : "; nothing else dropped");

@@ -167,6 +167,11 @@ class TakeoverRule {
   double last_heard_ = 0.0, pending_since_ = 0.0;
 };
 
+/// A rejection worth a line on stderr: the first 10 of a kind, then one in
+/// 1,000 (the count says how many): a flood once printed some 30,000 lines a
+/// process, burying what mattered.
+inline bool worth_a_line(int count) { return count <= 10 || count % 1000 == 0; }
+
 /// The one rule of who may feed a consumer on one channel (Authority): the
 /// named source, else the first heard; another source is refused (counted
 /// in Rejects::foreign, logged at most once per 100) until the authoritative
@@ -192,8 +197,10 @@ class SourceAuthority {
       case TakeoverRule::Says::kFollowed:
         return true;
       case TakeoverRule::Says::kTakesOver:
-        std::fprintf(stderr, "%s: source %lld silent for %.1f s%s: source %lld takes over (alarm)\n", channel.c_str(),
-                     (long long)before, silent, a_.clock ? " (of the ship's states)" : "", (long long)source);
+        if (worth_a_line(static_cast<int>(takeovers_ + 1)))  // (a flood of sources: one line each no more)
+          std::fprintf(stderr, "%s: source %lld silent for %.1f s%s: source %lld takes over (alarm); %ld so far\n",
+                       channel.c_str(), (long long)before, silent, a_.clock ? " (of the ship's states)" : "",
+                       (long long)source, takeovers_ + 1);
         ++takeovers_;
         last_takeover_ = mono_s();
         return true;
@@ -269,11 +276,6 @@ inline bool finite_all(std::initializer_list<double> v) {
     if (!std::isfinite(x)) return false;
   return true;
 }
-
-/// A rejection worth a line on stderr: the first 10 of a kind, then one in
-/// 1,000 (the count says how many): a flood once printed some 30,000 lines a
-/// process, burying what mattered.
-inline bool worth_a_line(int count) { return count <= 10 || count % 1000 == 0; }
 
 /// Memory per source is bounded: before a new source is remembered in a map
 /// already holding `max`, the source heard longest ago (its value's `heard`,
@@ -365,9 +367,9 @@ class Inbox {
                          channel_.c_str(), (long long)m.seq, (long long)ss.last, rejects_.order);
           return;
         }
-        ++resyncs_;
-        std::fprintf(stderr, "%s: source %lld restarted its sequence at %lld: following it\n", channel_.c_str(),
-                     (long long)m.source, (long long)m.seq);
+        if (worth_a_line(static_cast<int>(++resyncs_)))  // (a flood of them: lines rate-limited, the count said)
+          std::fprintf(stderr, "%s: source %lld restarted its sequence at %lld: following it; %ld so far\n",
+                       channel_.c_str(), (long long)m.source, (long long)m.seq, (long)resyncs_);
       }
     } else if (m.seq < 0 || m.seq > kMaxSeqJump * 1000) {
       if (worth_a_line(++rejects_.order))

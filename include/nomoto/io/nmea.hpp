@@ -75,6 +75,10 @@ struct NmeaLogReport {
   long uncovered = 0;  ///< heading rows outside the span of another sensor's samples (left out)
   std::vector<std::string> first_errors;  ///< "LOG line 12: bad checksum ..." (the first few)
   std::string heading_from, yaw_rate_from, rudder_from, speed_from, time_from;  ///< "" where none
+  /// The heading is the first heading talker's; another talker's heading
+  /// sentences (a second gyro) are counted here and said, never merged.
+  std::string heading_talker, other_heading_talker;
+  long other_heading = 0, other_heading_line = 0;
   double start_utc_s = 0;  ///< of the first row (when the log gives a date), else the first prefix time
   struct Gap {
     double t0_s, t1_s;
@@ -90,7 +94,12 @@ struct NmeaLogReport {
 /// outside the span of a sensor's samples are left out; t from the first row. Headings unwrapped as the
 /// CSV reader does. `rate_hz` > 0 resamples every column to that uniform
 /// rate (linear interpolation). Throws std::runtime_error naming the file
-/// when it cannot be read or holds no heading sentence with a time.
+/// when it cannot be read or holds no heading sentence with a time, and
+/// naming the line where the logger's time or the ZDA/RMC time goes back or
+/// the heading jumps faster than a ship turns (>= 45 deg at > 30 deg/s: a
+/// second gyro under the same talker, a 180 deg flip). A second heading
+/// talker's sentences are not merged: the first talker's are read, the
+/// others counted in the report (other_heading) and said in its summary.
 TimeSeries read_nmea_log(const std::string& path, NmeaLogReport* report = nullptr, double rate_hz = 0);
 /// The same on a log held in memory; `source` names it in errors.
 TimeSeries parse_nmea_log(const std::string& text, const std::string& source, NmeaLogReport* report = nullptr,

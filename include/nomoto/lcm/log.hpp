@@ -2,6 +2,7 @@
 /// Reading LCM logs of a run (written by the stock lcm-logger): conversion to
 /// the CSV time series (README, "Data format") and a completeness check (sequence gaps).
 
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -24,9 +25,16 @@ struct LogReadReport {
   /// What the file itself lost (it was cut, or bytes of it were damaged):
   long events_missing = 0;      ///< log events skipped (their event numbers jump: the reader re-synchronised past them)
   long long read_to_byte = 0, file_bytes = 0;  ///< where the reader stopped, and the file's size
+  long long bytes_skipped = 0;  ///< damaged bytes between whole events (no event could be read from them)
+  long events_back = 0;         ///< events whose number is not after the last one's (a block repeated or moved)
   bool end_missing = false;     ///< the last run has no END tick: it stops before the ship's end
-  /// The recording is not whole (any of the three above): convert says so and exits 6.
-  bool incomplete() const { return events_missing > 0 || read_to_byte < file_bytes || end_missing; }
+  static constexpr long long kNoDamage = -2;
+  /// The last valid SHIP_STATE tick read before the first damage (-1: none; kNoDamage: no damage).
+  long long damage_after_tick = kNoDamage;
+  /// The recording is not whole (any of the above): convert, fit and diagnose say so and exit 6.
+  bool incomplete() const {
+    return events_missing > 0 || read_to_byte < file_bytes || bytes_skipped > 0 || events_back > 0 || end_missing;
+  }
   std::string summary() const;
 };
 
@@ -61,8 +69,15 @@ std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& chann
 /// (the ship restarted) is an error that says so: convert it, one CSV per run.
 TimeSeries read_lcm_log(const std::string& path, const Channels& channels = {}, LogReadReport* report = nullptr);
 
+/// A recording that is not whole (LogReadReport::incomplete: cut, damaged
+/// bytes, events missing or repeated, no END): the verbs exit 6 on it.
+struct FlawedLog : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
 /// A CSV, an LCM log or an NMEA 0183 log (recognised by their content), for
-/// every analysis verb; an NMEA log's summary goes to stderr.
+/// every analysis verb; an NMEA log's summary goes to stderr. An LCM log
+/// that is not whole throws FlawedLog (what convert flags, with the tick).
 TimeSeries read_series(const std::string& path);
 bool is_lcm_log(const std::string& path);
 
