@@ -8,7 +8,11 @@
 // NOMOTO_FUZZ_COUNT sets the inputs per target (default 3000 in the test
 // suite; scripts/fuzz runs 10^6 each under AddressSanitizer and UBSan).
 // Inputs that once broke a reader are kept in tests/data/fuzz_corpus/TARGET/
-// (replayed first) or, where they are built in code, among the seeds.
+// (replayed first) or, where they are built in code, among the seeds. The
+// corpora are also the libFuzzer targets' (tests/fuzz/, scripts/fuzz
+// --libfuzzer TARGET SECONDS), whose checks (fuzz/fuzz_checks.hpp) every
+// accepted input here passes too: issue 38's LCM events of length
+// 0x7fffffff (a crash in liblcm's reader) and CSV cells of 1e308 among them.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -31,6 +35,7 @@
 #include "nomoto/ship_state_t.hpp"
 #include "nomoto/heading_setpoint_t.hpp"
 #include "nomoto/autopilot_status_t.hpp"
+#include "fuzz/fuzz_checks.hpp"
 #include "test_util.hpp"
 
 namespace fs = std::filesystem;
@@ -171,6 +176,7 @@ TEST(Fuzz, CsvReader) {
       ASSERT_TRUE(std::isfinite(ts.t_s[i]));
       if (i) ASSERT_GT(ts.t_s[i], ts.t_s[i - 1]);
     }
+    nomoto::fuzz_checks::check_series(ts);  // (the libFuzzer target's: every value within the physics)
   };
   expect_seeds_accepted({csv_seed()}, run);
   const FuzzCounts c = fuzz("csv", {csv_seed()}, run);
@@ -200,6 +206,7 @@ TEST(Fuzz, NmeaLogReader) {
       if (i) ASSERT_GT(ts.t_s[i], ts.t_s[i - 1]);
     }
     ASSERT_LE(static_cast<size_t>(rep.bad_checksum + rep.unparseable), static_cast<size_t>(rep.lines));
+    nomoto::fuzz_checks::check_series(ts);
   };
   expect_seeds_accepted({seed.str(), bare.str()}, run);
   const FuzzCounts c = fuzz("nmea", {seed.str(), bare.str()}, run);
@@ -293,6 +300,7 @@ TEST(Fuzz, LcmLogReader) {
     }
     for (const LogRun& run : read_lcm_runs(path)) {  // every run of the ship convert would write
       const TimeSeries& ts = run.series;
+      nomoto::fuzz_checks::check_series(ts);
       for (size_t i = 0; i < ts.size(); ++i) {
         ASSERT_TRUE(std::isfinite(ts.heading_deg[i]));
         if (i) ASSERT_GT(ts.t_s[i], ts.t_s[i - 1]);
@@ -300,4 +308,14 @@ TEST(Fuzz, LcmLogReader) {
     }
   });
   fs::remove_all(dir);
+}
+
+TEST(Fuzz, TheCorporaHoldTheInputsThatOnceBrokeAReader) {
+  // (replayed by the tests above; here only that they are there)
+  const fs::path corpus = fs::path(NOMOTO_TEST_DATA_DIR) / "fuzz_corpus";
+  for (const char* f : {"lcm_log/datalen_7fffffff_mid.lcmlog", "lcm_log/datalen_7fffffff_last.lcmlog",
+                        "lcm_log/channellen_7fffffff.lcmlog", "csv/heading_1e308.csv",
+                        "nmea/second_gyro_same_talker.nmea", "nmea/persistent_180_flip.nmea",
+                        "nmea/logger_clock_back.nmea", "nmea/second_gyro_other_talker.nmea"})
+    EXPECT_TRUE(fs::exists(corpus / f)) << f;
 }

@@ -64,9 +64,11 @@ std::string clean_bytes(const std::string& name) {
 std::string process(const std::string& name) {
   return (std::filesystem::path(nomoto::test::cli_path()).parent_path() / name).string();
 }
-/// Runs a shell command (stderr with stdout), bounded: a process that would
-/// run on (the bad value taken) is stopped after 20 s and exits 124.
-Out bounded(const std::string& cmd) { return capture("timeout 20 " + cmd + " 2>&1"); }
+/// Runs a command in the ships' folder (stderr with stdout), bounded: a
+/// process that would run on (the bad value taken) is stopped after 20 s and exits 124.
+Out bounded(const std::string& cmd) {
+  return capture("cd " + std::string(NOMOTO_SHIPS_DIR) + " && timeout 20 " + cmd + " 2>&1");
+}
 
 /// A simulated turn (a 10 deg step for 600 s) as a CSV, its headings 3,000
 /// deg on (a long turning run: thousands of degrees are valid), `bad` in
@@ -118,10 +120,11 @@ TEST(Readers, AnLcmEventOfLength0x7fffffffIsAFlawedLogNeverACrash) {
   EXPECT_EQ(c.code, 6) << c.text;
   EXPECT_TRUE(c.has("not a whole recording")) << c.text;
   EXPECT_TRUE(c.has("the first damage follows tick")) << c.text;
-  for (const std::string verb : {"fit", "diagnose --out " + scratch("len7fff.d")}) {
+  for (const std::string& verb : std::vector<std::string>{"fit", "diagnose --out " + scratch("len7fff.d")}) {
     const Out o = cli(verb + " " + log);
     EXPECT_EQ(o.code, 6) << verb << ": " << o.text;
     EXPECT_TRUE(o.has(log + " is not a whole recording")) << verb << ": " << o.text;
+    std::printf("%s", o.text.c_str());
   }
 }
 
@@ -130,10 +133,11 @@ TEST(Readers, ACsvCellOutsideThePhysicsIsRefusedWithItsLine) {
   // exited 0: refused with a message naming the file and line, exit code 2
   const std::string csv = scratch("huge.csv");
   spit(csv, turning_csv(300, "1e308"));  // row 300 is line 302
-  for (const std::string verb : {"fit", "diagnose --out " + scratch("huge.d")}) {
+  for (const std::string& verb : std::vector<std::string>{"fit", "diagnose --out " + scratch("huge.d")}) {
     const Out o = cli(verb + " " + csv);
     EXPECT_EQ(o.code, 2) << verb << ": " << o.text;
     EXPECT_TRUE(o.has(csv + " line 302, column heading_deg: '1e308' is outside the physics")) << verb << ": " << o.text;
+    std::printf("%s", o.text.c_str());
   }
   // a long turn's heading of thousands of degrees is valid data
   const std::string good = scratch("turn.csv");
@@ -165,11 +169,12 @@ TEST(Readers, FitAndDiagnoseFlagACutADuplicatedBlockAndAFlippedSyncAsConvertDoes
     spit(log, c.bytes);
     const Out conv = cli("convert " + log + " --csv " + scratch(c.name + ".csv"));
     EXPECT_EQ(conv.code, 6) << c.name << ": " << conv.text;
-    for (const std::string verb : {"fit", "diagnose --out " + scratch(c.name + ".d")}) {
+    for (const std::string& verb : std::vector<std::string>{"fit", "diagnose --out " + scratch(c.name + ".d")}) {
       const Out o = cli(verb + " " + log);
       EXPECT_EQ(o.code, 6) << c.name << ", " << verb << ": " << o.text;
       EXPECT_TRUE(o.has("is not a whole recording")) << c.name << ", " << verb << ": " << o.text;
       EXPECT_TRUE(o.has("tick")) << c.name << ", " << verb << ": " << o.text;
+      std::printf("%s: %s", c.name.c_str(), o.text.c_str());
     }
   }
 }
@@ -267,6 +272,7 @@ TEST(Readers, AHeadingThatJumpsOrALoggerClockThatRunsBackIsRefusedWithItsLine) {
       const Out o = cli(verb);
       EXPECT_EQ(o.code, 2) << c.name << ": " << verb << ": " << o.text;
       EXPECT_TRUE(o.has(log + " " + c.says)) << c.name << ": " << verb << ": " << o.text;
+      std::printf("%s: %s", c.name.c_str(), o.text.c_str());
     }
   }
 }
@@ -305,7 +311,7 @@ TEST(Options, EveryNumberIsFiniteInRangeAndNotEmptyOrExit2NamingTheOption) {
       {nomoto::test::cli_path() + " fit x.csv --max-iterations ''", "--max-iterations"},
   };
   for (const auto& c : cases) {
-    const Out o = bounded("cd " + std::string(NOMOTO_SHIPS_DIR) + " && " + c.cmd);
+    const Out o = bounded(c.cmd);
     EXPECT_EQ(o.code, 2) << c.cmd << ": " << o.text;
     EXPECT_TRUE(o.has(c.option)) << c.cmd << ": " << o.text;
   }
@@ -315,8 +321,8 @@ TEST(Options, SetpointThatSentNothingExitsNonZeroWithAMessage) {
   // `nomoto setpoint` with only lines that are no course (or none) sent
   // nothing and exited 0: refused with a message and exit code 2
   for (const std::string input : {"", "north\\nabc\\n"}) {
-    const Out o = bounded("printf '" + input + "' | " + nomoto::test::cli_path() +
-                          " setpoint --lcm-url memq:// --confirm 0");
+    const Out o = capture("printf '" + input + "' | timeout 20 " + nomoto::test::cli_path() +
+                          " setpoint --lcm-url memq:// --confirm 0 2>&1");
     EXPECT_EQ(o.code, 2) << "input '" << input << "': " << o.text;
     EXPECT_TRUE(o.has("no course sent")) << o.text;
   }

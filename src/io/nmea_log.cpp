@@ -69,7 +69,7 @@ std::vector<Event> read_events(const std::string& log_text, Reading& R) {
     if (std::isfinite(static_cast<double>(e.prefix_t))) {
       if (e.prefix_t < last_prefix)
         throw std::runtime_error(R.path + " line " + std::to_string(rep.lines) + ": the logger's time goes back " +
-                                 std::to_string(static_cast<double>(last_prefix - e.prefix_t)) +
+                                 fixed(static_cast<double>(last_prefix - e.prefix_t), 3) +
                                  " s: a log whose clock runs back is not read (split it where the clock was reset)");
       last_prefix = e.prefix_t;
     }
@@ -129,7 +129,7 @@ Scan scan(const std::vector<Event>& events, Reading& R) {
     if (!S.fixes.empty() && utc < S.fixes.back().second)  // the clock went back: refused, naming the line
       throw std::runtime_error(R.path + " line " + std::to_string(line) + ": the time of the " +
                                (has_zda ? "ZDA" : "RMC") + " sentences goes back " +
-                               std::to_string(static_cast<double>(S.fixes.back().second - utc)) +
+                               fixed(static_cast<double>(S.fixes.back().second - utc), 3) +
                                " s: a log whose clock runs back is not read (split it where the clock was reset)");
     if (!S.fixes.empty() && utc <= S.fixes.back().second) {  // (the clock stood still)
       ++rep.invalid;

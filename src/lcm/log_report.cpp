@@ -37,7 +37,7 @@ std::string LogReadReport::summary() const {
   o += lost;
   if (foreign + invalid + repeats + out_of_order + disturbance_missing + commands_missing == 0)
     return o + (lost.empty() ? "; nothing dropped" : "; nothing else dropped");
-  o += "; dropped:";
+  if (foreign + invalid + repeats + out_of_order) o += "; dropped:";
   if (foreign) o += " " + std::to_string(foreign) + " from other sources";
   if (invalid) o += " " + std::to_string(invalid) + " invalid";
   if (repeats) o += " " + std::to_string(repeats) + " repeats";
