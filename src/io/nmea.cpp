@@ -148,6 +148,15 @@ bool to_number(const std::string& f, double* v) { return nomoto::to_number(f, v)
 bool time_of_day(const std::string& f, double* s) { return nomoto::time_of_day(f, s); }
 int64_t days_from_civil(int64_t y, unsigned m, unsigned d) { return nomoto::days_from_civil(y, m, d); }
 bool prefix_time(std::string p, long double* t) { return nomoto::prefix_time(std::move(p), t); }
+// A heading that follows the last by more than any ship turns (>= 45 deg at > 30 deg/s: a second gyro
+// interleaved, a 180 deg flip) is refused, naming the line; a ship's turn (a few deg/s) passes.
+void check_turn(double from_deg, double to_deg, double dt_s, long line, const std::string& path) {
+  const double d = std::remainder(to_deg - from_deg, 360.0);
+  if (std::abs(d) >= 45 && std::abs(d) > 30 * dt_s)
+    throw std::runtime_error(path + " line " + std::to_string(line) + ": the heading jumps " + fixed(d, 1) + " deg in " +
+                             fixed(dt_s, 3) + " s (from " + fixed(from_deg, 1) + " to " + fixed(to_deg, 1) +
+                             " deg): faster than any ship turns; a second heading source or a sensor's fault, not read");
+}
 }  // namespace nmea_detail
 
 bool parse_utc(const std::string& text, double* utc_s) {

@@ -17,5 +17,9 @@ int64_t days_from_civil(int64_t y, unsigned m, unsigned d);
 /// A logger's prefix (nmea.hpp, parse_utc) in a long double: the epoch's
 /// 1.8e9 s to 1e-10 s.
 bool prefix_time(std::string p, long double* t);
+/// Throws, naming `path` and `line`, when a heading follows the last one
+/// (dt_s before) by more than any ship turns: >= 45 deg at > 30 deg/s (a
+/// second gyro interleaved, a 180 deg flip); a ship's own turn passes.
+void check_turn(double from_deg, double to_deg, double dt_s, long line, const std::string& path);
 
 }  // namespace nomoto::nmea_detail

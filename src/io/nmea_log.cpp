@@ -102,6 +102,21 @@ struct Scan {
   bool zda_clock = false;                             // the fixes are ZDA's (else RMC's)
 };
 
+/// A ZDA's or RMC's time: a clock going back is refused, naming the line; one
+/// standing still is not used (said).
+void add_time_fix(Scan& S, size_t event, long double utc, long line, Reading& R) {
+  if (!S.fixes.empty() && utc < S.fixes.back().second)
+    throw std::runtime_error(R.path + " line " + std::to_string(line) + ": the time of the " + (S.zda_clock ? "ZDA" : "RMC") +
+                             " sentences goes back " + fixed(static_cast<double>(S.fixes.back().second - utc), 3) +
+                             " s: a log whose clock runs back is not read (split it where the clock was reset)");
+  if (!S.fixes.empty() && utc <= S.fixes.back().second) {
+    ++R.rep.invalid;
+    R.error(line, "time " + std::to_string(static_cast<double>(utc - S.fixes.back().second)) + " s after the last one: not used");
+    return;
+  }
+  S.fixes.push_back({event, utc});
+}
+
 /// The sources (by preference) and, over the events, the heading rows and
 /// each sensor's samples. Throws when the log has no heading sentence.
 Scan scan(const std::vector<Event>& events, Reading& R) {
@@ -125,19 +140,7 @@ Scan scan(const std::vector<Event>& events, Reading& R) {
   // the time sentences: ZDA where the log has it, else RMC (one clock: a
   // second of each would make two fixes of one instant)
   const bool has_zda = S.zda_clock = has("ZDA");
-  auto add_fix = [&](size_t event, long double utc, long line) {
-    if (!S.fixes.empty() && utc < S.fixes.back().second)  // the clock went back: refused, naming the line
-      throw std::runtime_error(R.path + " line " + std::to_string(line) + ": the time of the " +
-                               (has_zda ? "ZDA" : "RMC") + " sentences goes back " +
-                               fixed(static_cast<double>(S.fixes.back().second - utc), 3) +
-                               " s: a log whose clock runs back is not read (split it where the clock was reset)");
-    if (!S.fixes.empty() && utc <= S.fixes.back().second) {  // (the clock stood still)
-      ++rep.invalid;
-      R.error(line, "time " + std::to_string(static_cast<double>(utc - S.fixes.back().second)) + " s after the last one: not used");
-      return;
-    }
-    S.fixes.push_back({event, utc});
-  };
+  auto add_fix = [&](size_t event, long double utc, long line) { add_time_fix(S, event, utc, line, R); };
   auto& rows = S.rows;
   auto& rates = S.rates;
   auto& rudders = S.rudders;
@@ -247,16 +250,6 @@ std::vector<long double> row_times(const Scan& S, const std::vector<Event>& even
   return t;
 }
 
-/// A heading that follows the last by more than any ship turns (>= 45 deg at > 30 deg/s: a second gyro
-/// interleaved, a 180 deg flip) is refused, naming the line; a ship's turn (a few deg/s) passes.
-void check_turn(double from_deg, double to_deg, double dt_s, long line, const Reading& R) {
-  const double d = std::remainder(to_deg - from_deg, 360.0);
-  if (std::abs(d) >= 45 && std::abs(d) > 30 * dt_s)
-    throw std::runtime_error(R.path + " line " + std::to_string(line) + ": the heading jumps " + fixed(d, 1) + " deg in " +
-                             fixed(dt_s, 3) + " s (from " + fixed(from_deg, 1) + " to " + fixed(to_deg, 1) +
-                             " deg): faster than any ship turns; a second heading source or a sensor's fault, not read");
-}
-
 /// The recording: each row with the sensors interpolated to its time.
 TimeSeries assemble(const Scan& S, const std::vector<Event>& events, const std::vector<long double>& t, bool prefixed,
                     Reading& R) {
@@ -316,13 +309,13 @@ TimeSeries assemble(const Scan& S, const std::vector<Event>& events, const std::
   for (size_t i = 0; i < rows.size(); ++i) {
     const double ti = static_cast<double>(t[i] - base);
     if (ti == last_t && !heading.empty())  // (two headings of one time that disagree: in no time)
-      check_turn(heading.back(), rows[i].heading, 0, events[rows[i].event].line, R);
+      check_turn(heading.back(), rows[i].heading, 0, events[rows[i].event].line, R.path);
     if (!std::isfinite(ti) || ti <= last_t) continue;  // (before the first fix, or not after the last row)
     if (!covered(tr_rate, ti) || !covered(tr_rudder, ti) || !covered(tr_speed, ti)) {
       ++rep.uncovered;
       continue;
     }
-    if (!heading.empty()) check_turn(heading.back(), rows[i].heading, ti - last_t, events[rows[i].event].line, R);
+    if (!heading.empty()) check_turn(heading.back(), rows[i].heading, ti - last_t, events[rows[i].event].line, R.path);
     last_t = ti;
     if (ts.t_s.empty()) start = ti, rep.start_utc_s = static_cast<double>(t[i]);
     ts.t_s.push_back(ti - start);
