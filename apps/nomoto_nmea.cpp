@@ -58,9 +58,8 @@ int main(int argc, char** argv) {
     if (!rates.empty()) {
       o.rates.clear();
       pairs(rates, "--rates", [&](const std::string& k, const std::string& v) {
-        char* end = nullptr;
-        o.rates[k] = std::strtod(v.c_str(), &end);
-        if (v.empty() || *end != '\0') throw std::invalid_argument("--rates " + k + "=" + v + ": not a number");
+        if (const std::string e = nomoto::cli::number_error(v, false, &o.rates[k]); !e.empty())
+          throw std::invalid_argument("--rates " + k + ": " + e);
       });
     }
     pairs(talkers, "--talkers", [&](const std::string& k, const std::string& v) {
@@ -72,8 +71,10 @@ int main(int argc, char** argv) {
       else if (k == "gnss") o.talkers.gnss = v;
       else throw std::invalid_argument("--talkers " + k + ": one of heading, rudder, speed, gnss");
     });
-    if (std::sscanf(start.c_str(), "%lf,%lf", &o.start_lat_deg, &o.start_lon_deg) != 2)
-      throw std::invalid_argument("--start " + start + ": expected LAT,LON in degrees");
+    const auto comma = start.find(',');
+    if (comma == std::string::npos || !nomoto::cli::number_error(start.substr(0, comma), false, &o.start_lat_deg).empty() ||
+        !nomoto::cli::number_error(start.substr(comma + 1), false, &o.start_lon_deg).empty())
+      throw std::invalid_argument("--start " + start + ": expected LAT,LON in decimal degrees");
     if (!start_utc.empty() && !nomoto::parse_utc(start_utc, &o.start_utc_s))
       throw std::invalid_argument("--start-utc " + start_utc + ": expected ISO 8601 or epoch seconds");
     nomoto::cli::install_stop_handlers();  // (run_nmea_node checks the options before it opens anything)

@@ -5,33 +5,10 @@
 #include <cstdlib>
 #include <set>
 
+#include "nomoto/core/format.hpp"
+
 namespace nomoto::cli {
 namespace {
-
-/// A decimal number's characters: [+-] digits [. digits] [e [+-] digits]
-/// (an integer: [+-] digits). No hex (0x23), no nan, inf, no blanks inside.
-bool decimal_syntax(const std::string& s, bool integer) {
-  size_t i = 0, n = s.size();
-  auto digits = [&] {
-    const size_t from = i;
-    while (i < n && s[i] >= '0' && s[i] <= '9') ++i;
-    return i - from;
-  };
-  if (i < n && (s[i] == '+' || s[i] == '-')) ++i;
-  size_t d = digits();
-  if (integer) return d > 0 && i == n;
-  if (i < n && s[i] == '.') {
-    ++i;
-    d += digits();
-  }
-  if (d == 0) return false;
-  if (i < n && (s[i] == 'e' || s[i] == 'E')) {
-    ++i;
-    if (i < n && (s[i] == '+' || s[i] == '-')) ++i;
-    if (digits() == 0) return false;
-  }
-  return i == n;
-}
 
 std::string trimmed(const std::string& s) {
   const size_t a = s.find_first_not_of(" \t\r\n"), b = s.find_last_not_of(" \t\r\n");
@@ -49,13 +26,17 @@ std::string show(double v) {
 std::string number_error(const std::string& raw, bool integer, double* value) {
   const std::string s = trimmed(raw);
   if (s.empty()) return "an empty value: give a number";
-  if (!decimal_syntax(s, integer))
-    return "'" + raw + "' is not a " + (integer ? "whole decimal number" : "decimal number") +
-           " (no hex, nan, inf or units)";
-  const double v = std::strtod(s.c_str(), nullptr);
-  if (!std::isfinite(v)) return "'" + raw + "' is not a finite number";
-  if (value) *value = v;
-  return "";
+  double v = 0;
+  if (parse_decimal(s, &v, integer)) {
+    if (value) *value = v;
+    return "";
+  }
+  // (a decimal number too large for a double, 1e999, says so)
+  const bool huge = !integer && s.find_first_not_of("+-.0123456789eE") == std::string::npos &&
+                    std::isinf(std::strtod(s.c_str(), nullptr));
+  return huge ? "'" + raw + "' is not a finite number"
+              : "'" + raw + "' is not a " + (integer ? "whole decimal number" : "decimal number") +
+                    " (no hex, nan, inf or units)";
 }
 
 void guard_numbers(CLI::App& app) {

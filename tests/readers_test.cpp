@@ -309,6 +309,12 @@ TEST(Options, EveryNumberIsFiniteInRangeAndNotEmptyOrExit2NamingTheOption) {
       {nomoto::test::cli_path() + " run --ship nomoto_freighter.toml --law pid --duration ''", "--duration"},
       {nomoto::test::cli_path() + " run --ship nomoto_freighter.toml --law pid --seed 0x10 --duration 10", "--seed"},
       {nomoto::test::cli_path() + " fit x.csv --max-iterations ''", "--max-iterations"},
+      // numbers inside a value: the same parser (core's parse_decimal)
+      {nomoto::test::cli_path() + " run --ship nomoto_freighter.toml --law pid --param K=0x1p1 --duration 10", "K=0x1p1"},
+      {nomoto::test::cli_path() + " run --ship nomoto_freighter.toml --law pid --sea rms_deg=1e999 --duration 10",
+       "rms_deg"},
+      {process("nomoto-nmea") + mem + " --udp 127.0.0.1:9 --rates hdt=0x10", "--rates hdt"},
+      {process("nomoto-nmea") + mem + " --udp 127.0.0.1:9 --start 59.9x,10", "--start"},
   };
   for (const auto& c : cases) {
     const Out o = bounded(c.cmd);

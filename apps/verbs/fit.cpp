@@ -66,7 +66,10 @@ class FitVerb final : public Verb {
     for (const auto& s : start_) {
       const auto eq = s.find('=');
       if (eq == std::string::npos) throw CLI::ValidationError("--start", "wants NAME=VALUE, got '" + s + "'");
-      o.start.push_back({s.substr(0, eq), std::stod(s.substr(eq + 1))});
+      double v = 0;
+      if (const std::string e = number_error(s.substr(eq + 1), false, &v); !e.empty())
+        throw CLI::ValidationError("--start", s.substr(0, eq) + ": " + e);
+      o.start.push_back({s.substr(0, eq), v});
     }
     Progress bar("fit", progress_);
     // Ctrl-C: stops at the next iteration; a fit not finished is not written (said so, with its last iterate)

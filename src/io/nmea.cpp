@@ -14,6 +14,7 @@
 #include <stdexcept>
 
 #include "nmea_detail.hpp"
+#include "nomoto/core/format.hpp"
 
 namespace nomoto {
 namespace {
@@ -82,13 +83,8 @@ std::string latlon(double deg, bool lat) {
 }
 
 bool to_number(const std::string& f, double* v) {
-  if (f.empty()) return false;
-  char* end = nullptr;
-  errno = 0;
-  const double x = std::strtod(f.c_str(), &end);
-  if (end != f.c_str() + f.size() || errno != 0 || !std::isfinite(x)) return false;
-  *v = x;
-  return true;
+  // a field is a decimal number, nothing around it (no hex, no blanks: the one parser, core/format)
+  return !f.empty() && f.find_first_of(" \t") == std::string::npos && parse_decimal(f, v);
 }
 
 /// hhmmss(.ss) as seconds of the day; false if malformed.

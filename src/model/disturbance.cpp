@@ -1,3 +1,4 @@
+#include "nomoto/core/format.hpp"
 #include "nomoto/core/units.hpp"
 #include "nomoto/model/disturbance.hpp"
 
@@ -207,14 +208,8 @@ void apply_sea_spec(SeaState& s, const std::string& group, const std::string& sp
     if (eq == std::string::npos || !target)
       throw std::invalid_argument("--" + group + " '" + item + "': expected KEY=VALUE with KEY one of " + allowed(f));
     const std::string val = item.substr(eq + 1);
-    size_t used = 0;
     double v = NAN;
-    try {
-      v = std::stod(val, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used != val.size() || val.empty() || !std::isfinite(v))
+    if (!parse_decimal(val, &v))  // (the one parser: no hex, nan, inf)
       throw std::invalid_argument("--" + group + " " + name + " = '" + val + "': not a finite number");
     *target = v;
   }

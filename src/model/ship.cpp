@@ -53,9 +53,8 @@ void add_overrides(ShipDescription& raw, const std::vector<std::string>& overrid
       raw.model = val;
       continue;
     }
-    char* end = nullptr;
-    const double d = std::strtod(val.c_str(), &end);
-    if (val.empty() || end != val.c_str() + val.size() || !std::isfinite(d)) {
+    double d = NAN;
+    if (!parse_decimal(val, &d)) {  // (the one parser: no hex, nan, inf)
       throw ShipError("bad parameter override '" + o + "': '" + val + "' is not a finite number");
     }
     bool nd = false;
