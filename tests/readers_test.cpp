@@ -19,6 +19,7 @@
 
 #include "cli_util.hpp"
 #include "log_util.hpp"
+#include "nomoto/io/csv.hpp"
 #include "nomoto/io/nmea.hpp"
 
 using namespace nomoto;
@@ -53,12 +54,32 @@ std::vector<size_t> event_starts(const std::string& b) {
   }
   return at;
 }
-/// A clean recording of 1,201 ticks, its bytes.
+/// A clean recording of a simulated 10 deg step (120 s, 1,201 ticks: a
+/// ship state, then the command answering it), its bytes: a log that fit and
+/// diagnose take as it is.
 std::string clean_bytes(const std::string& name) {
-  const std::string path = nomoto::test::clean_log(name);
-  std::string b = slurp(path);
-  std::filesystem::remove(path);
-  return b;
+  const std::string csv = scratch(name + "_sim.csv");
+  const Out o = cli("run --ship " + std::string(NOMOTO_SHIPS_DIR) +
+                    "/nomoto_freighter.toml --programme step --amplitude 10 --duration 120 --csv " + csv);
+  EXPECT_EQ(o.code, 0) << o.text;
+  const TimeSeries ts = read_csv(csv);
+  const std::string path = scratch(name + "_clean.lcmlog");
+  {
+    lcm::LogFile log(path, "w");
+    int64_t n = 0;
+    const double rad = M_PI / 180;
+    for (size_t k = 0; k < ts.size(); ++k) {
+      ship_state_t st = nomoto::test::state(11, static_cast<int64_t>(k), ts.t_s[k]);
+      st.heading = ts.heading_deg[k] * rad, st.yaw_rate = ts.yaw_rate_degps[k] * rad;
+      st.rudder = ts.rudder_deg[k] * rad, st.speed = ts.has_speed() ? ts.speed_mps[k] : 8.0;
+      if (k + 1 == ts.size()) st.status = ship_state_t::END;
+      nomoto::test::write(log, "SHIP_STATE", st, &n, 1000000 + 100000 * static_cast<int64_t>(k));
+      rudder_cmd_t c = nomoto::test::command(22, static_cast<int64_t>(k), ts.rudder_cmd_deg[k]);
+      c.answers_source = 11, c.t_sim = ts.t_s[k];
+      nomoto::test::write(log, "RUDDER_CMD", c, &n, 1000000 + 100000 * static_cast<int64_t>(k) + 10);
+    }
+  }
+  return slurp(path);
 }
 /// A process of this build (beside the CLI under test).
 std::string process(const std::string& name) {
@@ -155,6 +176,13 @@ TEST(Readers, FitAndDiagnoseFlagACutADuplicatedBlockAndAFlippedSyncAsConvertDoes
   const std::string b = clean_bytes("flawed");
   const auto at = event_starts(b);
   ASSERT_EQ(at.size(), 2402u);
+  {  // the whole log is taken, by both
+    const std::string log = scratch("whole.lcmlog");
+    spit(log, b);
+    const Out f = cli("fit " + log);
+    EXPECT_EQ(f.code, 0) << f.text;
+    EXPECT_TRUE(f.has("nomoto1.K")) << f.text;
+  }
   struct Case {
     std::string name, bytes;
   };
