@@ -658,16 +658,16 @@ TEST(BadFlags, TheProcessesRefuseValuesNoRunCanHave) {
   // --dt inf used to hang nomoto-ship, --duration nan report
   // "-9223372036854775807 steps" with rc 0, -5 and 1e12 die in vector::reserve
   // and bad_alloc; nomoto-pilot took --setpoint 1e300. Each is refused, exit 2,
-  // before any LCM is opened.
+  // before any LCM is opened (a nan or inf by the one number parser, apps/numbers.hpp).
   const auto bin = std::filesystem::path(NOMOTO_CLI).parent_path();
   const std::string ship = (bin / "nomoto-ship").string() + " --ship " + nomoto::test::ship_path("nomoto_freighter.toml");
   for (const auto& [cmd, words] : std::vector<std::pair<std::string, std::string>>{
-           {ship + " --dt inf", "--dt inf"},
-           {ship + " --duration nan", "--duration nan"},
+           {ship + " --dt inf", "--dt: 'inf'"},
+           {ship + " --duration nan", "--duration: 'nan'"},
            {ship + " --duration -5", "--duration -5"},
            {ship + " --duration 1e12", "--duration 1000000000000"},
-           {(bin / "nomoto-pilot").string() + " --setpoint 1e300", "--setpoint 1"},
-           {(bin / "nomoto-gear").string() + " --timeout nan", "--timeout nan"}}) {
+           {(bin / "nomoto-pilot").string() + " --setpoint 1e300", "--setpoint: '1e300' is outside"},
+           {(bin / "nomoto-gear").string() + " --timeout nan", "--timeout: 'nan'"}}) {
     const Out o = capture("timeout 20 " + cmd + " 2>&1");
     EXPECT_EQ(o.code, 2) << cmd << "\n" << o.text;
     EXPECT_NE(o.text.find(words), std::string::npos) << cmd << "\n" << o.text;
