@@ -76,3 +76,78 @@ TEST(Inbox, AFloodOfBadMessagesIsLoggedAtARateNotLineByLine) {
   EXPECT_EQ(rejects.range, 30000);
   EXPECT_EQ(lines, 10 + 30);  // 1..10, then 1,000, 2,000, ..., 30,000
 }
+
+namespace {
+/// stderr's lines while `run` runs.
+template <class Run>
+int stderr_lines(Run run) {
+  char path[] = "/tmp/nomoto_inbox_stderr_XXXXXX";
+  const int fd = mkstemp(path);
+  if (fd < 0) return -1;
+  std::fflush(stderr);
+  const int saved = dup(2);
+  dup2(fd, 2);
+  run();
+  std::fflush(stderr);
+  dup2(saved, 2);
+  close(saved);
+  close(fd);
+  int lines = 0;
+  if (std::FILE* f = std::fopen(path, "r")) {
+    for (int c; (c = std::fgetc(f)) != EOF;) lines += c == '\n';
+    std::fclose(f);
+  }
+  std::remove(path);
+  return lines;
+}
+}  // namespace
+
+TEST(Inbox, ATakeOverFloodAndASequenceRestartFloodAreLoggedAtARate) {
+  // Issue 38, finding 9: one alarm line per setpoint source, 25,000 lines in
+  // a flood. 25,000 sources each taking over from a silent one (the clock
+  // 2 s on per message, past stale_s), then one source restarting its count
+  // 25,000 times: every one still counted, the lines rate-limited as the
+  // rejections are (the first 10, then one in 1,000).
+  lcm::LCM lcm("memq://");
+  ASSERT_TRUE(lcm.good());
+  Rejects rejects;
+  double now = 0;
+  Inbox<heading_setpoint_t> in(lcm, "HEADING_SETPOINT", [](const heading_setpoint_t&) { return Verdict::kOk; },
+                               rejects, false, Authority(true, 0, 1.0, [&] { return now; }));
+  heading_setpoint_t m{};
+  long taken = 0;
+  const int takeovers = stderr_lines([&] {
+    for (int64_t i = 0; i < 25000; ++i) {
+      m.source = 1000 + i;
+      for (int64_t k = 0; k < 2; ++k) {  // a candidate, then confirmed 1 s on: it takes over
+        now += k == 0 ? 2.0 : 1.0;
+        m.seq = k;
+        lcm.publish("HEADING_SETPOINT", &m);
+        while (lcm.handleTimeout(0) > 0) {
+        }
+        heading_setpoint_t got;
+        while (in.pop(&got)) ++taken;
+      }
+    }
+  });
+  EXPECT_EQ(taken, 1 + 25000);  // the first source's first, then each one's confirmation
+  EXPECT_EQ(rejects.foreign, 24999);
+  // take-overs and foreign messages: each 1..10, then 1,000, 2,000, ... (25,000 + 250 lines before)
+  EXPECT_LE(takeovers, 2 * (10 + 25)) << takeovers;
+  Rejects r2;
+  Inbox<heading_setpoint_t> one(lcm, "SP2", [](const heading_setpoint_t&) { return Verdict::kOk; }, r2);
+  const int restarts = stderr_lines([&] {
+    m.source = 7;
+    for (int64_t i = 0; i < 25000 * kResyncAfter; ++i) {
+      m.seq = 1000000 - i;  // going back: each kResyncAfter in a row is a restart of the count
+      lcm.publish("SP2", &m);
+      while (lcm.handleTimeout(0) > 0) {
+      }
+      heading_setpoint_t got;
+      while (one.pop(&got)) {
+      }
+    }
+  });
+  EXPECT_GE(one.resyncs(), 20000);
+  EXPECT_LE(restarts, 40 + 250);  // (the rejections before each restart, 10 and then one in 1,000, and the restarts')
+}

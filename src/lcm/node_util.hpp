@@ -174,7 +174,7 @@ inline bool worth_a_line(int count) { return count <= 10 || count % 1000 == 0; }
 
 /// The one rule of who may feed a consumer on one channel (Authority): the
 /// named source, else the first heard; another source is refused (counted
-/// in Rejects::foreign, logged at most once per 100) until the authoritative
+/// in Rejects::foreign, logged as worth_a_line says) until the authoritative
 /// one has been silent for stale_s, or an operator's hand-over. Every
 /// consumer uses it: the Inbox of each process, and the recorder, which
 /// writes every message but follows only the authoritative ones.
@@ -216,7 +216,7 @@ class SourceAuthority {
 
  private:
   bool refuse(int64_t source, const std::string& channel, Rejects& rejects) const {
-    if (rejects.foreign++ % 100 == 0)
+    if (worth_a_line(++rejects.foreign))
       std::fprintf(stderr, "ignored %s from foreign source %lld (authoritative: %lld); %d so far\n", channel.c_str(),
                    (long long)source, (long long)rule_.source(), rejects.foreign);
     return false;
