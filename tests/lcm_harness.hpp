@@ -18,6 +18,7 @@
 #include <lcm/lcm-cpp.hpp>
 #include <map>
 #include <set>
+#include <stdexcept>
 #include <thread>
 
 #include "nomoto/io/csv.hpp"
@@ -44,11 +45,15 @@ namespace {
 const std::string kBin = NOMOTO_BIN_DIR;
 
 /// This process's scratch folder, removed when the process ends, whether its
-/// test passed or failed (ctest runs each test in a process of its own).
+/// test passed or failed (ctest runs each test in a process of its own);
+/// fresh (mkdtemp), so that a run never reads what an earlier one with the
+/// same pid left (a test stopped by its timeout leaves its folder).
 struct ScratchDir {
-  std::filesystem::path dir =
-      std::filesystem::temp_directory_path() / ("nomoto_it_" + std::to_string(getpid()));
-  ScratchDir() { std::filesystem::create_directories(dir); }
+  std::filesystem::path dir = [] {
+    std::string t = (std::filesystem::temp_directory_path() / "nomoto_it_XXXXXX").string();
+    if (!mkdtemp(t.data())) throw std::runtime_error("mkdtemp " + t);
+    return std::filesystem::path(t);
+  }();
   ~ScratchDir() {
     std::error_code ec;
     std::filesystem::remove_all(dir, ec);

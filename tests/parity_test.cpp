@@ -12,6 +12,8 @@
 
 #include <filesystem>
 #include <sstream>
+#include <stdexcept>
+#include <stdlib.h>
 
 #include "nomoto/io/csv.hpp"
 #include "proc_util.hpp"
@@ -34,8 +36,10 @@ std::ostream& operator<<(std::ostream& o, const Case& c) { return o << c.name; }
 struct Scratch {
   std::filesystem::path dir;
   explicit Scratch(const std::string& name) {
-    dir = std::filesystem::temp_directory_path() / ("nomoto_parity_" + std::to_string(getpid()) + "_" + name);
-    std::filesystem::create_directories(dir);
+    // fresh (mkdtemp): never what an earlier run with the same pid left
+    std::string t = (std::filesystem::temp_directory_path() / ("nomoto_parity_" + name + "_XXXXXX")).string();
+    if (!mkdtemp(t.data())) throw std::runtime_error("mkdtemp " + t);
+    dir = t;
   }
   ~Scratch() { std::filesystem::remove_all(dir); }
   std::string operator()(const std::string& f) const { return (dir / f).string(); }

@@ -1,9 +1,14 @@
 // The LCM log's events, read with every length checked (log_events.hpp).
+// The file is mapped read-only: each check and copy is within its size.
 #include "log_events.hpp"
+
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
-#include <filesystem>
 #include <stdexcept>
 
 namespace nomoto {
@@ -16,42 +21,43 @@ uint64_t big_endian(const unsigned char* p, int n) {
 }  // namespace
 
 LogEventReader::LogEventReader(const std::string& path) {
-  f_ = std::fopen(path.c_str(), "rb");
-  if (!f_) throw std::runtime_error("cannot open LCM log " + path + ": " + std::strerror(errno));
-  std::error_code ec;
-  const auto n = std::filesystem::file_size(path, ec);
-  if (ec) {
-    std::fclose(f_);
-    f_ = nullptr;
-    throw std::runtime_error("cannot read LCM log " + path + ": " + ec.message());
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw std::runtime_error("cannot open LCM log " + path + ": " + std::strerror(errno));
+  struct stat st {};
+  const bool stat_ok = ::fstat(fd, &st) == 0;
+  const int e = errno;
+  if (!stat_ok || !S_ISREG(st.st_mode)) {
+    ::close(fd);
+    throw std::runtime_error("cannot read LCM log " + path + ": " + (stat_ok ? "not a regular file" : std::strerror(e)));
   }
-  size_ = static_cast<long long>(n);
+  size_ = static_cast<long long>(st.st_size);
+  if (size_ > 0) {
+    void* m = ::mmap(nullptr, static_cast<size_t>(size_), PROT_READ, MAP_PRIVATE, fd, 0);
+    if (m == MAP_FAILED) {
+      const int e = errno;
+      ::close(fd);
+      throw std::runtime_error("cannot read LCM log " + path + ": " + std::strerror(e));
+    }
+    ::madvise(m, static_cast<size_t>(size_), MADV_SEQUENTIAL);
+    bytes_ = static_cast<const unsigned char*>(m);
+  }
+  ::close(fd);
 }
 
 LogEventReader::~LogEventReader() {
-  if (f_) std::fclose(f_);
+  if (bytes_) ::munmap(const_cast<unsigned char*>(bytes_), static_cast<size_t>(size_));
 }
 
-bool LogEventReader::read_at(long long at, void* out, size_t n) {
-  if (at < 0 || at + static_cast<long long>(n) > size_) return false;
-  if (std::fseek(f_, static_cast<long>(at), SEEK_SET) != 0) return false;
-  return std::fread(out, 1, n, f_) == n;
+bool LogEventReader::sync_at(long long at) const {
+  return at >= 0 && at + 4 <= size_ && big_endian(bytes_ + at, 4) == kSync;
 }
 
-bool LogEventReader::sync_at(long long at) {
-  unsigned char b[4];
-  return read_at(at, b, 4) && big_endian(b, 4) == kSync;
-}
-
-long long LogEventReader::find_sync(long long from) {
-  if (from < 0 || from + 4 > size_) return -1;
-  if (std::fseek(f_, static_cast<long>(from), SEEK_SET) != 0) return -1;
-  uint32_t word = 0;
-  long long at = from;
-  int have = 0;
-  for (int c; (c = std::fgetc(f_)) != EOF; ++at) {
-    word = (word << 8) | static_cast<uint32_t>(c);
-    if (++have >= 4 && word == kSync) return at - 3;
+long long LogEventReader::find_sync(long long from) const {
+  for (long long at = from; at >= 0 && at + 4 <= size_; ++at) {
+    const void* p = std::memchr(bytes_ + at, 0xED, static_cast<size_t>(size_ - 3 - at));
+    if (!p) return -1;
+    at = static_cast<const unsigned char*>(p) - bytes_;
+    if (sync_at(at)) return at;
   }
   return -1;
 }
@@ -60,23 +66,14 @@ const LogEventData* LogEventReader::next() {
   while (pos_ < size_) {
     const long long at = find_sync(pos_);
     if (at < 0) break;
-    unsigned char h[kHeader];
-    bool whole = read_at(at, h, sizeof h);
-    const int64_t num = static_cast<int64_t>(big_endian(h + 4, 8));
-    const int64_t stamp = static_cast<int64_t>(big_endian(h + 12, 8));
+    // the lengths: sane, inside the file, and the event ends where the file
+    // or the next event begins; else no event starts here: on to the next sync word
+    if (at + kHeader > size_) break;
+    const unsigned char* h = bytes_ + at;
     const auto chlen = static_cast<int32_t>(static_cast<uint32_t>(big_endian(h + 20, 4)));
     const auto datalen = static_cast<int32_t>(static_cast<uint32_t>(big_endian(h + 24, 4)));
-    // the lengths: sane, inside the file, and the event ends where the file
-    // or the next event begins
     const long long end = at + kHeader + static_cast<long long>(chlen) + static_cast<long long>(datalen);
-    whole = whole && chlen > 0 && chlen < kMaxChannel && datalen >= 0 && end <= size_ && (end == size_ || sync_at(end));
-    if (whole) {
-      ev_.channel.assign(static_cast<size_t>(chlen), '\0');
-      ev_.data.assign(static_cast<size_t>(datalen) + 1, '\0');  // (+1: never a zero-size buffer)
-      whole = read_at(at + kHeader, ev_.channel.data(), ev_.channel.size()) &&
-              read_at(at + kHeader + chlen, ev_.data.data(), static_cast<size_t>(datalen));
-    }
-    if (!whole) {  // no event starts here: on to the next sync word
+    if (!(chlen > 0 && chlen < kMaxChannel && datalen >= 0 && end <= size_ && (end == size_ || sync_at(end)))) {
       pos_ = at + 1;
       continue;
     }
@@ -84,8 +81,11 @@ const LogEventData* LogEventReader::next() {
       skipped_ += at - pos_;
       if (first_skip_ < 0) first_skip_ = pos_;
     }
-    ev_.eventnum = num;
-    ev_.timestamp = stamp;
+    ev_.eventnum = static_cast<int64_t>(big_endian(h + 4, 8));
+    ev_.timestamp = static_cast<int64_t>(big_endian(h + 12, 8));
+    ev_.channel.assign(reinterpret_cast<const char*>(h + kHeader), static_cast<size_t>(chlen));
+    ev_.data.assign(h + kHeader + chlen, h + kHeader + chlen + datalen);
+    ev_.data.push_back('\0');  // (never a zero-size buffer)
     ev_.datalen = datalen;
     ev_.start = at;
     ev_.end = end;

@@ -11,7 +11,6 @@
 // next sync word begins; anything else is damaged bytes, skipped up to the
 // next sync word (as liblcm re-synchronises) and counted.
 #include <cstdint>
-#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -50,12 +49,11 @@ class LogEventReader {
   static constexpr int32_t kMaxChannel = 1000;
 
  private:
-  bool read_at(long long at, void* out, size_t n);
-  bool sync_at(long long at);
+  bool sync_at(long long at) const;
   /// The next sync word at or after `from` (-1: none).
-  long long find_sync(long long from);
+  long long find_sync(long long from) const;
 
-  std::FILE* f_ = nullptr;
+  const unsigned char* bytes_ = nullptr;  ///< the file, mapped read-only (null when empty)
   long long size_ = 0, pos_ = 0, last_end_ = 0, skipped_ = 0, first_skip_ = -1;
   LogEventData ev_;
 };
