@@ -86,7 +86,11 @@ struct Stream {
 class LogClock {
  public:
   int64_t operator()(int64_t stamp) {
-    clock_ = started_ ? clock_ + std::max<int64_t>(0, stamp - last_) : stamp;
+    // (in unsigned arithmetic, saturating: a damaged stamp of -9.2e18 once
+    // overflowed the step; libFuzzer, UBSan)
+    const uint64_t step = stamp > last_ ? static_cast<uint64_t>(stamp) - static_cast<uint64_t>(last_) : 0;
+    const uint64_t room = static_cast<uint64_t>(INT64_MAX) - static_cast<uint64_t>(clock_ < 0 ? 0 : clock_);
+    clock_ = !started_ ? stamp : step >= room ? INT64_MAX : clock_ + static_cast<int64_t>(step);
     started_ = true;
     last_ = stamp;
     return clock_;
