@@ -399,6 +399,11 @@ std::vector<StreamGaps> log_gaps(const std::string& path, const Channels& ch) {
   std::map<std::pair<std::string, int64_t>, StreamGaps> streams;
   std::map<std::pair<std::string, int64_t>, int64_t> last;
   std::map<std::string, long> bad;
+  // a - b, saturated (forged counts of -9.2e18 overflowed it: libFuzzer, UBSan)
+  auto diff = [](int64_t a, int64_t b) {
+    int64_t d = 0;
+    return __builtin_sub_overflow(a, b, &d) ? (a > b ? INT64_MAX : INT64_MIN) : d;
+  };
   auto note = [&](const std::string& channel, int64_t source, int64_t seq) {
     auto key = std::make_pair(channel, source);
     auto& g = streams[key];
@@ -407,12 +412,12 @@ std::vector<StreamGaps> log_gaps(const std::string& path, const Channels& ch) {
       g.source = source;
       g.first_seq = seq;
     } else {
-      const int64_t prev = last[key];
-      if (seq == prev) ++g.repeats;
-      else if (seq > prev && seq - prev > 1000000) ++g.jumps;  // a forged or reset count: not 2^62 "missing"
-      else if (seq > prev + 1) g.missing += static_cast<long>(seq - prev - 1);
+      const int64_t step = diff(seq, last[key]);
+      if (step == 0) ++g.repeats;
+      else if (step > 1000000) ++g.jumps;  // a forged or reset count: not 2^62 "missing"
+      else if (step > 1) g.missing += static_cast<long>(step - 1);
     }
-    if (g.messages == 0 || seq - last[key] <= 1000000) last[key] = std::max(seq, g.messages ? last[key] : seq);
+    if (g.messages == 0 || diff(seq, last[key]) <= 1000000) last[key] = std::max(seq, g.messages ? last[key] : seq);
     g.last_seq = last[key];
     ++g.messages;
   };
