@@ -22,6 +22,7 @@ namespace {
 
 using namespace nmea_detail;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr long double kMaxClockJump_s = 30 * 86400.0L;  ///< a clock jumping forward more: refused
 
 struct Event {
   long line;
@@ -67,6 +68,10 @@ std::vector<Event> read_events(const std::string& log_text, Reading& R) {
     // the logger's clock going back: its rows would be dropped or misplaced
     // (41 rows once went without a word); refused, naming the line
     if (std::isfinite(static_cast<double>(e.prefix_t))) {
+      if (std::isfinite(static_cast<double>(last_prefix)) && e.prefix_t - last_prefix > kMaxClockJump_s)
+        throw std::runtime_error(R.path + " line " + std::to_string(rep.lines) + ": the logger's time jumps forward " +
+                                 fixed(static_cast<double>(e.prefix_t - last_prefix) / 86400, 1) +
+                                 " days: no trial's clock (a wrong date, or two logs joined), not read");
       if (e.prefix_t < last_prefix)
         throw std::runtime_error(R.path + " line " + std::to_string(rep.lines) + ": the logger's time goes back " +
                                  fixed(static_cast<double>(last_prefix - e.prefix_t), 3) +
@@ -105,6 +110,10 @@ struct Scan {
 /// A ZDA's or RMC's time: a clock going back is refused, naming the line; one
 /// standing still is not used (said).
 void add_time_fix(Scan& S, size_t event, long double utc, long line, Reading& R) {
+  if (!S.fixes.empty() && utc - S.fixes.back().second > kMaxClockJump_s)  // (a ZDA's date 26 years on: fuzzed)
+    throw std::runtime_error(R.path + " line " + std::to_string(line) + ": the time of the " + (S.zda_clock ? "ZDA" : "RMC") +
+                             " sentences jumps forward " + fixed(static_cast<double>(utc - S.fixes.back().second) / 86400, 1) +
+                             " days: no trial's clock (a wrong date, or two logs joined), not read");
   if (!S.fixes.empty() && utc < S.fixes.back().second)
     throw std::runtime_error(R.path + " line " + std::to_string(line) + ": the time of the " + (S.zda_clock ? "ZDA" : "RMC") +
                              " sentences goes back " + fixed(static_cast<double>(S.fixes.back().second - utc), 3) +
@@ -143,8 +152,7 @@ Scan scan(const std::vector<Event>& events, Reading& R) {
   auto add_fix = [&](size_t event, long double utc, long line) { add_time_fix(S, event, utc, line, R); };
   auto& rows = S.rows;
   auto& rates = S.rates;
-  auto& rudders = S.rudders;
-  auto& speeds = S.speeds;
+  auto &rudders = S.rudders, &speeds = S.speeds;
   for (size_t i = 0; i < events.size(); ++i) {
     const Event& e = events[i];
     const auto& f = e.s.fields;
@@ -180,7 +188,8 @@ Scan scan(const std::vector<Event>& events, Reading& R) {
       }
       rows.push_back({i, e.prefix_t, h});
     } else if (type == "ROT") {
-      if (field(1) != "A" || !value(0, &v)) bad("rate of turn '" + field(0) + "', status '" + field(1) + "'");
+      if (field(1) != "A" || !value(0, &v) || std::abs(v) > 21600)  // (a turn a second at most: the CSV's physics)
+        bad("rate of turn '" + field(0) + "', status '" + field(1) + "'");
       else rates.push_back({i, v / 60});
     } else if (type == "RSA") {
       if (field(1) != "A" || !value(0, &v) || std::abs(v) > 90) bad("rudder '" + field(0) + "', status '" + field(1) + "'");
@@ -197,12 +206,11 @@ Scan scan(const std::vector<Event>& events, Reading& R) {
       if (type != rep.speed_from) continue;
       const size_t k = type == "RMC" ? 6 : 4;
       const bool valid = type == "RMC" ? field(1) == "A" : (type == "VTG" ? field(8) != "N" : true);
-      if (!valid || !value(k, &v)) {
-        if (type == "VHW" && value(6, &v)) speeds.push_back({i, v / 3.6});  // km/h only
-        else bad("speed '" + field(k) + "'");
-      } else {
-        speeds.push_back({i, v * kKnotMps});
-      }
+      double mps = kNaN;
+      if (valid && value(k, &v)) mps = v * kKnotMps;
+      else if (type == "VHW" && value(6, &v)) mps = v / 3.6;  // km/h only
+      if (mps >= 0 && mps <= 300) speeds.push_back({i, mps});  // (the CSV's physics)
+      else bad("speed '" + field(k) + "'");
     } else if (type == "ZDA") {
       double tod = 0, d = 0, m = 0, y = 0;
       if (time_of_day(field(0), &tod) && value(1, &d) && value(2, &m) && value(3, &y) && y >= 1970 && y <= 2200 && d >= 1 && d <= 31 && m >= 1 && m <= 12)
