@@ -12,6 +12,7 @@ option(NOMOTO_BUILD_TESTS "Build the tests" ON)
 option(NOMOTO_BUILD_BENCH "Build the benchmarks" ON)
 # scripts/build turns it on: a warning anywhere (library, CLI, tests) fails the build
 option(NOMOTO_WERROR "Treat compiler warnings as errors" OFF)
+option(NOMOTO_LIBFUZZER "Build the libFuzzer targets of the readers (tests/fuzz; clang, scripts/fuzz --libfuzzer)" OFF)
 set(CMAKE_COMPILE_WARNING_AS_ERROR ${NOMOTO_WERROR})
 
 include(GNUInstallDirs)
@@ -69,7 +70,10 @@ function(nomoto_part part)
   target_link_libraries(nomoto_${part} PRIVATE ${P_PRIVATE_LIBS})
   target_compile_options(nomoto_${part} PRIVATE -Wall -Wextra -Wpedantic)
   # an undefined symbol (a part using one it does not link) fails the link too
-  target_link_options(nomoto_${part} PRIVATE -Wl,--no-undefined)
+  # (not in the libFuzzer build: clang's sanitizer runtimes are the executable's)
+  if(NOT NOMOTO_LIBFUZZER)
+    target_link_options(nomoto_${part} PRIVATE -Wl,--no-undefined)
+  endif()
   set(NOMOTO_PARTS ${NOMOTO_PARTS} nomoto_${part} PARENT_SCOPE)
 endfunction()
 
@@ -154,7 +158,7 @@ add_custom_target(nomoto_lcmtypes ALL DEPENDS ${NOMOTO_LCM_HEADERS} ${NOMOTO_LCM
 # --- the LCM side: message conversion and the three processes' loops --------
 nomoto_part(lcm USES io sim pilot PRIVATE_LIBS ${LCM_LIBRARY} PkgConfig::SODIUM SOURCES
   src/lcm/node_util.cpp src/lcm/delivery_filter.cpp src/lcm/ship_node.cpp src/lcm/gear_node.cpp src/lcm/pilot_node.cpp
-  src/lcm/recorder_node.cpp src/lcm/nmea_node.cpp src/lcm/nmea_authority.cpp src/lcm/nmea_command.cpp src/lcm/nmea_order.cpp src/lcm/nmea_wire.cpp src/lcm/setpoint_sender.cpp src/lcm/log.cpp src/lcm/log_report.cpp
+  src/lcm/recorder_node.cpp src/lcm/nmea_node.cpp src/lcm/nmea_authority.cpp src/lcm/nmea_command.cpp src/lcm/nmea_order.cpp src/lcm/nmea_wire.cpp src/lcm/setpoint_sender.cpp src/lcm/log.cpp src/lcm/log_events.cpp src/lcm/log_report.cpp
   src/lcm/signing.cpp src/lcm/loop_signing.cpp)
 add_dependencies(nomoto_lcm nomoto_lcmtypes)
 target_include_directories(nomoto_lcm PUBLIC
@@ -166,7 +170,7 @@ target_link_libraries(nomoto_lcm PUBLIC ${LCM_LIBRARY})
 # processes, their man pages and the install of a C++ user's files)
 if(NOT SKBUILD)
 # --- the CLI and the processes ---------------------------------------------
-add_library(nomoto_cli_common STATIC apps/cli_common.cpp apps/nmea_args.cpp apps/processes.cpp apps/verb.cpp apps/interrupt.cpp
+add_library(nomoto_cli_common STATIC apps/cli_common.cpp apps/nmea_args.cpp apps/numbers.cpp apps/processes.cpp apps/verb.cpp apps/interrupt.cpp
   apps/progress.cpp)
 target_link_libraries(nomoto_cli_common PUBLIC nomoto_lcm CLI11::CLI11)
 # a binary still in the build tree finds the clone's ship files by name (README, "Ship files")
@@ -275,6 +279,10 @@ endif()
 if(NOMOTO_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+# libFuzzer targets of the readers (clang only: scripts/fuzz --libfuzzer)
+if(NOMOTO_LIBFUZZER)
+  add_subdirectory(tests/fuzz)
 endif()
 if(NOMOTO_BUILD_BENCH)
   add_subdirectory(bench)

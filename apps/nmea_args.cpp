@@ -1,5 +1,6 @@
 // nomoto-nmea's command line (nmea_args.hpp).
 #include "nmea_args.hpp"
+#include "numbers.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -37,7 +38,8 @@ void NmeaArgs::add(CLI::App* app) {
   node.add(app);
   app->add_option("--udp", o.udp, "HOST:PORT to send each sentence to as a datagram (repeatable; OpenCPN, Signal K)");
   app->add_flag("--broadcast", o.broadcast, "allow a broadcast --udp address");
-  app->add_option("--tcp", o.tcp_port, "serve the sentences to TCP clients on this port (10110 by convention)");
+  app->add_option("--tcp", o.tcp_port, "serve the sentences to TCP clients on this port (10110 by convention)")
+      ->check(port_number());
   app->add_flag("--pty", o.pty, "write to a new pseudo-terminal (its path is printed: `pty /dev/pts/N`)");
   app->add_option("--serial", o.serial, "write to this serial device (e.g. /dev/ttyUSB0; IEC 61162-1 is RS-422)");
   app->add_option("--baud", o.baud, "the serial line's or pty's rate: 4800 (IEC 61162-1) or 38400 (-2), ...")
@@ -50,7 +52,7 @@ void NmeaArgs::add(CLI::App* app) {
   app->add_option("--command-udp", o.command_port, "take a heading control system's ROR (rudder order) and HTC "
                                                    "(heading to steer) on this UDP port: the bridge commands the rudder "
                                                    "(run without nomoto-pilot)")
-      ->check(CLI::Range(1, 65535));
+      ->check(port_number());
   app->add_option("--command-bind", o.command_bind, "the address the command port is bound to (0.0.0.0: every interface)")
       ->check(ipv4(false))
       ->capture_default_str();
@@ -60,6 +62,7 @@ void NmeaArgs::add(CLI::App* app) {
   app->add_option("--accept-talker", o.accept_talker, "the commands' talker id (default: the first heard)");
   max_rudder = app->add_option("--max-rudder-deg", o.max_rudder_deg,
                                "the gear's travel [deg]: ROR beyond it is refused (nomoto run gives the ship's)")
+                   ->check(number_in(0, 90, true))
                    ->capture_default_str();
   app->add_option("--max-order-hz", o.max_order_hz, "orders (ROR, HTC) a second at most: above it every order is "
                                                     "refused while it lasts, the rudder midships (alarm)")
@@ -82,9 +85,8 @@ NmeaNodeOptions NmeaArgs::get() {
   if (!rates.empty()) {
     o.rates.clear();
     pairs(rates, "--rates", [&](const std::string& k, const std::string& v) {
-      char* end = nullptr;
-      o.rates[k] = std::strtod(v.c_str(), &end);
-      if (v.empty() || *end != '\0') throw std::invalid_argument("--rates " + k + "=" + v + ": not a number");
+      if (const std::string e = number_error(v, false, &o.rates[k]); !e.empty())
+        throw std::invalid_argument("--rates " + k + ": " + e);
     });
   }
   pairs(talkers, "--talkers", [&](const std::string& k, const std::string& v) {
@@ -96,8 +98,10 @@ NmeaNodeOptions NmeaArgs::get() {
     else if (k == "gnss") o.talkers.gnss = v;
     else throw std::invalid_argument("--talkers " + k + ": one of heading, rudder, speed, gnss");
   });
-  if (std::sscanf(start.c_str(), "%lf,%lf", &o.start_lat_deg, &o.start_lon_deg) != 2)
-    throw std::invalid_argument("--start " + start + ": expected LAT,LON in degrees");
+  const auto comma = start.find(',');
+  if (comma == std::string::npos || !number_error(start.substr(0, comma), false, &o.start_lat_deg).empty() ||
+      !number_error(start.substr(comma + 1), false, &o.start_lon_deg).empty())
+    throw std::invalid_argument("--start " + start + ": expected LAT,LON in decimal degrees");
   if (!start_utc.empty() && !nomoto::parse_utc(start_utc, &o.start_utc_s))
     throw std::invalid_argument("--start-utc " + start_utc + ": expected ISO 8601 or epoch seconds");
   return o;

@@ -134,7 +134,7 @@ TEST(SignedLog, AFlippedBitInTheLoopsOwnStreamIsAHoleNamingTheTick) {
   try {
     read_series(path, key);
     FAIL() << "a flawed recording was read as whole";
-  } catch (const FlawedRecording& e) {
+  } catch (const FlawedLog& e) {
     EXPECT_NE(std::string(e.what()).find("tick 137"), std::string::npos) << e.what();
   }
   std::filesystem::remove(path);
@@ -196,7 +196,7 @@ TEST(SignedLog, ARepeatedBlockIsDroppedAndSaidAndAMovedOneLeavesAHole) {
   read_lcm_runs(moved, {}, &mrep, key);
   EXPECT_TRUE(mrep.incomplete());
   EXPECT_EQ(mrep.first_missing_tick, 50) << mrep.summary();
-  EXPECT_THROW(read_series(moved, key), FlawedRecording);
+  EXPECT_THROW(read_series(moved, key), FlawedLog);
   std::filesystem::remove(path);
   std::filesystem::remove(moved);
 }
@@ -231,7 +231,7 @@ TEST(SignedLog, ADamagedOrRemovedCommandIsAFlawNamingItsTick) {
     EXPECT_TRUE(rep.incomplete()) << rep.summary();
     EXPECT_EQ(rep.commands_lost, 1) << rep.summary();
     EXPECT_EQ(rep.commands_lost_after_tick, 99) << rep.summary();
-    EXPECT_THROW(read_series(path, key), FlawedRecording);
+    EXPECT_THROW(read_series(path, key), FlawedLog);
     std::filesystem::remove(path);
   }
 }

@@ -14,6 +14,7 @@
 #include <stdexcept>
 
 #include "nmea_detail.hpp"
+#include "nomoto/core/format.hpp"
 
 namespace nomoto {
 namespace {
@@ -82,13 +83,8 @@ std::string latlon(double deg, bool lat) {
 }
 
 bool to_number(const std::string& f, double* v) {
-  if (f.empty()) return false;
-  char* end = nullptr;
-  errno = 0;
-  const double x = std::strtod(f.c_str(), &end);
-  if (end != f.c_str() + f.size() || errno != 0 || !std::isfinite(x)) return false;
-  *v = x;
-  return true;
+  // a field is a decimal number, nothing around it (no hex, no blanks: the one parser, core/format)
+  return !f.empty() && f.find_first_of(" \t") == std::string::npos && parse_decimal(f, v);
 }
 
 /// hhmmss(.ss) as seconds of the day; false if malformed.
@@ -148,6 +144,15 @@ bool to_number(const std::string& f, double* v) { return nomoto::to_number(f, v)
 bool time_of_day(const std::string& f, double* s) { return nomoto::time_of_day(f, s); }
 int64_t days_from_civil(int64_t y, unsigned m, unsigned d) { return nomoto::days_from_civil(y, m, d); }
 bool prefix_time(std::string p, long double* t) { return nomoto::prefix_time(std::move(p), t); }
+// A heading that follows the last by more than any ship turns (>= 45 deg at > 30 deg/s: a second gyro
+// interleaved, a 180 deg flip) is refused, naming the line; a ship's turn (a few deg/s) passes.
+void check_turn(double from_deg, double to_deg, double dt_s, long line, const std::string& path) {
+  const double d = std::remainder(to_deg - from_deg, 360.0);
+  if (std::abs(d) >= 45 && std::abs(d) > 30 * dt_s)
+    throw std::runtime_error(path + " line " + std::to_string(line) + ": the heading jumps " + fixed(d, 1) + " deg in " +
+                             fixed(dt_s, 3) + " s (from " + fixed(from_deg, 1) + " to " + fixed(to_deg, 1) +
+                             " deg): faster than any ship turns; a second heading source or a sensor's fault, not read");
+}
 }  // namespace nmea_detail
 
 bool parse_utc(const std::string& text, double* utc_s) {

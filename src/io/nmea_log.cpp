@@ -22,13 +22,13 @@ namespace {
 
 using namespace nmea_detail;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr long double kMaxClockJump_s = 30 * 86400.0L;  ///< a clock jumping forward more: refused
 
 struct Event {
   long line;
   long double prefix_t;  ///< NaN without a prefix
   NmeaSentence s;
 };
-
 
 /// A log's reading so far: the report, and its first problems with line numbers.
 struct Reading {
@@ -45,6 +45,7 @@ std::vector<Event> read_events(const std::string& log_text, Reading& R) {
   NmeaLogReport& rep = R.rep;
   std::vector<Event> events;
   std::string line;
+  long double last_prefix = -std::numeric_limits<long double>::infinity();
   while (std::getline(in, line)) {
     ++rep.lines;
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
@@ -63,6 +64,19 @@ std::vector<Event> read_events(const std::string& log_text, Reading& R) {
       (why.rfind("bad checksum", 0) == 0 ? rep.bad_checksum : rep.unparseable) += 1;
       R.error(rep.lines, why);
       continue;
+    }
+    // the logger's clock going back: its rows would be dropped or misplaced
+    // (41 rows once went without a word); refused, naming the line
+    if (std::isfinite(static_cast<double>(e.prefix_t))) {
+      if (std::isfinite(static_cast<double>(last_prefix)) && e.prefix_t - last_prefix > kMaxClockJump_s)
+        throw std::runtime_error(R.path + " line " + std::to_string(rep.lines) + ": the logger's time jumps forward " +
+                                 fixed(static_cast<double>(e.prefix_t - last_prefix) / 86400, 1) +
+                                 " days: no trial's clock (a wrong date, or two logs joined), not read");
+      if (e.prefix_t < last_prefix)
+        throw std::runtime_error(R.path + " line " + std::to_string(rep.lines) + ": the logger's time goes back " +
+                                 fixed(static_cast<double>(last_prefix - e.prefix_t), 3) +
+                                 " s: a log whose clock runs back is not read (split it where the clock was reset)");
+      last_prefix = e.prefix_t;
     }
     ++rep.sentences;
     if (line[p] == '!') {
@@ -93,6 +107,25 @@ struct Scan {
   bool zda_clock = false;                             // the fixes are ZDA's (else RMC's)
 };
 
+/// A ZDA's or RMC's time: a clock going back is refused, naming the line; one
+/// standing still is not used (said).
+void add_time_fix(Scan& S, size_t event, long double utc, long line, Reading& R) {
+  if (!S.fixes.empty() && utc - S.fixes.back().second > kMaxClockJump_s)  // (a ZDA's date 26 years on: fuzzed)
+    throw std::runtime_error(R.path + " line " + std::to_string(line) + ": the time of the " + (S.zda_clock ? "ZDA" : "RMC") +
+                             " sentences jumps forward " + fixed(static_cast<double>(utc - S.fixes.back().second) / 86400, 1) +
+                             " days: no trial's clock (a wrong date, or two logs joined), not read");
+  if (!S.fixes.empty() && utc < S.fixes.back().second)
+    throw std::runtime_error(R.path + " line " + std::to_string(line) + ": the time of the " + (S.zda_clock ? "ZDA" : "RMC") +
+                             " sentences goes back " + fixed(static_cast<double>(S.fixes.back().second - utc), 3) +
+                             " s: a log whose clock runs back is not read (split it where the clock was reset)");
+  if (!S.fixes.empty() && utc <= S.fixes.back().second) {
+    ++R.rep.invalid;
+    R.error(line, "time " + std::to_string(static_cast<double>(utc - S.fixes.back().second)) + " s after the last one: not used");
+    return;
+  }
+  S.fixes.push_back({event, utc});
+}
+
 /// The sources (by preference) and, over the events, the heading rows and
 /// each sensor's samples. Throws when the log has no heading sentence.
 Scan scan(const std::vector<Event>& events, Reading& R) {
@@ -116,18 +149,10 @@ Scan scan(const std::vector<Event>& events, Reading& R) {
   // the time sentences: ZDA where the log has it, else RMC (one clock: a
   // second of each would make two fixes of one instant)
   const bool has_zda = S.zda_clock = has("ZDA");
-  auto add_fix = [&](size_t event, long double utc, long line) {
-    if (!S.fixes.empty() && utc <= S.fixes.back().second) {  // (the clock stood still or went back)
-      ++rep.invalid;
-      R.error(line, "time " + std::to_string(static_cast<double>(utc - S.fixes.back().second)) + " s after the last one: not used");
-      return;
-    }
-    S.fixes.push_back({event, utc});
-  };
+  auto add_fix = [&](size_t event, long double utc, long line) { add_time_fix(S, event, utc, line, R); };
   auto& rows = S.rows;
   auto& rates = S.rates;
-  auto& rudders = S.rudders;
-  auto& speeds = S.speeds;
+  auto &rudders = S.rudders, &speeds = S.speeds;
   for (size_t i = 0; i < events.size(); ++i) {
     const Event& e = events[i];
     const auto& f = e.s.fields;
@@ -140,6 +165,13 @@ Scan scan(const std::vector<Event>& events, Reading& R) {
     const std::string& type = e.s.type;
     double v = 0;
     if (type == rep.heading_from) {
+      // one heading source: the first talker's; another's (a second gyro)
+      // is never merged into its rows, only counted and said
+      if (rep.heading_talker.empty()) rep.heading_talker = e.s.talker;
+      if (e.s.talker != rep.heading_talker) {
+        if (rep.other_heading++ == 0) rep.other_heading_talker = e.s.talker, rep.other_heading_line = e.line;
+        continue;
+      }
       double h = 0;
       if (!value(0, &h) || h < 0 || h > 360) {
         bad("heading field '" + field(0) + "' is not in [0, 360]");
@@ -156,7 +188,8 @@ Scan scan(const std::vector<Event>& events, Reading& R) {
       }
       rows.push_back({i, e.prefix_t, h});
     } else if (type == "ROT") {
-      if (field(1) != "A" || !value(0, &v)) bad("rate of turn '" + field(0) + "', status '" + field(1) + "'");
+      if (field(1) != "A" || !value(0, &v) || std::abs(v) > 21600)  // (a turn a second at most: the CSV's physics)
+        bad("rate of turn '" + field(0) + "', status '" + field(1) + "'");
       else rates.push_back({i, v / 60});
     } else if (type == "RSA") {
       if (field(1) != "A" || !value(0, &v) || std::abs(v) > 90) bad("rudder '" + field(0) + "', status '" + field(1) + "'");
@@ -173,12 +206,11 @@ Scan scan(const std::vector<Event>& events, Reading& R) {
       if (type != rep.speed_from) continue;
       const size_t k = type == "RMC" ? 6 : 4;
       const bool valid = type == "RMC" ? field(1) == "A" : (type == "VTG" ? field(8) != "N" : true);
-      if (!valid || !value(k, &v)) {
-        if (type == "VHW" && value(6, &v)) speeds.push_back({i, v / 3.6});  // km/h only
-        else bad("speed '" + field(k) + "'");
-      } else {
-        speeds.push_back({i, v * kKnotMps});
-      }
+      double mps = kNaN;
+      if (valid && value(k, &v)) mps = v * kKnotMps;
+      else if (type == "VHW" && value(6, &v)) mps = v / 3.6;  // km/h only
+      if (mps >= 0 && mps <= 300) speeds.push_back({i, mps});  // (the CSV's physics)
+      else bad("speed '" + field(k) + "'");
     } else if (type == "ZDA") {
       double tod = 0, d = 0, m = 0, y = 0;
       if (time_of_day(field(0), &tod) && value(1, &d) && value(2, &m) && value(3, &y) && y >= 1970 && y <= 2200 && d >= 1 && d <= 31 && m >= 1 && m <= 12)
@@ -284,11 +316,14 @@ TimeSeries assemble(const Scan& S, const std::vector<Event>& events, const std::
   double last_t = -std::numeric_limits<double>::infinity(), start = 0;
   for (size_t i = 0; i < rows.size(); ++i) {
     const double ti = static_cast<double>(t[i] - base);
+    if (ti == last_t && !heading.empty())  // (two headings of one time that disagree: in no time)
+      check_turn(heading.back(), rows[i].heading, 0, events[rows[i].event].line, R.path);
     if (!std::isfinite(ti) || ti <= last_t) continue;  // (before the first fix, or not after the last row)
     if (!covered(tr_rate, ti) || !covered(tr_rudder, ti) || !covered(tr_speed, ti)) {
       ++rep.uncovered;
       continue;
     }
+    if (!heading.empty()) check_turn(heading.back(), rows[i].heading, ti - last_t, events[rows[i].event].line, R.path);
     last_t = ti;
     if (ts.t_s.empty()) start = ti, rep.start_utc_s = static_cast<double>(t[i]);
     ts.t_s.push_back(ti - start);
@@ -316,6 +351,10 @@ std::string NmeaLogReport::summary() const {
       << " invalid (status V or an empty field)";
   if (uncovered) o << "; " << uncovered << " heading rows before or after the other sensors' samples left out";
   if (other) o << "; " << other << " other sentences";
+  if (other_heading)
+    o << "; " << other_heading << " " << heading_from << " sentences of a second heading source (talker "
+      << other_heading_talker << ", line " << other_heading_line << " the first) not used: the heading is talker "
+      << heading_talker << "'s";
   if (!gaps.empty()) {
     o << "; " << gaps.size() << " gap" << (gaps.size() > 1 ? "s" : "") << " in the heading:";
     for (size_t i = 0; i < gaps.size() && i < 3; ++i) o << " " << fixed(gaps[i].t0_s, 1) << "-" << fixed(gaps[i].t1_s, 1) << " s";
@@ -389,7 +428,6 @@ TimeSeries parse_nmea_log(const std::string& log_text, const std::string& path, 
   if (report) *report = rep;
   return ts;
 }
-
 
 void write_nmea_log(const TimeSeries& ts, const std::string& path, const NmeaLogOptions& o) {
   std::ofstream out(path, std::ios::binary);

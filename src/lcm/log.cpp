@@ -13,7 +13,6 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
-#include <lcm/lcm-cpp.hpp>
 #include <algorithm>
 #include <climits>
 #include <map>
@@ -31,6 +30,7 @@
 #include "nomoto/rudder_state_t.hpp"
 #include "nomoto/ship_state_t.hpp"
 #include "continuity.hpp"
+#include "log_events.hpp"
 #include "node_util.hpp"
 #include "nomoto/lcm/signing.hpp"
 
@@ -38,13 +38,13 @@ namespace nomoto {
 namespace {
 
 template <class M>
-bool decode(const lcm::LogEvent* ev, M* m) {
-  return decode_message(m, ev->data, ev->datalen);
+bool decode(const LogEventData* ev, M* m) {
+  return decode_message(m, ev->data.data(), ev->datalen);
 }
 
 /// A RUDDER_CMD of this version, or of a recording made before commands
 /// named the ship they answer (rudder_cmd_v1_t: answers_source 0).
-bool decode_command(const lcm::LogEvent* ev, rudder_cmd_t* m) {
+bool decode_command(const LogEventData* ev, rudder_cmd_t* m) {
   if (decode(ev, m)) return true;
   rudder_cmd_v1_t v1;
   if (!decode(ev, &v1)) return false;
@@ -54,11 +54,11 @@ bool decode_command(const lcm::LogEvent* ev, rudder_cmd_t* m) {
   return true;
 }
 
-lcm::LogFile open_log(const std::string& path) {
+/// Throws unless `path` opens and begins as an LCM log.
+void check_log(const std::string& path) {
   std::ifstream probe(path);
   if (!probe) throw std::runtime_error("cannot open " + path + ": " + std::strerror(errno));
   if (!is_lcm_log(path)) throw std::runtime_error("cannot read LCM log " + path + ": not an LCM log file");
-  return lcm::LogFile(path, "r");
 }
 }  // namespace
 
@@ -87,7 +87,11 @@ struct Stream {
 class LogClock {
  public:
   int64_t operator()(int64_t stamp) {
-    clock_ = started_ ? clock_ + std::max<int64_t>(0, stamp - last_) : stamp;
+    // (in unsigned arithmetic, saturating: a damaged stamp of -9.2e18 once
+    // overflowed the step; libFuzzer, UBSan)
+    const uint64_t step = stamp > last_ ? static_cast<uint64_t>(stamp) - static_cast<uint64_t>(last_) : 0;
+    const uint64_t room = static_cast<uint64_t>(INT64_MAX) - static_cast<uint64_t>(clock_ < 0 ? 0 : clock_);
+    clock_ = !started_ ? stamp : step >= room ? INT64_MAX : clock_ + static_cast<int64_t>(step);
     started_ = true;
     last_ = stamp;
     return clock_;
@@ -146,15 +150,15 @@ class LogSignatures {
  public:
   explicit LogSignatures(std::shared_ptr<const SigningKey> key) : key_(std::move(key)) {}
   /// Whether the event may be read.
-  bool keep(const lcm::LogEvent* ev, LogReadReport& rep) {
+  bool keep(const LogEventData* ev, LogReadReport& rep) {
     rep.key_given = key_ != nullptr;
     if (!key_) {
-      if (signing::has_trailer(ev->data, ev->datalen)) ++rep.signed_unchecked;
+      if (signing::has_trailer(ev->data.data(), ev->datalen)) ++rep.signed_unchecked;
       return true;
     }
     auto it = by_channel_.find(ev->channel);
     if (it == by_channel_.end()) it = by_channel_.emplace(ev->channel, signing::Verifier(key_, 0.0)).first;
-    switch (it->second.check(ev->channel, ev->data, ev->datalen)) {
+    switch (it->second.check(ev->channel, ev->data.data(), ev->datalen)) {
       case signing::Check::kOk:
         ++rep.verified;
         return true;
@@ -168,7 +172,7 @@ class LogSignatures {
   }
 
  private:
-  static long long seq_of(const lcm::LogEvent* ev) {
+  static long long seq_of(const LogEventData* ev) {
     ship_state_t s{};
     rudder_cmd_t c{};
     if (decode(ev, &s)) return s.seq;
@@ -181,7 +185,7 @@ class LogSignatures {
 
 /// Every event of the log: the valid messages into streams, the rest
 /// counted in rep (invalid, events missing, where the reading ended).
-LogStreams read_streams(lcm::LogFile& log, const std::string& path, const Channels& ch, LogReadReport& rep,
+LogStreams read_streams(LogEventReader& log, const Channels& ch, LogReadReport& rep,
                         std::shared_ptr<const SigningKey> key) {
   LogSignatures signatures(std::move(key));
   LogStreams S;
@@ -193,27 +197,24 @@ LogStreams read_streams(lcm::LogFile& log, const std::string& path, const Channe
   auto valid_state = [](const ship_state_t& m) {
     return std::isfinite(m.t_sim) && std::isfinite(m.heading) && std::isfinite(m.yaw_rate) &&
            std::isfinite(m.speed) && std::isfinite(m.rudder) && m.t_sim >= 0 && m.speed >= 0 &&
-           std::abs(m.yaw_rate) <= 2.0 && std::abs(m.rudder) <= M_PI / 2 && m.seq >= 0;
+           std::abs(m.yaw_rate) <= 2.0 && std::abs(m.rudder) <= M_PI / 2 && m.seq >= 0 &&
+           std::abs(m.heading) <= 1.7e5 && m.speed <= 300 && m.t_sim <= 1e10;  // (the CSV reader's physics)
   };
-  int64_t last_event = -1, place = 0;
+  int64_t last_event = -1, place = 0, last_tick = -1;
   LogClock log_clock;
   lcm_node::ShipStateContinuity continuity;
-  while (const lcm::LogEvent* ev = log.readNextEvent()) {
+  while (const LogEventData* ev = log.next()) {
     const int64_t at = log_clock(ev->timestamp);
     ++place;
     // lcm-logger and nomoto-record number the events 0, 1, 2, ...: a jump is
-    // events the reader skipped (it re-synchronises past damaged bytes)
+    // events the reader skipped (damaged bytes); a number not after the last
+    // one's, a block of the file again or out of its place
     const bool jump = last_event >= 0 && ev->eventnum > last_event + 1;
+    const bool back = last_event >= 0 && ev->eventnum <= last_event;
     if (jump) rep.events_missing += ev->eventnum - last_event - 1;
-    // this event's end: its header (sync, number, time, two lengths: 28
-    // bytes), channel and data past the last; asked of the file (a seek
-    // per call) only at the first event and where bytes were skipped
-    if (last_event < 0 || jump) {
-      FILE* fp = log.getFilePtr();
-      rep.read_to_byte = fp ? static_cast<long long>(std::ftell(fp)) : 0;
-    } else {
-      rep.read_to_byte += 28 + static_cast<long long>(ev->channel.size()) + ev->datalen;
-    }
+    if (back) ++rep.events_back;
+    if ((jump || back || log.bytes_skipped() > 0) && rep.damage_after_tick == LogReadReport::kNoDamage)
+      rep.damage_after_tick = last_tick;
     last_event = std::max(last_event, ev->eventnum);
     const bool loop_message = ev->channel == ch.ship_state || ev->channel == ch.rudder_cmd || ev->channel == ch.disturbance;
     if (loop_message && !signatures.keep(ev, rep)) continue;
@@ -227,6 +228,7 @@ LogStreams read_streams(lcm::LogFile& log, const std::string& path, const Channe
         continue;
       }
       states[m.source].add(m, at, place);
+      last_tick = m.seq;
     } else if (ev->channel == ch.rudder_cmd) {
       rudder_cmd_t m{};
       if (!decode_command(ev, &m) || !std::isfinite(m.angle) || !std::isfinite(m.t_sim)) {
@@ -247,11 +249,12 @@ LogStreams read_streams(lcm::LogFile& log, const std::string& path, const Channe
       ++sea_messages[m.source];
     }
   }
-  {  // where the last whole event ended against the file's size (a cut event is lost)
-    std::error_code ec;
-    const auto size = std::filesystem::file_size(path, ec);
-    rep.file_bytes = ec ? rep.read_to_byte : static_cast<long long>(size);
-  }
+  // where the last whole event ended against the file's size (a cut event is lost)
+  rep.read_to_byte = log.read_to_byte();
+  rep.file_bytes = log.file_bytes();
+  rep.bytes_skipped = log.bytes_skipped();
+  if (rep.read_to_byte < rep.file_bytes && rep.damage_after_tick == LogReadReport::kNoDamage)
+    rep.damage_after_tick = last_tick;
   return S;
 }
 
@@ -421,11 +424,11 @@ void verified_continuity(const LogStreams& S, const std::vector<LogRun>& runs, L
 
 std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& ch, LogReadReport* report,
                                   std::shared_ptr<const SigningKey> key) {
-  lcm::LogFile log = open_log(path);
-  if (!log.good()) throw std::runtime_error("cannot open LCM log " + path);
+  check_log(path);
+  LogEventReader log(path);
   LogReadReport rep;
   rep.key_given = key != nullptr;
-  const LogStreams S = read_streams(log, path, ch, rep, std::move(key));
+  const LogStreams S = read_streams(log, ch, rep, std::move(key));
   if (S.states.empty() && rep.key_given && rep.verified == 0)
     throw std::runtime_error("LCM log " + path + ": no message in it is signed with this key (" +
                              std::to_string(rep.unverified) + " unsigned or signed with another key)");
@@ -488,9 +491,12 @@ TimeSeries read_lcm_log(const std::string& path, const Channels& ch, LogReadRepo
 TimeSeries read_series(const std::string& path, std::shared_ptr<const SigningKey> key) {
   // a file that cannot be opened is no LCM log: read_csv names it and the reason
   if (is_lcm_log(path)) {
+    // what convert flags (exit 6) is never analysed without a word
     LogReadReport rep;
     TimeSeries ts = read_lcm_log(path, {}, &rep, std::move(key));
-    if (rep.incomplete()) throw FlawedRecording(path + " is not a whole recording: " + rep.summary());
+    if (rep.incomplete())
+      throw FlawedLog(path + " is not a whole recording: " + rep.summary() +
+                      " (`nomoto convert` writes what it holds to a CSV, to be analysed knowingly)");
     if (const std::string s = rep.signatures(); !s.empty()) ts.notes.push_back(s);
     return ts;
   }
@@ -505,12 +511,18 @@ TimeSeries read_series(const std::string& path, std::shared_ptr<const SigningKey
 }
 
 std::vector<StreamGaps> log_gaps(const std::string& path, const Channels& ch, std::shared_ptr<const SigningKey> key) {
-  lcm::LogFile log = open_log(path);
+  check_log(path);
+  LogEventReader log(path);
   LogReadReport ignored;
   LogSignatures signatures(std::move(key));
   std::map<std::pair<std::string, int64_t>, StreamGaps> streams;
   std::map<std::pair<std::string, int64_t>, int64_t> last;
   std::map<std::string, long> bad;
+  // a - b, saturated (forged counts of -9.2e18 overflowed it: libFuzzer, UBSan)
+  auto diff = [](int64_t a, int64_t b) {
+    int64_t d = 0;
+    return __builtin_sub_overflow(a, b, &d) ? (a > b ? INT64_MAX : INT64_MIN) : d;
+  };
   auto note = [&](const std::string& channel, int64_t source, int64_t seq) {
     auto key = std::make_pair(channel, source);
     auto& g = streams[key];
@@ -519,16 +531,16 @@ std::vector<StreamGaps> log_gaps(const std::string& path, const Channels& ch, st
       g.source = source;
       g.first_seq = seq;
     } else {
-      const int64_t prev = last[key];
-      if (seq == prev) ++g.repeats;
-      else if (seq > prev && seq - prev > 1000000) ++g.jumps;  // a forged or reset count: not 2^62 "missing"
-      else if (seq > prev + 1) g.missing += static_cast<long>(seq - prev - 1);
+      const int64_t step = diff(seq, last[key]);
+      if (step == 0) ++g.repeats;
+      else if (step > 1000000) ++g.jumps;  // a forged or reset count: not 2^62 "missing"
+      else if (step > 1) g.missing += static_cast<long>(step - 1);
     }
-    if (g.messages == 0 || seq - last[key] <= 1000000) last[key] = std::max(seq, g.messages ? last[key] : seq);
+    if (g.messages == 0 || diff(seq, last[key]) <= 1000000) last[key] = std::max(seq, g.messages ? last[key] : seq);
     g.last_seq = last[key];
     ++g.messages;
   };
-  while (const lcm::LogEvent* ev = log.readNextEvent()) {
+  while (const LogEventData* ev = log.next()) {
     if (!signatures.keep(ev, ignored)) continue;
     // decodes the event as message type M and notes its stream; false if it is not an M
     auto track = [&](auto as_type) {

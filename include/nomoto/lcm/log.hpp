@@ -26,6 +26,8 @@ struct LogReadReport {
   /// What the file itself lost (it was cut, or bytes of it were damaged):
   long events_missing = 0;      ///< log events skipped (their event numbers jump: the reader re-synchronised past them)
   long long read_to_byte = 0, file_bytes = 0;  ///< where the reader stopped, and the file's size
+  long long bytes_skipped = 0;  ///< damaged bytes between whole events (no event could be read from them)
+  long events_back = 0;         ///< events whose number is not after the last one's (a block repeated or moved)
   bool end_missing = false;     ///< the last run has no END tick: it stops before the ship's end
   /// Signatures (README, "Trust and exposure"): read with the rig's key, the
   /// loop's messages (SHIP_STATE, RUDDER_CMD, DISTURBANCE) are taken only
@@ -49,11 +51,14 @@ struct LogReadReport {
   /// some; said, not a flaw: lockstep's recorder loses none)
   long realtime_lost = 0;
   std::string runs_broken;      ///< with a key: a run that stops without END before the next, or a later run not from tick 0
-  /// The recording is not whole (any of the above flaws; with a key, a hole
-  /// in the verified stream too): convert says so and exits 6.
+  static constexpr long long kNoDamage = -2;
+  /// The last valid SHIP_STATE tick read before the first damage (-1: none; kNoDamage: no damage).
+  long long damage_after_tick = kNoDamage;
+  /// The recording is not whole (any of the above; with a key, a hole in
+  /// the verified stream too): convert, fit and diagnose say so and exit 6.
   bool incomplete() const {
-    return events_missing > 0 || read_to_byte < file_bytes || end_missing || ticks_missing > 0 || commands_lost > 0 ||
-           !runs_broken.empty();
+    return events_missing > 0 || read_to_byte < file_bytes || bytes_skipped > 0 || events_back > 0 || end_missing ||
+           ticks_missing > 0 || commands_lost > 0 || !runs_broken.empty();
   }
   std::string summary() const;
   /// What the signatures say, in words ("" for an unsigned log read without a key).
@@ -93,17 +98,18 @@ std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& chann
 TimeSeries read_lcm_log(const std::string& path, const Channels& channels = {}, LogReadReport* report = nullptr,
                         std::shared_ptr<const SigningKey> key = nullptr);
 
+/// A recording that is not whole (LogReadReport::incomplete: cut, damaged
+/// bytes, events missing or repeated, no END): the verbs exit 6 on it.
+struct FlawedLog : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
 /// A CSV, an LCM log or an NMEA 0183 log (recognised by their content), for
 /// every analysis verb; an NMEA log's summary goes to stderr. An LCM log is
 /// read with `key` where given (read_lcm_runs); one that is not whole
-/// (LogReadReport::incomplete) throws FlawedRecording; what its signatures
-/// say is a note in the series.
+/// throws FlawedLog (what convert flags, with the tick); what its
+/// signatures say is a note in the series.
 TimeSeries read_series(const std::string& path, std::shared_ptr<const SigningKey> key = nullptr);
-
-/// A recording that is not whole (a cut, a hole, a replay): verbs exit 6.
-struct FlawedRecording : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
 bool is_lcm_log(const std::string& path);
 
 struct StreamGaps {
