@@ -158,7 +158,7 @@ add_custom_target(nomoto_lcmtypes ALL DEPENDS ${NOMOTO_LCM_HEADERS} ${NOMOTO_LCM
 # --- the LCM side: message conversion and the three processes' loops --------
 nomoto_part(lcm USES io sim pilot PRIVATE_LIBS ${LCM_LIBRARY} PkgConfig::SODIUM SOURCES
   src/lcm/node_util.cpp src/lcm/delivery_filter.cpp src/lcm/ship_node.cpp src/lcm/gear_node.cpp src/lcm/pilot_node.cpp
-  src/lcm/recorder_node.cpp src/lcm/nmea_node.cpp src/lcm/nmea_authority.cpp src/lcm/nmea_command.cpp src/lcm/nmea_order.cpp src/lcm/nmea_wire.cpp src/lcm/setpoint_sender.cpp src/lcm/log.cpp src/lcm/log_events.cpp src/lcm/log_report.cpp
+  src/lcm/recorder_node.cpp src/lcm/nmea_node.cpp src/lcm/nmea_authority.cpp src/lcm/nmea_command.cpp src/lcm/nmea_order.cpp src/lcm/nmea_wire.cpp src/lcm/setpoint_sender.cpp src/lcm/log.cpp src/lcm/log_checks.cpp src/lcm/log_events.cpp src/lcm/log_report.cpp
   src/lcm/signing.cpp src/lcm/loop_signing.cpp)
 add_dependencies(nomoto_lcm nomoto_lcmtypes)
 target_include_directories(nomoto_lcm PUBLIC

@@ -294,14 +294,8 @@ std::vector<ParamChange> param_changes(const ShipArgs& args, const Ship& base, c
                                  base.model.spec() + " (gear, length, speed and sea do not change mid-run)");
     if (base.model.param_info(*index).role == ParamRole::kRudderRate)
       throw CLI::ValidationError("--param-at", "'" + text + "': the gear's rate does not change mid-run");
-    size_t used = 0;
-    double t = NAN;
-    try {
-      t = std::stod(text.substr(at + 1), &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != text.size() - at - 1 || !(t >= 0.0 && std::isfinite(t)))
+    double t = NAN;  // (the one number parser: no hex, exponent-free text only where it is a decimal)
+    if (!number_error(text.substr(at + 1), false, &t).empty() || !(t >= 0.0))
       throw CLI::ValidationError("--param-at", "'" + text + "': the time after @ must be a number of seconds >= 0");
     items.push_back({t, text.substr(0, at), text});
   }

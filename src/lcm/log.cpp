@@ -32,52 +32,13 @@
 #include "continuity.hpp"
 #include "log_events.hpp"
 #include "node_util.hpp"
+#include "log_detail.hpp"
 #include "nomoto/lcm/signing.hpp"
 
 namespace nomoto {
-namespace {
-
-template <class M>
-bool decode(const LogEventData* ev, M* m) {
-  return decode_message(m, ev->data.data(), ev->datalen);
-}
-
-/// A RUDDER_CMD of this version, or of a recording made before commands
-/// named the ship they answer (rudder_cmd_v1_t: answers_source 0).
-bool decode_command(const LogEventData* ev, rudder_cmd_t* m) {
-  if (decode(ev, m)) return true;
-  rudder_cmd_v1_t v1;
-  if (!decode(ev, &v1)) return false;
-  *m = rudder_cmd_t{};
-  m->utime = v1.utime, m->seq = v1.seq, m->source = v1.source, m->answers_seq = v1.answers_seq;
-  m->answers_source = 0, m->t_sim = v1.t_sim, m->angle = v1.angle, m->law = v1.law, m->status = v1.status;
-  return true;
-}
-
-/// Throws unless `path` opens and begins as an LCM log.
-void check_log(const std::string& path) {
-  std::ifstream probe(path);
-  if (!probe) throw std::runtime_error("cannot open " + path + ": " + std::strerror(errno));
-  if (!is_lcm_log(path)) throw std::runtime_error("cannot read LCM log " + path + ": not an LCM log file");
-}
-}  // namespace
+using namespace log_detail;
 
 namespace {
-/// Messages of one publisher source, with the log times of the first and last.
-template <class M>
-struct Stream {
-  std::vector<M> msgs;
-  std::vector<int64_t> at;     // log time of each [us], on the log's clock that never goes back
-  std::vector<int64_t> order;  // its place in the file
-  int64_t first() const { return at.front(); }
-  int64_t last() const { return at.back(); }
-  void add(const M& m, int64_t t, int64_t place) {
-    msgs.push_back(m);
-    at.push_back(t);
-    order.push_back(place);
-  }
-};
-
 /// The log's clock: the events' times in file order, each the last one's plus
 /// its step forward. The stamps are the recorder's wall clock; one stepped
 /// back 1 h mid-run once sent 601 commands to "other sources", and one
@@ -133,56 +94,6 @@ std::vector<int64_t> successive(const std::map<int64_t, Stream<M>>& by_source,
 }
 /// What a log holds, by source and in log order: the valid ship states,
 /// the commands that answer a tick, the seaways (by ship, by tick).
-struct LogStreams {
-  std::map<int64_t, Stream<ship_state_t>> states;
-  std::map<int64_t, Stream<rudder_cmd_t>> cmds;
-  std::map<int64_t, std::map<int64_t, disturbance_t>> seas;
-  std::map<int64_t, long> sea_messages;  ///< DISTURBANCE messages by source
-  std::set<int64_t> naming_pilots;       ///< RUDDER_CMD sources whose commands name the ship they answer
-  /// RUDDER_CMD sequence numbers by source, with the tick each answers
-  /// (safe-state ones too): the verified stream's continuity
-  std::map<int64_t, std::map<int64_t, int64_t>> cmd_seqs;
-};
-
-/// The signatures of a log's loop messages (LogReadReport): with a key, a
-/// message is kept only where signed with it, and a replay is a flaw.
-class LogSignatures {
- public:
-  explicit LogSignatures(std::shared_ptr<const SigningKey> key) : key_(std::move(key)) {}
-  /// Whether the event may be read.
-  bool keep(const LogEventData* ev, LogReadReport& rep) {
-    rep.key_given = key_ != nullptr;
-    if (!key_) {
-      if (signing::has_trailer(ev->data.data(), ev->datalen)) ++rep.signed_unchecked;
-      return true;
-    }
-    auto it = by_channel_.find(ev->channel);
-    if (it == by_channel_.end()) it = by_channel_.emplace(ev->channel, signing::Verifier(key_, 0.0)).first;
-    switch (it->second.check(ev->channel, ev->data.data(), ev->datalen)) {
-      case signing::Check::kOk:
-        ++rep.verified;
-        return true;
-      case signing::Check::kReplay:
-        if (++rep.replays == 1) rep.first_replay_tick = seq_of(ev);
-        return false;
-      default:
-        ++rep.unverified;
-        return false;
-    }
-  }
-
- private:
-  static long long seq_of(const LogEventData* ev) {
-    ship_state_t s{};
-    rudder_cmd_t c{};
-    if (decode(ev, &s)) return s.seq;
-    if (decode(ev, &c)) return c.answers_seq;
-    return -1;
-  }
-  std::shared_ptr<const SigningKey> key_;
-  std::map<std::string, signing::Verifier> by_channel_;
-};
-
 /// Every event of the log: the valid messages into streams, the rest
 /// counted in rep (invalid, events missing, where the reading ended).
 LogStreams read_streams(LogEventReader& log, const Channels& ch, LogReadReport& rep,
@@ -388,38 +299,6 @@ LogRun make_run(const std::string& path, const LogStreams& S, const std::vector<
   return run;
 }
 
-/// With a key, the verified stream of a recording is whole only where each
-/// run's autopilots' commands follow each other (a command whose signature
-/// failed, or that was cut out, leaves a jump in its source's sequence
-/// numbers), every run after the first begins at tick 0, and every run but
-/// the last ends with END or is followed by a restart (RESTART): a log cut
-/// and spliced onto another signed run's tail once read as two whole runs.
-void verified_continuity(const LogStreams& S, const std::vector<LogRun>& runs, LogReadReport& rep) {
-  for (const auto& run : runs) {
-    const auto& st = S.states.at(run.ship_source).msgs;
-    const bool lockstep = !st.empty() && (st.front().status & ship_state_t::LOCKSTEP);
-    for (int64_t p : run.pilot_sources) {
-      const auto it = S.cmd_seqs.find(p);
-      if (it == S.cmd_seqs.end()) continue;
-      for (auto a = it->second.begin(), b = std::next(a); b != it->second.end(); ++a, ++b)
-        if (b->first > a->first + 1 && !lockstep) {
-          rep.realtime_lost += static_cast<long>(b->first - a->first - 1);
-        } else if (b->first > a->first + 1) {
-          if (rep.commands_lost == 0) rep.commands_lost_after_tick = a->second;
-          rep.commands_lost += static_cast<long>(b->first - a->first - 1);
-        }
-    }
-  }
-  for (size_t r = 0; r < runs.size() && rep.runs_broken.empty(); ++r) {
-    const TimeSeries& ts = runs[r].series;
-    if (r > 0 && !ts.t_s.empty() && ts.t_s.front() > 1e-9)
-      rep.runs_broken = "run " + std::to_string(r + 1) + " begins at t = " + std::to_string(ts.t_s.front()) +
-                        " s, not at its tick 0 (its first ticks are missing)";
-    else if (r + 1 < runs.size() && !runs[r].ended && !runs[r + 1].restart)
-      rep.runs_broken = "run " + std::to_string(r + 1) + " stops without END and the next is no restart (RESTART): it was cut";
-  }
-}
-
 }  // namespace
 
 std::vector<LogRun> read_lcm_runs(const std::string& path, const Channels& ch, LogReadReport* report,
@@ -508,62 +387,6 @@ TimeSeries read_series(const std::string& path, std::shared_ptr<const SigningKey
     return ts;
   }
   return read_csv(path);
-}
-
-std::vector<StreamGaps> log_gaps(const std::string& path, const Channels& ch, std::shared_ptr<const SigningKey> key) {
-  check_log(path);
-  LogEventReader log(path);
-  LogReadReport ignored;
-  LogSignatures signatures(std::move(key));
-  std::map<std::pair<std::string, int64_t>, StreamGaps> streams;
-  std::map<std::pair<std::string, int64_t>, int64_t> last;
-  std::map<std::string, long> bad;
-  // a - b, saturated (forged counts of -9.2e18 overflowed it: libFuzzer, UBSan)
-  auto diff = [](int64_t a, int64_t b) {
-    int64_t d = 0;
-    return __builtin_sub_overflow(a, b, &d) ? (a > b ? INT64_MAX : INT64_MIN) : d;
-  };
-  auto note = [&](const std::string& channel, int64_t source, int64_t seq) {
-    auto key = std::make_pair(channel, source);
-    auto& g = streams[key];
-    if (g.messages == 0) {
-      g.channel = channel;
-      g.source = source;
-      g.first_seq = seq;
-    } else {
-      const int64_t step = diff(seq, last[key]);
-      if (step == 0) ++g.repeats;
-      else if (step > 1000000) ++g.jumps;  // a forged or reset count: not 2^62 "missing"
-      else if (step > 1) g.missing += static_cast<long>(step - 1);
-    }
-    if (g.messages == 0 || diff(seq, last[key]) <= 1000000) last[key] = std::max(seq, g.messages ? last[key] : seq);
-    g.last_seq = last[key];
-    ++g.messages;
-  };
-  while (const LogEventData* ev = log.next()) {
-    if (!signatures.keep(ev, ignored)) continue;
-    // decodes the event as message type M and notes its stream; false if it is not an M
-    auto track = [&](auto as_type) {
-      decltype(as_type) m;
-      if (!decode(ev, &m)) return false;
-      note(ev->channel, m.source, m.seq);
-      return true;
-    };
-    bool ok = true;
-    // (a recording made before answers named their ship: its v1 types)
-    if (ev->channel == ch.ship_state) ok = track(ship_state_t{});
-    else if (ev->channel == ch.rudder_cmd) ok = track(rudder_cmd_t{}) || track(rudder_cmd_v1_t{});
-    else if (ev->channel == ch.rudder_state) ok = track(rudder_state_t{}) || track(rudder_state_v1_t{});
-    else if (ev->channel == ch.autopilot_status) ok = track(autopilot_status_t{}) || track(autopilot_status_v1_t{});
-    else if (ev->channel == ch.heading_setpoint) ok = track(heading_setpoint_t{});
-    if (!ok) ++bad[ev->channel];
-  }
-  std::vector<StreamGaps> out;
-  for (auto& [k, g] : streams) {
-    g.undecodable = bad.count(g.channel) ? bad[g.channel] : 0;
-    out.push_back(g);
-  }
-  return out;
 }
 
 }  // namespace nomoto
