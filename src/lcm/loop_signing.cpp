@@ -1,6 +1,6 @@
 #include "loop_signing.hpp"
+#include "node_util.hpp"
 
-#include <chrono>
 #include <cstdio>
 #include <map>
 #include <mutex>
@@ -31,14 +31,6 @@ State* state_of(lcm::LCM& lcm) {
   auto it = registry().find(&lcm);
   return it == registry().end() || !it->second.key ? nullptr : &it->second;
 }
-
-long long utime_now() {
-  using namespace std::chrono;
-  return duration_cast<microseconds>(system_clock::now().time_since_epoch()).count();
-}
-
-bool worth_saying(long n) { return n <= 10 || n % 1000 == 0; }
-
 }  // namespace
 
 SignedLcm::SignedLcm(lcm::LCM& lcm, std::shared_ptr<const SigningKey> key, const char* who) : lcm_(&lcm) {
@@ -69,7 +61,7 @@ void publish_bytes(lcm::LCM& lcm, const std::string& channel, const unsigned cha
     lcm.publish(channel, data, static_cast<unsigned>(size));
     return;
   }
-  s->signer->sign(channel, data, size, utime_now(), &s->out);
+  s->signer->sign(channel, data, size, wall_utime(), &s->out);
   lcm.publish(channel, s->out.data(), static_cast<unsigned>(s->out.size()));
 }
 
@@ -89,7 +81,7 @@ bool admit(lcm::LCM& lcm, const std::string& channel, const void* data, int* siz
             : c == signing::Check::kReplay ? &s->drops.replay
                                            : &s->drops.stale;
   ++*n;
-  if (worth_saying(*n))
+  if (worth_a_line(*n))
     std::fprintf(stderr, "dropped a message on %s: %s; %ld so far\n", channel.c_str(), signing::to_string(c), *n);
   return false;
 }

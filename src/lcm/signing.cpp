@@ -1,4 +1,5 @@
 #include "nomoto/lcm/signing.hpp"
+#include "nomoto/lcm/nodes.hpp"
 
 #include <fcntl.h>
 #include <sodium.h>
@@ -6,7 +7,6 @@
 #include <unistd.h>
 
 #include <cerrno>
-#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -66,10 +66,6 @@ struct KeyedMac {
 }  // namespace signing
 
 namespace {
-long long now_utime() {
-  using namespace std::chrono;
-  return duration_cast<microseconds>(system_clock::now().time_since_epoch()).count();
-}
 
 }  // namespace
 
@@ -177,7 +173,7 @@ Check Verifier::check(const std::string& channel, const void* data, int size, in
   if (sodium_memcmp(mac, p + kTrailerBytes - kMacBytes, sizeof mac) != 0) return Check::kForged;
   auto it = boots_.find(t.boot);
   if (it != boots_.end() && t.counter <= it->second.counter) return Check::kReplay;
-  if (max_age_s_ > 0 && std::abs(static_cast<double>(now_utime() - t.utime)) * 1e-6 > max_age_s_) return Check::kStale;
+  if (max_age_s_ > 0 && std::abs(static_cast<double>(wall_utime() - t.utime)) * 1e-6 > max_age_s_) return Check::kStale;
   if (it == boots_.end()) {
     if (boots_.size() >= 64) {
       auto oldest = boots_.begin();
