@@ -400,7 +400,13 @@ TEST(SignedLoop, ALiveReplayOfTheLoopsOwnTrafficIsDroppedLiveAndInTheRecording) 
       ++replays;
     }
   });
-  EXPECT_EQ(rc, 0);
+  if (rc != 0) {  // why, from the run's own words
+    std::ifstream err(tmp("live_replay.err"));
+    std::string line, last;
+    while (std::getline(err, line))
+      if (line.find("dropped a message") == std::string::npos) last = line;
+    ADD_FAILURE() << "run exited " << rc << ": " << last;
+  }
   EXPECT_EQ(replays, 3);
   s.expect_equal();
   std::string out;

@@ -301,3 +301,40 @@ TEST(LcmLog, AShipAnsweredWhileTheLoopsShipWasStalledIsForeignNotARestart) {
   EXPECT_EQ(rep.foreign, 2 * 31) << rep.summary();
   std::filesystem::remove(path);
 }
+
+TEST(SignedLog, ACommandLostInAFloodWhoseTickWasAnsweredAgainIsSaidNotAFlaw) {
+  // Found by a flaky SignedLoop test: under a rogue's flood the recorder lost
+  // one command datagram; the ship repeated its state and the autopilot
+  // answered that tick again. The stream's sequence jumps, but no tick lacks
+  // its command: counted and said, not exit 6.
+  const auto key = test_key("lost_answered");
+  const std::string path = temp_log("signed_lost_answered");
+  {
+    SignedLog L(path);
+    signing::Signer ship(key), pilot(key);
+    for (int64_t k = 0; k <= 200; ++k) {
+      auto s = state(11, k, k * 0.1);
+      if (k == 200) s.status |= ship_state_t::END;
+      L.put("SHIP_STATE", s, &ship);
+      auto c = command(22, k, 10.0);
+      c.answers_source = 11;
+      if (k == 100) {  // signed and lost; the same tick answered again
+        std::vector<unsigned char> enc(static_cast<size_t>(c.getEncodedSize())), out;
+        c.encode(enc.data(), 0, static_cast<int>(enc.size()));
+        pilot.sign("RUDDER_CMD", enc.data(), static_cast<int>(enc.size()), 0, &out);
+        s.status |= ship_state_t::REPEAT;
+        L.put("SHIP_STATE", s, &ship);
+      }
+      c.seq = k < 100 ? k : k + 1;  // the autopilot's later commands count on past the lost one
+      L.put("RUDDER_CMD", c, &pilot);
+    }
+  }
+  LogReadReport rep;
+  const auto runs = read_lcm_runs(path, {}, &rep, key);
+  EXPECT_FALSE(rep.incomplete()) << rep.summary();
+  EXPECT_EQ(rep.commands_lost, 0);
+  EXPECT_EQ(rep.realtime_lost, 1) << rep.summary();
+  ASSERT_EQ(runs.size(), 1u);
+  EXPECT_EQ(runs[0].series.size(), 201u);
+  std::filesystem::remove(path);
+}

@@ -5,6 +5,7 @@
 #include <cerrno>
 #include <cstring>
 #include <fstream>
+#include <set>
 #include <stdexcept>
 
 #include "log_detail.hpp"
@@ -65,16 +66,28 @@ void verified_continuity(const LogStreams& S, const std::vector<LogRun>& runs, L
   for (const auto& run : runs) {
     const auto& st = S.states.at(run.ship_source).msgs;
     const bool lockstep = !st.empty() && (st.front().status & ship_state_t::LOCKSTEP);
+    // the ticks some command of the run's autopilots answers
+    std::set<int64_t> answered;
+    for (int64_t p : run.pilot_sources)
+      if (const auto c = S.cmds.find(p); c != S.cmds.end())
+        for (const auto& m : c->second.msgs) answered.insert(m.answers_seq);
     for (int64_t p : run.pilot_sources) {
       const auto it = S.cmd_seqs.find(p);
       if (it == S.cmd_seqs.end()) continue;
-      for (auto a = it->second.begin(), b = std::next(a); b != it->second.end(); ++a, ++b)
-        if (b->first > a->first + 1 && !lockstep) {
-          rep.realtime_lost += static_cast<long>(b->first - a->first - 1);
-        } else if (b->first > a->first + 1) {
+      for (auto a = it->second.begin(), b = std::next(a); b != it->second.end(); ++a, ++b) {
+        const long gap = static_cast<long>(b->first - a->first - 1);
+        if (gap <= 0) continue;
+        // a lost command whose ticks were all answered again (the waiting
+        // ship repeats its state): no hole in the data, said; else a flaw
+        bool hole = false;
+        for (int64_t k = std::max<int64_t>(a->second, 0); k <= b->second && !hole; ++k) hole = !answered.count(k);
+        if (!lockstep || !hole) {
+          rep.realtime_lost += gap;
+        } else {
           if (rep.commands_lost == 0) rep.commands_lost_after_tick = a->second;
-          rep.commands_lost += static_cast<long>(b->first - a->first - 1);
+          rep.commands_lost += gap;
         }
+      }
     }
   }
   for (size_t r = 0; r < runs.size() && rep.runs_broken.empty(); ++r) {

@@ -44,7 +44,8 @@ std::string LogReadReport::summary() const {
   o += lost;
   if (realtime_lost)
     o += "; " + std::to_string(realtime_lost) +
-         " loop messages of the realtime run missing from the verified stream (lost by the recording, or damaged)";
+         " loop messages missing from the verified stream (lost by the recording, or damaged) where no tick lacks "
+         "its message: a realtime run's, or a lockstep command answered again";
   std::string dropped;
   if (unverified) dropped += " " + std::to_string(unverified) + " not signed with the key";
   if (replays)

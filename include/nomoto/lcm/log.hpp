@@ -46,9 +46,10 @@ struct LogReadReport {
   long long first_missing_tick = -1;
   long commands_lost = 0;       ///< with a key: the run's autopilot's commands missing from the verified stream (its seq jumps)
   long long commands_lost_after_tick = -1;
-  /// with a key, in a realtime run: the ticks and commands the verified
-  /// stream lacks (the stock logger keeps up with no handshake and may lose
-  /// some; said, not a flaw: lockstep's recorder loses none)
+  /// with a key: the ticks and commands the verified stream lacks where no
+  /// data is lost by it: in a realtime run (the stock logger keeps up with
+  /// no handshake and may lose some), or a lockstep command whose ticks were
+  /// all answered again (a datagram lost in a flood); said, not a flaw
   long realtime_lost = 0;
   std::string runs_broken;      ///< with a key: a run that stops without END before the next, or a later run not from tick 0
   static constexpr long long kNoDamage = -2;
